@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(aplod VERSION 0.1.0 DESCRIPTION "appearance-preserving LOD" LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(APLOD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(APLOD_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
+option(APLOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_program(APLOD_CCACHE ccache)
+if(APLOD_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${APLOD_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${APLOD_CCACHE})
+endif()
+
+include(cmake/aplod_dependencies.cmake)
+include(cmake/aplod_target.cmake)
+
+add_subdirectory(prefilter)
+add_subdirectory(lod)
+add_subdirectory(bake)
+add_subdirectory(verify)
+add_subdirectory(viewer)
+add_subdirectory(cli)
+
+if(APLOD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(APLOD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,120 @@
+// The aplod command line: one table of commands (cli_table.cpp) drives parsing, `aplod
+// help` and `aplod help CMD`; each command is a function over the libraries.
+#pragma once
+
+#include <chrono>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "lod/progress.h"
+
+namespace aplod::cli {
+
+// Exit codes: 0 success, 1 bad input or failed work (a message names the file), 2 usage.
+inline constexpr int kExitOk = 0, kExitFailure = 1, kExitUsage = 2;
+
+enum class OptionKind { Flag, Int, Real, Text, Choice, Vec3 };
+
+struct OptionSpec {
+  std::string_view name;        // long name without the dashes
+  char short_name = 0;          // e.g. 'o' for -o, or 0
+  OptionKind kind = OptionKind::Text;
+  std::string_view value_name;  // "N", "FILE"
+  std::string_view default_value;  // shown in help and used when absent; empty: none
+  double min = 0, max = 0;         // inclusive range of Int, Real and each Vec3 component
+  std::string_view help;
+  std::vector<std::string_view> choices;  // for Choice
+  bool required = false;
+};
+
+// Table entries: an option with a value, and a flag.
+OptionSpec option(std::string_view name, OptionKind kind, std::string_view value_name, std::string_view default_value,
+                  std::string_view help, double min = 0, double max = 0);
+OptionSpec requiredOption(char short_name, std::string_view name, std::string_view value_name, std::string_view help);
+OptionSpec flagOption(char short_name, std::string_view name, std::string_view help);
+
+class ParsedArgs;
+using RunFn = int (*)(const ParsedArgs&);
+
+struct CommandSpec {
+  std::string_view name;
+  std::string_view synopsis;     // "KIND -o FILE.ply"
+  std::string_view summary;      // one line for `aplod help`
+  std::string_view description;  // paragraphs for `aplod help CMD`
+  std::vector<std::string_view> positional;  // names of the positional arguments, all required
+  std::vector<OptionSpec> options;
+  RunFn run = nullptr;           // null: not available yet
+  std::string_view arrives;      // what a not-yet-available command will bring
+};
+
+const std::vector<CommandSpec>& commands();
+const CommandSpec* findCommand(std::string_view name);
+// Options every command takes (--threads, --help).
+const std::vector<OptionSpec>& globalOptions();
+
+std::string version();
+void printOverview(std::ostream& out);
+void printCommandHelp(const CommandSpec& command, std::ostream& out);
+// "aplod CMD: message" + the usage line, on stderr; returns kExitUsage.
+int usageError(const CommandSpec* command, const std::string& message);
+
+class ParsedArgs {
+ public:
+  std::vector<std::string> positional;
+  int threads = 1;
+
+  bool given(std::string_view name) const { return values_.count(name) > 0; }
+  // The value given, else the option's default ("" if it has none).
+  std::string text(std::string_view name) const;
+  long long integer(std::string_view name) const;
+  double real(std::string_view name) const;
+  glm::vec3 vec3(std::string_view name) const;
+
+ private:
+  friend int parseArgs(const CommandSpec&, const std::vector<std::string>&, ParsedArgs&);
+  const CommandSpec* command_ = nullptr;
+  std::map<std::string, std::string, std::less<>> values_;
+};
+
+// Fills `out` from the arguments after the command name; on a usage error prints it and
+// returns kExitUsage, else kExitOk. "--flag value" and "--flag=value" are both accepted.
+int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, ParsedArgs& out);
+
+// A progress line on stderr, drawn only on a terminal and only once the work has taken
+// more than a second; cleared when done.
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::string label);
+  ~ProgressLine();
+  void update(double fraction);
+  ProgressFn callback() {
+    return [this](double f) { update(f); };
+  }
+  void done();
+
+ private:
+  std::string label_;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+  bool terminal_ = false, drawn_ = false;
+};
+
+// "--name".
+std::string flagName(std::string_view name);
+
+// Formatting for output lines.
+std::string withCommas(unsigned long long n);
+std::string bytesText(unsigned long long bytes);
+std::string secondsText(double seconds);
+std::string fixed(double value, int digits);
+std::string vec3Text(glm::vec3 v, int digits = 3);
+double secondsSince(std::chrono::steady_clock::time_point start);
+
+int runGen(const ParsedArgs& args);
+int runInfo(const ParsedArgs& args);
+int runDemo(const ParsedArgs& args);
+
+}  // namespace aplod::cli

@@ -1,0 +1,209 @@
+#include <algorithm>
+#include <iostream>
+#include <thread>
+
+#include "cli/cli.h"
+#include "lod/gen_surfaces.h"
+
+namespace aplod::cli {
+
+OptionSpec option(std::string_view name, OptionKind kind, std::string_view value_name, std::string_view default_value,
+                  std::string_view help, double min, double max) {
+  OptionSpec o;
+  o.name = name;
+  o.kind = kind;
+  o.value_name = value_name;
+  o.default_value = default_value;
+  o.help = help;
+  o.min = min;
+  o.max = max;
+  return o;
+}
+
+OptionSpec requiredOption(char short_name, std::string_view name, std::string_view value_name, std::string_view help) {
+  OptionSpec o = option(name, OptionKind::Text, value_name, "", help);
+  o.short_name = short_name;
+  o.required = true;
+  return o;
+}
+
+OptionSpec flagOption(char short_name, std::string_view name, std::string_view help) {
+  OptionSpec o = option(name, OptionKind::Flag, "", "", help);
+  o.short_name = short_name;
+  return o;
+}
+
+namespace {
+
+using K = OptionKind;
+
+// Options of every command that reads a mesh.
+std::vector<OptionSpec> meshInputOptions() {
+  return {
+      option("texture", K::Text, "FILE", "", "diffuse texture to use instead of the one the mesh names (e.g. an OBJ without MTL)"),
+      option("material", K::Text, "FILE.json", "",
+             "material file: {\"base_color\": [r, g, b], \"roughness\": r, \"metallic\": m}; flags override it"),
+      option("base-color", K::Vec3, "R,G,B", "0.8,0.8,0.8", "linear albedo where the mesh has no colours or texture", 0, 1),
+      option("roughness", K::Real, "R", "0.3", "GGX perceptual roughness (alpha = R^2)", 0.01, 1),
+      option("metallic", K::Real, "M", "0", "metalness: 0 dielectric (F0 0.04), 1 metal (F0 = base colour)", 0, 1),
+  };
+}
+
+std::vector<OptionSpec> concat(std::vector<OptionSpec> a, const std::vector<OptionSpec>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::string optionLeft(const OptionSpec& o) {
+  std::string left = "    ";
+  if (o.short_name) left = {'-', o.short_name, ',', ' '};
+  left += flagName(o.name);
+  if (o.kind != K::Flag) left += " " + std::string(o.value_name);
+  return left;
+}
+
+std::string rangeText(const OptionSpec& o) {
+  auto num = [](double v) {
+    std::string s = std::to_string(v);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+  };
+  switch (o.kind) {
+    case K::Int:
+    case K::Real: return num(o.min) + "-" + num(o.max);
+    case K::Vec3: return "each " + num(o.min) + "-" + num(o.max);
+    case K::Choice: {
+      std::string s;
+      for (std::string_view c : o.choices) s.append(s.empty() ? "" : "|").append(c);
+      return s;
+    }
+    default: return "";
+  }
+}
+
+void printOptions(const std::vector<OptionSpec>& options, std::ostream& out) {
+  size_t width = 0;
+  for (const OptionSpec& o : options) width = std::max(width, optionLeft(o).size());
+  for (const OptionSpec& o : options) {
+    std::string left = optionLeft(o);
+    out << "  " << left << std::string(width + 2 - left.size(), ' ') << o.help;
+    std::string extra;
+    if (o.required) extra = "required";
+    else if (!o.default_value.empty()) extra = "default " + std::string(o.default_value);
+    const std::string range = rangeText(o);
+    if (!range.empty()) extra += (extra.empty() ? "" : "; ") + range;
+    if (!extra.empty()) out << " (" << extra << ")";
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+std::string version() { return APLOD_VERSION; }
+
+const std::vector<OptionSpec>& globalOptions() {
+  static const std::string cores = std::to_string(std::max(1u, std::thread::hardware_concurrency()));
+  static const std::string threads_default = "all cores, " + cores + " here";
+  static const std::vector<OptionSpec> options = {
+      option("threads", K::Int, "N", threads_default, "worker threads", 1, 4096),
+      flagOption('h', "help", "show this command's help"),
+  };
+  return options;
+}
+
+const std::vector<CommandSpec>& commands() {
+  static const std::vector<CommandSpec> table = {
+      {"build", "MESH -o ASSET.aplod", "simplify a mesh into an LOD chain and bake its pre-filtered maps",
+       "Builds the asset: coarse LODs with UV atlases, moment maps with MIP levels, a manifest with switch sizes.",
+       {}, {}, nullptr, "the LOD chain, UV atlases and the bake"},
+      {"sweep", "ASSET.aplod", "render the full mesh and each LOD over distances and report the error",
+       "Distance-sweep validation: Embree reference of the full mesh against every shading variant of each LOD.",
+       {}, {}, nullptr, "the reference and LOD renderers"},
+      {"view", "ASSET.aplod", "interactive preview with LOD switching and variant toggles",
+       "An OpenGL window showing the asset, its LOD switching with distance and each shading variant.",
+       {}, {}, nullptr, "the OpenGL viewer"},
+      {"bench", "", "run time against error: bake and render throughput, simplifier comparisons",
+       "Benchmarks reported as ratios measured in one run (against Embree's raw throughput, against meshoptimizer).",
+       {}, {}, nullptr, "the benchmarks of the bake and the renderers"},
+      {"info", "FILE", "print a mesh's counts, bounds, attributes, topology and what cleaning repaired",
+       "Loads FILE (OBJ with MTL and texture, PLY, OFF or STL) the way every aplod command does, validates and "
+       "cleans it, and prints what it found: counts in the file and after cleaning, bounds, attributes, boundary "
+       "edges and loops, components, manifoldness, orientation, genus where defined, every repair, the material.",
+       {"FILE"},
+       concat({option("json", K::Text, "FILE", "", "also write the figures as JSON to FILE")}, meshInputOptions()),
+       runInfo, ""},
+      {"gen", "KIND -o FILE.ply", "write a procedural test surface as binary PLY",
+       "Writes one of the procedural test surfaces (binary PLY with vertex normals and colours). Planar kinds lie "
+       "in the xy-plane, +z up, centred at the origin, 1 unit across; the sphere has mean radius 1 at the origin. "
+       "The same kind, resolution and seed always give the same file.",
+       {"KIND"},
+       {requiredOption('o', "output", "FILE.ply", "output file"),
+        option("resolution", K::Int, "N", "256", "cells across the object: 2 N^2 triangles for a plane, 3 N^2 for the sphere",
+               kMinResolution, kMaxResolution),
+        option("seed", K::Int, "S", "1", "random seed (bumpy-sphere, two-tone-bumps, terrain)", 0, 4294967295.0)},
+       runGen, ""},
+      {"demo", "", "run what aplod can do on bundled and generated meshes",
+       "Generates every test surface, loads each back and checks it, and loads the bundled meshes in data/. "
+       "Later versions build an asset and run the distance sweep here.",
+       {},
+       {option("out", K::Text, "DIR", "aplod-demo", "folder for the demo's files"),
+        option("resolution", K::Int, "N", "128", "resolution of the generated surfaces", kMinResolution, kMaxResolution)},
+       runDemo, ""},
+  };
+  return table;
+}
+
+const CommandSpec* findCommand(std::string_view name) {
+  for (const CommandSpec& c : commands())
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+void printOverview(std::ostream& out) {
+  out << "aplod " << version() << ": appearance-preserving LOD\n\n"
+      << "usage: aplod <command> [options] [inputs]\n\ncommands:\n";
+  size_t width = 4;
+  for (const CommandSpec& c : commands()) width = std::max(width, c.name.size() + 1 + c.synopsis.size());
+  for (const CommandSpec& c : commands()) {
+    const std::string left = std::string(c.name) + " " + std::string(c.synopsis);
+    out << "  " << left << std::string(width + 2 - left.size(), ' ') << c.summary;
+    if (!c.run) out << " (not available yet)";
+    out << "\n";
+  }
+  out << "  help [COMMAND]" << std::string(width + 2 > 14 ? width + 2 - 14 : 1, ' ') << "this overview, or a command's options\n";
+  out << "\noptions of every command:\n";
+  printOptions(concat(globalOptions(), {flagOption(0, "version", "print the version and exit")}), out);
+  out << "\nrun 'aplod help COMMAND' for a command's options.\n";
+}
+
+void printCommandHelp(const CommandSpec& c, std::ostream& out) {
+  out << "usage: aplod " << c.name << (c.synopsis.empty() ? "" : " ") << c.synopsis << " [options]\n\n"
+      << c.summary << ".\n";
+  if (!c.run) {
+    out << "\nNot available yet in aplod " << version() << ": it arrives with " << c.arrives << ".\n";
+    return;
+  }
+  out << "\n" << c.description << "\n";
+  if (c.name == "gen") {
+    out << "\nkinds:\n";
+    for (const SurfaceInfo& info : surfaceKinds())
+      out << "  " << info.name << std::string(16 - info.name.size(), ' ') << info.purpose << "\n";
+  }
+  out << "\noptions:\n";
+  printOptions(concat(c.options, globalOptions()), out);
+}
+
+int usageError(const CommandSpec* command, const std::string& message) {
+  if (command) {
+    std::cerr << "aplod " << command->name << ": " << message << "\n"
+              << "usage: aplod " << command->name << (command->synopsis.empty() ? "" : " ") << command->synopsis
+              << " [options]\nrun 'aplod help " << command->name << "' for the options.\n";
+  } else {
+    std::cerr << "aplod: " << message << "\n\n";
+    printOverview(std::cerr);
+  }
+  return kExitUsage;
+}
+
+}  // namespace aplod::cli

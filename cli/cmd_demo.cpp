@@ -1,0 +1,99 @@
+// aplod demo: what exists so far, end to end. Generates every test surface, writes it,
+// loads it back through the same reader and cleaner as user meshes, and checks that
+// nothing changed; then loads the bundled meshes in data/ and prints their figures.
+#include <filesystem>
+#include <iostream>
+
+#include "cli/cli.h"
+#include "cli/mesh_summary.h"
+#include "lod/gen_surfaces.h"
+
+namespace aplod::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BundledMesh {
+  const char* path;     // under data/
+  const char* texture;  // under data/, or null
+};
+
+// data/ holds small meshes whose licences allow redistribution (data/README.md).
+constexpr BundledMesh kBundled[] = {
+    {"spot/spot_triangulated.obj", "spot/spot_texture.png"},
+    {"knot/knot.obj", nullptr},
+    {"cgal/eight.off", nullptr},
+    {"cgal/mesh_with_border.off", nullptr},
+    {"cgal/sphere.stl", nullptr},
+    {"cgal/colored_tetra.ply", nullptr},
+};
+
+}  // namespace
+
+int runDemo(const ParsedArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path out_dir = args.text("out");
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::cerr << "aplod demo: " << out_dir.string() << ": cannot create the folder: " << ec.message() << "\n";
+    return kExitFailure;
+  }
+  int failures = 0;
+  size_t surfaces = 0, bundled = 0;
+  std::cout << "generated test surfaces (resolution " << args.integer("resolution") << "), written and read back:\n";
+  for (const SurfaceInfo& info : surfaceKinds()) {
+    GenOptions options;
+    options.resolution = static_cast<int>(args.integer("resolution"));
+    const Mesh generated = generateSurface(info.kind, options);
+    const std::string path = (out_dir / (std::string(info.name) + ".ply")).string();
+    if (auto written = writePly(generated, path); !written) {
+      std::cerr << "aplod demo: " << written.error().message << "\n";
+      return kExitFailure;
+    }
+    LoadReport report;
+    auto loaded = loadMesh(path, {}, &report);
+    if (!loaded) {
+      std::cerr << "aplod demo: " << loaded.error().message << "\n";
+      ++failures;
+      continue;
+    }
+    const Topology t = analyzeTopology(loaded.value());
+    const bool same = loaded.value().positions == generated.positions && loaded.value().triangles == generated.triangles;
+    const bool shape_ok = info.closed ? t.closed() && t.components == 1 : t.manifold() && t.boundary_loops == 1;
+    failures += !same || !shape_ok;
+    std::cout << "  " << info.name << std::string(16 - info.name.size(), ' ') << withCommas(generated.triangleCount())
+              << " triangles, " << (t.closed() ? "closed" : withCommas(t.boundary_loops) + " boundary loop") << ", "
+              << genusText(t) << ", " << (same ? "identical after reload" : "CHANGED on reload") << (shape_ok ? "" : ", UNEXPECTED topology")
+              << "  (" << path << ")\n";
+    ++surfaces;
+  }
+
+  const fs::path data = APLOD_DATA_DIR;
+  std::cout << "\nbundled meshes (" << data.string() << "):\n";
+  for (const BundledMesh& b : kBundled) {
+    LoadOptions options;
+    if (b.texture) options.texture = (data / b.texture).string();
+    const std::string path = (data / b.path).string();
+    LoadReport report;
+    auto mesh = loadMesh(path, options, &report);
+    if (!mesh) {
+      std::cerr << "aplod demo: " << mesh.error().message << "\n";
+      ++failures;
+      continue;
+    }
+    const Topology t = analyzeTopology(mesh.value());
+    std::cout << "  " << b.path << ": " << report.format << ", " << withCommas(mesh.value().triangleCount()) << " triangles, "
+              << (t.closed() ? "closed" : withCommas(t.boundary_edges) + " boundary edges") << ", " << genusText(t)
+              << (mesh.value().texture ? ", textured" : mesh.value().hasColors() ? ", vertex colours" : "") << "; cleaning: "
+              << cleaningText(report.clean) << "\n";
+    ++bundled;
+  }
+  std::cout << "\nnot built yet: the LOD chain, the bake and the distance sweep (aplod build, aplod sweep).\n";
+  std::cout << "demo: " << surfaces << " test surfaces generated and reloaded, " << bundled << " bundled meshes loaded, "
+            << failures << " problems, files in " << out_dir.string() << ", " << secondsText(secondsSince(start)) << "\n";
+  return failures ? kExitFailure : kExitOk;
+}
+
+}  // namespace aplod::cli

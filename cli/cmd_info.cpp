@@ -1,0 +1,181 @@
+#include <algorithm>
+#include <iostream>
+#include <map>
+
+#include "cli/cli.h"
+#include "cli/mesh_summary.h"
+#include "lod/file_io.h"
+
+namespace aplod::cli {
+
+Result<LoadOptions> meshLoadOptions(const ParsedArgs& args) {
+  LoadOptions options;
+  options.texture = args.text("texture");
+  MaterialOverrides flags;
+  if (args.given("base-color")) flags.base_color = args.vec3("base-color");
+  if (args.given("roughness")) flags.roughness = static_cast<float>(args.real("roughness"));
+  if (args.given("metallic")) flags.metallic = static_cast<float>(args.real("metallic"));
+  MaterialOverrides file;
+  if (args.given("material")) {
+    auto read = readMaterialFile(args.text("material"));
+    if (!read) return read.error();
+    file = read.value();
+  }
+  options.material = flags.over(file);
+  return options;
+}
+
+std::string genusText(const Topology& t) {
+  if (t.genus.empty()) return "genus undefined";
+  if (t.genus.size() == 1) return t.genus[0] < 0 ? "genus undefined" : "genus " + std::to_string(t.genus[0]);
+  std::map<int, size_t> counts;
+  for (int g : t.genus) ++counts[g];
+  std::string text;
+  for (const auto& [g, n] : counts)
+    text += (text.empty() ? "" : ", ") + (g < 0 ? std::string("undefined") : "genus " + std::to_string(g)) + " x" + withCommas(n);
+  return text;
+}
+
+std::string cleaningText(const CleanStats& c) {
+  const std::pair<size_t, const char*> items[] = {
+      {c.polygons_triangulated, "polygons triangulated"},
+      {c.normal_seam_splits, "vertices split at normal seams"},
+      {c.duplicate_vertices, "duplicate vertices merged"},
+      {c.degenerate_faces, "degenerate faces removed"},
+      {c.duplicate_faces, "duplicate faces removed"},
+      {c.nonmanifold_edges, "non-manifold edges cut"},
+      {c.nonmanifold_vertices, "vertex copies made at non-manifold vertices"},
+      {c.faces_flipped, "faces flipped to a consistent orientation"},
+      {c.nonorientable_components, "non-orientable components"},
+      {c.unreferenced_vertices, "unreferenced vertices removed"},
+      {c.normals_repaired, "zero normals recomputed"},
+  };
+  std::string text;
+  for (const auto& [n, what] : items)
+    if (n) text += (text.empty() ? "" : ", ") + withCommas(n) + " " + what;
+  return text.empty() ? "nothing to repair" : text;
+}
+
+namespace {
+
+std::string attributesText(const Mesh& mesh) {
+  std::string text = "positions";
+  if (mesh.hasNormals()) text += ", vertex normals";
+  if (mesh.hasColors()) text += ", vertex colours";
+  if (mesh.hasUvs()) text += ", corner UVs";
+  if (mesh.texture)
+    text += ", texture " + mesh.texture->path + " (" + std::to_string(mesh.texture->width) + "x" +
+            std::to_string(mesh.texture->height) + ")";
+  return text;
+}
+
+}  // namespace
+
+void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport& r, const Topology& t, std::ostream& out) {
+  const Bounds b = computeBounds(mesh.positions);
+  const CleanStats& c = r.clean;
+  auto row = [&](const char* label, const std::string& text) { out << "  " << label << std::string(12 - std::string(label).size(), ' ') << text << "\n"; };
+  out << path << ": " << r.format << ", " << bytesText(r.file_bytes) << "\n";
+  row("vertices", withCommas(mesh.vertexCount()) + " (file: " + withCommas(c.file_vertices) + ")");
+  row("triangles", withCommas(mesh.triangleCount()) + " (file: " + withCommas(c.file_polygons) + " polygons, " +
+                       withCommas(c.file_triangles) + " triangles)");
+  row("bounds", "min " + vec3Text(b.min, 4) + " max " + vec3Text(b.max, 4) + ", diagonal " + fixed(b.diagonal(), 4));
+  row("attributes", attributesText(mesh));
+  row("topology", withCommas(t.components) + (t.components == 1 ? " component" : " components") + " (" +
+                      withCommas(t.closed_components) + " closed), " + (t.manifold() ? "manifold" : "non-manifold") + ", " +
+                      (t.oriented() ? "consistently oriented" : "not consistently oriented") + ", " + genusText(t) +
+                      ", Euler characteristic " + std::to_string(t.euler));
+  row("edges", withCommas(t.edges) + ", " + withCommas(t.boundary_edges) + " on the boundary in " +
+                   withCommas(t.boundary_loops) + (t.boundary_loops == 1 ? " loop" : " loops") +
+                   (t.nonmanifold_edges ? ", " + withCommas(t.nonmanifold_edges) + " non-manifold" : ""));
+  if (t.nonmanifold_vertices) row("", withCommas(t.nonmanifold_vertices) + " non-manifold vertices");
+  row("seams", withCommas(t.seam_vertices) + " vertices share their position with another");
+  row("cleaning", cleaningText(c));
+  const Material& m = mesh.material;
+  row("material", "base colour " + vec3Text(m.base_color) + (mesh.hasColors() || mesh.texture ? " (unused: the mesh is coloured)" : "") +
+                      ", roughness " + fixed(m.roughness, 3) + ", metallic " + fixed(m.metallic, 3));
+  for (const std::string& w : r.warnings) row("warning", w);
+}
+
+nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const LoadReport& r, const Topology& t) {
+  const Bounds b = computeBounds(mesh.positions);
+  const CleanStats& c = r.clean;
+  nlohmann::json j;
+  j["file"] = path;
+  j["format"] = r.format;
+  j["bytes"] = r.file_bytes;
+  j["vertices"] = mesh.vertexCount();
+  j["triangles"] = mesh.triangleCount();
+  j["file_vertices"] = c.file_vertices;
+  j["file_polygons"] = c.file_polygons;
+  j["file_triangles"] = c.file_triangles;
+  j["bounds"] = {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}, {"diagonal", b.diagonal()}};
+  j["attributes"] = {{"normals", mesh.hasNormals()}, {"colors", mesh.hasColors()}, {"uvs", mesh.hasUvs()},
+                     {"texture", mesh.texture ? nlohmann::json(mesh.texture->path) : nlohmann::json(nullptr)}};
+  j["topology"] = {{"vertices", t.vertices},
+                   {"edges", t.edges},
+                   {"faces", t.faces},
+                   {"boundary_edges", t.boundary_edges},
+                   {"boundary_loops", t.boundary_loops},
+                   {"nonmanifold_edges", t.nonmanifold_edges},
+                   {"nonmanifold_vertices", t.nonmanifold_vertices},
+                   {"seam_vertices", t.seam_vertices},
+                   {"components", t.components},
+                   {"closed_components", t.closed_components},
+                   {"misoriented_edges", t.misoriented_edges},
+                   {"manifold", t.manifold()},
+                   {"closed", t.closed()},
+                   {"euler", t.euler},
+                   {"genus", t.genus}};
+  j["cleaning"] = {{"polygons_triangulated", c.polygons_triangulated},
+                   {"normal_seam_splits", c.normal_seam_splits},
+                   {"duplicate_vertices", c.duplicate_vertices},
+                   {"degenerate_faces", c.degenerate_faces},
+                   {"duplicate_faces", c.duplicate_faces},
+                   {"nonmanifold_edges", c.nonmanifold_edges},
+                   {"nonmanifold_vertices", c.nonmanifold_vertices},
+                   {"faces_flipped", c.faces_flipped},
+                   {"nonorientable_components", c.nonorientable_components},
+                   {"unreferenced_vertices", c.unreferenced_vertices},
+                   {"normals_repaired", c.normals_repaired}};
+  const Material& m = mesh.material;
+  j["material"] = {{"base_color", {m.base_color.x, m.base_color.y, m.base_color.z}}, {"roughness", m.roughness}, {"metallic", m.metallic}};
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+int runInfo(const ParsedArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string& path = args.positional[0];
+  auto options = meshLoadOptions(args);
+  if (!options) {
+    std::cerr << "aplod info: " << options.error().message << "\n";
+    return kExitFailure;
+  }
+  ProgressLine progress("info: loading " + path);
+  options.value().progress = progress.callback();
+  LoadReport report;
+  auto mesh = loadMesh(path, options.value(), &report);
+  progress.done();
+  if (!mesh) {
+    std::cerr << "aplod info: " << mesh.error().message << "\n";
+    return kExitFailure;
+  }
+  const Topology topology = analyzeTopology(mesh.value());
+  if (args.given("json")) {
+    const std::string json_path = args.text("json");
+    if (auto written = writeFileAtomic(json_path, meshReportJson(path, mesh.value(), report, topology).dump(2) + "\n"); !written) {
+      std::cerr << "aplod info: " << written.error().message << "\n";
+      return kExitFailure;
+    }
+  }
+  printMeshReport(path, mesh.value(), report, topology, std::cout);
+  std::cout << "info: " << path << ": " << withCommas(mesh.value().vertexCount()) << " vertices, "
+            << withCommas(mesh.value().triangleCount()) << " triangles, " << withCommas(topology.components)
+            << (topology.components == 1 ? " component, " : " components, ")
+            << (topology.closed() ? "closed" : withCommas(topology.boundary_edges) + " boundary edges") << ", "
+            << genusText(topology) << ", " << secondsText(secondsSince(start)) << "\n";
+  return kExitOk;
+}
+
+}  // namespace aplod::cli

@@ -1,0 +1,31 @@
+# Every dependency is a Debian package (scripts/packages.txt); nothing is downloaded.
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(embree 3.13 REQUIRED)
+# OpenMesh ships no version file: no version argument.
+find_package(OpenMesh REQUIRED)
+
+find_package(OpenImageIO 2.4 REQUIRED)
+# Debian's OpenImageIO target lists /usr/include/opencv4, which exists only with libopencv-dev.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+if(_oiio_includes)
+  list(FILTER _oiio_includes EXCLUDE REGEX "opencv")
+  set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
+endif()
+
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glfw3 3.3 REQUIRED)
+find_package(GLEW REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+
+if(APLOD_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(APLOD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  find_package(meshoptimizer REQUIRED)
+endif()

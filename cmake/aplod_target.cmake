@@ -1,0 +1,27 @@
+# aplod_library(NAME SOURCES... [DEPS ...]): one static library per module folder,
+# warnings on, its folder's parent on the include path so code writes #include "lod/mesh.h".
+set(APLOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor
+  # GCC 12 reports -Wrestrict inside std::operator+("literal", std::string&&) at -O2, a
+  # false positive fixed in GCC 13 (GCC bug 105651).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+set(APLOD_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+
+function(aplod_apply_options target)
+  target_compile_options(${target} PRIVATE ${APLOD_WARNINGS})
+  if(APLOD_SANITIZE)
+    target_compile_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})
+    target_link_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})
+  endif()
+endfunction()
+
+function(aplod_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(aplod_${name} STATIC ${ARG_SOURCES})
+  add_library(aplod::${name} ALIAS aplod_${name})
+  target_include_directories(aplod_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(aplod_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  aplod_apply_options(aplod_${name})
+  if(APLOD_SANITIZE)
+    target_link_options(aplod_${name} INTERFACE ${APLOD_SANITIZER_FLAGS})
+  endif()
+endfunction()

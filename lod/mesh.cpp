@@ -1,0 +1,66 @@
+#include "lod/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+namespace aplod {
+
+glm::vec3 Texture::sample(glm::vec2 uv) const {
+  if (width <= 0 || height <= 0 || texels.empty()) return glm::vec3(0.0f);
+  // Continuous texel coordinates with centres at integers; v = 1 is the top row.
+  const double x = static_cast<double>(uv.x) * width - 0.5;
+  const double y = (1.0 - static_cast<double>(uv.y)) * height - 0.5;
+  const double x0 = std::floor(x), y0 = std::floor(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  auto wrap = [](double i, int n) {
+    const long long m = static_cast<long long>(i) % n;
+    return static_cast<int>(m < 0 ? m + n : m);
+  };
+  const int ix0 = wrap(x0, width), ix1 = wrap(x0 + 1, width);
+  const int iy0 = wrap(y0, height), iy1 = wrap(y0 + 1, height);
+  auto at = [&](int ix, int iy) { return texels[static_cast<size_t>(iy) * width + ix]; };
+  const glm::vec3 top = (1.0f - fx) * at(ix0, iy0) + fx * at(ix1, iy0);
+  const glm::vec3 bottom = (1.0f - fx) * at(ix0, iy1) + fx * at(ix1, iy1);
+  return (1.0f - fy) * top + fy * bottom;
+}
+
+float Bounds::diagonal() const { return glm::length(max - min); }
+
+Bounds computeBounds(const std::vector<glm::vec3>& positions) {
+  if (positions.empty()) return {};
+  Bounds b{positions[0], positions[0]};
+  for (const glm::vec3& p : positions) {
+    b.min = glm::min(b.min, p);
+    b.max = glm::max(b.max, p);
+  }
+  return b;
+}
+
+glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face) {
+  const glm::uvec3 t = mesh.triangles[face];
+  const glm::dvec3 a(mesh.positions[t.x]), b(mesh.positions[t.y]), c(mesh.positions[t.z]);
+  return glm::cross(b - a, c - a);
+}
+
+std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,
+                                            const std::vector<glm::uvec3>& triangles) {
+  std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
+  for (const glm::uvec3& t : triangles) {
+    const glm::dvec3 a(positions[t.x]), b(positions[t.y]), c(positions[t.z]);
+    const glm::dvec3 n = glm::cross(b - a, c - a);
+    sum[t.x] += n;
+    sum[t.y] += n;
+    sum[t.z] += n;
+  }
+  std::vector<glm::vec3> normals(positions.size());
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double len = glm::length(sum[i]);
+    normals[i] = len > 0.0 && std::isfinite(len) ? glm::vec3(sum[i] / len) : glm::vec3(0, 0, 1);
+  }
+  return normals;
+}
+
+}  // namespace aplod

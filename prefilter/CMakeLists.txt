@@ -1,0 +1,3 @@
+aplod_library(prefilter
+  SOURCES color.cpp
+  DEPS glm::glm)

@@ -118,7 +118,7 @@ Mesh brushed(const GenOptions& o) {
   const double beta = surface::kCylinderHalfAngle, period = 1.0 / surface::kCylinders;
   const double radius = period / (2.0 * std::sin(beta));
   const double mean = radius * (beta / (2.0 * std::sin(beta)) - std::cos(beta) / 2.0);
-  const int s = std::max(8, o.resolution / cylinders);  // segments per arc
+  const int s = std::max(4, 2 * o.resolution / cylinders);  // segments per arc: 8 at resolution 256
   const int ny = o.resolution;
   for (int c = 0; c < cylinders; ++c) {
     const double centre = -0.5 + (c + 0.5) * period;
@@ -241,12 +241,13 @@ double gradientNoise(double x, double y, uint64_t seed) {
   return bottom + c * (top - bottom);
 }
 
-// Fractal Brownian motion: 5 octaves of gradient noise from 4 to 64 periods per unit,
+// Fractal Brownian motion: 4 octaves of gradient noise from 4 to 32 periods per unit (the
+// finest has 8 grid steps per period at resolution 256),
 // amplitude halving per octave, each octave shifted by a seeded offset.
 double fbm(double x, double y, uint64_t seed) {
   double sum = 0, amplitude = 1, frequency = 4;
   SplitMix64 offsets{seed};
-  for (int octave = 0; octave < 5; ++octave) {
+  for (int octave = 0; octave < 4; ++octave) {
     const double ox = 1000.0 * offsets.uniform(), oy = 1000.0 * offsets.uniform();
     sum += amplitude * gradientNoise(frequency * x + ox, frequency * y + oy, seed + octave);
     amplitude *= 0.5;
@@ -262,7 +263,8 @@ double fbm(double x, double y, uint64_t seed) {
 // Statistics (exact by construction, any seed): mean height 0 and peak-to-peak 0.1 over a
 // fixed 257 x 257 reference lattice (so that every resolution samples the same surface);
 // the green/brown split sits at the reference median height, so half of the (projected)
-// area is on each side of it to within the sampling.
+// area is on each side of it to within the sampling. Vertex normals are those of the
+// height field as sampled (central differences over one grid step).
 Mesh terrain(const GenOptions& o) {
   const uint64_t seed = o.seed;
   constexpr int kReference = 256;
@@ -283,8 +285,10 @@ Mesh terrain(const GenOptions& o) {
   const int n = o.resolution;
   b.grid(n, n, [&](int i, int j) {
     const double x = -0.5 + double(i) / n, y = -0.5 + double(j) / n, z = height(x, y);
-    // Normal of the continuous surface by central differences far below the mesh spacing.
-    constexpr double d = 1e-6;
+    // Central differences over one grid step: the normal of the surface as tessellated
+    // (at low resolutions the continuous surface's own normal would show detail that the
+    // geometry does not have).
+    const double d = 1.0 / n;
     const double dzdx = (height(x + d, y) - height(x - d, y)) / (2 * d);
     const double dzdy = (height(x, y + d) - height(x, y - d)) / (2 * d);
     const double t = std::clamp((z - median + band) / (2 * band), 0.0, 1.0);
@@ -302,7 +306,10 @@ Mesh terrain(const GenOptions& o) {
 // bump periods around every great circle. Tessellated as an equi-angular cube sphere with
 // resolution / 2 cells along each cube edge (12 (resolution / 2)^2 triangles), closed and
 // of genus 0. Normals are analytic: n ~ p - grad_s(r) / r.
-// Statistics for seed 1: see the test (gen_surfaces_test.cpp) which measures them.
+// Statistics (exact by construction, any seed): steepest flank 30 degrees; the bump
+// field's mean over the sphere is a (sin phase) 4 pi sin(24) / 24 per axis, so the mean
+// radius is 1 to within 0.2 a (a is about 0.013). Measured for seed 1 at resolution 256
+// (gen_surfaces_test.cpp): RMS slope 18.1 degrees over the vertices.
 Mesh bumpySphere(const GenOptions& o) {
   SplitMix64 rng{o.seed};
   // A uniformly random rotation (Shoemake 1992) and three phases.

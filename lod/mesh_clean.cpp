@@ -395,7 +395,8 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
     for (size_t i = 0; i < w.normals.size(); ++i) {
       const float len = glm::length(w.normals[i]);
       if (std::isfinite(len) && len > 1e-20f) {
-        w.normals[i] /= len;
+        // Unit normals as stored (|len - 1| ~ 1e-7) keep their bits.
+        if (std::abs(len - 1.0f) > 1e-6f) w.normals[i] /= len;
       } else {
         w.normals[i] = face_based[i];
         ++st.normals_repaired;

@@ -1,0 +1,35 @@
+include(GoogleTest)
+
+# aplod_test(NAME SOURCES... DEPS... [LABELS ...]): one GoogleTest binary, each test case
+# a ctest test. Tests find the repository (data/) and the aplod binary through these
+# definitions; the meshes outside the repository through APLOD_SHARED_DATA or ../shared/data.
+function(aplod_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE APLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" APLOD_BINARY="$<TARGET_FILE:aplod>")
+  aplod_apply_options(${name})
+  set(labels unit ${ARG_LABELS})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endfunction()
+
+aplod_test(prefilter_tests
+  SOURCES prefilter/color_test.cpp
+  DEPS aplod::prefilter)
+
+aplod_test(lod_tests
+  SOURCES
+    lod/gen_surfaces_test.cpp
+    lod/material_test.cpp
+    lod/mesh_clean_test.cpp
+    lod/mesh_io_test.cpp
+    lod/shared_meshes_test.cpp
+    lod/topology_test.cpp
+  DEPS aplod::lod OpenMeshCore)
+
+aplod_test(cli_tests
+  SOURCES cli/cli_test.cpp
+  DEPS aplod::lod nlohmann_json::nlohmann_json
+  LABELS cli)
+add_dependencies(cli_tests aplod)

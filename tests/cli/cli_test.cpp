@@ -1,0 +1,200 @@
+// The aplod command line, run as a user runs it: exit codes, messages, outputs.
+#include <sys/wait.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs `aplod ARGS` in `dir` with stdout and stderr captured.
+CliRun aplod(const std::string& args, const test::TempDir& dir) {
+  const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
+  const std::string command = "cd '" + dir.path().string() + "' && '" + std::string(APLOD_BINARY) + "' " + args + " >'" + out +
+                              "' 2>'" + err + "' </dev/null";
+  const int status = std::system(command.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::readAll(out);
+  r.err = test::readAll(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+size_t lines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
+
+TEST(Cli, HelpListsEveryCommand) {
+  test::TempDir dir;
+  const CliRun r = aplod("help", dir);
+  EXPECT_EQ(r.code, 0);
+  for (const char* command : {"build", "sweep", "view", "bench", "info", "gen", "demo", "help"})
+    EXPECT_THAT(r.out, HasSubstr("\n  " + std::string(command) + " ")) << command;
+  EXPECT_THAT(r.out, HasSubstr("--threads N"));
+  EXPECT_THAT(r.out, HasSubstr("--version"));
+}
+
+TEST(Cli, CommandHelpGivesDefaultsAndRanges) {
+  test::TempDir dir;
+  const CliRun r = aplod("help gen", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--resolution N"));
+  EXPECT_THAT(r.out, HasSubstr("default 256; 16-4096"));
+  EXPECT_THAT(r.out, HasSubstr("required"));
+  for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"}) EXPECT_THAT(r.out, HasSubstr(kind));
+  EXPECT_EQ(aplod("gen --help", dir).out, r.out);
+  const CliRun info = aplod("help info", dir);
+  EXPECT_THAT(info.out, HasSubstr("--roughness R"));
+  EXPECT_THAT(info.out, HasSubstr("default 0.3; 0.01-1"));
+}
+
+TEST(Cli, VersionPrintsTheVersion) {
+  test::TempDir dir;
+  const CliRun r = aplod("--version", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, StartsWith("aplod 0."));
+}
+
+struct UsageCase {
+  const char* args;
+  const char* message;
+};
+
+void PrintTo(const UsageCase& c, std::ostream* os) { *os << c.args; }
+
+class UsageErrors : public ::testing::TestWithParam<UsageCase> {};
+
+TEST_P(UsageErrors, ExitTwoWithTheUsageOnStderr) {
+  test::TempDir dir;
+  const CliRun r = aplod(GetParam().args, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_THAT(r.err, HasSubstr(GetParam().message));
+  EXPECT_THAT(r.err, HasSubstr("usage: aplod"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, UsageErrors,
+    ::testing::Values(UsageCase{"", "no command given"}, UsageCase{"frobnicate", "unknown command 'frobnicate'"},
+                      UsageCase{"help frobnicate", "unknown command 'frobnicate'"},
+                      UsageCase{"gen plane -o p.ply --frob 3", "unknown option '--frob'"},
+                      UsageCase{"gen plane -o p.ply --resolution", "--resolution needs a value"},
+                      UsageCase{"gen plane -o p.ply --resolution 8", "--resolution 8 is outside 16 to 4096"},
+                      UsageCase{"gen plane -o p.ply --resolution=ten", "--resolution expects an integer"},
+                      UsageCase{"gen plane", "--output is required"}, UsageCase{"gen -o p.ply", "missing KIND"},
+                      UsageCase{"gen cube -o p.ply", "unknown kind 'cube'"},
+                      UsageCase{"gen plane extra -o p.ply", "unexpected argument 'extra'"},
+                      UsageCase{"info m.ply --roughness 2", "--roughness 2 is outside 0.01 to 1"},
+                      UsageCase{"info m.ply --base-color 1,2", "three comma-separated numbers"},
+                      UsageCase{"info m.ply --threads 0", "--threads 0 is outside 1 to 4096"},
+                      UsageCase{"info m.ply --help=yes", "--help takes no value"}));
+
+TEST(Cli, FlagValuesAcceptBothSpellings) {
+  test::TempDir dir;
+  const CliRun a = aplod("gen plane -o a.ply --resolution 16", dir), b = aplod("gen plane --output=b.ply --resolution=16", dir);
+  EXPECT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(test::readAll(dir.file("a.ply")), test::readAll(dir.file("b.ply")));
+}
+
+TEST(Cli, GenEndsWithOneSummaryLine) {
+  test::TempDir dir;
+  const CliRun r = aplod("gen v-grooves -o g.ply --resolution 64 --threads 1", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(lines(r.out), 1u);
+  EXPECT_THAT(r.out, StartsWith("gen: v-grooves, 8,192 triangles"));
+  EXPECT_EQ(r.err, "");  // not a terminal: no progress line
+  EXPECT_TRUE(std::filesystem::exists(dir.file("g.ply")));
+}
+
+TEST(Cli, CommandsOfLaterVersionsSaySo) {
+  test::TempDir dir;
+  for (const char* command : {"build mesh.ply -o a.aplod", "sweep a.aplod", "view a.aplod", "bench"}) {
+    const CliRun r = aplod(command, dir);
+    EXPECT_EQ(r.code, 1) << command;
+    EXPECT_THAT(r.err, HasSubstr("not available yet")) << command;
+    EXPECT_EQ(lines(r.err), 1u) << command;
+  }
+}
+
+TEST(Cli, InfoReportsAMeshAndWritesJson) {
+  test::TempDir dir;
+  const std::string mesh = (test::dataDir() / "cgal/eight.off").string();
+  const CliRun r = aplod("info '" + mesh + "' --roughness 0.5 --json info.json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("vertices    315"));
+  EXPECT_THAT(r.out, HasSubstr("genus 2"));
+  const std::string last = r.out.substr(r.out.rfind('\n', r.out.size() - 2) + 1);
+  EXPECT_THAT(last, StartsWith("info: " + mesh + ": 315 vertices, 634 triangles, 1 component, closed, genus 2"));
+  const nlohmann::json j = nlohmann::json::parse(test::readAll(dir.file("info.json")));
+  EXPECT_EQ(j["triangles"], 634);
+  EXPECT_EQ(j["topology"]["genus"], std::vector<int>{2});
+  EXPECT_EQ(j["topology"]["closed"], true);
+  EXPECT_FLOAT_EQ(j["material"]["roughness"].get<float>(), 0.5f);
+}
+
+TEST(Cli, MaterialFileAndFlags) {
+  test::TempDir dir;
+  dir.write("m.json", R"({"roughness": 0.2, "metallic": 1, "base_color": [0.9, 0.5, 0.1]})");
+  const std::string mesh = "'" + (test::dataDir() / "cgal/tetrahedron.off").string() + "'";
+  ASSERT_EQ(aplod("info " + mesh + " --material m.json --metallic 0.25 --json j.json", dir).code, 0);
+  const nlohmann::json j = nlohmann::json::parse(test::readAll(dir.file("j.json")));
+  EXPECT_FLOAT_EQ(j["material"]["roughness"].get<float>(), 0.2f);  // from the file
+  EXPECT_FLOAT_EQ(j["material"]["metallic"].get<float>(), 0.25f);  // the flag wins
+  EXPECT_FLOAT_EQ(j["material"]["base_color"][2].get<float>(), 0.1f);
+  dir.write("bad.json", R"({"roughness": 7})");
+  const CliRun bad = aplod("info " + mesh + " --material bad.json", dir);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("bad.json: roughness must be in [0.01, 1]"));
+}
+
+// Every malformed input: exit 1, one line on stderr naming the file, nothing on stdout,
+// no output file.
+TEST(Cli, BadInputGivesOneLineAndWritesNothing) {
+  test::TempDir dir;
+  dir.write("empty.obj", "");
+  dir.write("nan.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\nnan 1 0\n0 1 0\n3 0 1 2\n");
+  dir.write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  std::filesystem::create_directory(dir.path() / "folder.off");
+  for (const char* file : {"empty.obj", "nan.ply", "range.obj", "folder.off", "missing.stl"}) {
+    const CliRun r = aplod(std::string("info ") + file + " --json out.json", dir);
+    EXPECT_EQ(r.code, 1) << file;
+    EXPECT_EQ(r.out, "") << file;
+    EXPECT_EQ(lines(r.err), 1u) << file << ": " << r.err;
+    EXPECT_THAT(r.err, StartsWith(std::string("aplod info: ") + file + ": ")) << file;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("out.json"))) << file;
+  }
+}
+
+TEST(Cli, GenRefusesAnUnwritablePathAndLeavesNothing) {
+  test::TempDir dir;
+  const CliRun r = aplod("gen plane -o no/such/dir/p.ply --resolution 16", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("no/such/dir/p.ply"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
+}
+
+TEST(Cli, DemoRunsAndSaysWhatItDid) {
+  test::TempDir dir;
+  const CliRun r = aplod("demo --out d --resolution 16", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 6 bundled meshes loaded, 0 problems"));
+  EXPECT_THAT(r.out, HasSubstr("not built yet"));
+  for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "d" / (std::string(kind) + ".ply"))) << kind;
+}
+
+}  // namespace
+}  // namespace aplod

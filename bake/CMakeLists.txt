@@ -1,0 +1,3 @@
+aplod_library(bake
+  SOURCES ray_scene.cpp
+  DEPS aplod::lod embree)

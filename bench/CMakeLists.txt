@@ -1,0 +1,6 @@
+# Benchmarks are built, not run by ctest: speed is measured here, never by timed tests.
+add_executable(mesh_io_bench mesh_io_bench.cpp)
+target_link_libraries(mesh_io_bench PRIVATE aplod::lod OpenMeshCore benchmark::benchmark)
+aplod_apply_options(mesh_io_bench)
+# GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
+target_compile_options(mesh_io_bench PRIVATE -Wno-maybe-uninitialized)

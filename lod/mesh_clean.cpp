@@ -390,18 +390,17 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
   orientConsistently(w, st);
   removeUnreferenced(w, st);
 
-  if (!w.normals.empty()) {
-    const std::vector<glm::vec3> face_based = computeVertexNormals(w.positions, w.tris);
-    for (size_t i = 0; i < w.normals.size(); ++i) {
-      const float len = glm::length(w.normals[i]);
-      if (std::isfinite(len) && len > 1e-20f) {
-        // Unit normals as stored (|len - 1| ~ 1e-7) keep their bits.
-        if (std::abs(len - 1.0f) > 1e-6f) w.normals[i] /= len;
-      } else {
-        w.normals[i] = face_based[i];
-        ++st.normals_repaired;
-      }
+  std::vector<glm::vec3> face_based;  // computed only if some normal needs it
+  for (size_t i = 0; i < w.normals.size(); ++i) {
+    const float len = glm::length(w.normals[i]);
+    if (std::isfinite(len) && len > 1e-20f) {
+      // Unit normals as stored (|len - 1| ~ 1e-7) keep their bits.
+      if (std::abs(len - 1.0f) > 1e-6f) w.normals[i] /= len;
+      continue;
     }
+    if (face_based.empty()) face_based = computeVertexNormals(w.positions, w.tris);
+    w.normals[i] = face_based[i];
+    ++st.normals_repaired;
   }
 
   Mesh mesh;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstring>
 #include <numeric>
-#include <unordered_map>
 
 namespace aplod {
 
@@ -16,27 +15,29 @@ uint32_t floatKey(float value) {
 
 std::vector<uint32_t> groupEqualKeys(const std::vector<uint32_t>& keys, size_t words, size_t* group_count) {
   const size_t n = words ? keys.size() / words : 0;
-  std::vector<uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  auto less = [&](uint32_t a, uint32_t b) {
-    const int c = std::memcmp(&keys[a * words], &keys[b * words], words * 4);
-    return c != 0 ? c < 0 : a < b;
-  };
-  auto equal = [&](uint32_t a, uint32_t b) { return std::memcmp(&keys[a * words], &keys[b * words], words * 4) == 0; };
-  std::sort(order.begin(), order.end(), less);
-  // Each sorted run of equal keys starts with its smallest item: the group's first appearance.
-  std::vector<uint32_t> first(n);
-  for (size_t i = 0; i < n;) {
-    size_t j = i;
-    while (j < n && equal(order[j], order[i])) first[order[j++]] = order[i];
-    i = j;
-  }
-  std::vector<uint32_t> id(n), id_of_first(n, UINT32_MAX);
+  // Open addressing on a hash of the key words; ids are handed out in item order, so the
+  // result does not depend on the hash.
+  size_t capacity = 16;
+  while (capacity < 2 * n) capacity *= 2;
+  std::vector<uint32_t> slot_item(capacity, UINT32_MAX);
+  std::vector<uint32_t> id(n);
   uint32_t next = 0;
   for (size_t i = 0; i < n; ++i) {
-    uint32_t& g = id_of_first[first[i]];
-    if (g == UINT32_MAX) g = next++;
-    id[i] = g;
+    const uint32_t* key = &keys[i * words];
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (size_t w = 0; w < words; ++w) h = (h ^ key[w]) * 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
+    for (size_t slot = h & (capacity - 1);; slot = (slot + 1) & (capacity - 1)) {
+      const uint32_t item = slot_item[slot];
+      if (item == UINT32_MAX) {
+        slot_item[slot] = static_cast<uint32_t>(i);
+        id[i] = next++;
+        break;
+      }
+      if (std::memcmp(&keys[size_t(item) * words], key, words * 4) == 0) {
+        id[i] = id[item];
+        break;
+      }
+    }
   }
   if (group_count) *group_count = next;
   return id;
@@ -52,32 +53,40 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, siz
 EdgeGraph buildEdgeGraph(const std::vector<glm::uvec3>& triangles, const std::vector<uint32_t>* vertex_map) {
   EdgeGraph g;
   const size_t corners = 3 * triangles.size();
-  struct Slot {
-    uint32_t a, b, corner;
-  };
-  std::vector<Slot> slots(corners);
-  for (size_t f = 0; f < triangles.size(); ++f) {
+  std::vector<glm::uvec2> ends(corners);  // (smaller, larger) vertex of each corner's edge slot
+  uint32_t vertex_count = 0;
+  for (size_t f = 0; f < triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) {
       uint32_t a = triangles[f][k], b = triangles[f][(k + 1) % 3];
       if (vertex_map) a = (*vertex_map)[a], b = (*vertex_map)[b];
-      if (a > b) std::swap(a, b);
-      slots[3 * f + k] = {a, b, static_cast<uint32_t>(3 * f + k)};
+      ends[3 * f + k] = glm::uvec2(std::min(a, b), std::max(a, b));
+      vertex_count = std::max(vertex_count, std::max(a, b) + 1);
     }
-  }
-  std::sort(slots.begin(), slots.end(), [](const Slot& x, const Slot& y) {
-    return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.corner < y.corner;
-  });
+  // Bucket the slots by their smaller vertex (counting sort), then order each small bucket
+  // by the larger vertex and the slot: edges come out sorted, in linear time.
+  std::vector<uint32_t> bucket(vertex_count + 1, 0), slots(corners);
+  for (const glm::uvec2& e : ends) ++bucket[e.x + 1];
+  for (uint32_t v = 0; v < vertex_count; ++v) bucket[v + 1] += bucket[v];
+  std::vector<uint32_t> fill(bucket.begin(), bucket.end() - 1);
+  for (uint32_t c = 0; c < corners; ++c) slots[fill[ends[c].x]++] = c;
   g.corner_edge.resize(corners);
   g.edge_corners.resize(corners);
-  g.edge_start.push_back(0);
-  for (size_t i = 0; i < corners; ++i) {
-    if (i > 0 && (slots[i].a != slots[i - 1].a || slots[i].b != slots[i - 1].b)) g.edge_start.push_back(static_cast<uint32_t>(i));
-    if (i == 0 || g.edge_vertices.size() < g.edge_start.size()) g.edge_vertices.emplace_back(slots[i].a, slots[i].b);
-    g.edge_corners[i] = slots[i].corner;
-    g.corner_edge[slots[i].corner] = static_cast<uint32_t>(g.edge_vertices.size() - 1);
+  g.edge_start.reserve(corners / 2 + 2);
+  g.edge_vertices.reserve(corners / 2 + 1);
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    auto first = slots.begin() + bucket[v], last = slots.begin() + bucket[v + 1];
+    std::sort(first, last, [&](uint32_t x, uint32_t y) { return ends[x].y != ends[y].y ? ends[x].y < ends[y].y : x < y; });
+    for (auto it = first; it != last; ++it) {
+      const size_t i = static_cast<size_t>(it - slots.begin());
+      if (it == first || ends[*it].y != ends[*(it - 1)].y) {
+        g.edge_start.push_back(static_cast<uint32_t>(i));
+        g.edge_vertices.push_back(ends[*it]);
+      }
+      g.edge_corners[i] = *it;
+      g.corner_edge[*it] = static_cast<uint32_t>(g.edge_vertices.size() - 1);
+    }
   }
   g.edge_start.push_back(static_cast<uint32_t>(corners));
-  if (corners == 0) g.edge_start = {0};
   return g;
 }
 
@@ -95,14 +104,24 @@ std::vector<uint32_t> cornerFans(const std::vector<glm::uvec3>& triangles, const
   for (uint32_t c = 0; c < corners; ++c) around[fill[vertexOf(c)]++] = c;
 
   std::vector<uint32_t> fan(corners, 0);
-  std::unordered_map<uint32_t, uint32_t> local;  // face -> its place around the vertex
-  std::unordered_map<uint32_t, uint32_t> fan_of_root;
-  for (size_t v = 0; v < vertex_count; ++v) {
+  // Per vertex: the place of each face in the vertex's list (valid where stamped with the
+  // vertex), a union-find over those places, and the fan number of each root.
+  std::vector<uint32_t> local(triangles.size()), stamp(triangles.size(), UINT32_MAX);
+  std::vector<uint32_t> parent, fan_of_root;
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (uint32_t v = 0; v < vertex_count; ++v) {
     const uint32_t begin = start[v], count = start[v + 1] - begin;
     if (count < 2) continue;
-    local.clear();
-    for (uint32_t i = 0; i < count; ++i) local[around[begin + i] / 3] = i;
-    DisjointSets sets(count);
+    parent.resize(count);
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t f = around[begin + i] / 3;
+      local[f] = i;
+      stamp[f] = v;
+      parent[i] = i;
+    }
     for (uint32_t i = 0; i < count; ++i) {
       const uint32_t c = around[begin + i], f = c / 3, k = c % 3;
       // The two edge slots of face f that contain the vertex: k (to the next corner) and
@@ -111,14 +130,18 @@ std::vector<uint32_t> cornerFans(const std::vector<glm::uvec3>& triangles, const
         const uint32_t e = graph.corner_edge[slot];
         if (graph.faceCount(e) != 2) continue;
         const uint32_t a = graph.edge_corners[graph.edge_start[e]], b = graph.edge_corners[graph.edge_start[e] + 1];
-        const auto it = local.find((a == slot ? b : a) / 3);
-        if (it != local.end()) sets.unite(i, it->second);
+        const uint32_t other = (a == slot ? b : a) / 3;
+        if (stamp[other] != v) continue;
+        const uint32_t ra = find(i), rb = find(local[other]);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
       }
     }
-    fan_of_root.clear();
+    fan_of_root.assign(count, UINT32_MAX);
+    uint32_t fans = 0;
     for (uint32_t i = 0; i < count; ++i) {
-      const auto [it, inserted] = fan_of_root.try_emplace(sets.find(i), static_cast<uint32_t>(fan_of_root.size()));
-      fan[around[begin + i]] = it->second;
+      uint32_t& number = fan_of_root[find(i)];
+      if (number == UINT32_MAX) number = fans++;
+      fan[around[begin + i]] = number;
     }
   }
   return fan;

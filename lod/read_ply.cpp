@@ -252,11 +252,13 @@ Result<RawMesh> readPly(const std::string& path, std::string_view bytes, const P
       polygon.clear();
       texcoords.clear();
       for (const Property& p : e.properties) {
-        const std::string truncated = "truncated or malformed at " + e.name + " " + std::to_string(i) + " of " +
-                                      std::to_string(e.count) + " (property '" + p.name + "')";
+        auto truncated = [&] {
+          return "truncated or malformed at " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
+                 " (property '" + p.name + "')";
+        };
         if (!p.is_list) {
           double value;
-          if (!body.read(p.type, value)) return fileError(path, truncated);
+          if (!body.read(p.type, value)) return fileError(path, truncated());
           if (p.role != Role::None) v[static_cast<int>(p.role)] = value;
           if (p.role == Role::R) color_scale.x = colorScale(p.type);
           if (p.role == Role::G) color_scale.y = colorScale(p.type);
@@ -264,14 +266,14 @@ Result<RawMesh> readPly(const std::string& path, std::string_view bytes, const P
           continue;
         }
         double count;
-        if (!body.read(p.count_type, count)) return fileError(path, truncated);
+        if (!body.read(p.count_type, count)) return fileError(path, truncated());
         if (!(count >= 0) || count != static_cast<double>(static_cast<uint64_t>(count)) ||
             count * (format == Format::Ascii ? 2 : typeSize(p.type)) > static_cast<double>(body.bytesLeft()) + 1)
-          return fileError(path, truncated);
+          return fileError(path, truncated());
         const size_t n = static_cast<size_t>(count);
         for (size_t k = 0; k < n; ++k) {
           double item;
-          if (!body.read(p.type, item)) return fileError(path, truncated);
+          if (!body.read(p.type, item)) return fileError(path, truncated());
           if (p.role == Role::VertexIndices) {
             if (is_strips && item == -1) {
               polygon.push_back(UINT32_MAX);

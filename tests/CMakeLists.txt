@@ -28,6 +28,19 @@ aplod_test(lod_tests
     lod/topology_test.cpp
   DEPS aplod::lod OpenMeshCore)
 
+aplod_test(bake_tests
+  SOURCES bake/ray_scene_test.cpp
+  DEPS aplod::bake)
+
+aplod_test(verify_tests
+  SOURCES verify/image_metrics_test.cpp
+  DEPS aplod::verify)
+
+aplod_test(viewer_tests
+  SOURCES viewer/gl_context_test.cpp
+  DEPS aplod::viewer GLEW::GLEW OpenGL::OpenGL
+  LABELS gl)
+
 aplod_test(cli_tests
   SOURCES cli/cli_test.cpp
   DEPS aplod::lod nlohmann_json::nlohmann_json

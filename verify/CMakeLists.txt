@@ -1,0 +1,3 @@
+aplod_library(verify
+  SOURCES image_metrics.cpp
+  DEPS glm::glm)

@@ -1,0 +1,77 @@
+// Embree 3 ray queries against one triangle mesh: the fine mesh for the bake and the
+// reference renderer, a coarse LOD for the LOD renderer's shadow rays.
+//
+// Based on: Wald et al. Embree: a kernel framework for efficient CPU ray tracing. 2014.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <embree3/rtcore.h>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "lod/mesh.h"
+#include "lod/result.h"
+
+namespace aplod {
+
+// The process's Embree device. Create one per process: its thread count ("threads=N")
+// caps the whole process's TBB while it lives. Errors Embree reports through its callback
+// (installed right after creation) are kept for messages and counted.
+class EmbreeDevice {
+ public:
+  static Result<std::shared_ptr<EmbreeDevice>> create(int threads);
+  ~EmbreeDevice();
+  EmbreeDevice(const EmbreeDevice&) = delete;
+  EmbreeDevice& operator=(const EmbreeDevice&) = delete;
+
+  RTCDevice handle() const { return device_; }
+  int threads() const { return threads_; }
+  size_t errorCount() const { return errors_; }
+  std::string lastError() const;
+
+ private:
+  EmbreeDevice() = default;
+  static void onError(void* self, RTCError code, const char* message);
+
+  RTCDevice device_ = nullptr;
+  int threads_ = 0;
+  std::atomic<size_t> errors_{0};
+  mutable std::mutex mutex_;
+  std::string last_error_;
+};
+
+struct RayHit {
+  float t = 0;          // distance along the (unit or not) direction
+  uint32_t face = 0;    // triangle index in the mesh
+  glm::vec2 uv{0.0f};   // barycentrics: p = (1 - u - v) a + u b + v c
+  glm::vec3 geometric_normal{0.0f};  // unnormalized, (b - a) x (c - a)
+};
+
+// A committed scene of one mesh, with Embree's robust traversal: rays through shared edges
+// do not slip between triangles. Rays aimed exactly at a vertex can (a known Embree 3
+// limitation, about 1% of such rays on a smooth mesh), so samplers jitter their rays.
+// Safe to query from many threads.
+class RayScene {
+ public:
+  static Result<RayScene> build(std::shared_ptr<EmbreeDevice> device, const Mesh& mesh);
+  RayScene(RayScene&& other) noexcept;
+  RayScene& operator=(RayScene&& other) noexcept;
+  ~RayScene();
+
+  // The nearest hit with t in [t_near, t_far], or none.
+  std::optional<RayHit> intersect(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
+  // Whether anything lies along the ray with t in [t_near, t_far].
+  bool occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
+
+ private:
+  RayScene() = default;
+  std::shared_ptr<EmbreeDevice> device_;
+  RTCScene scene_ = nullptr;
+};
+
+}  // namespace aplod

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Sets aplod up on Debian 12 and runs one thing with it:
+#   scripts/setup.sh demo   install what is missing, build (Release), run `aplod demo`
+#   scripts/setup.sh test   install what is missing, build (Release), run every test (ctest)
+#   scripts/setup.sh        install what is missing and build
+# The packages are those of scripts/packages.txt, installed with apt-get (through sudo when
+# not root) only when missing. A second run reuses build/ (and ccache, which is one of the
+# packages), so it only rebuilds what changed. APLOD_BUILD_DIR and APLOD_JOBS override the
+# build folder and the parallelism (default: all cores).
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${APLOD_BUILD_DIR:-$root/build}
+jobs=${APLOD_JOBS:-$(nproc)}
+what=${1:-build}
+case "$what" in
+  demo|test|build) ;;
+  *) echo "usage: scripts/setup.sh [demo|test|build]" >&2; exit 2 ;;
+esac
+
+missing=()
+while read -r package; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+done < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "$root/scripts/packages.txt")
+if ((${#missing[@]})); then
+  sudo=()
+  if [[ $(id -u) -ne 0 ]]; then sudo=(sudo); fi
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  "${sudo[@]}" apt-get update -qq
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"
+
+case "$what" in
+  demo) cd "$root" && exec "$build/cli/aplod" demo ;;
+  test) exec ctest --test-dir "$build" --output-on-failure -j "$jobs" ;;
+esac

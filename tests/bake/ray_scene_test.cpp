@@ -1,0 +1,117 @@
+#include "bake/ray_scene.h"
+
+#include <limits>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "lod/gen_surfaces.h"
+
+namespace aplod {
+namespace {
+
+std::shared_ptr<EmbreeDevice> device() {
+  static auto d = EmbreeDevice::create(2);
+  EXPECT_TRUE(d) << (d ? "" : d.error().message);
+  return d.value();
+}
+
+// Moeller-Trumbore in double: the oracle for the nearest hit.
+std::optional<double> hitDistance(glm::dvec3 o, glm::dvec3 d, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+  const glm::dvec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
+  const double det = glm::dot(e1, p);
+  if (std::abs(det) < 1e-300) return std::nullopt;
+  const glm::dvec3 s = o - a;
+  const double u = glm::dot(s, p) / det;
+  const glm::dvec3 q = glm::cross(s, e1);
+  const double v = glm::dot(d, q) / det;
+  if (u < 0 || v < 0 || u + v > 1) return std::nullopt;
+  const double t = glm::dot(e2, q) / det;
+  return t > 0 ? std::optional<double>(t) : std::nullopt;
+}
+
+TEST(RayScene, NearestHitAgreesWithBruteForce) {
+  GenOptions options;
+  options.resolution = 16;
+  const Mesh m = generateSurface(SurfaceKind::BumpySphere, options);
+  auto scene = RayScene::build(device(), m);
+  ASSERT_TRUE(scene) << scene.error().message;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int hits = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const glm::dvec3 origin = 3.0 * glm::dvec3(u(rng), u(rng), u(rng));
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)) * 0.5 - origin);
+    double best = std::numeric_limits<double>::infinity();
+    uint32_t best_face = 0;
+    for (uint32_t f = 0; f < m.triangleCount(); ++f) {
+      const auto t = hitDistance(origin, dir, m.positions[m.triangles[f].x], m.positions[m.triangles[f].y], m.positions[m.triangles[f].z]);
+      if (t && *t < best) best = *t, best_face = f;
+    }
+    const auto hit = scene.value().intersect(glm::vec3(origin), glm::vec3(dir), 0.0f, 100.0f);
+    ASSERT_EQ(hit.has_value(), std::isfinite(best)) << "ray " << i;
+    if (!hit) continue;
+    ++hits;
+    EXPECT_NEAR(hit->t, best, 1e-4 * best) << "ray " << i;  // float traversal against double
+    // Same face, unless two faces are within rounding of each other along the ray.
+    if (hit->face != best_face) {
+      const glm::uvec3 t = m.triangles[hit->face];
+      const auto other = hitDistance(origin, dir, m.positions[t.x], m.positions[t.y], m.positions[t.z]);
+      ASSERT_TRUE(other);
+      EXPECT_NEAR(*other, best, 1e-5 * best);
+    }
+    // The barycentrics reconstruct the hit point.
+    const glm::uvec3 t = m.triangles[hit->face];
+    const glm::vec3 p = (1 - hit->uv.x - hit->uv.y) * m.positions[t.x] + hit->uv.x * m.positions[t.y] + hit->uv.y * m.positions[t.z];
+    EXPECT_LT(glm::length(p - glm::vec3(origin + double(hit->t) * dir)), 1e-4f);
+    EXPECT_TRUE(scene.value().occluded(glm::vec3(origin), glm::vec3(dir), 0.0f, hit->t * 1.001f));
+    EXPECT_FALSE(scene.value().occluded(glm::vec3(origin), glm::vec3(dir), 0.0f, hit->t * 0.999f));
+  }
+  EXPECT_GT(hits, 1000);  // most rays aim at the sphere
+}
+
+// Rays from the centre through every edge midpoint and vertex of a closed mesh that every
+// face turns away from (star-shaped about the origin). Robust traversal keeps shared edges
+// watertight; exactly at vertices Embree 3 leaves tiny cracks (RenderKit/embree issues 174,
+// 181, 387), so callers jitter their samples rather than aim at vertices. This measures both.
+TEST(RayScene, RaysThroughEdgesDoNotLeakAndVertexCracksAreRare) {
+  GenOptions options;
+  options.resolution = 128;
+  const Mesh m = generateSurface(SurfaceKind::BumpySphere, options);
+  for (size_t f = 0; f < m.triangleCount(); ++f)
+    ASSERT_GT(glm::dot(faceNormalTimes2Area(m, f), glm::dvec3(m.positions[m.triangles[f].x])), 0) << "not star-shaped at " << f;
+  auto scene = RayScene::build(device(), m);
+  ASSERT_TRUE(scene);
+  int edge_misses = 0, vertex_misses = 0;
+  for (const glm::uvec3& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 mid = 0.5f * (m.positions[t[k]] + m.positions[t[(k + 1) % 3]]);
+      edge_misses += !scene.value().intersect(glm::vec3(0), glm::normalize(mid), 0, 10).has_value();
+    }
+  for (const glm::vec3& p : m.positions) vertex_misses += !scene.value().intersect(glm::vec3(0), glm::normalize(p), 0, 10).has_value();
+  EXPECT_EQ(edge_misses, 0);
+  // Measured: 186 of 24,578 vertices (0.8%) on Debian's Embree 3.13.5; a regression in
+  // robust mode (or the flag missing) misses far more, and edges too.
+  EXPECT_LT(vertex_misses, 0.02 * m.vertexCount());
+  RecordProperty("vertex_misses", vertex_misses);
+}
+
+TEST(RayScene, EmptyMeshIsAnError) {
+  auto scene = RayScene::build(device(), Mesh{});
+  ASSERT_FALSE(scene);
+  EXPECT_THAT(scene.error().message, ::testing::HasSubstr("at least one triangle"));
+}
+
+TEST(EmbreeDevice, ReportsErrorsThroughItsCallback) {
+  const size_t before = device()->errorCount();
+  RTCGeometry bad = rtcNewGeometry(device()->handle(), static_cast<RTCGeometryType>(999));
+  EXPECT_EQ(bad, nullptr);
+  EXPECT_EQ(device()->errorCount(), before + 1);
+  EXPECT_THAT(device()->lastError(), ::testing::StartsWith("Embree: "));
+  EXPECT_THAT(device()->lastError(), ::testing::HasSubstr("invalid geometry type"));
+}
+
+}  // namespace
+}  // namespace aplod

@@ -1,0 +1,49 @@
+// Error between a reference render and an LOD render of the same view (DESIGN section 7):
+// the figures of every sweep.csv row.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace aplod {
+
+// A linear HDR render: per pixel the box-filtered radiance, with the background counting
+// as black (so silhouette pixels hold coverage x radiance), and the covered fraction.
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<glm::vec3> rgb;     // width * height, row-major
+  std::vector<float> coverage;    // width * height, in [0, 1]
+
+  Image() = default;
+  Image(int w, int h) : width(w), height(h), rgb(size_t(w) * h, glm::vec3(0.0f)), coverage(size_t(w) * h, 0.0f) {}
+  size_t pixelCount() const { return rgb.size(); }
+};
+
+// A pixel is interior when both images cover it fully, silhouette when either covers it
+// at all but it is not interior.
+inline constexpr float kFullCoverage = 1.0f - 1e-6f;
+
+struct ImageMetrics {
+  size_t interior_pixels = 0;
+  size_t silhouette_pixels = 0;
+  double mean_reference = 0;       // mean reference value over interior pixels and channels
+  double rel_rmse_interior = 0;    // RMSE / mean reference value, over interior pixels and channels
+  double rel_rmse_silhouette = 0;  // the same over silhouette pixels
+  double max_abs = 0;              // largest |test - reference| over every covered pixel and channel
+  double bias = 0;                 // mean of (test - reference) over interior pixels and channels
+};
+
+// Both images must have the same size. A region with no pixels, or whose reference mean
+// is 0, gets a relative RMSE of 0 (and its pixel count says so): never NaN.
+ImageMetrics compareImages(const Image& reference, const Image& test);
+
+// The noise floor of a Monte Carlo reference from two renders with independent halves of
+// its samples: the relative RMSE between them over pixels both cover fully, divided by
+// sqrt 2, which is the relative RMSE of one half-sample render against the true image.
+// (The full render, averaging both, is sqrt 2 better still: the floor is conservative.)
+double noiseFloor(const Image& half_a, const Image& half_b);
+
+}  // namespace aplod

@@ -14,5 +14,5 @@ aplod_library(lod
     text_scan.cpp
     texture.cpp
     topology.cpp
-  DEPS aplod::prefilter glm::glm
+  DEPS aplod::prefilter glm::glm TBB::tbb
   PRIVATE_DEPS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)

@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <tbb/parallel_for.h>
 
 namespace aplod {
 
@@ -70,7 +71,10 @@ const glm::dvec3 kUp(0, 0, 1);
 Mesh plane(const GenOptions& o) {
   Builder b;
   const int n = o.resolution;
-  b.grid(n, n, [&](int i, int j) { b.add({-0.5 + double(i) / n, -0.5 + double(j) / n, 0.0}, kUp, kGrey); });
+  b.grid(n, n, [&](int i, int j) {
+    b.add({-0.5 + double(i) / n, -0.5 + double(j) / n, 0.0}, kUp, kGrey);
+    if (i == n) reportProgress(o.progress, double(j + 1) / (n + 1));
+  });
   return std::move(b.mesh);
 }
 
@@ -269,31 +273,36 @@ Mesh terrain(const GenOptions& o) {
   const uint64_t seed = o.seed;
   constexpr int kReference = 256;
   std::vector<double> reference;
-  reference.reserve((kReference + 1) * (kReference + 1));
-  for (int j = 0; j <= kReference; ++j)
-    for (int i = 0; i <= kReference; ++i) reference.push_back(fbm(-0.5 + double(i) / kReference, -0.5 + double(j) / kReference, seed));
+  reference.resize((kReference + 1) * (kReference + 1));
+  tbb::parallel_for(0, kReference + 1, [&](int j) {
+    for (int i = 0; i <= kReference; ++i)
+      reference[size_t(j) * (kReference + 1) + i] = fbm(-0.5 + double(i) / kReference, -0.5 + double(j) / kReference, seed);
+  });
   double lo = reference[0], hi = reference[0], sum = 0;
   for (double z : reference) lo = std::min(lo, z), hi = std::max(hi, z), sum += z;
   const double mean = sum / reference.size(), scale = surface::kTerrainRelief / (hi - lo);
   std::nth_element(reference.begin(), reference.begin() + reference.size() / 2, reference.end());
   const double median = (reference[reference.size() / 2] - mean) * scale;
   const double band = 0.1 * surface::kTerrainRelief;
-  auto height = [&](double x, double y) { return (fbm(x, y, seed) - mean) * scale; };
   const glm::dvec3 green(0.12, 0.30, 0.06), brown(0.28, 0.17, 0.08);
 
+  // Heights on the grid plus a one-step border (for the normals), rows in parallel.
+  const int n = o.resolution, side = n + 3;
+  std::vector<double> z(size_t(side) * side);
+  tbb::parallel_for(0, side, [&](int j) {
+    for (int i = 0; i < side; ++i)
+      z[size_t(j) * side + i] = (fbm(-0.5 + double(i - 1) / n, -0.5 + double(j - 1) / n, seed) - mean) * scale;
+  });
+  auto at = [&](int i, int j) { return z[size_t(j + 1) * side + (i + 1)]; };
   Builder b;
-  const int n = o.resolution;
   b.grid(n, n, [&](int i, int j) {
-    const double x = -0.5 + double(i) / n, y = -0.5 + double(j) / n, z = height(x, y);
     // Central differences over one grid step: the normal of the surface as tessellated
     // (at low resolutions the continuous surface's own normal would show detail that the
     // geometry does not have).
-    const double d = 1.0 / n;
-    const double dzdx = (height(x + d, y) - height(x - d, y)) / (2 * d);
-    const double dzdy = (height(x, y + d) - height(x, y - d)) / (2 * d);
-    const double t = std::clamp((z - median + band) / (2 * band), 0.0, 1.0);
+    const double dzdx = (at(i + 1, j) - at(i - 1, j)) * n / 2, dzdy = (at(i, j + 1) - at(i, j - 1)) * n / 2;
+    const double t = std::clamp((at(i, j) - median + band) / (2 * band), 0.0, 1.0);
     const double w = t * t * (3 - 2 * t);
-    b.add({x, y, z}, {-dzdx, -dzdy, 1.0}, (1 - w) * brown + w * green);
+    b.add({-0.5 + double(i) / n, -0.5 + double(j) / n, at(i, j)}, {-dzdx, -dzdy, 1.0}, (1 - w) * brown + w * green);
     if (i == n) reportProgress(o.progress, double(j + 1) / (n + 1));
   });
   return std::move(b.mesh);

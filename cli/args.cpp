@@ -16,13 +16,7 @@ const OptionSpec* findOption(const std::vector<OptionSpec>& options, std::string
 }
 
 std::string rangeMessage(const OptionSpec& o) {
-  auto num = [](double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-    return s;
-  };
-  return num(o.min) + " to " + num(o.max);
+  return numberText(o.min) + " to " + numberText(o.max);
 }
 
 bool parseVec3(std::string_view text, glm::vec3& v) {

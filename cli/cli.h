@@ -110,6 +110,8 @@ std::string withCommas(unsigned long long n);
 std::string bytesText(unsigned long long bytes);
 std::string secondsText(double seconds);
 std::string fixed(double value, int digits);
+// The shortest of "0.01", "4096", "0.5": no trailing zeros.
+std::string numberText(double value);
 std::string vec3Text(glm::vec3 v, int digits = 3);
 double secondsSince(std::chrono::steady_clock::time_point start);
 

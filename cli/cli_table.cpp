@@ -63,16 +63,10 @@ std::string optionLeft(const OptionSpec& o) {
 }
 
 std::string rangeText(const OptionSpec& o) {
-  auto num = [](double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-    return s;
-  };
   switch (o.kind) {
     case K::Int:
-    case K::Real: return num(o.min) + "-" + num(o.max);
-    case K::Vec3: return "each " + num(o.min) + "-" + num(o.max);
+    case K::Real: return numberText(o.min) + "-" + numberText(o.max);
+    case K::Vec3: return "each " + numberText(o.min) + "-" + numberText(o.max);
     case K::Choice: {
       std::string s;
       for (std::string_view c : o.choices) s.append(s.empty() ? "" : "|").append(c);

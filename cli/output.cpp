@@ -52,6 +52,13 @@ std::string fixed(double value, int digits) {
   return s.str();
 }
 
+std::string numberText(double value) {
+  std::string s = std::to_string(value);
+  s.erase(s.find_last_not_of('0') + 1);
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s;
+}
+
 std::string bytesText(unsigned long long bytes) {
   if (bytes < 1024) return std::to_string(bytes) + " B";
   if (bytes < 1024ull * 1024) return fixed(bytes / 1024.0, 1) + " KiB";

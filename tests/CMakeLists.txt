@@ -4,14 +4,15 @@ include(GoogleTest)
 # a ctest test. Tests find the repository (data/) and the aplod binary through these
 # definitions; the meshes outside the repository through APLOD_SHARED_DATA or ../shared/data.
 function(aplod_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE APLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" APLOD_BINARY="$<TARGET_FILE:aplod>")
   aplod_apply_options(${name})
   set(labels unit ${ARG_LABELS})
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "${ARG_ENVIRONMENT}")
 endfunction()
 
 aplod_test(prefilter_tests
@@ -36,10 +37,17 @@ aplod_test(verify_tests
   SOURCES verify/image_metrics_test.cpp
   DEPS aplod::verify)
 
+# Mesa's llvmpipe keeps some driver state until exit, which LeakSanitizer reports as
+# leaks inside the driver (not ours); the sanitizer build checks the viewer for the rest.
+set(viewer_test_environment "")
+if(APLOD_SANITIZE)
+  set(viewer_test_environment "ASAN_OPTIONS=detect_leaks=0")
+endif()
 aplod_test(viewer_tests
   SOURCES viewer/gl_context_test.cpp
   DEPS aplod::viewer GLEW::GLEW OpenGL::OpenGL
-  LABELS gl)
+  LABELS gl
+  ENVIRONMENT ${viewer_test_environment})
 
 aplod_test(cli_tests
   SOURCES cli/cli_test.cpp

@@ -1,23 +1,27 @@
 include(GoogleTest)
 
-# aplod_test(NAME SOURCES... DEPS... [LABELS ...]): one GoogleTest binary, each test case
-# a ctest test. Tests find the repository (data/) and the aplod binary through these
+# aplod_test(NAME SOURCES... DEPS... LABEL L): one GoogleTest binary, each test case a ctest
+# test labelled L (`ctest -L L` runs one group). Tests find the repository (data/) and the aplod binary through these
 # definitions; the meshes outside the repository through APLOD_SHARED_DATA or ../shared/data.
 function(aplod_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS;ENVIRONMENT" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;DEPS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE APLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" APLOD_BINARY="$<TARGET_FILE:aplod>")
   aplod_apply_options(${name})
-  set(labels unit ${ARG_LABELS})
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" ENVIRONMENT "${ARG_ENVIRONMENT}")
+  # One label per binary: gtest_discover_tests flattens a list-valued property.
+  set(properties LABELS ${ARG_LABEL})
+  if(ARG_ENVIRONMENT)
+    list(APPEND properties ENVIRONMENT "${ARG_ENVIRONMENT}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 aplod_test(prefilter_tests
   SOURCES prefilter/color_test.cpp
-  DEPS aplod::prefilter)
+  DEPS aplod::prefilter
+  LABEL prefilter)
 
 aplod_test(lod_tests
   SOURCES
@@ -27,15 +31,18 @@ aplod_test(lod_tests
     lod/mesh_io_test.cpp
     lod/shared_meshes_test.cpp
     lod/topology_test.cpp
-  DEPS aplod::lod OpenMeshCore)
+  DEPS aplod::lod OpenMeshCore
+  LABEL lod)
 
 aplod_test(bake_tests
   SOURCES bake/ray_scene_test.cpp
-  DEPS aplod::bake)
+  DEPS aplod::bake
+  LABEL bake)
 
 aplod_test(verify_tests
   SOURCES verify/image_metrics_test.cpp
-  DEPS aplod::verify)
+  DEPS aplod::verify
+  LABEL verify)
 
 # Mesa's llvmpipe keeps some driver state until exit, which LeakSanitizer reports as
 # leaks inside the driver (not ours); the sanitizer build checks the viewer for the rest.
@@ -46,11 +53,11 @@ endif()
 aplod_test(viewer_tests
   SOURCES viewer/gl_context_test.cpp
   DEPS aplod::viewer GLEW::GLEW OpenGL::OpenGL
-  LABELS gl
+  LABEL viewer
   ENVIRONMENT ${viewer_test_environment})
 
 aplod_test(cli_tests
   SOURCES cli/cli_test.cpp
   DEPS aplod::lod nlohmann_json::nlohmann_json
-  LABELS cli)
+  LABEL cli)
 add_dependencies(cli_tests aplod)

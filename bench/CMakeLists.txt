@@ -4,3 +4,7 @@ target_link_libraries(mesh_io_bench PRIVATE aplod::lod OpenMeshCore benchmark::b
 aplod_apply_options(mesh_io_bench)
 # GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
 target_compile_options(mesh_io_bench PRIVATE -Wno-maybe-uninitialized)
+
+add_executable(shading_bench shading_bench.cpp)
+target_link_libraries(shading_bench PRIVATE aplod::prefilter benchmark::benchmark)
+aplod_apply_options(shading_bench)

@@ -1,3 +1,3 @@
 aplod_library(prefilter
-  SOURCES color.cpp
+  SOURCES brdf.cpp color.cpp ggx.cpp horizon.cpp texel_moments.cpp variants.cpp
   DEPS glm::glm)

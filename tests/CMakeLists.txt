@@ -19,7 +19,14 @@ function(aplod_test name)
 endfunction()
 
 aplod_test(prefilter_tests
-  SOURCES prefilter/color_test.cpp
+  SOURCES
+    prefilter/brdf_test.cpp
+    prefilter/color_test.cpp
+    prefilter/horizon_test.cpp
+    prefilter/oracle_surfaces.cpp
+    prefilter/texel_moments_test.cpp
+    prefilter/variants_oracle_test.cpp
+    prefilter/variants_test.cpp
   DEPS aplod::prefilter
   LABEL prefilter)
 

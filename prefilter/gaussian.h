@@ -1,0 +1,25 @@
+// The normal distribution's density and cumulative function, and the mean of a clamped
+// Gaussian, which turns moments into the expected value of a clamped cosine.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+namespace aplod {
+
+// Standard normal density phi(x) and cumulative Phi(x) = (1 + erf(x / sqrt 2)) / 2
+// (through erfc, which keeps the left tail accurate).
+inline double normalPdf(double x) { return std::exp(-0.5 * x * x) / std::sqrt(2 * std::numbers::pi); }
+inline double normalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+
+// E[max(X, 0)] for X ~ N(mean, sigma^2):
+//   E = integral_0^inf x phi((x - m)/s) / s dx = m Phi(m / s) + s phi(m / s),
+// (substitute x = m + s z and split into m Phi and the integral of s z phi(z) from -m/s,
+// which is s phi(m/s)). For sigma -> 0 this tends to max(mean, 0).
+inline double clampedGaussianMean(double mean, double sigma) {
+  if (!(sigma > 1e-12 * (1 + std::abs(mean)))) return mean > 0 ? mean : 0;
+  const double z = mean / sigma;
+  return mean * normalCdf(z) + sigma * normalPdf(z);
+}
+
+}  // namespace aplod

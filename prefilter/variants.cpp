@@ -1,0 +1,168 @@
+#include "prefilter/variants.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <glm/geometric.hpp>
+#include <glm/mat2x2.hpp>
+
+#include "prefilter/brdf.h"
+#include "prefilter/gaussian.h"
+#include "prefilter/ggx.h"
+#include "prefilter/horizon.h"
+
+namespace aplod {
+
+namespace {
+
+using std::numbers::pi;
+
+// Below this |E[n]| the mean direction is rounding noise: the coarse normal stands in.
+constexpr double kMinMeanLength = 1e-6;
+
+glm::dvec3 finiteNonNegative(glm::dvec3 c) {
+  for (int i = 0; i < 3; ++i) c[i] = std::isfinite(c[i]) && c[i] > 0 ? c[i] : 0.0;
+  return c;
+}
+
+// Base material with another GGX width: V1 and V2 shade a single normal.
+glm::dvec3 shadeNormal(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material, double alpha) {
+  const double n_dot_l = glm::dot(n, l);
+  if (!(n_dot_l > 0)) return glm::dvec3(0.0);
+  const double n_dot_v = std::clamp(glm::dot(n, v), 0.0, 1.0);
+  const BrdfWeights w = brdfWeights(l, v, albedo, material);
+  const double spec = ggxD(glm::dot(n, halfVector(l, v)), alpha) * ggxVisibility(std::min(n_dot_l, 1.0), n_dot_v, alpha);
+  return (w.diffuse + w.specular * spec) * std::min(n_dot_l, 1.0);
+}
+
+// (S3.2.1) Toksvig: sigma^2 = (1 - r) / r widens a Blinn-Phong exponent s to s / (1 + s sigma^2).
+// GGX is mapped to Blinn-Phong and back by the usual s = 2 / alpha^2 - 2, so
+//   alpha'^2 = 2 / (s' + 2),
+// which is alpha^2 + 2 sigma^2 to first order, like V3's widening.
+double toksvigAlpha(double alpha, double r) {
+  r = std::clamp(r, 1e-12, 1.0);
+  const double sigma2 = (1 - r) / r;
+  const double s = 2 / (alpha * alpha) - 2;
+  const double s_wide = s / (1 + s * sigma2);
+  return std::min(std::sqrt(2 / (s_wide + 2)), 1.0);
+}
+
+// The 2x2 symmetric matrix with negative eigenvalues raised to zero.
+glm::dmat2 clampToPsd(glm::dmat2 s, ShadingStats* stats) {
+  const double a = s[0][0], b = s[1][0], d = s[1][1];
+  const double mean = 0.5 * (a + d), radius = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+  const double l1 = mean + radius, l2 = mean - radius;
+  if (l2 >= 0) return s;
+  // Rounding leaves eigenvalues of about -1e-16; more than that means real cancellation.
+  if (stats && l2 < -1e-9) ++stats->clamped_covariances;
+  if (l1 <= 0) return glm::dmat2(0.0);
+  // Keep the positive eigen-direction: e1 for l1 is (b, l1 - a) or (l1 - d, b).
+  glm::dvec2 e = std::abs(b) > 1e-300 ? glm::dvec2(b, l1 - a) : (a >= d ? glm::dvec2(1, 0) : glm::dvec2(0, 1));
+  e = glm::normalize(e);
+  return l1 * glm::outerProduct(e, e);
+}
+
+}  // namespace
+
+std::string_view variantId(Variant variant) {
+  static constexpr std::string_view kIds[] = {"V0", "V1", "V2", "V3", "V4", "V5"};
+  return kIds[static_cast<int>(variant)];
+}
+
+std::string_view variantName(Variant variant) {
+  static constexpr std::string_view kNames[] = {"coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full"};
+  return kNames[static_cast<int>(variant)];
+}
+
+std::optional<Variant> parseVariant(std::string_view text) {
+  for (Variant v : kVariants)
+    if (text == variantId(v) || text == variantName(v)) return v;
+  return std::nullopt;
+}
+
+MapSet mapsUsedBy(Variant variant) {
+  MapSet maps = MapSet::none();
+  if (variant == Variant::Coarse) return maps;
+  maps.set(MapKind::NormalMoments, true);
+  maps.set(MapKind::Color, true);
+  if (variant >= Variant::MomentsHorizon) maps.set(MapKind::Horizon, true);
+  if (variant == Variant::Full) maps.set(MapKind::ColorNormal, true);
+  return maps;
+}
+
+glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material& material, const CoarsePoint& coarse,
+                        glm::dvec3 l, glm::dvec3 v, const ShadingOptions& options, ShadingStats* stats) {
+  const glm::dvec3 g = coarse.frame.n;
+  const double alpha = materialAlpha(material);
+  if (variant == Variant::Coarse || texel.coverage < kMinCoverage)
+    return finiteNonNegative(shadeNormal(g, l, v, coarse.color, material, alpha));
+
+  const bool has_normals = texel.maps.has(MapKind::NormalMoments);
+  const glm::dvec3 albedo = texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
+  const glm::dvec3 mu = has_normals ? texel.mean_normal : g;
+  const double r = glm::length(mu);
+  const glm::dvec3 m = r > kMinMeanLength ? mu / r : g;
+
+  if (variant == Variant::NormalMap) return finiteNonNegative(shadeNormal(m, l, v, albedo, material, alpha));
+  if (variant == Variant::Toksvig)
+    return finiteNonNegative(shadeNormal(m, l, v, albedo, material, toksvigAlpha(alpha, has_normals ? r : 1.0)));
+
+  // V3 and up: the normals under the footprint as a 3D Gaussian (S17).
+  const glm::dmat3 sigma = has_normals ? texel.second_moment - glm::outerProduct(mu, mu) : glm::dmat3(0.0);
+  const Frame lobe = frameAbout(m, coarse.frame.t);
+  glm::dmat2 s(glm::dot(lobe.t, sigma * lobe.t), glm::dot(lobe.b, sigma * lobe.t), glm::dot(lobe.t, sigma * lobe.b),
+               glm::dot(lobe.b, sigma * lobe.b));
+  s = clampToPsd(s, stats);
+  if (options.slopes == ShadingOptions::Slopes::ProjectedOverR2) s /= std::max(r * r, 1e-12);
+
+  // Specular: anisotropic GGX about m with alpha_eff^2 = alpha^2 I + 2 Sigma_s (the
+  // LEAN convolution of two slope Gaussians, Beckmann's alpha^2 being twice the slope
+  // variance), normalized and masked as a microfacet lobe on the macro normal m.
+  const AnisotropicGgx wide{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
+  const bool horizon = variant >= Variant::MomentsHorizon && texel.maps.has(MapKind::Horizon) && !texel.horizon.empty();
+  const double visibility = horizon ? bidirectionalVisibility(visibleFraction(texel.horizon, coarse.frame, l),
+                                                              visibleFraction(texel.horizon, coarse.frame, v), glm::dot(l, v))
+                                    : 1.0;
+  const glm::dvec3 h = halfVector(l, v);
+  const double m_dot_l = std::max(glm::dot(m, l), 0.0), m_dot_v = glm::dot(m, v);
+  double lobe_value = 0;  // D Vis (m.l), the specular lobe without Fresnel
+  if (horizon && options.horizon_lobe == ShadingOptions::HorizonLobe::Normalized) {
+    const AnisotropicGgx micro{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0)};
+    if (m_dot_v > 0 && m_dot_l > 0)
+      lobe_value = wide.D(h) * visibility / (4 * m_dot_v * (1 + wide.lambda(v) + micro.lambda(l)));
+  } else {
+    lobe_value = wide.D(h) * wide.visibility(l, v) * m_dot_l * visibility;
+  }
+  const BrdfWeights w = brdfWeights(l, v, glm::dvec3(1.0), material);  // diffuse per unit albedo
+  const BrdfWeights w_albedo = brdfWeights(l, v, albedo, material);    // metals: F0 = albedo
+  glm::dvec3 radiance = w_albedo.specular * lobe_value;
+
+  // Diffuse: n.l ~ N(mu.l, l^T Sigma l), clamped; the mean optionally weighted by what
+  // the viewer sees (ShadingOptions::Diffuse).
+  const double sigma_l = std::sqrt(std::max(glm::dot(l, sigma * l), 0.0));
+  double view_shift = 0;  // Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+] (ShadingOptions::Diffuse)
+  const double mu_g = glm::dot(mu, g);
+  if (options.diffuse == ShadingOptions::Diffuse::ViewWeighted && mu_g >= 0.1) {
+    const glm::dvec3 v_t = v - glm::dot(v, g) * g;
+    const double mean_y = glm::dot(v, g) + glm::dot(mu, v_t) / mu_g;
+    const double sigma_y = std::sqrt(std::max(glm::dot(v_t, sigma * v_t), 0.0)) / mu_g;
+    const double seen = clampedGaussianMean(mean_y, sigma_y);
+    if (seen > 1e-9 && sigma_y > 1e-12) view_shift = glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+  }
+  if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal)) {
+    // (S8.1.2) per channel: W_c E_c[max(n.l, 0)] with W_c = E[k_c] and the colour-weighted
+    // mean normal mu_c = E[k_c n] / W_c (the variance is the unweighted one: the maps hold
+    // no colour-weighted second moments).
+    for (int c = 0; c < 3; ++c) {
+      const double weight = texel.color[c];
+      const double mean_c = weight > 1e-9 ? glm::dot(texel.color_normal[c], l) / weight : glm::dot(mu, l);
+      radiance[c] += w.diffuse[c] * weight * clampedGaussianMean(mean_c + view_shift, sigma_l) * visibility;
+    }
+  } else {
+    radiance += w.diffuse * albedo * clampedGaussianMean(glm::dot(mu, l) + view_shift, sigma_l) * visibility;
+  }
+  return finiteNonNegative(radiance);
+}
+
+}  // namespace aplod

@@ -1,0 +1,96 @@
+// Shading a filtered texel: every variant of DESIGN 4.4 behind one signature, so that the
+// reference comparison, the LOD renderer, the viewer and the tests treat them alike.
+//
+//   V0 coarse          the coarse surface alone: its own normal and colour
+//   V1 normal-map      the normalized mean normal E[n] / |E[n]| and the mean colour E[k]
+//   V2 toksvig         V1 with the lobe widened by Toksvig's |E[n]| (S3.2.1)
+//   V3 moments         anisotropic GGX about the mean normal widened by the slope covariance
+//                      (LEAN / Olano-North in the world frame), and the diffuse clamp
+//                      E[max(n.l, 0)] through the Gaussian of n.l
+//   V4 moments+horizon V3 times the bidirectional visibility of the horizon moments (S26, S28)
+//   V5 full            V4 with the diffuse of each colour channel from E[k_c n] (S8.1.2)
+//
+// Based on: Toksvig. Mipmapping normal maps. 2005. Olano, Baker. LEAN mapping. 2010.
+//           Kaplanyan et al. Filtering distributions of normals for shading antialiasing. 2016.
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+#include <glm/vec3.hpp>
+
+#include "prefilter/frame.h"
+#include "prefilter/material.h"
+#include "prefilter/texel_moments.h"
+
+namespace aplod {
+
+enum class Variant { Coarse = 0, NormalMap, Toksvig, Moments, MomentsHorizon, Full };
+inline constexpr Variant kVariants[] = {Variant::Coarse,  Variant::NormalMap,      Variant::Toksvig,
+                                        Variant::Moments, Variant::MomentsHorizon, Variant::Full};
+
+std::string_view variantId(Variant variant);    // "V0" .. "V5"
+std::string_view variantName(Variant variant);  // "coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full"
+std::optional<Variant> parseVariant(std::string_view id_or_name);
+// The maps a variant reads (a variant shades with what a footprint has of them).
+MapSet mapsUsedBy(Variant variant);
+
+// The coarse surface at the shaded point.
+struct CoarsePoint {
+  Frame frame;             // n: interpolated coarse normal g; t, b: from the atlas UV derivatives
+  glm::dvec3 color{0.8};   // the coarse surface's own linear colour (what V0 shades with)
+};
+
+// Approximations with an alternative; the defaults are those the oracle tests chose
+// (tests/prefilter/variants_oracle_test.cpp prints the comparison). The reference they
+// approximate is the pre-filtering equation (S4) over the fine samples under the texel:
+//   tau = E[J f (n.l)+ V(l) V(v)] / E[J V(v)],  J = (n.v)+ / (n.g)  (the parallax Jacobian).
+struct ShadingOptions {
+  // Slope covariance from the covariance of normals: the DESIGN's projection of
+  // Sigma = E[n n^T] - mu mu^T onto the plane of the mean normal m, or that divided by
+  // r^2 = |E[n]|^2. A slope is n_t / (n.m), and E[n.m] = r, so for spread normals the
+  // projected normal components understate slopes by about r.
+  enum class Slopes { Projected, ProjectedOverR2 } slopes = Slopes::ProjectedOverR2;
+
+  // The diffuse clamp: the DESIGN's E[max(n.l, 0)] over the footprint, or the same
+  // weighted by the parallax Jacobian, E[J (n.l)+] / E[J], which favours the facets that
+  // face the viewer. For a height field over g, J = (n.v)+ / (n.g) = Y+ with
+  //   Y = v.g + s.v_t,  s = n_t / (n.g) the slope, v_t = v - (v.g) g,
+  // linear in the slopes; with X = n.l and Y jointly Gaussian (s ~ N(mu_t / mu_g,
+  // Sigma_t / mu_g^2), mu_g = E[n].g), Stein's lemma E[(Y - mu_Y) f(Y)] = sigma_Y^2 E[f'(Y)]
+  // for f = Y+ gives
+  //   E[X Y+] / E[Y+] = mu_X + Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+],  Cov(X, Y) = l^T Sigma v_t / mu_g,
+  // the mean of n.l over what the viewer sees (no change for a vertical view); the clamp is
+  // then applied to a Gaussian of that mean and X's variance. Footprints that are no height
+  // field over g (mu_g < 0.1) keep the unweighted mean.
+  enum class Diffuse { Uniform, ViewWeighted } diffuse = Diffuse::ViewWeighted;
+
+  // The specular lobe with horizon visibility (V4, V5). The DESIGN multiplies V3's lobe,
+  // masked by Smith's G2 of the widened lobe, by V_A(l, v): the macro-bumps' masking then
+  // counts twice (once statistically, once from the horizons). If visibility is taken as
+  // uncorrelated with the facet orientation, the Jacobian-weighted average of the lobe
+  // (micro alpha -> 0, p_A(n) = D(n) (n.g) for a height field) is
+  //   E[J f (n.l)] / E[J] = F D(h) / (4 integral D(n) (n.v)+ dn) = F D(h) / (4 (m.v) (1 + Lambda(v))),
+  // by Smith's identity integral D (n.v)+ = (m.v)(1 + Lambda(v)): G2 is replaced by
+  // V_A(l, v) / (1 + Lambda(v) + Lambda_micro(l)), which keeps the widened lobe's
+  // projected-area normalization, takes the macro shadowing from the horizons and keeps
+  // the micro lobe's own shadowing (so that a flat patch gets exactly G2 back).
+  // Measured: Normalized is better on Gaussian-like bumps (bumps-25: 0.244 against 0.251
+  // mean relative error) and worse on facets and cylinders (v-grooves: 0.605 against
+  // 0.521), worse summed over the oracle surfaces (2.912 against 2.843): the DESIGN's
+  // WidenedG2 stays the default.
+  enum class HorizonLobe { WidenedG2, Normalized } horizon_lobe = HorizonLobe::WidenedG2;
+};
+
+struct ShadingStats {
+  size_t clamped_covariances = 0;  // slope covariances with a negative eigenvalue set to 0
+};
+
+// Reflected radiance per channel for a directional light of unit irradiance from l, seen
+// from v (unit vectors), of the footprint `texel` on the coarse point `coarse`. A texel
+// without coverage, or without the maps a variant needs, shades with what it has (V0 when
+// it has nothing). Never NaN, never negative.
+glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material& material, const CoarsePoint& coarse,
+                        glm::dvec3 l, glm::dvec3 v, const ShadingOptions& options = {}, ShadingStats* stats = nullptr);
+
+}  // namespace aplod

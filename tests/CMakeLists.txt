@@ -40,6 +40,8 @@ aplod_test(lod_tests
     lod/topology_test.cpp
   DEPS aplod::lod OpenMeshCore
   LABEL lod)
+# GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
+set_source_files_properties(lod/shared_meshes_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 aplod_test(bake_tests
   SOURCES bake/ray_scene_test.cpp

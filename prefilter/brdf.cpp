@@ -33,10 +33,14 @@ BrdfWeights brdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Mat
 }
 
 glm::dvec3 shadeBaseMaterial(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material) {
+  return shadeBaseMaterial(n, l, v, albedo, material, materialAlpha(material));
+}
+
+glm::dvec3 shadeBaseMaterial(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material,
+                             double alpha) {
   const double n_dot_l = glm::dot(n, l);
   if (!(n_dot_l > 0)) return glm::dvec3(0.0);
   const double n_dot_v = std::clamp(glm::dot(n, v), 0.0, 1.0);
-  const double alpha = materialAlpha(material);
   const glm::dvec3 h = halfVector(l, v);
   const BrdfWeights w = brdfWeights(l, v, albedo, material);
   const double specular = ggxD(glm::dot(n, h), alpha) * ggxVisibility(std::min(n_dot_l, 1.0), n_dot_v, alpha);

@@ -31,6 +31,9 @@ BrdfWeights brdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Mat
 // when n.l <= 0; n.v is clamped to [0, 1] (a shading normal may turn away from a visible
 // point). Reciprocal in l and v.
 glm::dvec3 shadeBaseMaterial(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material);
+// The same with another GGX alpha than the material's (a widened lobe, V2).
+glm::dvec3 shadeBaseMaterial(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material,
+                             double alpha);
 
 // GGX alpha of a material: roughness^2, with roughness clamped to [kMinRoughness, 1].
 double materialAlpha(const Material& material);

@@ -26,16 +26,6 @@ glm::dvec3 finiteNonNegative(glm::dvec3 c) {
   return c;
 }
 
-// Base material with another GGX width: V1 and V2 shade a single normal.
-glm::dvec3 shadeNormal(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material, double alpha) {
-  const double n_dot_l = glm::dot(n, l);
-  if (!(n_dot_l > 0)) return glm::dvec3(0.0);
-  const double n_dot_v = std::clamp(glm::dot(n, v), 0.0, 1.0);
-  const BrdfWeights w = brdfWeights(l, v, albedo, material);
-  const double spec = ggxD(glm::dot(n, halfVector(l, v)), alpha) * ggxVisibility(std::min(n_dot_l, 1.0), n_dot_v, alpha);
-  return (w.diffuse + w.specular * spec) * std::min(n_dot_l, 1.0);
-}
-
 // (S3.2.1) Toksvig: sigma^2 = (1 - r) / r widens a Blinn-Phong exponent s to s / (1 + s sigma^2).
 // GGX is mapped to Blinn-Phong and back by the usual s = 2 / alpha^2 - 2, so
 //   alpha'^2 = 2 / (s' + 2),
@@ -96,7 +86,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   const glm::dvec3 g = coarse.frame.n;
   const double alpha = materialAlpha(material);
   if (variant == Variant::Coarse || texel.coverage < kMinCoverage)
-    return finiteNonNegative(shadeNormal(g, l, v, coarse.color, material, alpha));
+    return finiteNonNegative(shadeBaseMaterial(g, l, v, coarse.color, material, alpha));
 
   const bool has_normals = texel.maps.has(MapKind::NormalMoments);
   const glm::dvec3 albedo = texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
@@ -104,9 +94,9 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   const double r = glm::length(mu);
   const glm::dvec3 m = r > kMinMeanLength ? mu / r : g;
 
-  if (variant == Variant::NormalMap) return finiteNonNegative(shadeNormal(m, l, v, albedo, material, alpha));
+  if (variant == Variant::NormalMap) return finiteNonNegative(shadeBaseMaterial(m, l, v, albedo, material, alpha));
   if (variant == Variant::Toksvig)
-    return finiteNonNegative(shadeNormal(m, l, v, albedo, material, toksvigAlpha(alpha, has_normals ? r : 1.0)));
+    return finiteNonNegative(shadeBaseMaterial(m, l, v, albedo, material, toksvigAlpha(alpha, has_normals ? r : 1.0)));
 
   // V3 and up: the normals under the footprint as a 3D Gaussian (S17).
   const glm::dmat3 sigma = has_normals ? texel.second_moment - glm::outerProduct(mu, mu) : glm::dmat3(0.0);
@@ -150,7 +140,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     const double seen = clampedGaussianMean(mean_y, sigma_y);
     if (seen > 1e-9 && sigma_y > 1e-12) view_shift = glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
   }
-  if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal)) {
+  if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal) && texel.maps.has(MapKind::Color)) {
     // (S8.1.2) per channel: W_c E_c[max(n.l, 0)] with W_c = E[k_c] and the colour-weighted
     // mean normal mu_c = E[k_c n] / W_c (the variance is the unweighted one: the maps hold
     // no colour-weighted second moments).

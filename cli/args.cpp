@@ -137,10 +137,12 @@ int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, 
   if (out.given("threads")) out.threads = static_cast<int>(out.integer("threads"));
   for (const OptionSpec& o : command.options)
     if (o.required && !out.given(o.name)) return usageError(&command, flagName(o.name) + " is required");
-  if (out.positional.size() != command.positional.size()) {
+  const size_t required = static_cast<size_t>(std::count_if(command.positional.begin(), command.positional.end(),
+                                                             [](std::string_view p) { return p.front() != '['; }));
+  if (out.positional.size() < required || out.positional.size() > command.positional.size()) {
     std::string names;
     for (std::string_view p : command.positional) names += " " + std::string(p);
-    if (out.positional.size() < command.positional.size()) return usageError(&command, "missing" + names);
+    if (out.positional.size() < required) return usageError(&command, "missing" + names);
     return usageError(&command, "unexpected argument '" + out.positional[command.positional.size()] + "'");
   }
   return kExitOk;

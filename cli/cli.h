@@ -36,6 +36,8 @@ OptionSpec option(std::string_view name, OptionKind kind, std::string_view value
                   std::string_view help, double min = 0, double max = 0);
 OptionSpec requiredOption(char short_name, std::string_view name, std::string_view value_name, std::string_view help);
 OptionSpec flagOption(char short_name, std::string_view name, std::string_view help);
+OptionSpec choiceOption(std::string_view name, std::string_view default_value, std::vector<std::string_view> choices,
+                        std::string_view help);
 
 class ParsedArgs;
 using RunFn = int (*)(const ParsedArgs&);
@@ -45,7 +47,7 @@ struct CommandSpec {
   std::string_view synopsis;     // "KIND -o FILE.ply"
   std::string_view summary;      // one line for `aplod help`
   std::string_view description;  // paragraphs for `aplod help CMD`
-  std::vector<std::string_view> positional;  // names of the positional arguments, all required
+  std::vector<std::string_view> positional;  // names of the positional arguments; "[NAME]" is optional
   std::vector<OptionSpec> options;
   RunFn run = nullptr;           // null: not available yet
   std::string_view arrives;      // what a not-yet-available command will bring
@@ -118,5 +120,6 @@ double secondsSince(std::chrono::steady_clock::time_point start);
 int runGen(const ParsedArgs& args);
 int runInfo(const ParsedArgs& args);
 int runDemo(const ParsedArgs& args);
+int runBuild(const ParsedArgs& args);
 
 }  // namespace aplod::cli

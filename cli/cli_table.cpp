@@ -27,6 +27,13 @@ OptionSpec requiredOption(char short_name, std::string_view name, std::string_vi
   return o;
 }
 
+OptionSpec choiceOption(std::string_view name, std::string_view default_value, std::vector<std::string_view> choices,
+                        std::string_view help) {
+  OptionSpec o = option(name, OptionKind::Choice, "NAME", default_value, help);
+  o.choices = std::move(choices);
+  return o;
+}
+
 OptionSpec flagOption(char short_name, std::string_view name, std::string_view help) {
   OptionSpec o = option(name, OptionKind::Flag, "", "", help);
   o.short_name = short_name;
@@ -108,9 +115,28 @@ const std::vector<OptionSpec>& globalOptions() {
 
 const std::vector<CommandSpec>& commands() {
   static const std::vector<CommandSpec> table = {
-      {"build", "MESH -o ASSET.aplod", "simplify a mesh into an LOD chain and bake its pre-filtered maps",
-       "Builds the asset: coarse LODs with UV atlases, moment maps with MIP levels, a manifest with switch sizes.",
-       {}, {}, nullptr, "the LOD chain, UV atlases and the bake"},
+      {"build", "MESH -o ASSET.aplod", "simplify a mesh into an LOD chain with UV atlases and write the asset",
+       "Loads and cleans MESH, simplifies it into a chain of coarser LODs (each keeping --ratio of the triangles "
+       "of the one before), measures each LOD's symmetric Hausdorff distance to the full mesh and the projected "
+       "size below which it may be used (its error then projects to at most --pixel-error pixels), gives every "
+       "coarse LOD a UV atlas whose texels are as fine as its nearest use needs, and writes the asset folder "
+       "(manifest.json and lod_I.ply; docs/asset-format.md). The pre-filtered maps arrive with the bake; until then "
+       "the manifest lists them as skipped. --stage atlas redoes the atlases of an existing asset (MESH is not needed).",
+       {"[MESH]"},
+       concat({requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
+               choiceOption("simplifier", "cgal", {"cgal", "openmesh", "openmesh-mc"},
+                            "engine: CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, OpenMesh multiple choice"),
+               option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
+               option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
+               option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
+               option("pixel-error", K::Real, "T", "0.5", "projected geometric error (pixels) at which a level may be used", 0.01, 100),
+               option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+               option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
+               option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000, 1e7),
+               choiceOption("stage", "simplify", {"simplify", "atlas", "bake"}, "where to start: simplify (everything), atlas, bake"),
+               flagOption(0, "force", "replace an existing asset")},
+              meshInputOptions()),
+       runBuild, ""},
       {"sweep", "ASSET.aplod", "render the full mesh and each LOD over distances and report the error",
        "Distance-sweep validation: Embree reference of the full mesh against every shading variant of each LOD.",
        {}, {}, nullptr, "the reference and LOD renderers"},
@@ -120,10 +146,12 @@ const std::vector<CommandSpec>& commands() {
       {"bench", "", "run time against error: bake and render throughput, simplifier comparisons",
        "Benchmarks reported as ratios measured in one run (against Embree's raw throughput, against meshoptimizer).",
        {}, {}, nullptr, "the benchmarks of the bake and the renderers"},
-      {"info", "FILE", "print a mesh's counts, bounds, attributes, topology and what cleaning repaired",
-       "Loads FILE (OBJ with MTL and texture, PLY, OFF or STL) the way every aplod command does, validates and "
-       "cleans it, and prints what it found: counts in the file and after cleaning, bounds, attributes, boundary "
-       "edges and loops, components, manifoldness, orientation, genus where defined, every repair, the material.",
+      {"info", "FILE", "print a mesh's or an asset's figures",
+       "For a mesh (OBJ with MTL and texture, PLY, OFF or STL): loads it the way every aplod command does, "
+       "validates and cleans it, and prints what it found: counts in the file and after cleaning, bounds, "
+       "attributes, boundary edges and loops, components, manifoldness, orientation, genus where defined, every "
+       "repair, the material. For an asset folder: its source, material and LODs with their errors, switch "
+       "sizes, atlases and maps.",
        {"FILE"},
        concat({option("json", K::Text, "FILE", "", "also write the figures as JSON to FILE")}, meshInputOptions()),
        runInfo, ""},

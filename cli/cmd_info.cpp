@@ -144,9 +144,54 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
   return j;
 }
 
+void printAssetReport(const std::string& folder, const AssetManifest& m, std::ostream& out) {
+  out << folder << ": aplod asset, version " << m.version << ", written by " << m.generator << "\n";
+  out << "  source      " << m.source.path << " (" << withCommas(m.source.triangles) << " triangles, sha256 "
+      << m.source.sha256.substr(0, 16) << "...)\n";
+  out << "  material    base colour " << vec3Text(m.material.base_color) << ", roughness " << fixed(m.material.roughness, 3)
+      << ", metallic " << fixed(m.material.metallic, 3) << "\n";
+  out << "  sphere      centre " << vec3Text(glm::vec3(m.sphere.center), 4) << ", radius " << m.sphere.radius << "\n";
+  out << "  chain       " << m.simplifier << ", pixel error " << m.pixel_error << ", Hausdorff from " << withCommas(m.hausdorff_samples)
+      << " samples per surface; " << m.chain_stopped << "\n";
+  for (const AssetLod& l : m.lods) {
+    out << "  lod " << l.index << "       " << withCommas(l.triangles) << " triangles, ";
+    if (l.index == 0) {
+      out << "the full mesh";
+    } else {
+      out << "Hausdorff " << l.hausdorff << " (" << fixed(100 * l.hausdorff / (2 * m.sphere.radius), 3) << "% of the diameter), "
+          << "used at " << fixed(l.switch_size_px, 1) << " px and below";
+      if (l.atlas)
+        out << ", atlas " << l.atlas->width << "x" << l.atlas->height << " (" << l.atlas->charts << " charts, packing "
+            << fixed(l.atlas->packing_efficiency, 2) << ", stretch " << fixed(l.atlas->worst_stretch, 2) << (l.atlas->capped ? ", capped" : "")
+            << ")";
+      out << ", " << l.maps.size() << " maps";
+      if (!l.skipped.empty()) out << " (" << l.skipped.size() << " skipped: " << l.skipped.front().reason << ")";
+    }
+    out << "\n";
+  }
+}
+
 int runInfo(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const std::string& path = args.positional[0];
+  if (isAssetFolder(path)) {
+    auto asset = readAsset(path);
+    if (!asset) {
+      std::cerr << "aplod info: " << asset.error().message << "\n";
+      return kExitFailure;
+    }
+    const AssetManifest& m = asset.value().manifest;
+    if (args.given("json")) {
+      if (auto written = writeFileAtomic(args.text("json"), manifestToJson(m)); !written) {
+        std::cerr << "aplod info: " << written.error().message << "\n";
+        return kExitFailure;
+      }
+    }
+    printAssetReport(path, m, std::cout);
+    std::cout << "info: " << path << ": asset of " << m.lods.size() << " LODs (" << withCommas(m.lods.front().triangles) << ".."
+              << withCommas(m.lods.back().triangles) << " triangles), " << secondsText(secondsSince(start)) << "\n";
+    return kExitOk;
+  }
   auto options = meshLoadOptions(args);
   if (!options) {
     std::cerr << "aplod info: " << options.error().message << "\n";

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli.h"
+#include "lod/asset.h"
 #include "lod/mesh_io.h"
 #include "lod/topology.h"
 
@@ -20,6 +21,10 @@ std::string genusText(const Topology& topology);
 std::string cleaningText(const CleanStats& clean);
 void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport& report, const Topology& topology,
                      std::ostream& out);
+// What an asset's manifest says: source, material, and per LOD the triangles, errors,
+// switch sizes, atlas and maps.
+void printAssetReport(const std::string& folder, const AssetManifest& manifest, std::ostream& out);
+
 nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const LoadReport& report, const Topology& topology);
 
 }  // namespace aplod::cli

@@ -21,6 +21,8 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glfw3 3.3 REQUIRED)
 find_package(GLEW REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+# stb_rect_pack: Debian's libstb holds the implementations.
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 if(APLOD_BUILD_TESTS)
   find_package(GTest REQUIRED)

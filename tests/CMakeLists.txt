@@ -32,13 +32,16 @@ aplod_test(prefilter_tests
 
 aplod_test(lod_tests
   SOURCES
+    lod/asset_test.cpp
+    lod/atlas_test.cpp
     lod/gen_surfaces_test.cpp
+    lod/lod_chain_test.cpp
     lod/material_test.cpp
     lod/mesh_clean_test.cpp
     lod/mesh_io_test.cpp
     lod/shared_meshes_test.cpp
     lod/topology_test.cpp
-  DEPS aplod::lod OpenMeshCore
+  DEPS aplod::lod OpenMeshCore nlohmann_json::nlohmann_json
   LABEL lod)
 # GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
 set_source_files_properties(lod/shared_meshes_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -1,10 +1,15 @@
 // The aplod command line, run as a user runs it: exit codes, messages, outputs.
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "lod/asset.h"
 #include "tests/test_support.h"
 
 namespace aplod {
@@ -86,7 +91,11 @@ TEST_P(UsageErrors, ExitTwoWithTheUsageOnStderr) {
 
 INSTANTIATE_TEST_SUITE_P(
     All, UsageErrors,
-    ::testing::Values(UsageCase{"", "no command given"}, UsageCase{"frobnicate", "unknown command 'frobnicate'"},
+    ::testing::Values(UsageCase{"build -o a.aplod", "missing MESH"},
+                      UsageCase{"build m.off -o a.aplod --max-atlas 1000", "--max-atlas must be a power of two"},
+                      UsageCase{"build m.off -o a.aplod --simplifier meshlab", "--simplifier: unknown value 'meshlab'"},
+                      UsageCase{"build m.off -o a.aplod --ratio 1", "--ratio 1 is outside 0.05 to 0.95"},
+                      UsageCase{"", "no command given"}, UsageCase{"frobnicate", "unknown command 'frobnicate'"},
                       UsageCase{"help frobnicate", "unknown command 'frobnicate'"},
                       UsageCase{"gen plane -o p.ply --frob 3", "unknown option '--frob'"},
                       UsageCase{"gen plane -o p.ply --resolution", "--resolution needs a value"},
@@ -120,7 +129,7 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
 
 TEST(Cli, CommandsOfLaterVersionsSaySo) {
   test::TempDir dir;
-  for (const char* command : {"build mesh.ply -o a.aplod", "sweep a.aplod", "view a.aplod", "bench"}) {
+  for (const char* command : {"sweep a.aplod", "view a.aplod", "bench"}) {
     const CliRun r = aplod(command, dir);
     EXPECT_EQ(r.code, 1) << command;
     EXPECT_THAT(r.err, HasSubstr("not available yet")) << command;
@@ -194,6 +203,59 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
   EXPECT_THAT(r.out, HasSubstr("not built yet"));
   for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "d" / (std::string(kind) + ".ply"))) << kind;
+}
+
+TEST(Cli, BuildWritesAnAssetThatInfoDescribes) {
+  test::TempDir dir;
+  const std::string mesh = "'" + (test::dataDir() / "cgal/mushroom.off").string() + "'";
+  const CliRun build = aplod("build " + mesh + " -o m.aplod --min-triangles 100 --hausdorff-samples 5000", dir);
+  ASSERT_EQ(build.code, 0) << build.err;
+  const std::string last = build.out.substr(build.out.rfind('\n', build.out.size() - 2) + 1);
+  EXPECT_THAT(last, StartsWith("build: "));
+  EXPECT_THAT(last, HasSubstr("3 LODs (4,608 / "));  // 4,608 -> ~1,152 -> ~288; 72 would be below 100
+  const CliRun info = aplod("info m.aplod --json m.json", dir);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_THAT(info.out, HasSubstr("lod 2 "));
+  EXPECT_THAT(info.out, HasSubstr("used at"));
+  const nlohmann::json j = nlohmann::json::parse(test::readAll(dir.file("m.json")));
+  EXPECT_EQ(j["format"], "aplod");
+  EXPECT_EQ(j["lods"].size(), 3u);
+  // Again without --force: refused, the asset untouched.
+  const CliRun again = aplod("build " + mesh + " -o m.aplod", dir);
+  EXPECT_EQ(again.code, 1);
+  EXPECT_THAT(again.err, HasSubstr("m.aplod: already exists (use --force to replace it)"));
+  EXPECT_EQ(lines(again.err), 1u);
+  const CliRun bake = aplod("build --stage bake -o m.aplod", dir);
+  EXPECT_EQ(bake.code, 1);
+  EXPECT_THAT(bake.err, HasSubstr("not available yet"));
+  const CliRun atlas = aplod("build --stage atlas -o m.aplod --gutter 2", dir);
+  EXPECT_EQ(atlas.code, 0) << atlas.err;
+}
+
+// SIGKILL at several points of a --force rebuild: the asset folder always holds a whole
+// asset, the old one or the new one, never a mix or half of one.
+TEST(Cli, KilledBuildLeavesTheOldAssetOrTheNew) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o big.ply --resolution 384", dir).code, 0);
+  const std::string small = "'" + (test::dataDir() / "cgal/eight.off").string() + "'";
+  ASSERT_EQ(aplod("build " + small + " -o a.aplod --min-triangles 100", dir).code, 0);
+  const std::string binary = APLOD_BINARY, out = dir.file("a.aplod"), big = dir.file("big.ply");
+  for (int delay_ms : {50, 200, 600, 1200, 2500}) {
+    std::vector<std::string> argv_s = {binary, "build", big, "-o", out, "--force", "--min-triangles", "2000"};
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, binary.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    auto asset = readAsset(out);
+    ASSERT_TRUE(asset) << "after a kill at " << delay_ms << " ms: " << asset.error().message;
+    const size_t source = asset.value().manifest.source.triangles;
+    EXPECT_TRUE(source == 634 || source == 3 * 192 * 192) << source;
+  }
 }
 
 }  // namespace

@@ -1,0 +1,64 @@
+#include <iostream>
+
+#include "cli/cli.h"
+#include "cli/mesh_summary.h"
+#include "lod/build.h"
+
+namespace aplod::cli {
+
+int runBuild(const ParsedArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const CommandSpec* command = findCommand("build");
+  const std::string stage = args.text("stage");
+  if (stage == "bake") {
+    std::cerr << "aplod build: --stage bake is not available yet in aplod " << version() << "; the bake arrives in a later version\n";
+    return kExitFailure;
+  }
+  BuildOptions o;
+  o.stage = stage == "atlas" ? BuildOptions::Stage::Atlas : BuildOptions::Stage::Simplify;
+  if (o.stage == BuildOptions::Stage::Simplify && args.positional.empty()) return usageError(command, "missing MESH");
+  if (!args.positional.empty()) o.mesh = args.positional[0];
+  o.output = args.text("output");
+  o.force = args.given("force");
+  o.generator = "aplod " + version();
+  o.lod.engine = *parseSimplifier(args.text("simplifier"));
+  o.lod.ratio = args.real("ratio");
+  o.lod.min_triangles = static_cast<size_t>(args.integer("min-triangles"));
+  o.lod.levels = static_cast<int>(args.integer("levels"));
+  o.lod.pixel_error = args.real("pixel-error");
+  o.lod.hausdorff_samples = static_cast<size_t>(args.integer("hausdorff-samples"));
+  o.max_atlas = static_cast<int>(args.integer("max-atlas"));
+  if ((o.max_atlas & (o.max_atlas - 1)) != 0) return usageError(command, "--max-atlas must be a power of two");
+  o.gutter = static_cast<int>(args.integer("gutter"));
+  auto load = meshLoadOptions(args);
+  if (!load) {
+    std::cerr << "aplod build: " << load.error().message << "\n";
+    return kExitFailure;
+  }
+  o.load = load.value();
+  ProgressLine progress("build " + o.output);
+  o.progress = progress.callback();
+  auto report = buildAsset(o);
+  progress.done();
+  if (!report) {
+    std::cerr << "aplod build: " << report.error().message << "\n";
+    return kExitFailure;
+  }
+  const AssetManifest& m = report.value().manifest;
+  for (const std::string& w : report.value().load.warnings) std::cerr << "aplod build: " << o.mesh << ": warning: " << w << "\n";
+  printAssetReport(o.output, m, std::cout);
+  std::string counts;
+  for (const AssetLod& l : m.lods) counts += (counts.empty() ? "" : " / ") + withCommas(l.triangles);
+  std::string atlases = "no atlases";
+  if (m.lods.size() > 1) {
+    const AtlasStats& first = *m.lods[1].atlas;
+    const AtlasStats& last = *m.lods.back().atlas;
+    atlases = "atlases " + std::to_string(first.width) + "x" + std::to_string(first.height) + ".." + std::to_string(last.width) +
+              "x" + std::to_string(last.height);
+  }
+  std::cout << "build: " << (o.mesh.empty() ? m.source.path : o.mesh) << ": " << m.lods.size() << " LODs (" << counts
+            << " triangles), " << atlases << ", " << secondsText(secondsSince(start)) << " -> " << o.output << "\n";
+  return kExitOk;
+}
+
+}  // namespace aplod::cli

@@ -1,0 +1,274 @@
+#include "lod/asset.h"
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include <fcntl.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "lod/file_io.h"
+#include "lod/mesh_io.h"
+
+namespace aplod {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json optionalNumber(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+json atlasJson(const AtlasStats& a, int gutter) {
+  return {{"width", a.width},
+          {"height", a.height},
+          {"texel_size", a.texel_size},
+          {"capped", a.capped},
+          {"charts", a.charts},
+          {"charts_split", a.charts_split},
+          {"lscm_fallbacks", a.lscm_fallbacks},
+          {"packing_efficiency", a.packing_efficiency},
+          {"worst_stretch", a.worst_stretch},
+          {"gutter", gutter}};
+}
+
+// Typed access that turns a missing or mistyped key into an error naming it.
+struct Reader {
+  const std::string& path;
+  std::string problem;
+
+  template <class T>
+  T get(const json& j, const char* key, const std::string& where) {
+    if (!problem.empty()) return T{};
+    if (!j.is_object() || !j.contains(key)) {
+      problem = where + key + " is missing";
+      return T{};
+    }
+    try {
+      return j.at(key).get<T>();
+    } catch (const json::exception&) {
+      problem = where + key + " has the wrong type";
+      return T{};
+    }
+  }
+};
+
+}  // namespace
+
+std::string manifestToJson(const AssetManifest& m) {
+  json j;
+  j["format"] = "aplod";
+  j["version"] = m.version;
+  j["generator"] = m.generator;
+  j["source"] = {{"path", m.source.path}, {"sha256", m.source.sha256}, {"triangles", m.source.triangles}, {"vertices", m.source.vertices}};
+  j["material"] = {{"base_color", {m.material.base_color.x, m.material.base_color.y, m.material.base_color.z}},
+                   {"roughness", m.material.roughness},
+                   {"metallic", m.material.metallic}};
+  j["bounding_sphere"] = {{"center", {m.sphere.center.x, m.sphere.center.y, m.sphere.center.z}}, {"radius", m.sphere.radius}};
+  j["pixel_error"] = m.pixel_error;
+  j["simplifier"] = m.simplifier;
+  j["hausdorff_samples"] = m.hausdorff_samples;
+  j["chain_stopped"] = m.chain_stopped;
+  j["lods"] = json::array();
+  for (const AssetLod& l : m.lods) {
+    json lod = {{"index", l.index},
+                {"mesh", l.mesh},
+                {"triangles", l.triangles},
+                {"vertices", l.vertices},
+                {"target_triangles", l.target},
+                {"hausdorff", l.hausdorff},
+                {"error", l.error},
+                {"switch_size_px", l.switch_size_px},
+                {"atlas", l.atlas ? atlasJson(*l.atlas, l.gutter) : json(nullptr)},
+                {"maps", json::array()},
+                {"skipped", json::array()}};
+    for (const MapEntry& e : l.maps)
+      lod["maps"].push_back({{"name", e.name}, {"file", e.file}, {"channels", e.channels}, {"precision", e.precision}});
+    for (const SkippedMap& s : l.skipped)
+      lod["skipped"].push_back({{"map", s.map}, {"reason", s.reason}, {"measured", optionalNumber(s.measured)}, {"threshold", optionalNumber(s.threshold)}});
+    j["lods"].push_back(std::move(lod));
+  }
+  return j.dump(2) + "\n";
+}
+
+Result<AssetManifest> manifestFromJson(const std::string& text, const std::string& path) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return fileError(path, "not a JSON object");
+  if (!j.contains("format") || j["format"] != "aplod") return fileError(path, "not an aplod manifest (\"format\" is not \"aplod\")");
+  Reader r{path, ""};
+  AssetManifest m;
+  m.version = r.get<int>(j, "version", "");
+  if (r.problem.empty() && m.version != kAssetVersion)
+    return fileError(path, "manifest version " + std::to_string(m.version) + " (this aplod reads version " + std::to_string(kAssetVersion) + ")");
+  m.generator = r.get<std::string>(j, "generator", "");
+  const json source = r.get<json>(j, "source", "");
+  m.source.path = r.get<std::string>(source, "path", "source.");
+  m.source.sha256 = r.get<std::string>(source, "sha256", "source.");
+  m.source.triangles = r.get<size_t>(source, "triangles", "source.");
+  m.source.vertices = r.get<size_t>(source, "vertices", "source.");
+  const json material = r.get<json>(j, "material", "");
+  const auto color = r.get<std::vector<float>>(material, "base_color", "material.");
+  if (r.problem.empty() && color.size() != 3) r.problem = "material.base_color needs three numbers";
+  if (color.size() == 3) m.material.base_color = glm::vec3(color[0], color[1], color[2]);
+  m.material.roughness = r.get<float>(material, "roughness", "material.");
+  m.material.metallic = r.get<float>(material, "metallic", "material.");
+  const json sphere = r.get<json>(j, "bounding_sphere", "");
+  const auto center = r.get<std::vector<double>>(sphere, "center", "bounding_sphere.");
+  if (center.size() == 3) m.sphere.center = glm::dvec3(center[0], center[1], center[2]);
+  m.sphere.radius = r.get<double>(sphere, "radius", "bounding_sphere.");
+  m.pixel_error = r.get<double>(j, "pixel_error", "");
+  m.simplifier = r.get<std::string>(j, "simplifier", "");
+  m.hausdorff_samples = r.get<size_t>(j, "hausdorff_samples", "");
+  m.chain_stopped = r.get<std::string>(j, "chain_stopped", "");
+  const json lods = r.get<json>(j, "lods", "");
+  if (r.problem.empty() && (!lods.is_array() || lods.empty())) r.problem = "lods must be a non-empty array";
+  for (size_t i = 0; r.problem.empty() && i < lods.size(); ++i) {
+    const json& lj = lods[i];
+    const std::string where = "lods[" + std::to_string(i) + "].";
+    AssetLod l;
+    l.index = r.get<int>(lj, "index", where);
+    l.mesh = r.get<std::string>(lj, "mesh", where);
+    l.triangles = r.get<size_t>(lj, "triangles", where);
+    l.vertices = r.get<size_t>(lj, "vertices", where);
+    l.target = r.get<size_t>(lj, "target_triangles", where);
+    l.hausdorff = r.get<double>(lj, "hausdorff", where);
+    l.error = r.get<double>(lj, "error", where);
+    l.switch_size_px = r.get<double>(lj, "switch_size_px", where);
+    const json atlas = r.get<json>(lj, "atlas", where);
+    if (r.problem.empty() && !atlas.is_null()) {
+      AtlasStats a;
+      a.width = r.get<int>(atlas, "width", where + "atlas.");
+      a.height = r.get<int>(atlas, "height", where + "atlas.");
+      a.texel_size = r.get<double>(atlas, "texel_size", where + "atlas.");
+      a.capped = r.get<bool>(atlas, "capped", where + "atlas.");
+      a.charts = r.get<size_t>(atlas, "charts", where + "atlas.");
+      a.charts_split = r.get<size_t>(atlas, "charts_split", where + "atlas.");
+      a.lscm_fallbacks = r.get<size_t>(atlas, "lscm_fallbacks", where + "atlas.");
+      a.packing_efficiency = r.get<double>(atlas, "packing_efficiency", where + "atlas.");
+      a.worst_stretch = r.get<double>(atlas, "worst_stretch", where + "atlas.");
+      l.gutter = r.get<int>(atlas, "gutter", where + "atlas.");
+      l.atlas = a;
+    }
+    for (const json& e : r.get<json>(lj, "maps", where))
+      l.maps.push_back({r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
+                        r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
+                        r.get<std::string>(e, "precision", where + "maps[].")});
+    for (const json& s : r.get<json>(lj, "skipped", where)) {
+      SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."), r.get<std::string>(s, "reason", where + "skipped[]."), {}, {}};
+      if (s.contains("measured") && s["measured"].is_number()) k.measured = s["measured"].get<double>();
+      if (s.contains("threshold") && s["threshold"].is_number()) k.threshold = s["threshold"].get<double>();
+      l.skipped.push_back(std::move(k));
+    }
+    if (r.problem.empty() && (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
+      r.problem = where + "mesh must be a file name inside the asset";
+    m.lods.push_back(std::move(l));
+  }
+  if (!r.problem.empty()) return fileError(path, r.problem);
+  return m;
+}
+
+bool isAssetFolder(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return false;
+  auto text = readFileBytes((fs::path(folder) / "manifest.json").string());
+  if (!text) return false;
+  const json j = json::parse(text.value(), nullptr, false);
+  return j.is_object() && j.contains("format") && j["format"] == "aplod";
+}
+
+Result<Asset> readAsset(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return fileError(folder, "no such asset folder");
+  const std::string manifest_path = (fs::path(folder) / "manifest.json").string();
+  auto text = readFileBytes(manifest_path);
+  if (!text) return text.error();
+  auto manifest = manifestFromJson(text.value(), manifest_path);
+  if (!manifest) return manifest.error();
+  Asset asset{folder, std::move(manifest.value()), {}};
+  for (const AssetLod& l : asset.manifest.lods) {
+    auto mesh = loadMesh((fs::path(folder) / l.mesh).string());
+    if (!mesh) return mesh.error();
+    if (mesh.value().triangleCount() != l.triangles)
+      return fileError((fs::path(folder) / l.mesh).string(), "has " + std::to_string(mesh.value().triangleCount()) +
+                                                                  " triangles, the manifest says " + std::to_string(l.triangles));
+    asset.meshes.push_back(std::move(mesh.value()));
+  }
+  return asset;
+}
+
+namespace {
+
+// Removes "<folder>.tmp-<pid>-*" folders whose process is gone (a killed build's).
+void removeStaleTemporaries(const fs::path& folder) {
+  std::error_code ec;
+  const fs::path parent = folder.parent_path().empty() ? fs::path(".") : folder.parent_path();
+  const std::string prefix = folder.filename().string() + ".tmp-";
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+  }
+}
+
+int counter = 0;
+
+}  // namespace
+
+Result<void> writeAsset(const std::string& folder_text, const AssetManifest& manifest, const std::vector<Mesh>& meshes, bool replace) {
+  const fs::path folder = fs::absolute(folder_text);
+  std::error_code ec;
+  const bool exists = fs::exists(folder, ec);
+  if (exists && !replace) return fileError(folder_text, "already exists (use --force to replace it)");
+  if (exists && !isAssetFolder(folder.string()))
+    return fileError(folder_text, "exists and is not an aplod asset; not replacing it");
+  if (meshes.size() != manifest.lods.size()) return Error{"internal: one mesh per LOD expected"};
+  removeStaleTemporaries(folder);
+
+  const fs::path temp = folder.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  fs::create_directories(temp, ec);
+  if (ec) return fileError(temp.string(), "cannot create: " + ec.message());
+  auto fail = [&](Error e) {
+    fs::remove_all(temp, ec);
+    return e;
+  };
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    Mesh mesh = meshes[i];
+    if (mesh.texture && !mesh.texture->path.empty()) {
+      // Self-contained: the texture travels with the asset.
+      const std::string name = "lod_" + std::to_string(i) + "_texture" + fs::path(mesh.texture->path).extension().string();
+      fs::copy_file(mesh.texture->path, temp / name, fs::copy_options::overwrite_existing, ec);
+      if (ec) return fail(fileError(mesh.texture->path, "cannot copy the texture into the asset: " + ec.message()));
+      auto copy = std::make_shared<Texture>(*mesh.texture);
+      copy->path = (temp / name).string();
+      mesh.texture = copy;
+    }
+    if (auto ok = writePly(mesh, (temp / manifest.lods[i].mesh).string()); !ok) return fail(ok.error());
+  }
+  if (auto ok = writeFileAtomic((temp / "manifest.json").string(), manifestToJson(manifest)); !ok) return fail(ok.error());
+  // Make the files durable before the folder appears under its name.
+  if (const int fd = ::open(temp.c_str(), O_RDONLY); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  if (exists) {
+    // Swap old and new in one step; the old one then goes away under the temporary name.
+    if (::renameat2(AT_FDCWD, temp.c_str(), AT_FDCWD, folder.c_str(), RENAME_EXCHANGE) != 0) {
+      const fs::path old = folder.string() + ".old-" + std::to_string(::getpid());
+      if (std::rename(folder.c_str(), old.c_str()) != 0 || std::rename(temp.c_str(), folder.c_str()) != 0)
+        return fail(fileError(folder_text, std::string("cannot replace the asset: ") + std::strerror(errno)));
+      fs::remove_all(old, ec);
+      return {};
+    }
+    fs::remove_all(temp, ec);
+    return {};
+  }
+  if (std::rename(temp.c_str(), folder.c_str()) != 0)
+    return fail(fileError(folder_text, std::string("cannot move the asset into place: ") + std::strerror(errno)));
+  return {};
+}
+
+}  // namespace aplod

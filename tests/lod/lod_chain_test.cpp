@@ -1,0 +1,194 @@
+#include "lod/lod_chain.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "lod/gen_surfaces.h"
+#include "lod/mesh_io.h"
+#include "lod/surface_query.h"
+#include "lod/topology.h"
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+Mesh loadData(const std::string& name) {
+  auto m = loadMesh((test::dataDir() / name).string());
+  EXPECT_TRUE(m) << (m ? "" : m.error().message);
+  return m ? std::move(m.value()) : Mesh{};
+}
+
+LodOptions options(Simplifier engine, size_t min_triangles = 100) {
+  LodOptions o;
+  o.engine = engine;
+  o.min_triangles = min_triangles;
+  o.hausdorff_samples = 20000;
+  return o;
+}
+
+// The invariants of every chain: fewer triangles per level, errors and switch sizes
+// monotone, topology (closedness, components, genus) kept.
+void checkChain(const Mesh& full, const LodChain& chain, const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_GE(chain.levels.size(), 2u) << chain.stopped;
+  const Topology t0 = analyzeTopology(full);
+  for (size_t i = 1; i < chain.levels.size(); ++i) {
+    const LodLevel& prev = chain.levels[i - 1];
+    const LodLevel& l = chain.levels[i];
+    EXPECT_LT(l.mesh.triangleCount(), prev.mesh.triangleCount()) << "level " << i;
+    EXPECT_GE(l.error, prev.error) << "level " << i;
+    EXPECT_LE(l.switch_size_px, prev.switch_size_px) << "level " << i;
+    // The measured distance itself grows too, up to the sampling of its maximum.
+    EXPECT_GE(l.hausdorff, 0.9 * prev.hausdorff) << "level " << i;
+    const Topology t = analyzeTopology(l.mesh);
+    EXPECT_EQ(t.closed(), t0.closed()) << "level " << i;
+    EXPECT_EQ(t.components, t0.components) << "level " << i;
+    if (t0.closed()) {
+      EXPECT_EQ(t.genus, t0.genus) << "level " << i;
+    }
+    EXPECT_EQ(l.mesh.normals.size(), l.mesh.positions.size());
+    if (full.hasColors()) {
+      EXPECT_EQ(l.mesh.colors.size(), l.mesh.positions.size());
+    }
+  }
+  EXPECT_EQ(chain.levels.front().switch_size_px, kExactSwitchSize);
+}
+
+class Engines : public ::testing::TestWithParam<Simplifier> {};
+
+TEST_P(Engines, ChainInvariantsOnBundledMeshes) {
+  for (const char* name : {"cgal/eight.off", "cgal/mushroom.off", "cgal/mesh_with_border.off", "knot/knot.obj", "spot/spot_triangulated.obj"}) {
+    const Mesh full = loadData(name);
+    checkChain(full, buildLodChain(full, options(GetParam())), name);
+  }
+}
+
+TEST_P(Engines, ChainInvariantsOnTestSurfaces) {
+  for (const SurfaceInfo& info : surfaceKinds()) {
+    GenOptions g;
+    g.resolution = 48;
+    const Mesh full = generateSurface(info.kind, g);
+    checkChain(full, buildLodChain(full, options(GetParam(), 200)), std::string(info.name));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Engines, ::testing::Values(Simplifier::Cgal, Simplifier::OpenMesh, Simplifier::OpenMeshMultipleChoice),
+                         [](const auto& param_info) {
+                           std::string name(simplifierName(param_info.param));
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
+
+TEST(LodChain, SharedScansGroupedByTopology) {
+  APLOD_REQUIRE_SHARED_DATA(shared);
+  // closed genus 0, closed genus 1, open (boundaries); the scans give at least three LODs.
+  for (const char* name : {"scans/armadillo-52k.off", "scans/lucy-15k.ply", "color_uv/knot/knot.obj", "scans/stanford-bunny.obj",
+                           "color_uv/laurana-vcolor.ply"}) {
+    auto full = loadMesh((shared / "meshes" / name).string());
+    ASSERT_TRUE(full) << full.error().message;
+    LodOptions o = options(Simplifier::Cgal, 500);
+    const LodChain chain = buildLodChain(full.value(), o);
+    checkChain(full.value(), chain, name);
+    if (std::string(name).rfind("scans/", 0) == 0) {
+      EXPECT_GE(chain.levels.size(), 3u) << name;
+    }
+  }
+}
+
+// Point-to-triangle distance (Ericson, Real-Time Collision Detection 5.1.5), in double.
+double pointTriangleDistance(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return glm::length(p - a);
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return glm::length(p - b);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return glm::length(p - (a + d1 / (d1 - d3) * ab));
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return glm::length(p - c);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return glm::length(p - (a + d2 / (d2 - d6) * ac));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return glm::length(p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)));
+  const double denom = 1 / (va + vb + vc);
+  return glm::length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+}
+
+double bruteOneSided(const std::vector<glm::dvec3>& points, const Mesh& m) {
+  double worst = 0;
+  for (const glm::dvec3& p : points) {
+    double best = INFINITY;
+    for (const glm::uvec3& t : m.triangles)
+      best = std::min(best, pointTriangleDistance(p, m.positions[t.x], m.positions[t.y], m.positions[t.z]));
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+// The reported Hausdorff distance against a brute-force one: ten times the samples, each
+// against every triangle in double precision.
+TEST(LodChain, HausdorffMatchesBruteForce) {
+  const Mesh full = loadData("cgal/eight.off");
+  LodOptions o = options(Simplifier::Cgal, 100);
+  o.hausdorff_samples = LodOptions{}.hausdorff_samples;  // what aplod build uses
+  const LodChain chain = buildLodChain(full, o);
+  for (size_t i = 1; i < chain.levels.size(); ++i) {
+    const Mesh& coarse = chain.levels[i].mesh;
+    const double brute = std::max(bruteOneSided(surfaceSamples(full, 50000, 9), coarse), bruteOneSided(surfaceSamples(coarse, 50000, 10), full));
+    // The estimate is a maximum over other samples: within 2% of the dense one on a mesh of
+    // this size (the farthest points are near vertices, which both include).
+    EXPECT_NEAR(chain.levels[i].hausdorff, brute, 0.02 * brute) << "level " << i;
+  }
+}
+
+TEST(LodChain, ScaleInvariance) {
+  const Mesh base = loadData("cgal/mushroom.off");
+  const LodChain reference = buildLodChain(base, options(Simplifier::Cgal));
+  for (double scale : {1e-4, 1e4}) {
+    Mesh scaled = base;
+    for (glm::vec3& p : scaled.positions) p *= float(scale);
+    const LodChain chain = buildLodChain(scaled, options(Simplifier::Cgal));
+    ASSERT_EQ(chain.levels.size(), reference.levels.size()) << scale;
+    for (size_t i = 1; i < chain.levels.size(); ++i) {
+      EXPECT_EQ(chain.levels[i].mesh.triangleCount(), reference.levels[i].mesh.triangleCount()) << scale << " level " << i;
+      // Float positions scale exactly by powers of two only; these do not, and collapse
+      // order can differ at ties: errors agree to a few percent.
+      EXPECT_NEAR(chain.levels[i].hausdorff / scale, reference.levels[i].hausdorff, 0.05 * reference.levels[i].hausdorff)
+          << scale << " level " << i;
+      EXPECT_NEAR(chain.levels[i].switch_size_px, reference.levels[i].switch_size_px, 0.05 * reference.levels[i].switch_size_px);
+    }
+  }
+}
+
+TEST(LodChain, SwitchSizeFollowsTheProjection) {
+  BoundingSphere s;
+  s.radius = 2;
+  // An error of 0.01 on a sphere of diameter 4 projects to tau = 0.5 px at D = 4 * 0.5 / 0.01.
+  EXPECT_DOUBLE_EQ(switchSize(0.01, s, 0.5), 200.0);
+  EXPECT_EQ(switchSize(0.0, s, 0.5), kExactSwitchSize);
+}
+
+TEST(LodChain, LevelsOptionMakesThatMany) {
+  const Mesh full = loadData("spot/spot_triangulated.obj");
+  LodOptions o = options(Simplifier::Cgal);
+  o.levels = 2;
+  const LodChain chain = buildLodChain(full, o);
+  EXPECT_EQ(chain.levels.size(), 3u);
+  EXPECT_NE(chain.stopped.find("2 levels"), std::string::npos) << chain.stopped;
+}
+
+TEST(LodChain, TinyMeshStopsWithAReason) {
+  const Mesh full = loadData("cgal/tetrahedron.off");
+  const LodChain chain = buildLodChain(full, options(Simplifier::Cgal));
+  EXPECT_EQ(chain.levels.size(), 1u);
+  EXPECT_FALSE(chain.stopped.empty());
+}
+
+}  // namespace
+}  // namespace aplod

@@ -1,10 +1,18 @@
-# Benchmarks are built, not run by ctest: speed is measured here, never by timed tests.
-add_executable(mesh_io_bench mesh_io_bench.cpp)
-target_link_libraries(mesh_io_bench PRIVATE aplod::lod OpenMeshCore benchmark::benchmark)
-aplod_apply_options(mesh_io_bench)
-# GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
-target_compile_options(mesh_io_bench PRIVATE -Wno-maybe-uninitialized)
+# The end-to-end benchmarks behind `aplod bench` (a library the CLI links), and Google
+# Benchmark micro-benchmarks (built, never run by ctest: speed is measured here).
+aplod_library(benchmarks
+  SOURCES simplify_compare.cpp
+  DEPS aplod::lod
+  PRIVATE_DEPS meshoptimizer::meshoptimizer)
 
-add_executable(shading_bench shading_bench.cpp)
-target_link_libraries(shading_bench PRIVATE aplod::prefilter benchmark::benchmark)
-aplod_apply_options(shading_bench)
+if(APLOD_BUILD_BENCH)
+  add_executable(mesh_io_bench mesh_io_bench.cpp)
+  target_link_libraries(mesh_io_bench PRIVATE aplod::lod OpenMeshCore benchmark::benchmark)
+  aplod_apply_options(mesh_io_bench)
+  # GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
+  target_compile_options(mesh_io_bench PRIVATE -Wno-maybe-uninitialized)
+
+  add_executable(shading_bench shading_bench.cpp)
+  target_link_libraries(shading_bench PRIVATE aplod::prefilter benchmark::benchmark)
+  aplod_apply_options(shading_bench)
+endif()

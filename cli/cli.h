@@ -121,5 +121,6 @@ int runGen(const ParsedArgs& args);
 int runInfo(const ParsedArgs& args);
 int runDemo(const ParsedArgs& args);
 int runBuild(const ParsedArgs& args);
+int runBench(const ParsedArgs& args);
 
 }  // namespace aplod::cli

@@ -143,9 +143,19 @@ const std::vector<CommandSpec>& commands() {
       {"view", "ASSET.aplod", "interactive preview with LOD switching and variant toggles",
        "An OpenGL window showing the asset, its LOD switching with distance and each shading variant.",
        {}, {}, nullptr, "the OpenGL viewer"},
-      {"bench", "", "run time against error: bake and render throughput, simplifier comparisons",
-       "Benchmarks reported as ratios measured in one run (against Embree's raw throughput, against meshoptimizer).",
-       {}, {}, nullptr, "the benchmarks of the bake and the renderers"},
+      {"bench", "[NAME]", "run time against error, as ratios against peers measured in the same run",
+       "Runs the benchmarks (NAME: simplify; bake and render arrive with the bake and the renderers), prints a "
+       "table and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio). simplify: every "
+       "engine and meshoptimizer simplify the same meshes to the same triangle count, timed on one thread, with the "
+       "symmetric Hausdorff distance of each result. The meshes are the shared scans where the checkout has them "
+       "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells.",
+       {"[NAME]"},
+       {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
+        option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
+        option("fraction", K::Real, "F", "0.0625", "fraction of the triangles to keep", 0.001, 0.9),
+        option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
+        option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000, 1e7)},
+       runBench, ""},
       {"info", "FILE", "print a mesh's or an asset's figures",
        "For a mesh (OBJ with MTL and texture, PLY, OFF or STL): loads it the way every aplod command does, "
        "validates and cleans it, and prints what it found: counts in the file and after cleaning, bounds, "

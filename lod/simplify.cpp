@@ -7,6 +7,8 @@
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include "lod/mesh_clean.h"
 
 namespace aplod {
@@ -127,6 +129,9 @@ std::vector<Mesh> openMeshChain(const Mesh& welded, const std::vector<size_t>& t
     if (multiple_choice) decimater.set_samples(8);  // Wu-Kobbelt: the best of 8 random candidates
   }
   decimater.initialize();
+  // McDecimater logs "no collapses performed" when it stalls; the chain reports that itself.
+  const bool log_was_on = omlog().is_enabled();
+  omlog().disable();
   std::vector<Mesh> levels;
   size_t faces = om.n_faces();
   for (size_t i = 0; i < targets.size(); ++i) {
@@ -140,6 +145,7 @@ std::vector<Mesh> openMeshChain(const Mesh& welded, const std::vector<size_t>& t
     if (!removed || now > targets[i] + targets[i] / 20) break;
     faces = now;
   }
+  if (log_was_on) omlog().enable();
   return levels;
 }
 

@@ -1,0 +1,35 @@
+// The simplification benchmark behind `aplod bench simplify`: each engine against
+// meshoptimizer on the same meshes, at the same target triangle counts, in one run.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lod/mesh.h"
+#include "lod/progress.h"
+
+namespace aplod {
+
+struct SimplifyBenchInput {
+  std::string name;
+  Mesh mesh;  // as loaded
+};
+
+struct SimplifyBenchRow {
+  std::string mesh, engine;  // engine: cgal, openmesh, openmesh-mc, meshoptimizer
+  size_t input_triangles = 0, target = 0, triangles = 0;
+  double seconds = 0;        // the fastest of the runs, simplification alone (single thread)
+  double hausdorff = 0;      // symmetric, to the full mesh, absolute units
+  double diagonal = 0;       // of the full mesh's bounding box
+};
+
+// Simplifies every input to target_fraction of its triangles with every engine; each timed
+// as the fastest of `runs` runs; Hausdorff distances from `samples` samples per surface.
+std::vector<SimplifyBenchRow> runSimplifyBench(const std::vector<SimplifyBenchInput>& inputs, double target_fraction,
+                                               int runs, size_t samples, const ProgressFn& progress = {});
+
+// meshoptimizer 0.18's meshopt_simplify to target triangles (default options, no error
+// bound), on a position-welded mesh; returns the compacted result.
+Mesh simplifyMeshoptimizer(const Mesh& welded, size_t target_triangles);
+
+}  // namespace aplod

@@ -34,7 +34,7 @@ Mesh simplifyMeshoptimizer(const Mesh& welded, size_t target_triangles) {
 std::vector<SimplifyBenchRow> runSimplifyBench(const std::vector<SimplifyBenchInput>& inputs, double target_fraction, int runs,
                                                size_t samples, const ProgressFn& progress) {
   std::vector<SimplifyBenchRow> rows;
-  const char* engines[] = {"cgal", "openmesh", "openmesh-mc", "meshoptimizer"};
+  const char* engines[] = {"aplod", "cgal", "openmesh", "openmesh-mc", "meshoptimizer"};
   size_t step = 0;
   for (const SimplifyBenchInput& input : inputs) {
     const Mesh welded = positionWelded(input.mesh);
@@ -58,7 +58,7 @@ std::vector<SimplifyBenchRow> runSimplifyBench(const std::vector<SimplifyBenchIn
       const SurfaceQuery query(result);
       row.hausdorff = hausdorffDistance(welded, full_query, result, query, samples).value();
       rows.push_back(row);
-      reportProgress(progress, double(++step) / (inputs.size() * 4));
+      reportProgress(progress, double(++step) / (inputs.size() * std::size(engines)));
     }
   }
   return rows;

@@ -124,8 +124,9 @@ const std::vector<CommandSpec>& commands() {
        "the manifest lists them as skipped. --stage atlas redoes the atlases of an existing asset (MESH is not needed).",
        {"[MESH]"},
        concat({requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
-               choiceOption("simplifier", "cgal", {"cgal", "openmesh", "openmesh-mc"},
-                            "engine: CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, OpenMesh multiple choice"),
+               choiceOption("simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
+                            "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
+                            "OpenMesh multiple choice"),
                option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
                option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
                option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <sstream>
 
+#include <tbb/global_control.h>
+
 #include "bench/simplify_compare.h"
 #include "cli/cli.h"
 #include "lod/file_io.h"
@@ -86,6 +88,8 @@ int runBench(const ParsedArgs& args) {
     return kExitFailure;
   }
   ProgressLine progress("bench simplify");
+  // One thread while timing: meshoptimizer has no other mode.
+  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
   const std::vector<SimplifyBenchRow> rows =
       runSimplifyBench(inputs.value(), args.real("fraction"), static_cast<int>(args.integer("runs")),
                        static_cast<size_t>(args.integer("hausdorff-samples")), progress.callback());
@@ -100,7 +104,7 @@ int runBench(const ParsedArgs& args) {
   size_t meshes = 0;
   for (size_t i = 0; i < rows.size(); ++i) {
     const SimplifyBenchRow& r = rows[i];
-    const SimplifyBenchRow& peer = rows[i - i % 4 + 3];  // meshoptimizer, last of each mesh's four
+    const SimplifyBenchRow& peer = rows[i - i % 5 + 4];  // meshoptimizer, last of each mesh's five
     const double time_ratio = r.seconds / std::max(peer.seconds, 1e-9);
     const double error = r.hausdorff / r.diagonal, peer_error = peer.hausdorff / peer.diagonal;
     const double error_ratio = peer_error > 0 ? error / peer_error : 1.0;
@@ -110,7 +114,7 @@ int runBench(const ParsedArgs& args) {
         << "," << csvNumber(time_ratio) << "\n";
     csv << "simplify,hausdorff:" << r.mesh << ":" << r.engine << "," << csvNumber(error) << ",diagonal,meshoptimizer,"
         << csvNumber(peer_error) << "," << csvNumber(error_ratio) << "\n";
-    if (r.engine == "cgal") {  // the default engine
+    if (r.engine == "aplod") {  // the default engine
       total += r.seconds, peer_total += peer.seconds;
       log_time_ratio += std::log(time_ratio), log_error_ratio += std::log(error_ratio);
       mean_error += error, peer_mean_error += peer_error;
@@ -128,7 +132,7 @@ int runBench(const ParsedArgs& args) {
     std::cerr << "aplod bench: " << ok.error().message << "\n";
     return kExitFailure;
   }
-  std::cout << "bench: simplify, " << meshes << " meshes: the default engine (cgal) takes " << fixed(time_ratio, 2)
+  std::cout << "bench: simplify, " << meshes << " meshes: the default engine (aplod) takes " << fixed(time_ratio, 2)
             << "x meshoptimizer's time at " << fixed(error_ratio, 2) << "x its Hausdorff error (geometric means), "
             << secondsText(secondsSince(start)) << " -> " << csv_path << "\n";
   return kExitOk;

@@ -26,6 +26,7 @@ aplod_library(lod
     read_obj.cpp
     read_off.cpp
     read_ply.cpp
+    quadric_simplify.cpp
     read_stl.cpp
     sha256.cpp
     simplify.cpp

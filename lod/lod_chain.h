@@ -19,7 +19,7 @@ struct BoundingSphere {
 BoundingSphere boundingSphere(const Mesh& mesh);
 
 struct LodOptions {
-  Simplifier engine = Simplifier::Cgal;
+  Simplifier engine = Simplifier::Aplod;
   double ratio = 0.25;          // triangles kept per level, in (0, 1)
   size_t min_triangles = 500;   // no level below this (when levels == 0)
   int levels = 0;               // coarse levels to make; 0: down to min_triangles

@@ -153,6 +153,7 @@ std::vector<Mesh> openMeshChain(const Mesh& welded, const std::vector<size_t>& t
 
 std::string_view simplifierName(Simplifier s) {
   switch (s) {
+    case Simplifier::Aplod: return "aplod";
     case Simplifier::OpenMesh: return "openmesh";
     case Simplifier::OpenMeshMultipleChoice: return "openmesh-mc";
     case Simplifier::Cgal: return "cgal";
@@ -161,7 +162,7 @@ std::string_view simplifierName(Simplifier s) {
 }
 
 std::optional<Simplifier> parseSimplifier(std::string_view name) {
-  for (Simplifier s : {Simplifier::OpenMesh, Simplifier::OpenMeshMultipleChoice, Simplifier::Cgal})
+  for (Simplifier s : {Simplifier::Aplod, Simplifier::Cgal, Simplifier::OpenMesh, Simplifier::OpenMeshMultipleChoice})
     if (simplifierName(s) == name) return s;
   return std::nullopt;
 }
@@ -181,6 +182,7 @@ std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& t
                                 const ProgressFn& progress) {
   if (welded.triangles.empty()) return {};
   switch (engine) {
+    case Simplifier::Aplod: return simplifyQuadricChain(welded, targets, progress);
     case Simplifier::OpenMesh:
       return openMeshChain<OpenMesh::Decimater::DecimaterT<OmMesh>>(welded, targets, false, progress);
     case Simplifier::OpenMeshMultipleChoice:

@@ -1,6 +1,6 @@
-// The simplification engines behind the LOD chain: quadric edge collapse with OpenMesh's
-// Decimater (or its multiple-choice variant) or CGAL's edge_collapse with Garland-Heckbert
-// plane policies. Every engine works on the position-welded mesh (attribute seams are not
+// The simplification engines behind the LOD chain: aplod's own pass-based quadric edge
+// collapse (lod/quadric_simplify.cpp), CGAL's edge_collapse with Garland-Heckbert plane
+// policies, or OpenMesh's Decimater (or its multiple-choice variant). Every engine works on the position-welded mesh (attribute seams are not
 // boundaries to it), preserves topology (link condition) and boundaries (boundary
 // constraint quadrics), and never flips a face.
 //
@@ -17,8 +17,8 @@
 
 namespace aplod {
 
-enum class Simplifier { OpenMesh, OpenMeshMultipleChoice, Cgal };
-std::string_view simplifierName(Simplifier s);  // "openmesh", "openmesh-mc", "cgal"
+enum class Simplifier { Aplod, Cgal, OpenMesh, OpenMeshMultipleChoice };
+std::string_view simplifierName(Simplifier s);  // "aplod", "cgal", "openmesh", "openmesh-mc"
 std::optional<Simplifier> parseSimplifier(std::string_view name);
 
 // Positions only, bit-identical positions merged, then cleaned like any input (degenerate
@@ -36,5 +36,7 @@ std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& t
 
 // The engines, one level at a time (for the chain and the benchmark).
 Mesh simplifyCgal(const Mesh& welded, size_t target_triangles);
+// aplod's own engine (lod/quadric_simplify.cpp), a whole chain in one run.
+std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets, const ProgressFn& progress = {});
 
 }  // namespace aplod

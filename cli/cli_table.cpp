@@ -177,8 +177,8 @@ const std::vector<CommandSpec>& commands() {
         option("seed", K::Int, "S", "1", "random seed (bumpy-sphere, two-tone-bumps, terrain)", 0, 4294967295.0)},
        runGen, ""},
       {"demo", "", "run what aplod can do on bundled and generated meshes",
-       "Generates every test surface, loads each back and checks it, and loads the bundled meshes in data/. "
-       "Later versions build an asset and run the distance sweep here.",
+       "Generates every test surface, loads each back and checks it, loads the bundled meshes in data/, and builds "
+       "an asset from the bundled Spot. Later versions bake its maps and run the distance sweep here.",
        {},
        {option("out", K::Text, "DIR", "aplod-demo", "folder for the demo's files"),
         option("resolution", K::Int, "N", "128", "resolution of the generated surfaces", kMinResolution, kMaxResolution)},

@@ -1,11 +1,13 @@
 // aplod demo: what exists so far, end to end. Generates every test surface, writes it,
 // loads it back through the same reader and cleaner as user meshes, and checks that
-// nothing changed; then loads the bundled meshes in data/ and prints their figures.
+// nothing changed; loads the bundled meshes in data/ and prints their figures; builds an
+// asset (the LOD chain and its atlases) from one of them.
 #include <filesystem>
 #include <iostream>
 
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
+#include "lod/build.h"
 #include "lod/gen_surfaces.h"
 
 namespace aplod::cli {
@@ -90,9 +92,26 @@ int runDemo(const ParsedArgs& args) {
               << cleaningText(report.clean) << "\n";
     ++bundled;
   }
-  std::cout << "\nnot built yet: the LOD chain, the bake and the distance sweep (aplod build, aplod sweep).\n";
+  // An asset from a bundled mesh: the LOD chain with its errors, switch sizes and atlases.
+  BuildOptions build;
+  build.mesh = (data / "spot/spot_triangulated.obj").string();
+  build.load.texture = (data / "spot/spot_texture.png").string();
+  build.output = (out_dir / "spot.aplod").string();
+  build.force = true;
+  build.lod.min_triangles = 300;
+  build.generator = "aplod " + version();
+  std::cout << "\nasset built from " << build.mesh << ":\n";
+  auto built = buildAsset(build);
+  if (!built) {
+    std::cerr << "aplod demo: " << built.error().message << "\n";
+    ++failures;
+  } else {
+    printAssetReport(build.output, built.value().manifest, std::cout);
+  }
+  std::cout << "\nnot built yet: the bake of the pre-filtered maps and the distance sweep (aplod sweep).\n";
   std::cout << "demo: " << surfaces << " test surfaces generated and reloaded, " << bundled << " bundled meshes loaded, "
-            << failures << " problems, files in " << out_dir.string() << ", " << secondsText(secondsSince(start)) << "\n";
+            << (built ? "1 asset built, " : "") << failures << " problems, files in " << out_dir.string() << ", "
+            << secondsText(secondsSince(start)) << "\n";
   return failures ? kExitFailure : kExitOk;
 }
 

@@ -199,7 +199,8 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
   test::TempDir dir;
   const CliRun r = aplod("demo --out d --resolution 16", dir);
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 6 bundled meshes loaded, 0 problems"));
+  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 6 bundled meshes loaded, 1 asset built, 0 problems"));
+  EXPECT_TRUE(isAssetFolder(dir.file("d/spot.aplod")));
   EXPECT_THAT(r.out, HasSubstr("not built yet"));
   for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "d" / (std::string(kind) + ".ply"))) << kind;

@@ -1,3 +1,3 @@
 aplod_library(bake
-  SOURCES ray_scene.cpp
-  DEPS aplod::lod embree)
+  SOURCES bake_asset.cpp bake_maps.cpp fine_surface.cpp ray_scene.cpp
+  DEPS aplod::lod embree TBB::tbb)

@@ -115,13 +115,16 @@ const std::vector<OptionSpec>& globalOptions() {
 
 const std::vector<CommandSpec>& commands() {
   static const std::vector<CommandSpec> table = {
-      {"build", "MESH -o ASSET.aplod", "simplify a mesh into an LOD chain with UV atlases and write the asset",
+      {"build", "MESH -o ASSET.aplod", "simplify a mesh into an LOD chain, bake its pre-filtered maps, write the asset",
        "Loads and cleans MESH, simplifies it into a chain of coarser LODs (each keeping --ratio of the triangles "
        "of the one before), measures each LOD's symmetric Hausdorff distance to the full mesh and the projected "
        "size below which it may be used (its error then projects to at most --pixel-error pixels), gives every "
-       "coarse LOD a UV atlas whose texels are as fine as its nearest use needs, and writes the asset folder "
-       "(manifest.json and lod_I.ply; docs/asset-format.md). The pre-filtered maps arrive with the bake; until then "
-       "the manifest lists them as skipped. --stage atlas redoes the atlases of an existing asset (MESH is not needed).",
+       "coarse LOD a UV atlas whose texels are as fine as its nearest use needs, bakes what each LOD lost into "
+       "MIP-mapped maps of linear moments (normal moments, colour, colour x normal, horizon angles: Embree rays "
+       "from --samples^2 points per texel to the full mesh), and writes the asset folder (manifest.json, lod_I.ply, "
+       "lod_I_MAP.exr; docs/asset-format.md). --maps auto measures on one texel in 16 what each map would change "
+       "and skips those below 2% (the decisions are printed and kept in the manifest). --stage atlas redoes the "
+       "atlases and the bake of an existing asset, --stage bake the bake alone (MESH is not needed for either).",
        {"[MESH]"},
        concat({requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
                choiceOption("simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
@@ -135,6 +138,11 @@ const std::vector<CommandSpec>& commands() {
                option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
                option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000, 1e7),
                choiceOption("stage", "simplify", {"simplify", "atlas", "bake"}, "where to start: simplify (everything), atlas, bake"),
+               option("maps", K::Text, "auto|all|LIST", "auto",
+                      "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, color_normal, horizon"),
+               option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
+               option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
+               option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
                flagOption(0, "force", "replace an existing asset")},
               meshInputOptions()),
        runBuild, ""},

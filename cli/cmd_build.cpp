@@ -1,5 +1,6 @@
 #include <iostream>
 
+#include "bake/bake_asset.h"
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
 #include "lod/build.h"
@@ -10,12 +11,8 @@ int runBuild(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const CommandSpec* command = findCommand("build");
   const std::string stage = args.text("stage");
-  if (stage == "bake") {
-    std::cerr << "aplod build: --stage bake is not available yet in aplod " << version() << "; the bake arrives in a later version\n";
-    return kExitFailure;
-  }
   BuildOptions o;
-  o.stage = stage == "atlas" ? BuildOptions::Stage::Atlas : BuildOptions::Stage::Simplify;
+  o.stage = stage == "atlas" ? BuildOptions::Stage::Atlas : stage == "bake" ? BuildOptions::Stage::Bake : BuildOptions::Stage::Simplify;
   if (o.stage == BuildOptions::Stage::Simplify && args.positional.empty()) return usageError(command, "missing MESH");
   if (!args.positional.empty()) o.mesh = args.positional[0];
   o.output = args.text("output");
@@ -36,8 +33,37 @@ int runBuild(const ParsedArgs& args) {
     return kExitFailure;
   }
   o.load = load.value();
+
+  BakeOptions bake;
+  bake.samples = static_cast<int>(args.integer("samples"));
+  bake.horizon_azimuths = static_cast<int>(args.integer("horizon-azimuths"));
+  bake.horizon_samples = static_cast<int>(args.integer("horizon-samples"));
+  const std::string maps = args.text("maps");
+  if (maps == "all") {
+    bake.selection = BakeOptions::Selection::All;
+  } else if (maps != "auto") {
+    bake.selection = BakeOptions::Selection::List;
+    bake.list = MapSet::none();
+    for (size_t begin = 0; begin <= maps.size();) {
+      const size_t end = std::min(maps.find(',', begin), maps.size());
+      const std::string name = maps.substr(begin, end - begin);
+      const auto kind = parseMapName(name);
+      if (!kind) return usageError(command, "--maps: unknown map '" + name + "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");
+      bake.list.set(*kind, true);
+      begin = end + 1;
+    }
+  }
+  auto device = EmbreeDevice::create(args.threads);
+  if (!device) {
+    std::cerr << "aplod build: " << device.error().message << "\n";
+    return kExitFailure;
+  }
   ProgressLine progress("build " + o.output);
   o.progress = progress.callback();
+  o.bake = makeBakeStage(device.value(), bake, [&](const std::string& line) {
+    progress.done();
+    std::cout << "bake: " << line << "\n" << std::flush;
+  });
   auto report = buildAsset(o);
   progress.done();
   if (!report) {

@@ -164,8 +164,18 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
         out << ", atlas " << l.atlas->width << "x" << l.atlas->height << " (" << l.atlas->charts << " charts, packing "
             << fixed(l.atlas->packing_efficiency, 2) << ", stretch " << fixed(l.atlas->worst_stretch, 2) << (l.atlas->capped ? ", capped" : "")
             << ")";
-      out << ", " << l.maps.size() << " maps";
-      if (!l.skipped.empty()) out << " (" << l.skipped.size() << " skipped: " << l.skipped.front().reason << ")";
+      std::string maps, skipped;
+      for (const MapEntry& e : l.maps) maps += (maps.empty() ? "" : ", ") + e.name;
+      for (const SkippedMap& s : l.skipped) skipped += (skipped.empty() ? "" : ", ") + s.map;
+      out << "; maps: " << (maps.empty() ? "none" : maps);
+      if (!maps.empty()) out << " (" << l.bytesPerTexel() << " bytes per texel)";
+      if (!skipped.empty()) {
+        // One reason for all when they share it (an unbaked asset), else see the manifest.
+        const bool same = std::all_of(l.skipped.begin(), l.skipped.end(), [&](const SkippedMap& s) { return s.reason == l.skipped.front().reason; });
+        out << "; skipped: " << skipped << (same ? " (" + l.skipped.front().reason + ")" : "");
+      }
+      if (l.bake && l.bake->misses > 0)
+        out << "; " << withCommas(l.bake->misses) << " of " << withCommas(l.bake->samples) << " bake samples missed the full mesh";
     }
     out << "\n";
   }

@@ -18,6 +18,7 @@ aplod_library(lod
     file_io.cpp
     gen_surfaces.cpp
     lod_chain.cpp
+    map_file.cpp
     material.cpp
     mesh.cpp
     mesh_clean.cpp

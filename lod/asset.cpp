@@ -22,6 +22,11 @@ using nlohmann::json;
 
 json optionalNumber(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
 
+std::optional<double> optionalField(const json& j, const char* key) {
+  if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
+  return std::nullopt;
+}
+
 json atlasJson(const AtlasStats& a, int gutter) {
   return {{"width", a.width},
           {"height", a.height},
@@ -72,6 +77,15 @@ std::string manifestToJson(const AssetManifest& m) {
   j["simplifier"] = m.simplifier;
   j["hausdorff_samples"] = m.hausdorff_samples;
   j["chain_stopped"] = m.chain_stopped;
+  j["bake"] = m.bake ? json{{"samples", m.bake->samples},
+                            {"horizon_azimuths", m.bake->horizon_azimuths},
+                            {"horizon_samples", m.bake->horizon_samples},
+                            {"horizon_steps", m.bake->horizon_steps},
+                            {"cage", m.bake->cage},
+                            {"horizon_radius", m.bake->horizon_radius},
+                            {"selection", m.bake->selection},
+                            {"threshold", m.bake->threshold}}
+                     : json(nullptr);
   j["lods"] = json::array();
   for (const AssetLod& l : m.lods) {
     json lod = {{"index", l.index},
@@ -86,9 +100,18 @@ std::string manifestToJson(const AssetManifest& m) {
                 {"maps", json::array()},
                 {"skipped", json::array()}};
     for (const MapEntry& e : l.maps)
-      lod["maps"].push_back({{"name", e.name}, {"file", e.file}, {"channels", e.channels}, {"precision", e.precision}});
+      lod["maps"].push_back({{"name", e.name},
+                             {"file", e.file},
+                             {"channels", e.channels},
+                             {"precision", e.precision},
+                             {"levels", e.levels},
+                             {"measured", optionalNumber(e.measured)},
+                             {"threshold", optionalNumber(e.threshold)}});
     for (const SkippedMap& s : l.skipped)
       lod["skipped"].push_back({{"map", s.map}, {"reason", s.reason}, {"measured", optionalNumber(s.measured)}, {"threshold", optionalNumber(s.threshold)}});
+    lod["bytes_per_texel"] = l.bytesPerTexel();
+    lod["bake"] = l.bake ? json{{"samples", l.bake->samples}, {"misses", l.bake->misses}, {"rays", l.bake->rays}, {"seconds", l.bake->seconds}}
+                         : json(nullptr);
     j["lods"].push_back(std::move(lod));
   }
   return j.dump(2) + "\n";
@@ -123,6 +146,13 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   m.simplifier = r.get<std::string>(j, "simplifier", "");
   m.hausdorff_samples = r.get<size_t>(j, "hausdorff_samples", "");
   m.chain_stopped = r.get<std::string>(j, "chain_stopped", "");
+  if (j.contains("bake") && j["bake"].is_object()) {
+    const json& b = j["bake"];
+    m.bake = BakeParameters{r.get<int>(b, "samples", "bake."),          r.get<int>(b, "horizon_azimuths", "bake."),
+                            r.get<int>(b, "horizon_samples", "bake."),  r.get<int>(b, "horizon_steps", "bake."),
+                            r.get<double>(b, "cage", "bake."),          r.get<double>(b, "horizon_radius", "bake."),
+                            r.get<std::string>(b, "selection", "bake."), r.get<double>(b, "threshold", "bake.")};
+  }
   const json lods = r.get<json>(j, "lods", "");
   if (r.problem.empty() && (!lods.is_array() || lods.empty())) r.problem = "lods must be a non-empty array";
   for (size_t i = 0; r.problem.empty() && i < lods.size(); ++i) {
@@ -152,15 +182,28 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
       l.gutter = r.get<int>(atlas, "gutter", where + "atlas.");
       l.atlas = a;
     }
-    for (const json& e : r.get<json>(lj, "maps", where))
-      l.maps.push_back({r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
-                        r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
-                        r.get<std::string>(e, "precision", where + "maps[].")});
+    for (const json& e : r.get<json>(lj, "maps", where)) {
+      MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
+                     r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
+                     r.get<std::string>(e, "precision", where + "maps[]."), r.get<int>(e, "levels", where + "maps[]."), {}, {}};
+      entry.measured = optionalField(e, "measured");
+      entry.threshold = optionalField(e, "threshold");
+      if (r.problem.empty() && (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
+        r.problem = where + "maps[].file must be a file name inside the asset";
+      if (r.problem.empty() && entry.precision != "half" && entry.precision != "float")
+        r.problem = where + "maps[].precision must be \"half\" or \"float\"";
+      l.maps.push_back(std::move(entry));
+    }
     for (const json& s : r.get<json>(lj, "skipped", where)) {
       SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."), r.get<std::string>(s, "reason", where + "skipped[]."), {}, {}};
-      if (s.contains("measured") && s["measured"].is_number()) k.measured = s["measured"].get<double>();
-      if (s.contains("threshold") && s["threshold"].is_number()) k.threshold = s["threshold"].get<double>();
+      k.measured = optionalField(s, "measured");
+      k.threshold = optionalField(s, "threshold");
       l.skipped.push_back(std::move(k));
+    }
+    if (lj.contains("bake") && lj["bake"].is_object()) {
+      const json& b = lj["bake"];
+      l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
+                         r.get<size_t>(b, "rays", where + "bake."), r.get<double>(b, "seconds", where + "bake.")};
     }
     if (r.problem.empty() && (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
       r.problem = where + "mesh must be a file name inside the asset";
@@ -191,6 +234,7 @@ Result<Asset> readAsset(const std::string& folder) {
   for (const AssetLod& l : asset.manifest.lods) {
     auto mesh = loadMesh((fs::path(folder) / l.mesh).string());
     if (!mesh) return mesh.error();
+    mesh.value().material = asset.manifest.material;  // PLY has no material; the manifest does
     if (mesh.value().triangleCount() != l.triangles)
       return fileError((fs::path(folder) / l.mesh).string(), "has " + std::to_string(mesh.value().triangleCount()) +
                                                                   " triangles, the manifest says " + std::to_string(l.triangles));
@@ -218,7 +262,14 @@ int counter = 0;
 
 }  // namespace
 
-Result<void> writeAsset(const std::string& folder_text, const AssetManifest& manifest, const std::vector<Mesh>& meshes, bool replace) {
+size_t AssetLod::bytesPerTexel() const {
+  size_t bytes = 0;
+  for (const MapEntry& e : maps) bytes += e.channels.size() * (e.precision == "half" ? 2 : 4);
+  return bytes;
+}
+
+Result<void> writeAsset(const std::string& folder_text, AssetManifest& manifest, const std::vector<Mesh>& meshes, bool replace,
+                        const AssetFilesFn& add_files) {
   const fs::path folder = fs::absolute(folder_text);
   std::error_code ec;
   const bool exists = fs::exists(folder, ec);
@@ -248,6 +299,8 @@ Result<void> writeAsset(const std::string& folder_text, const AssetManifest& man
     }
     if (auto ok = writePly(mesh, (temp / manifest.lods[i].mesh).string()); !ok) return fail(ok.error());
   }
+  if (add_files)
+    if (auto ok = add_files(temp.string(), manifest); !ok) return fail(ok.error());
   if (auto ok = writeFileAtomic((temp / "manifest.json").string(), manifestToJson(manifest)); !ok) return fail(ok.error());
   // Make the files durable before the folder appears under its name.
   if (const int fd = ::open(temp.c_str(), O_RDONLY); fd >= 0) {

@@ -4,6 +4,7 @@
 // reader finds the previous asset or the new one, never a mix.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,12 +22,31 @@ struct MapEntry {
   std::string file;                   // relative to the asset folder
   std::vector<std::string> channels;  // in file order
   std::string precision;              // "half" or "float"
+  int levels = 0;                     // MIP levels in the file, level 0 first, down to 1 x 1
+  std::optional<double> measured, threshold;  // what map selection measured, when it ran
 };
 
 struct SkippedMap {
   std::string map;
   std::string reason;
   std::optional<double> measured, threshold;  // the figure the decision rests on, when there is one
+};
+
+// What the bake of one coarse LOD did.
+struct BakeStats {
+  size_t samples = 0;  // samples that fell on the LOD's charts
+  size_t misses = 0;   // of those, samples whose rays found no fine surface within the cage (coverage holes)
+  size_t rays = 0;     // closest-hit and occlusion rays cast, map selection included
+  double seconds = 0;
+};
+
+// The bake's settings, as recorded in the manifest (bake/bake_maps.h explains each).
+struct BakeParameters {
+  int samples = 0;  // s: s x s per texel
+  int horizon_azimuths = 0, horizon_samples = 0, horizon_steps = 0;
+  double cage = 0, horizon_radius = 0;  // multiples of each LOD's error
+  std::string selection;                // "auto", "all" or the list of maps asked for
+  double threshold = 0;                 // of --maps auto
 };
 
 struct AssetLod {
@@ -38,6 +58,10 @@ struct AssetLod {
   int gutter = 0;
   std::vector<MapEntry> maps;
   std::vector<SkippedMap> skipped;
+  std::optional<BakeStats> bake;  // none for the full mesh, and where no bake ran
+
+  // Bytes per level-0 texel of all this LOD's maps together (4 per float channel, 2 per half).
+  size_t bytesPerTexel() const;
 };
 
 struct AssetManifest {
@@ -54,6 +78,7 @@ struct AssetManifest {
   std::string simplifier;
   size_t hausdorff_samples = 0;
   std::string chain_stopped;
+  std::optional<BakeParameters> bake;  // none where no bake ran
   std::vector<AssetLod> lods;
 };
 
@@ -72,10 +97,15 @@ bool isAssetFolder(const std::string& folder);
 // Reads the manifest and every LOD mesh.
 Result<Asset> readAsset(const std::string& folder);
 
+// Called with the temporary folder once the meshes are in it and before the manifest is
+// written: adds files (the maps) and records them in the manifest.
+using AssetFilesFn = std::function<Result<void>(const std::string& temp_folder, AssetManifest& manifest)>;
+
 // Writes the manifest and the meshes (one per lods[] entry, in order; the full mesh's
-// texture, if any, is copied in) as `folder`. An existing folder is replaced only when
-// `replace` is set and it is an aplod asset itself; anything else there is an error.
-// Temporary folders left by killed builds are removed first.
-Result<void> writeAsset(const std::string& folder, const AssetManifest& manifest, const std::vector<Mesh>& meshes, bool replace);
+// texture, if any, is copied in) as `folder`, with whatever `add_files` adds. An existing
+// folder is replaced only when `replace` is set and it is an aplod asset itself; anything
+// else there is an error. Temporary folders left by killed builds are removed first.
+Result<void> writeAsset(const std::string& folder, AssetManifest& manifest, const std::vector<Mesh>& meshes, bool replace,
+                        const AssetFilesFn& add_files = {});
 
 }  // namespace aplod

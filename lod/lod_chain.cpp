@@ -5,6 +5,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "lod/mesh_clean.h"
 #include "lod/surface_query.h"
 
 namespace aplod {
@@ -48,6 +49,7 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
     LodLevel level;
     level.mesh = std::move(meshes[i]);
     level.mesh.source = full.source;
+    removeDegenerateFaces(level.mesh);  // collapses can leave exact slivers; readers drop them
     level.target = targets[i];
     const SurfaceQuery query(level.mesh);
     const HausdorffResult h = hausdorffDistance(welded, full_query, level.mesh, query, o.hausdorff_samples);

@@ -85,33 +85,41 @@ void mergeDuplicateVertices(Work& w, CleanStats& st) {
   w.colors = std::move(merged.colors);
 }
 
-void removeDegenerateAndDuplicateFaces(Work& w, CleanStats& st) {
-  std::vector<bool> keep(w.tris.size(), true);
-  for (size_t t = 0; t < w.tris.size(); ++t) {
-    const glm::uvec3 f = w.tris[t];
-    const glm::dvec3 a(w.positions[f.x]), b(w.positions[f.y]), c(w.positions[f.z]);
-    const glm::dvec3 n = glm::cross(b - a, c - a);
-    if (f.x == f.y || f.y == f.z || f.x == f.z || (n.x == 0 && n.y == 0 && n.z == 0)) {
-      keep[t] = false;
-      ++st.degenerate_faces;
-    }
-  }
-  w.keepTriangles(keep);
+bool isDegenerate(const std::vector<glm::vec3>& positions, glm::uvec3 f) {
+  if (f.x == f.y || f.y == f.z || f.x == f.z) return true;
+  const glm::dvec3 a(positions[f.x]), b(positions[f.y]), c(positions[f.z]);
+  const glm::dvec3 n = glm::cross(b - a, c - a);
+  return n.x == 0 && n.y == 0 && n.z == 0;
+}
 
-  std::vector<uint32_t> keys(3 * w.tris.size());
-  for (size_t t = 0; t < w.tris.size(); ++t) {
-    uint32_t v[3] = {w.tris[t].x, w.tris[t].y, w.tris[t].z};
+// keep[t] is cleared for the faces that repeat an earlier face's three vertices.
+size_t markDuplicateFaces(const std::vector<glm::uvec3>& tris, std::vector<bool>& keep) {
+  std::vector<uint32_t> keys(3 * tris.size());
+  for (size_t t = 0; t < tris.size(); ++t) {
+    uint32_t v[3] = {tris[t].x, tris[t].y, tris[t].z};
     std::sort(v, v + 3);
     std::copy(v, v + 3, &keys[3 * t]);
   }
-  size_t unique = 0;
+  size_t unique = 0, removed = 0;
   const std::vector<uint32_t> id = groupEqualKeys(keys, 3, &unique);
   std::vector<bool> seen(unique, false);
-  keep.assign(w.tris.size(), true);
-  for (size_t t = 0; t < w.tris.size(); ++t) {
-    if (seen[id[t]]) keep[t] = false, ++st.duplicate_faces;
+  for (size_t t = 0; t < tris.size(); ++t) {
+    if (seen[id[t]] && keep[t]) keep[t] = false, ++removed;
     seen[id[t]] = true;
   }
+  return removed;
+}
+
+void removeDegenerateAndDuplicateFaces(Work& w, CleanStats& st) {
+  std::vector<bool> keep(w.tris.size(), true);
+  for (size_t t = 0; t < w.tris.size(); ++t)
+    if (isDegenerate(w.positions, w.tris[t])) {
+      keep[t] = false;
+      ++st.degenerate_faces;
+    }
+  w.keepTriangles(keep);
+  keep.assign(w.tris.size(), true);
+  st.duplicate_faces += markDuplicateFaces(w.tris, keep);
   w.keepTriangles(keep);
 }
 
@@ -412,6 +420,32 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
   mesh.source = path;
   if (stats) *stats = st;
   return mesh;
+}
+
+size_t removeDegenerateFaces(Mesh& mesh) {
+  std::vector<bool> keep(mesh.triangles.size(), true);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) keep[t] = !isDegenerate(mesh.positions, mesh.triangles[t]);
+  // Duplicates among the faces that are left, as cleanMesh finds them.
+  std::vector<glm::uvec3> left;
+  std::vector<size_t> where;
+  for (size_t t = 0; t < keep.size(); ++t)
+    if (keep[t]) left.push_back(mesh.triangles[t]), where.push_back(t);
+  std::vector<bool> keep_left(left.size(), true);
+  markDuplicateFaces(left, keep_left);
+  for (size_t i = 0; i < left.size(); ++i)
+    if (!keep_left[i]) keep[where[i]] = false;
+  size_t out = 0;
+  for (size_t t = 0; t < keep.size(); ++t) {
+    if (!keep[t]) continue;
+    mesh.triangles[out] = mesh.triangles[t];
+    if (mesh.hasUvs())
+      for (int k = 0; k < 3; ++k) mesh.corner_uvs[3 * out + k] = mesh.corner_uvs[3 * t + k];
+    ++out;
+  }
+  const size_t removed = mesh.triangles.size() - out;
+  mesh.triangles.resize(out);
+  if (mesh.hasUvs()) mesh.corner_uvs.resize(3 * out);
+  return removed;
 }
 
 }  // namespace aplod

@@ -40,6 +40,11 @@ struct CleanStats {
 // `path` names the file in error messages.
 Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats = nullptr);
 
+// Removes the faces cleanMesh would remove as degenerate (a repeated vertex, or exactly zero
+// area) or duplicate (the same three vertices as an earlier face), with their corner UVs,
+// so that what aplod writes reads back with the same faces. Returns how many went.
+size_t removeDegenerateFaces(Mesh& mesh);
+
 // Triangulates one polygon (corner positions in order) by ear clipping in the plane of its
 // Newell normal; returns 3 (n - 2) local corner indices. Falls back to a fan where the
 // polygon is degenerate or self-intersecting.

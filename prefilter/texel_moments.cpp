@@ -140,16 +140,23 @@ void MomentAccumulator::addCovered(glm::dvec3 normal, glm::dvec3 albedo, const d
   sum_.nn += Sym3::outer(normal);
   sum_.k += albedo;
   for (int c = 0; c < 3; ++c) sum_.kn[c] += albedo[c] * normal;
-  if (horizon)
+  if (horizon) {
+    ++traced_;
     for (int i = 0; i < sum_.azimuths(); ++i) {
       sum_.horizon[2 * i] += horizon[i];
       sum_.horizon[2 * i + 1] += horizon[i] * horizon[i];
     }
+  }
 }
 
 TexelMoments MomentAccumulator::result() const {
   TexelMoments m = sum_;
-  if (samples_ > 0) m *= 1.0 / static_cast<double>(samples_);
+  if (samples_ == 0) return m;
+  m *= 1.0 / static_cast<double>(samples_);
+  // Every covered sample traced: the line above already gave sum / samples. Otherwise the
+  // traced samples' mean, times the coverage.
+  if (traced_ > 0 && traced_ != covered_)
+    for (size_t i = 0; i < m.horizon.size(); ++i) m.horizon[i] = sum_.horizon[i] / static_cast<double>(traced_) * m.coverage;
   return m;
 }
 

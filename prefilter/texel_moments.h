@@ -86,17 +86,20 @@ TexelMoments mipReduce(const TexelMoments& a, const TexelMoments& b, const Texel
 class MomentAccumulator {
  public:
   explicit MomentAccumulator(int azimuths = kDefaultHorizonAzimuths) : sum_(azimuths) {}
-  // n: unit normal; k: linear albedo; horizon: `azimuths` elevation angles, or null.
+  // n: unit normal; k: linear albedo; horizon: `azimuths` elevation angles, or null when
+  // this sample's horizon was not traced (the horizon moments then come from the samples
+  // whose horizons were).
   void addCovered(glm::dvec3 n, glm::dvec3 k, const double* horizon);
   void addUncovered() { ++samples_; }
   size_t samples() const { return samples_; }
   size_t covered() const { return covered_; }
-  // Sums divided by the number of samples: premultiplied moments, coverage covered/samples.
+  // Sums divided by the number of samples: premultiplied moments, coverage covered/samples;
+  // the horizon moments are the mean over the traced samples times the coverage.
   TexelMoments result() const;
 
  private:
   TexelMoments sum_;
-  size_t samples_ = 0, covered_ = 0;
+  size_t samples_ = 0, covered_ = 0, traced_ = 0;
 };
 
 // Moments divided by the coverage: what shading uses.

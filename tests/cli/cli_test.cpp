@@ -226,11 +226,28 @@ TEST(Cli, BuildWritesAnAssetThatInfoDescribes) {
   EXPECT_EQ(again.code, 1);
   EXPECT_THAT(again.err, HasSubstr("m.aplod: already exists (use --force to replace it)"));
   EXPECT_EQ(lines(again.err), 1u);
-  const CliRun bake = aplod("build --stage bake -o m.aplod", dir);
-  EXPECT_EQ(bake.code, 1);
-  EXPECT_THAT(bake.err, HasSubstr("not available yet"));
+  // The build printed one bake line per coarse LOD; every map it lists is a file.
+  EXPECT_THAT(build.out, HasSubstr("bake: lod 1: "));
+  EXPECT_THAT(build.out, HasSubstr("bake: lod 2: "));
+  for (const auto& lod : j["lods"])
+    for (const auto& map : lod["maps"]) EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / map["file"].get<std::string>()));
+  // The bake alone, with every map: four files per coarse LOD.
+  const CliRun bake = aplod("build --stage bake -o m.aplod --maps all --samples 2", dir);
+  ASSERT_EQ(bake.code, 0) << bake.err;
+  EXPECT_THAT(bake.out, HasSubstr("kept normal_moments, color, color_normal, horizon; skipped none"));
+  for (int lod = 1; lod <= 2; ++lod)
+    for (const char* map : {"normal_moments", "color", "color_normal", "horizon"})
+      EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / ("lod_" + std::to_string(lod) + "_" + map + ".exr"))) << lod << map;
+  const CliRun listed = aplod("build --stage bake -o m.aplod --maps color,horizon", dir);
+  ASSERT_EQ(listed.code, 0) << listed.err;
+  EXPECT_THAT(listed.out, HasSubstr("kept color, horizon; skipped normal_moments, color_normal"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "m.aplod" / "lod_1_normal_moments.exr"));  // the old asset's maps went with it
+  const CliRun wrong = aplod("build --stage bake -o m.aplod --maps color,bumps", dir);
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_THAT(wrong.err, HasSubstr("--maps: unknown map 'bumps'"));
   const CliRun atlas = aplod("build --stage atlas -o m.aplod --gutter 2", dir);
   EXPECT_EQ(atlas.code, 0) << atlas.err;
+  EXPECT_THAT(atlas.out, HasSubstr("bake: lod 2: "));
 }
 
 // SIGKILL at several points of a --force rebuild: the asset folder always holds a whole

@@ -1,0 +1,82 @@
+// The bake (DESIGN 4.2, 6): for every level-0 texel of a coarse LOD's atlas, s x s
+// stratified samples of the part of the texel its charts cover; each mapped to the coarse
+// surface (point x, interpolated normal g, UV tangent frame t, b) and projected along g
+// onto the full mesh (rays from x both ways, up to the cage D; the nearer hit wins); at
+// the hit, the fine shading normal, the albedo and, for some samples, the horizon
+// elevation in N azimuths of the coarse frame. Sums in double, premultiplied by coverage:
+// prefilter/'s linear moments. Before the full bake, a sparse pass measures what each
+// map would change and the maps below their thresholds are skipped.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "bake/fine_surface.h"
+#include "lod/asset.h"
+#include "lod/progress.h"
+#include "prefilter/texel_moments.h"
+
+namespace aplod {
+
+struct BakeOptions {
+  int samples = 4;           // s: s x s stratified samples per texel
+  int horizon_azimuths = 8;  // N
+  int horizon_samples = 1;   // samples per texel whose horizons are traced (of the s^2)
+  int horizon_steps = 6;     // bisections of the elevation range: +-90 deg / 2^steps (1.4 deg for 6)
+  double cage = 2.0;         // D = cage x the LOD's error: how far from the coarse surface a hit may be
+  double horizon_radius = 4.0;  // R = horizon_radius x the LOD's error: the horizon search radius
+  enum class Selection { Auto, All, List } selection = Selection::Auto;
+  MapSet list;               // the maps for Selection::List
+  ProgressFn progress;
+};
+
+// What map selection measured for one map, and what it decided.
+struct MapDecision {
+  MapKind kind;
+  bool keep = false;
+  double measured = 0, threshold = 0;
+  std::string what;  // what `measured` is, for the manifest and the console
+};
+
+// Thresholds of Selection::Auto (each the figure below which a map changes the shading by
+// less than about 2%):
+//   normal_moments: the largest relative change of the specular lobe's width, sqrt(1 + 2
+//     lambda / alpha^2) - 1 with lambda the largest tangential second moment of the normals
+//     about g, or of the diffuse cosine, 1 - E[n].g, over the texels;
+//   horizon: the largest fraction of the LOD's area in cast shadow, over light elevations
+//     5, 10, ..., 90 degrees in every stored azimuth: the light is above the fine tangent
+//     plane (else the diffuse clamp already darkens the point: an attached shadow, which
+//     the normal moments carry) and below the horizon. Occluders farther than the search
+//     radius are the coarse mesh's shadow rays' business, so an LOD that kept its relief
+//     (a small error, hence a small radius) needs no horizon map;
+//   color: the largest difference between a texel's mean albedo and the coarse surface's
+//     own colour there (its vertex colours, else the material's), relative to the brighter
+//     of the two (at least 0.05), in any channel;
+//   color_normal: |E[k_c n] - E[k_c] E[n]| / (E[k_c] max(|E[n]|, 0.1)), the largest over
+//     the channels with E[k_c] >= 1e-3; its 99th percentile over the texels by area (a
+//     covariance from s^2 samples per texel: the very largest values are sampling noise).
+// Map selection bakes one texel in 16 (the centre of every 4 x 4 block; every texel of
+// atlases smaller than 16 texels a side) with every map and measures these figures there.
+// color_normal needs color (it shades with E[k_c]): keeping it keeps color.
+inline constexpr double kSelectionThreshold = 0.02;
+
+struct BakedLod {
+  int width = 0, height = 0;
+  std::array<std::vector<float>, 4> level0;  // per MapKind: width * height * channels, row 0 at the top; empty if not baked
+  MapSet kept = MapSet::none();
+  std::vector<MapDecision> decisions;
+  // Samples on the charts, those that found the fine surface, and those that did not (the
+  // misses: coverage holes), of the full pass (of map selection's sparse pass when no map
+  // was kept).
+  size_t samples = 0, covered = 0, misses = 0;
+  size_t rays = 0;                               // closest-hit and occlusion rays cast
+  double seconds = 0;
+};
+
+// Bakes one coarse LOD (with atlas UVs) of `fine`. `error` is the LOD's geometric error
+// (it sets the cage and the horizon radius; errors below 1e-5 of the bounding-box diagonal
+// count as that much).
+BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int height, double error, const BakeOptions& options);
+
+}  // namespace aplod

@@ -1,0 +1,39 @@
+// The full mesh as the bake and the reference renderer see it: its Embree scene and what
+// a hit on it looks like (shading normal and albedo), so that both use exactly the same.
+#pragma once
+
+#include <memory>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "bake/ray_scene.h"
+#include "lod/mesh.h"
+
+namespace aplod {
+
+class FineSurface {
+ public:
+  // The mesh must outlive the surface.
+  static Result<FineSurface> build(std::shared_ptr<EmbreeDevice> device, const Mesh& mesh);
+
+  const Mesh& mesh() const { return *mesh_; }
+  const RayScene& scene() const { return scene_; }
+
+  // Unit shading normal at barycentrics (u, v) of a face: the interpolated vertex normals,
+  // or the face normal where the mesh has none (or they cancel).
+  glm::dvec3 shadingNormal(uint32_t face, glm::vec2 uv) const;
+  // Unit geometric normal of a face (its winding's).
+  glm::dvec3 faceNormal(uint32_t face) const;
+  // Linear albedo: interpolated vertex colours, else the texture at the interpolated corner
+  // UVs, else the material's base colour.
+  glm::dvec3 albedo(uint32_t face, glm::vec2 uv) const;
+  glm::dvec3 point(uint32_t face, glm::vec2 uv) const;
+
+ private:
+  FineSurface(const Mesh& mesh, RayScene scene) : mesh_(&mesh), scene_(std::move(scene)) {}
+  const Mesh* mesh_;
+  RayScene scene_;
+};
+
+}  // namespace aplod

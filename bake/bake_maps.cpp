@@ -22,7 +22,8 @@ namespace {
 // alone: the result does not depend on the order the tiles run in, hence not on the thread
 // count either.
 constexpr int kTile = 32;
-// Map selection bakes one texel in kSelectionStride^2 (the centre of each block).
+// Map selection bakes blocks of kSelectionBlock^2 texels, one block in kSelectionStride^2.
+constexpr int kSelectionBlock = 4;
 constexpr int kSelectionStride = 4;
 constexpr uint32_t kNone = UINT32_MAX;
 
@@ -86,8 +87,9 @@ class Baker {
     }
   }
 
-  // Bakes the texels with x % stride == y % stride == stride / 2 (every texel for stride 1);
-  // `sink(x, y, result)` is called for each, from many threads, each texel once.
+  // Bakes the texels of the blocks of kSelectionBlock^2 with block x % stride == block y %
+  // stride == stride / 2 (every texel for stride 1); `sink(x, y, result)` is called for
+  // each, from many threads, each texel once.
   template <class Sink>
   Counters run(int stride, bool color, bool horizon, bool keep_horizons, const ProgressFn& progress, Sink&& sink) const {
     std::mutex mutex;
@@ -170,11 +172,16 @@ class Baker {
     return glm::dvec2(x + ((j % s_) + jx) / s_, y + ((j / s_) + jy) / s_);
   }
 
-  // The highest occluded elevation in azimuth i of `frame` seen from `origin`, within the
-  // search radius, by bisection of [-pi/2, pi/2].
-  double horizonAngle(glm::vec3 origin, const Frame& frame, int i, size_t& rays) const {
-    double lo = -std::numbers::pi / 2, hi = std::numbers::pi / 2;
+  // The highest occluded elevation in azimuth i of `frame` seen from `origin` (just above
+  // the fine facet with unit normal `facet`, facing g), within the search radius. Every
+  // direction below the facet's own plane is occluded by the facet: the search bisects
+  // from that elevation up to pi/2. (Bisecting from -pi/2 with an offset origin instead
+  // lets rays just below a convex surface's tangent plane slip past it: a bias of
+  // 2 sqrt(curvature x offset), 3 degrees on the tests' waves.)
+  double horizonAngle(glm::vec3 origin, glm::dvec3 facet, const Frame& frame, int i, size_t& rays) const {
     const glm::dvec3 d = azimuth_cos_[i] * frame.t + azimuth_sin_[i] * frame.b;
+    const double facing = glm::dot(facet, frame.n);
+    double lo = facing > 1e-9 ? std::atan(-glm::dot(facet, d) / facing) : -std::numbers::pi / 2, hi = std::numbers::pi / 2;
     for (int step = 0; step < o_.horizon_steps; ++step) {
       const double mid = 0.5 * (lo + hi);
       const glm::dvec3 w = std::cos(mid) * d + std::sin(mid) * frame.n;
@@ -196,7 +203,7 @@ class Baker {
     const int x0 = static_cast<int>(tile % tiles_x_) * kTile, y0 = static_cast<int>(tile / tiles_x_) * kTile;
     const int x1 = std::min(x0 + kTile, width_), y1 = std::min(y0 + kTile, height_);
     const int count = s_ * s_;
-    auto baked = [&](int c) { return stride == 1 || c % stride == stride / 2; };
+    auto baked = [&](int c) { return stride == 1 || (c / kSelectionBlock) % stride == stride / 2; };
 
     // Which triangle each sample falls in (the first in index order, for samples exactly on
     // a shared edge), and where.
@@ -270,17 +277,19 @@ class Baker {
             glm::dvec3 side = fine_.faceNormal(hit->face);
             if (glm::dot(side, g) < 0) side = -side;
             const double scale = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-            const glm::vec3 h_origin(p + std::max(1e-3 * radius_, 1e-6 * scale) * side);
+            // Off the facet by a little more than the float rounding of the coordinates.
+            const glm::vec3 h_origin(p + std::max(1e-4 * radius_, 4e-7 * scale) * side);
             const Frame frame = frameAbout(g, triangles_[claim.face].tangent);
-            for (int i = 0; i < n_; ++i) angles[i] = horizonAngle(h_origin, frame, i, counters.rays);
+            for (int i = 0; i < n_; ++i) angles[i] = horizonAngle(h_origin, side, frame, i, counters.rays);
             horizon_angles = angles.data();
             if (keep_horizons) {
-              // For map selection: n.g, then per azimuth the horizon and n.d (d the azimuth's
-              // tangent direction), which say whether a light there faces the fine normal.
-              result.horizons.push_back(glm::dot(n, frame.n));
+              // For map selection: f.g, then per azimuth the horizon and f.d (f the facet's
+              // normal, d the azimuth's tangent direction): whether a light there is above
+              // the facet's plane, where only other geometry can shadow it.
+              result.horizons.push_back(glm::dot(side, frame.n));
               for (int i = 0; i < n_; ++i) {
                 result.horizons.push_back(angles[i]);
-                result.horizons.push_back(glm::dot(n, azimuth_cos_[i] * frame.t + azimuth_sin_[i] * frame.b));
+                result.horizons.push_back(glm::dot(side, azimuth_cos_[i] * frame.t + azimuth_sin_[i] * frame.b));
               }
             }
             ++traced;
@@ -327,24 +336,82 @@ double largestTangentialVariance(const Footprint& f) {
   return std::max(0.0, mean + spread);
 }
 
+// What map selection keeps of a baked texel: sums, so that texels add up into MIP texels.
 struct SelectionTexel {
-  bool present = false;
-  Footprint footprint;
-  glm::dvec3 g{0, 0, 1}, coarse_color{0.0};
+  TexelMoments moments;  // premultiplied: texels average into the MIP level above
+  glm::dvec3 g_sum{0.0}, coarse_color_sum{0.0};
+  int covered = 0;
   std::vector<double> horizons;
+  explicit SelectionTexel(int azimuths) : moments(azimuths) {}
 };
 
-// The figures of kSelectionThreshold's comment, from the sparse pass.
+// The per-texel figures of kSelectionThreshold's comment for one footprint.
+struct TexelFigures {
+  double normal = 0, color = 0, color_normal = 0;
+};
+
+TexelFigures texelFigures(const Footprint& f, glm::dvec3 g, glm::dvec3 coarse_color, double alpha) {
+  TexelFigures out;
+  const double lambda = largestTangentialVariance(f);
+  out.normal = std::max(std::sqrt(1 + 2 * lambda / (alpha * alpha)) - 1, 1 - glm::dot(f.mean_normal, g));
+  const double brightest = std::max({f.color.r, f.color.g, f.color.b, coarse_color.r, coarse_color.g, coarse_color.b, 0.05});
+  for (int c = 0; c < 3; ++c) out.color = std::max(out.color, std::abs(f.color[c] - coarse_color[c]) / brightest);
+  const double r = std::max(glm::length(f.mean_normal), 0.1);
+  for (int c = 0; c < 3; ++c)
+    if (f.color[c] >= 1e-3)
+      out.color_normal = std::max(out.color_normal, glm::length(f.color_normal[c] - f.color[c] * f.mean_normal) / (f.color[c] * r));
+  return out;
+}
+
+// The figures of kSelectionThreshold's comment, from the sparse pass: `blocks` of
+// kSelectionBlock^2 texels each (row by row), measured at MIP levels 0, 1 and 2 of the
+// blocks (an LOD is seen at level 0 at its switch distance and at coarser levels beyond).
 // `margin`: the bisection's largest error, by which a horizon must clear the light.
-std::array<MapDecision, 4> measureMaps(const std::vector<SelectionTexel>& texels, int azimuths, double margin, const Material& material) {
+std::array<MapDecision, 4> measureMaps(const std::vector<std::vector<SelectionTexel>>& blocks, int azimuths, double margin,
+                                       const Material& material) {
   const double alpha = materialAlpha(material);
-  double normal = 0, color = 0;
-  std::vector<std::pair<double, double>> color_normal;  // (figure, coverage) per texel
-  double color_normal_weight = 0;
+  double normal = 0, color = 0, color_normal = 0;
+  for (int level = 0; (1 << level) <= kSelectionBlock; ++level) {
+    const int span = 1 << level, per_side = kSelectionBlock / span;
+    std::vector<std::pair<double, double>> cn;  // (figure, coverage) per texel of this level
+    double cn_weight = 0;
+    for (const std::vector<SelectionTexel>& block : blocks)
+      for (int by = 0; by < per_side; ++by)
+        for (int bx = 0; bx < per_side; ++bx) {
+          SelectionTexel sum(azimuths);
+          for (int y = by * span; y < (by + 1) * span; ++y)
+            for (int x = bx * span; x < (bx + 1) * span; ++x) {
+              const SelectionTexel& t = block[static_cast<size_t>(y) * kSelectionBlock + x];
+              sum.moments += t.moments;
+              sum.g_sum += t.g_sum;
+              sum.coarse_color_sum += t.coarse_color_sum;
+              sum.covered += t.covered;
+            }
+          sum.moments *= 1.0 / (span * span);
+          if (sum.covered == 0 || sum.moments.coverage < kMinCoverage) continue;
+          const Footprint f = normalizeMoments(sum.moments, MapSet{});
+          const TexelFigures figures = texelFigures(f, glm::normalize(sum.g_sum), sum.coarse_color_sum / double(sum.covered), alpha);
+          normal = std::max(normal, figures.normal);
+          color = std::max(color, figures.color);
+          cn.emplace_back(figures.color_normal, f.coverage);
+          cn_weight += f.coverage;
+        }
+    // color_normal: the 99th percentile, by area: its per-texel figure is a covariance
+    // estimated from s^2 samples, and its largest value over many texels is sampling noise.
+    std::sort(cn.begin(), cn.end());
+    double below = 0;
+    for (const auto& [figure, weight] : cn) {
+      color_normal = std::max(color_normal, figure);
+      below += weight;
+      if (below >= 0.99 * cn_weight) break;
+    }
+  }
+
   // Cast shadow at light elevations 5, 10, ..., 90 degrees in every stored azimuth: the
-  // light faces the fine normal (else the shading's clamp already darkens it: an attached
-  // shadow) but is below the horizon by more than the bisection's error (else the fine
-  // tangent plane's own horizon, traced a little high, would pass for an occluder).
+  // light is above the fine facet's plane (else the facet itself hides it: an attached
+  // shadow, which the diffuse clamp on the normal moments already darkens) but below the
+  // horizon by more than the bisection's error (else the facet's own plane, traced a
+  // little high, would pass for an occluder).
   constexpr int kElevations = 18;
   std::vector<double> shadowed(static_cast<size_t>(azimuths) * kElevations, 0.0);
   double horizon_weight = 0;
@@ -354,48 +421,27 @@ std::array<MapDecision, 4> measureMaps(const std::vector<SelectionTexel>& texels
     cos_light[e] = std::cos(light[e]);
     sin_light[e] = std::sin(light[e]);
   }
-  for (const SelectionTexel& t : texels) {
-    if (!t.present || t.footprint.coverage < kMinCoverage) continue;
-    const Footprint& f = t.footprint;
-    const double lambda = largestTangentialVariance(f);
-    normal = std::max({normal, std::sqrt(1 + 2 * lambda / (alpha * alpha)) - 1, 1 - glm::dot(f.mean_normal, t.g)});
-    const double brightest = std::max({f.color.r, f.color.g, f.color.b, t.coarse_color.r, t.coarse_color.g, t.coarse_color.b, 0.05});
-    for (int c = 0; c < 3; ++c) color = std::max(color, std::abs(f.color[c] - t.coarse_color[c]) / brightest);
-    double cn = 0;
-    const double r = std::max(glm::length(f.mean_normal), 0.1);
-    for (int c = 0; c < 3; ++c)
-      if (f.color[c] >= 1e-3) cn = std::max(cn, glm::length(f.color_normal[c] - f.color[c] * f.mean_normal) / (f.color[c] * r));
-    color_normal.emplace_back(cn, f.coverage);
-    color_normal_weight += f.coverage;
-    // Each traced sample stands for coverage / (traced samples) of the texel's area.
-    const size_t stride = 1 + 2 * static_cast<size_t>(azimuths);
-    const size_t traced = t.horizons.size() / stride;
-    for (size_t s = 0; s < traced; ++s) {
-      const double* h = &t.horizons[s * stride];
-      for (int i = 0; i < azimuths; ++i)
-        for (int e = 0; e < kElevations; ++e)
-          if (h[1 + 2 * i] > light[e] + margin && cos_light[e] * h[2 + 2 * i] + sin_light[e] * h[0] > 0)
-            shadowed[static_cast<size_t>(i) * kElevations + e] += f.coverage / traced;
+  const size_t stride = 1 + 2 * static_cast<size_t>(azimuths);
+  for (const std::vector<SelectionTexel>& block : blocks)
+    for (const SelectionTexel& t : block) {
+      // Each traced sample stands for coverage / (traced samples) of the texel's area.
+      const size_t traced = t.horizons.size() / stride;
+      for (size_t s = 0; s < traced; ++s) {
+        const double* h = &t.horizons[s * stride];
+        for (int i = 0; i < azimuths; ++i)
+          for (int e = 0; e < kElevations; ++e)
+            if (h[1 + 2 * i] > light[e] + margin && cos_light[e] * h[2 + 2 * i] + sin_light[e] * h[0] > std::sin(margin))
+              shadowed[static_cast<size_t>(i) * kElevations + e] += t.moments.coverage / traced;
+      }
+      if (traced > 0) horizon_weight += t.moments.coverage;
     }
-    if (traced > 0) horizon_weight += f.coverage;
-  }
-  // color_normal: the 99th percentile, by area: its per-texel figure is a covariance
-  // estimated from s^2 samples, and its largest value over many texels is sampling noise.
-  std::sort(color_normal.begin(), color_normal.end());
-  double color_normal_p99 = 0, below = 0;
-  for (const auto& [figure, weight] : color_normal) {
-    color_normal_p99 = figure;
-    below += weight;
-    if (below >= 0.99 * color_normal_weight) break;
-  }
   double horizon = 0;
   for (double s : shadowed) horizon = std::max(horizon, horizon_weight > 0 ? s / horizon_weight : 0.0);
 
   std::array<MapDecision, 4> d;
   d[0] = {MapKind::NormalMoments, false, normal, kSelectionThreshold, "largest change of the specular lobe width or of the diffuse cosine"};
   d[1] = {MapKind::Color, false, color, kSelectionThreshold, "largest relative difference of a texel's albedo from the coarse colour"};
-  d[2] = {MapKind::ColorNormal, false, color_normal_p99, kSelectionThreshold,
-          "99th percentile of |E[k n] - E[k] E[n]| / (E[k] |E[n]|)"};
+  d[2] = {MapKind::ColorNormal, false, color_normal, kSelectionThreshold, "99th percentile of |E[k n] - E[k] E[n]| / (E[k] |E[n]|)"};
   d[3] = {MapKind::Horizon, false, horizon, kSelectionThreshold,
           "largest fraction of the area in cast shadow, light elevations 5 to 90 degrees"};
   return d;
@@ -414,23 +460,28 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   // Which maps: measured on a sparse subset for Auto.
   std::array<MapDecision, 4> decisions;
   if (options.selection == BakeOptions::Selection::Auto) {
-    const int stride = std::min(width, height) >= 4 * kSelectionStride ? kSelectionStride : 1;
-    const int sw = (width + stride - 1) / stride;
-    std::vector<SelectionTexel> texels(static_cast<size_t>(sw) * ((height + stride - 1) / stride));
+    // Blocks of kSelectionBlock^2 texels, one in kSelectionStride^2 of them (every block of
+    // small atlases); texels outside every chart stay empty.
+    const int stride = std::min(width, height) >= 4 * kSelectionBlock * kSelectionStride ? kSelectionStride : 1;
+    const int blocks_x = (width + kSelectionBlock - 1) / kSelectionBlock, blocks_y = (height + kSelectionBlock - 1) / kSelectionBlock;
+    const int sparse_x = (blocks_x + stride - 1) / stride, sparse_y = (blocks_y + stride - 1) / stride;
+    std::vector<std::vector<SelectionTexel>> blocks(static_cast<size_t>(sparse_x) * sparse_y,
+                                                    std::vector<SelectionTexel>(kSelectionBlock * kSelectionBlock, SelectionTexel(azimuths)));
     const Counters c = baker.run(stride, true, true, true, {}, [&](int x, int y, const TexelResult& r) {
-      SelectionTexel& t = texels[static_cast<size_t>(y / stride) * sw + x / stride];
-      t.present = true;
-      t.footprint = normalizeMoments(r.moments, MapSet{});
-      const double g_len = glm::length(r.g_sum);
-      if (g_len > 0) t.g = r.g_sum / g_len;
-      if (r.covered > 0) t.coarse_color = r.coarse_color_sum / static_cast<double>(r.covered);
+      const int bx = x / kSelectionBlock, by = y / kSelectionBlock;
+      SelectionTexel& t = blocks[static_cast<size_t>(by / stride) * sparse_x + bx / stride]
+                                [static_cast<size_t>(y % kSelectionBlock) * kSelectionBlock + x % kSelectionBlock];
+      t.moments = r.moments;
+      t.g_sum = r.g_sum;
+      t.coarse_color_sum = r.coarse_color_sum;
+      t.covered = r.covered;
       t.horizons = r.horizons;
     });
     baked.rays += c.rays;
     baked.samples = c.samples;  // replaced by the full pass's, when there is one
     baked.covered = c.covered;
     baked.misses = c.misses;
-    decisions = measureMaps(texels, azimuths, std::numbers::pi / std::pow(2.0, options.horizon_steps + 1), coarse.material);
+    decisions = measureMaps(blocks, azimuths, std::numbers::pi / std::pow(2.0, options.horizon_steps + 1), coarse.material);
     for (MapDecision& d : decisions) d.keep = d.measured >= d.threshold;
   } else {
     for (size_t i = 0; i < kMapKinds.size(); ++i) {

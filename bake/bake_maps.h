@@ -56,8 +56,10 @@ struct MapDecision {
 //   color_normal: |E[k_c n] - E[k_c] E[n]| / (E[k_c] max(|E[n]|, 0.1)), the largest over
 //     the channels with E[k_c] >= 1e-3; its 99th percentile over the texels by area (a
 //     covariance from s^2 samples per texel: the very largest values are sampling noise).
-// Map selection bakes one texel in 16 (the centre of every 4 x 4 block; every texel of
-// atlases smaller than 16 texels a side) with every map and measures these figures there.
+// Map selection bakes one texel in 16 with every map (4 x 4 blocks, one in every 16 x 16
+// texels; every texel of atlases smaller than 64 texels a side) and measures the per-texel
+// figures there at MIP levels 0, 1 and 2 of the blocks: an LOD is seen at level 0 at its
+// switch distance and at coarser levels farther away.
 // color_normal needs color (it shades with E[k_c]): keeping it keeps color.
 inline constexpr double kSelectionThreshold = 0.02;
 

@@ -36,6 +36,7 @@ aplod_test(lod_tests
     lod/atlas_test.cpp
     lod/gen_surfaces_test.cpp
     lod/lod_chain_test.cpp
+    lod/map_file_test.cpp
     lod/material_test.cpp
     lod/mesh_clean_test.cpp
     lod/mesh_io_test.cpp
@@ -47,7 +48,7 @@ aplod_test(lod_tests
 set_source_files_properties(lod/shared_meshes_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 aplod_test(bake_tests
-  SOURCES bake/ray_scene_test.cpp
+  SOURCES bake/bake_maps_test.cpp bake/ray_scene_test.cpp
   DEPS aplod::bake
   LABEL bake)
 

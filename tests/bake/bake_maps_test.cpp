@@ -1,0 +1,370 @@
+// The bake against closed forms and quadrature: a fine height field
+//   z = A (sin(kx x) + sin(ky y))
+// under a flat coarse quad z = 0 whose UVs map it onto a rectangle of the atlas. Along -g
+// = -z the bake's samples project straight down, so a texel's moments are plain averages
+// over its rectangle of the xy-plane: E[n] and E[n n^T] by Gauss-Legendre quadrature of
+// the analytic normal, horizon angles by marching the analytic height.
+#include "bake/bake_maps.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "lod/map_file.h"
+#include "prefilter/texel_moments.h"
+
+namespace aplod {
+namespace {
+
+using std::numbers::pi;
+
+std::shared_ptr<EmbreeDevice> device() {
+  static auto d = EmbreeDevice::create(2);
+  EXPECT_TRUE(d) << (d ? "" : d.error().message);
+  return d.value();
+}
+
+// The height field and its analytic normal.
+struct Waves {
+  double a = 0.02, kx = 2 * pi * 3, ky = 2 * pi * 2;  // slopes up to 0.38 and 0.25 (21 and 14 degrees)
+  double height(double x, double y) const { return a * (std::sin(kx * x) + std::sin(ky * y)); }
+  glm::dvec3 normal(double x, double y) const {
+    return glm::normalize(glm::dvec3(-a * kx * std::cos(kx * x), -a * ky * std::cos(ky * y), 1.0));
+  }
+};
+
+// The fine mesh: the height field on [-0.75, 0.75]^2 (wider than the quad, so that horizon
+// rays near the quad's edge still find it), `cells` per unit, with analytic vertex normals.
+Mesh fineWaves(const Waves& w, int cells) {
+  Mesh m;
+  const int n = static_cast<int>(1.5 * cells);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = -0.75 + 1.5 * i / n, y = -0.75 + 1.5 * j / n;
+      m.positions.emplace_back(x, y, w.height(x, y));
+      m.normals.emplace_back(w.normal(x, y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const uint32_t v = j * (n + 1) + i;
+      m.triangles.emplace_back(v, v + 1, v + n + 2);
+      m.triangles.emplace_back(v, v + n + 2, v + n + 1);
+    }
+  m.material.roughness = 0.3f;
+  return m;
+}
+
+// The coarse quad [-0.5, 0.5]^2 at z = 0, mapped onto [u0, u1] x [v0, v1] of the atlas.
+struct Chart {
+  double u0 = 0, u1 = 1, v0 = 0, v1 = 1;
+  // The xy-rectangle of texel (i, j) of a W x H level (row 0 at the top), clipped to the quad.
+  bool texelRect(int i, int j, int W, int H, glm::dvec2& lo, glm::dvec2& hi) const {
+    const double ua = double(i) / W, ub = double(i + 1) / W, va = 1 - double(j + 1) / H, vb = 1 - double(j) / H;
+    lo = {(std::max(ua, u0) - u0) / (u1 - u0) - 0.5, (std::max(va, v0) - v0) / (v1 - v0) - 0.5};
+    hi = {(std::min(ub, u1) - u0) / (u1 - u0) - 0.5, (std::min(vb, v1) - v0) / (v1 - v0) - 0.5};
+    return hi.x > lo.x && hi.y > lo.y;
+  }
+  // The fraction of texel (i, j) the quad covers.
+  double coverage(int i, int j, int W, int H) const {
+    glm::dvec2 lo, hi;
+    if (!texelRect(i, j, W, H, lo, hi)) return 0;
+    return (hi.x - lo.x) * (u1 - u0) * W * (hi.y - lo.y) * (v1 - v0) * H;
+  }
+};
+
+Mesh coarseQuad(const Chart& c) {
+  Mesh m;
+  m.positions = {{-0.5f, -0.5f, 0.0f}, {0.5f, -0.5f, 0.0f}, {0.5f, 0.5f, 0.0f}, {-0.5f, 0.5f, 0.0f}};
+  m.normals.assign(4, glm::vec3(0, 0, 1));
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const glm::vec2 uv[4] = {{c.u0, c.v0}, {c.u1, c.v0}, {c.u1, c.v1}, {c.u0, c.v1}};
+  for (const glm::uvec3& t : m.triangles)
+    for (uint32_t v : {t.x, t.y, t.z}) m.corner_uvs.push_back(uv[v]);
+  m.material.roughness = 0.3f;
+  return m;
+}
+
+// 8-point Gauss-Legendre on [lo, hi]^2 of f(x, y): exact for polynomials of degree 15 per
+// axis, far below the bake's sampling error for these smooth, low-frequency integrands.
+template <class F>
+auto quadrature(glm::dvec2 lo, glm::dvec2 hi, F&& f) {
+  static const double x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+                              0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+  static const double w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+                              0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+  decltype(f(0.0, 0.0)) sum{};
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b) {
+      const double px = lo.x + (hi.x - lo.x) * (x[a] + 1) / 2, py = lo.y + (hi.y - lo.y) * (x[b] + 1) / 2;
+      sum += (w[a] * w[b] / 4) * f(px, py);
+    }
+  return sum;
+}
+
+// The horizon elevation of the height field at (x, y) in azimuth phi within radius r: the
+// highest elevation of the surface, marched with geometric steps from 1e-5 r.
+double horizonAt(const Waves& w, double x, double y, double phi, double r) {
+  const double z0 = w.height(x, y);
+  double best = -pi / 2;
+  constexpr int kSteps = 600;
+  const double ratio = std::pow(1e5, 1.0 / (kSteps - 1));
+  double t = 1e-5 * r;
+  for (int i = 0; i < kSteps; ++i, t *= ratio)
+    best = std::max(best, std::atan2(w.height(x + t * std::cos(phi), y + t * std::sin(phi)) - z0, t));
+  return best;
+}
+
+struct WaveBake {
+  Waves waves;
+  Mesh fine, coarse;
+  Chart chart;
+  int size = 64;
+  BakedLod baked;
+};
+
+WaveBake bakeWaves(const Chart& chart, BakeOptions options, int size = 64) {
+  WaveBake b;
+  b.chart = chart;
+  b.size = size;
+  b.fine = fineWaves(b.waves, 512);
+  b.coarse = coarseQuad(chart);
+  auto fine = FineSurface::build(device(), b.fine);
+  EXPECT_TRUE(fine) << (fine ? "" : fine.error().message);
+  // Error 2a: the cage (2 x) holds the whole relief, the horizon radius is 8a = 0.16.
+  b.baked = bakeLod(fine.value(), b.coarse, size, size, 2 * b.waves.a, options);
+  return b;
+}
+
+BakeOptions allMaps() {
+  BakeOptions o;
+  o.selection = BakeOptions::Selection::All;
+  return o;
+}
+
+std::vector<MapLevel> pyramid(const WaveBake& b, MapKind kind) {
+  return mipChain(MapLevel{b.size, b.size, channelCount(kind), b.baked.level0[static_cast<size_t>(kind)]});
+}
+
+TEST(BakeMaps, NormalMomentsMatchQuadratureAtLevel0AndCoarseLevels) {
+  const WaveBake b = bakeWaves(Chart{}, allMaps());
+  ASSERT_EQ(b.baked.misses, 0u);
+  const std::vector<MapLevel> levels = pyramid(b, MapKind::NormalMoments);
+  ASSERT_EQ(levels.size(), 7u);  // 64 .. 1
+  for (int level : {0, 2, 4}) {
+    const MapLevel& m = levels[level];
+    double worst = 0, sum_sq = 0;
+    int count = 0;
+    for (int j = 0; j < m.height; ++j)
+      for (int i = 0; i < m.width; ++i) {
+        glm::dvec2 lo, hi;
+        ASSERT_TRUE(b.chart.texelRect(i, j, m.width, m.height, lo, hi));
+        const glm::dvec3 mean = quadrature(lo, hi, [&](double x, double y) { return b.waves.normal(x, y); });
+        const glm::dmat3 second = quadrature(lo, hi, [&](double x, double y) {
+          const glm::dvec3 n = b.waves.normal(x, y);
+          return glm::outerProduct(n, n);
+        });
+        TexelMoments t;
+        t.readChannels(MapKind::NormalMoments, m.texel(i, j));
+        EXPECT_NEAR(t.coverage, 1.0, 1e-6) << level << " " << i << " " << j;
+        const Footprint f = normalizeMoments(t, MapSet{});
+        const double errors[] = {glm::length(f.mean_normal - mean), std::abs(f.second_moment[0][0] - second[0][0]),
+                                 std::abs(f.second_moment[1][1] - second[1][1]), std::abs(f.second_moment[0][1] - second[0][1]),
+                                 std::abs(f.second_moment[0][2] - second[0][2])};
+        for (double e : errors) {
+          worst = std::max(worst, e);
+          sum_sq += e * e;
+          ++count;
+        }
+      }
+    // The jittered-stratified estimate of a texel's mean errs by about L w / sqrt(12 s^2)
+    // per component (L <= a kx^2 = 7.1 per unit: the normal's largest derivative; w the
+    // stratum width, 1/256 at level 0): 2e-3 at level 0, halving with every level (four
+    // times the samples). Worst case: L w, every stratum off the same way by its width.
+    const double stratum = 1.0 / (64 * 4), lipschitz = b.waves.a * b.waves.kx * b.waves.kx;
+    EXPECT_LT(worst, lipschitz * stratum) << "level " << level;
+    EXPECT_LT(std::sqrt(sum_sq / count), 0.25 * lipschitz * stratum / std::pow(2.0, level)) << "level " << level;
+  }
+}
+
+TEST(BakeMaps, HorizonAnglesMatchMarchingTheHeightField) {
+  BakeOptions o = allMaps();
+  o.horizon_samples = 16;  // every sample, so that texel means are of the same 16 points' worth
+  o.horizon_steps = 10;    // +-0.09 degrees
+  const WaveBake b = bakeWaves(Chart{}, o, 32);
+  const std::vector<MapLevel> levels = pyramid(b, MapKind::Horizon);
+  const double radius = o.horizon_radius * 2 * b.waves.a;
+  // Level 2: 8 x 8 texels of 256 samples; the oracle on a 12 x 12 grid of each.
+  const MapLevel& m = levels[2];
+  double worst = 0;
+  for (int j = 0; j < m.height; ++j)
+    for (int i = 0; i < m.width; ++i) {
+      glm::dvec2 lo, hi;
+      ASSERT_TRUE(b.chart.texelRect(i, j, m.width, m.height, lo, hi));
+      std::vector<double> mean(8, 0.0);
+      constexpr int kGrid = 12;
+      for (int gy = 0; gy < kGrid; ++gy)
+        for (int gx = 0; gx < kGrid; ++gx) {
+          const double x = lo.x + (hi.x - lo.x) * (gx + 0.5) / kGrid, y = lo.y + (hi.y - lo.y) * (gy + 0.5) / kGrid;
+          for (int a = 0; a < 8; ++a) mean[a] += horizonAt(b.waves, x, y, 2 * pi * a / 8, radius) / (kGrid * kGrid);
+        }
+      TexelMoments t;
+      t.readChannels(MapKind::Horizon, m.texel(i, j));
+      for (int a = 0; a < 8; ++a) worst = std::max(worst, std::abs(t.horizon[2 * a] / t.coverage - mean[a]));
+    }
+  // Where the surface is convex its horizon is its own tangent plane, and the mesh's
+  // facets are chords: their slopes differ from the waves' by up to |z''| h / 2 = 0.4
+  // degrees (h = 1/512), mostly cancelling over a cell; the two means are estimated from
+  // 256 and 144 points of a function with kinks. Measured: 0.24 degrees at worst.
+  EXPECT_LT(worst, 0.5 * pi / 180) << worst * 180 / pi << " degrees";
+}
+
+TEST(BakeMaps, CoverageIsOneInsideTheChartAndZeroOutside) {
+  // Edges at 0.2 and 0.7 of a 64-texel atlas: 12.8 and 44.8 texels, inside texels.
+  const Chart chart{0.2, 0.7, 0.25, 0.75};
+  const WaveBake b = bakeWaves(chart, allMaps());
+  const MapLevel m{64, 64, 10, b.baked.level0[0]};
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      const double expected = chart.coverage(i, j, 64, 64);
+      const double c = m.texel(i, j)[0];
+      if (expected == 0 || expected == 1)
+        EXPECT_EQ(c, expected) << i << " " << j;
+      else  // a border texel: its s strata cut by the edge each hold one jittered sample
+        EXPECT_NEAR(c, expected, 1.0 / 4) << i << " " << j;
+      for (MapKind kind : kMapKinds) {
+        const MapLevel other{64, 64, channelCount(kind), b.baked.level0[static_cast<size_t>(kind)]};
+        EXPECT_EQ(other.texel(i, j)[0], c) << "every map carries the same coverage";
+      }
+    }
+}
+
+TEST(BakeMaps, BorderTexelsAtCoarseLevelsHoldTheCoveredPartOnly) {
+  // Chart edges on level-0 texel edges (every level-0 texel wholly in or out, so coverage
+  // is exact) but inside the texels of levels 1 to 3 (21 / 2, 21 / 4, 21 / 8 texels):
+  // there coarse texels average covered texels with empty ones. Divided by their coverage
+  // they must give the moments of the covered part, not a mix with the empty texels' zeros.
+  const Chart chart{21.0 / 64, 53.0 / 64, 19.0 / 64, 51.0 / 64};
+  const WaveBake b = bakeWaves(chart, allMaps());
+  const std::vector<MapLevel> levels = pyramid(b, MapKind::NormalMoments);
+  // Stratified sampling error (see above) with strata 1/128 wide on this half-size chart.
+  const double tolerance = b.waves.a * b.waves.kx * b.waves.kx / 128;
+  for (int level : {1, 2, 3}) {
+    const MapLevel& m = levels[level];
+    int border = 0;
+    for (int j = 0; j < m.height; ++j)
+      for (int i = 0; i < m.width; ++i) {
+        const double expected = chart.coverage(i, j, m.width, m.height);
+        TexelMoments t;
+        t.readChannels(MapKind::NormalMoments, m.texel(i, j));
+        EXPECT_NEAR(t.coverage, expected, 1e-6) << level << " " << i << " " << j;
+        if (expected == 0 || expected == 1) continue;
+        ++border;
+        glm::dvec2 lo, hi;
+        ASSERT_TRUE(chart.texelRect(i, j, m.width, m.height, lo, hi));
+        const glm::dvec3 mean = quadrature(lo, hi, [&](double x, double y) { return b.waves.normal(x, y); });
+        const Footprint f = normalizeMoments(t, MapSet{});
+        // Polluted by the zeros, E[n] would shrink by the coverage (to 3/4 at most here).
+        EXPECT_LT(glm::length(f.mean_normal - mean), tolerance) << level << " " << i << " " << j;
+      }
+    EXPECT_GT(border, 4) << "level " << level;
+  }
+}
+
+TEST(BakeMaps, ColorAndColorNormalAreTheAlbedoMoments) {
+  // Albedo that follows the slope: bright where the surface faces +x.
+  Waves w;
+  Mesh fine = fineWaves(w, 512);
+  for (const glm::vec3& n : fine.normals) fine.colors.emplace_back(0.5f + n.x, 0.5f, 0.2f);
+  const Chart chart;
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface);
+  const BakedLod baked = bakeLod(surface.value(), coarseQuad(chart), 64, 64, 2 * w.a, allMaps());
+  const MapLevel color{64, 64, 4, baked.level0[1]}, cn{64, 64, 10, baked.level0[2]};
+  // As for the normals: k_r = 0.5 + n_x has the normal's derivative bound.
+  const double lipschitz_stratum = w.a * w.kx * w.kx / 256;
+  double sum_sq = 0;
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      glm::dvec2 lo, hi;
+      ASSERT_TRUE(chart.texelRect(i, j, 64, 64, lo, hi));
+      const glm::dvec3 k = quadrature(lo, hi, [&](double x, double y) { return glm::dvec3(0.5 + w.normal(x, y).x, 0.5, 0.2); });
+      const glm::dmat3 kn = quadrature(lo, hi, [&](double x, double y) {
+        const glm::dvec3 n = w.normal(x, y);
+        return glm::outerProduct(n, glm::dvec3(0.5 + n.x, 0.5, 0.2));  // column c: k_c n
+      });
+      TexelMoments t;
+      t.readChannels(MapKind::Color, color.texel(i, j));
+      t.readChannels(MapKind::ColorNormal, cn.texel(i, j));
+      const Footprint f = normalizeMoments(t, MapSet{});
+      EXPECT_LT(glm::length(f.color - k), lipschitz_stratum) << i << " " << j;
+      for (int c = 0; c < 3; ++c) EXPECT_LT(glm::length(f.color_normal[c] - kn[c]), 2 * lipschitz_stratum) << i << " " << j << " " << c;
+      sum_sq += glm::dot(f.color - k, f.color - k);
+    }
+  EXPECT_LT(std::sqrt(sum_sq / (64 * 64)), 0.25 * lipschitz_stratum);
+}
+
+TEST(BakeMaps, MissesAreCountedAndLeaveCoverageHoles) {
+  // The fine surface has a square hole under the middle of the quad.
+  Waves w;
+  w.a = 0.002;
+  Mesh fine = fineWaves(w, 64);
+  std::vector<glm::uvec3> kept;
+  for (const glm::uvec3& t : fine.triangles) {
+    const glm::vec3 c = (fine.positions[t.x] + fine.positions[t.y] + fine.positions[t.z]) / 3.0f;
+    if (std::abs(c.x) > 0.1f || std::abs(c.y) > 0.1f) kept.push_back(t);
+  }
+  fine.triangles = kept;
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface);
+  const BakedLod baked = bakeLod(surface.value(), coarseQuad(Chart{}), 32, 32, 2 * w.a, allMaps());
+  // The hole is 0.2 x 0.2 of the unit quad: 4% of the samples, give or take its jagged edge.
+  EXPECT_NEAR(double(baked.misses) / baked.samples, 0.04, 0.01);
+  EXPECT_EQ(baked.samples, 32u * 32 * 16);
+  const MapLevel m{32, 32, 10, baked.level0[0]};
+  EXPECT_EQ(m.texel(16, 16)[0], 0.0f);  // the hole's middle
+  EXPECT_EQ(m.texel(2, 2)[0], 1.0f);
+}
+
+TEST(BakeMaps, SelectionKeepsOnlyWhatChangesTheShading) {
+  BakeOptions o;  // Selection::Auto
+  // A flat fine surface under the flat quad: nothing to keep, and no full pass.
+  Waves flat;
+  flat.a = 0;
+  {
+    const Mesh fine = fineWaves(flat, 64);
+    auto surface = FineSurface::build(device(), fine);
+    ASSERT_TRUE(surface);
+    const BakedLod baked = bakeLod(surface.value(), coarseQuad(Chart{}), 64, 64, 0.01, o);
+    for (const MapDecision& d : baked.decisions) {
+      EXPECT_FALSE(d.keep) << mapName(d.kind) << " measured " << d.measured;
+      EXPECT_LT(d.measured, 1e-6) << mapName(d.kind);
+    }
+    for (const auto& level0 : baked.level0) EXPECT_TRUE(level0.empty());
+  }
+  // The waves: a normal spread to keep; grey everywhere: no colour map.
+  {
+    const WaveBake b = bakeWaves(Chart{}, o);
+    EXPECT_TRUE(b.baked.kept.has(MapKind::NormalMoments));
+    EXPECT_FALSE(b.baked.kept.has(MapKind::Color));
+    EXPECT_FALSE(b.baked.kept.has(MapKind::ColorNormal));
+    EXPECT_FALSE(b.baked.level0[0].empty());
+    EXPECT_TRUE(b.baked.level0[1].empty());
+    // Widening figure from the closed form's scale: the slope variance along x is
+    // (a kx)^2 / 2 = 0.071 (half the squared amplitude), so sqrt(1 + 2 lambda / alpha^2) - 1
+    // with alpha = 0.09 is several times 1; far above the 2% threshold.
+    EXPECT_GT(b.baked.decisions[0].measured, 1.0);
+  }
+}
+
+TEST(BakeMaps, TheSameInputGivesTheSameBitsWhateverTheTileOrder) {
+  const WaveBake a = bakeWaves(Chart{0.1, 0.9, 0.2, 0.6}, allMaps());
+  const WaveBake b = bakeWaves(Chart{0.1, 0.9, 0.2, 0.6}, allMaps());
+  for (size_t k = 0; k < 4; ++k) EXPECT_EQ(a.baked.level0[k], b.baked.level0[k]) << k;
+  EXPECT_EQ(a.baked.rays, b.baked.rays);
+}
+
+}  // namespace
+}  // namespace aplod

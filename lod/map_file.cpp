@@ -52,8 +52,9 @@ OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>&
   spec.attribute("openexr:levelmode", 1);  // MIPMAP_LEVELS, rounded down
   spec.attribute("textureformat", "Plain Texture");
   spec.attribute("wrapmodes", "black,black");  // outside the atlas nothing is covered
+  spec.attribute("DateTime", "");  // else the writer stamps the time: the same bake must give the same bytes
   spec.attribute("openexr:lineOrder", "increasingY");
-  spec.attribute("Software", "aplod");  // fixed, so that the same bake gives the same bytes
+  spec.attribute("Software", "aplod");
   return spec;
 }
 
@@ -92,21 +93,38 @@ Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& 
   return {};
 }
 
-Result<MapFile> readMapFile(const std::string& path) {
+Result<MapFile> readMapFile(const std::string& path, const std::vector<std::string>& channels) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) return fileError(path, "cannot read the map: " + OIIO::geterror());
+  const std::vector<std::string> stored = in->spec().channelnames;
+  // where[c]: the file's channel that holds channels[c].
+  std::vector<int> where;
+  for (const std::string& name : channels) {
+    const auto it = std::find(stored.begin(), stored.end(), name);
+    if (it == stored.end()) return fileError(path, "has no channel \"" + name + "\"");
+    where.push_back(static_cast<int>(it - stored.begin()));
+  }
+  if (stored.size() != channels.size())
+    return fileError(path, "has " + std::to_string(stored.size()) + " channels, " + std::to_string(channels.size()) + " expected");
   MapFile file;
-  file.channels = in->spec().channelnames;
+  file.channels = channels;
   file.half = in->spec().format == OIIO::TypeDesc::HALF;
+  std::vector<float> raw;
   for (int level = 0; in->seek_subimage(0, level); ++level) {
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.nchannels != static_cast<int>(file.channels.size())) return fileError(path, "MIP levels with different channel counts");
+    if (spec.nchannels != static_cast<int>(stored.size())) return fileError(path, "MIP levels with different channel counts");
     MapLevel m{spec.width, spec.height, spec.nchannels, {}};
-    m.texels.resize(static_cast<size_t>(m.width) * m.height * m.channels);
-    if (!in->read_image(0, level, 0, m.channels, OIIO::TypeDesc::FLOAT, m.texels.data()))
+    const size_t texels = static_cast<size_t>(m.width) * m.height;
+    raw.resize(texels * m.channels);
+    if (!in->read_image(0, level, 0, m.channels, OIIO::TypeDesc::FLOAT, raw.data()))
       return fileError(path, "cannot read MIP level " + std::to_string(level) + ": " + in->geterror());
-    for (float v : m.texels)
-      if (!std::isfinite(v)) return fileError(path, "MIP level " + std::to_string(level) + " holds a value that is not finite");
+    m.texels.resize(raw.size());
+    for (size_t t = 0; t < texels; ++t)
+      for (int c = 0; c < m.channels; ++c) {
+        const float v = raw[t * m.channels + where[c]];
+        if (!std::isfinite(v)) return fileError(path, "MIP level " + std::to_string(level) + " holds a value that is not finite");
+        m.texels[t * m.channels + c] = v;
+      }
     file.levels.push_back(std::move(m));
   }
   if (file.levels.empty()) return fileError(path, "holds no image");

@@ -36,7 +36,9 @@ struct MapFile {
   std::vector<MapLevel> levels;  // every MIP level in the file, as floats
   bool half = false;
 };
-// Reads a map file; errors name the file and what is wrong.
-Result<MapFile> readMapFile(const std::string& path);
+// Reads a map file with its channels in the order of `channels` (OpenEXR keeps channels
+// sorted by name, whatever order they were written in); the file must hold exactly
+// these. Errors name the file and what is wrong.
+Result<MapFile> readMapFile(const std::string& path, const std::vector<std::string>& channels);
 
 }  // namespace aplod

@@ -48,7 +48,7 @@ aplod_test(lod_tests
 set_source_files_properties(lod/shared_meshes_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 aplod_test(bake_tests
-  SOURCES bake/bake_maps_test.cpp bake/ray_scene_test.cpp
+  SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/ray_scene_test.cpp
   DEPS aplod::bake
   LABEL bake)
 

@@ -278,3 +278,28 @@ TEST(Cli, KilledBuildLeavesTheOldAssetOrTheNew) {
 
 }  // namespace
 }  // namespace aplod
+
+namespace aplod {
+namespace {
+
+// The same mesh and flags give the same bytes in every mesh and map file, whatever the
+// thread count: texels are baked in tiles, each from its own seeded samples alone.
+TEST(Cli, BuildIsBitIdenticalAcrossThreadCounts) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen two-tone-bumps -o t.ply --resolution 96", dir).code, 0);
+  const CliRun one = aplod("build t.ply -o one.aplod --maps all --hausdorff-samples 20000 --threads 1", dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  const CliRun two = aplod("build t.ply -o two.aplod --maps all --hausdorff-samples 20000 --threads 2", dir);
+  ASSERT_EQ(two.code, 0) << two.err;
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path() / "one.aplod")) {
+    const std::string name = entry.path().filename().string();
+    if (name == "manifest.json") continue;  // it records the seconds each bake took
+    ++files;
+    EXPECT_TRUE(test::readAll(entry.path().string()) == test::readAll((dir.path() / "two.aplod" / name).string())) << name << " differs";
+  }
+  EXPECT_GE(files, 3u + 3 * 4);  // lod_0..3.ply and four maps for each coarse LOD
+}
+
+}  // namespace
+}  // namespace aplod

@@ -59,11 +59,12 @@ TEST(MapFile, ChainGoesDownToOneTexelAndKeepsTheMean) {
 TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
   test::TempDir dir;
   const std::vector<MapLevel> levels = mipChain(ramp(128, 64, 4));
+  // Not in name order: OpenEXR sorts the channels, the reader puts them back.
   const std::vector<std::string> names = {"coverage", "k.r", "k.g", "k.b"};
   for (bool half : {false, true}) {
     const std::string path = dir.file(half ? "half.exr" : "float.exr");
     ASSERT_TRUE(writeMapFile(path, levels, names, half));
-    auto file = readMapFile(path);
+    auto file = readMapFile(path, names);
     ASSERT_TRUE(file) << file.error().message;
     EXPECT_EQ(file.value().channels, names);
     EXPECT_EQ(file.value().half, half);
@@ -81,6 +82,9 @@ TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
       }
     }
   }
+  auto other = readMapFile(dir.file("float.exr"), {"coverage", "k.r", "k.g", "k.x"});
+  ASSERT_FALSE(other);
+  EXPECT_THAT(other.error().message, HasSubstr("has no channel \"k.x\""));
   // Nothing but the two files: no temporaries left.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2);
 }
@@ -96,10 +100,10 @@ TEST(MapFile, RefusesNonFiniteTexelsAndNamesBadFiles) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
 
   std::ofstream(dir.file("junk.exr")) << "not an image";
-  const auto junk = readMapFile(dir.file("junk.exr"));
+  const auto junk = readMapFile(dir.file("junk.exr"), {"coverage"});
   ASSERT_FALSE(junk);
   EXPECT_THAT(junk.error().message, HasSubstr("junk.exr"));
-  const auto missing = readMapFile(dir.file("missing.exr"));
+  const auto missing = readMapFile(dir.file("missing.exr"), {"coverage"});
   ASSERT_FALSE(missing);
   EXPECT_THAT(missing.error().message, HasSubstr("missing.exr"));
 }

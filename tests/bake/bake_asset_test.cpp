@@ -1,0 +1,163 @@
+// The bake stage inside `aplod build` (buildAsset with makeBakeStage) on the procedural
+// surfaces: which maps each keeps, what the manifest records, and the map files.
+#include "bake/bake_asset.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "lod/gen_surfaces.h"
+#include "lod/map_file.h"
+#include "lod/mesh_io.h"
+#include "prefilter/storage.h"
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::shared_ptr<EmbreeDevice> device() {
+  static auto d = EmbreeDevice::create(2);
+  EXPECT_TRUE(d) << (d ? "" : d.error().message);
+  return d.value();
+}
+
+struct Built {
+  test::TempDir dir;
+  AssetManifest manifest;
+  std::vector<std::string> log;
+};
+
+// Generates `kind` at `resolution`, builds it with the bake stage, returns the manifest.
+std::unique_ptr<Built> build(SurfaceKind kind, int resolution, size_t min_triangles = 500, BakeOptions bake = {}) {
+  auto b = std::make_unique<Built>();
+  GenOptions g;
+  g.resolution = resolution;
+  EXPECT_TRUE(writePly(generateSurface(kind, g), b->dir.file("mesh.ply")));
+  BuildOptions o;
+  o.mesh = b->dir.file("mesh.ply");
+  o.output = b->dir.file("mesh.aplod");
+  o.lod.min_triangles = min_triangles;
+  o.lod.hausdorff_samples = 20000;
+  o.generator = "aplod test";
+  o.bake = makeBakeStage(device(), bake, [&](const std::string& line) { b->log.push_back(line); });
+  auto report = buildAsset(o);
+  EXPECT_TRUE(report) << (report ? "" : report.error().message);
+  if (report) b->manifest = report.value().manifest;
+  return b;
+}
+
+const MapEntry* findMap(const AssetLod& l, MapKind kind) {
+  for (const MapEntry& e : l.maps)
+    if (e.name == mapName(kind)) return &e;
+  return nullptr;
+}
+
+const SkippedMap* findSkipped(const AssetLod& l, MapKind kind) {
+  for (const SkippedMap& s : l.skipped)
+    if (s.map == mapName(kind)) return &s;
+  return nullptr;
+}
+
+// Every map is either in maps[] (with its file) or in skipped[] (with the figure), once.
+void expectConsistent(const Built& b) {
+  ASSERT_TRUE(b.manifest.bake);
+  EXPECT_EQ(b.manifest.bake->selection, "auto");
+  ASSERT_GE(b.manifest.lods.size(), 3u);
+  EXPECT_EQ(b.log.size(), b.manifest.lods.size() - 1);
+  for (size_t i = 1; i < b.manifest.lods.size(); ++i) {
+    const AssetLod& l = b.manifest.lods[i];
+    ASSERT_TRUE(l.bake);
+    EXPECT_EQ(l.maps.size() + l.skipped.size(), 4u);
+    for (MapKind kind : kMapKinds) {
+      const MapEntry* e = findMap(l, kind);
+      const SkippedMap* s = findSkipped(l, kind);
+      ASSERT_TRUE((e != nullptr) != (s != nullptr)) << i << " " << mapName(kind);
+      if (s) {
+        ASSERT_TRUE(s->measured && s->threshold) << "skipped by measurement: the figure is recorded";
+        EXPECT_LT(*s->measured, *s->threshold);
+        EXPECT_THAT(s->reason, HasSubstr("below the threshold"));
+        continue;
+      }
+      ASSERT_TRUE(e->measured && e->threshold);
+      EXPECT_TRUE(*e->measured >= *e->threshold || kind == MapKind::Color);  // color also comes with color_normal
+      auto file = readMapFile(b.dir.file("mesh.aplod/" + e->file), e->channels);
+      ASSERT_TRUE(file) << file.error().message;
+      EXPECT_EQ(file.value().channels, channelNames(kind));
+      EXPECT_EQ(file.value().channels, e->channels);
+      EXPECT_EQ(file.value().half, storedAsHalf(kind));
+      EXPECT_EQ(static_cast<int>(file.value().levels.size()), e->levels);
+      EXPECT_EQ(file.value().levels[0].width, l.atlas->width);
+      EXPECT_EQ(file.value().levels[0].height, l.atlas->height);
+      EXPECT_EQ(file.value().levels.back().width, 1);
+    }
+  }
+}
+
+TEST(BakeAsset, PlaneKeepsNoMapAtAll) {
+  const auto b = build(SurfaceKind::Plane, 128);
+  expectConsistent(*b);
+  for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
+    EXPECT_TRUE(b->manifest.lods[i].maps.empty()) << i;
+    EXPECT_EQ(b->manifest.lods[i].bytesPerTexel(), 0u);
+    EXPECT_THAT(b->log[i - 1], HasSubstr("kept no map"));
+  }
+}
+
+TEST(BakeAsset, BumpySphereKeepsNormalMomentsAndSkipsColorNormal) {
+  const auto b = build(SurfaceKind::BumpySphere, 96);
+  expectConsistent(*b);
+  for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
+    const AssetLod& l = b->manifest.lods[i];
+    EXPECT_TRUE(findMap(l, MapKind::NormalMoments)) << i;
+    EXPECT_TRUE(findSkipped(l, MapKind::ColorNormal)) << i;
+    EXPECT_TRUE(findSkipped(l, MapKind::Color)) << i << ": constant colour";
+  }
+}
+
+TEST(BakeAsset, TwoToneBumpsKeepColorNormal) {
+  const auto b = build(SurfaceKind::TwoToneBumps, 128);
+  expectConsistent(*b);
+  for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
+    EXPECT_TRUE(findMap(b->manifest.lods[i], MapKind::ColorNormal)) << i;
+    EXPECT_TRUE(findMap(b->manifest.lods[i], MapKind::Color)) << i;
+  }
+}
+
+// The grooves are piecewise planar: the simplifier keeps them exactly down to 128
+// triangles, and those LODs shadow themselves through the renderer's shadow rays, so they
+// need no horizon map. The LODs that lose them (error a sizeable part of the groove
+// depth, 1/64) keep one.
+TEST(BakeAsset, VGroovesKeepHorizonWhereTheLodLostTheGrooves) {
+  const auto b = build(SurfaceKind::VGrooves, 128, 16);
+  expectConsistent(*b);
+  int flattened = 0;
+  for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
+    const AssetLod& l = b->manifest.lods[i];
+    EXPECT_TRUE(findMap(l, MapKind::NormalMoments)) << i << ": coarse vertex normals smooth the creases away";
+    if (l.error > 0.25 / 64) {
+      ++flattened;
+      EXPECT_TRUE(findMap(l, MapKind::Horizon)) << i << " error " << l.error;
+    } else if (l.error < 1e-9) {
+      EXPECT_TRUE(findSkipped(l, MapKind::Horizon)) << i << " error " << l.error;
+    }
+  }
+  EXPECT_GE(flattened, 1);
+}
+
+TEST(BakeAsset, StageBakeRebakesTheSameMapsFromTheAsset) {
+  auto b = build(SurfaceKind::BumpySphere, 64);
+  const std::string first = test::readAll(b->dir.file("mesh.aplod/lod_1_normal_moments.exr"));
+  BuildOptions o;
+  o.output = b->dir.file("mesh.aplod");
+  o.stage = BuildOptions::Stage::Bake;
+  o.generator = "aplod test";
+  o.bake = makeBakeStage(device(), {});
+  auto report = buildAsset(o);
+  ASSERT_TRUE(report) << report.error().message;
+  // Positions, normals and UVs travel through lod_*.ply as floats: the same bits.
+  EXPECT_TRUE(test::readAll(b->dir.file("mesh.aplod/lod_1_normal_moments.exr")) == first) << "the files differ";
+}
+
+}  // namespace
+}  // namespace aplod

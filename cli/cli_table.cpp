@@ -153,11 +153,14 @@ const std::vector<CommandSpec>& commands() {
        "An OpenGL window showing the asset, its LOD switching with distance and each shading variant.",
        {}, {}, nullptr, "the OpenGL viewer"},
       {"bench", "[NAME]", "run time against error, as ratios against peers measured in the same run",
-       "Runs the benchmarks (NAME: simplify; bake and render arrive with the bake and the renderers), prints a "
-       "table and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio). simplify: every "
+       "Runs the benchmarks (NAME: simplify or bake; none: both; render arrives with the renderers), prints their "
+       "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio). simplify: every "
        "engine and meshoptimizer simplify the same meshes to the same triangle count, timed on one thread, with the "
        "symmetric Hausdorff distance of each result. The meshes are the shared scans where the checkout has them "
-       "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells.",
+       "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells. bake: the bake of one LOD "
+       "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
+       "raw throughput for the same ray kinds and counts on --threads threads; then the wall time and peak memory "
+       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own.",
        {"[NAME]"},
        {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
         option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),

@@ -1,12 +1,18 @@
-// aplod bench: run time against error, as ratios against peers measured in the same run.
-// So far the simplifiers (against meshoptimizer); the bake and the renderers join later.
+// aplod bench: run time against error, as ratios against peers measured in the same run:
+// the simplifiers against meshoptimizer, the bake against Embree's raw throughput (the
+// renderers join later).
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
+#include "bench/bake_compare.h"
 #include "bench/simplify_compare.h"
 #include "cli/cli.h"
 #include "lod/file_io.h"
@@ -66,26 +72,15 @@ std::string csvNumber(double v) {
 
 }  // namespace
 
-int runBench(const ParsedArgs& args) {
+namespace {
+
+// Appends the simplify benchmark's rows to `csv` and prints its table; false on failure.
+bool benchSimplify(const ParsedArgs& args, std::ostringstream& csv) {
   const auto start = std::chrono::steady_clock::now();
-  const std::string name = args.positional.empty() ? "" : args.positional[0];
-  if (name == "bake" || name == "render") {
-    std::cerr << "aplod bench: the " << name << " benchmark is not available yet in aplod " << version()
-              << "; it arrives with the " << (name == "bake" ? "bake" : "renderers") << "\n";
-    return kExitFailure;
-  }
-  if (!name.empty() && name != "simplify") return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render)");
   auto inputs = benchInputs(args.text("meshes"));
   if (!inputs) {
     std::cerr << "aplod bench: " << inputs.error().message << "\n";
-    return kExitFailure;
-  }
-  const fs::path out = args.text("out");
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) {
-    std::cerr << "aplod bench: " << out.string() << ": cannot create the folder: " << ec.message() << "\n";
-    return kExitFailure;
+    return false;
   }
   ProgressLine progress("bench simplify");
   // One thread while timing: meshoptimizer has no other mode.
@@ -95,8 +90,6 @@ int runBench(const ParsedArgs& args) {
                        static_cast<size_t>(args.integer("hausdorff-samples")), progress.callback());
   progress.done();
 
-  std::ostringstream csv;
-  csv << "benchmark,metric,value,unit,peer,peer_value,ratio\n";
   std::cout << "simplify to " << fixed(100 * args.real("fraction"), 1) << "% of the triangles; time: fastest of " << args.integer("runs")
             << " runs, one thread; error: symmetric Hausdorff / bounding-box diagonal\n";
   std::cout << "mesh                 triangles  engine          result     time ms  x meshopt  error      x meshopt\n";
@@ -127,14 +120,164 @@ int runBench(const ParsedArgs& args) {
   csv << "simplify,time," << csvNumber(total) << ",s,meshoptimizer," << csvNumber(peer_total) << "," << csvNumber(time_ratio) << "\n";
   csv << "simplify,hausdorff," << csvNumber(mean_error / std::max<size_t>(meshes, 1)) << ",diagonal,meshoptimizer,"
       << csvNumber(peer_mean_error / std::max<size_t>(meshes, 1)) << "," << csvNumber(error_ratio) << "\n";
+  std::cout << "bench: simplify, " << meshes << " meshes: the default engine (aplod) takes " << fixed(time_ratio, 2)
+            << "x meshoptimizer's time at " << fixed(error_ratio, 2) << "x its Hausdorff error (geometric means), "
+            << secondsText(secondsSince(start)) << "\n";
+  return true;
+}
+
+struct ChildRun {
+  bool ok = false;
+  double seconds = 0;
+  size_t peak_bytes = 0;  // the child's peak resident set
+};
+
+// Runs this aplod binary with `args` (output to `log`), timing it and taking its peak memory.
+ChildRun runChild(const std::vector<std::string>& args, const std::string& log) {
+  ChildRun r;
+  std::vector<char*> argv;
+  std::string self = "/proc/self/exe";
+  argv.push_back(self.data());
+  std::vector<std::string> copy = args;
+  for (std::string& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  if (pid < 0) return r;
+  int status = 0;
+  struct rusage usage {};
+  if (::wait4(pid, &status, 0, &usage) != pid) return r;
+  r.seconds = secondsSince(start);
+  r.peak_bytes = static_cast<size_t>(usage.ru_maxrss) * 1024;
+  r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return r;
+}
+
+// Appends the bake benchmark's rows to `csv` and prints its figures; false on failure.
+bool benchBake(const ParsedArgs& args, const fs::path& out, std::ostringstream& csv) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto shared = sharedMeshes();
+  std::string name = "bumpy-sphere-512";
+  std::string igea;
+  Mesh mesh;
+  if (shared && fs::exists(*shared / "scans/igea.ply")) {
+    igea = (*shared / "scans/igea.ply").string();
+    auto loaded = loadMesh(igea);
+    if (!loaded) {
+      std::cerr << "aplod bench: " << loaded.error().message << "\n";
+      return false;
+    }
+    mesh = std::move(loaded.value());
+    name = "igea";
+  } else {
+    GenOptions g;
+    g.resolution = 512;
+    mesh = generateSurface(SurfaceKind::BumpySphere, g);
+  }
+  auto device = EmbreeDevice::create(args.threads);
+  if (!device) {
+    std::cerr << "aplod bench: " << device.error().message << "\n";
+    return false;
+  }
+  BakeBenchResult r;
+  {
+    ProgressLine progress("bench bake: rays");
+    r = runBakeBench(name, mesh, device.value(), progress.callback());
+  }
+  if (r.bake_seconds <= 0) {
+    std::cerr << "aplod bench: the bake of " << name << " did not run\n";
+    return false;
+  }
+  const double ratio = r.bakeRaysPerSecond() / r.rawRaysPerSecond();
+  std::cout << "bake of " << name << " (" << withCommas(r.triangles) << " triangles) into its LOD 1 (" << withCommas(r.lod_triangles)
+            << " triangles, " << r.width << "x" << r.height << ", every map), " << args.threads << " threads:\n"
+            << "  bake        " << withCommas(r.closest_rays) << " closest-hit + " << withCommas(r.occlusion_rays) << " occlusion rays in "
+            << secondsText(r.bake_seconds) << ": " << fixed(r.bakeRaysPerSecond() / 1e6, 2) << " M rays/s\n"
+            << "  Embree raw  " << fixed(r.raw_closest_per_s / 1e6, 2) << " M closest-hit/s, " << fixed(r.raw_occlusion_per_s / 1e6, 2)
+            << " M occlusion/s: the same rays in " << secondsText(r.rawSeconds()) << ", " << fixed(r.rawRaysPerSecond() / 1e6, 2)
+            << " M rays/s\n"
+            << "  ratio       " << fixed(ratio, 2) << " of Embree's raw throughput (target >= 0.5)\n";
+  csv << "bake,rays_per_s:" << name << "," << csvNumber(r.bakeRaysPerSecond()) << ",rays/s,embree_raw," << csvNumber(r.rawRaysPerSecond())
+      << "," << csvNumber(ratio) << "\n";
+  csv << "bake,closest_rays:" << name << "," << r.closest_rays << ",rays,,,\n";
+  csv << "bake,occlusion_rays:" << name << "," << r.occlusion_rays << ",rays,,,\n";
+
+  // Whole builds, each in a child process of its own: wall time and peak memory.
+  struct Build {
+    std::string name, mesh;
+    double target_seconds;
+  };
+  std::vector<Build> builds;
+  if (!igea.empty()) builds.push_back({"igea", igea, 90});
+  const std::string sphere = (out / "bumpy-sphere-1m.ply").string();
+  const std::string log = (out / "bench-bake.log").string();
+  fs::remove(log);
+  const std::string threads = std::to_string(args.threads);
+  if (!runChild({"gen", "bumpy-sphere", "--resolution", "578", "-o", sphere, "--threads", threads}, log).ok) {
+    std::cerr << "aplod bench: gen bumpy-sphere failed (see " << log << ")\n";
+    return false;
+  }
+  builds.push_back({"bumpy-sphere-1m", sphere, 0});
+  for (const Build& b : builds) {
+    ProgressLine progress("bench bake: build " + b.name);
+    const std::string asset = (out / (b.name + ".aplod")).string();
+    const ChildRun run = runChild({"build", b.mesh, "-o", asset, "--force", "--threads", threads}, log);
+    progress.done();
+    if (!run.ok) {
+      std::cerr << "aplod bench: the build of " << b.mesh << " failed (see " << log << ")\n";
+      return false;
+    }
+    constexpr double kMemoryTarget = 4.0 * 1024 * 1024 * 1024;
+    std::cout << "  build       " << b.name << ": " << secondsText(run.seconds) << " wall"
+              << (b.target_seconds > 0 ? " (target <= " + fixed(b.target_seconds, 0) + " s)" : "") << ", peak memory "
+              << bytesText(run.peak_bytes) << " (target <= 4 GiB)\n";
+    csv << "bake,build_seconds:" << b.name << "," << csvNumber(run.seconds) << ",s,"
+        << (b.target_seconds > 0 ? "target," + csvNumber(b.target_seconds) + "," + csvNumber(run.seconds / b.target_seconds) : ",,") << "\n";
+    csv << "bake,build_peak_memory:" << b.name << "," << run.peak_bytes << ",bytes,target," << csvNumber(kMemoryTarget) << ","
+        << csvNumber(run.peak_bytes / kMemoryTarget) << "\n";
+    fs::remove_all(asset);
+  }
+  fs::remove(sphere);
+  std::cout << "bench: bake, ray throughput " << fixed(ratio, 2) << "x Embree's raw, " << secondsText(secondsSince(start)) << "\n";
+  return true;
+}
+
+}  // namespace
+
+int runBench(const ParsedArgs& args) {
+  const std::string name = args.positional.empty() ? "" : args.positional[0];
+  if (name == "render") {
+    std::cerr << "aplod bench: the render benchmark is not available yet in aplod " << version() << "; it arrives with the renderers\n";
+    return kExitFailure;
+  }
+  if (!name.empty() && name != "simplify" && name != "bake")
+    return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render)");
+  const fs::path out = args.text("out");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "aplod bench: " << out.string() << ": cannot create the folder: " << ec.message() << "\n";
+    return kExitFailure;
+  }
+  std::ostringstream csv;
+  csv << "benchmark,metric,value,unit,peer,peer_value,ratio\n";
+  if ((name.empty() || name == "simplify") && !benchSimplify(args, csv)) return kExitFailure;
+  if ((name.empty() || name == "bake") && !benchBake(args, out, csv)) return kExitFailure;
   const std::string csv_path = (out / "bench.csv").string();
   if (auto ok = writeFileAtomic(csv_path, csv.str()); !ok) {
     std::cerr << "aplod bench: " << ok.error().message << "\n";
     return kExitFailure;
   }
-  std::cout << "bench: simplify, " << meshes << " meshes: the default engine (aplod) takes " << fixed(time_ratio, 2)
-            << "x meshoptimizer's time at " << fixed(error_ratio, 2) << "x its Hausdorff error (geometric means), "
-            << secondsText(secondsSince(start)) << " -> " << csv_path << "\n";
+  std::cout << "bench: -> " << csv_path << "\n";
   return kExitOk;
 }
 

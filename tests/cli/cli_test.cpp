@@ -129,7 +129,7 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
 
 TEST(Cli, CommandsOfLaterVersionsSaySo) {
   test::TempDir dir;
-  for (const char* command : {"sweep a.aplod", "view a.aplod", "bench bake", "bench render"}) {
+  for (const char* command : {"sweep a.aplod", "view a.aplod", "bench render"}) {
     const CliRun r = aplod(command, dir);
     EXPECT_EQ(r.code, 1) << command;
     EXPECT_THAT(r.err, HasSubstr("not available yet")) << command;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "bake/bake_asset.h"
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
 #include "lod/build.h"
@@ -92,7 +93,7 @@ int runDemo(const ParsedArgs& args) {
               << cleaningText(report.clean) << "\n";
     ++bundled;
   }
-  // An asset from a bundled mesh: the LOD chain with its errors, switch sizes and atlases.
+  // An asset from a bundled mesh: the LOD chain with its errors, switch sizes, atlases and maps.
   BuildOptions build;
   build.mesh = (data / "spot/spot_triangulated.obj").string();
   build.load.texture = (data / "spot/spot_texture.png").string();
@@ -101,6 +102,12 @@ int runDemo(const ParsedArgs& args) {
   build.lod.min_triangles = 300;
   build.generator = "aplod " + version();
   std::cout << "\nasset built from " << build.mesh << ":\n";
+  auto device = EmbreeDevice::create(args.threads);
+  if (!device) {
+    std::cerr << "aplod demo: " << device.error().message << "\n";
+    return kExitFailure;
+  }
+  build.bake = makeBakeStage(device.value(), {}, [](const std::string& line) { std::cout << "  bake: " << line << "\n"; });
   auto built = buildAsset(build);
   if (!built) {
     std::cerr << "aplod demo: " << built.error().message << "\n";
@@ -108,7 +115,7 @@ int runDemo(const ParsedArgs& args) {
   } else {
     printAssetReport(build.output, built.value().manifest, std::cout);
   }
-  std::cout << "\nnot built yet: the bake of the pre-filtered maps and the distance sweep (aplod sweep).\n";
+  std::cout << "\nnot built yet: the distance sweep (aplod sweep) and the viewer (aplod view).\n";
   std::cout << "demo: " << surfaces << " test surfaces generated and reloaded, " << bundled << " bundled meshes loaded, "
             << (built ? "1 asset built, " : "") << failures << " problems, files in " << out_dir.string() << ", "
             << secondsText(secondsSince(start)) << "\n";

@@ -202,6 +202,7 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
   EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 6 bundled meshes loaded, 1 asset built, 0 problems"));
   EXPECT_TRUE(isAssetFolder(dir.file("d/spot.aplod")));
   EXPECT_THAT(r.out, HasSubstr("not built yet"));
+  EXPECT_THAT(r.out, HasSubstr("bake: lod 1: "));  // the asset's maps
   for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "d" / (std::string(kind) + ".ply"))) << kind;
 }

@@ -4,8 +4,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <numbers>
+#include <optional>
 
 #include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
@@ -50,7 +52,7 @@ struct TexelResult {
   TexelMoments moments;
   glm::dvec3 g_sum{0.0};          // coarse normals and colours over the covered samples,
   glm::dvec3 coarse_color_sum{0.0};  // for map selection
-  std::vector<double> horizons;   // selection only: 1 + 2 N numbers per traced sample (see bakeTile)
+  std::vector<double> horizons;   // selection only: 1 + 3 N numbers per traced sample (see bakeTile)
   int covered = 0;
   explicit TexelResult(int azimuths) : moments(azimuths) {}
 };
@@ -64,8 +66,11 @@ struct Counters {
 
 class Baker {
  public:
-  Baker(const FineSurface& fine, const Mesh& coarse, int width, int height, double error, const BakeOptions& options)
-      : fine_(fine), coarse_(coarse), width_(width), height_(height), o_(options) {
+  // `coarse_scene`: the coarse mesh's scene, for map selection's horizons (may be null
+  // when no pass keeps them).
+  Baker(const FineSurface& fine, const Mesh& coarse, const RayScene* coarse_scene, int width, int height, double error,
+        const BakeOptions& options)
+      : fine_(fine), coarse_(coarse), coarse_scene_(coarse_scene), width_(width), height_(height), o_(options) {
     const double diagonal = computeBounds(coarse.positions).diagonal();
     // An LOD whose error is (near) zero still needs a cage wider than the float rounding of
     // its coordinates: at least 1e-5 of its size.
@@ -173,12 +178,13 @@ class Baker {
   }
 
   // The highest occluded elevation in azimuth i of `frame` seen from `origin` (just above
-  // the fine facet with unit normal `facet`, facing g), within the search radius. Every
+  // a facet of `scene` with unit normal `facet`, facing g), within `reach`. Every
   // direction below the facet's own plane is occluded by the facet: the search bisects
   // from that elevation up to pi/2. (Bisecting from -pi/2 with an offset origin instead
   // lets rays just below a convex surface's tangent plane slip past it: a bias of
   // 2 sqrt(curvature x offset), 3 degrees on the tests' waves.)
-  double horizonAngle(glm::vec3 origin, glm::dvec3 facet, const Frame& frame, int i, size_t& rays) const {
+  double horizonAngle(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame, int i,
+                      size_t& rays) const {
     const glm::dvec3 d = azimuth_cos_[i] * frame.t + azimuth_sin_[i] * frame.b;
     const double facing = glm::dot(facet, frame.n);
     double lo = facing > 1e-9 ? std::atan(-glm::dot(facet, d) / facing) : -std::numbers::pi / 2, hi = std::numbers::pi / 2;
@@ -186,12 +192,19 @@ class Baker {
       const double mid = 0.5 * (lo + hi);
       const glm::dvec3 w = std::cos(mid) * d + std::sin(mid) * frame.n;
       ++rays;
-      if (fine_.scene().occluded(origin, glm::vec3(w), 0.0f, static_cast<float>(radius_)))
+      if (scene.occluded(origin, glm::vec3(w), 0.0f, reach))
         lo = mid;
       else
         hi = mid;
     }
     return 0.5 * (lo + hi);
+  }
+
+  // How far off a facet at p a horizon ray starts: a little more than the float rounding
+  // of the coordinates.
+  double offFacet(glm::dvec3 p) const {
+    const double scale = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    return std::max(1e-4 * radius_, 4e-7 * scale);
   }
 
   template <class Sink>
@@ -276,20 +289,27 @@ class Baker {
             const glm::dvec3 p = fine_.point(hit->face, hit->uv);
             glm::dvec3 side = fine_.faceNormal(hit->face);
             if (glm::dot(side, g) < 0) side = -side;
-            const double scale = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-            // Off the facet by a little more than the float rounding of the coordinates.
-            const glm::vec3 h_origin(p + std::max(1e-4 * radius_, 4e-7 * scale) * side);
+            const glm::vec3 h_origin(p + offFacet(p) * side);
             const Frame frame = frameAbout(g, triangles_[claim.face].tangent);
-            for (int i = 0; i < n_; ++i) angles[i] = horizonAngle(h_origin, side, frame, i, counters.rays);
+            for (int i = 0; i < n_; ++i)
+              angles[i] = horizonAngle(fine_.scene(), static_cast<float>(radius_), h_origin, side, frame, i, counters.rays);
             horizon_angles = angles.data();
             if (keep_horizons) {
-              // For map selection: f.g, then per azimuth the horizon and f.d (f the facet's
-              // normal, d the azimuth's tangent direction): whether a light there is above
-              // the facet's plane, where only other geometry can shadow it.
+              // For map selection: f.g, then per azimuth the horizon, f.d (f the fine facet's
+              // normal, d the azimuth's tangent direction: whether a light there is above
+              // the facet's plane, where only other geometry can shadow it) and the coarse
+              // mesh's own horizon at x at any distance (what the renderer's shadow rays
+              // against the LOD already darken).
+              glm::dvec3 coarse_side = glm::normalize(faceNormalTimes2Area(coarse_, claim.face));
+              if (glm::dot(coarse_side, g) < 0) coarse_side = -coarse_side;
+              const glm::vec3 c_origin(x_coarse + offFacet(x_coarse) * coarse_side);
               result.horizons.push_back(glm::dot(side, frame.n));
               for (int i = 0; i < n_; ++i) {
                 result.horizons.push_back(angles[i]);
                 result.horizons.push_back(glm::dot(side, azimuth_cos_[i] * frame.t + azimuth_sin_[i] * frame.b));
+                result.horizons.push_back(coarse_scene_ ? horizonAngle(*coarse_scene_, std::numeric_limits<float>::infinity(),
+                                                                       c_origin, coarse_side, frame, i, counters.rays)
+                                                        : -std::numbers::pi / 2);
               }
             }
             ++traced;
@@ -312,6 +332,7 @@ class Baker {
 
   const FineSurface& fine_;
   const Mesh& coarse_;
+  const RayScene* coarse_scene_;
   int width_, height_;
   BakeOptions o_;
   int s_ = 4, n_ = 8;
@@ -407,11 +428,13 @@ std::array<MapDecision, 4> measureMaps(const std::vector<std::vector<SelectionTe
     }
   }
 
-  // Cast shadow at light elevations 5, 10, ..., 90 degrees in every stored azimuth: the
-  // light is above the fine facet's plane (else the facet itself hides it: an attached
-  // shadow, which the diffuse clamp on the normal moments already darkens) but below the
-  // horizon by more than the bisection's error (else the facet's own plane, traced a
-  // little high, would pass for an occluder).
+  // Cast shadow at light elevations 5, 10, ..., 90 degrees in every stored azimuth that
+  // only the horizon map would cast: the light is above the fine facet's plane (else the
+  // facet itself hides it: an attached shadow, which the diffuse clamp on the normal
+  // moments already darkens), below the fine horizon by more than the bisection's error
+  // (else the facet's own plane, traced a little high, would pass for an occluder) and
+  // above the coarse mesh's horizon by as much (else the shadow rays against the LOD
+  // already darken it: an LOD that kept the relief needs no horizon map).
   constexpr int kElevations = 18;
   std::vector<double> shadowed(static_cast<size_t>(azimuths) * kElevations, 0.0);
   double horizon_weight = 0;
@@ -421,7 +444,7 @@ std::array<MapDecision, 4> measureMaps(const std::vector<std::vector<SelectionTe
     cos_light[e] = std::cos(light[e]);
     sin_light[e] = std::sin(light[e]);
   }
-  const size_t stride = 1 + 2 * static_cast<size_t>(azimuths);
+  const size_t stride = 1 + 3 * static_cast<size_t>(azimuths);
   for (const std::vector<SelectionTexel>& block : blocks)
     for (const SelectionTexel& t : block) {
       // Each traced sample stands for coverage / (traced samples) of the texel's area.
@@ -430,7 +453,8 @@ std::array<MapDecision, 4> measureMaps(const std::vector<std::vector<SelectionTe
         const double* h = &t.horizons[s * stride];
         for (int i = 0; i < azimuths; ++i)
           for (int e = 0; e < kElevations; ++e)
-            if (h[1 + 2 * i] > light[e] + margin && cos_light[e] * h[2 + 2 * i] + sin_light[e] * h[0] > std::sin(margin))
+            if (h[1 + 3 * i] > light[e] + margin && cos_light[e] * h[2 + 3 * i] + sin_light[e] * h[0] > std::sin(margin) &&
+                h[3 + 3 * i] < light[e] - margin)
               shadowed[static_cast<size_t>(i) * kElevations + e] += t.moments.coverage / traced;
       }
       if (traced > 0) horizon_weight += t.moments.coverage;
@@ -455,7 +479,13 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   baked.width = width;
   baked.height = height;
   const int azimuths = std::max(1, options.horizon_azimuths);
-  const Baker baker(fine, coarse, width, height, error, options);
+  // The coarse mesh's own shadows, for map selection's horizon figure.
+  std::optional<RayScene> coarse_scene;
+  if (options.selection == BakeOptions::Selection::Auto) {
+    Result<RayScene> scene = RayScene::build(fine.scene().device(), coarse);
+    if (scene) coarse_scene.emplace(std::move(scene).value());
+  }
+  const Baker baker(fine, coarse, coarse_scene ? &*coarse_scene : nullptr, width, height, error, options);
 
   // Which maps: measured on a sparse subset for Auto.
   std::array<MapDecision, 4> decisions;

@@ -47,9 +47,10 @@ struct MapDecision {
 //   horizon: the largest fraction of the LOD's area in cast shadow, over light elevations
 //     5, 10, ..., 90 degrees in every stored azimuth: the light is above the fine tangent
 //     plane (else the diffuse clamp already darkens the point: an attached shadow, which
-//     the normal moments carry) and below the horizon. Occluders farther than the search
-//     radius are the coarse mesh's shadow rays' business, so an LOD that kept its relief
-//     (a small error, hence a small radius) needs no horizon map;
+//     the normal moments carry), below the fine horizon (within the search radius), and
+//     above the coarse mesh's own horizon at x (traced against the LOD at any distance:
+//     the renderer's shadow rays against the LOD darken those points already), so that an
+//     LOD that kept its relief needs no horizon map;
 //   color: the largest difference between a texel's mean albedo and the coarse surface's
 //     own colour there (its vertex colours, else the material's), relative to the brighter
 //     of the two (at least 0.05), in any channel;

@@ -68,6 +68,8 @@ class RayScene {
   // Whether anything lies along the ray with t in [t_near, t_far].
   bool occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
 
+  const std::shared_ptr<EmbreeDevice>& device() const { return device_; }
+
  private:
   RayScene() = default;
   std::shared_ptr<EmbreeDevice> device_;

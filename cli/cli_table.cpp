@@ -183,7 +183,7 @@ const std::vector<CommandSpec>& commands() {
        "The same kind, resolution and seed always give the same file.",
        {"KIND"},
        {requiredOption('o', "output", "FILE.ply", "output file"),
-        option("resolution", K::Int, "N", "256", "cells across the object: 2 N^2 triangles for a plane, 3 N^2 for the sphere",
+        option("resolution", K::Int, "N", "256", "cells across the object: 2 N^2 triangles for a plane, 3 N^2 for the sphere; v-grooves: at least 1,024 across (2 per groove)",
                kMinResolution, kMaxResolution),
         option("seed", K::Int, "S", "1", "random seed (bumpy-sphere, two-tone-bumps, terrain)", 0, 4294967295.0)},
        runGen, ""},

@@ -78,11 +78,15 @@ Mesh plane(const GenOptions& o) {
   return std::move(b.mesh);
 }
 
-// v-grooves: 32 parallel "∧" grooves with ridges along y, facets at exactly 45 degrees,
-// valleys at z = -h/2 and ridges at z = +h/2 with h = half the period (1/64), constant
-// albedo 0.8. Exists to test masking, shadowing and the hotspot: with the light in the
-// xz-plane more than 45 degrees from +z a fraction of every facet is in shadow, and the
-// retro-reflection direction sees no shadow at all (V(l, l) = 1).
+// v-grooves: 512 parallel "∧" grooves with ridges along y, facets at exactly 45 degrees,
+// valleys at z = -h/2 and ridges at z = +h/2 with h = half the period (1/1024), constant
+// albedo 0.8. The grooves are piecewise planar, so a mesh keeps them exactly with 4
+// triangles per groove: 512 of them take 2,048, more than the coarsest LOD of a default
+// chain has (it stops before a level of under 500), so the chain flattens them, which is
+// the mesoscale relief the horizon map is for. Cells are 1/(2 s 512) across x (s segments
+// per facet, at least 1) and 1/N along y. Exists to test masking, shadowing and the
+// hotspot: with the light in the xz-plane more than 45 degrees from +z a fraction of every
+// facet is in shadow, and the retro-reflection direction sees no shadow at all (V(l, l) = 1).
 // Statistics (exact, any resolution): every normal is (+-1, 0, 1)/sqrt(2), each on half
 // of the area (projected or not); E[n] = (0, 0, 1/sqrt 2), E[n_x^2] = E[n_z^2] = 1/2,
 // E[n_y^2] = 0; surface area sqrt(2) times the projected area.

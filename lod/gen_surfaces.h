@@ -47,7 +47,7 @@ Mesh generateSurface(SurfaceKind kind, const GenOptions& options);
 
 // The constants that define the surfaces (see gen_surfaces.cpp for their statistics).
 namespace surface {
-inline constexpr double kGroovePeriods = 32;        // v-grooves across x
+inline constexpr double kGroovePeriods = 512;       // v-grooves across x: finer than a 2,000-triangle LOD can keep
 inline constexpr double kCylinders = 64;            // brushed: micro-cylinders across x
 inline constexpr double kCylinderHalfAngle = 0.785398163397448309616;  // pi/4: arcs span +-45 deg
 inline constexpr int kBumpCells = 16;               // two-tone: bumps per side

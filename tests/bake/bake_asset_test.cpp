@@ -124,25 +124,26 @@ TEST(BakeAsset, TwoToneBumpsKeepColorNormal) {
   }
 }
 
-// The grooves are piecewise planar: the simplifier keeps them exactly down to 128
-// triangles, and those LODs shadow themselves through the renderer's shadow rays, so they
-// need no horizon map. The LODs that lose them (error a sizeable part of the groove
-// depth, 1/64) keep one.
+// 512 grooves, piecewise planar: a mesh keeps them exactly with 2,048 triangles, and those
+// LODs shadow themselves through the renderer's shadow rays against the LOD (no horizon
+// map); the coarsest default LOD (under 2,000 triangles) must flatten them and keeps one.
 TEST(BakeAsset, VGroovesKeepHorizonWhereTheLodLostTheGrooves) {
-  const auto b = build(SurfaceKind::VGrooves, 128, 16);
+  const auto b = build(SurfaceKind::VGrooves, 16);
   expectConsistent(*b);
-  int flattened = 0;
+  ASSERT_GE(b->manifest.lods.size(), 3u);
+  const AssetLod& coarsest = b->manifest.lods.back();
+  EXPECT_LT(coarsest.triangles, 2048u);
+  EXPECT_TRUE(findMap(coarsest, MapKind::Horizon)) << "error " << coarsest.error;
+  int exact = 0;
   for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
     const AssetLod& l = b->manifest.lods[i];
     EXPECT_TRUE(findMap(l, MapKind::NormalMoments)) << i << ": coarse vertex normals smooth the creases away";
-    if (l.error > 0.25 / 64) {
-      ++flattened;
-      EXPECT_TRUE(findMap(l, MapKind::Horizon)) << i << " error " << l.error;
-    } else if (l.error < 1e-9) {
-      EXPECT_TRUE(findSkipped(l, MapKind::Horizon)) << i << " error " << l.error;
+    if (l.error < 1e-9) {
+      ++exact;
+      EXPECT_TRUE(findSkipped(l, MapKind::Horizon)) << i;
     }
   }
-  EXPECT_GE(flattened, 1);
+  EXPECT_GE(exact, 1) << "32,768 triangles reach 8,192 without losing a groove";
 }
 
 TEST(BakeAsset, StageBakeRebakesTheSameMapsFromTheAsset) {

@@ -122,7 +122,7 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
   const CliRun r = aplod("gen v-grooves -o g.ply --resolution 64 --threads 1", dir);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(lines(r.out), 1u);
-  EXPECT_THAT(r.out, StartsWith("gen: v-grooves, 8,192 triangles"));
+  EXPECT_THAT(r.out, StartsWith("gen: v-grooves, 131,072 triangles"));
   EXPECT_EQ(r.err, "");  // not a terminal: no progress line
   EXPECT_TRUE(std::filesystem::exists(dir.file("g.ply")));
 }

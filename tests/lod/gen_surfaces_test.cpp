@@ -129,6 +129,12 @@ TEST_P(EveryKind, NormalsDescribeTheTessellatedGeometry) {
 }
 
 TEST_P(EveryKind, TrianglesGrowWithTheSquareOfTheResolution) {
+  if (GetParam().kind == SurfaceKind::VGrooves) {
+    // At least 2 cells per groove across x (1,024), N along y: linear in N up to 1,024.
+    EXPECT_EQ(gen(GetParam().kind, 256).triangleCount(), 2u * 1024 * 256);
+    EXPECT_EQ(gen(GetParam().kind, 512).triangleCount(), 2u * 1024 * 512);
+    return;
+  }
   const double ratio = double(gen(GetParam().kind, 512).triangleCount()) / gen(GetParam().kind, 256).triangleCount();
   // 0.15: the bumps' pole fans and latitude rows grow a little faster than the square.
   EXPECT_NEAR(ratio, 4.0, 0.15) << GetParam().name;

@@ -1,3 +1,3 @@
 aplod_library(verify
-  SOURCES image_metrics.cpp
-  DEPS glm::glm)
+  SOURCES camera.cpp image_metrics.cpp render.cpp
+  DEPS aplod::bake aplod::prefilter glm::glm TBB::tbb)

@@ -1,0 +1,80 @@
+// The two renderers of the distance sweep (DESIGN 7).
+//
+// Reference: the full mesh, stratified supersampling (n x n jittered strata per pixel),
+// the base material at every hit with the fine shading normal and albedo (FineSurface, the
+// same the bake uses), a shadow ray against the full mesh, box filter, linear HDR and a
+// coverage channel. The strata split in two halves (a checkerboard), rendered as two
+// independent images whose mean is the result and whose difference gives the noise floor.
+//
+// LOD: the coarse mesh with its maps, one ray per pixel centre, ray differentials for the
+// pixel's footprint in UV, trilinear filtering of the premultiplied moments, shading by
+// variant (prefilter/variants.h) and a shadow ray against the coarse mesh.
+//
+// Both shade two-sided: a hit on a face's back shades with the face and normals turned.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "bake/fine_surface.h"
+#include "lod/asset.h"
+#include "lod/map_file.h"
+#include "prefilter/variants.h"
+#include "verify/camera.h"
+#include "verify/image_metrics.h"
+
+namespace aplod {
+
+struct ReferenceRender {
+  Image image;             // the mean of both halves
+  double noise_floor = 0;  // noiseFloor() of the halves
+  int spp = 0;             // samples per pixel (n^2)
+  double ms = 0;           // wall time
+};
+
+// Samples per pixel for a mesh of `triangles` seen at `size_px`: at least 64, and about 4
+// per fine triangle under a pixel (half the triangles face the camera, over the sphere's
+// disc), up to 1024; always a square.
+int adaptiveSpp(size_t triangles, double size_px);
+
+// spp: rounded up to a square (at least 4, so that both halves have samples).
+ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera, glm::dvec3 light,
+                                int spp, uint64_t seed = 1);
+
+// One coarse LOD, ready to render: its scene, its maps' pyramids, its faces' tangents.
+class LodScene {
+ public:
+  // Reads the maps of asset lod `index` from the asset folder (errors name the file).
+  static Result<std::unique_ptr<LodScene>> load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index);
+
+  const Mesh& mesh() const { return *mesh_; }
+  const MapSet& maps() const { return maps_; }
+  size_t mapBytes() const { return map_bytes_; }  // level-0 bytes of the maps, as stored
+  int index() const { return index_; }
+
+  // Renders with `variant` (which shades with the maps this LOD has of those it uses).
+  Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {}) const;
+
+ private:
+  LodScene(const Mesh& mesh, RayScene scene) : mesh_(&mesh), scene_(std::move(scene)) {}
+  // Trilinear lookup of every map into `out` at `uv` with footprint derivatives (in UV per
+  // pixel); `out` gets what the maps hold (zero coverage where none).
+  void filter(glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out, std::vector<float>& scratch) const;
+
+  const Mesh* mesh_;
+  RayScene scene_;
+  int index_ = 0;
+  MapSet maps_ = MapSet::none();
+  std::array<std::vector<MapLevel>, 4> levels_;  // per MapKind, level 0 first; empty if absent
+  std::vector<glm::dvec3> tangents_;             // per face: unit dP/du (zero where undefined)
+  size_t map_bytes_ = 0;
+  int azimuths_ = 8;
+};
+
+// The LOD a renderer uses for an object `size_px` across: the coarsest whose switch size is
+// at least size_px (lods[0], the full mesh, when none is).
+int selectLod(const AssetManifest& manifest, double size_px);
+
+}  // namespace aplod

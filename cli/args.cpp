@@ -91,6 +91,11 @@ glm::vec3 ParsedArgs::vec3(std::string_view name) const {
   return v;
 }
 
+std::vector<std::string> ParsedArgs::all(std::string_view name) const {
+  const auto it = all_.find(name);
+  return it == all_.end() ? std::vector<std::string>{} : it->second;
+}
+
 int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, ParsedArgs& out) {
   out = ParsedArgs{};
   out.command_ = &command;
@@ -132,6 +137,7 @@ int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, 
     }
     if (const std::string problem = checkValue(*spec, value); !problem.empty()) return usageError(&command, problem);
     out.values_[name] = value;
+    out.all_[name].push_back(value);
   }
   if (out.given("help")) return kExitOk;
   if (out.given("threads")) out.threads = static_cast<int>(out.integer("threads"));

@@ -75,11 +75,14 @@ class ParsedArgs {
   long long integer(std::string_view name) const;
   double real(std::string_view name) const;
   glm::vec3 vec3(std::string_view name) const;
+  // Every value given for an option that may be repeated (--view A --view B), in order.
+  std::vector<std::string> all(std::string_view name) const;
 
  private:
   friend int parseArgs(const CommandSpec&, const std::vector<std::string>&, ParsedArgs&);
   const CommandSpec* command_ = nullptr;
   std::map<std::string, std::string, std::less<>> values_;
+  std::map<std::string, std::vector<std::string>, std::less<>> all_;
 };
 
 // Fills `out` from the arguments after the command name; on a usage error prints it and
@@ -122,5 +125,6 @@ int runInfo(const ParsedArgs& args);
 int runDemo(const ParsedArgs& args);
 int runBuild(const ParsedArgs& args);
 int runBench(const ParsedArgs& args);
+int runSweep(const ParsedArgs& args);
 
 }  // namespace aplod::cli

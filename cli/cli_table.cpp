@@ -147,8 +147,28 @@ const std::vector<CommandSpec>& commands() {
               meshInputOptions()),
        runBuild, ""},
       {"sweep", "ASSET.aplod", "render the full mesh and each LOD over distances and report the error",
-       "Distance-sweep validation: Embree reference of the full mesh against every shading variant of each LOD.",
-       {}, {}, nullptr, "the reference and LOD renderers"},
+       "Distance-sweep validation (DESIGN 7). For each size (the bounding sphere's projected diameter in pixels, "
+       "30 degree vertical field of view, a 1080-line frame), view and light: an Embree reference of the full mesh "
+       "(stratified supersampling, shadow rays against it, its noise floor from two independent halves) and, for "
+       "each variant, the LOD the manifest selects for that size at 1 ray per pixel (trilinear maps, shadow rays "
+       "against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), DIR/index.html and its "
+       "images. References are cached in DIR/reference-cache (or --cache) by what they depend on; a second sweep "
+       "of a rebuilt asset reuses them. Angles are AZ:EL in degrees (azimuth 0 along +x, 90 along +y; elevation 90 "
+       "from above).",
+       {"ASSET.aplod"},
+       {option("source", K::Text, "MESH", "", "full mesh to compare against (default: the asset's own lods[0])"),
+        option("texture", K::Text, "FILE", "", "with --source: a texture instead of the one it names"),
+        option("sizes", K::Text, "N,...", "1024,512,256,128,64,32,16,8", "projected diameters in pixels"),
+        option("view", K::Text, "AZ:EL", "30:60, 150:35, 270:12", "a view direction (repeat for more)"),
+        option("light", K::Text, "AZ:EL", "60:50, 0:12", "a light direction (repeat for more)"),
+        option("variants", K::Text, "V0,...", "all", "variants to render: ids (V0..V5) or names"),
+        option("spp", K::Int, "N", "0", "reference samples per pixel (0: adaptive, 64 to 1024)", 0, 65536),
+        option("max-res", K::Int, "N", "512", "largest rendered window side in pixels", 8, 8192),
+        option("out", K::Text, "DIR", "aplod-sweep", "output folder"),
+        option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
+        choiceOption("filter", "anisotropic", {"anisotropic", "trilinear"}, "how the LOD renderer filters the maps over a pixel"),
+        flagOption(0, "no-images", "write sweep.csv only")},
+       runSweep, ""},
       {"view", "ASSET.aplod", "interactive preview with LOD switching and variant toggles",
        "An OpenGL window showing the asset, its LOD switching with distance and each shading variant.",
        {}, {}, nullptr, "the OpenGL viewer"},

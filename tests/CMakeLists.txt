@@ -53,8 +53,8 @@ aplod_test(bake_tests
   LABEL bake)
 
 aplod_test(verify_tests
-  SOURCES verify/image_metrics_test.cpp
-  DEPS aplod::verify
+  SOURCES verify/image_metrics_test.cpp verify/render_test.cpp verify/sweep_test.cpp
+  DEPS aplod::verify aplod::lod
   LABEL verify)
 
 # Mesa's llvmpipe keeps some driver state until exit, which LeakSanitizer reports as

@@ -77,7 +77,9 @@ ReferenceRender renderReference(const FineSurface& fine, const Material& materia
       glm::dvec3 ng = fine.faceNormal(hit->face), ns = fine.shadingNormal(hit->face, hit->uv);
       if (glm::dot(ng, v) < 0) ng = -ng, ns = -ns;
       if (glm::dot(ng, light) <= 0) continue;  // the face turns away from the light
-      const glm::dvec3 p = camera.eye + static_cast<double>(hit->t) * dir;
+      // The hit from its barycentrics: eye + t dir carries the float rounding of t at the
+      // camera's distance, enough to put shadow rays below the surface.
+      const glm::dvec3 p = fine.point(hit->face, hit->uv);
       if (fine.scene().occluded(glm::vec3(p + rayOffset(p, radius) * ng), glm::vec3(light), 0.0f, std::numeric_limits<float>::infinity()))
         continue;
       sum[h] += shadeBaseMaterial(ns, light, v, fine.albedo(hit->face, hit->uv), material);
@@ -118,6 +120,9 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
   s->index_ = index;
   const AssetLod& lod = asset.manifest.lods[static_cast<size_t>(index)];
   if (asset.manifest.bake) s->azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
+  // A gutter of g empty texels keeps other charts out of a bilinear lookup up to MIP level
+  // log2(g); coarser levels mix charts that are neighbours in the atlas only.
+  s->max_lod_ = lod.gutter > 0 ? std::log2(static_cast<double>(lod.gutter)) : 0.0;
   for (const MapEntry& entry : lod.maps) {
     const std::optional<MapKind> kind = parseMapName(entry.name);
     if (!kind) continue;  // a map of a later version: not ours to shade with
@@ -150,43 +155,57 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
   return s;
 }
 
-void LodScene::filter(glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out, std::vector<float>& scratch) const {
+void LodScene::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double max_lod, double weight,
+                     std::vector<float>& sum) {
+  lod = std::clamp(lod, 0.0, std::min(max_lod, static_cast<double>(levels.size() - 1)));
+  const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
+  const double between = lod - l0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double w_level = weight * (pass == 0 ? 1 - between : between);
+    if (w_level <= 0) continue;
+    const MapLevel& m = levels[static_cast<size_t>(pass == 0 ? l0 : l1)];
+    // Texel centres at (i + 0.5) / width; v = 0 is the bottom row; outside the map is empty.
+    const double tx = uv.x * m.width - 0.5, ty = (1 - uv.y) * m.height - 0.5;
+    const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
+    const double ax = tx - ix, ay = ty - iy;
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx) {
+        const int x = ix + dx, y = iy + dy;
+        if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
+        const double w = w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay);
+        const float* t = m.texel(x, y);
+        for (int c = 0; c < m.channels; ++c) sum[static_cast<size_t>(c)] += static_cast<float>(w * t[c]);
+      }
+  }
+}
+
+void LodScene::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
+                      std::vector<float>& scratch) const {
   out = TexelMoments(azimuths_);
   for (MapKind kind : kMapKinds) {
     const std::vector<MapLevel>& levels = levels_[static_cast<size_t>(kind)];
     if (levels.empty()) continue;
-    const MapLevel& base = levels[0];
-    const int channels = base.channels;
-    // The footprint's longer side in level-0 texels picks the level (isotropic trilinear).
-    const double fx = glm::length(duv_dx * glm::dvec2(base.width, base.height));
-    const double fy = glm::length(duv_dy * glm::dvec2(base.width, base.height));
-    const double footprint = std::max({fx, fy, 1e-12});
-    const double lod = std::clamp(std::log2(footprint), 0.0, static_cast<double>(levels.size() - 1));
-    const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
-    const double between = lod - l0;
-    scratch.assign(static_cast<size_t>(channels), 0.0f);
-    for (int pass = 0; pass < 2; ++pass) {
-      const double weight = pass == 0 ? 1 - between : between;
-      if (weight <= 0) continue;
-      const MapLevel& m = levels[static_cast<size_t>(pass == 0 ? l0 : l1)];
-      // Texel centres at (i + 0.5) / width; v = 0 is the bottom row; outside the map is empty.
-      const double tx = uv.x * m.width - 0.5, ty = (1 - uv.y) * m.height - 0.5;
-      const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
-      const double ax = tx - ix, ay = ty - iy;
-      for (int dy = 0; dy < 2; ++dy)
-        for (int dx = 0; dx < 2; ++dx) {
-          const int x = ix + dx, y = iy + dy;
-          if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
-          const double w = weight * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay);
-          const float* t = m.texel(x, y);
-          for (int c = 0; c < channels; ++c) scratch[static_cast<size_t>(c)] += static_cast<float>(w * t[c]);
-        }
+    const glm::dvec2 size(levels[0].width, levels[0].height);
+    // The footprint's axes in level-0 texels.
+    glm::dvec2 major = duv_dx * size, minor = duv_dy * size;
+    if (glm::length(minor) > glm::length(major)) std::swap(major, minor);
+    const double a = std::max(glm::length(major), 1e-12), b = std::max(glm::length(minor), 1e-12);
+    scratch.assign(static_cast<size_t>(levels[0].channels), 0.0f);
+    if (filter == MapFilter::Trilinear || a <= 1.5 * b) {
+      probe(levels, uv, std::log2(a), max_lod_, 1.0, scratch);
+    } else {
+      // Probes evenly along the major axis, over the middle of each of `n` segments, at the
+      // level of the segment length (the minor axis, or longer where n is capped).
+      const int n = std::min(kMaxAnisotropy, static_cast<int>(std::ceil(a / b)));
+      const double level = std::log2(std::max(b, a / n));
+      const glm::dvec2 step = major / size / double(n);  // in UV
+      for (int k = 0; k < n; ++k) probe(levels, uv + (k + 0.5 - 0.5 * n) * step, level, max_lod_, 1.0 / n, scratch);
     }
     out.readChannels(kind, scratch.data());
   }
 }
 
-Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options) const {
+Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options, MapFilter map_filter) const {
   Image image(camera.width, camera.height);
   const Mesh& mesh = *mesh_;
   const double radius = computeBounds(mesh.positions).diagonal() / 2;
@@ -214,7 +233,7 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
     const bool back = glm::dot(ng, v) < 0;
     if (back) ng = -ng, g = -g;
     if (glm::dot(ng, light) <= 0) return;  // the face turns away from the light
-    const glm::dvec3 p = camera.eye + static_cast<double>(hit->t) * dir;
+    const glm::dvec3 p = w0 * a + w1 * b + w2 * c;
     if (scene_.occluded(glm::vec3(p + rayOffset(p, radius) * ng), glm::vec3(light), 0.0f, std::numeric_limits<float>::infinity()))
       return;
 
@@ -251,7 +270,7 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
         duv_dx = uvAt(px) - uv, duv_dy = uvAt(py) - uv;
         if (!std::isfinite(duv_dx.x + duv_dx.y + duv_dy.x + duv_dy.y)) duv_dx = duv_dy = glm::dvec2(0.0);
       }
-      filter(uv, duv_dx, duv_dy, moments, scratch);
+      filter(map_filter, uv, duv_dx, duv_dy, moments, scratch);
       footprint = normalizeMoments(moments, present);
     }
     image.rgb[i] = glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, v, options));

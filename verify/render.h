@@ -43,6 +43,15 @@ int adaptiveSpp(size_t triangles, double size_px);
 ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera, glm::dvec3 light,
                                 int spp, uint64_t seed = 1);
 
+// How the LOD renderer filters the maps over a pixel's footprint (an ellipse in UV with
+// axes from the ray differentials): Trilinear, one probe at the MIP level of the longer
+// axis (blurs along the shorter one); Anisotropic, up to kMaxAnisotropy trilinear probes
+// spread along the longer axis at the level of the shorter (or longer / kMaxAnisotropy).
+// Either stops at the MIP level log2(gutter): coarser texels mix charts that are
+// neighbours in the atlas only, so a larger footprint is under-filtered rather than wrong.
+enum class MapFilter { Trilinear, Anisotropic };
+inline constexpr int kMaxAnisotropy = 16;
+
 // One coarse LOD, ready to render: its scene, its maps' pyramids, its faces' tangents.
 class LodScene {
  public:
@@ -55,13 +64,18 @@ class LodScene {
   int index() const { return index_; }
 
   // Renders with `variant` (which shades with the maps this LOD has of those it uses).
-  Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {}) const;
+  Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
+               MapFilter filter = MapFilter::Anisotropic) const;
 
  private:
   LodScene(const Mesh& mesh, RayScene scene) : mesh_(&mesh), scene_(std::move(scene)) {}
-  // Trilinear lookup of every map into `out` at `uv` with footprint derivatives (in UV per
+  // Filtered lookup of every map into `out` at `uv` with footprint derivatives (in UV per
   // pixel); `out` gets what the maps hold (zero coverage where none).
-  void filter(glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out, std::vector<float>& scratch) const;
+  void filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
+              std::vector<float>& scratch) const;
+  // One trilinear probe of one map at MIP level `lod` (fractional), added times `weight`.
+  static void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double max_lod, double weight,
+                    std::vector<float>& sum);
 
   const Mesh* mesh_;
   RayScene scene_;
@@ -71,6 +85,7 @@ class LodScene {
   std::vector<glm::dvec3> tangents_;             // per face: unit dP/du (zero where undefined)
   size_t map_bytes_ = 0;
   int azimuths_ = 8;
+  double max_lod_ = 0;  // the coarsest MIP level the gutter keeps free of other charts
 };
 
 // The LOD a renderer uses for an object `size_px` across: the coarsest whose switch size is

@@ -1,0 +1,102 @@
+#include <cstdlib>
+#include <iostream>
+
+#include "cli/cli.h"
+#include "verify/sweep.h"
+
+namespace aplod::cli {
+
+namespace {
+
+// "AZ:EL" in degrees; elevation in [-90, 90].
+std::optional<Angles> parseAngles(const std::string& text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return std::nullopt;
+  char* end = nullptr;
+  const std::string az = text.substr(0, colon), el = text.substr(colon + 1);
+  Angles a;
+  a.azimuth = std::strtod(az.c_str(), &end);
+  if (az.empty() || *end != '\0' || !std::isfinite(a.azimuth)) return std::nullopt;
+  a.elevation = std::strtod(el.c_str(), &end);
+  if (el.empty() || *end != '\0' || !std::isfinite(a.elevation) || a.elevation < -90 || a.elevation > 90) return std::nullopt;
+  return a;
+}
+
+std::vector<std::string> splitCommas(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t begin = 0; begin <= text.size();) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    out.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int runSweep(const ParsedArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const CommandSpec* command = findCommand("sweep");
+  SweepOptions o;
+  o.asset = args.positional[0];
+  o.source = args.text("source");
+  o.texture = args.text("texture");
+  if (!o.texture.empty() && o.source.empty()) return usageError(command, "--texture needs --source");
+  if (args.given("sizes")) {
+    o.sizes.clear();
+    for (const std::string& s : splitCommas(args.text("sizes"))) {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (s.empty() || *end != '\0' || !(v >= 1 && v <= 1e6)) return usageError(command, "--sizes: '" + s + "' is not a size in pixels (1 to 1e6)");
+      o.sizes.push_back(v);
+    }
+  }
+  for (const char* name : {"view", "light"}) {
+    if (!args.given(name)) continue;
+    std::vector<Angles>& list = std::string(name) == "view" ? o.views : o.lights;
+    list.clear();
+    for (const std::string& text : args.all(name)) {
+      const auto a = parseAngles(text);
+      if (!a) return usageError(command, flagName(name) + ": '" + text + "' is not AZ:EL in degrees (elevation -90 to 90)");
+      list.push_back(*a);
+    }
+  }
+  const std::string variants = args.text("variants");
+  if (variants != "all")
+    for (const std::string& v : splitCommas(variants)) {
+      const auto parsed = parseVariant(v);
+      if (!parsed) return usageError(command, "--variants: unknown variant '" + v + "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
+      o.variants.push_back(*parsed);
+    }
+  o.spp = static_cast<int>(args.integer("spp"));
+  o.max_res = static_cast<int>(args.integer("max-res"));
+  o.out = args.text("out");
+  o.cache = args.text("cache");
+  o.images = !args.given("no-images");
+  o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear : MapFilter::Anisotropic;
+
+  auto device = EmbreeDevice::create(args.threads);
+  if (!device) {
+    std::cerr << "aplod sweep: " << device.error().message << "\n";
+    return kExitFailure;
+  }
+  ProgressLine progress("sweep " + o.asset);
+  o.progress = progress.callback();
+  o.log = [&](const std::string& line) {
+    progress.done();
+    std::cout << "sweep: " << line << "\n" << std::flush;
+  };
+  auto report = runSweep(device.value(), o);
+  progress.done();
+  if (!report) {
+    std::cerr << "aplod sweep: " << report.error().message << "\n";
+    return kExitFailure;
+  }
+  const SweepReport& r = report.value();
+  std::cout << "sweep: " << o.asset << ": " << withCommas(r.rows.size()) << " rows, " << r.references << " references ("
+            << r.cache_hits << " from the cache), " << secondsText(secondsSince(start)) << " -> " << r.csv << "\n";
+  if (!r.html.empty()) std::cout << r.html << "\n";
+  return kExitOk;
+}
+
+}  // namespace aplod::cli

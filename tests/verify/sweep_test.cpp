@@ -1,0 +1,178 @@
+#include "verify/sweep.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "bake/bake_asset.h"
+#include "lod/build.h"
+#include "lod/gen_surfaces.h"
+#include "lod/mesh_io.h"
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::shared_ptr<EmbreeDevice> device() {
+  static std::shared_ptr<EmbreeDevice> d = [] {
+    auto r = EmbreeDevice::create(2);
+    EXPECT_TRUE(r);
+    return r.value();
+  }();
+  return d;
+}
+
+// An asset of a generated surface, built with the default chain and bake.
+std::string buildAsset(const test::TempDir& dir, SurfaceKind kind, int resolution, float roughness = 0.3f) {
+  GenOptions g;
+  g.resolution = resolution;
+  Mesh mesh = generateSurface(kind, g);
+  EXPECT_TRUE(writePly(mesh, dir.file("mesh.ply")));
+  BuildOptions o;
+  o.mesh = dir.file("mesh.ply");
+  o.output = dir.file("mesh.aplod");
+  o.load.material.roughness = roughness;
+  o.lod.hausdorff_samples = 20000;
+  o.generator = "aplod test";
+  o.bake = makeBakeStage(device(), {});
+  auto report = aplod::buildAsset(o);
+  EXPECT_TRUE(report) << (report ? "" : report.error().message);
+  return o.output;
+}
+
+std::vector<std::map<std::string, std::string>> readCsv(const std::string& path, std::vector<std::string>* header = nullptr) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> columns;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream s(l);
+    for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  std::getline(in, line);
+  columns = split(line);
+  if (header) *header = columns;
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    EXPECT_EQ(cells.size(), columns.size()) << line;
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < cells.size() && i < columns.size(); ++i) row[columns[i]] = cells[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// A flat plane needs no map and loses nothing to simplification: at every size, for
+// every variant, the LOD is the reference within its noise floor (which, the plane being
+// uniform, is float rounding: hence the 1e-5 allowance).
+TEST(Sweep, FlatPlaneLodEqualsTheReferenceForEveryVariant) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::Plane, 32);
+  o.out = dir.file("sweep");
+  o.max_res = 48;
+  o.images = false;
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(report.value().rows.size(), 8u * 3 * 2 * 6);
+  for (const SweepRow& r : report.value().rows) {
+    // Smaller, the grazing view may cover no pixel fully.
+    if (r.size_px >= 32) {
+      EXPECT_GT(r.interior_pixels, 0u) << r.size_px;
+    }
+    EXPECT_LE(r.rel_rmse_interior, r.noise_floor + 1e-5)
+        << r.size_px << " px, view " << r.view.azimuth << ":" << r.view.elevation << ", " << variantId(r.variant);
+  }
+}
+
+TEST(Sweep, CsvHasEveryColumnFiniteValuesAndReusesTheReferences) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::BumpySphere, 32);
+  o.out = dir.file("sweep");
+  o.sizes = {64, 16};
+  o.max_res = 32;
+  auto first = runSweep(device(), o);
+  ASSERT_TRUE(first) << first.error().message;
+  EXPECT_EQ(first.value().cache_hits, 0u);
+  std::vector<std::string> header;
+  const auto rows = readCsv(first.value().csv, &header);
+  const std::vector<std::string> required = {"size_px", "view_az", "view_el", "light_az", "light_el", "variant", "lod",
+                                             "triangles", "map_bytes", "interior_pixels", "rel_rmse_interior",
+                                             "rel_rmse_silhouette", "max_abs", "bias", "noise_floor", "frame_ms", "ref_ms"};
+  ASSERT_GE(header.size(), required.size());
+  for (size_t i = 0; i < required.size(); ++i) EXPECT_EQ(header[i], required[i]) << "column " << i;
+  ASSERT_EQ(rows.size(), 2u * 3 * 2 * 6);
+  for (const auto& row : rows)
+    for (const auto& [column, value] : row) {
+      if (column == "variant") {
+        EXPECT_TRUE(value.size() == 2 && value[0] == 'V' && value[1] >= '0' && value[1] <= '5') << value;
+      } else if (column != "variant_name") {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        EXPECT_TRUE(*end == '\0' && std::isfinite(v)) << column << " = " << value;
+      }
+    }
+
+  // The same references again, from the cache: the same figures.
+  auto second = runSweep(device(), o);
+  ASSERT_TRUE(second) << second.error().message;
+  EXPECT_EQ(second.value().cache_hits, second.value().references);
+  ASSERT_EQ(second.value().rows.size(), first.value().rows.size());
+  for (size_t i = 0; i < first.value().rows.size(); ++i) {
+    EXPECT_EQ(second.value().rows[i].rel_rmse_interior, first.value().rows[i].rel_rmse_interior) << i;
+    EXPECT_EQ(second.value().rows[i].noise_floor, first.value().rows[i].noise_floor) << i;
+    EXPECT_TRUE(second.value().rows[i].reference_cached);
+  }
+}
+
+TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 32);
+  o.out = dir.file("sweep");
+  o.sizes = {32, 8};
+  o.views = {{0, 90}};
+  o.lights = {{0, 90}, {0, 12}};
+  o.max_res = 32;
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  const std::string html = test::readAll(report.value().html);
+  for (const char* part : {"<!DOCTYPE html>", "id=\"lods\"", "id=\"error-size\"", "id=\"error-time\"", "id=\"table\"", "id=\"strips\"",
+                           "<svg", "<polyline", "relative RMSE", "V0", "V5", "noise floor", "bytes per texel"})
+    EXPECT_THAT(html, HasSubstr(part));
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg")) << "no link off the page but the SVG namespace";
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  // Every image the page shows is beside it.
+  size_t images = 0;
+  for (size_t at = html.find("<img src=\""); at != std::string::npos; at = html.find("<img src=\"", at + 1)) {
+    const size_t start = at + 10, end = html.find('"', start);
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / html.substr(start, end - start))) << html.substr(start, end - start);
+    ++images;
+  }
+  EXPECT_EQ(images, 2u * 1 * 2);
+}
+
+TEST(Sweep, BadInputNamesTheProblem) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = dir.file("missing.aplod");
+  o.out = dir.file("sweep");
+  auto r = runSweep(device(), o);
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr("missing.aplod"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("sweep/sweep.csv")));
+}
+
+}  // namespace
+}  // namespace aplod

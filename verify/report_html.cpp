@@ -1,0 +1,211 @@
+#include "verify/report_html.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace aplod {
+
+namespace {
+
+std::string num(double v, const char* format = "%.3g") {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, std::isfinite(v) ? v : 0.0);
+  return buffer;
+}
+
+const char* kColors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+
+std::string variantColor(Variant v) { return kColors[static_cast<int>(v) % 6 + 1]; }
+
+// Mean of a field per (variant, size) over the views and lights.
+struct Cell {
+  double error = 0, floor = 0, ms = 0, ref_ms = 0;
+  int below = 0, count = 0;
+};
+
+}  // namespace
+
+std::string htmlEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_label, const std::string& y_label) {
+  const double W = 560, H = 340, left = 64, right = 150, top = 14, bottom = 44;
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const PlotSeries& s : series)
+    for (const auto& [x, y] : s.points)
+      if (x > 0 && y > 0 && std::isfinite(x) && std::isfinite(y)) {
+        x0 = std::min(x0, std::log10(x)), x1 = std::max(x1, std::log10(x));
+        y0 = std::min(y0, std::log10(y)), y1 = std::max(y1, std::log10(y));
+      }
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << ' ' << H
+    << "\" class=\"plot\">";
+  if (x0 > x1) {
+    s << "<text x=\"20\" y=\"40\">no data</text></svg>";
+    return s.str();
+  }
+  x0 = std::floor(x0 * 2) / 2, x1 = std::max(x0 + 0.5, std::ceil(x1 * 2) / 2);
+  y0 = std::floor(y0), y1 = std::max(y0 + 1, std::ceil(y1));
+  auto px = [&](double x) { return left + (std::log10(x) - x0) / (x1 - x0) * (W - left - right); };
+  auto py = [&](double y) { return H - bottom - (std::log10(y) - y0) / (y1 - y0) * (H - top - bottom); };
+  s << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << W - left - right << "\" height=\"" << H - top - bottom
+    << "\" fill=\"none\" stroke=\"#999\"/>";
+  for (double e = std::ceil(x0); e <= x1 + 1e-9; e += 1) {
+    const double x = px(std::pow(10, e));
+    s << "<line x1=\"" << x << "\" y1=\"" << top << "\" x2=\"" << x << "\" y2=\"" << H - bottom << "\" stroke=\"#ddd\"/>"
+      << "<text x=\"" << x << "\" y=\"" << H - bottom + 16 << "\" text-anchor=\"middle\">" << num(std::pow(10, e), "%g") << "</text>";
+  }
+  for (double e = y0; e <= y1 + 1e-9; e += 1) {
+    const double y = py(std::pow(10, e));
+    s << "<line x1=\"" << left << "\" y1=\"" << y << "\" x2=\"" << W - right << "\" y2=\"" << y << "\" stroke=\"#ddd\"/>"
+      << "<text x=\"" << left - 6 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << num(std::pow(10, e), "%g") << "</text>";
+  }
+  s << "<text x=\"" << (left + W - right) / 2 << "\" y=\"" << H - 8 << "\" text-anchor=\"middle\">" << htmlEscape(x_label) << "</text>"
+    << "<text transform=\"translate(14," << (top + H - bottom) / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << htmlEscape(y_label)
+    << "</text>";
+  int legend = 0;
+  for (const PlotSeries& series_i : series) {
+    std::vector<std::pair<double, double>> pts;
+    for (const auto& p : series_i.points)
+      if (p.first > 0 && p.second > 0 && std::isfinite(p.first) && std::isfinite(p.second)) pts.push_back(p);
+    if (pts.empty()) continue;
+    std::sort(pts.begin(), pts.end());
+    s << "<polyline fill=\"none\" stroke=\"" << series_i.color << "\" stroke-width=\"2\"" << (series_i.dashed ? " stroke-dasharray=\"5,4\"" : "")
+      << " points=\"";
+    for (const auto& [x, y] : pts) s << num(px(x), "%.1f") << ',' << num(py(y), "%.1f") << ' ';
+    s << "\"/>";
+    for (const auto& [x, y] : pts)
+      s << "<circle cx=\"" << num(px(x), "%.1f") << "\" cy=\"" << num(py(y), "%.1f") << "\" r=\"3\" fill=\"" << series_i.color << "\"/>";
+    const double ly = top + 14 + 18 * legend++;
+    s << "<line x1=\"" << W - right + 10 << "\" y1=\"" << ly - 4 << "\" x2=\"" << W - right + 30 << "\" y2=\"" << ly - 4
+      << "\" stroke=\"" << series_i.color << "\" stroke-width=\"2\"" << (series_i.dashed ? " stroke-dasharray=\"5,4\"" : "") << "/>"
+      << "<text x=\"" << W - right + 36 << "\" y=\"" << ly << "\">" << htmlEscape(series_i.name) << "</text>";
+  }
+  s << "</svg>";
+  return s.str();
+}
+
+std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, const std::vector<SweepRow>& rows,
+                      const std::vector<ReportStrip>& strips) {
+  std::map<std::pair<int, double>, Cell> cells;  // (variant, size)
+  std::set<double, std::greater<>> sizes;
+  std::set<int> variants;
+  for (const SweepRow& r : rows) {
+    Cell& c = cells[{static_cast<int>(r.variant), r.size_px}];
+    c.error += r.rel_rmse_interior, c.floor += r.noise_floor, c.ms += r.frame_ms, c.ref_ms += r.ref_ms;
+    c.below += r.rel_rmse_interior <= r.noise_floor ? 1 : 0;
+    ++c.count;
+    sizes.insert(r.size_px);
+    variants.insert(static_cast<int>(r.variant));
+  }
+  for (auto& [key, c] : cells) c.error /= c.count, c.floor /= c.count, c.ms /= c.count, c.ref_ms /= c.count;
+
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod sweep: " << htmlEscape(asset) << "</title>\n"
+    << "<style>body{font:14px/1.4 sans-serif;margin:24px;max-width:1400px;color:#222}table{border-collapse:collapse;margin:8px 0}"
+       "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
+       ".below{background:#e6f4e6}.plot text{font:11px sans-serif}.strip img{max-width:100%;image-rendering:pixelated;"
+       "border:1px solid #ccc}.note{color:#2a6e2a}</style></head><body>\n";
+  h << "<h1>Distance sweep of " << htmlEscape(asset) << "</h1>\n";
+  h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles << " triangles). Material: base colour ("
+    << num(manifest.material.base_color.r) << ", " << num(manifest.material.base_color.g) << ", " << num(manifest.material.base_color.b)
+    << "), roughness " << num(manifest.material.roughness) << ", metallic " << num(manifest.material.metallic)
+    << ". Error: relative RMSE over the pixels both images cover fully, mean over the views and lights. The noise floor is the "
+       "reference's own (two independent half-sample renders).</p>\n";
+
+  h << "<h2 id=\"lods\">Levels</h2>\n<table class=\"lods\"><tr><th>LOD</th><th>triangles</th><th>error</th><th>used at px and below</th>"
+       "<th>atlas</th><th class=\"l\">maps</th><th>bytes per texel</th><th class=\"l\">skipped</th></tr>\n";
+  for (const AssetLod& l : manifest.lods) {
+    h << "<tr><td>" << l.index << "</td><td>" << l.triangles << "</td><td>" << num(l.error) << "</td><td>"
+      << (l.switch_size_px >= kExactSwitchSize ? std::string("any") : num(l.switch_size_px, "%.1f")) << "</td><td>"
+      << (l.atlas ? std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) : std::string("-")) << "</td><td class=\"l\">";
+    for (size_t i = 0; i < l.maps.size(); ++i) h << (i ? ", " : "") << htmlEscape(l.maps[i].name);
+    if (l.maps.empty()) h << "none";
+    h << "</td><td>" << l.bytesPerTexel() << "</td><td class=\"l\">";
+    for (size_t i = 0; i < l.skipped.size(); ++i) {
+      const SkippedMap& s = l.skipped[i];
+      h << (i ? "<br>" : "") << htmlEscape(s.map) << ": " << htmlEscape(s.reason);
+      if (s.measured && s.threshold) h << " (" << num(*s.measured) << " &lt; " << num(*s.threshold) << ")";
+    }
+    h << "</td></tr>\n";
+  }
+  h << "</table>\n";
+
+  std::vector<PlotSeries> by_size, by_time;
+  PlotSeries floor{"noise floor", "#000000", {}, true}, reference{"reference", "#000000", {}, false};
+  for (int v : variants) {
+    PlotSeries a{std::string(variantId(Variant(v))) + " " + std::string(variantName(Variant(v))), variantColor(Variant(v)), {}, false};
+    PlotSeries b = a;
+    for (double size : sizes) {
+      const Cell& c = cells[{v, size}];
+      a.points.emplace_back(size, c.error);
+      b.points.emplace_back(c.ms, c.error);
+    }
+    by_size.push_back(a);
+    by_time.push_back(b);
+  }
+  if (!variants.empty())
+    for (double size : sizes) {
+      const Cell& c = cells[{*variants.begin(), size}];
+      floor.points.emplace_back(size, c.floor);
+      reference.points.emplace_back(c.ref_ms, c.floor);
+    }
+  by_size.push_back(floor);
+  by_time.push_back(reference);
+  h << "<h2 id=\"error-size\">Error against size</h2>\n" << svgPlot(by_size, "projected diameter (px)", "relative RMSE") << "\n";
+  h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise floor.</p>\n"
+    << svgPlot(by_time, "frame time (ms)", "relative RMSE") << "\n";
+
+  h << "<h2 id=\"table\">Relative RMSE (interior) per size</h2>\n<table class=\"errors\"><tr><th>size (px)</th>";
+  for (int v : variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
+  h << "<th>noise floor</th></tr>\n";
+  std::vector<std::string> notes;
+  for (double size : sizes) {
+    h << "<tr><td>" << num(size, "%g") << "</td>";
+    double f = 0;
+    for (int v : variants) {
+      const Cell& c = cells[{v, size}];
+      f = c.floor;
+      h << "<td" << (c.below == c.count ? " class=\"below\"" : "") << ">" << num(c.error, "%.4f") << "</td>";
+      if (c.below > 0)
+        notes.push_back(std::string(variantId(Variant(v))) + " at " + num(size, "%g") + " px: below the noise floor in " +
+                        std::to_string(c.below) + " of " + std::to_string(c.count) + " views and lights");
+    }
+    h << "<td>" << num(f, "%.4f") << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  if (!notes.empty()) {
+    h << "<ul class=\"notes\">";
+    for (const std::string& n : notes) h << "<li class=\"note\">" << htmlEscape(n) << ": the difference cannot be told from the reference's noise</li>";
+    h << "</ul>\n";
+  }
+
+  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: black 0, "
+       "red, yellow, white at 50% of the mean reference).</p>\n";
+  for (const ReportStrip& s : strips) {
+    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption>" << num(s.size_px, "%g")
+      << " px, view " << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g") << ", light " << num(s.light.azimuth, "%g")
+      << ":" << num(s.light.elevation, "%g") << ": reference";
+    for (Variant v : s.variants) h << " | " << variantId(v) << " | difference";
+    h << "</figcaption></figure>\n";
+  }
+  h << "</body></html>\n";
+  return h.str();
+}
+
+}  // namespace aplod

@@ -262,7 +262,7 @@ AtlasStats buildAtlas(Mesh& mesh, const AtlasOptions& o, std::vector<uint32_t>* 
   // Region growing: from the largest unassigned face, add neighbours best aligned with
   // the chart's mean normal first, while within the cone of the seed and of the mean.
   const double cos_cone = std::cos(o.cone_deg * pi / 180);
-  std::vector<int> chart_id(nf, -1);
+  std::vector<int> chart_id(nf, -1), island_tag(nf, -1);
   std::vector<uint32_t> order(nf);
   for (uint32_t f = 0; f < nf; ++f) order[f] = f;
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return area[a] > area[b]; });
@@ -306,6 +306,44 @@ AtlasStats buildAtlas(Mesh& mesh, const AtlasOptions& o, std::vector<uint32_t>* 
           grew = true;
         }
     }
+    // Absorb the islands the chart encloses: connected unassigned faces whose every
+    // neighbour is in this chart (no mesh boundary, no other chart), each at most a quarter
+    // of the chart's area. A chart with holes is no disk, and cutting it around every
+    // island (bumps on a wall, rivets on a plate) makes hundreds of charts too small for
+    // the MIP levels that filter them; one chart with the bumps inside flattens well.
+    double chart_area = 0;
+    for (uint32_t f : groups[id]) chart_area += area[f];
+    const size_t grown = groups[id].size();
+    for (size_t i = 0; i < grown; ++i)
+      for (uint32_t start : neighbours[groups[id][i]]) {
+        if (chart_id[start] >= 0 || island_tag[start] >= 0) continue;
+        std::vector<uint32_t> island = {start};
+        island_tag[start] = id;
+        bool enclosed = true;
+        double island_area = 0;
+        for (size_t k = 0; k < island.size(); ++k) {
+          const uint32_t f = island[k];
+          island_area += area[f];
+          if (neighbours[f].size() < 3) enclosed = false;  // on the mesh boundary
+          for (uint32_t m : neighbours[f]) {
+            if (chart_id[m] >= 0) {
+              if (chart_id[m] != id) enclosed = false;
+            } else if (island_tag[m] < 0) {
+              island_tag[m] = id;
+              island.push_back(m);
+            }
+          }
+        }
+        if (!enclosed || island_area > 0.25 * chart_area) continue;
+        for (uint32_t f : island) {
+          chart_id[f] = id;
+          groups[id].push_back(f);
+          sum += area[f] * normal[f];
+        }
+      }
+    // Faces flooded but not absorbed may seed or join later charts.
+    for (uint32_t f = 0; f < nf; ++f)
+      if (island_tag[f] == id && chart_id[f] < 0) island_tag[f] = -1;
   }
 
   // Disks only, validly flattened: split what is not.

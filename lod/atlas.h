@@ -20,7 +20,7 @@ struct AtlasOptions {
   double texel_size = 0;    // world units per level-0 texel (the finest the LOD needs)
   int max_size = 4096;      // the largest atlas side (a power of two)
   int gutter = 4;           // empty texels around every chart, at level 0
-  double cone_deg = 60;     // the largest angle between a chart's face normals and its seed's
+  double cone_deg = 75;     // the largest angle between a chart's face normals and its seed's
 };
 
 struct AtlasStats {

@@ -129,12 +129,35 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
 
 TEST(Cli, CommandsOfLaterVersionsSaySo) {
   test::TempDir dir;
-  for (const char* command : {"sweep a.aplod", "view a.aplod", "bench render"}) {
+  for (const char* command : {"view a.aplod", "bench render"}) {
     const CliRun r = aplod(command, dir);
     EXPECT_EQ(r.code, 1) << command;
     EXPECT_THAT(r.err, HasSubstr("not available yet")) << command;
     EXPECT_EQ(lines(r.err), 1u) << command;
   }
+}
+
+TEST(Cli, SweepWritesTheCsvAndReportAndNamesBadInput) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen plane -o p.ply --resolution 16", dir).code, 0);
+  ASSERT_EQ(aplod("build p.ply -o p.aplod --threads 2", dir).code, 0);
+  const CliRun r = aplod("sweep p.aplod --sizes 32,8 --view 0:90 --view 45:30 --light 10:60 --variants V0,V3 --max-res 24 --out s", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("sweep: reference 32 px, view 0:90, light 10:60"));
+  EXPECT_THAT(r.out, HasSubstr("8 rows, 4 references (0 from the cache)"));
+  EXPECT_TRUE(r.out.size() > 11 && r.out.substr(r.out.size() - 11) == "index.html\n") << "the report's path comes last";
+  EXPECT_TRUE(std::filesystem::exists(dir.file("s/sweep.csv")));
+  const CliRun again = aplod("sweep p.aplod --sizes 32,8 --view 0:90 --view 45:30 --light 10:60 --variants V0,V3 --max-res 24 --out s", dir);
+  EXPECT_THAT(again.out, HasSubstr("4 references (4 from the cache)"));
+
+  const CliRun missing = aplod("sweep nothing.aplod", dir);
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("nothing.aplod"));
+  EXPECT_EQ(lines(missing.err), 1u);
+  EXPECT_EQ(aplod("sweep p.aplod --view 10", dir).code, 2);
+  EXPECT_EQ(aplod("sweep p.aplod --view 10:95", dir).code, 2);
+  EXPECT_EQ(aplod("sweep p.aplod --variants V9", dir).code, 2);
+  EXPECT_EQ(aplod("sweep p.aplod --sizes 0", dir).code, 2);
 }
 
 TEST(Cli, InfoReportsAMeshAndWritesJson) {

@@ -166,7 +166,7 @@ const std::vector<CommandSpec>& commands() {
         option("max-res", K::Int, "N", "512", "largest rendered window side in pixels", 8, 8192),
         option("out", K::Text, "DIR", "aplod-sweep", "output folder"),
         option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
-        choiceOption("filter", "anisotropic", {"anisotropic", "trilinear"}, "how the LOD renderer filters the maps over a pixel"),
+        choiceOption("filter", "box", {"box", "anisotropic", "trilinear"}, "how the LOD renderer filters the maps over a pixel"),
         flagOption(0, "no-images", "write sweep.csv only")},
        runSweep, ""},
       {"view", "ASSET.aplod", "interactive preview with LOD switching and variant toggles",

@@ -73,7 +73,7 @@ int runSweep(const ParsedArgs& args) {
   o.out = args.text("out");
   o.cache = args.text("cache");
   o.images = !args.given("no-images");
-  o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear : MapFilter::Anisotropic;
+  o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear : args.text("filter") == "box" ? MapFilter::Box : MapFilter::Anisotropic;
 
   auto device = EmbreeDevice::create(args.threads);
   if (!device) {

@@ -22,4 +22,15 @@ inline double clampedGaussianMean(double mean, double sigma) {
   return mean * normalCdf(z) + sigma * normalPdf(z);
 }
 
+// E[X | X > 0] for X ~ N(mean, sigma^2): E[max(X, 0)] / Phi(mean / sigma) = mean + sigma
+// phi(z) / Phi(z) with z = mean / sigma (the inverse Mills ratio); far in the left tail
+// (z < -30, where Phi underflows) its asymptote sigma / |z| (1 - 2 / z^2). For sigma -> 0,
+// max(mean, 0).
+inline double positiveGaussianMean(double mean, double sigma) {
+  if (!(sigma > 1e-12 * (1 + std::abs(mean)))) return mean > 0 ? mean : 0;
+  const double z = mean / sigma;
+  if (z < -30) return sigma / -z * (1 - 2 / (z * z));
+  return mean + sigma * normalPdf(z) / normalCdf(z);
+}
+
 }  // namespace aplod

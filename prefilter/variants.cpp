@@ -129,7 +129,17 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   glm::dvec3 radiance = w_albedo.specular * lobe_value;
 
   // Diffuse: n.l ~ N(mu.l, l^T Sigma l), clamped; the mean optionally weighted by what
-  // the viewer sees (ShadingOptions::Diffuse).
+  // the viewer sees (ShadingOptions::Diffuse). With horizons, the visible fraction V
+  // already holds the attached shadow (a horizon is never below the point's own facet),
+  // which the clamp counts as well, as P(n.l > 0): the clamped mean is multiplied by the
+  // cast-shadow part only, V / P(n.l > 0), at most 1 (where the Gaussian's tail says some
+  // facets turn away but the horizons see every point lit, the clamp stands).
+  auto diffuseCosine = [&](double mean, double spread) {
+    const double clamped = clampedGaussianMean(mean, spread);
+    if (!horizon) return clamped;
+    const double facing = spread > 1e-12 * (1 + std::abs(mean)) ? normalCdf(mean / spread) : (mean > 0 ? 1.0 : 0.0);
+    return facing > 0 ? clamped * std::min(1.0, visibility / facing) : 0.0;
+  };
   const double sigma_l = std::sqrt(std::max(glm::dot(l, sigma * l), 0.0));
   double view_shift = 0;  // Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+] (ShadingOptions::Diffuse)
   const double mu_g = glm::dot(mu, g);
@@ -147,10 +157,10 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     for (int c = 0; c < 3; ++c) {
       const double weight = texel.color[c];
       const double mean_c = weight > 1e-9 ? glm::dot(texel.color_normal[c], l) / weight : glm::dot(mu, l);
-      radiance[c] += w.diffuse[c] * weight * clampedGaussianMean(mean_c + view_shift, sigma_l) * visibility;
+      radiance[c] += w.diffuse[c] * weight * diffuseCosine(mean_c + view_shift, sigma_l);
     }
   } else {
-    radiance += w.diffuse * albedo * clampedGaussianMean(glm::dot(mu, l) + view_shift, sigma_l) * visibility;
+    radiance += w.diffuse * albedo * diffuseCosine(glm::dot(mu, l) + view_shift, sigma_l);
   }
   return finiteNonNegative(radiance);
 }

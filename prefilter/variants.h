@@ -75,10 +75,16 @@ struct ShadingOptions {
   // V_A(l, v) / (1 + Lambda(v) + Lambda_micro(l)), which keeps the widened lobe's
   // projected-area normalization, takes the macro shadowing from the horizons and keeps
   // the micro lobe's own shadowing (so that a flat patch gets exactly G2 back).
-  // Measured: Normalized is better on Gaussian-like bumps (bumps-25: 0.244 against 0.251
-  // mean relative error) and worse on facets and cylinders (v-grooves: 0.605 against
-  // 0.521), worse summed over the oracle surfaces (2.912 against 2.843): the DESIGN's
-  // WidenedG2 stays the default.
+  // Measured (with the diffuse's cast-shadow visibility below): Normalized is worse
+  // summed over the oracle surfaces (2.821 against 2.721 mean relative error): the
+  // DESIGN's WidenedG2 stays the default.
+  //
+  // The diffuse with horizons (V4, V5) is not the DESIGN's clamp times V_A(l, v): the
+  // horizons are traced from each point's own facet, so V_A already holds the attached
+  // shadow that the clamp's P(n.l > 0) holds too. The clamped mean is multiplied by
+  // min(1, V_A / P(n.l > 0)) instead, the cast-shadow part: summed V4 error 2.721
+  // against 2.843 for the plain product (better on every oracle surface but the
+  // v-grooves, 0.607 against 0.521, whose bimodal horizons a Gaussian fits badly).
   enum class HorizonLobe { WidenedG2, Normalized } horizon_lobe = HorizonLobe::WidenedG2;
 };
 

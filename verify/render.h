@@ -47,9 +47,13 @@ ReferenceRender renderReference(const FineSurface& fine, const Material& materia
 // axes from the ray differentials): Trilinear, one probe at the MIP level of the longer
 // axis (blurs along the shorter one); Anisotropic, up to kMaxAnisotropy trilinear probes
 // spread along the longer axis at the level of the shorter (or longer / kMaxAnisotropy).
-// Either stops at the MIP level log2(gutter): coarser texels mix charts that are
-// neighbours in the atlas only, so a larger footprint is under-filtered rather than wrong.
-enum class MapFilter { Trilinear, Anisotropic };
+// Either backs off to a finer MIP level where the coarser one's bilinear taps would mix
+// charts (texels that are neighbours in the atlas only, not on the surface): a footprint
+// near a chart border is under-filtered rather than wrong.
+// Box: a grid of trilinear probes over the pixel's parallelogram (2 across the shorter
+// side, 2 per minor length along the longer), each at the level of its cell: the box
+// filter of the reference, at 4 to 64 probes.
+enum class MapFilter { Trilinear, Anisotropic, Box };
 inline constexpr int kMaxAnisotropy = 16;
 
 // One coarse LOD, ready to render: its scene, its maps' pyramids, its faces' tangents.
@@ -65,7 +69,7 @@ class LodScene {
 
   // Renders with `variant` (which shades with the maps this LOD has of those it uses).
   Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
-               MapFilter filter = MapFilter::Anisotropic) const;
+               MapFilter filter = MapFilter::Box) const;
 
  private:
   LodScene(const Mesh& mesh, RayScene scene) : mesh_(&mesh), scene_(std::move(scene)) {}
@@ -73,9 +77,14 @@ class LodScene {
   // pixel); `out` gets what the maps hold (zero coverage where none).
   void filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
               std::vector<float>& scratch) const;
-  // One trilinear probe of one map at MIP level `lod` (fractional), added times `weight`.
-  static void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double max_lod, double weight,
-                    std::vector<float>& sum);
+  // One trilinear probe of one map at MIP level `lod` (fractional; lowered to the finest
+  // level whose taps all lie in one chart), added times `weight`.
+  void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight, std::vector<float>& sum) const;
+  // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
+  bool oneChart(int level, glm::dvec2 uv) const;
+  // Labels every texel of every MIP level of the atlas with the chart whose triangles
+  // cover it: -1 none, -2 more than one.
+  void labelCharts(int width, int height, int levels);
 
   const Mesh* mesh_;
   RayScene scene_;
@@ -85,7 +94,11 @@ class LodScene {
   std::vector<glm::dvec3> tangents_;             // per face: unit dP/du (zero where undefined)
   size_t map_bytes_ = 0;
   int azimuths_ = 8;
-  double max_lod_ = 0;  // the coarsest MIP level the gutter keeps free of other charts
+  struct ChartLevel {
+    int width = 0, height = 0;
+    std::vector<int32_t> id;
+  };
+  std::vector<ChartLevel> charts_;  // per MIP level of the maps
 };
 
 // The LOD a renderer uses for an object `size_px` across: the coarsest whose switch size is

@@ -37,7 +37,7 @@ struct SweepOptions {
   std::string cache;                 // "" : OUT/reference-cache
   bool images = true;                // write the strips and index.html
   ShadingOptions shading;
-  MapFilter filter = MapFilter::Anisotropic;
+  MapFilter filter = MapFilter::Box;
   std::function<void(const std::string&)> log;  // one line per reference and per size
   ProgressFn progress;
 };

@@ -163,6 +163,81 @@ TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
   EXPECT_EQ(images, 2u * 1 * 2);
 }
 
+// Mean relative RMSE (interior) per (size, variant) over the views and lights.
+std::map<std::pair<double, Variant>, double> meanErrors(const SweepReport& report) {
+  std::map<std::pair<double, Variant>, double> sum;
+  std::map<std::pair<double, Variant>, int> count;
+  for (const SweepRow& r : report.rows) {
+    sum[{r.size_px, r.variant}] += r.rel_rmse_interior;
+    ++count[{r.size_px, r.variant}];
+  }
+  for (auto& [key, value] : sum) value /= count[key];
+  return sum;
+}
+
+// Glossy fine bumps on a sphere: from 64 px down the normal distribution under a pixel is
+// wide and curved, which the moments' anisotropic lobe follows and Toksvig's isotropic
+// widening (V2) and the plain normal map (V1) do not.
+TEST(Sweep, BumpySphereMomentsBeatNormalMapAndToksvig) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::BumpySphere, 128, 0.15f);
+  o.out = dir.file("sweep");
+  o.sizes = {64, 32, 16, 8};
+  o.max_res = 64;
+  o.images = false;
+  o.variants = {Variant::NormalMap, Variant::Toksvig, Variant::Moments};
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  const auto e = meanErrors(report.value());
+  for (double size : o.sizes) {
+    EXPECT_LT(e.at({size, Variant::Moments}), e.at({size, Variant::NormalMap})) << size;
+    EXPECT_LT(e.at({size, Variant::Moments}), e.at({size, Variant::Toksvig})) << size;
+  }
+}
+
+// Dark bumps on bright ground, nearly diffuse, seen and lit from above: the colour of a
+// pixel correlates with its normals (S8.1.2), which only V5 keeps. At 8 px (a smooth LOD,
+// many bumps per pixel) V5 has well under 0.6 of V3's error; from 16 to 64 px an error
+// both share (the box-filtered reference's beat against the 16 x 16 bump grid, and the
+// LODs' bumps at 1 ray per pixel) keeps the ratio near 0.7, which the closing note states.
+TEST(Sweep, TwoToneBumpsCorrelatedColourBeatsMoments) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 96, 0.8f);
+  o.out = dir.file("sweep");
+  o.sizes = {64, 32, 16, 8};
+  o.views = {{0, 90}};
+  o.lights = {{0, 90}};
+  o.max_res = 64;
+  o.images = false;
+  o.variants = {Variant::Moments, Variant::Full};
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  const auto e = meanErrors(report.value());
+  for (double size : o.sizes) EXPECT_LT(e.at({size, Variant::Full}), 0.8 * e.at({size, Variant::Moments})) << size;
+  EXPECT_LT(e.at({8.0, Variant::Full}), 0.6 * e.at({8.0, Variant::Moments}));
+}
+
+// 45-degree grooves lit at 12 degrees across the ridges: most of each lit facet lies in the
+// next ridge's shadow, which the coarsest LOD (flat) loses and the horizon map restores.
+TEST(Sweep, VGroovesHorizonBeatsMomentsAtGrazingLight) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::VGrooves, 16);
+  o.out = dir.file("sweep");
+  o.sizes = {64, 32, 16, 8};
+  o.views = {{0, 90}, {90, 40}};
+  o.lights = {{0, 12}};
+  o.max_res = 64;
+  o.images = false;
+  o.variants = {Variant::Moments, Variant::MomentsHorizon};
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  const auto e = meanErrors(report.value());
+  for (double size : o.sizes) EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
+}
+
 TEST(Sweep, BadInputNamesTheProblem) {
   test::TempDir dir;
   SweepOptions o;

@@ -1,8 +1,8 @@
 # The end-to-end benchmarks behind `aplod bench` (a library the CLI links), and Google
 # Benchmark micro-benchmarks (built, never run by ctest: speed is measured here).
 aplod_library(benchmarks
-  SOURCES bake_compare.cpp simplify_compare.cpp
-  DEPS aplod::bake aplod::lod TBB::tbb
+  SOURCES bake_compare.cpp render_compare.cpp simplify_compare.cpp
+  DEPS aplod::bake aplod::lod aplod::verify TBB::tbb
   PRIVATE_DEPS meshoptimizer::meshoptimizer)
 
 if(APLOD_BUILD_BENCH)

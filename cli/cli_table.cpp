@@ -173,14 +173,18 @@ const std::vector<CommandSpec>& commands() {
        "An OpenGL window showing the asset, its LOD switching with distance and each shading variant.",
        {}, {}, nullptr, "the OpenGL viewer"},
       {"bench", "[NAME]", "run time against error, as ratios against peers measured in the same run",
-       "Runs the benchmarks (NAME: simplify or bake; none: both; render arrives with the renderers), prints their "
-       "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio). simplify: every "
+       "Runs the benchmarks (NAME: simplify, bake or render; none: all three), prints their "
+       "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio) and, with render, "
+       "DIR/bench.html (error against time). simplify: every "
        "engine and meshoptimizer simplify the same meshes to the same triangle count, timed on one thread, with the "
        "symmetric Hausdorff distance of each result. The meshes are the shared scans where the checkout has them "
        "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells. bake: the bake of one LOD "
        "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
        "raw throughput for the same ray kinds and counts on --threads threads; then the wall time and peak memory "
-       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own.",
+       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own. render: "
+       "igea at 64 and 256 px (where present) and a glossy 256-cell bumpy sphere at 64 px, the reference at 1, 4, 16, "
+       "64 and 256 spp and the LOD at 1 ray per pixel, timed (best of --runs) and compared with a 4096-spp reference; "
+       "the equal-error speedup is the reference's time at the samples it needs for the LOD's error over the LOD's time.",
        {"[NAME]"},
        {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
         option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
@@ -208,8 +212,9 @@ const std::vector<CommandSpec>& commands() {
         option("seed", K::Int, "S", "1", "random seed (bumpy-sphere, two-tone-bumps, terrain)", 0, 4294967295.0)},
        runGen, ""},
       {"demo", "", "run what aplod can do on bundled and generated meshes",
-       "Generates every test surface, loads each back and checks it, loads the bundled meshes in data/, and builds "
-       "an asset from the bundled Spot. Later versions bake its maps and run the distance sweep here.",
+       "Generates every test surface, loads each back and checks it, loads the bundled meshes in data/, builds "
+       "assets (LOD chain, atlases, baked maps) from the bundled Spot and Armadillo scan, and runs a short distance "
+       "sweep of the Armadillo (3 sizes, 2 views, 1 light, every variant). The last line is the sweep report's path.",
        {},
        {option("out", K::Text, "DIR", "aplod-demo", "folder for the demo's files"),
         option("resolution", K::Int, "N", "128", "resolution of the generated surfaces", kMinResolution, kMaxResolution)},

@@ -1,6 +1,6 @@
 // aplod bench: run time against error, as ratios against peers measured in the same run:
-// the simplifiers against meshoptimizer, the bake against Embree's raw throughput (the
-// renderers join later).
+// the simplifiers against meshoptimizer, the bake against Embree's raw throughput, the LOD
+// renderer against the reference renderer at equal error.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -13,11 +13,13 @@
 #include <unistd.h>
 
 #include "bench/bake_compare.h"
+#include "bench/render_compare.h"
 #include "bench/simplify_compare.h"
 #include "cli/cli.h"
 #include "lod/file_io.h"
 #include "lod/gen_surfaces.h"
 #include "lod/mesh_io.h"
+#include "verify/report_html.h"
 
 namespace aplod::cli {
 
@@ -206,6 +208,8 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, std::ostringstream& 
             << " M occlusion/s: the same rays in " << secondsText(r.rawSeconds()) << ", " << fixed(r.rawRaysPerSecond() / 1e6, 2)
             << " M rays/s\n"
             << "  ratio       " << fixed(ratio, 2) << " of Embree's raw throughput (target >= 0.5)\n";
+  csv << "bake,ray_throughput," << csvNumber(r.bakeRaysPerSecond()) << ",rays/s,embree_raw," << csvNumber(r.rawRaysPerSecond()) << ","
+      << csvNumber(ratio) << "\n";
   csv << "bake,rays_per_s:" << name << "," << csvNumber(r.bakeRaysPerSecond()) << ",rays/s,embree_raw," << csvNumber(r.rawRaysPerSecond())
       << "," << csvNumber(ratio) << "\n";
   csv << "bake,closest_rays:" << name << "," << r.closest_rays << ",rays,,,\n";
@@ -251,15 +255,96 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, std::ostringstream& 
   return true;
 }
 
+// Appends the render benchmark's rows to `csv`, its plots to `html`; false on failure.
+bool benchRender(const ParsedArgs& args, const fs::path& out, std::ostringstream& csv, std::string& html) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string threads = std::to_string(args.threads);
+  const std::string log = (out / "bench-render.log").string();
+  fs::remove(log);
+  struct Input {
+    std::string name, mesh;
+    std::vector<std::string> build_flags;
+    double size_px;
+  };
+  std::vector<Input> inputs;
+  const auto shared = sharedMeshes();
+  if (shared && fs::exists(*shared / "scans/igea.ply")) {
+    inputs.push_back({"igea-64px", (*shared / "scans/igea.ply").string(), {}, 64});
+    inputs.push_back({"igea-256px", (*shared / "scans/igea.ply").string(), {}, 256});
+  }
+  const std::string sphere = (out / "bumpy-sphere-256.ply").string();
+  if (!runChild({"gen", "bumpy-sphere", "--resolution", "256", "-o", sphere, "--threads", threads}, log).ok) {
+    std::cerr << "aplod bench: gen bumpy-sphere failed (see " << log << ")\n";
+    return false;
+  }
+  inputs.push_back({"bumpy-sphere-256-glossy-64px", sphere, {"--roughness", "0.15"}, 64});
+  auto device = EmbreeDevice::create(args.threads);
+  if (!device) {
+    std::cerr << "aplod bench: " << device.error().message << "\n";
+    return false;
+  }
+  std::cout << "render: the reference at 1-256 spp and the LOD at 1 ray per pixel (" << variantId(Variant::Full)
+            << "), against a 4096-spp reference; view 30:45, light 60:50, " << args.threads << " threads, best of "
+            << args.integer("runs") << " runs\n";
+  std::cout << "input                          renderer      spp    time ms   rel RMSE\n";
+  bool headline = false;
+  std::string built_for;
+  const std::string asset = (out / "bench-render.aplod").string();
+  for (const Input& in : inputs) {
+    if (built_for != in.mesh + (in.build_flags.empty() ? "" : in.build_flags[1])) {
+      std::vector<std::string> build = {"build", in.mesh, "-o", asset, "--force", "--threads", threads};
+      build.insert(build.end(), in.build_flags.begin(), in.build_flags.end());
+      ProgressLine progress("bench render: build " + in.name);
+      if (!runChild(build, log).ok) {
+        std::cerr << "aplod bench: the build of " << in.mesh << " failed (see " << log << ")\n";
+        return false;
+      }
+      built_for = in.mesh + (in.build_flags.empty() ? "" : in.build_flags[1]);
+    }
+    ProgressLine progress("bench render: " + in.name);
+    auto result = runRenderBench(device.value(), in.name, asset, in.size_px, static_cast<int>(args.integer("runs")));
+    progress.done();
+    if (!result) {
+      std::cerr << "aplod bench: " << result.error().message << "\n";
+      return false;
+    }
+    const RenderBenchResult& r = result.value();
+    const RenderBenchPoint& lod = r.points.back();
+    PlotSeries reference{"reference, 1-256 spp", "#000000", {}, false}, lod_series{"LOD, 1 ray per pixel", "#d62728", {}, false};
+    for (const RenderBenchPoint& p : r.points) {
+      std::printf("%-30s %-10s %6d %10.2f %10.4f\n", r.name.c_str(), p.renderer == "lod" ? ("lod " + std::to_string(r.lod)).c_str() : "reference",
+                  p.spp, p.ms, p.rel_rmse);
+      const std::string what = p.renderer == "lod" ? "lod_1spp" : "reference_" + std::to_string(p.spp) + "spp";
+      csv << "render,frame_ms:" << r.name << ":" << what << "," << csvNumber(p.ms) << ",ms,rel_rmse," << csvNumber(p.rel_rmse) << ","
+          << csvNumber(p.ms / std::max(lod.ms, 1e-9)) << "\n";
+      (p.renderer == "lod" ? lod_series : reference).points.emplace_back(p.ms, p.rel_rmse);
+    }
+    const std::string peer = "reference_spp_" + std::to_string(static_cast<long long>(std::lround(r.equal_error_spp)));
+    std::cout << "  " << r.name << ": the LOD (" << withCommas(r.lod_triangles) << " of " << withCommas(r.full_triangles)
+              << " triangles) reaches in " << fixed(lod.ms, 2) << " ms the error the reference needs " << fixed(r.equal_error_spp, 0)
+              << " spp (" << fixed(r.equal_error_ms, 1) << " ms) for: " << fixed(r.speedup, 1) << "x faster\n";
+    csv << "render,equal_error_speedup:" << r.name << "," << csvNumber(r.speedup) << ",x," << peer << "," << csvNumber(r.equal_error_ms)
+        << "," << csvNumber(r.speedup) << "\n";
+    if (!headline) {
+      csv << "render,equal_error_speedup," << csvNumber(r.speedup) << ",x," << peer << "," << csvNumber(r.equal_error_ms) << ","
+          << csvNumber(r.speedup) << "\n";
+      headline = true;
+    }
+    html += "<h2>" + htmlEscape(r.name) + "</h2>\n<p>LOD " + std::to_string(r.lod) + " (" + withCommas(r.lod_triangles) +
+            " triangles) at 1 ray per pixel: " + fixed(r.speedup, 1) + "x faster than the reference at equal error (" +
+            fixed(r.equal_error_spp, 0) + " spp).</p>\n" + svgPlot({reference, lod_series}, "frame time (ms)", "relative RMSE") + "\n";
+  }
+  fs::remove_all(asset);
+  fs::remove(sphere);
+  std::cout << "bench: render, " << inputs.size() << " inputs, " << secondsText(secondsSince(start)) << "\n";
+  return true;
+}
+
 }  // namespace
 
 int runBench(const ParsedArgs& args) {
   const std::string name = args.positional.empty() ? "" : args.positional[0];
-  if (name == "render") {
-    std::cerr << "aplod bench: the render benchmark is not available yet in aplod " << version() << "; it arrives with the renderers\n";
-    return kExitFailure;
-  }
-  if (!name.empty() && name != "simplify" && name != "bake")
+  if (!name.empty() && name != "simplify" && name != "bake" && name != "render")
     return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render)");
   const fs::path out = args.text("out");
   std::error_code ec;
@@ -272,12 +357,25 @@ int runBench(const ParsedArgs& args) {
   csv << "benchmark,metric,value,unit,peer,peer_value,ratio\n";
   if ((name.empty() || name == "simplify") && !benchSimplify(args, csv)) return kExitFailure;
   if ((name.empty() || name == "bake") && !benchBake(args, out, csv)) return kExitFailure;
+  std::string html;
+  if ((name.empty() || name == "render") && !benchRender(args, out, csv, html)) return kExitFailure;
   const std::string csv_path = (out / "bench.csv").string();
   if (auto ok = writeFileAtomic(csv_path, csv.str()); !ok) {
     std::cerr << "aplod bench: " << ok.error().message << "\n";
     return kExitFailure;
   }
   std::cout << "bench: -> " << csv_path << "\n";
+  if (!html.empty()) {
+    const std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod bench</title><style>"
+                             "body{font:14px/1.4 sans-serif;margin:24px}.plot text{font:11px sans-serif}</style></head><body>\n"
+                             "<h1>Run time against error</h1>\n" + html + "</body></html>\n";
+    const std::string html_path = (out / "bench.html").string();
+    if (auto ok = writeFileAtomic(html_path, page); !ok) {
+      std::cerr << "aplod bench: " << ok.error().message << "\n";
+      return kExitFailure;
+    }
+    std::cout << "bench: -> " << html_path << "\n";
+  }
   return kExitOk;
 }
 

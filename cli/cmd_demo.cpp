@@ -1,8 +1,10 @@
-// aplod demo: what exists so far, end to end. Generates every test surface, writes it,
-// loads it back through the same reader and cleaner as user meshes, and checks that
-// nothing changed; loads the bundled meshes in data/ and prints their figures; builds an
-// asset (the LOD chain and its atlases) from one of them.
+// aplod demo: end to end. Generates every test surface, writes it, loads it back through
+// the same reader and cleaner as user meshes, and checks that nothing changed; loads the
+// bundled meshes in data/ and prints their figures; builds assets from two of them and
+// runs a short distance sweep of the scan, ending with the report's path.
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <iostream>
 
 #include "bake/bake_asset.h"
@@ -10,6 +12,7 @@
 #include "cli/mesh_summary.h"
 #include "lod/build.h"
 #include "lod/gen_surfaces.h"
+#include "verify/sweep.h"
 
 namespace aplod::cli {
 
@@ -30,6 +33,7 @@ constexpr BundledMesh kBundled[] = {
     {"cgal/mesh_with_border.off", nullptr},
     {"cgal/sphere.stl", nullptr},
     {"cgal/colored_tetra.ply", nullptr},
+    {"cgal/armadillo-52k.off", nullptr},
 };
 
 }  // namespace
@@ -93,32 +97,78 @@ int runDemo(const ParsedArgs& args) {
               << cleaningText(report.clean) << "\n";
     ++bundled;
   }
-  // An asset from a bundled mesh: the LOD chain with its errors, switch sizes, atlases and maps.
-  BuildOptions build;
-  build.mesh = (data / "spot/spot_triangulated.obj").string();
-  build.load.texture = (data / "spot/spot_texture.png").string();
-  build.output = (out_dir / "spot.aplod").string();
-  build.force = true;
-  build.lod.min_triangles = 300;
-  build.generator = "aplod " + version();
-  std::cout << "\nasset built from " << build.mesh << ":\n";
+  // Assets from bundled meshes: the LOD chain with its errors, switch sizes, atlases and maps.
   auto device = EmbreeDevice::create(args.threads);
   if (!device) {
     std::cerr << "aplod demo: " << device.error().message << "\n";
     return kExitFailure;
   }
-  build.bake = makeBakeStage(device.value(), {}, [](const std::string& line) { std::cout << "  bake: " << line << "\n"; });
-  auto built = buildAsset(build);
-  if (!built) {
-    std::cerr << "aplod demo: " << built.error().message << "\n";
+  struct DemoAsset {
+    const char* mesh;
+    const char* texture;
+    const char* name;
+    size_t min_triangles;
+  };
+  size_t assets = 0;
+  for (const DemoAsset& d : {DemoAsset{"spot/spot_triangulated.obj", "spot/spot_texture.png", "spot.aplod", 300},
+                             DemoAsset{"cgal/armadillo-52k.off", nullptr, "armadillo.aplod", 500}}) {
+    BuildOptions build;
+    build.mesh = (data / d.mesh).string();
+    if (d.texture) build.load.texture = (data / d.texture).string();
+    build.output = (out_dir / d.name).string();
+    build.force = true;
+    build.lod.min_triangles = d.min_triangles;
+    build.generator = "aplod " + version();
+    std::cout << "\nasset built from " << build.mesh << ":\n";
+    build.bake = makeBakeStage(device.value(), {}, [](const std::string& line) { std::cout << "  bake: " << line << "\n"; });
+    auto built = buildAsset(build);
+    if (!built) {
+      std::cerr << "aplod demo: " << built.error().message << "\n";
+      ++failures;
+      continue;
+    }
+    printAssetReport(build.output, built.value().manifest, std::cout);
+    ++assets;
+  }
+
+  // A short distance sweep of the scan: the full mesh against every variant of its LODs.
+  SweepOptions sweep;
+  sweep.asset = (out_dir / "armadillo.aplod").string();
+  sweep.out = (out_dir / "armadillo-sweep").string();
+  sweep.sizes = {256, 64, 16};
+  sweep.views = {{30, 20}, {200, 10}};
+  sweep.lights = {{60, 45}};
+  sweep.max_res = 256;
+  std::cout << "\ndistance sweep of " << sweep.asset << " (relative RMSE over the interior pixels):\n";
+  sweep.log = [](const std::string& line) { std::cout << "  " << line << "\n"; };
+  std::string report_path;
+  auto swept = runSweep(device.value(), sweep);
+  if (!swept) {
+    std::cerr << "aplod demo: " << swept.error().message << "\n";
     ++failures;
   } else {
-    printAssetReport(build.output, built.value().manifest, std::cout);
+    std::cout << "  size   lod";
+    for (Variant v : kVariants) std::cout << "  " << variantId(v) << "    ";
+    std::cout << "noise floor\n";
+    for (double size : sweep.sizes) {
+      std::map<Variant, double> error;
+      double floor = 0;
+      int lod = 0, count = 0;
+      for (const SweepRow& r : swept.value().rows)
+        if (r.size_px == size) {
+          error[r.variant] += r.rel_rmse_interior / (sweep.views.size() * sweep.lights.size());
+          floor += r.noise_floor, lod = r.lod, ++count;
+        }
+      std::printf("  %4.0f %5d", size, lod);
+      for (Variant v : kVariants) std::printf("  %.4f", error[v]);
+      std::printf("  %.4f\n", count ? floor / count : 0.0);
+    }
+    report_path = swept.value().html;
   }
-  std::cout << "\nnot built yet: the distance sweep (aplod sweep) and the viewer (aplod view).\n";
-  std::cout << "demo: " << surfaces << " test surfaces generated and reloaded, " << bundled << " bundled meshes loaded, "
-            << (built ? "1 asset built, " : "") << failures << " problems, files in " << out_dir.string() << ", "
+  std::cout << "\ndemo: " << surfaces << " test surfaces generated and reloaded, " << bundled << " bundled meshes loaded, " << assets
+            << " assets built, " << (swept ? "1 sweep, " : "") << failures << " problems, files in " << out_dir.string() << ", "
             << secondsText(secondsSince(start)) << "\n";
+  if (!report_path.empty()) std::cout << report_path << "\n";
   return failures ? kExitFailure : kExitOk;
 }
 

@@ -58,7 +58,7 @@ int adaptiveSpp(size_t triangles, double size_px) {
 ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera, glm::dvec3 light,
                                 int spp, uint64_t seed) {
   const auto start = std::chrono::steady_clock::now();
-  const int n = std::max(2, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(std::max(spp, 4))) - 1e-9)));
+  const int n = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(std::max(spp, 1))) - 1e-9)));
   const double radius = computeBounds(fine.mesh().positions).diagonal() / 2;
   Image half[2] = {Image(camera.width, camera.height), Image(camera.width, camera.height)};
   const glm::vec3 eye(camera.eye);
@@ -86,14 +86,15 @@ ReferenceRender renderReference(const FineSurface& fine, const Material& materia
       sum[h] += shadeBaseMaterial(ns, light, v, fine.albedo(hit->face, hit->uv), material);
     }
     const size_t i = static_cast<size_t>(y) * camera.width + x;
-    for (int h = 0; h < 2; ++h) {
-      half[h].rgb[i] = glm::vec3(sum[h] / double(count[h]));
-      half[h].coverage[i] = static_cast<float>(double(hits[h]) / count[h]);
-    }
+    for (int h = 0; h < 2; ++h)
+      if (count[h] > 0) {
+        half[h].rgb[i] = glm::vec3(sum[h] / double(count[h]));
+        half[h].coverage[i] = static_cast<float>(double(hits[h]) / count[h]);
+      }
   });
   ReferenceRender out;
   out.spp = n * n;
-  out.noise_floor = noiseFloor(half[0], half[1]);
+  out.noise_floor = n > 1 ? noiseFloor(half[0], half[1]) : 0.0;  // one sample: no halves to compare
   // The halves' weights: n^2 odd leaves one more sample in half 0.
   const int c0 = (n * n + 1) / 2, c1 = n * n / 2;
   out.image = Image(camera.width, camera.height);

@@ -39,7 +39,8 @@ struct ReferenceRender {
 // disc), up to 1024; always a square.
 int adaptiveSpp(size_t triangles, double size_px);
 
-// spp: rounded up to a square (at least 4, so that both halves have samples).
+// spp: rounded up to a square; at 1, a single jittered sample per pixel and no noise floor
+// (there are no halves to compare).
 ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera, glm::dvec3 light,
                                 int spp, uint64_t seed = 1);
 

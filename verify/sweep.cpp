@@ -28,6 +28,7 @@ namespace {
 constexpr int kReferenceVersion = 3;
 constexpr double kNoiseTarget = 0.02;
 constexpr int kMaxAdaptiveSpp = 4096;
+constexpr double kMaxAdaptiveSamples = 67108864;  // per reference image (2^26): 512 x 512 at 256 spp
 
 std::string number(double v) {
   char buffer[64];
@@ -183,7 +184,8 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
       for (const Angles& light_angles : o.lights) {
         const glm::dvec3 light = directionFromAngles(light_angles.azimuth, light_angles.elevation);
         // Adaptive: from adaptiveSpp, 4x the samples while the noise floor is above
-        // kNoiseTarget (glossy glints need many), up to kMaxAdaptiveSpp.
+        // kNoiseTarget (glossy glints need many), up to kMaxAdaptiveSpp per pixel and
+        // kMaxAdaptiveSamples per image.
         const int spp = o.spp > 0 ? o.spp : adaptiveSpp(source_mesh.triangleCount(), size);
         const std::string key = referenceKey(mesh_hash, material, camera, view, light_angles, size, o.spp > 0 ? spp : -spp);
         const std::string cached = (fs::path(cache) / ("ref-" + key + ".exr")).string();
@@ -202,7 +204,9 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
         if (!hit) {
           ref = renderReference(fine.value(), material, camera, light, spp);
           double ms = ref.ms;
-          while (o.spp == 0 && ref.noise_floor > kNoiseTarget && ref.spp * 4 <= kMaxAdaptiveSpp) {
+          const double pixels = double(camera.width) * camera.height;
+          while (o.spp == 0 && ref.noise_floor > kNoiseTarget && ref.spp * 4 <= kMaxAdaptiveSpp &&
+                 pixels * ref.spp * 4 <= kMaxAdaptiveSamples) {
             ref = renderReference(fine.value(), material, camera, light, ref.spp * 4);
             ms += ref.ms;
           }

@@ -1,0 +1,95 @@
+#include "bench/render_compare.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "bake/fine_surface.h"
+#include "verify/render.h"
+
+namespace aplod {
+
+namespace {
+
+template <class Fn>
+double bestMilliseconds(int runs, Fn&& fn) {
+  double best = 1e300;
+  for (int i = 0; i < std::max(1, runs); ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    fn();
+    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  return best;
+}
+
+}  // namespace
+
+Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name, const std::string& folder,
+                                         double size_px, int runs) {
+  auto asset = readAsset(folder);
+  if (!asset) return asset.error();
+  const Asset& a = asset.value();
+  auto fine = FineSurface::build(device, a.meshes[0]);
+  if (!fine) return fine.error();
+  RenderBenchResult r;
+  r.name = name;
+  r.size_px = size_px;
+  r.lod = selectLod(a.manifest, size_px);
+  auto scene = LodScene::load(device, a, r.lod);
+  if (!scene) return scene.error();
+  r.lod_triangles = scene.value()->mesh().triangleCount();
+  r.full_triangles = a.meshes[0].triangleCount();
+  const Camera camera = makeCamera(a.manifest.sphere, a.meshes[0], 30, 45, size_px, 512);
+  const glm::dvec3 light = directionFromAngles(60, 50);
+  const Material& material = a.manifest.material;
+
+  // The truth: 64 x 64 strata per pixel, its own seed.
+  r.truth_spp = 4096;
+  const ReferenceRender truth = renderReference(fine.value(), material, camera, light, r.truth_spp, 99);
+  for (int spp : {1, 4, 16, 64, 256}) {
+    ReferenceRender ref;
+    RenderBenchPoint p{"reference", spp, 0, 0};
+    p.ms = bestMilliseconds(runs, [&] { ref = renderReference(fine.value(), material, camera, light, spp, 1); });
+    p.spp = ref.spp;
+    p.rel_rmse = compareImages(truth.image, ref.image).rel_rmse_interior;
+    r.points.push_back(p);
+  }
+  Image lod_image;
+  RenderBenchPoint lod{"lod", 1, 0, 0};
+  lod.ms = bestMilliseconds(runs, [&] { lod_image = scene.value()->render(camera, light, r.variant); });
+  lod.rel_rmse = compareImages(truth.image, lod_image).rel_rmse_interior;
+  r.points.push_back(lod);
+
+  // Where the reference's error (falling with spp) crosses the LOD's, in log-log; past the
+  // last point, the 1/sqrt(spp) of Monte Carlo.
+  const std::vector<RenderBenchPoint> ref(r.points.begin(), r.points.end() - 1);
+  const double target = std::max(lod.rel_rmse, 1e-12);
+  auto logLerp = [](double x0, double y0, double x1, double y1, double y) {
+    if (!(y0 > 0 && y1 > 0) || std::abs(std::log(y1 / y0)) < 1e-12) return x1;
+    const double t = std::log(y / y0) / std::log(y1 / y0);
+    return std::exp(std::log(x0) + t * (std::log(x1) - std::log(x0)));
+  };
+  if (ref.front().rel_rmse <= target) {
+    r.equal_error_spp = ref.front().spp;
+    r.equal_error_ms = ref.front().ms;
+  } else {
+    bool found = false;
+    for (size_t i = 1; i < ref.size() && !found; ++i)
+      if (ref[i].rel_rmse <= target) {
+        r.equal_error_spp = logLerp(ref[i - 1].spp, ref[i - 1].rel_rmse, ref[i].spp, ref[i].rel_rmse, target);
+        // Time between the two points, power-law in spp like the error.
+        r.equal_error_ms = ref[i - 1].ms * std::pow(ref[i].ms / ref[i - 1].ms, std::log(r.equal_error_spp / ref[i - 1].spp) /
+                                                                                 std::log(double(ref[i].spp) / ref[i - 1].spp));
+        found = true;
+      }
+    if (!found) {
+      const RenderBenchPoint& last = ref.back();
+      r.equal_error_spp = last.spp * std::pow(last.rel_rmse / target, 2);
+      r.equal_error_ms = last.ms * r.equal_error_spp / last.spp;
+    }
+  }
+  r.speedup = r.equal_error_ms / std::max(lod.ms, 1e-9);
+  return r;
+}
+
+}  // namespace aplod

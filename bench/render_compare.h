@@ -1,0 +1,42 @@
+// `aplod bench render`: run time against error. For one view of an asset, a converged
+// reference (the truth), then the reference renderer at 1, 4, 16, 64 and 256 samples per
+// pixel and the LOD renderer (one ray per pixel, the asset's best variant), each timed
+// and compared with the truth; the equal-error speedup is how many times faster the LOD
+// is than the reference at the samples it needs to reach the LOD's error.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bake/ray_scene.h"
+#include "lod/asset.h"
+#include "lod/result.h"
+#include "prefilter/variants.h"
+
+namespace aplod {
+
+struct RenderBenchPoint {
+  std::string renderer;  // "reference" or "lod"
+  int spp = 1;
+  double ms = 0;         // best of the runs
+  double rel_rmse = 0;   // against the truth, interior pixels
+};
+
+struct RenderBenchResult {
+  std::string name;
+  double size_px = 0;
+  int lod = 0, truth_spp = 0;
+  size_t lod_triangles = 0, full_triangles = 0;
+  Variant variant = Variant::Full;
+  std::vector<RenderBenchPoint> points;  // the reference's, by spp, then the LOD's
+  double equal_error_spp = 0;            // samples the reference needs for the LOD's error (interpolated in log-log, or extrapolated as 1/sqrt(spp))
+  double equal_error_ms = 0;             // the reference's time at those samples
+  double speedup = 0;                    // equal_error_ms / LOD ms
+};
+
+// `asset`: a built asset folder. Renders at `size_px` from view (30, 45), light (60, 50).
+Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name, const std::string& asset,
+                                         double size_px, int runs);
+
+}  // namespace aplod

@@ -276,10 +276,10 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
   for (size_t i = 0; i < sweepColumns().size(); ++i) csv += (i ? "," : "") + sweepColumns()[i];
   csv += '\n';
   for (const SweepRow& r : report.rows) csv += csvRow(r);
-  report.csv = (fs::path(o.out) / "sweep.csv").string();
+  report.csv = fs::absolute(fs::path(o.out) / "sweep.csv").lexically_normal().string();
   if (auto w = writeFileAtomic(report.csv, csv); !w) return w.error();
   if (o.images) {
-    report.html = (fs::path(o.out) / "index.html").string();
+    report.html = fs::absolute(fs::path(o.out) / "index.html").lexically_normal().string();
     if (auto w = writeFileAtomic(report.html, sweepHtml(manifest, o.asset, report.rows, strips)); !w) return w.error();
   }
   return report;

@@ -129,7 +129,7 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
 
 TEST(Cli, CommandsOfLaterVersionsSaySo) {
   test::TempDir dir;
-  for (const char* command : {"view a.aplod", "bench render"}) {
+  for (const char* command : {"view a.aplod"}) {
     const CliRun r = aplod(command, dir);
     EXPECT_EQ(r.code, 1) << command;
     EXPECT_THAT(r.err, HasSubstr("not available yet")) << command;
@@ -222,10 +222,15 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
   test::TempDir dir;
   const CliRun r = aplod("demo --out d --resolution 16", dir);
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 6 bundled meshes loaded, 1 asset built, 0 problems"));
+  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 7 bundled meshes loaded, 2 assets built, 1 sweep, 0 problems"));
   EXPECT_TRUE(isAssetFolder(dir.file("d/spot.aplod")));
-  EXPECT_THAT(r.out, HasSubstr("not built yet"));
-  EXPECT_THAT(r.out, HasSubstr("bake: lod 1: "));  // the asset's maps
+  EXPECT_TRUE(isAssetFolder(dir.file("d/armadillo.aplod")));
+  EXPECT_THAT(r.out, HasSubstr("bake: lod 1: "));  // the assets' maps
+  EXPECT_THAT(r.out, HasSubstr("distance sweep of "));
+  // The last line is the sweep report's path.
+  const std::string last = r.out.substr(r.out.rfind('\n', r.out.size() - 2) + 1);
+  EXPECT_EQ(last, dir.file("d/armadillo-sweep/index.html") + "\n");
+  EXPECT_TRUE(std::filesystem::exists(dir.file("d/armadillo-sweep/sweep.csv")));
   for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "d" / (std::string(kind) + ".ply"))) << kind;
 }

@@ -54,7 +54,7 @@ aplod_test(bake_tests
 
 aplod_test(verify_tests
   SOURCES verify/image_metrics_test.cpp verify/render_test.cpp verify/sweep_test.cpp
-  DEPS aplod::verify aplod::lod
+  DEPS aplod::verify aplod::lod OpenImageIO::OpenImageIO
   LABEL verify)
 
 # Mesa's llvmpipe keeps some driver state until exit, which LeakSanitizer reports as

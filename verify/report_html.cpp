@@ -21,11 +21,21 @@ const char* kColors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", 
 
 std::string variantColor(Variant v) { return kColors[static_cast<int>(v) % 6 + 1]; }
 
-// Mean of a field per (variant, size) over the views and lights.
+// Per (variant, size) over the views and lights: the median error (one backlit or
+// grazing pair, whose mean reference is small, would dominate a mean), the worst, and
+// the means of the rest.
 struct Cell {
-  double error = 0, floor = 0, ms = 0, ref_ms = 0;
+  std::vector<double> errors;
+  double error = 0, worst = 0, floor = 0, ms = 0, ref_ms = 0;
   int below = 0, count = 0;
 };
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 
 }  // namespace
 
@@ -44,7 +54,7 @@ std::string htmlEscape(const std::string& text) {
 }
 
 std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_label, const std::string& y_label) {
-  const double W = 560, H = 340, left = 64, right = 150, top = 14, bottom = 44;
+  const double W = 600, H = 340, left = 64, right = 190, top = 14, bottom = 44;
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const PlotSeries& s : series)
     for (const auto& [x, y] : s.points)
@@ -107,13 +117,17 @@ std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, c
   std::set<int> variants;
   for (const SweepRow& r : rows) {
     Cell& c = cells[{static_cast<int>(r.variant), r.size_px}];
-    c.error += r.rel_rmse_interior, c.floor += r.noise_floor, c.ms += r.frame_ms, c.ref_ms += r.ref_ms;
+    c.errors.push_back(r.rel_rmse_interior), c.floor += r.noise_floor, c.ms += r.frame_ms, c.ref_ms += r.ref_ms;
     c.below += r.rel_rmse_interior <= r.noise_floor ? 1 : 0;
     ++c.count;
     sizes.insert(r.size_px);
     variants.insert(static_cast<int>(r.variant));
   }
-  for (auto& [key, c] : cells) c.error /= c.count, c.floor /= c.count, c.ms /= c.count, c.ref_ms /= c.count;
+  for (auto& [key, c] : cells) {
+    c.error = median(c.errors);
+    c.worst = *std::max_element(c.errors.begin(), c.errors.end());
+    c.floor /= c.count, c.ms /= c.count, c.ref_ms /= c.count;
+  }
 
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod sweep: " << htmlEscape(asset) << "</title>\n"
@@ -125,8 +139,9 @@ std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, c
   h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles << " triangles). Material: base colour ("
     << num(manifest.material.base_color.r) << ", " << num(manifest.material.base_color.g) << ", " << num(manifest.material.base_color.b)
     << "), roughness " << num(manifest.material.roughness) << ", metallic " << num(manifest.material.metallic)
-    << ". Error: relative RMSE over the pixels both images cover fully, mean over the views and lights. The noise floor is the "
-       "reference's own (two independent half-sample renders).</p>\n";
+    << ". Error: relative RMSE over the pixels both images cover fully; plots and the first table give the median over the "
+       "views and lights, the second table the worst (sweep.csv has every row). The noise floor is the reference's own (two "
+       "independent half-sample renders), its mean over the views and lights.</p>\n";
 
   h << "<h2 id=\"lods\">Levels</h2>\n<table class=\"lods\"><tr><th>LOD</th><th>triangles</th><th>error</th><th>used at px and below</th>"
        "<th>atlas</th><th class=\"l\">maps</th><th>bytes per texel</th><th class=\"l\">skipped</th></tr>\n";
@@ -171,7 +186,7 @@ std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, c
   h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise floor.</p>\n"
     << svgPlot(by_time, "frame time (ms)", "relative RMSE") << "\n";
 
-  h << "<h2 id=\"table\">Relative RMSE (interior) per size</h2>\n<table class=\"errors\"><tr><th>size (px)</th>";
+  h << "<h2 id=\"table\">Relative RMSE (interior) per size: median over the views and lights</h2>\n<table class=\"errors\"><tr><th>size (px)</th>";
   for (int v : variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
   h << "<th>noise floor</th></tr>\n";
   std::vector<std::string> notes;
@@ -187,6 +202,15 @@ std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, c
                         std::to_string(c.below) + " of " + std::to_string(c.count) + " views and lights");
     }
     h << "<td>" << num(f, "%.4f") << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  h << "<h3 id=\"worst\">Worst over the views and lights</h3>\n<table class=\"errors\"><tr><th>size (px)</th>";
+  for (int v : variants) h << "<th>" << variantId(Variant(v)) << "</th>";
+  h << "</tr>\n";
+  for (double size : sizes) {
+    h << "<tr><td>" << num(size, "%g") << "</td>";
+    for (int v : variants) h << "<td>" << num(cells[{v, size}].worst, "%.4f") << "</td>";
+    h << "</tr>\n";
   }
   h << "</table>\n";
   if (!notes.empty()) {

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include <OpenImageIO/imageio.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -236,6 +237,40 @@ TEST(Sweep, VGroovesHorizonBeatsMomentsAtGrazingLight) {
   ASSERT_TRUE(report) << report.error().message;
   const auto e = meanErrors(report.value());
   for (double size : o.sizes) EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
+}
+
+// Where Chromium is installed: the report renders headless into a screenshot with more
+// than a blank page's worth of structure (plots, tables and strips drawn).
+TEST(Sweep, ReportRendersInChromium) {
+  std::string browser;
+  for (const char* name : {"chromium", "chromium-browser"})
+    for (const char* dir : {"/usr/bin/", "/usr/local/bin/"})
+      if (std::filesystem::exists(std::string(dir) + name)) browser = std::string(dir) + name;
+  if (browser.empty()) GTEST_SKIP() << "Chromium is not installed (Debian package chromium): no screenshot";
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 32);
+  o.out = dir.file("sweep");
+  o.sizes = {32, 8};
+  o.views = {{0, 90}};
+  o.lights = {{0, 90}};
+  o.max_res = 32;
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  const std::string shot = dir.file("shot.png");
+  const std::string command = "'" + browser + "' --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1200,1600 "
+                              "--screenshot='" + shot + "' 'file://" + report.value().html + "' > '" + dir.file("chromium.log") + "' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << test::readAll(dir.file("chromium.log"));
+  auto in = OIIO::ImageInput::open(shot);
+  ASSERT_TRUE(in) << "no screenshot";
+  const OIIO::ImageSpec spec = in->spec();
+  EXPECT_EQ(spec.width, 1200);
+  std::vector<unsigned char> pixels(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
+  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data()));
+  // A page of text, plots and images: many pixels far from the white background.
+  size_t inked = 0;
+  for (size_t i = 0; i + 2 < pixels.size(); i += spec.nchannels) inked += pixels[i] + pixels[i + 1] + pixels[i + 2] < 600;
+  EXPECT_GT(inked, pixels.size() / spec.nchannels / 50) << "the page looks blank";
 }
 
 TEST(Sweep, BadInputNamesTheProblem) {

@@ -13,6 +13,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "lod/hash_random.h"
 #include "prefilter/brdf.h"
 #include "prefilter/frame.h"
 
@@ -29,14 +30,6 @@ constexpr int kSelectionBlock = 4;
 constexpr int kSelectionStride = 4;
 constexpr uint32_t kNone = UINT32_MAX;
 
-uint64_t splitmix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-double unitInterval(uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
 // A coarse triangle as the rasterizer sees it.
 struct Triangle {

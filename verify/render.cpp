@@ -11,20 +11,13 @@
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
+#include "lod/hash_random.h"
 #include "prefilter/brdf.h"
 
 namespace aplod {
 
 namespace {
 
-uint64_t splitmix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-double unitInterval(uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
 // How far off a surface a shadow ray starts: a little more than the float rounding of the
 // coordinates, and a millionth of the object.

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/embree_support.h"
 #include "lod/gen_surfaces.h"
 #include "lod/map_file.h"
 #include "lod/mesh_io.h"
@@ -16,11 +17,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::shared_ptr<EmbreeDevice> device() {
-  static auto d = EmbreeDevice::create(2);
-  EXPECT_TRUE(d) << (d ? "" : d.error().message);
-  return d.value();
-}
+std::shared_ptr<EmbreeDevice> device() { return test::embreeDevice(); }
 
 struct Built {
   test::TempDir dir;

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "tests/embree_support.h"
 #include "lod/map_file.h"
 #include "prefilter/texel_moments.h"
 
@@ -21,11 +22,7 @@ namespace {
 
 using std::numbers::pi;
 
-std::shared_ptr<EmbreeDevice> device() {
-  static auto d = EmbreeDevice::create(2);
-  EXPECT_TRUE(d) << (d ? "" : d.error().message);
-  return d.value();
-}
+std::shared_ptr<EmbreeDevice> device() { return test::embreeDevice(); }
 
 // The height field and its analytic normal.
 struct Waves {

@@ -7,16 +7,13 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "tests/embree_support.h"
 #include "lod/gen_surfaces.h"
 
 namespace aplod {
 namespace {
 
-std::shared_ptr<EmbreeDevice> device() {
-  static auto d = EmbreeDevice::create(2);
-  EXPECT_TRUE(d) << (d ? "" : d.error().message);
-  return d.value();
-}
+std::shared_ptr<EmbreeDevice> device() { return test::embreeDevice(); }
 
 // Moeller-Trumbore in double: the oracle for the nearest hit.
 std::optional<double> hitDistance(glm::dvec3 o, glm::dvec3 d, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {

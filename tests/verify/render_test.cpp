@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include "tests/embree_support.h"
 #include "lod/gen_surfaces.h"
 #include "lod/lod_chain.h"
 #include "prefilter/brdf.h"
@@ -14,14 +15,7 @@
 namespace aplod {
 namespace {
 
-std::shared_ptr<EmbreeDevice> device() {
-  static std::shared_ptr<EmbreeDevice> d = [] {
-    auto r = EmbreeDevice::create(2);
-    EXPECT_TRUE(r);
-    return r.value();
-  }();
-  return d;
-}
+std::shared_ptr<EmbreeDevice> device() { return test::embreeDevice(); }
 
 Mesh gen(SurfaceKind kind, int resolution) {
   GenOptions o;

@@ -10,6 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/embree_support.h"
 #include "bake/bake_asset.h"
 #include "lod/build.h"
 #include "lod/gen_surfaces.h"
@@ -21,14 +22,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::shared_ptr<EmbreeDevice> device() {
-  static std::shared_ptr<EmbreeDevice> d = [] {
-    auto r = EmbreeDevice::create(2);
-    EXPECT_TRUE(r);
-    return r.value();
-  }();
-  return d;
-}
+std::shared_ptr<EmbreeDevice> device() { return test::embreeDevice(); }
 
 // An asset of a generated surface, built with the default chain and bake.
 std::string buildAsset(const test::TempDir& dir, SurfaceKind kind, int resolution, float roughness = 0.3f) {
@@ -176,22 +170,34 @@ std::map<std::pair<double, Variant>, double> meanErrors(const SweepReport& repor
   return sum;
 }
 
+// The mean errors of a sweep of a generated surface, built with the default chain: sizes
+// 64 to 8 px, 64-pixel windows, CSV only.
+std::map<std::pair<double, Variant>, double> sweepErrors(SurfaceKind kind, int resolution, float roughness, std::vector<Angles> views,
+                                                         std::vector<Angles> lights, std::vector<Variant> variants) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, kind, resolution, roughness);
+  o.out = dir.file("sweep");
+  o.sizes = {64, 32, 16, 8};
+  if (!views.empty()) o.views = std::move(views);
+  if (!lights.empty()) o.lights = std::move(lights);
+  o.max_res = 64;
+  o.images = false;
+  o.variants = std::move(variants);
+  auto report = runSweep(device(), o);
+  EXPECT_TRUE(report) << report.error().message;
+  return report ? meanErrors(report.value()) : std::map<std::pair<double, Variant>, double>{};
+}
+
+constexpr double kComparedSizes[] = {64, 32, 16, 8};
+
 // Glossy fine bumps on a sphere: from 64 px down the normal distribution under a pixel is
 // wide and curved, which the moments' anisotropic lobe follows and Toksvig's isotropic
 // widening (V2) and the plain normal map (V1) do not.
 TEST(Sweep, BumpySphereMomentsBeatNormalMapAndToksvig) {
-  test::TempDir dir;
-  SweepOptions o;
-  o.asset = buildAsset(dir, SurfaceKind::BumpySphere, 128, 0.15f);
-  o.out = dir.file("sweep");
-  o.sizes = {64, 32, 16, 8};
-  o.max_res = 64;
-  o.images = false;
-  o.variants = {Variant::NormalMap, Variant::Toksvig, Variant::Moments};
-  auto report = runSweep(device(), o);
-  ASSERT_TRUE(report) << report.error().message;
-  const auto e = meanErrors(report.value());
-  for (double size : o.sizes) {
+  const auto e = sweepErrors(SurfaceKind::BumpySphere, 128, 0.15f, {}, {}, {Variant::NormalMap, Variant::Toksvig, Variant::Moments});
+  ASSERT_FALSE(e.empty());
+  for (double size : kComparedSizes) {
     EXPECT_LT(e.at({size, Variant::Moments}), e.at({size, Variant::NormalMap})) << size;
     EXPECT_LT(e.at({size, Variant::Moments}), e.at({size, Variant::Toksvig})) << size;
   }
@@ -203,40 +209,18 @@ TEST(Sweep, BumpySphereMomentsBeatNormalMapAndToksvig) {
 // both share (the box-filtered reference's beat against the 16 x 16 bump grid, and the
 // LODs' bumps at 1 ray per pixel) keeps the ratio near 0.7, which the closing note states.
 TEST(Sweep, TwoToneBumpsCorrelatedColourBeatsMoments) {
-  test::TempDir dir;
-  SweepOptions o;
-  o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 96, 0.8f);
-  o.out = dir.file("sweep");
-  o.sizes = {64, 32, 16, 8};
-  o.views = {{0, 90}};
-  o.lights = {{0, 90}};
-  o.max_res = 64;
-  o.images = false;
-  o.variants = {Variant::Moments, Variant::Full};
-  auto report = runSweep(device(), o);
-  ASSERT_TRUE(report) << report.error().message;
-  const auto e = meanErrors(report.value());
-  for (double size : o.sizes) EXPECT_LT(e.at({size, Variant::Full}), 0.8 * e.at({size, Variant::Moments})) << size;
+  const auto e = sweepErrors(SurfaceKind::TwoToneBumps, 96, 0.8f, {{0, 90}}, {{0, 90}}, {Variant::Moments, Variant::Full});
+  ASSERT_FALSE(e.empty());
+  for (double size : kComparedSizes) EXPECT_LT(e.at({size, Variant::Full}), 0.8 * e.at({size, Variant::Moments})) << size;
   EXPECT_LT(e.at({8.0, Variant::Full}), 0.6 * e.at({8.0, Variant::Moments}));
 }
 
 // 45-degree grooves lit at 12 degrees across the ridges: most of each lit facet lies in the
 // next ridge's shadow, which the coarsest LOD (flat) loses and the horizon map restores.
 TEST(Sweep, VGroovesHorizonBeatsMomentsAtGrazingLight) {
-  test::TempDir dir;
-  SweepOptions o;
-  o.asset = buildAsset(dir, SurfaceKind::VGrooves, 16);
-  o.out = dir.file("sweep");
-  o.sizes = {64, 32, 16, 8};
-  o.views = {{0, 90}, {90, 40}};
-  o.lights = {{0, 12}};
-  o.max_res = 64;
-  o.images = false;
-  o.variants = {Variant::Moments, Variant::MomentsHorizon};
-  auto report = runSweep(device(), o);
-  ASSERT_TRUE(report) << report.error().message;
-  const auto e = meanErrors(report.value());
-  for (double size : o.sizes) EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
+  const auto e = sweepErrors(SurfaceKind::VGrooves, 16, 0.3f, {{0, 90}, {90, 40}}, {{0, 12}}, {Variant::Moments, Variant::MomentsHorizon});
+  ASSERT_FALSE(e.empty());
+  for (double size : kComparedSizes) EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
 }
 
 // Where Chromium is installed: the report renders headless into a screenshot with more

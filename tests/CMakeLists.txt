@@ -64,8 +64,8 @@ if(APLOD_SANITIZE)
   set(viewer_test_environment "ASAN_OPTIONS=detect_leaks=0")
 endif()
 aplod_test(viewer_tests
-  SOURCES viewer/gl_context_test.cpp
-  DEPS aplod::viewer GLEW::GLEW OpenGL::OpenGL
+  SOURCES viewer/gl_context_test.cpp viewer/view_renderer_test.cpp
+  DEPS aplod::viewer aplod::verify aplod::bake GLEW::GLEW OpenGL::OpenGL
   LABEL viewer
   ENVIRONMENT ${viewer_test_environment})
 

@@ -1,4 +1,13 @@
+# The GLSL sources become string constants of a generated header (re-generated when they change).
+set(_shader_dir ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_shader_dir}/variants.glsl ${_shader_dir}/lod.vert ${_shader_dir}/lod.frag)
+file(READ ${_shader_dir}/variants.glsl APLOD_VARIANTS_GLSL)
+file(READ ${_shader_dir}/lod.vert APLOD_LOD_VERT)
+file(READ ${_shader_dir}/lod.frag APLOD_LOD_FRAG)
+configure_file(${_shader_dir}/viewer_shaders.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_shaders.h @ONLY)
+
 aplod_library(viewer
-  SOURCES gl_context.cpp
-  DEPS aplod::lod glm::glm
+  SOURCES gl_context.cpp view_renderer.cpp
+  DEPS aplod::lod aplod::verify glm::glm
   PRIVATE_DEPS GLEW::GLEW OpenGL::OpenGL OpenGL::EGL)
+target_include_directories(aplod_viewer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

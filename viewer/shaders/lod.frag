@@ -1,0 +1,101 @@
+// (prepended: #version 330 core and variants.glsl)
+// The CPU LOD renderer's pixel (verify/render.cpp, LodScene::render) without its shadow
+// ray: two-sided, black where the face turns from the light, the maps at the corner's UV
+// (row 0 of a map is its top: v is flipped), then shadeVariant.
+in vec3 v_world;
+in vec3 v_normal;
+in vec3 v_color;
+in vec2 v_uv;
+flat in vec3 v_tangent;
+flat in vec3 v_face_normal;
+uniform vec3 eye;
+uniform vec3 light;
+uniform int variant;
+uniform vec3 base_color;
+uniform float roughness;
+uniform float metallic;
+uniform bool has_colors;
+uniform bool has_base_texture;
+uniform sampler2D base_texture;
+uniform bool has_normal_moments;
+uniform bool has_color;
+uniform bool has_color_normal;
+uniform bool has_horizon;
+uniform int azimuths;
+uniform sampler2D nm0, nm1, nm2, col0, cn0, cn1, cn2, hz0, hz1, hz2, hz3, hz4;
+uniform bool tone_map;
+uniform float exposure;
+uniform bool wireframe_tint;
+out vec4 out_color;
+
+float srgb(float x) {
+  x = clamp(x, 0.0, 1.0);
+  return x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1.0 / 2.4) - 0.055;
+}
+
+void main() {
+  vec3 v = normalize(eye - v_world);
+  vec3 ng = normalize(v_face_normal);
+  vec3 g = length(v_normal) > 1e-6 ? normalize(v_normal) : ng;
+  bool back = dot(ng, v) < 0.0;
+  if (back) { ng = -ng; g = -g; }
+  vec3 radiance = vec3(0.0);
+  if (dot(ng, light) > 0.0) {
+    vec3 coarse_color = has_colors ? v_color : has_base_texture ? texture(base_texture, vec2(v_uv.x, 1.0 - v_uv.y)).rgb : base_color;
+    Material material = Material(base_color, roughness, metallic);
+    Footprint f;
+    f.coverage = 0.0;
+    f.has_normals = false; f.has_color = false; f.has_color_normal = false; f.has_horizon = false;
+    f.mean_normal = g; f.second_moment = mat3(1.0); f.color = vec3(0.0); f.color_normal = mat3(0.0); f.azimuths = 0;
+    for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] = vec2(0.0);
+    bool used_nm = variant >= 1 && has_normal_moments, used_col = variant >= 1 && has_color;
+    bool used_cn = variant == 5 && has_color_normal, used_hz = variant >= 4 && has_horizon;
+    if (!back && (used_nm || used_col || used_cn || used_hz)) {
+      vec2 t = vec2(v_uv.x, 1.0 - v_uv.y);
+      float coverage = 0.0;
+      vec4 a, b, c;
+      if (used_nm) {
+        a = texture(nm0, t); b = texture(nm1, t); c = texture(nm2, t);
+        f.mean_normal = a.yzw;
+        f.second_moment = mat3(b.x, b.w, c.x, b.w, b.y, c.y, c.x, c.y, b.z);
+        f.has_normals = true;
+      }
+      if (used_col) {
+        a = texture(col0, t);
+        f.color = a.yzw;
+        f.has_color = true;
+      }
+      if (used_cn) {
+        a = texture(cn0, t); b = texture(cn1, t); c = texture(cn2, t);
+        f.color_normal = mat3(a.yzw, b.xyz, vec3(b.w, c.x, c.y));
+        f.has_color_normal = true;
+      }
+      if (used_hz) {
+        float h[20];
+        vec4 t0 = texture(hz0, t), t1 = texture(hz1, t), t2 = texture(hz2, t), t3 = texture(hz3, t), t4 = texture(hz4, t);
+        h[0] = t0.x; h[1] = t0.y; h[2] = t0.z; h[3] = t0.w; h[4] = t1.x; h[5] = t1.y; h[6] = t1.z; h[7] = t1.w;
+        h[8] = t2.x; h[9] = t2.y; h[10] = t2.z; h[11] = t2.w; h[12] = t3.x; h[13] = t3.y; h[14] = t3.z; h[15] = t3.w;
+        h[16] = t4.x; h[17] = t4.y; h[18] = t4.z; h[19] = t4.w;
+        f.azimuths = azimuths;
+        for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] = vec2(h[1 + 2 * i], h[2 + 2 * i]);
+        f.has_horizon = true;
+      }
+      // As on the CPU, every map the LOD has is read, and the last one's coverage counts.
+      coverage = has_horizon ? texture(hz0, t).x : has_color_normal ? texture(cn0, t).x : has_color ? texture(col0, t).x
+                                                                                           : texture(nm0, t).x;
+      if (coverage >= kMinCoverage) {
+        float inv = 1.0 / coverage;
+        f.coverage = coverage;
+        f.mean_normal *= used_nm ? inv : 1.0;
+        if (used_nm) f.second_moment *= inv;
+        f.color *= inv;
+        f.color_normal *= inv;
+        for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] *= inv;
+      }
+    }
+    radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, light, v);
+  }
+  if (wireframe_tint) radiance = vec3(0.9, 0.9, 0.2) / max(exposure, 1e-6);
+  out_color = tone_map ? vec4(srgb(radiance.r * exposure), srgb(radiance.g * exposure), srgb(radiance.b * exposure), 1.0)
+                       : vec4(radiance, 1.0);
+}

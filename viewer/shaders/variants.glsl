@@ -1,0 +1,230 @@
+// The shading variants of prefilter/ in GLSL 3.30: a line-by-line port of
+// prefilter/variants.cpp (shadeVariant with the default ShadingOptions), brdf.cpp, ggx.cpp,
+// horizon.cpp and gaussian.h, in the same order. A change to one must be made to the other;
+// tests/viewer compares the two renders pixel by pixel.
+
+const float PI = 3.14159265358979;
+const float kMinCoverage = 1e-6;
+const float kMinMeanLength = 1e-6;
+const float kMinRoughness = 0.01;
+const int kMaxAzimuths = 8;
+
+// gaussian.h
+float normalPdf(float x) { return exp(-0.5 * x * x) / sqrt(2.0 * PI); }
+// Phi(x) = erfc(-x / sqrt 2) / 2; GLSL has no erfc: Abramowitz-Stegun 7.1.26 (|error| < 1.5e-7).
+float erfcApprox(float x) {
+  float z = abs(x), t = 1.0 / (1.0 + 0.3275911 * z);
+  float y = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429)))) * exp(-z * z);
+  return x >= 0.0 ? y : 2.0 - y;
+}
+float normalCdf(float x) { return 0.5 * erfcApprox(-x / sqrt(2.0)); }
+float clampedGaussianMean(float mean, float sigma) {
+  if (!(sigma > 1e-6 * (1.0 + abs(mean)))) return mean > 0.0 ? mean : 0.0;
+  float z = mean / sigma;
+  return mean * normalCdf(z) + sigma * normalPdf(z);
+}
+
+// ggx.cpp
+float ggxD(float n_dot_h, float alpha) {
+  if (n_dot_h <= 0.0) return 0.0;
+  float a2 = alpha * alpha, d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+  return a2 / (PI * d * d);
+}
+float ggxVisibility(float n_dot_l, float n_dot_v, float alpha) {
+  float a2 = alpha * alpha;
+  float ggx_v = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
+  float ggx_l = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+  float s = ggx_v + ggx_l;
+  return s > 0.0 ? 0.5 / s : 0.0;
+}
+struct AnisotropicGgx { vec3 t, b, m; mat2 a2; };
+float anisoD(AnisotropicGgx g, vec3 h) {
+  float hm = dot(h, g.m);
+  if (hm <= 0.0) return 0.0;
+  vec2 s = vec2(dot(h, g.t), dot(h, g.b)) / hm;
+  float det = determinant(g.a2);
+  if (!(det > 0.0)) return 0.0;
+  float q = 1.0 + dot(s, inverse(g.a2) * s);
+  float hm2 = hm * hm;
+  return 1.0 / (PI * sqrt(det) * hm2 * hm2 * q * q);
+}
+float anisoLambda(AnisotropicGgx g, vec3 w) {
+  float wm = dot(w, g.m);
+  vec2 ws = vec2(dot(w, g.t), dot(w, g.b));
+  float x = dot(ws, g.a2 * ws) / max(wm * wm, 1e-30);
+  return 0.5 * (-1.0 + sqrt(1.0 + x));
+}
+float anisoVisibility(AnisotropicGgx g, vec3 l, vec3 v) {
+  float ml = min(dot(g.m, l), 1.0);
+  if (!(ml > 0.0)) return 0.0;
+  float mv = clamp(dot(g.m, v), 0.0, 1.0);
+  vec2 vs = vec2(dot(v, g.t), dot(v, g.b));
+  if (dot(g.m, v) <= 0.0) {
+    float len = length(vs);
+    vs = len > 0.0 ? vs / len : vec2(1.0, 0.0);
+  }
+  float qv = dot(vs, g.a2 * vs);
+  float denominator = 4.0 * ml * (mv * (1.0 + anisoLambda(g, l)) + 0.5 * (sqrt(mv * mv + qv) - mv));
+  return denominator > 0.0 ? 1.0 / denominator : 0.0;
+}
+vec3 schlickFresnel(vec3 f0, float v_dot_h) {
+  float x = 1.0 - clamp(v_dot_h, 0.0, 1.0), x2 = x * x;
+  return f0 + (vec3(1.0) - f0) * (x2 * x2 * x);
+}
+
+// brdf.cpp
+struct Material { vec3 base_color; float roughness; float metallic; };
+vec3 halfVector(vec3 l, vec3 v) {
+  vec3 s = l + v;
+  float len = length(s);
+  return len > 1e-6 ? s / len : vec3(0.0);
+}
+float materialAlpha(Material m) { float r = clamp(m.roughness, kMinRoughness, 1.0); return r * r; }
+void brdfWeights(vec3 l, vec3 v, vec3 albedo, Material m, out vec3 diffuse, out vec3 specular) {
+  float v_dot_h = max(dot(v, halfVector(l, v)), 0.0);
+  float metal = clamp(m.metallic, 0.0, 1.0);
+  vec3 f_dielectric = schlickFresnel(vec3(0.04), v_dot_h), f_metal = schlickFresnel(albedo, v_dot_h);
+  diffuse = (1.0 - metal) * (vec3(1.0) - f_dielectric) * albedo / PI;
+  specular = (1.0 - metal) * f_dielectric + metal * f_metal;
+}
+vec3 shadeBaseMaterial(vec3 n, vec3 l, vec3 v, vec3 albedo, Material m, float alpha) {
+  float n_dot_l = dot(n, l);
+  if (!(n_dot_l > 0.0)) return vec3(0.0);
+  float n_dot_v = clamp(dot(n, v), 0.0, 1.0);
+  vec3 h = halfVector(l, v), diffuse, specular;
+  brdfWeights(l, v, albedo, m, diffuse, specular);
+  float s = ggxD(dot(n, h), alpha) * ggxVisibility(min(n_dot_l, 1.0), n_dot_v, alpha);
+  return (diffuse + specular * s) * min(n_dot_l, 1.0);
+}
+
+// horizon.cpp: moments[i] = (E[theta_i], E[theta_i^2]) for `count` azimuths.
+vec2 horizonGaussian(vec2 moments[kMaxAzimuths], int count, float phi) {
+  if (count == 0) return vec2(-PI / 2.0, 0.0);
+  float u = phi / (2.0 * PI) * float(count), floor_u = floor(u), f = u - floor_u;
+  int i0 = ((int(floor_u) % count) + count) % count, i1 = (i0 + 1) % count;
+  vec2 m = (1.0 - f) * moments[i0] + f * moments[i1];
+  return vec2(m.x, sqrt(max(m.y - m.x * m.x, 0.0)));
+}
+float visibleFraction(vec2 moments[kMaxAzimuths], int count, vec3 t, vec3 b, vec3 n, vec3 w) {
+  if (count == 0) return 1.0;
+  vec3 local = vec3(dot(w, t), dot(w, b), dot(w, n));
+  float elevation = asin(clamp(local.z, -1.0, 1.0));
+  float azimuth = atan(local.y, local.x);
+  if (azimuth < 0.0) azimuth += 2.0 * PI;
+  vec2 g = horizonGaussian(moments, count, azimuth);
+  float d = elevation - g.x;
+  if (!(g.y > 1e-6)) return d > 0.0 ? 1.0 : d < 0.0 ? 0.0 : 0.5;
+  return normalCdf(d / g.y);
+}
+float bidirectionalVisibility(float v_l, float v_v, float l_dot_v) {
+  v_l = clamp(v_l, 0.0, 1.0);
+  v_v = clamp(v_v, 1e-9, 1.0);
+  float a = clamp(0.5 * (1.0 + l_dot_v), 0.0, 1.0);
+  float both = a * min(v_l, v_v) + (1.0 - a) * max(v_l + v_v - 1.0, 0.0);
+  return clamp(both / v_v, 0.0, 1.0);
+}
+
+// A filtered, normalized footprint (prefilter's Footprint).
+struct Footprint {
+  float coverage;
+  bool has_normals, has_color, has_color_normal, has_horizon;
+  vec3 mean_normal;
+  mat3 second_moment;
+  vec3 color;
+  mat3 color_normal;  // column c: E[k_c n]
+  vec2 horizon[kMaxAzimuths];
+  int azimuths;
+};
+
+float toksvigAlpha(float alpha, float r) {
+  r = clamp(r, 1e-12, 1.0);
+  float sigma2 = (1.0 - r) / r, s = 2.0 / (alpha * alpha) - 2.0, s_wide = s / (1.0 + s * sigma2);
+  return min(sqrt(2.0 / (s_wide + 2.0)), 1.0);
+}
+mat2 clampToPsd(mat2 s) {
+  float a = s[0][0], b = s[1][0], d = s[1][1];
+  float mean = 0.5 * (a + d), radius = sqrt(0.25 * (a - d) * (a - d) + b * b);
+  float l1 = mean + radius, l2 = mean - radius;
+  if (l2 >= 0.0) return s;
+  if (l1 <= 0.0) return mat2(0.0);
+  vec2 e = abs(b) > 1e-30 ? vec2(b, l1 - a) : (a >= d ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+  e = normalize(e);
+  return l1 * outerProduct(e, e);
+}
+// frame.h: frameAbout(n, hint) (Duff et al. where the hint is parallel to n).
+void frameAbout(vec3 n, vec3 hint, out vec3 t, out vec3 b) {
+  t = hint - dot(hint, n) * n;
+  float len = length(t);
+  if (len > 1e-6) {
+    t /= len;
+  } else {
+    float sign_z = n.z >= 0.0 ? 1.0 : -1.0, a = -1.0 / (sign_z + n.z), c = n.x * n.y * a;
+    t = vec3(1.0 + sign_z * n.x * n.x * a, sign_z * c, -sign_z * n.x);
+  }
+  b = cross(n, t);
+}
+
+// shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
+vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l, vec3 v) {
+  vec3 ft, fb;
+  frameAbout(g, tangent_hint, ft, fb);
+  float alpha = materialAlpha(material);
+  if (variant == 0 || f.coverage < kMinCoverage) return max(shadeBaseMaterial(g, l, v, coarse_color, material, alpha), vec3(0.0));
+  vec3 albedo = f.has_color ? f.color : coarse_color;
+  vec3 mu = f.has_normals ? f.mean_normal : g;
+  float r = length(mu);
+  vec3 m = r > kMinMeanLength ? mu / r : g;
+  if (variant == 1) return max(shadeBaseMaterial(m, l, v, albedo, material, alpha), vec3(0.0));
+  if (variant == 2) return max(shadeBaseMaterial(m, l, v, albedo, material, toksvigAlpha(alpha, f.has_normals ? r : 1.0)), vec3(0.0));
+
+  mat3 sigma = f.has_normals ? f.second_moment - outerProduct(mu, mu) : mat3(0.0);
+  vec3 lt, lb;
+  frameAbout(m, ft, lt, lb);
+  // glm::dmat2(c00, c01, c10, c11) is column-major, like GLSL's mat2.
+  mat2 s = mat2(dot(lt, sigma * lt), dot(lb, sigma * lt), dot(lt, sigma * lb), dot(lb, sigma * lb));
+  s = clampToPsd(s);
+  s /= max(r * r, 1e-12);  // ShadingOptions::Slopes::ProjectedOverR2
+  AnisotropicGgx wide = AnisotropicGgx(lt, lb, m, alpha * alpha * mat2(1.0) + 2.0 * s);
+  bool horizon = variant >= 4 && f.has_horizon && f.azimuths > 0;
+  float visibility = horizon ? bidirectionalVisibility(visibleFraction(f.horizon, f.azimuths, ft, fb, g, l),
+                                                       visibleFraction(f.horizon, f.azimuths, ft, fb, g, v), dot(l, v))
+                             : 1.0;
+  vec3 h = halfVector(l, v);
+  float m_dot_l = max(dot(m, l), 0.0);
+  float lobe_value = anisoD(wide, h) * anisoVisibility(wide, l, v) * m_dot_l * visibility;  // HorizonLobe::WidenedG2
+  vec3 w_diffuse, w_specular, a_diffuse, a_specular;
+  brdfWeights(l, v, vec3(1.0), material, w_diffuse, w_specular);
+  brdfWeights(l, v, albedo, material, a_diffuse, a_specular);
+  vec3 radiance = a_specular * lobe_value;
+
+  float sigma_l = sqrt(max(dot(l, sigma * l), 0.0));
+  float view_shift = 0.0;  // ShadingOptions::Diffuse::ViewWeighted
+  float mu_g = dot(mu, g);
+  if (mu_g >= 0.1) {
+    vec3 v_t = v - dot(v, g) * g;
+    float mean_y = dot(v, g) + dot(mu, v_t) / mu_g;
+    float sigma_y = sqrt(max(dot(v_t, sigma * v_t), 0.0)) / mu_g;
+    float seen = clampedGaussianMean(mean_y, sigma_y);
+    if (seen > 1e-9 && sigma_y > 1e-12) view_shift = dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+  }
+  if (variant == 5 && f.has_color_normal && f.has_color) {
+    for (int c = 0; c < 3; ++c) {
+      float weight = f.color[c];
+      float mean_c = weight > 1e-9 ? dot(f.color_normal[c], l) / weight : dot(mu, l);
+      float x = mean_c + view_shift, clamped = clampedGaussianMean(x, sigma_l), d = clamped;
+      if (horizon) {
+        float facing = sigma_l > 1e-6 * (1.0 + abs(x)) ? normalCdf(x / sigma_l) : (x > 0.0 ? 1.0 : 0.0);
+        d = facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
+      }
+      radiance[c] += w_diffuse[c] * weight * d;
+    }
+  } else {
+    float x = dot(mu, l) + view_shift, clamped = clampedGaussianMean(x, sigma_l), d = clamped;
+    if (horizon) {
+      float facing = sigma_l > 1e-6 * (1.0 + abs(x)) ? normalCdf(x / sigma_l) : (x > 0.0 ? 1.0 : 0.0);
+      d = facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
+    }
+    radiance += w_diffuse * albedo * d;
+  }
+  return max(radiance, vec3(0.0));
+}

@@ -1,0 +1,236 @@
+#include "viewer/view_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <GL/glew.h>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "lod/map_file.h"
+#include "viewer/gl_context.h"
+#include "viewer_shaders.h"
+
+namespace aplod {
+
+namespace {
+
+constexpr int kFloatsPerCorner = 17;  // position, normal, colour, uv, tangent, face normal
+
+// Uploads `levels` (channels c0 .. c0 + 3 of each texel) as one RGBA32F texture with every
+// MIP level, trilinear, anisotropic up to `anisotropy`, black outside.
+unsigned uploadTexture(const std::vector<MapLevel>& levels, int c0, float anisotropy) {
+  unsigned texture = 0;
+  glGenTextures(1, &texture);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  std::vector<float> rgba;
+  for (size_t l = 0; l < levels.size(); ++l) {
+    const MapLevel& m = levels[l];
+    rgba.assign(static_cast<size_t>(m.width) * m.height * 4, 0.0f);
+    for (int y = 0; y < m.height; ++y)
+      for (int x = 0; x < m.width; ++x) {
+        const float* t = m.texel(x, y);
+        for (int c = 0; c < 4 && c0 + c < m.channels; ++c) rgba[(static_cast<size_t>(y) * m.width + x) * 4 + c] = t[c0 + c];
+      }
+    glTexImage2D(GL_TEXTURE_2D, static_cast<int>(l), GL_RGBA32F, m.width, m.height, 0, GL_RGBA, GL_FLOAT, rgba.data());
+  }
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, static_cast<int>(levels.size()) - 1);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+  const float black[4] = {0, 0, 0, 0};
+  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, black);
+  if (anisotropy > 1 && GLEW_EXT_texture_filter_anisotropic) glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, anisotropy);
+  return texture;
+}
+
+std::string shaderSource(const char* body) { return std::string("#version 330 core\n") + kVariantsGlsl + "\n" + body; }
+
+}  // namespace
+
+Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, float max_anisotropy) {
+  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size()) return Error{asset.folder + ": no LOD " + std::to_string(index)};
+  const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
+  const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(index)];
+  std::unique_ptr<GpuLod> lod(new GpuLod());
+  lod->index_ = index;
+  lod->triangles_ = mesh.triangleCount();
+  if (asset.manifest.bake) lod->azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
+  if (lod->azimuths_ > 8) return Error{asset.folder + ": the viewer shades at most 8 horizon azimuths"};
+
+  std::vector<float> corners(mesh.triangleCount() * 3 * kFloatsPerCorner, 0.0f);
+  for (size_t f = 0; f < mesh.triangleCount(); ++f) {
+    const glm::uvec3 tri = mesh.triangles[f];
+    const glm::dvec3 p0(mesh.positions[tri.x]), dp1 = glm::dvec3(mesh.positions[tri.y]) - p0, dp2 = glm::dvec3(mesh.positions[tri.z]) - p0;
+    const glm::dvec3 face = glm::cross(dp1, dp2);
+    glm::dvec3 tangent(0.0);  // dP/du, as LodScene computes it
+    if (mesh.hasUvs()) {
+      const glm::dvec2 uv0(mesh.corner_uvs[3 * f]), duv1 = glm::dvec2(mesh.corner_uvs[3 * f + 1]) - uv0,
+          duv2 = glm::dvec2(mesh.corner_uvs[3 * f + 2]) - uv0;
+      const double det = duv1.x * duv2.y - duv1.y * duv2.x;
+      if (std::abs(det) > 0) {
+        const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
+        const double len = glm::length(dpdu);
+        if (len > 0 && std::isfinite(len)) tangent = dpdu / len;
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = tri[k];
+      float* c = &corners[(3 * f + k) * kFloatsPerCorner];
+      const glm::vec3 n = mesh.hasNormals() ? mesh.normals[v] : glm::vec3(0.0f);
+      const glm::vec3 col = mesh.hasColors() ? mesh.colors[v] : mesh.material.base_color;
+      const glm::vec2 uv = mesh.hasUvs() ? mesh.corner_uvs[3 * f + k] : glm::vec2(0.0f);
+      const float values[kFloatsPerCorner] = {mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z, n.x, n.y, n.z, col.r, col.g, col.b,
+                                              uv.x, uv.y, float(tangent.x), float(tangent.y), float(tangent.z),
+                                              float(face.x), float(face.y), float(face.z)};
+      std::copy(values, values + kFloatsPerCorner, c);
+    }
+  }
+  glGenVertexArrays(1, &lod->vao_);
+  glBindVertexArray(lod->vao_);
+  glGenBuffers(1, &lod->vbo_);
+  glBindBuffer(GL_ARRAY_BUFFER, lod->vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * sizeof(float)), corners.data(), GL_STATIC_DRAW);
+  const int offsets[6] = {0, 3, 6, 9, 11, 14}, sizes[6] = {3, 3, 3, 2, 3, 3};
+  for (int a = 0; a < 6; ++a) {
+    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kFloatsPerCorner * sizeof(float),
+                          reinterpret_cast<const void*>(static_cast<uintptr_t>(offsets[a] * sizeof(float))));
+    glEnableVertexAttribArray(a);
+  }
+  glBindVertexArray(0);
+
+  for (const MapEntry& e : entry.maps) {
+    const std::optional<MapKind> kind = parseMapName(e.name);
+    if (!kind) continue;
+    const std::string path = (std::filesystem::path(asset.folder) / e.file).string();
+    auto file = readMapFile(path, e.channels);
+    if (!file) return file.error();
+    const int channels = static_cast<int>(e.channels.size());
+    if (channels != channelCount(*kind, lod->azimuths_)) return Error{path + ": " + std::to_string(channels) + " channels, expected " +
+                                                                      std::to_string(channelCount(*kind, lod->azimuths_))};
+    for (int c0 = 0; c0 < channels; c0 += 4) lod->textures_[static_cast<size_t>(*kind)].push_back(uploadTexture(file.value().levels, c0, max_anisotropy));
+    lod->maps_.set(*kind, true);
+  }
+  if (mesh.texture && mesh.hasUvs() && !mesh.hasColors()) {
+    MapLevel level;
+    level.width = mesh.texture->width, level.height = mesh.texture->height, level.channels = 3;
+    for (const glm::vec3& t : mesh.texture->texels) level.texels.insert(level.texels.end(), {t.r, t.g, t.b});
+    // Texture rows are top first like map rows, so both sample at (u, 1 - v).
+    lod->base_texture_ = uploadTexture(mipChain(std::move(level)), 0, max_anisotropy);
+  }
+  if (glGetError() != GL_NO_ERROR) return Error{asset.folder + ": LOD " + std::to_string(index) + ": OpenGL refused the upload"};
+  return lod;
+}
+
+GpuLod::~GpuLod() {
+  for (const std::vector<unsigned>& t : textures_)
+    if (!t.empty()) glDeleteTextures(static_cast<int>(t.size()), t.data());
+  if (base_texture_) glDeleteTextures(1, &base_texture_);
+  if (vbo_) glDeleteBuffers(1, &vbo_);
+  if (vao_) glDeleteVertexArrays(1, &vao_);
+}
+
+Result<std::unique_ptr<ViewRenderer>> ViewRenderer::create() {
+  std::unique_ptr<ViewRenderer> r(new ViewRenderer());
+  auto program = linkProgram(kLodVert, shaderSource(kLodFrag));
+  if (!program) return program.error();
+  r->program_ = program.value();
+  return r;
+}
+
+ViewRenderer::~ViewRenderer() {
+  if (program_) glDeleteProgram(program_);
+}
+
+void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
+  const Camera& c = frame.camera;
+  // Clip coordinates from the camera's own pixel mapping (Camera::rawDirection): a point at
+  // (x_c, y_c, z_c) in the (right, up, forward) frame lands on window pixel
+  // (x_c / z_c / pixel + frame / 2 - x0, frame / 2 - y_c / z_c / pixel - y0) (y down).
+  const double a = 1 / c.pixel, cx = 0.5 * c.frame - c.x0, cy = 0.5 * c.frame - c.y0, w = c.width, h = c.height;
+  const double near = std::max(1e-4 * c.distance, 1e-6), far = 4 * c.distance + 1;
+  glm::dmat4 view(1.0);  // rows: right, up, forward; then the eye
+  for (int i = 0; i < 3; ++i) {
+    view[i][0] = c.right[i];
+    view[i][1] = c.up[i];
+    view[i][2] = c.forward[i];
+  }
+  view[3] = glm::dvec4(-glm::dot(c.right, c.eye), -glm::dot(c.up, c.eye), -glm::dot(c.forward, c.eye), 1.0);
+  glm::dmat4 projection(0.0);  // column-major: projection[column][row]
+  projection[0][0] = 2 * a / w;
+  projection[2][0] = 2 * cx / w - 1;
+  projection[1][1] = 2 * a / h;
+  projection[2][1] = 1 - 2 * cy / h;
+  projection[2][2] = (far + near) / (far - near);
+  projection[3][2] = -2 * far * near / (far - near);
+  projection[2][3] = 1;
+  const glm::mat4 vp(projection * view);
+
+  glUseProgram(program_);
+  auto loc = [&](const char* name) { return glGetUniformLocation(program_, name); };
+  glUniformMatrix4fv(loc("view_projection"), 1, GL_FALSE, glm::value_ptr(vp));
+  glUniform3f(loc("eye"), float(c.eye.x), float(c.eye.y), float(c.eye.z));
+  glUniform3f(loc("light"), float(frame.light.x), float(frame.light.y), float(frame.light.z));
+  glUniform1i(loc("variant"), static_cast<int>(frame.variant));
+  glUniform3f(loc("base_color"), frame.material.base_color.r, frame.material.base_color.g, frame.material.base_color.b);
+  glUniform1f(loc("roughness"), std::clamp(frame.material.roughness * frame.roughness_scale, Material::kMinRoughness, 1.0f));
+  glUniform1f(loc("metallic"), frame.material.metallic);
+  glUniform1i(loc("tone_map"), frame.tone_map ? 1 : 0);
+  glUniform1f(loc("exposure"), frame.exposure);
+  glUniform1i(loc("azimuths"), lod.azimuths_);
+  glUniform1i(loc("wireframe_tint"), 0);
+  const char* names[4][5] = {{"nm0", "nm1", "nm2", nullptr, nullptr},
+                             {"col0", nullptr, nullptr, nullptr, nullptr},
+                             {"cn0", "cn1", "cn2", nullptr, nullptr},
+                             {"hz0", "hz1", "hz2", "hz3", "hz4"}};
+  const char* flags[4] = {"has_normal_moments", "has_color", "has_color_normal", "has_horizon"};
+  int unit = 0;
+  for (int k = 0; k < 4; ++k) {
+    const std::vector<unsigned>& t = lod.textures_[static_cast<size_t>(k)];
+    glUniform1i(loc(flags[k]), t.empty() ? 0 : 1);
+    for (int i = 0; i < 5 && names[k][i]; ++i) {
+      glActiveTexture(GL_TEXTURE0 + unit);
+      glBindTexture(GL_TEXTURE_2D, i < static_cast<int>(t.size()) ? t[static_cast<size_t>(i)] : 0);
+      glUniform1i(loc(names[k][i]), unit++);
+    }
+  }
+  glActiveTexture(GL_TEXTURE0 + unit);
+  glBindTexture(GL_TEXTURE_2D, lod.base_texture_);
+  glUniform1i(loc("base_texture"), unit);
+  glUniform1i(loc("has_base_texture"), lod.base_texture_ ? 1 : 0);
+  // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute
+  // holds the base colour otherwise, so the shader may always read it.
+  glUniform1i(loc("has_colors"), lod.base_texture_ ? 0 : 1);
+
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glBindVertexArray(lod.vao_);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<int>(3 * lod.triangles_));
+  if (frame.wireframe) {
+    glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+    glEnable(GL_POLYGON_OFFSET_LINE);
+    glPolygonOffset(-1, -1);
+    glUniform1i(loc("wireframe_tint"), 1);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<int>(3 * lod.triangles_));
+    glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+    glDisable(GL_POLYGON_OFFSET_LINE);
+  }
+  glBindVertexArray(0);
+}
+
+Camera viewerCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg, double size_px, int width,
+                    int height) {
+  Camera c = makeCamera(sphere, mesh, azimuth_deg, elevation_deg, size_px, std::max(width, height), height);
+  c.x0 = (height - width) / 2;
+  c.y0 = 0;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
+}  // namespace aplod

@@ -91,6 +91,18 @@ glm::vec3 ParsedArgs::vec3(std::string_view name) const {
   return v;
 }
 
+std::optional<glm::dvec2> parseAzimuthElevation(const std::string& text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return std::nullopt;
+  const std::string az = text.substr(0, colon), el = text.substr(colon + 1);
+  char* end = nullptr;
+  const double a = std::strtod(az.c_str(), &end);
+  if (az.empty() || *end != '\0' || !std::isfinite(a)) return std::nullopt;
+  const double e = std::strtod(el.c_str(), &end);
+  if (el.empty() || *end != '\0' || !std::isfinite(e) || e < -90 || e > 90) return std::nullopt;
+  return glm::dvec2(a, e);
+}
+
 std::vector<std::string> ParsedArgs::all(std::string_view name) const {
   const auto it = all_.find(name);
   return it == all_.end() ? std::vector<std::string>{} : it->second;

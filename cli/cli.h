@@ -4,10 +4,12 @@
 
 #include <chrono>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "lod/progress.h"
@@ -109,6 +111,8 @@ class ProgressLine {
 
 // "--name".
 std::string flagName(std::string_view name);
+// "AZ:EL" in degrees (finite; elevation in [-90, 90]) as (azimuth, elevation).
+std::optional<glm::dvec2> parseAzimuthElevation(const std::string& text);
 
 // Formatting for output lines.
 std::string withCommas(unsigned long long n);
@@ -126,5 +130,6 @@ int runDemo(const ParsedArgs& args);
 int runBuild(const ParsedArgs& args);
 int runBench(const ParsedArgs& args);
 int runSweep(const ParsedArgs& args);
+int runView(const ParsedArgs& args);
 
 }  // namespace aplod::cli

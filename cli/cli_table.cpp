@@ -170,8 +170,24 @@ const std::vector<CommandSpec>& commands() {
         flagOption(0, "no-images", "write sweep.csv only")},
        runSweep, ""},
       {"view", "ASSET.aplod", "interactive preview with LOD switching and variant toggles",
-       "An OpenGL window showing the asset, its LOD switching with distance and each shading variant.",
-       {}, {}, nullptr, "the OpenGL viewer"},
+       "An OpenGL 3.3 window (GLFW) showing the asset with the LOD its manifest selects for the projected size "
+       "(with 10% hysteresis), shaded by the GLSL port of the variants with the maps as trilinear, anisotropic "
+       "float textures. Drag to orbit, wheel to zoom, F1-F4 for 1024/256/64/16 px, 0-5 for the variant, W for "
+       "wireframe; an overlay shows the LOD, its triangles, the size and the frame time, with controls for the "
+       "variant, light, roughness scale and exposure. With --screenshot it renders one frame headless (EGL, no "
+       "display needed) into a PNG and exits. The GPU draws no cast shadows (the sweep's LOD renderer traces them).",
+       {"ASSET.aplod"},
+       {option("variant", K::Text, "V", "V5", "shading variant: V0..V5 or its name"),
+        option("size", K::Real, "D", "256", "projected diameter of the bounding sphere in pixels", 1, 1e6),
+        option("view", K::Text, "AZ:EL", "30:30", "view direction in degrees"),
+        option("light", K::Text, "AZ:EL", "60:45", "light direction in degrees"),
+        option("screenshot", K::Text, "FILE.png", "", "render one frame headless into FILE.png and exit (with --frames: the window's last frame, overlay included)"),
+        option("width", K::Int, "W", "1024", "window or screenshot width", 16, 8192),
+        option("height", K::Int, "H", "768", "window or screenshot height", 16, 8192),
+        option("roughness-scale", K::Real, "S", "1", "multiplies the material's roughness", 0.01, 100),
+        flagOption(0, "wireframe", "draw the triangles' edges"),
+        option("frames", K::Int, "N", "0", "close the window after N frames (0: when closed)", 0, 1e9)},
+       runView, ""},
       {"bench", "[NAME]", "run time against error, as ratios against peers measured in the same run",
        "Runs the benchmarks (NAME: simplify, bake or render; none: all three), prints their "
        "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio) and, with render, "

@@ -8,20 +8,6 @@ namespace aplod::cli {
 
 namespace {
 
-// "AZ:EL" in degrees; elevation in [-90, 90].
-std::optional<Angles> parseAngles(const std::string& text) {
-  const size_t colon = text.find(':');
-  if (colon == std::string::npos) return std::nullopt;
-  char* end = nullptr;
-  const std::string az = text.substr(0, colon), el = text.substr(colon + 1);
-  Angles a;
-  a.azimuth = std::strtod(az.c_str(), &end);
-  if (az.empty() || *end != '\0' || !std::isfinite(a.azimuth)) return std::nullopt;
-  a.elevation = std::strtod(el.c_str(), &end);
-  if (el.empty() || *end != '\0' || !std::isfinite(a.elevation) || a.elevation < -90 || a.elevation > 90) return std::nullopt;
-  return a;
-}
-
 std::vector<std::string> splitCommas(const std::string& text) {
   std::vector<std::string> out;
   for (size_t begin = 0; begin <= text.size();) {
@@ -56,9 +42,9 @@ int runSweep(const ParsedArgs& args) {
     std::vector<Angles>& list = std::string(name) == "view" ? o.views : o.lights;
     list.clear();
     for (const std::string& text : args.all(name)) {
-      const auto a = parseAngles(text);
+      const auto a = parseAzimuthElevation(text);
       if (!a) return usageError(command, flagName(name) + ": '" + text + "' is not AZ:EL in degrees (elevation -90 to 90)");
-      list.push_back(*a);
+      list.push_back({a->x, a->y});
     }
   }
   const std::string variants = args.text("variants");

@@ -127,14 +127,41 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("g.ply")));
 }
 
-TEST(Cli, CommandsOfLaterVersionsSaySo) {
+TEST(Cli, ViewRendersEveryVariantHeadlessAndNamesBadInput) {
   test::TempDir dir;
-  for (const char* command : {"view a.aplod"}) {
-    const CliRun r = aplod(command, dir);
-    EXPECT_EQ(r.code, 1) << command;
-    EXPECT_THAT(r.err, HasSubstr("not available yet")) << command;
-    EXPECT_EQ(lines(r.err), 1u) << command;
+  ASSERT_EQ(aplod("gen two-tone-bumps -o t.ply --resolution 32", dir).code, 0);
+  ASSERT_EQ(aplod("build t.ply -o t.aplod --threads 2", dir).code, 0);
+  for (const char* variant : {"V0", "V1", "V2", "V3", "V4", "V5", "moments"}) {
+    const std::string png = std::string("v_") + variant + ".png";
+    const CliRun r = aplod(std::string("view t.aplod --variant ") + variant + " --size 40 --width 64 --height 48 --screenshot " + png, dir);
+    EXPECT_EQ(r.code, 0) << variant << ": " << r.err;
+    EXPECT_THAT(r.out, HasSubstr(" px, ")) << variant;
+    EXPECT_GT(std::filesystem::file_size(dir.file(png)), 100u) << variant;
   }
+  const CliRun missing = aplod("view nothing.aplod --screenshot x.png", dir);
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("nothing.aplod"));
+  std::filesystem::create_directories(dir.path() / "bad.aplod");
+  dir.write("bad.aplod/manifest.json", "{\"format\": \"aplod\", \"version\": ");
+  const CliRun corrupt = aplod("view bad.aplod --screenshot x.png", dir);
+  EXPECT_EQ(corrupt.code, 1);
+  EXPECT_THAT(corrupt.err, HasSubstr("manifest.json"));
+  EXPECT_EQ(lines(corrupt.err), 1u);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
+  EXPECT_EQ(aplod("view t.aplod --variant V9 --screenshot x.png", dir).code, 2);
+  EXPECT_EQ(aplod("view t.aplod --view 1:2:3 --screenshot x.png", dir).code, 2);
+}
+
+// The window itself (GLFW, ImGui), where xvfb-run is installed: a few frames and the last
+// one captured.
+TEST(Cli, ViewOpensAWindowUnderXvfb) {
+  if (!std::filesystem::exists("/usr/bin/xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed";
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o b.ply --resolution 32", dir).code, 0);
+  ASSERT_EQ(aplod("build b.ply -o b.aplod --threads 2", dir).code, 0);
+  const std::string command = "cd '" + dir.path().string() + "' && xvfb-run -a '" APLOD_BINARY "' view b.aplod --frames 3 --width 320 --height 240 --screenshot w.png > out.txt 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << test::readAll(dir.file("out.txt"));
+  EXPECT_GT(std::filesystem::file_size(dir.file("w.png")), 1000u);
 }
 
 TEST(Cli, SweepWritesTheCsvAndReportAndNamesBadInput) {

@@ -185,6 +185,7 @@ const std::vector<CommandSpec>& commands() {
         option("width", K::Int, "W", "1024", "window or screenshot width", 16, 8192),
         option("height", K::Int, "H", "768", "window or screenshot height", 16, 8192),
         option("roughness-scale", K::Real, "S", "1", "multiplies the material's roughness", 0.01, 100),
+        option("exposure", K::Real, "E", "0", "display exposure (0: the screenshot maps its 99th percentile to 0.85; the window starts at 3)", 0, 1e6),
         flagOption(0, "wireframe", "draw the triangles' edges"),
         option("frames", K::Int, "N", "0", "close the window after N frames (0: when closed)", 0, 1e9)},
        runView, ""},

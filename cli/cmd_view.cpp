@@ -82,7 +82,7 @@ int screenshot(const Asset& asset, const ViewState& s, int width, int height, co
   frame.wireframe = s.wireframe;
   renderer.value()->draw(*lod.value(), frame);
   const std::vector<glm::vec4> pixels = gl.value()->readPixels();
-  const float exposure = autoExposure(pixels);
+  const float exposure = s.exposure > 0 ? s.exposure : autoExposure(pixels);
   std::vector<float> rgb(static_cast<size_t>(width) * height * 3);
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
@@ -106,6 +106,7 @@ struct Mouse {
 };
 
 int interactive(const Asset& asset, ViewState s, int width, int height, long long frames, const std::string& capture) {
+  if (!(s.exposure > 0)) s.exposure = 3;
   if (!glfwInit()) {
     std::cerr << "aplod view: cannot open a window (no display? use --screenshot FILE.png, which needs none)\n";
     return kExitFailure;
@@ -273,6 +274,7 @@ int runView(const ParsedArgs& args) {
   }
   s.roughness_scale = static_cast<float>(args.real("roughness-scale"));
   s.wireframe = args.given("wireframe");
+  s.exposure = static_cast<float>(args.real("exposure"));  // 0: the screenshot picks one
   const int width = static_cast<int>(args.integer("width")), height = static_cast<int>(args.integer("height"));
   auto asset = readAsset(args.positional[0]);
   if (!asset) {

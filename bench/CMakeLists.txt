@@ -12,6 +12,10 @@ if(APLOD_BUILD_BENCH)
   # GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
   target_compile_options(mesh_io_bench PRIVATE -Wno-maybe-uninitialized)
 
+  add_executable(sampler_bench sampler_bench.cpp)
+  target_link_libraries(sampler_bench PRIVATE aplod::verify aplod::bake aplod::lod OpenImageIO::OpenImageIO benchmark::benchmark)
+  aplod_apply_options(sampler_bench)
+
   add_executable(shading_bench shading_bench.cpp)
   target_link_libraries(shading_bench PRIVATE aplod::prefilter benchmark::benchmark)
   aplod_apply_options(shading_bench)

@@ -68,6 +68,15 @@ class LodScene {
   size_t mapBytes() const { return map_bytes_; }  // level-0 bytes of the maps, as stored
   int index() const { return index_; }
 
+  // The maps filtered over a pixel's footprint at uv (derivatives in UV per pixel), as the
+  // renderer does it.
+  TexelMoments sample(glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, MapFilter filter = MapFilter::Box) const {
+    TexelMoments m(azimuths_);
+    std::vector<float> scratch;
+    this->filter(filter, uv, duv_dx, duv_dy, m, scratch);
+    return m;
+  }
+
   // Renders with `variant` (which shades with the maps this LOD has of those it uses).
   Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
                MapFilter filter = MapFilter::Box) const;

@@ -275,7 +275,11 @@ class Baker {
             continue;
           }
           ++counters.covered;
-          const glm::dvec3 n = fine_.shadingNormal(hit->face, hit->uv);
+          // The fine surface as seen from the coarse surface's side: a mesh wound (and
+          // normalled) inside out, or a fold hit from behind, keeps its normals facing g,
+          // as the reference renderer turns them to face the viewer.
+          glm::dvec3 n = fine_.shadingNormal(hit->face, hit->uv);
+          if (glm::dot(fine_.faceNormal(hit->face), g) < 0) n = -n;
           const glm::dvec3 k_fine = color ? fine_.albedo(hit->face, hit->uv) : glm::dvec3(0.0);
           const double* horizon_angles = nullptr;
           if (horizon && traced < o_.horizon_samples) {

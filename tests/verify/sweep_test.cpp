@@ -223,6 +223,41 @@ TEST(Sweep, VGroovesHorizonBeatsMomentsAtGrazingLight) {
   for (double size : kComparedSizes) EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
 }
 
+// A mesh wound and normalled inside out (as some scans are): the reference turns its
+// normals to the viewer, and so must the bake, toward the coarse surface; else the maps'
+// mean normals point into the object and every map-based variant renders it black.
+TEST(Sweep, InsideOutMeshShadesWithItsMaps) {
+  test::TempDir dir;
+  GenOptions g;
+  g.resolution = 48;
+  Mesh mesh = generateSurface(SurfaceKind::BumpySphere, g);
+  for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+  for (glm::vec3& n : mesh.normals) n = -n;
+  ASSERT_TRUE(writePly(mesh, dir.file("inside-out.ply")));
+  BuildOptions o;
+  o.mesh = dir.file("inside-out.ply");
+  o.output = dir.file("inside-out.aplod");
+  o.lod.hausdorff_samples = 20000;
+  o.bake = makeBakeStage(device(), {});
+  ASSERT_TRUE(aplod::buildAsset(o));
+  SweepOptions so;
+  so.asset = o.output;
+  so.out = dir.file("sweep");
+  so.sizes = {48, 16};
+  so.views = {{30, 40}};
+  so.lights = {{60, 50}};
+  so.max_res = 48;
+  so.images = false;
+  so.variants = {Variant::Coarse, Variant::Moments};
+  auto report = runSweep(device(), so);
+  ASSERT_TRUE(report) << report.error().message;
+  const auto e = meanErrors(report.value());
+  for (double size : so.sizes) {
+    EXPECT_LT(e.at({size, Variant::Moments}), 0.5) << size;
+    EXPECT_LT(e.at({size, Variant::Moments}), 1.5 * e.at({size, Variant::Coarse})) << size;
+  }
+}
+
 // Where Chromium is installed: the report renders headless into a screenshot with more
 // than a blank page's worth of structure (plots, tables and strips drawn).
 TEST(Sweep, ReportRendersInChromium) {

@@ -74,3 +74,8 @@ aplod_test(cli_tests
   DEPS aplod::lod nlohmann_json::nlohmann_json
   LABEL cli)
 add_dependencies(cli_tests aplod)
+
+aplod_test(stress_tests
+  SOURCES stress/stress_test.cpp
+  DEPS aplod::verify aplod::bake aplod::lod
+  LABEL stress)

@@ -1,0 +1,238 @@
+// The numerical stress suite (ctest -L stress): the whole pipeline (build, bake, sweep) on
+// inputs at the edges of what floats, the shading and the sampling must take. Each test
+// says what it stresses; every output it makes is checked for NaN and Inf.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "bake/bake_asset.h"
+#include "lod/build.h"
+#include "lod/gen_surfaces.h"
+#include "lod/map_file.h"
+#include "lod/mesh_io.h"
+#include "tests/embree_support.h"
+#include "tests/test_support.h"
+#include "verify/sweep.h"
+
+namespace aplod {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  AssetManifest manifest;
+  std::vector<SweepRow> rows;
+};
+
+// Every number in every map level, mesh and sweep.csv of `asset` / `sweep_dir` is finite.
+void expectFiniteOutputs(const Asset& asset, const std::string& csv) {
+  for (size_t i = 0; i < asset.meshes.size(); ++i) {
+    for (const glm::vec3& p : asset.meshes[i].positions) ASSERT_TRUE(std::isfinite(p.x + p.y + p.z)) << "lod " << i;
+    for (const glm::vec3& n : asset.meshes[i].normals) ASSERT_TRUE(std::isfinite(n.x + n.y + n.z)) << "lod " << i;
+    for (const glm::vec2& t : asset.meshes[i].corner_uvs) ASSERT_TRUE(std::isfinite(t.x + t.y)) << "lod " << i;
+  }
+  for (const AssetLod& lod : asset.manifest.lods)
+    for (const MapEntry& m : lod.maps) {
+      auto file = readMapFile((fs::path(asset.folder) / m.file).string(), m.channels);
+      ASSERT_TRUE(file) << file.error().message;
+      for (const MapLevel& level : file.value().levels)
+        for (float v : level.texels) ASSERT_TRUE(std::isfinite(v)) << m.file;
+    }
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (*end == '\0') {
+        ASSERT_TRUE(std::isfinite(v)) << line;
+      }
+    }
+  }
+}
+
+// Builds `mesh` (default chain, bake) and sweeps it; the outputs are checked for finiteness.
+Outcome run(const test::TempDir& dir, const Mesh& mesh, SweepOptions sweep, float roughness = 0.3f, size_t min_triangles = 500) {
+  Outcome out;
+  EXPECT_TRUE(writePly(mesh, dir.file("mesh.ply")));
+  BuildOptions o;
+  o.mesh = dir.file("mesh.ply");
+  o.output = dir.file("mesh.aplod");
+  o.force = true;
+  o.load.material.roughness = roughness;
+  o.lod.min_triangles = min_triangles;
+  o.lod.hausdorff_samples = 20000;
+  o.bake = makeBakeStage(test::embreeDevice(), {});
+  auto report = buildAsset(o);
+  EXPECT_TRUE(report) << (report ? "" : report.error().message);
+  if (!report) return out;
+  out.manifest = report.value().manifest;
+  sweep.asset = o.output;
+  sweep.out = dir.file("sweep");
+  sweep.images = false;
+  if (sweep.max_res == 512) sweep.max_res = 40;
+  auto swept = runSweep(test::embreeDevice(), sweep);
+  EXPECT_TRUE(swept) << (swept ? "" : swept.error().message);
+  if (!swept) return out;
+  out.rows = swept.value().rows;
+  auto asset = readAsset(o.output);
+  EXPECT_TRUE(asset);
+  if (asset) expectFiniteOutputs(asset.value(), swept.value().csv);
+  return out;
+}
+
+Mesh bumpySphere(int resolution = 32) {
+  GenOptions g;
+  g.resolution = resolution;
+  return generateSurface(SurfaceKind::BumpySphere, g);
+}
+
+Mesh transformed(Mesh m, double scale, glm::dvec3 offset) {
+  for (glm::vec3& p : m.positions) p = glm::vec3(glm::dvec3(p) * scale + offset);
+  return m;
+}
+
+SweepOptions smallSweep() {
+  SweepOptions s;
+  s.sizes = {48, 12};
+  s.views = {{30, 40}, {200, 15}};
+  s.lights = {{60, 50}};
+  s.variants = {Variant::Coarse, Variant::Moments, Variant::Full};
+  return s;
+}
+
+// Scale invariance: the same mesh at 1e-6, 1e-3, 1e3 and 1e6 times its size gives the same
+// LOD chain (triangle counts) and, as everything is relative, the same sweep errors. Float
+// positions round differently at each scale, so the LODs may differ by a few collapses and
+// the errors by a little: 2% of the triangles, 0.02 + 10% of the error.
+TEST(Stress, ScaleInvariance) {
+  test::TempDir base_dir;
+  const Outcome base = run(base_dir, bumpySphere(), smallSweep());
+  ASSERT_FALSE(base.rows.empty());
+  for (double scale : {1e-6, 1e-3, 1e3, 1e6}) {
+    test::TempDir dir;
+    const Outcome o = run(dir, transformed(bumpySphere(), scale, glm::dvec3(0.0)), smallSweep());
+    ASSERT_EQ(o.manifest.lods.size(), base.manifest.lods.size()) << scale;
+    for (size_t i = 0; i < o.manifest.lods.size(); ++i)
+      EXPECT_NEAR(double(o.manifest.lods[i].triangles), double(base.manifest.lods[i].triangles), 0.02 * base.manifest.lods[i].triangles)
+          << "scale " << scale << ", lod " << i;
+    ASSERT_EQ(o.rows.size(), base.rows.size());
+    for (size_t r = 0; r < o.rows.size(); ++r)
+      EXPECT_NEAR(o.rows[r].rel_rmse_interior, base.rows[r].rel_rmse_interior, 0.02 + 0.1 * base.rows[r].rel_rmse_interior)
+          << "scale " << scale << ", " << o.rows[r].size_px << " px, " << variantId(o.rows[r].variant);
+  }
+}
+
+// Translation far from the origin: a 1000-unit object 1e6 units away keeps 6e-5 of its size
+// in float rounding (a unit object there would not survive float positions at all). The
+// rounding changes some collapse decisions, hence a slightly different LOD: the triangle
+// counts agree within 2%, and the mean error of each map variant over the sizes and views
+// within 0.03 + 15%. V0 is left out: it shades with the LOD's own normals, which follow
+// those collapses (one grazing 12 px view moves by 0.4), where the maps carry the full
+// mesh's.
+TEST(Stress, TranslationFarFromTheOrigin) {
+  test::TempDir near_dir, far_dir;
+  const Outcome near = run(near_dir, transformed(bumpySphere(), 1e3, glm::dvec3(0.0)), smallSweep());
+  const Outcome far = run(far_dir, transformed(bumpySphere(), 1e3, glm::dvec3(1e6, -1e6, 1e6)), smallSweep());
+  ASSERT_EQ(far.manifest.lods.size(), near.manifest.lods.size());
+  ASSERT_EQ(far.rows.size(), near.rows.size());
+  std::map<Variant, double> e_near, e_far;
+  for (size_t r = 0; r < far.rows.size(); ++r) {
+    e_near[near.rows[r].variant] += near.rows[r].rel_rmse_interior;
+    e_far[far.rows[r].variant] += far.rows[r].rel_rmse_interior;
+  }
+  for (size_t i = 0; i < far.manifest.lods.size(); ++i)
+    EXPECT_NEAR(double(far.manifest.lods[i].triangles), double(near.manifest.lods[i].triangles), 0.02 * near.manifest.lods[i].triangles);
+  const double rows = double(far.rows.size()) / e_near.size();
+  for (const auto& [variant, sum] : e_near)
+    if (variant != Variant::Coarse) {
+      EXPECT_NEAR(e_far[variant] / rows, sum / rows, 0.03 + 0.15 * sum / rows) << variantId(variant);
+    }
+}
+
+// Roughness at both ends: a near-mirror (0.01, GGX alpha 1e-4) and a fully rough material;
+// the glints of the mirror make the reference's adaptive sampling work hardest.
+TEST(Stress, RoughnessExtremes) {
+  for (float roughness : {0.01f, 1.0f}) {
+    test::TempDir dir;
+    const Outcome o = run(dir, bumpySphere(), smallSweep(), roughness);
+    EXPECT_FALSE(o.rows.empty()) << roughness;
+  }
+}
+
+// A mirror-flat plane (normal variance 0) with a mirror material: every variant equals the
+// reference within its noise floor, where the lobe is a near-delta.
+TEST(Stress, MirrorFlatPlane) {
+  test::TempDir dir;
+  GenOptions g;
+  g.resolution = 24;
+  SweepOptions s = smallSweep();
+  s.variants.assign(std::begin(kVariants), std::end(kVariants));
+  const Outcome o = run(dir, generateSurface(SurfaceKind::Plane, g), s, 0.01f);
+  ASSERT_FALSE(o.rows.empty());
+  for (const SweepRow& r : o.rows) EXPECT_LE(r.rel_rmse_interior, r.noise_floor + 1e-4) << r.size_px << " px, " << variantId(r.variant);
+}
+
+// Views and lights 89.9 degrees from the normal of a plane: grazing to the limit.
+TEST(Stress, GrazingViewsAndLights) {
+  test::TempDir dir;
+  GenOptions g;
+  g.resolution = 24;
+  SweepOptions s = smallSweep();
+  s.views = {{10, 0.1}, {100, 1}};
+  s.lights = {{0, 0.1}, {180, 89.9}};
+  const Outcome o = run(dir, generateSurface(SurfaceKind::TwoToneBumps, g), s);
+  EXPECT_EQ(o.rows.size(), 2u * 2 * 2 * 3);
+}
+
+// The smallest mesh: one triangle (no coarse level can be made).
+TEST(Stress, OneTriangle) {
+  test::TempDir dir;
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = {{0, 1, 2}};
+  const Outcome o = run(dir, m, smallSweep());
+  EXPECT_EQ(o.manifest.lods.size(), 1u);
+  EXPECT_FALSE(o.rows.empty());
+}
+
+// Many disconnected components: 400 small tetrahedra on a grid, each its own closed shell.
+TEST(Stress, ManyDisconnectedComponents) {
+  test::TempDir dir;
+  Mesh m;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const glm::vec3 o(i * 0.05f, j * 0.05f, 0);
+      const uint32_t b = static_cast<uint32_t>(m.positions.size());
+      m.positions.insert(m.positions.end(), {o, o + glm::vec3(0.02f, 0, 0), o + glm::vec3(0, 0.02f, 0), o + glm::vec3(0, 0, 0.02f)});
+      m.triangles.insert(m.triangles.end(), {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}});
+    }
+  const Outcome o = run(dir, m, smallSweep(), 0.3f, 100);
+  EXPECT_GE(o.manifest.lods.size(), 1u);
+  EXPECT_FALSE(o.rows.empty());
+}
+
+// Every vertex duplicated (a triangle soup): the cleaner welds it back into a closed mesh and
+// the chain is the welded mesh's.
+TEST(Stress, DuplicatedVertices) {
+  test::TempDir soup_dir, welded_dir;
+  const Mesh welded = bumpySphere(24);
+  Mesh soup;
+  for (const glm::uvec3& t : welded.triangles) {
+    const uint32_t b = static_cast<uint32_t>(soup.positions.size());
+    for (int k = 0; k < 3; ++k) soup.positions.push_back(welded.positions[t[k]]);
+    soup.triangles.push_back({b, b + 1, b + 2});
+  }
+  const Outcome a = run(soup_dir, soup, smallSweep()), b = run(welded_dir, welded, smallSweep());
+  ASSERT_EQ(a.manifest.lods.size(), b.manifest.lods.size());
+  EXPECT_EQ(a.manifest.lods[0].vertices, b.manifest.lods[0].vertices);
+}
+
+}  // namespace
+}  // namespace aplod

@@ -234,5 +234,26 @@ TEST(Stress, DuplicatedVertices) {
   EXPECT_EQ(a.manifest.lods[0].vertices, b.manifest.lods[0].vertices);
 }
 
+// The whole object inside one or two pixels: the footprint covers opposite normals
+// (|E[n]| -> 0 at the maps' coarsest levels) and every MIP level down to 1 x 1 is read.
+TEST(Stress, ObjectSmallerThanAPixel) {
+  test::TempDir dir;
+  SweepOptions s = smallSweep();
+  s.sizes = {2, 1};
+  s.variants.assign(std::begin(kVariants), std::end(kVariants));
+  const Outcome o = run(dir, bumpySphere(), s);
+  EXPECT_EQ(o.rows.size(), 2u * 2 * 1 * 6);
+}
+
+// Many tiny triangles: a 250k-triangle plane of 1/354-unit cells down the whole chain.
+TEST(Stress, ManyTinyTriangles) {
+  test::TempDir dir;
+  GenOptions g;
+  g.resolution = 354;
+  const Outcome o = run(dir, generateSurface(SurfaceKind::Terrain, g), smallSweep());
+  ASSERT_GE(o.manifest.lods.size(), 5u);
+  EXPECT_EQ(o.manifest.lods[0].triangles, 2u * 354 * 354);
+}
+
 }  // namespace
 }  // namespace aplod

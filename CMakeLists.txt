@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(APLOD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(APLOD_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
 option(APLOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(APLOD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments every aplod library)" OFF)
 
 find_program(APLOD_CCACHE ccache)
 if(APLOD_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -30,6 +31,10 @@ add_subdirectory(verify)
 add_subdirectory(viewer)
 add_subdirectory(bench)
 add_subdirectory(cli)
+
+if(APLOD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(APLOD_BUILD_TESTS)
   enable_testing()

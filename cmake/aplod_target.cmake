@@ -1,6 +1,6 @@
 # aplod_library(NAME SOURCES... [DEPS ...]): one static library per module folder,
 # warnings on, its folder's parent on the include path so code writes #include "lod/mesh.h".
-set(APLOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor
+set(APLOD_WARNINGS -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> -Wnon-virtual-dtor
   # GCC 12 reports -Wrestrict inside std::operator+("literal", std::string&&) at -O2, a
   # false positive fixed in GCC 13 (GCC bug 105651).
   $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
@@ -8,6 +8,9 @@ set(APLOD_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -
 
 function(aplod_apply_options target)
   target_compile_options(${target} PRIVATE ${APLOD_WARNINGS})
+  if(APLOD_FUZZ)  # coverage for libFuzzer, and the sanitizers the fuzz targets link
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  endif()
   if(APLOD_SANITIZE)
     target_compile_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})
     target_link_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})

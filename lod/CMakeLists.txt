@@ -8,7 +8,7 @@ target_include_directories(aplod_lod_cgal PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(aplod_lod_cgal PRIVATE CGAL::CGAL CGAL::Eigen3_support glm::glm TBB::tbb)
 aplod_apply_options(aplod_lod_cgal)
 # CGAL's own headers trip GCC 12's -Wmaybe-uninitialized (DEPENDENCIES.md, pitfall 8).
-target_compile_options(aplod_lod_cgal PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(aplod_lod_cgal PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 aplod_library(lod
   SOURCES
@@ -38,4 +38,4 @@ aplod_library(lod
   DEPS aplod::prefilter glm::glm TBB::tbb
   PRIVATE_DEPS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO OpenMeshCore OpenMeshTools gmp mpfr PkgConfig::STB)
 # OpenMesh's decimater headers trip the same false warning.
-set_source_files_properties(simplify.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(simplify.cpp PROPERTIES COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

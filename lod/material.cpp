@@ -48,7 +48,11 @@ Result<MaterialOverrides> readMaterialFile(const std::string& path) {
   if (!in) return fileError(path, "cannot open material file");
   std::stringstream text;
   text << in.rdbuf();
-  const nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+  return parseMaterialJson(text.str(), path);
+}
+
+Result<MaterialOverrides> parseMaterialJson(const std::string& text, const std::string& path) {
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return fileError(path, "not valid JSON");
   if (!doc.is_object()) return fileError(path, "expected a JSON object with keys base_color, roughness, metallic");
 

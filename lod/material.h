@@ -28,6 +28,8 @@ struct MaterialOverrides {
 // Reads {"base_color": [r, g, b], "roughness": r, "metallic": m}; every key optional,
 // unknown keys and out-of-range values are errors naming the file and the key.
 Result<MaterialOverrides> readMaterialFile(const std::string& path);
+// The same from the file's text (`path` names it in errors).
+Result<MaterialOverrides> parseMaterialJson(const std::string& text, const std::string& path);
 // Checks ranges; `what` names the source in the message ("--roughness", "mat.json: roughness").
 Result<void> validateMaterial(const MaterialOverrides& material, const std::string& what);
 std::string toJson(const Material& material);

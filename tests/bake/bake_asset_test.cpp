@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "lod/gen_surfaces.h"
 #include "lod/map_file.h"
@@ -28,19 +29,11 @@ struct Built {
 // Generates `kind` at `resolution`, builds it with the bake stage, returns the manifest.
 std::unique_ptr<Built> build(SurfaceKind kind, int resolution, size_t min_triangles = 500, BakeOptions bake = {}) {
   auto b = std::make_unique<Built>();
-  GenOptions g;
-  g.resolution = resolution;
-  EXPECT_TRUE(writePly(generateSurface(kind, g), b->dir.file("mesh.ply")));
-  BuildOptions o;
-  o.mesh = b->dir.file("mesh.ply");
-  o.output = b->dir.file("mesh.aplod");
-  o.lod.min_triangles = min_triangles;
-  o.lod.hausdorff_samples = 20000;
-  o.generator = "aplod test";
-  o.bake = makeBakeStage(device(), bake, [&](const std::string& line) { b->log.push_back(line); });
-  auto report = buildAsset(o);
-  EXPECT_TRUE(report) << (report ? "" : report.error().message);
-  if (report) b->manifest = report.value().manifest;
+  test::AssetSpec spec;
+  spec.min_triangles = min_triangles;
+  spec.bake = bake;
+  spec.log = [raw = b.get()](const std::string& line) { raw->log.push_back(line); };
+  if (auto manifest = test::buildSurfaceAsset(b->dir, kind, resolution, spec)) b->manifest = *manifest;
   return b;
 }
 

@@ -14,6 +14,7 @@
 #include "lod/gen_surfaces.h"
 #include "lod/map_file.h"
 #include "lod/mesh_io.h"
+#include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "verify/sweep.h"
@@ -60,20 +61,14 @@ void expectFiniteOutputs(const Asset& asset, const std::string& csv) {
 // Builds `mesh` (default chain, bake) and sweeps it; the outputs are checked for finiteness.
 Outcome run(const test::TempDir& dir, const Mesh& mesh, SweepOptions sweep, float roughness = 0.3f, size_t min_triangles = 500) {
   Outcome out;
-  EXPECT_TRUE(writePly(mesh, dir.file("mesh.ply")));
-  BuildOptions o;
-  o.mesh = dir.file("mesh.ply");
-  o.output = dir.file("mesh.aplod");
-  o.force = true;
-  o.load.material.roughness = roughness;
-  o.lod.min_triangles = min_triangles;
-  o.lod.hausdorff_samples = 20000;
-  o.bake = makeBakeStage(test::embreeDevice(), {});
-  auto report = buildAsset(o);
-  EXPECT_TRUE(report) << (report ? "" : report.error().message);
-  if (!report) return out;
-  out.manifest = report.value().manifest;
-  sweep.asset = o.output;
+  test::AssetSpec spec;
+  spec.roughness = roughness;
+  spec.min_triangles = min_triangles;
+  auto manifest = test::buildMeshAsset(dir, mesh, spec);
+  if (!manifest) return out;
+  out.manifest = *manifest;
+  const std::string output = dir.file("mesh.aplod");
+  sweep.asset = output;
   sweep.out = dir.file("sweep");
   sweep.images = false;
   if (sweep.max_res == 512) sweep.max_res = 40;
@@ -81,7 +76,7 @@ Outcome run(const test::TempDir& dir, const Mesh& mesh, SweepOptions sweep, floa
   EXPECT_TRUE(swept) << (swept ? "" : swept.error().message);
   if (!swept) return out;
   out.rows = swept.value().rows;
-  auto asset = readAsset(o.output);
+  auto asset = readAsset(output);
   EXPECT_TRUE(asset);
   if (asset) expectFiniteOutputs(asset.value(), swept.value().csv);
   return out;

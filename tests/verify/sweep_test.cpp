@@ -10,6 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "bake/bake_asset.h"
 #include "lod/build.h"
@@ -26,20 +27,10 @@ std::shared_ptr<EmbreeDevice> device() { return test::embreeDevice(); }
 
 // An asset of a generated surface, built with the default chain and bake.
 std::string buildAsset(const test::TempDir& dir, SurfaceKind kind, int resolution, float roughness = 0.3f) {
-  GenOptions g;
-  g.resolution = resolution;
-  Mesh mesh = generateSurface(kind, g);
-  EXPECT_TRUE(writePly(mesh, dir.file("mesh.ply")));
-  BuildOptions o;
-  o.mesh = dir.file("mesh.ply");
-  o.output = dir.file("mesh.aplod");
-  o.load.material.roughness = roughness;
-  o.lod.hausdorff_samples = 20000;
-  o.generator = "aplod test";
-  o.bake = makeBakeStage(device(), {});
-  auto report = aplod::buildAsset(o);
-  EXPECT_TRUE(report) << (report ? "" : report.error().message);
-  return o.output;
+  test::AssetSpec spec;
+  spec.roughness = roughness;
+  (void)test::buildSurfaceAsset(dir, kind, resolution, spec);
+  return dir.file("mesh.aplod");
 }
 
 std::vector<std::map<std::string, std::string>> readCsv(const std::string& path, std::vector<std::string>* header = nullptr) {

@@ -10,6 +10,7 @@
 #include "lod/build.h"
 #include "lod/gen_surfaces.h"
 #include "lod/mesh_io.h"
+#include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "verify/image_io.h"
@@ -27,19 +28,10 @@ struct Built {
 
 std::unique_ptr<Built> build(SurfaceKind kind, int resolution, float roughness) {
   auto b = std::make_unique<Built>();
-  GenOptions g;
-  g.resolution = resolution;
-  EXPECT_TRUE(writePly(generateSurface(kind, g), b->dir.file("mesh.ply")));
-  BuildOptions o;
-  o.mesh = b->dir.file("mesh.ply");
-  o.output = b->dir.file("mesh.aplod");
-  o.load.material.roughness = roughness;
-  o.lod.hausdorff_samples = 20000;
-  o.generator = "aplod test";
-  o.bake = makeBakeStage(test::embreeDevice(), {});
-  auto report = buildAsset(o);
-  EXPECT_TRUE(report) << (report ? "" : report.error().message);
-  auto asset = readAsset(o.output);
+  test::AssetSpec spec;
+  spec.roughness = roughness;
+  (void)test::buildSurfaceAsset(b->dir, kind, resolution, spec);
+  auto asset = readAsset(b->dir.file("mesh.aplod"));
   EXPECT_TRUE(asset) << (asset ? "" : asset.error().message);
   if (asset) b->asset = std::move(asset).value();
   return b;

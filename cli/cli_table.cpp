@@ -150,8 +150,8 @@ const std::vector<CommandSpec>& commands() {
        "Distance-sweep validation (DESIGN 7). For each size (the bounding sphere's projected diameter in pixels, "
        "30 degree vertical field of view, a 1080-line frame), view and light: an Embree reference of the full mesh "
        "(stratified supersampling, shadow rays against it, its noise floor from two independent halves) and, for "
-       "each variant, the LOD the manifest selects for that size at 1 ray per pixel (trilinear maps, shadow rays "
-       "against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), DIR/index.html and its "
+       "each variant, the LOD the manifest selects for that size at 1 ray per pixel (maps filtered over the pixel's "
+       "footprint, shadow rays against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), DIR/index.html and its "
        "images. References are cached in DIR/reference-cache (or --cache) by what they depend on; a second sweep "
        "of a rebuilt asset reuses them. Angles are AZ:EL in degrees (azimuth 0 along +x, 90 along +y; elevation 90 "
        "from above).",
@@ -162,7 +162,7 @@ const std::vector<CommandSpec>& commands() {
         option("view", K::Text, "AZ:EL", "30:60, 150:35, 270:12", "a view direction (repeat for more)"),
         option("light", K::Text, "AZ:EL", "60:50, 0:12", "a light direction (repeat for more)"),
         option("variants", K::Text, "V0,...", "all", "variants to render: ids (V0..V5) or names"),
-        option("spp", K::Int, "N", "0", "reference samples per pixel (0: adaptive, 64 to 1024)", 0, 65536),
+        option("spp", K::Int, "N", "0", "reference samples per pixel (0: adaptive, 64 to 4096 by triangles per pixel and noise)", 0, 65536),
         option("max-res", K::Int, "N", "512", "largest rendered window side in pixels", 8, 8192),
         option("out", K::Text, "DIR", "aplod-sweep", "output folder"),
         option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),

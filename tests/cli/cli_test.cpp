@@ -24,10 +24,10 @@ struct CliRun {
 };
 
 // Runs `aplod ARGS` in `dir` with stdout and stderr captured.
-CliRun aplod(const std::string& args, const test::TempDir& dir) {
+CliRun aplod(const std::string& args, const test::TempDir& dir, const std::string& environment = "") {
   const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
-  const std::string command = "cd '" + dir.path().string() + "' && '" + std::string(APLOD_BINARY) + "' " + args + " >'" + out +
-                              "' 2>'" + err + "' </dev/null";
+  const std::string command = "cd '" + dir.path().string() + "' && " + environment + "'" + std::string(APLOD_BINARY) + "' " + args +
+                              " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(command.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -127,23 +127,28 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("g.ply")));
 }
 
+// Mesa's llvmpipe keeps driver state until exit, which LeakSanitizer reports from unknown
+// modules in the sanitizer build; the viewer commands run without the leak check (as the
+// viewer tests do), everything else with it. Ignored by the normal build.
+const std::string kNoLeakCheck = "ASAN_OPTIONS=detect_leaks=0 ";
+
 TEST(Cli, ViewRendersEveryVariantHeadlessAndNamesBadInput) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen two-tone-bumps -o t.ply --resolution 32", dir).code, 0);
   ASSERT_EQ(aplod("build t.ply -o t.aplod --threads 2", dir).code, 0);
   for (const char* variant : {"V0", "V1", "V2", "V3", "V4", "V5", "moments"}) {
     const std::string png = std::string("v_") + variant + ".png";
-    const CliRun r = aplod(std::string("view t.aplod --variant ") + variant + " --size 40 --width 64 --height 48 --screenshot " + png, dir);
+    const CliRun r = aplod(std::string("view t.aplod --variant ") + variant + " --size 40 --width 64 --height 48 --screenshot " + png, dir, kNoLeakCheck);
     EXPECT_EQ(r.code, 0) << variant << ": " << r.err;
     EXPECT_THAT(r.out, HasSubstr(" px, ")) << variant;
     EXPECT_GT(std::filesystem::file_size(dir.file(png)), 100u) << variant;
   }
-  const CliRun missing = aplod("view nothing.aplod --screenshot x.png", dir);
+  const CliRun missing = aplod("view nothing.aplod --screenshot x.png", dir, kNoLeakCheck);
   EXPECT_EQ(missing.code, 1);
   EXPECT_THAT(missing.err, HasSubstr("nothing.aplod"));
   std::filesystem::create_directories(dir.path() / "bad.aplod");
   dir.write("bad.aplod/manifest.json", "{\"format\": \"aplod\", \"version\": ");
-  const CliRun corrupt = aplod("view bad.aplod --screenshot x.png", dir);
+  const CliRun corrupt = aplod("view bad.aplod --screenshot x.png", dir, kNoLeakCheck);
   EXPECT_EQ(corrupt.code, 1);
   EXPECT_THAT(corrupt.err, HasSubstr("manifest.json"));
   EXPECT_EQ(lines(corrupt.err), 1u);
@@ -159,7 +164,7 @@ TEST(Cli, ViewOpensAWindowUnderXvfb) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen bumpy-sphere -o b.ply --resolution 32", dir).code, 0);
   ASSERT_EQ(aplod("build b.ply -o b.aplod --threads 2", dir).code, 0);
-  const std::string command = "cd '" + dir.path().string() + "' && xvfb-run -a '" APLOD_BINARY "' view b.aplod --frames 3 --width 320 --height 240 --screenshot w.png > out.txt 2>&1";
+  const std::string command = "cd '" + dir.path().string() + "' && " + kNoLeakCheck + "xvfb-run -a '" APLOD_BINARY "' view b.aplod --frames 3 --width 320 --height 240 --screenshot w.png > out.txt 2>&1";
   EXPECT_EQ(std::system(command.c_str()), 0) << test::readAll(dir.file("out.txt"));
   EXPECT_GT(std::filesystem::file_size(dir.file("w.png")), 1000u);
 }

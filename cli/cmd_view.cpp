@@ -42,6 +42,18 @@ int lodWithHysteresis(const AssetManifest& m, double size, int current) {
   return wanted;
 }
 
+// What the renderer needs from the view state for a width x height frame (linear radiance).
+ViewRenderer::Frame frameOf(const Asset& asset, const ViewState& s, int width, int height) {
+  ViewRenderer::Frame f;
+  f.camera = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, s.size, width, height);
+  f.light = directionFromAngles(s.light_azimuth, s.light_elevation);
+  f.variant = s.variant;
+  f.material = asset.manifest.material;
+  f.roughness_scale = s.roughness_scale;
+  f.wireframe = s.wireframe;
+  return f;
+}
+
 // The exposure that maps the 99th percentile of the covered pixels to 0.85.
 float autoExposure(const std::vector<glm::vec4>& pixels) {
   std::vector<float> values;
@@ -73,14 +85,7 @@ int screenshot(const Asset& asset, const ViewState& s, int width, int height, co
   glViewport(0, 0, width, height);
   glClearColor(0, 0, 0, 0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  ViewRenderer::Frame frame;
-  frame.camera = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, s.size, width, height);
-  frame.light = directionFromAngles(s.light_azimuth, s.light_elevation);
-  frame.variant = s.variant;
-  frame.material = asset.manifest.material;
-  frame.roughness_scale = s.roughness_scale;
-  frame.wireframe = s.wireframe;
-  renderer.value()->draw(*lod.value(), frame);
+  renderer.value()->draw(*lod.value(), frameOf(asset, s, width, height));
   const std::vector<glm::vec4> pixels = gl.value()->readPixels();
   const float exposure = s.exposure > 0 ? s.exposure : autoExposure(pixels);
   std::vector<float> rgb(static_cast<size_t>(width) * height * 3);
@@ -197,13 +202,7 @@ int interactive(const Asset& asset, ViewState s, int width, int height, long lon
       glClearColor(0.08f, 0.08f, 0.09f, 1);
       glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
       if (fb_width > 0 && fb_height > 0) {
-        ViewRenderer::Frame f;
-        f.camera = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, s.size, fb_width, fb_height);
-        f.light = directionFromAngles(s.light_azimuth, s.light_elevation);
-        f.variant = s.variant;
-        f.material = asset.manifest.material;
-        f.roughness_scale = s.roughness_scale;
-        f.wireframe = s.wireframe;
+        ViewRenderer::Frame f = frameOf(asset, s, fb_width, fb_height);
         f.tone_map = true;
         f.exposure = s.exposure;
         renderer->draw(*uploaded[lod], f);

@@ -133,17 +133,7 @@ class Baker {
                         std::clamp(static_cast<int>(std::floor(lo.y)), 0, height_ - 1));
       t.hi = glm::ivec2(std::clamp(static_cast<int>(std::floor(hi.x)), 0, width_ - 1),
                         std::clamp(static_cast<int>(std::floor(hi.y)), 0, height_ - 1));
-      // dP/du from the two edges: [dp1 dp2] = [dP/du dP/dv] [duv1 duv2].
-      const glm::uvec3 tri = coarse_.triangles[f];
-      const glm::dvec3 p0(coarse_.positions[tri.x]), dp1 = glm::dvec3(coarse_.positions[tri.y]) - p0,
-          dp2 = glm::dvec3(coarse_.positions[tri.z]) - p0;
-      const glm::dvec2 duv1 = uv[1] - uv[0], duv2 = uv[2] - uv[0];
-      const double uv_det = duv1.x * duv2.y - duv1.y * duv2.x;
-      if (std::abs(uv_det) > 0) {
-        const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / uv_det;
-        const double len = glm::length(dpdu);
-        if (len > 0 && std::isfinite(len)) t.tangent = dpdu / len;
-      }
+      t.tangent = faceUvTangent(coarse_, f);
     }
   }
 

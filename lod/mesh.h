@@ -60,6 +60,9 @@ Bounds computeBounds(const std::vector<glm::vec3>& positions);
 
 // Unnormalized face normal (its length is twice the area), computed in double.
 glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face);
+// The unit world-space direction of increasing u of a face's corner UVs (dP/du, from
+// [dp1 dp2] = [dP/du dP/dv] [duv1 duv2]); zero without UVs or where they have no area.
+glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face);
 // Area-weighted vertex normals from the faces; vertices without faces get +z.
 std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,
                                             const std::vector<glm::uvec3>& triangles);

@@ -139,19 +139,8 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
       break;
     }
   // The atlas's tangent per face (dP/du), the frame the horizon azimuths are measured in.
-  s->tangents_.assign(mesh.triangleCount(), glm::dvec3(0.0));
-  if (mesh.hasUvs())
-    for (size_t f = 0; f < mesh.triangleCount(); ++f) {
-      const glm::uvec3 t = mesh.triangles[f];
-      const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0, dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
-      const glm::dvec2 uv0(mesh.corner_uvs[3 * f]), duv1 = glm::dvec2(mesh.corner_uvs[3 * f + 1]) - uv0,
-          duv2 = glm::dvec2(mesh.corner_uvs[3 * f + 2]) - uv0;
-      const double det = duv1.x * duv2.y - duv1.y * duv2.x;
-      if (!(std::abs(det) > 0)) continue;
-      const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
-      const double len = glm::length(dpdu);
-      if (len > 0 && std::isfinite(len)) s->tangents_[f] = dpdu / len;
-    }
+  s->tangents_.resize(mesh.triangleCount());
+  for (size_t f = 0; f < mesh.triangleCount(); ++f) s->tangents_[f] = faceUvTangent(mesh, f);
   return s;
 }
 
@@ -280,7 +269,12 @@ void LodScene::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double 
 
 void LodScene::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
                       std::vector<float>& scratch) const {
-  out = TexelMoments(azimuths_);
+  // Cleared in place: the renderer calls this per pixel with a thread's own `out`.
+  out.coverage = 0;
+  out.n = out.k = glm::dvec3(0.0);
+  out.nn = Sym3{};
+  out.kn = glm::dmat3(0.0);
+  out.horizon.assign(2 * static_cast<size_t>(azimuths_), 0.0);
   for (MapKind kind : kMapKinds) {
     const std::vector<MapLevel>& levels = levels_[static_cast<size_t>(kind)];
     if (levels.empty()) continue;

@@ -68,17 +68,7 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     const glm::uvec3 tri = mesh.triangles[f];
     const glm::dvec3 p0(mesh.positions[tri.x]), dp1 = glm::dvec3(mesh.positions[tri.y]) - p0, dp2 = glm::dvec3(mesh.positions[tri.z]) - p0;
     const glm::dvec3 face = glm::cross(dp1, dp2);
-    glm::dvec3 tangent(0.0);  // dP/du, as LodScene computes it
-    if (mesh.hasUvs()) {
-      const glm::dvec2 uv0(mesh.corner_uvs[3 * f]), duv1 = glm::dvec2(mesh.corner_uvs[3 * f + 1]) - uv0,
-          duv2 = glm::dvec2(mesh.corner_uvs[3 * f + 2]) - uv0;
-      const double det = duv1.x * duv2.y - duv1.y * duv2.x;
-      if (std::abs(det) > 0) {
-        const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
-        const double len = glm::length(dpdu);
-        if (len > 0 && std::isfinite(len)) tangent = dpdu / len;
-      }
-    }
+    const glm::dvec3 tangent = faceUvTangent(mesh, f);  // as LodScene and the bake use it
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = tri[k];
       float* c = &corners[(3 * f + k) * kFloatsPerCorner];

@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include "lod/hash_random.h"
+#include "lod/memory_budget.h"
 #include "prefilter/brdf.h"
 #include "prefilter/frame.h"
 
@@ -460,6 +461,13 @@ std::array<MapDecision, 4> measureMaps(const std::vector<std::vector<SelectionTe
 
 }  // namespace
 
+std::array<int, 4> keptChannels(const MapSet& kept, int azimuths) {
+  std::array<int, 4> channels{};
+  for (size_t i = 0; i < kMapKinds.size(); ++i)
+    if (kept.has(kMapKinds[i])) channels[i] = channelCount(kMapKinds[i], azimuths);
+  return channels;
+}
+
 BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int height, double error, const BakeOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   BakedLod baked;
@@ -516,14 +524,16 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
     baked.decisions.push_back(d);
   }
 
+  const std::array<int, 4> channels = keptChannels(baked.kept, azimuths);
+  if (const uint64_t bytes = estimateMapMemory(width, height, channels); options.map_memory > 0 && bytes > options.map_memory) {
+    baked.refused_bytes = bytes;
+    baked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return baked;
+  }
   const bool any = std::any_of(decisions.begin(), decisions.end(), [](const MapDecision& d) { return d.keep; });
   if (any) {
-    std::array<int, 4> channels{};
     for (size_t i = 0; i < kMapKinds.size(); ++i)
-      if (baked.kept.has(kMapKinds[i])) {
-        channels[i] = channelCount(kMapKinds[i], azimuths);
-        baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
-      }
+      if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal);
     const Counters c = baker.run(1, color, baked.kept.has(MapKind::Horizon), false, options.progress, [&](int x, int y, const TexelResult& r) {
       const size_t texel = static_cast<size_t>(y) * width + x;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,13 @@ struct BakeOptions {
   double horizon_radius = 4.0;  // R = horizon_radius x the LOD's error: the horizon search radius
   enum class Selection { Auto, All, List } selection = Selection::Auto;
   MapSet list;               // the maps for Selection::List
+  // The build's --max-memory in bytes (0: no limit); the bake stage (bake_asset.h) gives
+  // each LOD's maps what the memory it holds leaves of it, as map_memory.
+  uint64_t max_memory = 0;
+  // The most bytes the kept maps of one LOD may add (lod/memory_budget.h's
+  // estimateMapMemory); 0: no limit. Over it, bakeLod bakes no map and says so in
+  // BakedLod::refused_bytes.
+  uint64_t map_memory = 0;
   ProgressFn progress;
 };
 
@@ -75,7 +83,13 @@ struct BakedLod {
   size_t samples = 0, covered = 0, misses = 0;
   size_t rays = 0;                               // closest-hit and occlusion rays cast
   double seconds = 0;
+  // Non-zero when the kept maps would have needed more than BakeOptions::map_memory: their
+  // estimate (nothing was allocated for them; `decisions` says which they were).
+  uint64_t refused_bytes = 0;
 };
+
+// The channel count of each map of `kept` in kMapKinds order (0 for those not in it).
+std::array<int, 4> keptChannels(const MapSet& kept, int azimuths);
 
 // Bakes one coarse LOD (with atlas UVs) of `fine`. `error` is the LOD's geometric error
 // (it sets the cage and the horizon radius; errors below 1e-5 of the bounding-box diagonal

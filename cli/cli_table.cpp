@@ -1,9 +1,11 @@
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <thread>
 
 #include "cli/cli.h"
 #include "lod/gen_surfaces.h"
+#include "lod/memory_budget.h"
 
 namespace aplod::cli {
 
@@ -114,6 +116,10 @@ const std::vector<OptionSpec>& globalOptions() {
 }
 
 const std::vector<CommandSpec>& commands() {
+  static const std::string memory_default = std::to_string(int(std::lround(100 * kDefaultMemoryFraction))) + "%";
+  static const std::string memory_help =
+      "the most memory the build may use: a size (8G, 512M), a percentage of the machine's memory (" + memoryText(availableMemory()) +
+      " here) or none; a mesh estimated to need more is refused before the stage that would need it";
   static const std::vector<CommandSpec> table = {
       {"build", "MESH -o ASSET.aplod", "simplify a mesh into an LOD chain, bake its pre-filtered maps, write the asset",
        "Loads and cleans MESH, simplifies it into a chain of coarser LODs (each keeping --ratio of the triangles "
@@ -143,6 +149,7 @@ const std::vector<CommandSpec>& commands() {
                option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
                option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
                option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
+               option("max-memory", K::Text, "SIZE", memory_default, memory_help),
                flagOption(0, "force", "replace an existing asset")},
               meshInputOptions()),
        runBuild, ""},

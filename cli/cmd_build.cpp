@@ -4,6 +4,7 @@
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
 #include "lod/build.h"
+#include "lod/memory_budget.h"
 
 namespace aplod::cli {
 
@@ -27,6 +28,9 @@ int runBuild(const ParsedArgs& args) {
   o.max_atlas = static_cast<int>(args.integer("max-atlas"));
   if ((o.max_atlas & (o.max_atlas - 1)) != 0) return usageError(command, "--max-atlas must be a power of two");
   o.gutter = static_cast<int>(args.integer("gutter"));
+  auto max_memory = parseMemorySize(args.text("max-memory"));
+  if (!max_memory) return usageError(command, "--max-memory: " + max_memory.error().message);
+  o.max_memory = max_memory.value();
   auto load = meshLoadOptions(args);
   if (!load) {
     std::cerr << "aplod build: " << load.error().message << "\n";
@@ -38,6 +42,7 @@ int runBuild(const ParsedArgs& args) {
   bake.samples = static_cast<int>(args.integer("samples"));
   bake.horizon_azimuths = static_cast<int>(args.integer("horizon-azimuths"));
   bake.horizon_samples = static_cast<int>(args.integer("horizon-samples"));
+  bake.max_memory = o.max_memory;
   const std::string maps = args.text("maps");
   if (maps == "all") {
     bake.selection = BakeOptions::Selection::All;

@@ -20,6 +20,7 @@ aplod_library(lod
     lod_chain.cpp
     map_file.cpp
     material.cpp
+    memory_budget.cpp
     mesh.cpp
     mesh_clean.cpp
     mesh_graph.cpp

@@ -2,6 +2,7 @@
 // write. The bake lives in bake/ (which depends on this module), so it comes in as a function.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ struct BuildOptions {
   LodOptions lod;
   int max_atlas = 4096;
   int gutter = 4;
+  // The memory the build may use, in bytes (0: no limit): a mesh whose estimated needs
+  // (lod/memory_budget.h) exceed it is refused before it is loaded, simplified or baked.
+  // The bake stage checks its maps against its own BakeOptions::max_memory.
+  uint64_t max_memory = 0;
   std::string generator;  // "aplod 0.1.0"
   BakeStageFn bake;       // none: every coarse LOD records its maps as not baked
   ProgressFn progress;

@@ -38,6 +38,7 @@ aplod_test(lod_tests
     lod/lod_chain_test.cpp
     lod/map_file_test.cpp
     lod/material_test.cpp
+    lod/memory_budget_test.cpp
     lod/mesh_clean_test.cpp
     lod/mesh_io_test.cpp
     lod/shared_meshes_test.cpp

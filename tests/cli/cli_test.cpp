@@ -1,8 +1,11 @@
 // The aplod command line, run as a user runs it: exit codes, messages, outputs.
 #include <signal.h>
 #include <spawn.h>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <iostream>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -10,6 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "lod/asset.h"
+#include "lod/memory_budget.h"
+#include "lod/mesh_io.h"
+#include "prefilter/texel_moments.h"
 #include "tests/test_support.h"
 
 namespace aplod {
@@ -360,6 +366,143 @@ TEST(Cli, BuildIsBitIdenticalAcrossThreadCounts) {
     EXPECT_TRUE(test::readAll(entry.path().string()) == test::readAll((dir.path() / "two.aplod" / name).string())) << name << " differs";
   }
   EXPECT_GE(files, 3u + 3 * 4);  // lod_0..3.ply and four maps for each coarse LOD
+}
+
+}  // namespace
+}  // namespace aplod
+
+namespace aplod {
+namespace {
+
+// The address sanitizer's shadow memory and quarantine inflate every process's footprint:
+// peak memory is only compared with the estimates in an uninstrumented build.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
+struct MeasuredRun {
+  int code = -1;
+  std::string err;
+  uint64_t peak_bytes = 0;  // the process's largest resident set
+};
+
+// Runs `aplod ARGS` (each a whole argument, paths absolute) and measures its peak memory.
+MeasuredRun measuredAplod(const std::vector<std::string>& args, const test::TempDir& dir) {
+  std::vector<std::string> argv_s = {APLOD_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string err = dir.file(".stderr");
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  MeasuredRun r;
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, APLOD_BINARY, &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  if (spawned != 0) return r;
+  int status = 0;
+  struct rusage usage {};
+  ::wait4(pid, &status, 0, &usage);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::readAll(err);
+  r.peak_bytes = uint64_t(usage.ru_maxrss) * 1024;  // kilobytes on Linux
+  return r;
+}
+
+// The build's memory estimate (lod/memory_budget.h) for the asset it wrote: the mesh
+// stages, or the held memory plus the largest LOD's maps.
+uint64_t estimatedPeak(const std::string& mesh, const std::string& asset_path) {
+  auto full = loadMesh(mesh);
+  auto asset = readAsset(asset_path);
+  if (!full || !asset) return 0;
+  uint64_t maps = 0;
+  for (const AssetLod& l : asset.value().manifest.lods) {
+    std::array<int, 4> channels{};
+    for (const MapEntry& m : l.maps)
+      for (size_t k = 0; k < kMapKinds.size(); ++k)
+        if (m.name == mapName(kMapKinds[k])) channels[k] = static_cast<int>(m.channels.size());
+    if (l.atlas) maps = std::max(maps, estimateMapMemory(l.atlas->width, l.atlas->height, channels));
+  }
+  return std::max(estimateMeshMemory(full.value(), asset.value().manifest.hausdorff_samples), estimateHeldMemory(full.value()) + maps);
+}
+
+// The oracle of the memory model: the peak resident set of real builds, one dominated by
+// the mesh (small atlases) and one by the maps (all four at 2048 x 1024). The estimate must
+// bound the peak (so that a build under --max-memory stays under it) without being loose:
+// within 1.5x, the room kept in the model's base and its per-triangle figure.
+TEST(Cli, MemoryEstimateBoundsTheMeasuredPeak) {
+  if (kSanitized) GTEST_SKIP() << "peak memory is not comparable under AddressSanitizer";
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 192", dir).code, 0);
+  const std::string mesh = dir.file("s.ply"), out = dir.file("s.aplod");
+  for (const std::vector<std::string>& flags : {std::vector<std::string>{"--maps", "normal_moments", "--max-atlas", "256"},
+                                                std::vector<std::string>{"--maps", "all", "--max-atlas", "2048", "--samples", "1"}}) {
+    std::vector<std::string> args = {"build", mesh, "-o", out, "--force"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    const MeasuredRun run = measuredAplod(args, dir);
+    ASSERT_EQ(run.code, 0) << run.err;
+    const uint64_t estimate = estimatedPeak(mesh, out);
+    std::cout << "--maps " << flags[1] << ": estimated " << memoryText(estimate) << ", measured " << memoryText(run.peak_bytes) << "\n";
+    EXPECT_GE(estimate, run.peak_bytes) << flags[1] << ": estimated " << memoryText(estimate) << ", measured " << memoryText(run.peak_bytes);
+    EXPECT_LE(double(estimate), 1.5 * double(run.peak_bytes)) << flags[1] << ": estimated " << memoryText(estimate) << ", measured "
+                                                                 << memoryText(run.peak_bytes);
+  }
+}
+
+// --max-memory refuses, with the file and the figures in the message, a mesh too big to
+// simplify, maps too big to bake (known before the bake with --maps all; after map
+// selection with auto), each before allocating what it refuses: the refused process's peak
+// stays under the limit, and an existing asset is left as it was.
+TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 192", dir).code, 0);
+  const std::string mesh = dir.file("s.ply"), out = dir.file("s.aplod");
+  ASSERT_EQ(aplod("build s.ply -o s.aplod --max-atlas 256 --samples 1", dir).code, 0);
+  const std::string before = test::readAll(dir.file("s.aplod/manifest.json"));
+  auto full = loadMesh(mesh);
+  ASSERT_TRUE(full);
+  const uint64_t held = estimateHeldMemory(full.value());
+  struct Case {
+    std::vector<std::string> flags;
+    uint64_t limit;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{}, held - 10 * kMiB, "s.ply: 110592 triangles need an estimated"},
+      {{"--maps", "all", "--max-atlas", "2048"}, held + 100 * kMiB,
+       "s.ply: lod 1: its maps (normal_moments, color, color_normal, horizon, 2048x1024 texels) need an estimated"},
+      {{"--max-atlas", "2048"}, held + 30 * kMiB, "s.ply: lod 1: its maps (normal_moments, 2048x1024 texels) need an estimated"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"build", mesh, "-o", out, "--force", "--max-memory", std::to_string(c.limit)};
+    args.insert(args.end(), c.flags.begin(), c.flags.end());
+    const MeasuredRun run = measuredAplod(args, dir);
+    EXPECT_EQ(run.code, 1) << c.message;
+    EXPECT_THAT(run.err, HasSubstr(c.message));
+    EXPECT_THAT(run.err, HasSubstr("over --max-memory " + memoryText(c.limit)));
+    if (!kSanitized) EXPECT_LT(run.peak_bytes, c.limit) << c.message;
+    EXPECT_EQ(test::readAll(dir.file("s.aplod/manifest.json")), before) << c.message;
+  }
+  // A fresh output: nothing is left behind.
+  const MeasuredRun fresh = measuredAplod({"build", mesh, "-o", dir.file("new.aplod"), "--max-memory", std::to_string(held - kMiB)}, dir);
+  EXPECT_EQ(fresh.code, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "new.aplod"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr("new.aplod"))) << "a temporary folder was left";
+  // The forms a size takes, and a wrong one.
+  EXPECT_EQ(aplod("build s.ply -o s.aplod --force --max-atlas 256 --samples 1 --max-memory none", dir).code, 0);
+  EXPECT_EQ(aplod("build s.ply -o s.aplod --force --max-atlas 256 --samples 1 --max-memory 90%", dir).code, 0);
+  const CliRun wrong = aplod("build s.ply -o s.aplod --force --max-memory 2Q", dir);
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_THAT(wrong.err, HasSubstr("--max-memory: '2Q': unknown unit 'Q'"));
+  const CliRun help = aplod("help build", dir);
+  EXPECT_THAT(help.out, HasSubstr("--max-memory SIZE"));
+  EXPECT_THAT(help.out, HasSubstr("(default 75%)"));
 }
 
 }  // namespace

@@ -1,0 +1,119 @@
+#include "lod/memory_budget.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace aplod {
+
+namespace {
+
+// A cgroup limit file's number; 0 for "max", a missing file or anything else.
+uint64_t cgroupLimit(const char* path) {
+  std::ifstream in(path);
+  std::string text;
+  if (!(in >> text)) return 0;
+  uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  return ec == std::errc() && end == text.data() + text.size() ? v : 0;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+uint64_t meshBytes(const Mesh& m) {
+  return m.positions.size() * sizeof(glm::vec3) + m.triangles.size() * sizeof(glm::uvec3) + m.normals.size() * sizeof(glm::vec3) +
+         m.colors.size() * sizeof(glm::vec3) + m.corner_uvs.size() * sizeof(glm::vec2);
+}
+
+}  // namespace
+
+uint64_t availableMemory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  uint64_t bytes = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) : 0;
+  for (const char* path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    const uint64_t limit = cgroupLimit(path);
+    if (limit > 0 && (bytes == 0 || limit < bytes)) bytes = limit;
+  }
+  return bytes;
+}
+
+uint64_t defaultMaxMemory() { return static_cast<uint64_t>(kDefaultMemoryFraction * double(availableMemory())); }
+
+Result<uint64_t> parseMemorySize(std::string_view text) {
+  const std::string t = lower(text);
+  if (t == "none") return uint64_t{0};
+  double value = 0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
+  if (ec != std::errc() || end == t.data()) return Error{"'" + std::string(text) + "' is not a size (e.g. 8G, 512M, 50%, none)"};
+  const std::string unit(end, t.data() + t.size()), given(text.substr(static_cast<size_t>(end - t.data())));
+  double scale = 0;
+  if (unit == "%") {
+    if (value > 100) return Error{"'" + std::string(text) + "': more than 100% of memory"};
+    scale = double(availableMemory()) / 100;
+    if (scale == 0) return Error{"'" + std::string(text) + "': this system does not say how much memory it has; give a size"};
+  } else {
+    static constexpr std::pair<const char*, double> kUnits[] = {
+        {"", 1},          {"b", 1},          {"k", 0x1p10},  {"kb", 0x1p10}, {"kib", 0x1p10}, {"m", 0x1p20}, {"mb", 0x1p20},
+        {"mib", 0x1p20},  {"g", 0x1p30},     {"gb", 0x1p30}, {"gib", 0x1p30}, {"t", 0x1p40},  {"tb", 0x1p40}, {"tib", 0x1p40}};
+    for (const auto& [name, s] : kUnits)
+      if (unit == name) scale = s;
+    if (scale == 0) return Error{"'" + std::string(text) + "': unknown unit '" + given + "' (K, M, G, T or %)"};
+  }
+  const double bytes = value * scale;
+  if (!(bytes >= 1) || !std::isfinite(bytes) || bytes > 0x1p62) return Error{"'" + std::string(text) + "' is not a usable size"};
+  return static_cast<uint64_t>(bytes);
+}
+
+std::string memoryText(uint64_t bytes) {
+  char text[32];
+  if (bytes >= kGiB) {
+    std::snprintf(text, sizeof text, "%.3g GiB", double(bytes) / double(kGiB));
+  } else if (bytes >= kMiB) {
+    std::snprintf(text, sizeof text, "%.3g MiB", double(bytes) / double(kMiB));
+  } else if (bytes >= 1024) {
+    std::snprintf(text, sizeof text, "%.3g KiB", double(bytes) / 1024);
+  } else {
+    std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
+  }
+  return text;
+}
+
+std::string memoryLimitText(uint64_t limit) {
+  std::string text = "--max-memory " + memoryText(limit);
+  if (limit == defaultMaxMemory())
+    text += " (the default: " + std::to_string(int(std::lround(100 * kDefaultMemoryFraction))) + "% of " + memoryText(availableMemory()) + ")";
+  return text;
+}
+
+uint64_t estimateLoadMemory(uint64_t file_bytes) { return memory_model::kBaseBytes + 2 * file_bytes; }
+
+uint64_t estimateHeldMemory(const Mesh& full) {
+  using namespace memory_model;
+  uint64_t texture = full.texture ? uint64_t(full.texture->texels.size()) * sizeof(glm::vec3) : 0;
+  // The per-triangle figure was measured on meshes with normals and colours; a mesh with
+  // per-corner UVs holds them too, in every LOD.
+  const uint64_t extra = full.hasUvs() ? meshBytes(full) : 0;
+  return kBaseBytes + kBytesPerTriangle * full.triangleCount() + extra + texture;
+}
+
+uint64_t estimateMeshMemory(const Mesh& full, size_t hausdorff_samples) {
+  return estimateHeldMemory(full) + memory_model::kBytesPerHausdorffSample * hausdorff_samples;
+}
+
+uint64_t estimateMapMemory(int width, int height, const std::array<int, 4>& channels) {
+  int sum = 0, largest = 0;
+  for (int c : channels) sum += c, largest = std::max(largest, c);
+  const uint64_t texels = uint64_t(std::max(width, 0)) * uint64_t(std::max(height, 0));
+  return memory_model::kBytesPerChannelTexel * texels * (3 * uint64_t(sum) + uint64_t(largest)) / 3;
+}
+
+}  // namespace aplod

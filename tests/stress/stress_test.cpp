@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include "bake/bake_asset.h"
 #include "lod/build.h"
 #include "lod/gen_surfaces.h"
+#include "lod/asset.h"
 #include "lod/map_file.h"
 #include "lod/mesh_io.h"
 #include "tests/asset_support.h"
@@ -58,8 +60,24 @@ void expectFiniteOutputs(const Asset& asset, const std::string& csv) {
   }
 }
 
+// Sweeps the asset `asset` with `sweep` (its out set here) and checks its outputs finite.
+std::vector<SweepRow> sweepAsset(const test::TempDir& dir, const std::string& asset, const std::string& name, SweepOptions sweep) {
+  sweep.asset = asset;
+  sweep.out = dir.file(name);
+  sweep.cache = dir.file("reference-cache");
+  sweep.images = false;
+  sweep.max_res = 40;
+  auto swept = runSweep(test::embreeDevice(), sweep);
+  EXPECT_TRUE(swept) << (swept ? "" : swept.error().message);
+  if (!swept) return {};
+  auto read = readAsset(asset);
+  EXPECT_TRUE(read) << (read ? "" : read.error().message);
+  if (read) expectFiniteOutputs(read.value(), swept.value().csv);
+  return swept.value().rows;
+}
+
 // Builds `mesh` (default chain, bake) and sweeps it; the outputs are checked for finiteness.
-Outcome run(const test::TempDir& dir, const Mesh& mesh, SweepOptions sweep, float roughness = 0.3f, size_t min_triangles = 500) {
+Outcome run(const test::TempDir& dir, const Mesh& mesh, const SweepOptions& sweep, float roughness = 0.3f, size_t min_triangles = 500) {
   Outcome out;
   test::AssetSpec spec;
   spec.roughness = roughness;
@@ -67,18 +85,7 @@ Outcome run(const test::TempDir& dir, const Mesh& mesh, SweepOptions sweep, floa
   auto manifest = test::buildMeshAsset(dir, mesh, spec);
   if (!manifest) return out;
   out.manifest = *manifest;
-  const std::string output = dir.file("mesh.aplod");
-  sweep.asset = output;
-  sweep.out = dir.file("sweep");
-  sweep.images = false;
-  if (sweep.max_res == 512) sweep.max_res = 40;
-  auto swept = runSweep(test::embreeDevice(), sweep);
-  EXPECT_TRUE(swept) << (swept ? "" : swept.error().message);
-  if (!swept) return out;
-  out.rows = swept.value().rows;
-  auto asset = readAsset(output);
-  EXPECT_TRUE(asset);
-  if (asset) expectFiniteOutputs(asset.value(), swept.value().csv);
+  out.rows = sweepAsset(dir, dir.file("mesh.aplod"), "sweep", sweep);
   return out;
 }
 
@@ -240,14 +247,136 @@ TEST(Stress, ObjectSmallerThanAPixel) {
   EXPECT_EQ(o.rows.size(), 2u * 2 * 1 * 6);
 }
 
-// Many tiny triangles: a 250k-triangle plane of 1/354-unit cells down the whole chain.
-TEST(Stress, ManyTinyTriangles) {
+// A million tiny triangles: a terrain of 1/708-unit cells (1,002,528 triangles) down the
+// whole default chain, bake and sweep.
+TEST(Stress, AMillionTinyTriangles) {
   test::TempDir dir;
   GenOptions g;
-  g.resolution = 354;
+  g.resolution = 708;
   const Outcome o = run(dir, generateSurface(SurfaceKind::Terrain, g), smallSweep());
-  ASSERT_GE(o.manifest.lods.size(), 5u);
-  EXPECT_EQ(o.manifest.lods[0].triangles, 2u * 354 * 354);
+  ASSERT_GE(o.manifest.lods.size(), 6u);
+  EXPECT_EQ(o.manifest.lods[0].triangles, 2u * 708 * 708);
+}
+
+// Writes a copy of the asset `from` as `to` with every map stored in half (or float)
+// precision, whatever the bake chose; the meshes and the manifest otherwise unchanged.
+void copyWithMapPrecision(const std::string& from, const std::string& to, bool half) {
+  auto asset = readAsset(from);
+  ASSERT_TRUE(asset) << asset.error().message;
+  AssetManifest manifest = asset.value().manifest;
+  auto ok = writeAsset(to, manifest, asset.value().meshes, true, [&](const std::string& temp, AssetManifest& m) -> Result<void> {
+    for (AssetLod& l : m.lods)
+      for (MapEntry& e : l.maps) {
+        auto file = readMapFile((fs::path(from) / e.file).string(), e.channels);
+        if (!file) return file.error();
+        if (auto w = writeMapFile((fs::path(temp) / e.file).string(), file.value().levels, e.channels, half); !w) return w.error();
+        e.precision = half ? "half" : "float";
+      }
+    return {};
+  });
+  ASSERT_TRUE(ok) << ok.error().message;
+}
+
+// Maps stored in half against float: every map of a glossy and of a near-mirror bumpy
+// sphere rewritten both ways and swept. Half keeps 11 significant bits (relative rounding
+// 2^-12 = 2.4e-4). The normal moments are stored in the coarse tangent frame, so the
+// tangential second moments of gentle bumps are small numbers rounded relative to
+// themselves, not differences of numbers near 1: even for roughness 0.05 (alpha^2 = 6e-6,
+// below half's rounding of 1) the lobe keeps its width. The errors agree within 0.005 + 2%
+// (measured: at most 2e-4 at 0.3, 6e-3 at 0.05); nothing is non-finite.
+TEST(Stress, MapsStoredHalfAgainstFloat) {
+  for (float roughness : {0.3f, 0.05f}) {
+    test::TempDir dir;
+    test::AssetSpec spec;
+    spec.roughness = roughness;
+    spec.bake.selection = BakeOptions::Selection::All;
+    ASSERT_TRUE(test::buildMeshAsset(dir, bumpySphere(48), spec));
+    copyWithMapPrecision(dir.file("mesh.aplod"), dir.file("half.aplod"), true);
+    copyWithMapPrecision(dir.file("mesh.aplod"), dir.file("float.aplod"), false);
+    SweepOptions s = smallSweep();
+    s.variants = {Variant::Moments, Variant::Full};
+    const std::vector<SweepRow> half = sweepAsset(dir, dir.file("half.aplod"), "half", s);
+    const std::vector<SweepRow> full = sweepAsset(dir, dir.file("float.aplod"), "float", s);
+    ASSERT_EQ(half.size(), full.size());
+    ASSERT_FALSE(half.empty());
+    double half_sum = 0, float_sum = 0, largest = 0;
+    for (size_t r = 0; r < half.size(); ++r) {
+      half_sum += half[r].rel_rmse_interior;
+      float_sum += full[r].rel_rmse_interior;
+      largest = std::max(largest, std::abs(half[r].rel_rmse_interior - full[r].rel_rmse_interior));
+      EXPECT_NEAR(half[r].rel_rmse_interior, full[r].rel_rmse_interior, 0.005 + 0.02 * full[r].rel_rmse_interior)
+          << roughness << ": " << half[r].size_px << " px, " << variantId(half[r].variant);
+    }
+    std::cout << "roughness " << roughness << ": mean error, maps in half " << half_sum / half.size() << ", in float "
+              << float_sum / full.size() << "; largest difference " << largest << "\n";
+  }
+}
+
+// Degenerate coarse triangles: an LOD with one triangle in seven collapsed to a point in UV
+// (zero atlas area: the tangent frame and the texel footprint are undefined there) and a
+// sliver on every fifth edge (two corners of an existing edge and its midpoint raised by
+// 1e-6 of the edge: almost no area, a normal from rounding), rebaked and swept. Nothing
+// non-finite comes out, and the errors stay near the undamaged asset's: the damaged
+// triangles are 1/7 of the area, shaded from one texel each, hence 0.05 + 30%.
+TEST(Stress, DegenerateCoarseTriangles) {
+  test::TempDir dir;
+  test::AssetSpec spec;
+  spec.bake.selection = BakeOptions::Selection::All;
+  ASSERT_TRUE(test::buildMeshAsset(dir, bumpySphere(32), spec));
+  auto asset = readAsset(dir.file("mesh.aplod"));
+  ASSERT_TRUE(asset) << asset.error().message;
+  ASSERT_GE(asset.value().meshes.size(), 2u);
+  std::vector<Mesh> meshes = asset.value().meshes;
+  Mesh& m = meshes[1];
+  const size_t faces = m.triangleCount();
+  for (size_t f = 0; f < faces; f += 7) {
+    const glm::vec2 c = (m.corner_uvs[3 * f] + m.corner_uvs[3 * f + 1] + m.corner_uvs[3 * f + 2]) / 3.0f;
+    for (int k = 0; k < 3; ++k) m.corner_uvs[3 * f + k] = c;
+  }
+  size_t slivers = 0;
+  for (size_t f = 3; f < faces; f += 5, ++slivers) {
+    const glm::uvec3 t = m.triangles[f];
+    const glm::vec3 a = m.positions[t.x], b = m.positions[t.y];
+    const glm::vec3 n = m.normals[t.x];
+    const uint32_t mid = static_cast<uint32_t>(m.positions.size());
+    m.positions.push_back(0.5f * (a + b) + 1e-6f * glm::length(b - a) * n);
+    m.normals.push_back(n);
+    if (m.hasColors()) m.colors.push_back(m.colors[t.x]);
+    m.triangles.push_back({t.x, mid, t.y});
+    const glm::vec2 ua = m.corner_uvs[3 * f], ub = m.corner_uvs[3 * f + 1];
+    m.corner_uvs.insert(m.corner_uvs.end(), {ua, 0.5f * (ua + ub), ub});
+  }
+  AssetManifest manifest = asset.value().manifest;
+  manifest.lods[1].triangles = m.triangleCount();
+  manifest.lods[1].vertices = m.vertexCount();
+  ASSERT_TRUE(writeAsset(dir.file("damaged.aplod"), manifest, meshes, true));
+  BuildOptions rebake;
+  rebake.stage = BuildOptions::Stage::Bake;
+  rebake.output = dir.file("damaged.aplod");
+  rebake.generator = "aplod test";
+  rebake.bake = makeBakeStage(test::embreeDevice(), spec.bake);
+  auto rebaked = buildAsset(rebake);
+  ASSERT_TRUE(rebaked) << rebaked.error().message;
+  EXPECT_EQ(rebaked.value().manifest.lods[1].triangles, faces + slivers);
+
+  SweepOptions s = smallSweep();
+  s.sizes = {48, 24};  // where LOD 1 is drawn
+  s.variants.assign(std::begin(kVariants), std::end(kVariants));
+  const std::vector<SweepRow> damaged = sweepAsset(dir, dir.file("damaged.aplod"), "damaged", s);
+  const std::vector<SweepRow> whole = sweepAsset(dir, dir.file("mesh.aplod"), "whole", s);
+  ASSERT_EQ(damaged.size(), whole.size());
+  size_t on_lod1 = 0;
+  double damaged_sum = 0, whole_sum = 0;
+  for (size_t r = 0; r < damaged.size(); ++r) {
+    on_lod1 += damaged[r].lod == 1;
+    damaged_sum += damaged[r].rel_rmse_interior;
+    whole_sum += whole[r].rel_rmse_interior;
+    EXPECT_NEAR(damaged[r].rel_rmse_interior, whole[r].rel_rmse_interior, 0.05 + 0.3 * whole[r].rel_rmse_interior)
+        << damaged[r].size_px << " px, lod " << damaged[r].lod << ", " << variantId(damaged[r].variant);
+  }
+  EXPECT_GT(on_lod1, 0u) << "no sweep row drew the damaged LOD";
+  std::cout << "mean error: damaged " << damaged_sum / damaged.size() << ", undamaged " << whole_sum / whole.size() << " (" << on_lod1
+            << " of " << damaged.size() << " rows on lod 1)\n";
 }
 
 }  // namespace

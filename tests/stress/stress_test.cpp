@@ -1,6 +1,7 @@
 // The numerical stress suite (ctest -L stress): the whole pipeline (build, bake, sweep) on
 // inputs at the edges of what floats, the shading and the sampling must take. Each test
-// says what it stresses; every output it makes is checked for NaN and Inf.
+// says what it stresses; every output it makes (maps, meshes, sweep.csv, the reference
+// images) is checked for NaN and Inf.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "verify/image_io.h"
 #include "verify/sweep.h"
 
 namespace aplod {
@@ -31,8 +33,24 @@ struct Outcome {
   std::vector<SweepRow> rows;
 };
 
-// Every number in every map level, mesh and sweep.csv of `asset` / `sweep_dir` is finite.
-void expectFiniteOutputs(const Asset& asset, const std::string& csv) {
+// Every number in every map level, mesh, sweep.csv and reference image (the cached EXRs
+// in `cache`) is finite, and the report and its strips were written.
+void expectFiniteOutputs(const Asset& asset, const std::string& csv, const std::string& cache, const std::string& html) {
+  size_t references = 0;
+  for (const auto& entry : fs::directory_iterator(cache))
+    if (entry.path().extension() == ".exr") {
+      auto image = readImageExr(entry.path().string(), {});
+      ASSERT_TRUE(image) << image.error().message;
+      for (const glm::vec3& c : image.value().image.rgb) ASSERT_TRUE(std::isfinite(c.x + c.y + c.z)) << entry.path();
+      for (float a : image.value().image.coverage) ASSERT_TRUE(std::isfinite(a)) << entry.path();
+      ++references;
+    }
+  EXPECT_GT(references, 0u);
+  ASSERT_FALSE(html.empty());
+  EXPECT_TRUE(fs::exists(html));
+  size_t strips = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(html).parent_path() / "images")) strips += entry.path().extension() == ".png";
+  EXPECT_GT(strips, 0u);
   for (size_t i = 0; i < asset.meshes.size(); ++i) {
     for (const glm::vec3& p : asset.meshes[i].positions) ASSERT_TRUE(std::isfinite(p.x + p.y + p.z)) << "lod " << i;
     for (const glm::vec3& n : asset.meshes[i].normals) ASSERT_TRUE(std::isfinite(n.x + n.y + n.z)) << "lod " << i;
@@ -65,14 +83,13 @@ std::vector<SweepRow> sweepAsset(const test::TempDir& dir, const std::string& as
   sweep.asset = asset;
   sweep.out = dir.file(name);
   sweep.cache = dir.file("reference-cache");
-  sweep.images = false;
   sweep.max_res = 40;
   auto swept = runSweep(test::embreeDevice(), sweep);
   EXPECT_TRUE(swept) << (swept ? "" : swept.error().message);
   if (!swept) return {};
   auto read = readAsset(asset);
   EXPECT_TRUE(read) << (read ? "" : read.error().message);
-  if (read) expectFiniteOutputs(read.value(), swept.value().csv);
+  if (read) expectFiniteOutputs(read.value(), swept.value().csv, sweep.cache, swept.value().html);
   return swept.value().rows;
 }
 

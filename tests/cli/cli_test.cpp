@@ -485,7 +485,9 @@ TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
     EXPECT_EQ(run.code, 1) << c.message;
     EXPECT_THAT(run.err, HasSubstr(c.message));
     EXPECT_THAT(run.err, HasSubstr("over --max-memory " + memoryText(c.limit)));
-    if (!kSanitized) EXPECT_LT(run.peak_bytes, c.limit) << c.message;
+    if (!kSanitized) {
+      EXPECT_LT(run.peak_bytes, c.limit) << c.message;
+    }
     EXPECT_EQ(test::readAll(dir.file("s.aplod/manifest.json")), before) << c.message;
   }
   // A fresh output: nothing is left behind.

@@ -30,19 +30,21 @@ std::string selectionText(const BakeOptions& o) {
 }
 
 // The maps `kept` of LOD i of the mesh `source` need `bytes` more than o.map_memory leaves them.
-Error mapMemoryError(const std::string& source, int i, const AtlasStats& atlas, const MapSet& kept, uint64_t bytes, const BakeOptions& o) {
+Error mapMemoryError(const std::string& source, int i, const AtlasStats& atlas, const MapSet& kept, uint64_t bytes,
+                     const BakeOptions& o) {
   std::string names;
   for (MapKind kind : kMapKinds)
     if (kept.has(kind)) names += (names.empty() ? "" : ", ") + std::string(mapName(kind));
-  return Error{(source.empty() ? "" : source + ": ") + "lod " + std::to_string(i) + ": its maps (" + names + ", " + std::to_string(atlas.width) + "x" +
-               std::to_string(atlas.height) + " texels) need an estimated " + memoryText(bytes) + " on top of the " +
-               memoryText(o.max_memory - o.map_memory) + " the build holds, over " + memoryLimitText(o.max_memory) +
+  return Error{(source.empty() ? "" : source + ": ") + "lod " + std::to_string(i) + ": its maps (" + names + ", " +
+               std::to_string(atlas.width) + "x" + std::to_string(atlas.height) + " texels) need an estimated " +
+               memoryText(bytes) + " on top of the " + memoryText(o.max_memory - o.map_memory) +
+               " the build holds, over " + memoryLimitText(o.max_memory) +
                "; lower --max-atlas, keep fewer maps (--maps) or raise --max-memory"};
 }
 
 // Bakes LOD i into `temp` and records it in `l`; returns the console line.
-Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, const Mesh& coarse, int i, AssetLod& l, const BakeOptions& o,
-                            const std::filesystem::path& temp) {
+Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, const Mesh& coarse, int i, AssetLod& l,
+                            const BakeOptions& o, const std::filesystem::path& temp) {
   l.maps.clear();
   l.skipped.clear();
   const AtlasStats& atlas = *l.atlas;
@@ -107,17 +109,21 @@ BakeStageFn makeBakeStage(std::shared_ptr<EmbreeDevice> device, BakeOptions opti
     if (options.max_memory > 0) {
       const uint64_t held = estimateHeldMemory(meshes[0]);
       if (held >= options.max_memory)
-        return Error{(meshes[0].source.empty() ? "" : meshes[0].source + ": ") + "the full mesh (" + std::to_string(meshes[0].triangleCount()) + " triangles) needs an estimated " +
-                     memoryText(held) + " to bake, over " + memoryLimitText(options.max_memory)};
+        return Error{(meshes[0].source.empty() ? "" : meshes[0].source + ": ") + "the full mesh (" +
+                     std::to_string(meshes[0].triangleCount()) + " triangles) needs an estimated " + memoryText(held) +
+                     " to bake, over " + memoryLimitText(options.max_memory)};
       budget.map_memory = options.max_memory - held;
       if (options.selection != BakeOptions::Selection::Auto) {
-        MapSet kept = options.selection == BakeOptions::Selection::All ? MapSet{{true, true, true, true}} : options.list;
+        MapSet kept =
+            options.selection == BakeOptions::Selection::All ? MapSet{{true, true, true, true}} : options.list;
         if (kept.has(MapKind::ColorNormal)) kept.set(MapKind::Color, true);  // as bakeLod decides
         for (size_t i = 1; i < manifest.lods.size(); ++i) {
           const AtlasStats* atlas = manifest.lods[i].atlas ? &*manifest.lods[i].atlas : nullptr;
           if (!atlas) continue;
-          const uint64_t bytes = estimateMapMemory(atlas->width, atlas->height, keptChannels(kept, options.horizon_azimuths));
-          if (bytes > budget.map_memory) return mapMemoryError(meshes[0].source, static_cast<int>(i), *atlas, kept, bytes, budget);
+          const uint64_t bytes =
+              estimateMapMemory(atlas->width, atlas->height, keptChannels(kept, options.horizon_azimuths));
+          if (bytes > budget.map_memory)
+            return mapMemoryError(meshes[0].source, static_cast<int>(i), *atlas, kept, bytes, budget);
         }
       }
     }

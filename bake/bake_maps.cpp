@@ -525,7 +525,8 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   }
 
   const std::array<int, 4> channels = keptChannels(baked.kept, azimuths);
-  if (const uint64_t bytes = estimateMapMemory(width, height, channels); options.map_memory > 0 && bytes > options.map_memory) {
+  if (const uint64_t bytes = estimateMapMemory(width, height, channels);
+      options.map_memory > 0 && bytes > options.map_memory) {
     baked.refused_bytes = bytes;
     baked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return baked;

@@ -102,15 +102,17 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
   if (fs::exists(o.output, ec) && !o.force) return fileError(o.output, "already exists (use --force to replace it)");
   if (fs::exists(o.output, ec) && !isAssetFolder(o.output)) return fileError(o.output, "exists and is not an aplod asset; not replacing it");
   if (const auto bytes = fs::file_size(o.mesh, ec); !ec && o.max_memory > 0 && estimateLoadMemory(bytes) > o.max_memory)
-    return fileError(o.mesh, "a " + memoryText(bytes) + " file needs at least " + memoryText(estimateLoadMemory(bytes)) +
-                                 " to load, over " + memoryLimitText(o.max_memory));
+    return fileError(o.mesh, "a " + memoryText(bytes) + " file needs at least " +
+                                 memoryText(estimateLoadMemory(bytes)) + " to load, over " +
+                                 memoryLimitText(o.max_memory));
   LoadOptions load = o.load;
   load.progress = [&](double f) { reportProgress(o.progress, 0.1 * f); };
   auto mesh = loadMesh(o.mesh, load, &report.load);
   if (!mesh) return mesh.error();
-  if (const uint64_t need = estimateMeshMemory(mesh.value(), o.lod.hausdorff_samples); o.max_memory > 0 && need > o.max_memory)
-    return fileError(o.mesh, std::to_string(mesh.value().triangleCount()) + " triangles need an estimated " + memoryText(need) +
-                                 " to simplify and bake, over " + memoryLimitText(o.max_memory) +
+  if (const uint64_t need = estimateMeshMemory(mesh.value(), o.lod.hausdorff_samples);
+      o.max_memory > 0 && need > o.max_memory)
+    return fileError(o.mesh, std::to_string(mesh.value().triangleCount()) + " triangles need an estimated " +
+                                 memoryText(need) + " to simplify and bake, over " + memoryLimitText(o.max_memory) +
                                  "; raise --max-memory or decimate the mesh first");
   auto hash = sha256File(o.mesh);
   if (!hash) return hash.error();

@@ -30,8 +30,9 @@ std::string lower(std::string_view s) {
 }
 
 uint64_t meshBytes(const Mesh& m) {
-  return m.positions.size() * sizeof(glm::vec3) + m.triangles.size() * sizeof(glm::uvec3) + m.normals.size() * sizeof(glm::vec3) +
-         m.colors.size() * sizeof(glm::vec3) + m.corner_uvs.size() * sizeof(glm::vec2);
+  return m.positions.size() * sizeof(glm::vec3) + m.triangles.size() * sizeof(glm::uvec3) +
+         m.normals.size() * sizeof(glm::vec3) + m.colors.size() * sizeof(glm::vec3) +
+         m.corner_uvs.size() * sizeof(glm::vec2);
 }
 
 }  // namespace
@@ -53,23 +54,27 @@ Result<uint64_t> parseMemorySize(std::string_view text) {
   if (t == "none") return uint64_t{0};
   double value = 0;
   const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-  if (ec != std::errc() || end == t.data()) return Error{"'" + std::string(text) + "' is not a size (e.g. 8G, 512M, 50%, none)"};
+  if (ec != std::errc() || end == t.data())
+    return Error{"'" + std::string(text) + "' is not a size (e.g. 8G, 512M, 50%, none)"};
   const std::string unit(end, t.data() + t.size()), given(text.substr(static_cast<size_t>(end - t.data())));
   double scale = 0;
   if (unit == "%") {
     if (value > 100) return Error{"'" + std::string(text) + "': more than 100% of memory"};
     scale = double(availableMemory()) / 100;
-    if (scale == 0) return Error{"'" + std::string(text) + "': this system does not say how much memory it has; give a size"};
+    if (scale == 0)
+      return Error{"'" + std::string(text) + "': this system does not say how much memory it has; give a size"};
   } else {
     static constexpr std::pair<const char*, double> kUnits[] = {
-        {"", 1},          {"b", 1},          {"k", 0x1p10},  {"kb", 0x1p10}, {"kib", 0x1p10}, {"m", 0x1p20}, {"mb", 0x1p20},
-        {"mib", 0x1p20},  {"g", 0x1p30},     {"gb", 0x1p30}, {"gib", 0x1p30}, {"t", 0x1p40},  {"tb", 0x1p40}, {"tib", 0x1p40}};
+        {"", 1},         {"b", 1},       {"k", 0x1p10},   {"kb", 0x1p10}, {"kib", 0x1p10},
+        {"m", 0x1p20},   {"mb", 0x1p20}, {"mib", 0x1p20}, {"g", 0x1p30},  {"gb", 0x1p30},
+        {"gib", 0x1p30}, {"t", 0x1p40},  {"tb", 0x1p40},  {"tib", 0x1p40}};
     for (const auto& [name, s] : kUnits)
       if (unit == name) scale = s;
     if (scale == 0) return Error{"'" + std::string(text) + "': unknown unit '" + given + "' (K, M, G, T or %)"};
   }
   const double bytes = value * scale;
-  if (!(bytes >= 1) || !std::isfinite(bytes) || bytes > 0x1p62) return Error{"'" + std::string(text) + "' is not a usable size"};
+  if (!(bytes >= 1) || !std::isfinite(bytes) || bytes > 0x1p62)
+    return Error{"'" + std::string(text) + "' is not a usable size"};
   return static_cast<uint64_t>(bytes);
 }
 
@@ -90,7 +95,8 @@ std::string memoryText(uint64_t bytes) {
 std::string memoryLimitText(uint64_t limit) {
   std::string text = "--max-memory " + memoryText(limit);
   if (limit == defaultMaxMemory())
-    text += " (the default: " + std::to_string(int(std::lround(100 * kDefaultMemoryFraction))) + "% of " + memoryText(availableMemory()) + ")";
+    text += " (the default: " + std::to_string(int(std::lround(100 * kDefaultMemoryFraction))) + "% of " +
+            memoryText(availableMemory()) + ")";
   return text;
 }
 

@@ -8,8 +8,9 @@ set(APLOD_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -
 
 function(aplod_apply_options target)
   target_compile_options(${target} PRIVATE ${APLOD_WARNINGS})
-  if(APLOD_FUZZ)  # coverage for libFuzzer, and the sanitizers the fuzz targets link
-    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  if(APLOD_FUZZ)  # coverage for libFuzzer, and the sanitizers the fuzz targets link (UB is fatal: a finding)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                           -fno-omit-frame-pointer)
   endif()
   if(APLOD_SANITIZE)
     target_compile_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "lod/file_io.h"
+#include "lod/json_number.h"
 #include "lod/mesh_io.h"
 
 namespace aplod {
@@ -52,12 +53,40 @@ struct Reader {
       problem = where + key + " is missing";
       return T{};
     }
-    try {
-      return j.at(key).get<T>();
-    } catch (const json::exception&) {
-      problem = where + key + " has the wrong type";
+    const json& v = j.at(key);
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      return number<T>(v, where + key);
+    } else if constexpr (IsNumberVector<T>::value) {
+      T out;
+      if (!v.is_array()) problem = where + key + " has the wrong type";
+      for (size_t i = 0; problem.empty() && i < v.size(); ++i)
+        out.push_back(number<typename T::value_type>(v[i], where + key + "[" + std::to_string(i) + "]"));
+      return problem.empty() ? out : T{};
+    } else {
+      try {
+        return v.get<T>();
+      } catch (const json::exception&) {
+        problem = where + key + " has the wrong type";
+        return T{};
+      }
+    }
+  }
+
+ private:
+  template <class T>
+  struct IsNumberVector : std::false_type {};
+  template <class U>
+  struct IsNumberVector<std::vector<U>> : std::bool_constant<std::is_arithmetic_v<U> && !std::is_same_v<U, bool>> {};
+
+  template <class T>
+  T number(const json& v, const std::string& what) {
+    if (!v.is_number()) {
+      problem = what + " has the wrong type";
       return T{};
     }
+    const std::optional<T> x = jsonNumber<T>(v);
+    if (!x) problem = what + " is out of range" + (std::is_integral_v<T> ? " or not a whole number" : "");
+    return x.value_or(T{});
   }
 };
 

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lod/json_number.h"
+
 namespace aplod {
 
 void MaterialOverrides::applyTo(Material& material) const {
@@ -62,10 +64,14 @@ Result<MaterialOverrides> parseMaterialJson(const std::string& text, const std::
       if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() ||
           !value[2].is_number())
         return fileError(path, "base_color must be an array of three numbers");
-      material.base_color = glm::vec3(value[0].get<float>(), value[1].get<float>(), value[2].get<float>());
+      const auto r = jsonNumber<float>(value[0]), g = jsonNumber<float>(value[1]), b = jsonNumber<float>(value[2]);
+      if (!r || !g || !b) return fileError(path, "base_color must have three components in [0, 1]");
+      material.base_color = glm::vec3(*r, *g, *b);
     } else if (key == "roughness" || key == "metallic") {
       if (!value.is_number()) return fileError(path, key + " must be a number");
-      (key == "roughness" ? material.roughness : material.metallic) = value.get<float>();
+      const auto x = jsonNumber<float>(value);
+      if (!x) return fileError(path, key + (key == "roughness" ? " must be in [0.01, 1]" : " must be in [0, 1]"));
+      (key == "roughness" ? material.roughness : material.metallic) = *x;
     } else {
       return fileError(path, "unknown key '" + key + "' (expected base_color, roughness, metallic)");
     }

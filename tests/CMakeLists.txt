@@ -35,6 +35,7 @@ aplod_test(lod_tests
     lod/asset_test.cpp
     lod/atlas_test.cpp
     lod/gen_surfaces_test.cpp
+    lod/json_number_test.cpp
     lod/lod_chain_test.cpp
     lod/map_file_test.cpp
     lod/material_test.cpp

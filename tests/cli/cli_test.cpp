@@ -44,6 +44,25 @@ CliRun aplod(const std::string& args, const test::TempDir& dir, const std::strin
   return r;
 }
 
+// Starts `aplod ARGS` (each a whole argument, paths absolute) without waiting for it; its
+// stdout goes to /dev/null and its stderr to `stderr_path` ("": inherited). 0 if it could
+// not start.
+pid_t spawnAplod(const std::vector<std::string>& args, const std::string& stderr_path = "") {
+  std::vector<std::string> argv_s = {APLOD_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
+  if (!stderr_path.empty()) posix_spawn_file_actions_addopen(&files, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, APLOD_BINARY, &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  return spawned == 0 ? pid : 0;
+}
+
 size_t lines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
 
 TEST(Cli, HelpListsEveryCommand) {
@@ -324,14 +343,10 @@ TEST(Cli, KilledBuildLeavesTheOldAssetOrTheNew) {
   ASSERT_EQ(aplod("gen bumpy-sphere -o big.ply --resolution 384", dir).code, 0);
   const std::string small = "'" + (test::dataDir() / "cgal/eight.off").string() + "'";
   ASSERT_EQ(aplod("build " + small + " -o a.aplod --min-triangles 100", dir).code, 0);
-  const std::string binary = APLOD_BINARY, out = dir.file("a.aplod"), big = dir.file("big.ply");
+  const std::string out = dir.file("a.aplod"), big = dir.file("big.ply");
   for (int delay_ms : {50, 200, 600, 1200, 2500}) {
-    std::vector<std::string> argv_s = {binary, "build", big, "-o", out, "--force", "--min-triangles", "2000"};
-    std::vector<char*> argv;
-    for (std::string& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    ASSERT_EQ(posix_spawn(&pid, binary.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    const pid_t pid = spawnAplod({"build", big, "-o", out, "--force", "--min-triangles", "2000"});
+    ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     ::kill(pid, SIGKILL);
     int status = 0;
@@ -390,21 +405,10 @@ struct MeasuredRun {
 
 // Runs `aplod ARGS` (each a whole argument, paths absolute) and measures its peak memory.
 MeasuredRun measuredAplod(const std::vector<std::string>& args, const test::TempDir& dir) {
-  std::vector<std::string> argv_s = {APLOD_BINARY};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
   const std::string err = dir.file(".stderr");
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   MeasuredRun r;
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, APLOD_BINARY, &files, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
-  if (spawned != 0) return r;
+  const pid_t pid = spawnAplod(args, err);
+  if (pid == 0) return r;
   int status = 0;
   struct rusage usage {};
   ::wait4(pid, &status, 0, &usage);

@@ -121,15 +121,22 @@ TEST(Sweep, CsvHasEveryColumnFiniteValuesAndReusesTheReferences) {
   }
 }
 
-TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
-  test::TempDir dir;
+// A small report of two-tone bumps seen from above, lit from above: what the report tests sweep.
+SweepOptions twoToneReport(const test::TempDir& dir) {
   SweepOptions o;
   o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 32);
   o.out = dir.file("sweep");
   o.sizes = {32, 8};
   o.views = {{0, 90}};
-  o.lights = {{0, 90}, {0, 12}};
+  o.lights = {{0, 90}};
   o.max_res = 32;
+  return o;
+}
+
+TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
+  test::TempDir dir;
+  SweepOptions o = twoToneReport(dir);
+  o.lights.push_back({0, 12});
   auto report = runSweep(device(), o);
   ASSERT_TRUE(report) << report.error().message;
   const std::string html = test::readAll(report.value().html);
@@ -258,13 +265,7 @@ TEST(Sweep, ReportRendersInChromium) {
       if (std::filesystem::exists(std::string(dir) + name)) browser = std::string(dir) + name;
   if (browser.empty()) GTEST_SKIP() << "Chromium is not installed (Debian package chromium): no screenshot";
   test::TempDir dir;
-  SweepOptions o;
-  o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 32);
-  o.out = dir.file("sweep");
-  o.sizes = {32, 8};
-  o.views = {{0, 90}};
-  o.lights = {{0, 90}};
-  o.max_res = 32;
+  const SweepOptions o = twoToneReport(dir);
   auto report = runSweep(device(), o);
   ASSERT_TRUE(report) << report.error().message;
   const std::string shot = dir.file("shot.png");

@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <cmath>
 #include <iostream>
 #include <thread>
 
@@ -116,7 +115,7 @@ const std::vector<OptionSpec>& globalOptions() {
 }
 
 const std::vector<CommandSpec>& commands() {
-  static const std::string memory_default = std::to_string(int(std::lround(100 * kDefaultMemoryFraction))) + "%";
+  static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
   static const std::string memory_help =
       "the most memory the build may use: a size (8G, 512M), a percentage of the machine's memory (" + memoryText(availableMemory()) +
       " here) or none; a mesh estimated to need more is refused before the stage that would need it";

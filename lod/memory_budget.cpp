@@ -29,11 +29,6 @@ std::string lower(std::string_view s) {
   return out;
 }
 
-uint64_t meshBytes(const Mesh& m) {
-  return m.positions.size() * sizeof(glm::vec3) + m.triangles.size() * sizeof(glm::uvec3) +
-         m.normals.size() * sizeof(glm::vec3) + m.colors.size() * sizeof(glm::vec3) +
-         m.corner_uvs.size() * sizeof(glm::vec2);
-}
 
 }  // namespace
 
@@ -47,7 +42,7 @@ uint64_t availableMemory() {
   return bytes;
 }
 
-uint64_t defaultMaxMemory() { return static_cast<uint64_t>(kDefaultMemoryFraction * double(availableMemory())); }
+uint64_t defaultMaxMemory() { return static_cast<uint64_t>(kDefaultMemoryPercent / 100.0 * double(availableMemory())); }
 
 Result<uint64_t> parseMemorySize(std::string_view text) {
   const std::string t = lower(text);
@@ -95,7 +90,7 @@ std::string memoryText(uint64_t bytes) {
 std::string memoryLimitText(uint64_t limit) {
   std::string text = "--max-memory " + memoryText(limit);
   if (limit == defaultMaxMemory())
-    text += " (the default: " + std::to_string(int(std::lround(100 * kDefaultMemoryFraction))) + "% of " +
+    text += " (the default: " + std::to_string(kDefaultMemoryPercent) + "% of " +
             memoryText(availableMemory()) + ")";
   return text;
 }
@@ -104,11 +99,12 @@ uint64_t estimateLoadMemory(uint64_t file_bytes) { return memory_model::kBaseByt
 
 uint64_t estimateHeldMemory(const Mesh& full) {
   using namespace memory_model;
-  uint64_t texture = full.texture ? uint64_t(full.texture->texels.size()) * sizeof(glm::vec3) : 0;
-  // The per-triangle figure was measured on meshes with normals and colours; a mesh with
-  // per-corner UVs holds them too, in every LOD.
-  const uint64_t extra = full.hasUvs() ? meshBytes(full) : 0;
-  return kBaseBytes + kBytesPerTriangle * full.triangleCount() + extra + texture;
+  // The per-triangle figure was measured on meshes with normals and colours, whose LODs
+  // carry their atlas UVs; a full mesh with its own per-corner UVs holds those on top, and
+  // its texture (shared by the LODs) once.
+  const uint64_t uvs = full.corner_uvs.size() * sizeof(glm::vec2);
+  const uint64_t texture = full.texture ? uint64_t(full.texture->texels.size()) * sizeof(glm::vec3) : 0;
+  return kBaseBytes + kBytesPerTriangle * full.triangleCount() + uvs + texture;
 }
 
 uint64_t estimateMeshMemory(const Mesh& full, size_t hausdorff_samples) {

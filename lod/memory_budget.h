@@ -29,13 +29,13 @@ namespace aplod {
 inline constexpr uint64_t kMiB = uint64_t{1} << 20;
 inline constexpr uint64_t kGiB = uint64_t{1} << 30;
 
-// The default --max-memory: this fraction of the memory the process may use.
-inline constexpr double kDefaultMemoryFraction = 0.75;
+// The default --max-memory: this percentage of the memory the process may use.
+inline constexpr int kDefaultMemoryPercent = 75;
 
 // The memory this process may use: physical memory, or the cgroup's limit where it is
 // lower (containers). 0 where neither can be read.
 uint64_t availableMemory();
-// kDefaultMemoryFraction of availableMemory() (0: no limit, where it is unknown).
+// kDefaultMemoryPercent of availableMemory() (0: no limit, where it is unknown).
 uint64_t defaultMaxMemory();
 
 // "6G", "512M", "1.5GiB", "300000000" (bytes) or "50%" (of availableMemory()); suffixes

@@ -26,7 +26,7 @@ TEST(MemoryBudget, PercentIsOfTheAvailableMemory) {
   if (available == 0) GTEST_SKIP() << "this system does not say how much memory it has";
   // Exact up to the double product's rounding to whole bytes.
   EXPECT_NEAR(double(parseMemorySize("50%").value()), 0.5 * double(available), 1.0);
-  EXPECT_NEAR(double(defaultMaxMemory()), kDefaultMemoryFraction * double(available), 1.0);
+  EXPECT_NEAR(double(defaultMaxMemory()), kDefaultMemoryPercent / 100.0 * double(available), 1.0);
   EXPECT_NEAR(double(parseMemorySize("100%").value()), double(available), 1.0);
 }
 
@@ -72,7 +72,7 @@ TEST(MemoryBudget, MeshMemoryGrowsWithWhatTheMeshHolds) {
   EXPECT_EQ(estimateHeldMemory(m), kBaseBytes + 1000 * kBytesPerTriangle + 2048 * 2048 * sizeof(glm::vec3));
   m.texture.reset();
   m.corner_uvs.resize(3000);
-  EXPECT_GT(estimateHeldMemory(m), kBaseBytes + 1000 * kBytesPerTriangle + 3000 * sizeof(glm::vec2));
+  EXPECT_EQ(estimateHeldMemory(m), kBaseBytes + 1000 * kBytesPerTriangle + 3000 * sizeof(glm::vec2));
   EXPECT_EQ(estimateLoadMemory(100 * kMiB), kBaseBytes + 200 * kMiB);
 }
 

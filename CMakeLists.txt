@@ -24,13 +24,12 @@ endif()
 include(cmake/aplod_dependencies.cmake)
 include(cmake/aplod_target.cmake)
 
-add_subdirectory(prefilter)
-add_subdirectory(lod)
-add_subdirectory(bake)
-add_subdirectory(verify)
-add_subdirectory(viewer)
-add_subdirectory(bench)
-add_subdirectory(cli)
+# The modules in data-flow order (README, Layout): each links only those before it, and
+# tests/layout checks that every include and every link keeps to that order.
+set(APLOD_MODULE_ORDER util prefilter mesh gen lod atlas asset bake verify viewer pipeline bench cli)
+foreach(module IN LISTS APLOD_MODULE_ORDER)
+  add_subdirectory(${module})
+endforeach()
 
 if(APLOD_FUZZ)
   add_subdirectory(fuzz)

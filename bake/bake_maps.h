@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "bake/fine_surface.h"
-#include "lod/asset.h"
-#include "lod/progress.h"
+#include "bake/map_selection.h"
+#include "util/progress.h"
 #include "prefilter/texel_moments.h"
 
 namespace aplod {
@@ -29,48 +29,15 @@ struct BakeOptions {
   double horizon_radius = 4.0;  // R = horizon_radius x the LOD's error: the horizon search radius
   enum class Selection { Auto, All, List } selection = Selection::Auto;
   MapSet list;               // the maps for Selection::List
-  // The build's --max-memory in bytes (0: no limit); the bake stage (bake_asset.h) gives
-  // each LOD's maps what the memory it holds leaves of it, as map_memory.
+  // The build's --max-memory in bytes (0: no limit), for messages; the build
+  // (pipeline/build.h) gives each LOD's maps what the memory it holds leaves of it:
   uint64_t max_memory = 0;
-  // The most bytes the kept maps of one LOD may add (lod/memory_budget.h's
+  // The most bytes the kept maps of one LOD may add (bake/map_memory.h's
   // estimateMapMemory); 0: no limit. Over it, bakeLod bakes no map and says so in
   // BakedLod::refused_bytes.
   uint64_t map_memory = 0;
   ProgressFn progress;
 };
-
-// What map selection measured for one map, and what it decided.
-struct MapDecision {
-  MapKind kind;
-  bool keep = false;
-  double measured = 0, threshold = 0;
-  std::string what;  // what `measured` is, for the manifest and the console
-};
-
-// Thresholds of Selection::Auto (each the figure below which a map changes the shading by
-// less than about 2%):
-//   normal_moments: the largest relative change of the specular lobe's width, sqrt(1 + 2
-//     lambda / alpha^2) - 1 with lambda the largest tangential second moment of the normals
-//     about g, or of the diffuse cosine, 1 - E[n].g, over the texels;
-//   horizon: the largest fraction of the LOD's area in cast shadow, over light elevations
-//     5, 10, ..., 90 degrees in every stored azimuth: the light is above the fine tangent
-//     plane (else the diffuse clamp already darkens the point: an attached shadow, which
-//     the normal moments carry), below the fine horizon (within the search radius), and
-//     above the coarse mesh's own horizon at x (traced against the LOD at any distance:
-//     the renderer's shadow rays against the LOD darken those points already), so that an
-//     LOD that kept its relief needs no horizon map;
-//   color: the largest difference between a texel's mean albedo and the coarse surface's
-//     own colour there (its vertex colours, else the material's), relative to the brighter
-//     of the two (at least 0.05), in any channel;
-//   color_normal: |E[k_c n] - E[k_c] E[n]| / (E[k_c] max(|E[n]|, 0.1)), the largest over
-//     the channels with E[k_c] >= 1e-3; its 99th percentile over the texels by area (a
-//     covariance from s^2 samples per texel: the very largest values are sampling noise).
-// Map selection bakes one texel in 16 with every map (4 x 4 blocks, one in every 16 x 16
-// texels; every texel of atlases smaller than 64 texels a side) and measures the per-texel
-// figures there at MIP levels 0, 1 and 2 of the blocks: an LOD is seen at level 0 at its
-// switch distance and at coarser levels farther away.
-// color_normal needs color (it shades with E[k_c]): keeping it keeps color.
-inline constexpr double kSelectionThreshold = 0.02;
 
 struct BakedLod {
   int width = 0, height = 0;
@@ -87,9 +54,6 @@ struct BakedLod {
   // estimate (nothing was allocated for them; `decisions` says which they were).
   uint64_t refused_bytes = 0;
 };
-
-// The channel count of each map of `kept` in kMapKinds order (0 for those not in it).
-std::array<int, 4> keptChannels(const MapSet& kept, int azimuths);
 
 // Bakes one coarse LOD (with atlas UVs) of `fine`. `error` is the LOD's geometric error
 // (it sets the cage and the horizon radius; errors below 1e-5 of the bounding-box diagonal

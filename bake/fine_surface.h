@@ -8,7 +8,7 @@
 #include <glm/vec3.hpp>
 
 #include "bake/ray_scene.h"
-#include "lod/mesh.h"
+#include "mesh/mesh.h"
 
 namespace aplod {
 

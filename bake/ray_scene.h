@@ -14,8 +14,8 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "lod/mesh.h"
-#include "lod/result.h"
+#include "mesh/mesh.h"
+#include "util/result.h"
 
 namespace aplod {
 

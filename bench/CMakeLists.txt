@@ -1,19 +1,19 @@
 # The end-to-end benchmarks behind `aplod bench` (a library the CLI links), and Google
 # Benchmark micro-benchmarks (built, never run by ctest: speed is measured here).
-aplod_library(benchmarks
+aplod_library(bench
   SOURCES bake_compare.cpp render_compare.cpp simplify_compare.cpp
-  DEPS aplod::bake aplod::lod aplod::verify TBB::tbb
-  PRIVATE_DEPS meshoptimizer::meshoptimizer)
+  DEPS aplod::pipeline aplod::verify aplod::gen
+  PRIVATE_DEPS meshoptimizer::meshoptimizer TBB::tbb)
 
 if(APLOD_BUILD_BENCH)
   add_executable(mesh_io_bench mesh_io_bench.cpp)
-  target_link_libraries(mesh_io_bench PRIVATE aplod::lod OpenMeshCore benchmark::benchmark)
+  target_link_libraries(mesh_io_bench PRIVATE aplod::gen aplod::mesh OpenMeshCore benchmark::benchmark)
   aplod_apply_options(mesh_io_bench)
-  # GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
+  # GCC 12 warns falsely inside OpenMesh's property headers (docs/DEPENDENCIES.md, pitfall 8).
   target_compile_options(mesh_io_bench PRIVATE -Wno-maybe-uninitialized)
 
   add_executable(sampler_bench sampler_bench.cpp)
-  target_link_libraries(sampler_bench PRIVATE aplod::verify aplod::bake aplod::lod OpenImageIO::OpenImageIO benchmark::benchmark)
+  target_link_libraries(sampler_bench PRIVATE aplod::pipeline aplod::verify aplod::gen OpenImageIO::OpenImageIO benchmark::benchmark)
   aplod_apply_options(sampler_bench)
 
   add_executable(shading_bench shading_bench.cpp)

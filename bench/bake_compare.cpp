@@ -10,8 +10,8 @@
 #include <tbb/parallel_for.h>
 
 #include "bake/bake_maps.h"
-#include "lod/atlas.h"
-#include "lod/build.h"
+#include "atlas/atlas.h"
+#include "pipeline/build.h"
 #include "lod/lod_chain.h"
 
 namespace aplod {
@@ -99,7 +99,7 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
   Mesh& coarse = chain.levels.back().mesh;
   const double error = chain.levels.back().error;
   AtlasOptions atlas;
-  atlas.texel_size = atlasTexelSize(error, lod.pixel_error, meanEdgeLength(full));
+  atlas.texel_size = atlasTexelSize(error, BuildOptions{}.pixel_error, meanEdgeLength(full));
   const AtlasStats stats = buildAtlas(coarse, atlas);
   r.lod_triangles = coarse.triangleCount();
   r.width = stats.width;

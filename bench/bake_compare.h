@@ -7,8 +7,8 @@
 #include <string>
 
 #include "bake/ray_scene.h"
-#include "lod/mesh.h"
-#include "lod/progress.h"
+#include "mesh/mesh.h"
+#include "util/progress.h"
 
 namespace aplod {
 

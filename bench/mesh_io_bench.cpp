@@ -8,9 +8,9 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <benchmark/benchmark.h>
 
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
-#include "lod/topology.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
+#include "mesh/topology.h"
 
 namespace {
 

@@ -5,7 +5,9 @@
 #include <cmath>
 
 #include "bake/fine_surface.h"
-#include "verify/render.h"
+#include "verify/lod_renderer.h"
+#include "verify/image_metrics.h"
+#include "verify/reference_renderer.h"
 
 namespace aplod {
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "bake/ray_scene.h"
-#include "lod/asset.h"
-#include "lod/result.h"
+#include "asset/manifest.h"
+#include "util/result.h"
 #include "prefilter/variants.h"
 
 namespace aplod {

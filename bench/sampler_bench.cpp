@@ -11,10 +11,10 @@
 #include <benchmark/benchmark.h>
 
 #include "bake/bake_asset.h"
-#include "lod/build.h"
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
-#include "verify/render.h"
+#include "pipeline/build.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
+#include "verify/lod_renderer.h"
 
 namespace {
 
@@ -46,7 +46,7 @@ Setup& setup() {
     o.mesh = (out.dir / "t.ply").string();
     o.output = (out.dir / "t.aplod").string();
     o.force = true;
-    o.bake = makeBakeStage(device, {});
+    o.device = device;
     (void)buildAsset(o);
     out.asset = readAsset(o.output).value();
     for (int i = 1; i < static_cast<int>(out.asset.manifest.lods.size()); ++i)

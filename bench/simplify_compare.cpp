@@ -6,7 +6,7 @@
 #include <meshoptimizer.h>
 
 #include "lod/simplify.h"
-#include "lod/surface_query.h"
+#include "lod/hausdorff.h"
 
 namespace aplod {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "lod/mesh.h"
-#include "lod/progress.h"
+#include "mesh/mesh.h"
+#include "util/progress.h"
 
 namespace aplod {
 

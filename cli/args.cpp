@@ -3,7 +3,7 @@
 #include <thread>
 
 #include "cli/cli.h"
-#include "lod/text_scan.h"
+#include "util/text_scan.h"
 
 namespace aplod::cli {
 

@@ -12,7 +12,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "lod/progress.h"
+#include "util/progress.h"
 
 namespace aplod::cli {
 

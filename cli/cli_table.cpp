@@ -3,8 +3,8 @@
 #include <thread>
 
 #include "cli/cli.h"
-#include "lod/gen_surfaces.h"
-#include "lod/memory_budget.h"
+#include "gen/surfaces.h"
+#include "pipeline/memory_model.h"
 
 namespace aplod::cli {
 

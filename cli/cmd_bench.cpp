@@ -16,9 +16,9 @@
 #include "bench/render_compare.h"
 #include "bench/simplify_compare.h"
 #include "cli/cli.h"
-#include "lod/file_io.h"
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
+#include "util/file_io.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
 #include "verify/report_html.h"
 
 namespace aplod::cli {

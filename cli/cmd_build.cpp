@@ -1,10 +1,9 @@
 #include <iostream>
 
-#include "bake/bake_asset.h"
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
-#include "lod/build.h"
-#include "lod/memory_budget.h"
+#include "pipeline/build.h"
+#include "util/memory.h"
 
 namespace aplod::cli {
 
@@ -23,7 +22,7 @@ int runBuild(const ParsedArgs& args) {
   o.lod.ratio = args.real("ratio");
   o.lod.min_triangles = static_cast<size_t>(args.integer("min-triangles"));
   o.lod.levels = static_cast<int>(args.integer("levels"));
-  o.lod.pixel_error = args.real("pixel-error");
+  o.pixel_error = args.real("pixel-error");
   o.lod.hausdorff_samples = static_cast<size_t>(args.integer("hausdorff-samples"));
   o.max_atlas = static_cast<int>(args.integer("max-atlas"));
   if ((o.max_atlas & (o.max_atlas - 1)) != 0) return usageError(command, "--max-atlas must be a power of two");
@@ -38,11 +37,10 @@ int runBuild(const ParsedArgs& args) {
   }
   o.load = load.value();
 
-  BakeOptions bake;
+  BakeOptions& bake = o.bake;
   bake.samples = static_cast<int>(args.integer("samples"));
   bake.horizon_azimuths = static_cast<int>(args.integer("horizon-azimuths"));
   bake.horizon_samples = static_cast<int>(args.integer("horizon-samples"));
-  bake.max_memory = o.max_memory;
   const std::string maps = args.text("maps");
   if (maps == "all") {
     bake.selection = BakeOptions::Selection::All;
@@ -65,10 +63,11 @@ int runBuild(const ParsedArgs& args) {
   }
   ProgressLine progress("build " + o.output);
   o.progress = progress.callback();
-  o.bake = makeBakeStage(device.value(), bake, [&](const std::string& line) {
+  o.device = device.value();
+  o.bake_log = [&](const std::string& line) {
     progress.done();
     std::cout << "bake: " << line << "\n" << std::flush;
-  });
+  };
   auto report = buildAsset(o);
   progress.done();
   if (!report) {

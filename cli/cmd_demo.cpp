@@ -7,11 +7,10 @@
 #include <map>
 #include <iostream>
 
-#include "bake/bake_asset.h"
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
-#include "lod/build.h"
-#include "lod/gen_surfaces.h"
+#include "pipeline/build.h"
+#include "gen/surfaces.h"
 #include "verify/sweep.h"
 
 namespace aplod::cli {
@@ -120,7 +119,8 @@ int runDemo(const ParsedArgs& args) {
     build.lod.min_triangles = d.min_triangles;
     build.generator = "aplod " + version();
     std::cout << "\nasset built from " << build.mesh << ":\n";
-    build.bake = makeBakeStage(device.value(), {}, [](const std::string& line) { std::cout << "  bake: " << line << "\n"; });
+    build.device = device.value();
+    build.bake_log = [](const std::string& line) { std::cout << "  bake: " << line << "\n"; };
     auto built = buildAsset(build);
     if (!built) {
       std::cerr << "aplod demo: " << built.error().message << "\n";

@@ -1,9 +1,9 @@
 #include <iostream>
 
 #include "cli/cli.h"
-#include "lod/file_io.h"
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
+#include "util/file_io.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
 
 namespace aplod::cli {
 

@@ -4,7 +4,7 @@
 
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
-#include "lod/file_io.h"
+#include "util/file_io.h"
 
 namespace aplod::cli {
 

@@ -5,7 +5,7 @@
 #include <tbb/global_control.h>
 
 #include "cli/cli.h"
-#include "lod/texture.h"
+#include "util/image_io.h"
 
 int main(int argc, char** argv) {
   using namespace aplod::cli;

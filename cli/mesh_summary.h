@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli.h"
-#include "lod/asset.h"
-#include "lod/mesh_io.h"
-#include "lod/topology.h"
+#include "asset/asset_folder.h"
+#include "mesh/mesh_io.h"
+#include "mesh/topology.h"
 
 namespace aplod::cli {
 

@@ -7,6 +7,11 @@ find_package(TBB REQUIRED)
 find_package(embree 3.13 REQUIRED)
 # OpenMesh ships no version file: no version argument.
 find_package(OpenMesh REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED)
+include(CGAL_Eigen3_support)  # Garland-Heckbert quadrics and the LSCM solve with Eigen
+# SHA-256 of the source mesh and the reference cache keys (EVP, libcrypto).
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
 find_package(OpenImageIO 2.4 REQUIRED)
 # Debian's OpenImageIO target lists /usr/include/opencv4, which exists only with libopencv-dev.

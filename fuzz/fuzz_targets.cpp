@@ -8,10 +8,10 @@
 #include <string>
 #include <string_view>
 
-#include "lod/asset.h"
-#include "lod/material.h"
-#include "lod/mesh_clean.h"
-#include "lod/raw_mesh.h"
+#include "asset/manifest.h"
+#include "mesh/material_file.h"
+#include "mesh/mesh_clean.h"
+#include "mesh/io/readers.h"
 
 namespace {
 

@@ -5,28 +5,15 @@
 
 #include <glm/geometric.hpp>
 
-#include "lod/mesh_clean.h"
-#include "lod/surface_query.h"
+#include "mesh/mesh_clean.h"
+#include "lod/hausdorff.h"
 
 namespace aplod {
-
-BoundingSphere boundingSphere(const Mesh& mesh) {
-  const Bounds b = computeBounds(mesh.positions);
-  BoundingSphere s;
-  s.center = 0.5 * (glm::dvec3(b.min) + glm::dvec3(b.max));
-  for (const glm::vec3& p : mesh.positions) s.radius = std::max(s.radius, glm::length(glm::dvec3(p) - s.center));
-  return s;
-}
-
-double switchSize(double error, const BoundingSphere& sphere, double pixel_error) {
-  if (!(error > 0)) return kExactSwitchSize;
-  return std::min(kExactSwitchSize, 2 * sphere.radius * pixel_error / error);
-}
 
 LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   LodChain chain;
   chain.sphere = boundingSphere(full);
-  chain.levels.push_back(LodLevel{full, 0, 0, 0, kExactSwitchSize});
+  chain.levels.push_back(LodLevel{full, 0, 0, 0});
 
   std::vector<size_t> targets;
   for (double t = full.triangleCount() * o.ratio;; t *= o.ratio) {
@@ -57,7 +44,6 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
     level.hausdorff = h.value();
     error = std::max(error, level.hausdorff);
     level.error = error;
-    level.switch_size_px = switchSize(error, chain.sphere, o.pixel_error);
     transferAttributes(level.mesh, full, attribute_query);
     chain.levels.push_back(std::move(level));
     reportProgress(o.progress, 0.7 + 0.3 * double(i + 1) / meshes.size());
@@ -71,6 +57,26 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
     chain.stopped = o.levels > 0 ? "made the " + std::to_string(o.levels) + " levels asked for"
                                  : "the next level would have fewer than " + std::to_string(o.min_triangles) + " triangles";
   return chain;
+}
+
+void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query) {
+  coarse.normals = computeVertexNormals(coarse.positions, coarse.triangles);
+  coarse.colors.clear();
+  coarse.material = fine.material;
+  if (!fine.hasColors() && !(fine.texture && fine.hasUvs())) return;
+  coarse.colors.resize(coarse.positions.size());
+  for (size_t v = 0; v < coarse.positions.size(); ++v) {
+    const SurfaceQuery::Closest c = fine_query.closest(glm::dvec3(coarse.positions[v]));
+    const glm::uvec3 t = fine.triangles[c.face];
+    if (fine.hasColors()) {
+      coarse.colors[v] = glm::vec3(c.barycentric.x * glm::dvec3(fine.colors[t.x]) + c.barycentric.y * glm::dvec3(fine.colors[t.y]) +
+                                   c.barycentric.z * glm::dvec3(fine.colors[t.z]));
+    } else {
+      const glm::vec2 uv = float(c.barycentric.x) * fine.corner_uvs[3 * c.face] + float(c.barycentric.y) * fine.corner_uvs[3 * c.face + 1] +
+                           float(c.barycentric.z) * fine.corner_uvs[3 * c.face + 2];
+      coarse.colors[v] = fine.texture->sample(uv);
+    }
+  }
 }
 
 }  // namespace aplod

@@ -20,7 +20,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-#include "lod/simplify.h"
+#include "lod/quadric_simplify.h"
 
 namespace aplod {
 

@@ -1,8 +1,9 @@
-// The simplification engines behind the LOD chain: aplod's own pass-based quadric edge
-// collapse (lod/quadric_simplify.cpp), CGAL's edge_collapse with Garland-Heckbert plane
-// policies, or OpenMesh's Decimater (or its multiple-choice variant). Every engine works on the position-welded mesh (attribute seams are not
-// boundaries to it), preserves topology (link condition) and boundaries (boundary
-// constraint quadrics), and never flips a face.
+// The simplification engines behind the LOD chain, one file each: aplod's own pass-based
+// quadric edge collapse (lod/quadric_simplify.h), CGAL's edge_collapse with Garland-Heckbert
+// plane policies (lod/simplify_cgal.h), or OpenMesh's Decimater or its multiple-choice
+// variant (lod/simplify_openmesh.h). Every engine works on the position-welded mesh
+// (attribute seams are not boundaries to it), preserves topology (link condition) and
+// boundaries (boundary constraint quadrics), and never flips a face.
 //
 // Based on: Garland, Heckbert. Surface simplification using quadric error metrics. 1997.
 //           Wu, Kobbelt. Fast mesh decimation by multiple-choice techniques. 2002.
@@ -12,8 +13,8 @@
 #include <string_view>
 #include <vector>
 
-#include "lod/mesh.h"
-#include "lod/progress.h"
+#include "mesh/mesh.h"
+#include "util/progress.h"
 
 namespace aplod {
 
@@ -33,10 +34,5 @@ Mesh positionWelded(const Mesh& mesh);
 // removed anything). Positions and triangles only.
 std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& targets, Simplifier engine,
                                 const ProgressFn& progress = {});
-
-// The engines, one level at a time (for the chain and the benchmark).
-Mesh simplifyCgal(const Mesh& welded, size_t target_triangles);
-// aplod's own engine (lod/quadric_simplify.cpp), a whole chain in one run.
-std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets, const ProgressFn& progress = {});
 
 }  // namespace aplod

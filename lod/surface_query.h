@@ -1,6 +1,5 @@
-// Closest-point queries on a triangle mesh (a CGAL AABB tree), and what they measure: the
-// symmetric Hausdorff distance between two surfaces by sampling both, and the transfer of
-// vertex attributes from a fine mesh onto a coarse one.
+// Closest-point queries on a triangle mesh (a CGAL AABB tree): what the geometric error
+// (lod/hausdorff.h) and the transfer of attributes onto coarse levels measure with.
 #pragma once
 
 #include <cstdint>
@@ -9,7 +8,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "lod/mesh.h"
+#include "mesh/mesh.h"
 
 namespace aplod {
 
@@ -34,25 +33,5 @@ class SurfaceQuery {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Points on the surface: every vertex, then `count` points uniform in area (seeded).
-std::vector<glm::dvec3> surfaceSamples(const Mesh& mesh, size_t count, uint64_t seed);
-
-struct HausdorffResult {
-  double a_to_b = 0;  // max over samples of a of the distance to b
-  double b_to_a = 0;
-  size_t samples_a = 0, samples_b = 0;
-  double value() const { return a_to_b > b_to_a ? a_to_b : b_to_a; }
-};
-
-// Symmetric Hausdorff distance estimated from surfaceSamples(count) of each mesh, queries
-// in parallel. An estimate from below: the true maximum may fall between samples.
-HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b, const SurfaceQuery& query_b,
-                                  size_t count, uint64_t seed = 1);
-
-// Vertex colours for `coarse` from the closest points of `fine` (its vertex colours
-// interpolated, or its texture at its corner UVs; none when fine has neither), and smooth
-// area-weighted vertex normals of the coarse faces.
-void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query);
 
 }  // namespace aplod

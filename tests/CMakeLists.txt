@@ -1,8 +1,9 @@
 include(GoogleTest)
 
 # aplod_test(NAME SOURCES... DEPS... LABEL L): one GoogleTest binary, each test case a ctest
-# test labelled L (`ctest -L L` runs one group). Tests find the repository (data/) and the aplod binary through these
-# definitions; the meshes outside the repository through APLOD_SHARED_DATA or ../shared/data.
+# test labelled L (`ctest -L L` runs one group). Tests find the repository (data/) and the
+# aplod binary through these definitions; the meshes outside the repository through
+# APLOD_SHARED_DATA or ../shared/data.
 function(aplod_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;DEPS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -18,6 +19,11 @@ function(aplod_test name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
+aplod_test(util_tests
+  SOURCES util/json_number_test.cpp util/memory_test.cpp util/sha256_test.cpp
+  DEPS aplod::util
+  LABEL util)
+
 aplod_test(prefilter_tests
   SOURCES
     prefilter/brdf_test.cpp
@@ -30,33 +36,46 @@ aplod_test(prefilter_tests
   DEPS aplod::prefilter
   LABEL prefilter)
 
-aplod_test(lod_tests
+aplod_test(mesh_tests
   SOURCES
-    lod/asset_test.cpp
-    lod/atlas_test.cpp
-    lod/gen_surfaces_test.cpp
-    lod/json_number_test.cpp
-    lod/lod_chain_test.cpp
-    lod/map_file_test.cpp
-    lod/material_test.cpp
-    lod/memory_budget_test.cpp
-    lod/mesh_clean_test.cpp
-    lod/mesh_io_test.cpp
-    lod/shared_meshes_test.cpp
-    lod/topology_test.cpp
-  DEPS aplod::lod OpenMeshCore nlohmann_json::nlohmann_json
+    mesh/material_file_test.cpp
+    mesh/mesh_clean_test.cpp
+    mesh/mesh_io_test.cpp
+    mesh/shared_meshes_test.cpp
+    mesh/topology_test.cpp
+  DEPS aplod::mesh aplod::gen OpenMeshCore nlohmann_json::nlohmann_json
+  LABEL mesh)
+# GCC 12 warns falsely inside OpenMesh's property headers (docs/DEPENDENCIES.md, pitfall 8).
+set_source_files_properties(mesh/shared_meshes_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+
+aplod_test(gen_tests
+  SOURCES gen/surfaces_test.cpp
+  DEPS aplod::gen
+  LABEL gen)
+
+aplod_test(lod_tests
+  SOURCES lod/lod_chain_test.cpp
+  DEPS aplod::lod aplod::gen
   LABEL lod)
-# GCC 12 warns falsely inside OpenMesh's property headers (DEPENDENCIES.md, pitfall 8).
-set_source_files_properties(lod/shared_meshes_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+
+aplod_test(atlas_tests
+  SOURCES atlas/atlas_test.cpp
+  DEPS aplod::atlas aplod::lod aplod::gen
+  LABEL atlas)
+
+aplod_test(asset_tests
+  SOURCES asset/asset_folder_test.cpp asset/camera_test.cpp asset/lod_selection_test.cpp asset/map_file_test.cpp
+  DEPS aplod::pipeline aplod::gen nlohmann_json::nlohmann_json
+  LABEL asset)
 
 aplod_test(bake_tests
-  SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/ray_scene_test.cpp
-  DEPS aplod::bake
+  SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/map_memory_test.cpp bake/ray_scene_test.cpp
+  DEPS aplod::pipeline aplod::gen
   LABEL bake)
 
 aplod_test(verify_tests
-  SOURCES verify/image_metrics_test.cpp verify/render_test.cpp verify/sweep_test.cpp
-  DEPS aplod::verify aplod::lod OpenImageIO::OpenImageIO
+  SOURCES verify/image_metrics_test.cpp verify/reference_renderer_test.cpp verify/sweep_test.cpp
+  DEPS aplod::verify aplod::pipeline aplod::gen OpenImageIO::OpenImageIO
   LABEL verify)
 
 # Mesa's llvmpipe keeps some driver state until exit, which LeakSanitizer reports as
@@ -67,17 +86,22 @@ if(APLOD_SANITIZE)
 endif()
 aplod_test(viewer_tests
   SOURCES viewer/gl_context_test.cpp viewer/view_renderer_test.cpp
-  DEPS aplod::viewer aplod::verify aplod::bake GLEW::GLEW OpenGL::OpenGL
+  DEPS aplod::viewer aplod::verify aplod::pipeline aplod::gen GLEW::GLEW OpenGL::OpenGL
   LABEL viewer
   ENVIRONMENT ${viewer_test_environment})
 
+aplod_test(pipeline_tests
+  SOURCES pipeline/memory_model_test.cpp
+  DEPS aplod::pipeline
+  LABEL pipeline)
+
 aplod_test(cli_tests
   SOURCES cli/cli_test.cpp
-  DEPS aplod::lod nlohmann_json::nlohmann_json
+  DEPS aplod::pipeline nlohmann_json::nlohmann_json
   LABEL cli)
 add_dependencies(cli_tests aplod)
 
 aplod_test(stress_tests
   SOURCES stress/stress_test.cpp
-  DEPS aplod::verify aplod::bake aplod::lod
+  DEPS aplod::verify aplod::pipeline aplod::gen
   LABEL stress)

@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "bake/bake_asset.h"
-#include "lod/build.h"
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
+#include "pipeline/build.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 
@@ -35,7 +35,9 @@ inline std::optional<AssetManifest> buildMeshAsset(const TempDir& dir, const Mes
   o.lod.min_triangles = spec.min_triangles;
   o.lod.hausdorff_samples = 20000;
   o.generator = "aplod test";
-  o.bake = makeBakeStage(embreeDevice(), spec.bake, spec.log);
+  o.device = embreeDevice();
+  o.bake = spec.bake;
+  o.bake_log = spec.log;
   auto report = buildAsset(o);
   EXPECT_TRUE(report) << (report ? "" : report.error().message);
   if (!report) return std::nullopt;

@@ -1,4 +1,5 @@
 aplod_library(verify
-  SOURCES camera.cpp image_io.cpp image_metrics.cpp render.cpp report_html.cpp sweep.cpp
-  DEPS aplod::bake aplod::prefilter glm::glm TBB::tbb
-  PRIVATE_DEPS OpenImageIO::OpenImageIO)
+  SOURCES image_metrics.cpp lod_renderer.cpp map_sampler.cpp reference_cache.cpp reference_renderer.cpp report_html.cpp
+          report_strips.cpp sweep.cpp
+  DEPS aplod::bake aplod::asset aplod::prefilter
+  PRIVATE_DEPS TBB::tbb)

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "lod/asset.h"
+#include "asset/manifest.h"
 #include "verify/sweep.h"
 
 namespace aplod {

@@ -12,16 +12,12 @@
 #include <vector>
 
 #include "bake/ray_scene.h"
-#include "lod/asset.h"
-#include "lod/progress.h"
+#include "asset/manifest.h"
+#include "util/progress.h"
 #include "prefilter/variants.h"
-#include "verify/render.h"
+#include "verify/lod_renderer.h"
 
 namespace aplod {
-
-struct Angles {
-  double azimuth = 0, elevation = 0;  // degrees
-};
 
 struct SweepOptions {
   std::string asset;                 // the asset folder

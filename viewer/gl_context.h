@@ -9,7 +9,7 @@
 
 #include <glm/vec4.hpp>
 
-#include "lod/result.h"
+#include "util/result.h"
 
 namespace aplod {
 

@@ -9,9 +9,9 @@
 #include <glm/mat4x4.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "lod/map_file.h"
+#include "asset/map_file.h"
 #include "viewer/gl_context.h"
-#include "viewer_shaders.h"
+#include "viewer/viewer_shaders.h"
 
 namespace aplod {
 

@@ -1,7 +1,7 @@
 // The viewer's renderer: an asset's LODs on the GPU (OpenGL 3.3 core), shaded per variant by
 // the GLSL port of prefilter/ (viewer/shaders/variants.glsl) with the maps as float
 // textures, every MIP level from the files, hardware trilinear and anisotropic filtering.
-// It draws with the sweep's camera (verify/camera.h), so that a frame matches the CPU LOD
+// It draws with the sweep's camera (asset/camera.h), so that a frame matches the CPU LOD
 // renderer's pixel for pixel (up to the filtering and the shadows, which the GPU does not
 // trace: see tests/viewer).
 #pragma once
@@ -13,10 +13,10 @@
 
 #include <glm/vec3.hpp>
 
-#include "lod/asset.h"
-#include "lod/result.h"
+#include "asset/asset_folder.h"
+#include "util/result.h"
 #include "prefilter/variants.h"
-#include "verify/camera.h"
+#include "asset/camera.h"
 
 namespace aplod {
 

@@ -7,9 +7,9 @@
 
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
-#include "lod/gen_surfaces.h"
-#include "lod/map_file.h"
-#include "lod/mesh_io.h"
+#include "gen/surfaces.h"
+#include "asset/map_file.h"
+#include "mesh/mesh_io.h"
 #include "prefilter/storage.h"
 #include "tests/test_support.h"
 
@@ -143,7 +143,7 @@ TEST(BakeAsset, StageBakeRebakesTheSameMapsFromTheAsset) {
   o.output = b->dir.file("mesh.aplod");
   o.stage = BuildOptions::Stage::Bake;
   o.generator = "aplod test";
-  o.bake = makeBakeStage(device(), {});
+  o.device = device();
   auto report = buildAsset(o);
   ASSERT_TRUE(report) << report.error().message;
   // Positions, normals and UVs travel through lod_*.ply as floats: the same bits.

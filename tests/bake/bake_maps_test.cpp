@@ -14,7 +14,7 @@
 #include <glm/geometric.hpp>
 
 #include "tests/embree_support.h"
-#include "lod/map_file.h"
+#include "asset/map_file.h"
 #include "prefilter/texel_moments.h"
 
 namespace aplod {

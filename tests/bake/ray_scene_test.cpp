@@ -8,7 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "tests/embree_support.h"
-#include "lod/gen_surfaces.h"
+#include "gen/surfaces.h"
 
 namespace aplod {
 namespace {

@@ -12,9 +12,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "lod/asset.h"
-#include "lod/memory_budget.h"
-#include "lod/mesh_io.h"
+#include "asset/asset_folder.h"
+#include "bake/map_memory.h"
+#include "pipeline/memory_model.h"
+#include "mesh/mesh_io.h"
 #include "prefilter/texel_moments.h"
 #include "tests/test_support.h"
 

@@ -6,10 +6,10 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
-#include "lod/surface_query.h"
-#include "lod/topology.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
+#include "lod/hausdorff.h"
+#include "mesh/topology.h"
 #include "tests/test_support.h"
 
 namespace aplod {
@@ -29,8 +29,7 @@ LodOptions options(Simplifier engine, size_t min_triangles = 100) {
   return o;
 }
 
-// The invariants of every chain: fewer triangles per level, errors and switch sizes
-// monotone, topology (closedness, components, genus) kept.
+// The invariants of every chain: fewer triangles per level, errors monotone, topology (closedness, components, genus) kept.
 void checkChain(const Mesh& full, const LodChain& chain, const std::string& what) {
   SCOPED_TRACE(what);
   ASSERT_GE(chain.levels.size(), 2u) << chain.stopped;
@@ -40,7 +39,6 @@ void checkChain(const Mesh& full, const LodChain& chain, const std::string& what
     const LodLevel& l = chain.levels[i];
     EXPECT_LT(l.mesh.triangleCount(), prev.mesh.triangleCount()) << "level " << i;
     EXPECT_GE(l.error, prev.error) << "level " << i;
-    EXPECT_LE(l.switch_size_px, prev.switch_size_px) << "level " << i;
     // The measured distance itself grows too, up to the sampling of its maximum.
     EXPECT_GE(l.hausdorff, 0.9 * prev.hausdorff) << "level " << i;
     const Topology t = analyzeTopology(l.mesh);
@@ -54,7 +52,6 @@ void checkChain(const Mesh& full, const LodChain& chain, const std::string& what
       EXPECT_EQ(l.mesh.colors.size(), l.mesh.positions.size());
     }
   }
-  EXPECT_EQ(chain.levels.front().switch_size_px, kExactSwitchSize);
 }
 
 class Engines : public ::testing::TestWithParam<Simplifier> {};
@@ -189,14 +186,6 @@ TEST(LodChain, ScaleInvariance) {
       }
     }
   }
-}
-
-TEST(LodChain, SwitchSizeFollowsTheProjection) {
-  BoundingSphere s;
-  s.radius = 2;
-  // An error of 0.01 on a sphere of diameter 4 projects to tau = 0.5 px at D = 4 * 0.5 / 0.01.
-  EXPECT_DOUBLE_EQ(switchSize(0.01, s, 0.5), 200.0);
-  EXPECT_EQ(switchSize(0.0, s, 0.5), kExactSwitchSize);
 }
 
 TEST(LodChain, LevelsOptionMakesThatMany) {

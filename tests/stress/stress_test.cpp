@@ -12,15 +12,15 @@
 #include <gtest/gtest.h>
 
 #include "bake/bake_asset.h"
-#include "lod/build.h"
-#include "lod/gen_surfaces.h"
-#include "lod/asset.h"
-#include "lod/map_file.h"
-#include "lod/mesh_io.h"
+#include "pipeline/build.h"
+#include "gen/surfaces.h"
+#include "asset/asset_folder.h"
+#include "asset/map_file.h"
+#include "mesh/mesh_io.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
-#include "verify/image_io.h"
+#include "util/image_io.h"
 #include "verify/sweep.h"
 
 namespace aplod {
@@ -281,16 +281,18 @@ void copyWithMapPrecision(const std::string& from, const std::string& to, bool h
   auto asset = readAsset(from);
   ASSERT_TRUE(asset) << asset.error().message;
   AssetManifest manifest = asset.value().manifest;
-  auto ok = writeAsset(to, manifest, asset.value().meshes, true, [&](const std::string& temp, AssetManifest& m) -> Result<void> {
-    for (AssetLod& l : m.lods)
-      for (MapEntry& e : l.maps) {
-        auto file = readMapFile((fs::path(from) / e.file).string(), e.channels);
-        if (!file) return file.error();
-        if (auto w = writeMapFile((fs::path(temp) / e.file).string(), file.value().levels, e.channels, half); !w) return w.error();
-        e.precision = half ? "half" : "float";
-      }
-    return {};
-  });
+  auto transaction = AssetTransaction::begin(to, true);
+  ASSERT_TRUE(transaction) << transaction.error().message;
+  ASSERT_TRUE(transaction.value().writeMeshes(manifest, asset.value().meshes));
+  for (AssetLod& l : manifest.lods)
+    for (MapEntry& e : l.maps) {
+      auto file = readMapFile((fs::path(from) / e.file).string(), e.channels);
+      ASSERT_TRUE(file) << file.error().message;
+      const std::string path = (fs::path(transaction.value().temporaryFolder()) / e.file).string();
+      ASSERT_TRUE(writeMapFile(path, file.value().levels, e.channels, half));
+      e.precision = half ? "half" : "float";
+    }
+  auto ok = transaction.value().commit(manifest);
   ASSERT_TRUE(ok) << ok.error().message;
 }
 
@@ -371,7 +373,8 @@ TEST(Stress, DegenerateCoarseTriangles) {
   rebake.stage = BuildOptions::Stage::Bake;
   rebake.output = dir.file("damaged.aplod");
   rebake.generator = "aplod test";
-  rebake.bake = makeBakeStage(test::embreeDevice(), spec.bake);
+  rebake.device = test::embreeDevice();
+  rebake.bake = spec.bake;
   auto rebaked = buildAsset(rebake);
   ASSERT_TRUE(rebaked) << rebaked.error().message;
   EXPECT_EQ(rebaked.value().manifest.lods[1].triangles, faces + slivers);

@@ -13,9 +13,9 @@
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "bake/bake_asset.h"
-#include "lod/build.h"
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
+#include "pipeline/build.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
 #include "tests/test_support.h"
 
 namespace aplod {
@@ -236,7 +236,7 @@ TEST(Sweep, InsideOutMeshShadesWithItsMaps) {
   o.mesh = dir.file("inside-out.ply");
   o.output = dir.file("inside-out.aplod");
   o.lod.hausdorff_samples = 20000;
-  o.bake = makeBakeStage(device(), {});
+  o.device = device();
   ASSERT_TRUE(aplod::buildAsset(o));
   SweepOptions so;
   so.asset = o.output;

@@ -7,14 +7,15 @@
 #include <gtest/gtest.h>
 
 #include "bake/bake_asset.h"
-#include "lod/build.h"
-#include "lod/gen_surfaces.h"
-#include "lod/mesh_io.h"
+#include "pipeline/build.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
-#include "verify/image_io.h"
-#include "verify/render.h"
+#include "util/image_io.h"
+#include "verify/lod_renderer.h"
+#include "verify/reference_renderer.h"
 #include "verify/sweep.h"
 #include "viewer/gl_context.h"
 

@@ -1,0 +1,162 @@
+#include "asset/asset_folder.h"
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include <fcntl.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "mesh/mesh_io.h"
+#include "util/check.h"
+#include "util/file_io.h"
+
+namespace aplod {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// Removes "<folder>.tmp-<pid>-*" folders whose process is gone (a killed build's).
+void removeStaleTemporaries(const fs::path& folder) {
+  std::error_code ec;
+  const fs::path parent = folder.parent_path().empty() ? fs::path(".") : folder.parent_path();
+  const std::string prefix = folder.filename().string() + ".tmp-";
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+  }
+}
+
+int counter = 0;
+
+// Makes the files durable before the folder appears under its name.
+void syncFolder(const std::string& folder) {
+  if (const int fd = ::open(folder.c_str(), O_RDONLY); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+bool isAssetFolder(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return false;
+  auto text = readFileBytes((fs::path(folder) / "manifest.json").string());
+  if (!text) return false;
+  const json j = json::parse(text.value(), nullptr, false);
+  return j.is_object() && j.contains("format") && j["format"] == "aplod";
+}
+
+Result<Asset> readAsset(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return fileError(folder, "no such asset folder");
+  const std::string manifest_path = (fs::path(folder) / "manifest.json").string();
+  auto text = readFileBytes(manifest_path);
+  if (!text) return text.error();
+  auto manifest = manifestFromJson(text.value(), manifest_path);
+  if (!manifest) return manifest.error();
+  Asset asset{folder, std::move(manifest.value()), {}};
+  for (const AssetLod& l : asset.manifest.lods) {
+    auto mesh = loadMesh((fs::path(folder) / l.mesh).string());
+    if (!mesh) return mesh.error();
+    mesh.value().material = asset.manifest.material;  // PLY has no material; the manifest does
+    if (mesh.value().triangleCount() != l.triangles)
+      return fileError((fs::path(folder) / l.mesh).string(), "has " + std::to_string(mesh.value().triangleCount()) +
+                                                                  " triangles, the manifest says " + std::to_string(l.triangles));
+    asset.meshes.push_back(std::move(mesh.value()));
+  }
+  return asset;
+}
+
+Result<AssetTransaction> AssetTransaction::begin(const std::string& folder_text, bool replace) {
+  const fs::path folder = fs::absolute(folder_text);
+  std::error_code ec;
+  const bool exists = fs::exists(folder, ec);
+  if (exists && !replace) return fileError(folder_text, "already exists (use --force to replace it)");
+  if (exists && !isAssetFolder(folder.string()))
+    return fileError(folder_text, "exists and is not an aplod asset; not replacing it");
+  removeStaleTemporaries(folder);
+  const fs::path temp = folder.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  fs::create_directories(temp, ec);
+  if (ec) return fileError(temp.string(), "cannot create: " + ec.message());
+  return AssetTransaction(folder.string(), folder_text, temp.string(), exists);
+}
+
+AssetTransaction::AssetTransaction(AssetTransaction&& other) noexcept
+    : folder_(std::move(other.folder_)),
+      folder_text_(std::move(other.folder_text_)),
+      temp_(std::move(other.temp_)),
+      exists_(other.exists_),
+      done_(other.done_) {
+  other.done_ = true;
+}
+
+AssetTransaction::~AssetTransaction() {
+  if (done_) return;
+  std::error_code ec;
+  fs::remove_all(temp_, ec);
+}
+
+Result<void> AssetTransaction::writeMeshes(const AssetManifest& manifest, const std::vector<Mesh>& meshes) {
+  CHECK_EQ(meshes.size(), manifest.lods.size());
+  const fs::path temp(temp_);
+  std::error_code ec;
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    Mesh mesh = meshes[i];
+    if (mesh.texture && !mesh.texture->path.empty()) {
+      // Self-contained: the texture travels with the asset.
+      const std::string name = "lod_" + std::to_string(i) + "_texture" + fs::path(mesh.texture->path).extension().string();
+      fs::copy_file(mesh.texture->path, temp / name, fs::copy_options::overwrite_existing, ec);
+      if (ec) return fileError(mesh.texture->path, "cannot copy the texture into the asset: " + ec.message());
+      auto copy = std::make_shared<Texture>(*mesh.texture);
+      copy->path = (temp / name).string();
+      mesh.texture = copy;
+    }
+    if (auto ok = writePly(mesh, (temp / manifest.lods[i].mesh).string()); !ok) return ok.error();
+  }
+  return {};
+}
+
+Result<void> AssetTransaction::commit(const AssetManifest& manifest) {
+  CHECK(!done_);
+  const fs::path folder(folder_), temp(temp_);
+  std::error_code ec;
+  if (auto ok = writeFileAtomic((temp / "manifest.json").string(), manifestToJson(manifest)); !ok) return ok.error();
+  syncFolder(temp_);
+  if (exists_) {
+    // Swap old and new in one step; the old one then goes away under the temporary name.
+    if (::renameat2(AT_FDCWD, temp.c_str(), AT_FDCWD, folder.c_str(), RENAME_EXCHANGE) != 0) {
+      const fs::path old = folder.string() + ".old-" + std::to_string(::getpid());
+      if (std::rename(folder.c_str(), old.c_str()) != 0 || std::rename(temp.c_str(), folder.c_str()) != 0)
+        return fileError(folder_text_, std::string("cannot replace the asset: ") + std::strerror(errno));
+      done_ = true;
+      fs::remove_all(old, ec);
+      return {};
+    }
+    done_ = true;
+    fs::remove_all(temp, ec);  // the old asset, now under the temporary name
+    return {};
+  }
+  if (std::rename(temp.c_str(), folder.c_str()) != 0)
+    return fileError(folder_text_, std::string("cannot move the asset into place: ") + std::strerror(errno));
+  done_ = true;
+  return {};
+}
+
+Result<void> writeAsset(const std::string& folder, const AssetManifest& manifest, const std::vector<Mesh>& meshes,
+                        bool replace) {
+  auto transaction = AssetTransaction::begin(folder, replace);
+  if (!transaction) return transaction.error();
+  if (auto ok = transaction.value().writeMeshes(manifest, meshes); !ok) return ok;
+  return transaction.value().commit(manifest);
+}
+
+}  // namespace aplod

@@ -1,0 +1,65 @@
+// The asset folder NAME.aplod/: manifest.json, lod_I.ply meshes (with the full mesh's
+// texture copied in) and the maps. Reading it, and writing it as one transaction: the folder
+// is built under a temporary name next to the target and renamed (or exchanged) into place,
+// so a reader finds the previous asset or the new one, never a mix, and a killed build
+// leaves only a temporary folder that the next write removes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "asset/manifest.h"
+#include "mesh/mesh.h"
+#include "util/result.h"
+
+namespace aplod {
+
+struct Asset {
+  std::string folder;
+  AssetManifest manifest;
+  std::vector<Mesh> meshes;  // one per lods[] entry
+};
+
+// Whether `folder` holds an aplod asset (a manifest.json with "format": "aplod").
+bool isAssetFolder(const std::string& folder);
+// Reads the manifest and every LOD mesh.
+Result<Asset> readAsset(const std::string& folder);
+
+// One write of an asset folder: begin() makes the temporary folder, the writer puts the
+// meshes (writeMeshes) and any other files (the maps: temporaryFolder()) into it, and
+// commit() writes the manifest last and moves the folder into place. Abandoned (destroyed
+// without a commit), the temporary folder is removed.
+class AssetTransaction {
+ public:
+  // An existing `folder` is replaced only when `replace` is set and it is an aplod asset
+  // itself; anything else there is an error. Temporary folders left by killed builds are
+  // removed first.
+  static Result<AssetTransaction> begin(const std::string& folder, bool replace);
+  AssetTransaction(AssetTransaction&& other) noexcept;
+  AssetTransaction& operator=(AssetTransaction&&) = delete;
+  AssetTransaction(const AssetTransaction&) = delete;
+  ~AssetTransaction();
+
+  // The folder the files go into until commit().
+  const std::string& temporaryFolder() const { return temp_; }
+  // Writes one mesh per lods[] entry of `manifest`, in order, under its file name; the
+  // texture of a mesh that has one is copied in beside it.
+  Result<void> writeMeshes(const AssetManifest& manifest, const std::vector<Mesh>& meshes);
+  // Writes manifest.json and moves the folder into place.
+  Result<void> commit(const AssetManifest& manifest);
+
+ private:
+  AssetTransaction(std::string folder, std::string folder_text, std::string temp, bool exists)
+      : folder_(std::move(folder)), folder_text_(std::move(folder_text)), temp_(std::move(temp)), exists_(exists) {}
+  std::string folder_;       // absolute
+  std::string folder_text_;  // as given, for messages
+  std::string temp_;
+  bool exists_ = false;
+  bool done_ = false;
+};
+
+// An asset without maps in one transaction: the meshes, then the manifest.
+Result<void> writeAsset(const std::string& folder, const AssetManifest& manifest, const std::vector<Mesh>& meshes,
+                        bool replace);
+
+}  // namespace aplod

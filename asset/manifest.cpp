@@ -1,0 +1,240 @@
+#include "asset/manifest.h"
+
+#include <nlohmann/json.hpp>
+
+#include "util/json_number.h"
+
+namespace aplod {
+
+namespace {
+
+using nlohmann::json;
+
+json optionalNumber(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+std::optional<double> optionalField(const json& j, const char* key) {
+  if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
+  return std::nullopt;
+}
+
+json atlasJson(const AtlasStats& a, int gutter) {
+  return {{"width", a.width},
+          {"height", a.height},
+          {"texel_size", a.texel_size},
+          {"capped", a.capped},
+          {"charts", a.charts},
+          {"charts_split", a.charts_split},
+          {"lscm_fallbacks", a.lscm_fallbacks},
+          {"packing_efficiency", a.packing_efficiency},
+          {"worst_stretch", a.worst_stretch},
+          {"gutter", gutter}};
+}
+
+// Typed access that turns a missing or mistyped key into an error naming it.
+struct Reader {
+  const std::string& path;
+  std::string problem;
+
+  template <class T>
+  T get(const json& j, const char* key, const std::string& where) {
+    if (!problem.empty()) return T{};
+    if (!j.is_object() || !j.contains(key)) {
+      problem = where + key + " is missing";
+      return T{};
+    }
+    const json& v = j.at(key);
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      return number<T>(v, where + key);
+    } else if constexpr (IsNumberVector<T>::value) {
+      T out;
+      if (!v.is_array()) problem = where + key + " has the wrong type";
+      for (size_t i = 0; problem.empty() && i < v.size(); ++i)
+        out.push_back(number<typename T::value_type>(v[i], where + key + "[" + std::to_string(i) + "]"));
+      return problem.empty() ? out : T{};
+    } else {
+      try {
+        return v.get<T>();
+      } catch (const json::exception&) {
+        problem = where + key + " has the wrong type";
+        return T{};
+      }
+    }
+  }
+
+ private:
+  template <class T>
+  struct IsNumberVector : std::false_type {};
+  template <class U>
+  struct IsNumberVector<std::vector<U>> : std::bool_constant<std::is_arithmetic_v<U> && !std::is_same_v<U, bool>> {};
+
+  template <class T>
+  T number(const json& v, const std::string& what) {
+    if (!v.is_number()) {
+      problem = what + " has the wrong type";
+      return T{};
+    }
+    const std::optional<T> x = jsonNumber<T>(v);
+    if (!x) problem = what + " is out of range" + (std::is_integral_v<T> ? " or not a whole number" : "");
+    return x.value_or(T{});
+  }
+};
+
+}  // namespace
+
+std::string manifestToJson(const AssetManifest& m) {
+  json j;
+  j["format"] = "aplod";
+  j["version"] = m.version;
+  j["generator"] = m.generator;
+  j["source"] = {{"path", m.source.path}, {"sha256", m.source.sha256}, {"triangles", m.source.triangles}, {"vertices", m.source.vertices}};
+  j["material"] = {{"base_color", {m.material.base_color.x, m.material.base_color.y, m.material.base_color.z}},
+                   {"roughness", m.material.roughness},
+                   {"metallic", m.material.metallic}};
+  j["bounding_sphere"] = {{"center", {m.sphere.center.x, m.sphere.center.y, m.sphere.center.z}}, {"radius", m.sphere.radius}};
+  j["pixel_error"] = m.pixel_error;
+  j["simplifier"] = m.simplifier;
+  j["hausdorff_samples"] = m.hausdorff_samples;
+  j["chain_stopped"] = m.chain_stopped;
+  j["bake"] = m.bake ? json{{"samples", m.bake->samples},
+                            {"horizon_azimuths", m.bake->horizon_azimuths},
+                            {"horizon_samples", m.bake->horizon_samples},
+                            {"horizon_steps", m.bake->horizon_steps},
+                            {"cage", m.bake->cage},
+                            {"horizon_radius", m.bake->horizon_radius},
+                            {"selection", m.bake->selection},
+                            {"threshold", m.bake->threshold}}
+                     : json(nullptr);
+  j["lods"] = json::array();
+  for (const AssetLod& l : m.lods) {
+    json lod = {{"index", l.index},
+                {"mesh", l.mesh},
+                {"triangles", l.triangles},
+                {"vertices", l.vertices},
+                {"target_triangles", l.target},
+                {"hausdorff", l.hausdorff},
+                {"error", l.error},
+                {"switch_size_px", l.switch_size_px},
+                {"atlas", l.atlas ? atlasJson(*l.atlas, l.gutter) : json(nullptr)},
+                {"maps", json::array()},
+                {"skipped", json::array()}};
+    for (const MapEntry& e : l.maps)
+      lod["maps"].push_back({{"name", e.name},
+                             {"file", e.file},
+                             {"channels", e.channels},
+                             {"precision", e.precision},
+                             {"levels", e.levels},
+                             {"measured", optionalNumber(e.measured)},
+                             {"threshold", optionalNumber(e.threshold)}});
+    for (const SkippedMap& s : l.skipped)
+      lod["skipped"].push_back({{"map", s.map}, {"reason", s.reason}, {"measured", optionalNumber(s.measured)}, {"threshold", optionalNumber(s.threshold)}});
+    lod["bytes_per_texel"] = l.bytesPerTexel();
+    lod["bake"] = l.bake ? json{{"samples", l.bake->samples}, {"misses", l.bake->misses}, {"rays", l.bake->rays}, {"seconds", l.bake->seconds}}
+                         : json(nullptr);
+    j["lods"].push_back(std::move(lod));
+  }
+  return j.dump(2) + "\n";
+}
+
+Result<AssetManifest> manifestFromJson(const std::string& text, const std::string& path) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return fileError(path, "not a JSON object");
+  if (!j.contains("format") || j["format"] != "aplod") return fileError(path, "not an aplod manifest (\"format\" is not \"aplod\")");
+  Reader r{path, ""};
+  AssetManifest m;
+  m.version = r.get<int>(j, "version", "");
+  if (r.problem.empty() && m.version != kAssetVersion)
+    return fileError(path, "manifest version " + std::to_string(m.version) + " (this aplod reads version " + std::to_string(kAssetVersion) + ")");
+  m.generator = r.get<std::string>(j, "generator", "");
+  const json source = r.get<json>(j, "source", "");
+  m.source.path = r.get<std::string>(source, "path", "source.");
+  m.source.sha256 = r.get<std::string>(source, "sha256", "source.");
+  m.source.triangles = r.get<size_t>(source, "triangles", "source.");
+  m.source.vertices = r.get<size_t>(source, "vertices", "source.");
+  const json material = r.get<json>(j, "material", "");
+  const auto color = r.get<std::vector<float>>(material, "base_color", "material.");
+  if (r.problem.empty() && color.size() != 3) r.problem = "material.base_color needs three numbers";
+  if (color.size() == 3) m.material.base_color = glm::vec3(color[0], color[1], color[2]);
+  m.material.roughness = r.get<float>(material, "roughness", "material.");
+  m.material.metallic = r.get<float>(material, "metallic", "material.");
+  const json sphere = r.get<json>(j, "bounding_sphere", "");
+  const auto center = r.get<std::vector<double>>(sphere, "center", "bounding_sphere.");
+  if (center.size() == 3) m.sphere.center = glm::dvec3(center[0], center[1], center[2]);
+  m.sphere.radius = r.get<double>(sphere, "radius", "bounding_sphere.");
+  m.pixel_error = r.get<double>(j, "pixel_error", "");
+  m.simplifier = r.get<std::string>(j, "simplifier", "");
+  m.hausdorff_samples = r.get<size_t>(j, "hausdorff_samples", "");
+  m.chain_stopped = r.get<std::string>(j, "chain_stopped", "");
+  if (j.contains("bake") && j["bake"].is_object()) {
+    const json& b = j["bake"];
+    m.bake = BakeParameters{r.get<int>(b, "samples", "bake."),          r.get<int>(b, "horizon_azimuths", "bake."),
+                            r.get<int>(b, "horizon_samples", "bake."),  r.get<int>(b, "horizon_steps", "bake."),
+                            r.get<double>(b, "cage", "bake."),          r.get<double>(b, "horizon_radius", "bake."),
+                            r.get<std::string>(b, "selection", "bake."), r.get<double>(b, "threshold", "bake.")};
+  }
+  const json lods = r.get<json>(j, "lods", "");
+  if (r.problem.empty() && (!lods.is_array() || lods.empty())) r.problem = "lods must be a non-empty array";
+  for (size_t i = 0; r.problem.empty() && i < lods.size(); ++i) {
+    const json& lj = lods[i];
+    const std::string where = "lods[" + std::to_string(i) + "].";
+    AssetLod l;
+    l.index = r.get<int>(lj, "index", where);
+    l.mesh = r.get<std::string>(lj, "mesh", where);
+    l.triangles = r.get<size_t>(lj, "triangles", where);
+    l.vertices = r.get<size_t>(lj, "vertices", where);
+    l.target = r.get<size_t>(lj, "target_triangles", where);
+    l.hausdorff = r.get<double>(lj, "hausdorff", where);
+    l.error = r.get<double>(lj, "error", where);
+    l.switch_size_px = r.get<double>(lj, "switch_size_px", where);
+    const json atlas = r.get<json>(lj, "atlas", where);
+    if (r.problem.empty() && !atlas.is_null()) {
+      AtlasStats a;
+      a.width = r.get<int>(atlas, "width", where + "atlas.");
+      a.height = r.get<int>(atlas, "height", where + "atlas.");
+      a.texel_size = r.get<double>(atlas, "texel_size", where + "atlas.");
+      a.capped = r.get<bool>(atlas, "capped", where + "atlas.");
+      a.charts = r.get<size_t>(atlas, "charts", where + "atlas.");
+      a.charts_split = r.get<size_t>(atlas, "charts_split", where + "atlas.");
+      a.lscm_fallbacks = r.get<size_t>(atlas, "lscm_fallbacks", where + "atlas.");
+      a.packing_efficiency = r.get<double>(atlas, "packing_efficiency", where + "atlas.");
+      a.worst_stretch = r.get<double>(atlas, "worst_stretch", where + "atlas.");
+      l.gutter = r.get<int>(atlas, "gutter", where + "atlas.");
+      l.atlas = a;
+    }
+    for (const json& e : r.get<json>(lj, "maps", where)) {
+      MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
+                     r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
+                     r.get<std::string>(e, "precision", where + "maps[]."), r.get<int>(e, "levels", where + "maps[]."), {}, {}};
+      entry.measured = optionalField(e, "measured");
+      entry.threshold = optionalField(e, "threshold");
+      if (r.problem.empty() && (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
+        r.problem = where + "maps[].file must be a file name inside the asset";
+      if (r.problem.empty() && entry.precision != "half" && entry.precision != "float")
+        r.problem = where + "maps[].precision must be \"half\" or \"float\"";
+      l.maps.push_back(std::move(entry));
+    }
+    for (const json& s : r.get<json>(lj, "skipped", where)) {
+      SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."), r.get<std::string>(s, "reason", where + "skipped[]."), {}, {}};
+      k.measured = optionalField(s, "measured");
+      k.threshold = optionalField(s, "threshold");
+      l.skipped.push_back(std::move(k));
+    }
+    if (lj.contains("bake") && lj["bake"].is_object()) {
+      const json& b = lj["bake"];
+      l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
+                         r.get<size_t>(b, "rays", where + "bake."), r.get<double>(b, "seconds", where + "bake.")};
+    }
+    if (r.problem.empty() && (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
+      r.problem = where + "mesh must be a file name inside the asset";
+    m.lods.push_back(std::move(l));
+  }
+  if (!r.problem.empty()) return fileError(path, r.problem);
+  return m;
+}
+
+size_t AssetLod::bytesPerTexel() const {
+  size_t bytes = 0;
+  for (const MapEntry& e : maps) bytes += e.channels.size() * (e.precision == "half" ? 2 : 4);
+  return bytes;
+}
+
+}  // namespace aplod

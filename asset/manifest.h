@@ -1,0 +1,89 @@
+// The asset's manifest.json: what the asset holds (source, material, LODs with their errors,
+// switch sizes, atlases and maps, and why other maps were skipped) as a struct and as JSON.
+// The schema is documented in docs/asset-format.md; asset/asset_folder.h reads and writes
+// the folder around it.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "atlas/atlas.h"
+#include "asset/lod_selection.h"
+#include "mesh/mesh.h"
+#include "util/result.h"
+
+namespace aplod {
+
+inline constexpr int kAssetVersion = 1;
+
+struct MapEntry {
+  std::string name;                   // normal_moments, color, color_normal, horizon
+  std::string file;                   // relative to the asset folder
+  std::vector<std::string> channels;  // in file order
+  std::string precision;              // "half" or "float"
+  int levels = 0;                     // MIP levels in the file, level 0 first, down to 1 x 1
+  std::optional<double> measured, threshold;  // what map selection measured, when it ran
+};
+
+struct SkippedMap {
+  std::string map;
+  std::string reason;
+  std::optional<double> measured, threshold;  // the figure the decision rests on, when there is one
+};
+
+// What the bake of one coarse LOD did.
+struct BakeStats {
+  size_t samples = 0;  // samples that fell on the LOD's charts
+  size_t misses = 0;   // of those, samples whose rays found no fine surface within the cage (coverage holes)
+  size_t rays = 0;     // closest-hit and occlusion rays cast, map selection included
+  double seconds = 0;
+};
+
+// The bake's settings, as recorded in the manifest (bake/bake_maps.h explains each).
+struct BakeParameters {
+  int samples = 0;  // s: s x s per texel
+  int horizon_azimuths = 0, horizon_samples = 0, horizon_steps = 0;
+  double cage = 0, horizon_radius = 0;  // multiples of each LOD's error
+  std::string selection;                // "auto", "all" or the list of maps asked for
+  double threshold = 0;                 // of --maps auto
+};
+
+struct AssetLod {
+  int index = 0;
+  std::string mesh;  // file name, relative to the asset folder
+  size_t triangles = 0, vertices = 0, target = 0;
+  double hausdorff = 0, error = 0, switch_size_px = kExactSwitchSize;
+  std::optional<AtlasStats> atlas;  // none for the full mesh
+  int gutter = 0;
+  std::vector<MapEntry> maps;
+  std::vector<SkippedMap> skipped;
+  std::optional<BakeStats> bake;  // none for the full mesh, and where no bake ran
+
+  // Bytes per level-0 texel of all this LOD's maps together (4 per float channel, 2 per half).
+  size_t bytesPerTexel() const;
+};
+
+struct AssetManifest {
+  int version = kAssetVersion;
+  std::string generator;
+  struct Source {
+    std::string path;  // absolute
+    std::string sha256;
+    size_t triangles = 0, vertices = 0;
+  } source;
+  Material material;
+  BoundingSphere sphere;
+  double pixel_error = 0.5;
+  std::string simplifier;
+  size_t hausdorff_samples = 0;
+  std::string chain_stopped;
+  std::optional<BakeParameters> bake;  // none where no bake ran
+  std::vector<AssetLod> lods;
+};
+
+std::string manifestToJson(const AssetManifest& manifest);
+// Errors name the file and the key that is missing or wrong.
+Result<AssetManifest> manifestFromJson(const std::string& text, const std::string& path);
+
+}  // namespace aplod

@@ -1,0 +1,4 @@
+aplod_library(gen
+  SOURCES surfaces.cpp
+  DEPS aplod::mesh
+  PRIVATE_DEPS TBB::tbb)

@@ -1,0 +1,31 @@
+// The geometric error of a level: the symmetric Hausdorff distance between two surfaces,
+// estimated from seeded samples of both and closest-point queries (lod/surface_query.h).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "lod/surface_query.h"
+#include "mesh/mesh.h"
+
+namespace aplod {
+
+// Points on the surface: every vertex, then `count` points uniform in area (seeded).
+std::vector<glm::dvec3> surfaceSamples(const Mesh& mesh, size_t count, uint64_t seed);
+
+struct HausdorffResult {
+  double a_to_b = 0;  // max over samples of a of the distance to b
+  double b_to_a = 0;
+  size_t samples_a = 0, samples_b = 0;
+  double value() const { return a_to_b > b_to_a ? a_to_b : b_to_a; }
+};
+
+// Symmetric Hausdorff distance estimated from surfaceSamples(count) of each mesh, queries
+// in parallel. An estimate from below: the true maximum may fall between samples.
+HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b, const SurfaceQuery& query_b,
+                                  size_t count, uint64_t seed = 1);
+
+}  // namespace aplod

@@ -1,0 +1,253 @@
+// Wavefront OBJ (+ MTL) reader: v (with the common "v x y z r g b" colour extension), vt,
+// vn, f with v, v/vt, v//vn and v/vt/vn references (negative = relative), mtllib, usemtl.
+// Lines, points, curves and groups are not geometry aplod uses; they are counted in a warning.
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "util/file_io.h"
+#include "mesh/io/readers.h"
+#include "util/text_scan.h"
+#include "prefilter/color.h"
+
+namespace aplod {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MtlMaterial {
+  std::optional<glm::vec3> diffuse;
+  std::string texture;  // resolved against the MTL's folder
+};
+
+std::string lineError(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
+
+// map_Kd [-option args...] filename: the options are skipped by their argument counts.
+std::string_view mapFileName(std::string_view rest) {
+  static const std::map<std::string_view, int> kArgs = {
+      {"-blendu", 1}, {"-blendv", 1}, {"-bm", 1}, {"-boost", 1}, {"-cc", 1}, {"-clamp", 1}, {"-imfchan", 1},
+      {"-mm", 2},     {"-texres", 1}, {"-o", 3},  {"-s", 3},     {"-t", 3}};
+  std::string_view cursor = rest, token;
+  while (true) {
+    std::string_view before = cursor;
+    if (!nextToken(cursor, token)) return {};
+    const auto it = kArgs.find(token);
+    if (it == kArgs.end()) return trim(before);
+    for (int i = 0; i < it->second; ++i) {
+      std::string_view peek = cursor, arg;
+      if (!nextToken(peek, arg)) break;
+      float unused;
+      // -o/-s/-t take one to three numbers; the others take exactly their count.
+      if (it->second == 3 && i > 0 && !parseNumber(arg, unused)) break;
+      cursor = peek;
+    }
+  }
+}
+
+Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path) {
+  auto bytes = readFileBytes(path);
+  if (!bytes) return bytes.error();
+  std::map<std::string, MtlMaterial> materials;
+  MtlMaterial* current = nullptr;
+  LineReader lines(bytes.value());
+  std::string_view line;
+  while (lines.next(line)) {
+    std::string_view rest = stripComment(line), keyword;
+    if (!nextToken(rest, keyword)) continue;
+    if (keyword == "newmtl") {
+      current = &materials[std::string(trim(rest))];
+    } else if (current && keyword == "Kd") {
+      glm::vec3 kd;
+      std::string_view r, g, b;
+      if (!nextToken(rest, r) || !parseNumber(r, kd.x)) return fileError(path, lineError(lines.lineNumber(), "bad Kd"));
+      // "Kd r" alone means grey.
+      kd.y = kd.z = kd.x;
+      if (nextToken(rest, g) && (!parseNumber(g, kd.y) || !nextToken(rest, b) || !parseNumber(b, kd.z)))
+        return fileError(path, lineError(lines.lineNumber(), "bad Kd"));
+      if (!(kd.x >= 0 && kd.x <= 1 && kd.y >= 0 && kd.y <= 1 && kd.z >= 0 && kd.z <= 1))
+        return fileError(path, lineError(lines.lineNumber(), "Kd must be three numbers in [0, 1]"));
+      current->diffuse = kd;
+    } else if (current && keyword == "map_Kd") {
+      const std::string_view name = mapFileName(rest);
+      if (name.empty()) return fileError(path, lineError(lines.lineNumber(), "map_Kd names no file"));
+      std::string file(name);
+      for (char& c : file)
+        if (c == '\\') c = '/';
+      current->texture = (fs::path(path).parent_path() / file).string();
+    }
+  }
+  return materials;
+}
+
+// An OBJ reference "v", "v/vt", "v//vn" or "v/vt/vn" -> zero-based indices (-1 = absent).
+bool parseRef(std::string_view ref, long long counts[3], long long out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = -1;
+  for (int k = 0; k < 3; ++k) {
+    const size_t slash = ref.find('/');
+    const std::string_view part = ref.substr(0, slash);
+    if (!part.empty()) {
+      long long i;
+      if (!parseInteger(part, i) || i == 0) return false;
+      out[k] = i > 0 ? i - 1 : counts[k] + i;
+      if (out[k] < 0 || out[k] >= counts[k]) return false;
+    } else if (k == 0) {
+      return false;
+    }
+    if (slash == std::string_view::npos) return true;
+    ref.remove_prefix(slash + 1);
+  }
+  return ref.empty();
+}
+
+}  // namespace
+
+Result<RawMesh> readObj(const std::string& path, std::string_view bytes, const ProgressFn& progress) {
+  RawMesh mesh;
+  mesh.format = "OBJ";
+  std::vector<glm::vec2> uv_values;
+  std::vector<glm::vec3> colors;
+  size_t vertices_with_color = 0;
+  size_t corners_with_uv = 0, corners_with_normal = 0;
+  std::vector<std::string> mtllibs;
+  std::vector<std::string> used_materials;
+  std::map<std::string, size_t> ignored;
+  std::vector<uint32_t> polygon;
+  std::vector<long long> uv_refs, normal_refs;
+
+  LineReader lines(bytes);
+  std::string_view line;
+  size_t next_report = 1 << 20;
+  while (lines.next(line)) {
+    if (progress && bytes.size() - lines.rest().size() > next_report) {
+      next_report += 1 << 20;
+      progress(0.9 * static_cast<double>(bytes.size() - lines.rest().size()) / bytes.size());
+    }
+    std::string_view rest = stripComment(line), keyword;
+    if (!nextToken(rest, keyword)) continue;
+    const size_t n = lines.lineNumber();
+    if (keyword == "v") {
+      float v[7];
+      int count = 0;
+      std::string_view token;
+      while (count < 7 && nextToken(rest, token)) {
+        if (!parseNumber(token, v[count])) return fileError(path, lineError(n, "bad vertex coordinate '" + std::string(token) + "'"));
+        ++count;
+      }
+      if (count < 3 || count == 5 || count == 7)
+        return fileError(path, lineError(n, "a vertex needs x y z [w] or x y z r g b"));
+      mesh.positions.emplace_back(v[0], v[1], v[2]);
+      if (count == 6) {
+        colors.resize(mesh.positions.size(), glm::vec3(0.0f));
+        colors.back() = srgbToLinear(glm::vec3(v[3], v[4], v[5]));
+        ++vertices_with_color;
+      }
+    } else if (keyword == "vt") {
+      glm::vec2 uv(0.0f);
+      std::string_view u, v;
+      if (!nextToken(rest, u) || !parseNumber(u, uv.x) || (nextToken(rest, v) && !parseNumber(v, uv.y)))
+        return fileError(path, lineError(n, "bad texture coordinate"));
+      uv_values.push_back(uv);
+    } else if (keyword == "vn") {
+      glm::vec3 nv;
+      std::string_view x, y, z;
+      if (!nextToken(rest, x) || !nextToken(rest, y) || !nextToken(rest, z) || !parseNumber(x, nv.x) ||
+          !parseNumber(y, nv.y) || !parseNumber(z, nv.z))
+        return fileError(path, lineError(n, "a normal needs x y z"));
+      mesh.normal_values.push_back(nv);
+    } else if (keyword == "f") {
+      long long counts[3] = {static_cast<long long>(mesh.positions.size()), static_cast<long long>(uv_values.size()),
+                             static_cast<long long>(mesh.normal_values.size())};
+      polygon.clear();
+      std::string_view ref;
+      while (nextToken(rest, ref)) {
+        long long idx[3];
+        if (!parseRef(ref, counts, idx))
+          return fileError(path, lineError(n, "face reference '" + std::string(ref) + "' is malformed or out of range (" +
+                                                  std::to_string(counts[0]) + " vertices, " + std::to_string(counts[1]) +
+                                                  " texture coordinates, " + std::to_string(counts[2]) + " normals so far)"));
+        polygon.push_back(static_cast<uint32_t>(idx[0]));
+        uv_refs.push_back(idx[1]);
+        normal_refs.push_back(idx[2]);
+        corners_with_uv += idx[1] >= 0;
+        corners_with_normal += idx[2] >= 0;
+      }
+      if (polygon.size() < 3) return fileError(path, lineError(n, "a face needs at least 3 vertices"));
+      if (mesh.corners.size() + polygon.size() > kMaxElements) return fileError(path, "too many face corners");
+      mesh.addPolygon(polygon.data(), polygon.size());
+    } else if (keyword == "mtllib") {
+      mtllibs.emplace_back(trim(rest));
+    } else if (keyword == "usemtl") {
+      const std::string name(trim(rest));
+      if (used_materials.empty() || used_materials.back() != name) used_materials.push_back(name);
+    } else if (keyword == "o" || keyword == "g" || keyword == "s" || keyword == "mg") {
+      // grouping and smoothing groups carry nothing aplod uses
+    } else {
+      ++ignored[std::string(keyword)];
+    }
+  }
+  if (mesh.positions.size() > kMaxElements) return fileError(path, "too many vertices");
+
+  for (const auto& [keyword, count] : ignored)
+    mesh.warnings.push_back("ignored " + std::to_string(count) + " '" + keyword + "' line(s)");
+  if (vertices_with_color == mesh.positions.size() && !mesh.positions.empty()) {
+    mesh.colors = std::move(colors);
+  } else if (vertices_with_color > 0) {
+    mesh.warnings.push_back("only " + std::to_string(vertices_with_color) + " of " +
+                            std::to_string(mesh.positions.size()) + " vertices have colours; colours ignored");
+  }
+  const size_t corner_count = mesh.corners.size();
+  if (corners_with_uv > 0) {
+    if (corners_with_uv < corner_count)
+      mesh.warnings.push_back(std::to_string(corner_count - corners_with_uv) +
+                              " face corners have no texture coordinate; they get (0, 0)");
+    mesh.corner_uvs.resize(corner_count, glm::vec2(0.0f));
+    for (size_t i = 0; i < corner_count; ++i)
+      if (uv_refs[i] >= 0) mesh.corner_uvs[i] = uv_values[static_cast<size_t>(uv_refs[i])];
+  }
+  if (corners_with_normal > 0) {
+    if (corners_with_normal < corner_count) {
+      mesh.warnings.push_back(std::to_string(corner_count - corners_with_normal) +
+                              " face corners have no normal; normals ignored, they are computed from the faces");
+      mesh.normal_values.clear();
+    } else {
+      mesh.corner_normals.resize(corner_count);
+      for (size_t i = 0; i < corner_count; ++i) mesh.corner_normals[i] = static_cast<uint32_t>(normal_refs[i]);
+    }
+  } else {
+    mesh.normal_values.clear();
+  }
+
+  // Materials: aplod shades one material per mesh; the first one the faces use wins.
+  std::map<std::string, MtlMaterial> materials;
+  for (const std::string& lib : mtllibs) {
+    const std::string mtl_path = (fs::path(path).parent_path() / lib).string();
+    auto read = readMtl(mtl_path);
+    if (!read) return fileError(path, "mtllib: " + read.error().message);
+    materials.merge(read.value());
+  }
+  std::string chosen;
+  for (const std::string& name : used_materials) {
+    if (materials.count(name)) {
+      chosen = name;
+      break;
+    }
+  }
+  if (chosen.empty() && materials.size() == 1) chosen = materials.begin()->first;
+  std::set<std::string> distinct(used_materials.begin(), used_materials.end());
+  for (const std::string& name : distinct)
+    if (!materials.count(name) && !mtllibs.empty())
+      mesh.warnings.push_back("material '" + name + "' is used but not defined in the MTL");
+  if (distinct.size() > 1)
+    mesh.warnings.push_back(std::to_string(distinct.size()) + " materials are used; aplod applies only '" + chosen +
+                            "' to the whole mesh");
+  if (!chosen.empty()) {
+    const MtlMaterial& m = materials[chosen];
+    mesh.diffuse = m.diffuse;
+    mesh.texture_path = m.texture;
+  }
+  reportProgress(progress, 1.0);
+  return mesh;
+}
+
+}  // namespace aplod

@@ -1,0 +1,112 @@
+#include "mesh/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include "util/check.h"
+
+namespace aplod {
+
+glm::vec3 Texture::sample(glm::vec2 uv) const {
+  if (width <= 0 || height <= 0 || texels.empty()) return glm::vec3(0.0f);
+  // Continuous texel coordinates with centres at integers; v = 1 is the top row.
+  const double x = static_cast<double>(uv.x) * width - 0.5;
+  const double y = (1.0 - static_cast<double>(uv.y)) * height - 0.5;
+  const double x0 = std::floor(x), y0 = std::floor(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  auto wrap = [](double i, int n) {
+    const long long m = static_cast<long long>(i) % n;
+    return static_cast<int>(m < 0 ? m + n : m);
+  };
+  const int ix0 = wrap(x0, width), ix1 = wrap(x0 + 1, width);
+  const int iy0 = wrap(y0, height), iy1 = wrap(y0 + 1, height);
+  auto at = [&](int ix, int iy) { return texels[static_cast<size_t>(iy) * width + ix]; };
+  const glm::vec3 top = (1.0f - fx) * at(ix0, iy0) + fx * at(ix1, iy0);
+  const glm::vec3 bottom = (1.0f - fx) * at(ix0, iy1) + fx * at(ix1, iy1);
+  return (1.0f - fy) * top + fy * bottom;
+}
+
+void checkMesh(const Mesh& mesh) {
+  const size_t nv = mesh.vertexCount();
+  for (const glm::uvec3& t : mesh.triangles) {
+    CHECK_LT(t.x, nv);
+    CHECK_LT(t.y, nv);
+    CHECK_LT(t.z, nv);
+  }
+  for (const glm::vec3& p : mesh.positions) CHECK(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+  if (mesh.hasNormals()) CHECK_EQ(mesh.normals.size(), nv);
+  if (mesh.hasColors()) CHECK_EQ(mesh.colors.size(), nv);
+  if (mesh.hasUvs()) CHECK_EQ(mesh.corner_uvs.size(), 3 * mesh.triangleCount());
+  if (mesh.texture) CHECK(mesh.hasUvs());
+}
+
+float Bounds::diagonal() const { return glm::length(max - min); }
+
+Bounds computeBounds(const std::vector<glm::vec3>& positions) {
+  if (positions.empty()) return {};
+  Bounds b{positions[0], positions[0]};
+  for (const glm::vec3& p : positions) {
+    b.min = glm::min(b.min, p);
+    b.max = glm::max(b.max, p);
+  }
+  return b;
+}
+
+BoundingSphere boundingSphere(const Mesh& mesh) {
+  const Bounds b = computeBounds(mesh.positions);
+  BoundingSphere s;
+  s.center = 0.5 * (glm::dvec3(b.min) + glm::dvec3(b.max));
+  for (const glm::vec3& p : mesh.positions) s.radius = std::max(s.radius, glm::length(glm::dvec3(p) - s.center));
+  return s;
+}
+
+glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face) {
+  const glm::uvec3 t = mesh.triangles[face];
+  const glm::dvec3 a(mesh.positions[t.x]), b(mesh.positions[t.y]), c(mesh.positions[t.z]);
+  return glm::cross(b - a, c - a);
+}
+
+glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face) {
+  if (!mesh.hasUvs()) return glm::dvec3(0.0);
+  const glm::uvec3 t = mesh.triangles[face];
+  const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0, dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
+  const glm::dvec2 uv0(mesh.corner_uvs[3 * face]), duv1 = glm::dvec2(mesh.corner_uvs[3 * face + 1]) - uv0,
+      duv2 = glm::dvec2(mesh.corner_uvs[3 * face + 2]) - uv0;
+  const double det = duv1.x * duv2.y - duv1.y * duv2.x;
+  if (!(std::abs(det) > 0)) return glm::dvec3(0.0);
+  const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
+  const double len = glm::length(dpdu);
+  return len > 0 && std::isfinite(len) ? dpdu / len : glm::dvec3(0.0);
+}
+
+double meanEdgeLength(const Mesh& mesh) {
+  double sum = 0;
+  for (const glm::uvec3& t : mesh.triangles) {
+    const glm::dvec3 a(mesh.positions[t.x]), b(mesh.positions[t.y]), c(mesh.positions[t.z]);
+    sum += glm::length(b - a) + glm::length(c - b) + glm::length(a - c);
+  }
+  return mesh.triangles.empty() ? 0.0 : sum / (3.0 * mesh.triangles.size());
+}
+
+std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,
+                                            const std::vector<glm::uvec3>& triangles) {
+  std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
+  for (const glm::uvec3& t : triangles) {
+    const glm::dvec3 a(positions[t.x]), b(positions[t.y]), c(positions[t.z]);
+    const glm::dvec3 n = glm::cross(b - a, c - a);
+    sum[t.x] += n;
+    sum[t.y] += n;
+    sum[t.z] += n;
+  }
+  std::vector<glm::vec3> normals(positions.size());
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double len = glm::length(sum[i]);
+    normals[i] = len > 0.0 && std::isfinite(len) ? glm::vec3(sum[i] / len) : glm::vec3(0, 0, 1);
+  }
+  return normals;
+}
+
+}  // namespace aplod

@@ -1,0 +1,87 @@
+// The one in-memory mesh every module uses: an indexed triangle mesh with optional
+// per-vertex normals and colours, optional per-corner UVs with a diffuse texture, and the
+// material it is shaded with.
+//
+// Attribute seams (a crease, a colour edge) are vertices that share a position but not
+// their attributes, as in glTF; UV seams need no split because UVs live on the corners.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "prefilter/material.h"
+
+namespace aplod {
+
+// A diffuse texture in linear RGB, decoded from the file's sRGB (8/16-bit) or linear
+// (float) encoding. Row 0 is the top of the image, so UV (0, 0) is the bottom-left texel.
+struct Texture {
+  std::string path;
+  int width = 0;
+  int height = 0;
+  std::vector<glm::vec3> texels;  // width * height, row-major
+
+  // Bilinear lookup with repeat wrapping; texel centres sit at ((i + 0.5) / width, ...).
+  glm::vec3 sample(glm::vec2 uv) const;
+};
+
+struct Mesh {
+  std::vector<glm::vec3> positions;    // #V
+  std::vector<glm::uvec3> triangles;   // #F, counter-clockwise seen from the front
+  std::vector<glm::vec3> normals;      // empty or #V, unit length
+  std::vector<glm::vec3> colors;       // empty or #V, linear RGB in [0, 1]
+  std::vector<glm::vec2> corner_uvs;   // empty or 3 * #F: corner k of triangle f is 3 f + k
+  std::shared_ptr<const Texture> texture;  // null, or sampled at corner_uvs
+  Material material;
+  std::string source;  // the file it came from, for messages; may be empty
+
+  size_t vertexCount() const { return positions.size(); }
+  size_t triangleCount() const { return triangles.size(); }
+  bool hasNormals() const { return !normals.empty(); }
+  bool hasColors() const { return !colors.empty(); }
+  bool hasUvs() const { return !corner_uvs.empty(); }
+};
+
+// The invariants every stage relies on, as CHECKs (util/check.h): triangle indices below
+// the vertex count, finite positions, each attribute array empty or of its documented size.
+// Every mesh that came through loadMesh, the cleaner or a simplifier has them; a failure
+// here is a bug, never bad input.
+void checkMesh(const Mesh& mesh);
+
+struct Bounds {
+  glm::vec3 min{0.0f};
+  glm::vec3 max{0.0f};
+  glm::vec3 center() const { return 0.5f * (min + max); }
+  float diagonal() const;
+};
+
+// Bounds of the referenced and unreferenced positions alike; zero bounds for no positions.
+Bounds computeBounds(const std::vector<glm::vec3>& positions);
+
+// The sphere about the bounding box's centre through the farthest vertex: what switch sizes
+// (asset/lod_selection.h) and the sweep's camera measure an object by.
+struct BoundingSphere {
+  glm::dvec3 center{0.0};  // the centre of the bounding box
+  double radius = 0;       // the largest distance of a vertex from it
+};
+BoundingSphere boundingSphere(const Mesh& mesh);
+
+// Unnormalized face normal (its length is twice the area), computed in double.
+glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face);
+// The unit world-space direction of increasing u of a face's corner UVs (dP/du, from
+// [dp1 dp2] = [dP/du dP/dv] [duv1 duv2]); zero without UVs or where they have no area.
+glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face);
+// The mean length of a mesh's triangle edges (each interior edge counted twice); 0 without
+// triangles.
+double meanEdgeLength(const Mesh& mesh);
+// Area-weighted vertex normals from the faces; vertices without faces get +z.
+std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,
+                                            const std::vector<glm::uvec3>& triangles);
+
+}  // namespace aplod

@@ -1,0 +1,43 @@
+// What a mesh file says, before validation and cleaning: a polygon soup with the
+// attributes each format can carry. Produced by the readers (mesh/io/readers.h), consumed
+// by cleanMesh (mesh_clean.h).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace aplod {
+
+struct RawMesh {
+  std::string format;  // "OBJ", "PLY binary little-endian", "OFF", "STL ascii", ...
+
+  std::vector<glm::vec3> positions;   // #V, as written (not yet checked for NaN)
+  std::vector<glm::vec3> normals;     // empty or #V
+  std::vector<glm::vec3> colors;      // empty or #V, linear RGB
+  std::vector<glm::vec2> vertex_uvs;  // empty or #V
+
+  // Polygon p has corners [face_starts[p], face_starts[p + 1]) of `corners`.
+  std::vector<uint32_t> face_starts{0};
+  std::vector<uint32_t> corners;          // vertex index of each corner, checked < #V
+  std::vector<glm::vec2> corner_uvs;      // empty or #corners (OBJ vt, PLY texcoord lists)
+  std::vector<uint32_t> corner_normals;   // empty or #corners: index into normal_values
+  std::vector<glm::vec3> normal_values;   // OBJ vn
+
+  std::string texture_path;            // diffuse texture the file names (resolved path), or empty
+  std::optional<glm::vec3> diffuse;    // linear diffuse colour the file names (OBJ Kd)
+  std::vector<std::string> warnings;   // things read but not used, or repaired
+
+  size_t polygonCount() const { return face_starts.size() - 1; }
+  void addPolygon(const uint32_t* indices, size_t count) {
+    corners.insert(corners.end(), indices, indices + count);
+    face_starts.push_back(static_cast<uint32_t>(corners.size()));
+  }
+};
+
+}  // namespace aplod

@@ -1,0 +1,50 @@
+// aplod build, as a library call: load -> clean -> simplify -> measure -> atlas -> bake ->
+// write, each stage's memory checked against --max-memory before it allocates
+// (pipeline/memory_model.h).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "asset/manifest.h"
+#include "bake/bake_asset.h"
+#include "lod/lod_chain.h"
+#include "mesh/mesh_io.h"
+
+namespace aplod {
+
+struct BuildOptions {
+  std::string mesh;    // the source mesh (unused when only the atlas stage runs)
+  std::string output;  // NAME.aplod
+  bool force = false;  // replace an existing asset
+  // Where to start: from the mesh; from the asset's LOD meshes (new atlases, then the
+  // bake); or from its LOD meshes and atlases (the bake alone).
+  enum class Stage { Simplify, Atlas, Bake } stage = Stage::Simplify;
+  LoadOptions load;
+  LodOptions lod;
+  double pixel_error = 0.5;  // tau: the projected error at which a level may be used
+  int max_atlas = 4096;
+  int gutter = 4;
+  // The memory the build may use, in bytes (0: no limit): a mesh whose estimated needs
+  // exceed it is refused before it is loaded, simplified or baked.
+  uint64_t max_memory = 0;
+  std::string generator;  // "aplod 0.1.0"
+  // The bake (its max_memory, map_memory and progress are the build's) and the Embree
+  // device it traces with; without a device no bake runs and every coarse LOD records its
+  // maps as not baked.
+  BakeOptions bake;
+  std::shared_ptr<EmbreeDevice> device;
+  BakeLogFn bake_log;  // one line per baked LOD
+  ProgressFn progress;
+};
+
+struct BuildReport {
+  AssetManifest manifest;
+  LoadReport load;
+};
+
+Result<BuildReport> buildAsset(const BuildOptions& options);
+
+}  // namespace aplod

@@ -1,0 +1,150 @@
+#include "asset/asset_folder.h"
+
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "pipeline/build.h"
+#include "util/sha256.h"
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+BuildOptions spotBuild(const test::TempDir& dir) {
+  BuildOptions o;
+  o.mesh = (test::dataDir() / "spot/spot_triangulated.obj").string();
+  o.load.texture = (test::dataDir() / "spot/spot_texture.png").string();
+  o.output = dir.file("spot.aplod");
+  o.lod.min_triangles = 200;
+  o.lod.hausdorff_samples = 20000;
+  o.generator = "aplod test";
+  return o;
+}
+
+TEST(Asset, BuildWritesAReadableAsset) {
+  test::TempDir dir;
+  const BuildOptions o = spotBuild(dir);
+  auto report = buildAsset(o);
+  ASSERT_TRUE(report) << report.error().message;
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  const AssetManifest& m = asset.value().manifest;
+  EXPECT_EQ(manifestToJson(m), manifestToJson(report.value().manifest));  // round trip through the file
+  ASSERT_GE(m.lods.size(), 3u);
+  EXPECT_EQ(m.source.triangles, 5856u);
+  EXPECT_EQ(m.source.sha256, sha256File(o.mesh).value());
+  EXPECT_TRUE(fs::path(m.source.path).is_absolute());
+  EXPECT_FALSE(m.lods[0].atlas);
+  EXPECT_EQ(m.lods[0].switch_size_px, kExactSwitchSize);
+  for (size_t i = 1; i < m.lods.size(); ++i) {
+    ASSERT_TRUE(m.lods[i].atlas) << i;
+    EXPECT_EQ(m.lods[i].switch_size_px, switchSize(m.lods[i].error, m.sphere, m.pixel_error)) << i;
+    EXPECT_LE(m.lods[i].switch_size_px, m.lods[i - 1].switch_size_px) << i;
+    EXPECT_EQ(asset.value().meshes[i].corner_uvs.size(), 3 * m.lods[i].triangles);
+    EXPECT_EQ(m.lods[i].skipped.size(), 4u);  // every map, until the bake exists
+    EXPECT_TRUE(m.lods[i].maps.empty());
+  }
+  EXPECT_TRUE(asset.value().meshes[0].texture) << "the texture travels with the asset";
+  EXPECT_TRUE(fs::exists(fs::path(o.output) / "lod_0_texture.png"));
+  // The keys other tools rely on.
+  const nlohmann::json j = nlohmann::json::parse(test::readAll(o.output + "/manifest.json"));
+  for (const char* key : {"format", "version", "source", "material", "lods"}) EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"path", "sha256", "triangles"}) EXPECT_TRUE(j["source"].contains(key)) << key;
+  for (const char* key : {"index", "mesh", "triangles", "hausdorff", "switch_size_px", "atlas", "maps", "skipped"})
+    EXPECT_TRUE(j["lods"][1].contains(key)) << key;
+  EXPECT_TRUE(j["lods"][1]["atlas"].contains("width"));
+  for (const char* key : {"map", "reason", "measured", "threshold"}) EXPECT_TRUE(j["lods"][1]["skipped"][0].contains(key)) << key;
+  // Nothing but the asset in the folder: no temporaries left.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), {}), 1);
+}
+
+TEST(Asset, ReplacesOnlyWithForceAndOnlyAnAsset) {
+  test::TempDir dir;
+  BuildOptions o = spotBuild(dir);
+  ASSERT_TRUE(buildAsset(o));
+  auto again = buildAsset(o);
+  ASSERT_FALSE(again);
+  EXPECT_THAT(again.error().message, HasSubstr("already exists (use --force"));
+  o.force = true;
+  o.lod.levels = 1;
+  ASSERT_TRUE(buildAsset(o));
+  EXPECT_EQ(readAsset(o.output).value().manifest.lods.size(), 2u);  // the new one replaced the old
+  // A folder that is not an asset is never replaced, --force or not.
+  fs::create_directory(dir.path() / "photos");
+  dir.write("photos/holiday.jpg", "not a mesh");
+  o.output = dir.file("photos");
+  auto refused = buildAsset(o);
+  ASSERT_FALSE(refused);
+  EXPECT_THAT(refused.error().message, HasSubstr("is not an aplod asset"));
+  EXPECT_TRUE(fs::exists(dir.path() / "photos/holiday.jpg"));
+}
+
+TEST(Asset, AtlasStageRedoesTheAtlases) {
+  test::TempDir dir;
+  BuildOptions o = spotBuild(dir);
+  ASSERT_TRUE(buildAsset(o));
+  const AssetManifest before = readAsset(o.output).value().manifest;
+  BuildOptions redo;
+  redo.output = o.output;
+  redo.stage = BuildOptions::Stage::Atlas;
+  redo.gutter = 8;
+  redo.max_atlas = 256;
+  auto report = buildAsset(redo);
+  ASSERT_TRUE(report) << report.error().message;
+  const AssetManifest after = readAsset(o.output).value().manifest;
+  ASSERT_EQ(after.lods.size(), before.lods.size());
+  for (size_t i = 1; i < after.lods.size(); ++i) {
+    EXPECT_EQ(after.lods[i].triangles, before.lods[i].triangles);  // the meshes stay
+    EXPECT_EQ(after.lods[i].gutter, 8);
+    EXPECT_LE(after.lods[i].atlas->width, 256);
+  }
+}
+
+TEST(Asset, BadManifestsNameTheProblem) {
+  test::TempDir dir;
+  BuildOptions o = spotBuild(dir);
+  ASSERT_TRUE(buildAsset(o));
+  const std::string path = o.output + "/manifest.json";
+  const std::string good = test::readAll(path);
+  struct Case {
+    std::string from, to, message;
+  };
+  const Case cases[] = {{"\"format\": \"aplod\"", "\"format\": \"other\"", "not an aplod manifest"},
+                        {"\"version\": 1", "\"version\": 7", "manifest version 7"},
+                        {"\"switch_size_px\"", "\"switch_size\"", "lods[0].switch_size_px is missing"},
+                        {"\"mesh\": \"lod_1.ply\"", "\"mesh\": \"../lod_1.ply\"", "mesh must be a file name inside the asset"},
+                        {"\"radius\":", "\"radius\": \"big\", \"r\":", "bounding_sphere.radius has the wrong type"},
+                        // fuzz_manifest's findings: numbers no int, size_t or float holds (UBSan: the
+                        // conversion was undefined).
+                        {"\"version\": 1", "\"version\": 7e12", "version is out of range or not a whole number"},
+                        {"\"hausdorff_samples\": ", "\"hausdorff_samples\": 1.88889e+120, \"h\": ",
+                         "hausdorff_samples is out of range or not a whole number"},
+                        {"\"width\": ", "\"width\": 2.5, \"w\": ", "atlas.width is out of range or not a whole number"},
+                        {"\"roughness\": ", "\"roughness\": 1e300, \"r\": ", "material.roughness is out of range"},
+                        {"\"base_color\": [", "\"base_color\": [-1e39, ", "material.base_color[0] is out of range"}};
+  for (const Case& c : cases) {
+    std::string bad = good;
+    const size_t at = bad.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    bad.replace(at, c.from.size(), c.to);
+    dir.write("spot.aplod/manifest.json", bad);
+    auto asset = readAsset(o.output);
+    ASSERT_FALSE(asset) << c.to;
+    EXPECT_THAT(asset.error().message, HasSubstr(path + ": "));
+    EXPECT_THAT(asset.error().message, HasSubstr(c.message));
+  }
+  dir.write("spot.aplod/manifest.json", good);
+  fs::remove(fs::path(o.output) / "lod_2.ply");
+  auto missing = readAsset(o.output);
+  ASSERT_FALSE(missing);
+  EXPECT_THAT(missing.error().message, HasSubstr("lod_2.ply: no such file"));
+}
+
+}  // namespace
+}  // namespace aplod

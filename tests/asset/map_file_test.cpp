@@ -1,0 +1,112 @@
+#include "asset/map_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+
+MapLevel ramp(int w, int h, int channels) {
+  MapLevel m{w, h, channels, {}};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < channels; ++c) m.texels.push_back(static_cast<float>(x + 10 * y + 100 * c));
+  return m;
+}
+
+TEST(MapFile, ReductionIsTheMeanOfTheFourTexelsAbove) {
+  const MapLevel m = ramp(4, 2, 2);
+  const MapLevel r = reduceLevel(m);
+  ASSERT_EQ(r.width, 2);
+  ASSERT_EQ(r.height, 1);
+  for (int x = 0; x < 2; ++x)
+    for (int c = 0; c < 2; ++c) {
+      double mean = 0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) mean += m.texel(2 * x + dx, dy)[c] / 4.0;
+      EXPECT_EQ(r.texel(x, 0)[c], static_cast<float>(mean));
+    }
+  // One row left: pairs.
+  const MapLevel last = reduceLevel(reduceLevel(r));
+  EXPECT_EQ(last.width, 1);
+  EXPECT_EQ(last.height, 1);
+}
+
+TEST(MapFile, ChainGoesDownToOneTexelAndKeepsTheMean) {
+  const std::vector<MapLevel> levels = mipChain(ramp(64, 32, 3));
+  ASSERT_EQ(levels.size(), 7u);  // 64x32, 32x16, ..., 2x1, 1x1
+  EXPECT_EQ(levels[5].width, 2);
+  EXPECT_EQ(levels[5].height, 1);
+  EXPECT_EQ(levels[6].width, 1);
+  // Every level's mean is level 0's: the ramp's mean, 31.5 + 10 * 15.5 + 100 c.
+  for (const MapLevel& l : levels)
+    for (int c = 0; c < 3; ++c) {
+      double mean = 0;
+      for (int y = 0; y < l.height; ++y)
+        for (int x = 0; x < l.width; ++x) mean += l.texel(x, y)[c];
+      EXPECT_NEAR(mean / (l.width * l.height), 31.5 + 155 + 100 * c, 1e-3) << l.width;
+    }
+}
+
+TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
+  test::TempDir dir;
+  const std::vector<MapLevel> levels = mipChain(ramp(128, 64, 4));
+  // Not in name order: OpenEXR sorts the channels, the reader puts them back.
+  const std::vector<std::string> names = {"coverage", "k.r", "k.g", "k.b"};
+  for (bool half : {false, true}) {
+    const std::string path = dir.file(half ? "half.exr" : "float.exr");
+    ASSERT_TRUE(writeMapFile(path, levels, names, half));
+    auto file = readMapFile(path, names);
+    ASSERT_TRUE(file) << file.error().message;
+    EXPECT_EQ(file.value().channels, names);
+    EXPECT_EQ(file.value().half, half);
+    ASSERT_EQ(file.value().levels.size(), levels.size());
+    for (size_t l = 0; l < levels.size(); ++l) {
+      ASSERT_EQ(file.value().levels[l].width, levels[l].width);
+      ASSERT_EQ(file.value().levels[l].height, levels[l].height);
+      for (size_t i = 0; i < levels[l].texels.size(); ++i) {
+        const float expected = levels[l].texels[i];
+        // Half keeps 11 significant bits: relative rounding 2^-11.
+        if (half)
+          ASSERT_NEAR(file.value().levels[l].texels[i], expected, std::abs(expected) * 0x1p-11f) << l << " " << i;
+        else
+          ASSERT_EQ(file.value().levels[l].texels[i], expected) << l << " " << i;
+      }
+    }
+  }
+  auto other = readMapFile(dir.file("float.exr"), {"coverage", "k.r", "k.g", "k.x"});
+  ASSERT_FALSE(other);
+  EXPECT_THAT(other.error().message, HasSubstr("has no channel \"k.x\""));
+  // Nothing but the two files: no temporaries left.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2);
+}
+
+TEST(MapFile, RefusesNonFiniteTexelsAndNamesBadFiles) {
+  test::TempDir dir;
+  MapLevel m = ramp(8, 8, 1);
+  m.texels[5] = std::numeric_limits<float>::quiet_NaN();
+  const auto written = writeMapFile(dir.file("nan.exr"), mipChain(m), {"coverage"}, false);
+  ASSERT_FALSE(written);
+  EXPECT_THAT(written.error().message, HasSubstr("not finite"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("nan.exr")));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
+
+  std::ofstream(dir.file("junk.exr")) << "not an image";
+  const auto junk = readMapFile(dir.file("junk.exr"), {"coverage"});
+  ASSERT_FALSE(junk);
+  EXPECT_THAT(junk.error().message, HasSubstr("junk.exr"));
+  const auto missing = readMapFile(dir.file("missing.exr"), {"coverage"});
+  ASSERT_FALSE(missing);
+  EXPECT_THAT(missing.error().message, HasSubstr("missing.exr"));
+}
+
+}  // namespace
+}  // namespace aplod

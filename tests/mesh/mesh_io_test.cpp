@@ -1,0 +1,345 @@
+#include "mesh/mesh_io.h"
+
+#include <cstring>
+
+#include <glm/geometric.hpp>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gen/surfaces.h"
+#include "mesh/topology.h"
+#include "prefilter/color.h"
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+
+Mesh load(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr) {
+  auto result = loadMesh(path, options, report);
+  EXPECT_TRUE(result) << (result ? "" : result.error().message);
+  return result ? std::move(result.value()) : Mesh{};
+}
+
+// ---- Formats -----------------------------------------------------------------------------
+
+TEST(ReadObj, ReferencesColoursAndMaterial) {
+  test::TempDir dir;
+  dir.write("m.mtl", "newmtl red\nKd 0.5 0.25 0.125\n");
+  // A quad with v/vt/vn references, then a triangle with negative (relative) references;
+  // vertex colours in the "v x y z r g b" extension, which are sRGB-encoded.
+  const std::string path = dir.write("m.obj",
+                                     "mtllib m.mtl\nusemtl red\n"
+                                     "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 1 1 0 0 0 1\nv 0 1 0 0.5 0.5 0.5\n"
+                                     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+                                     "f 1/1/1 2/2/1 3/3/1 4/4/1\n"
+                                     "v 2 0 0 1 1 1\nf -4/-3/-1 -1/-2/-1 -3/-1/-1\n");
+  LoadReport report;
+  const Mesh m = load(path, {}, &report);
+  EXPECT_EQ(report.format, "OBJ");
+  EXPECT_EQ(m.vertexCount(), 5u);
+  EXPECT_EQ(m.triangleCount(), 3u);
+  EXPECT_EQ(report.clean.polygons_triangulated, 1u);
+  ASSERT_TRUE(m.hasColors());
+  EXPECT_FLOAT_EQ(m.colors[3].x, srgbToLinear(0.5f));
+  ASSERT_TRUE(m.hasUvs());
+  // The last triangle is (2, 5, 3) in one-based terms, UVs (2, 3, 4).
+  EXPECT_EQ(m.triangles[2], glm::uvec3(1, 4, 2));
+  EXPECT_EQ(m.corner_uvs[6], glm::vec2(1, 0));
+  EXPECT_EQ(m.corner_uvs[8], glm::vec2(0, 1));
+  ASSERT_TRUE(m.hasNormals());
+  EXPECT_EQ(m.normals[0], glm::vec3(0, 0, 1));
+  EXPECT_EQ(m.material.base_color, glm::vec3(0.5f, 0.25f, 0.125f));  // Kd: untextured OBJ
+}
+
+// A 2x2 binary PPM with the given sRGB bytes, row 0 on top.
+std::string ppm(const unsigned char (&rgb)[12]) { return std::string("P6\n2 2\n255\n") + std::string(reinterpret_cast<const char*>(rgb), 12); }
+
+TEST(ReadObj, TextureFromMtlIsDecodedToLinear) {
+  test::TempDir dir;
+  const unsigned char texels[12] = {255, 0, 0, 0, 255, 0, 0, 0, 255, 128, 128, 128};
+  std::filesystem::create_directory(dir.path() / "tex");
+  dir.write("tex/t.ppm", ppm(texels));
+  dir.write("m.mtl", "newmtl a\nKd 1 1 1\nmap_Kd -s 1 1 1 tex/t.ppm\n");
+  const std::string path = dir.write("m.obj", "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                              "vt 0.25 0.75\nvt 0.75 0.75\nvt 0.25 0.25\nf 1/1 2/2 3/3\n");
+  const Mesh m = load(path);
+  ASSERT_TRUE(m.texture);
+  EXPECT_EQ(m.texture->width, 2);
+  // UV (0.25, 0.75) is the centre of the top-left texel, (0.25, 0.25) of the bottom-left.
+  EXPECT_EQ(m.texture->sample(m.corner_uvs[0]), glm::vec3(1, 0, 0));
+  EXPECT_EQ(m.texture->sample(m.corner_uvs[1]), glm::vec3(0, 1, 0));
+  EXPECT_EQ(m.texture->sample(m.corner_uvs[2]), glm::vec3(0, 0, 1));
+  EXPECT_FLOAT_EQ(m.texture->sample({0.75f, 0.25f}).x, srgbToLinear(128 / 255.0f));
+  // Halfway between two texel centres is their average (bilinear).
+  EXPECT_FLOAT_EQ(m.texture->sample({0.5f, 0.75f}).x, 0.5f);
+  EXPECT_EQ(m.material.base_color, glm::vec3(0.8f));  // Kd is a tint when textured: unused
+}
+
+struct TinyMesh {
+  std::vector<glm::vec3> positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.5f}};
+  std::vector<glm::uvec3> faces = {{0, 1, 2}, {0, 2, 3}};
+  std::vector<glm::vec3> normals = {{0, 0, 1}, {0, 0, 1}, {0, 0.6f, 0.8f}, {0, 0.6f, 0.8f}};
+  std::vector<std::array<unsigned char, 3>> colors = {{{255, 0, 0}}, {{0, 255, 0}}, {{0, 0, 255}}, {{10, 20, 30}}};
+};
+
+// An independent PLY writer (only for the tests): every vertex x y z nx ny nz red green
+// blue (uchar), faces as "list uchar int".
+std::string tinyPly(const std::string& format) {
+  const TinyMesh t;
+  std::string out = "ply\nformat " + format + " 1.0\ncomment test\nelement vertex 4\n"
+                    "property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                    "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+                    "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  auto raw = [&](const void* p, size_t n) {
+    std::string b(static_cast<const char*>(p), n);
+    if (format == "binary_big_endian") std::reverse(b.begin(), b.end());
+    out += b;
+  };
+  for (int v = 0; v < 4; ++v) {
+    if (format == "ascii") {
+      for (float f : {t.positions[v].x, t.positions[v].y, t.positions[v].z, t.normals[v].x, t.normals[v].y, t.normals[v].z})
+        out += std::to_string(f) + " ";
+      out += std::to_string(t.colors[v][0]) + " " + std::to_string(t.colors[v][1]) + " " + std::to_string(t.colors[v][2]) + "\n";
+      continue;
+    }
+    for (float f : {t.positions[v].x, t.positions[v].y, t.positions[v].z, t.normals[v].x, t.normals[v].y, t.normals[v].z}) raw(&f, 4);
+    out.append(reinterpret_cast<const char*>(t.colors[v].data()), 3);
+  }
+  for (const glm::uvec3& f : t.faces) {
+    if (format == "ascii") {
+      out += "3 " + std::to_string(f.x) + " " + std::to_string(f.y) + " " + std::to_string(f.z) + "\n";
+      continue;
+    }
+    out += '\3';
+    for (int k = 0; k < 3; ++k) {
+      const int32_t i = static_cast<int32_t>(f[k]);
+      raw(&i, 4);
+    }
+  }
+  return out;
+}
+
+class ReadPlyFormats : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ReadPlyFormats, GiveTheSameMesh) {
+  test::TempDir dir;
+  const TinyMesh t;
+  LoadReport report;
+  const Mesh m = load(dir.write("t.ply", tinyPly(GetParam())), {}, &report);
+  EXPECT_THAT(report.format, HasSubstr("PLY"));
+  EXPECT_EQ(m.positions, t.positions);
+  EXPECT_EQ(m.triangles, t.faces);
+  ASSERT_EQ(m.normals.size(), 4u);
+  for (int v = 0; v < 4; ++v) {
+    EXPECT_NEAR(glm::length(m.normals[v] - t.normals[v]), 0, 1e-6);  // ASCII prints 6 decimals
+    for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(m.colors[v][c], srgbToLinear(t.colors[v][c] / 255.0f));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, ReadPlyFormats, ::testing::Values("ascii", "binary_little_endian", "binary_big_endian"));
+
+TEST(ReadPly, TristripsAndCornerTexcoords) {
+  test::TempDir dir;
+  // Strip 0 1 2 3, restart, strip 4 5 6: triangles (0 1 2), (2 1 3) and (4 5 6).
+  const std::string path = dir.write("s.ply",
+                                     "ply\nformat ascii 1.0\nelement vertex 7\nproperty float x\nproperty float y\nproperty float z\n"
+                                     "element tristrips 1\nproperty list int int vertex_indices\nend_header\n"
+                                     "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 0\n4 0 0\n3 1 0\n"
+                                     "8 0 1 2 3 -1 4 5 6\n");
+  const Mesh m = load(path);
+  ASSERT_EQ(m.triangleCount(), 3u);
+  EXPECT_EQ(m.triangles[0], glm::uvec3(0, 1, 2));
+  EXPECT_EQ(m.triangles[1], glm::uvec3(2, 1, 3));  // (1 2 3) reversed to keep the strip's winding
+  EXPECT_EQ(m.triangles[2], glm::uvec3(4, 5, 6));
+
+  const std::string uv = dir.write("uv.ply",
+                                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                                   "element face 1\nproperty list uchar uint vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+                                   "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 6 0.1 0.2 0.3 0.4 0.5 0.6\n");
+  const Mesh w = load(uv);
+  ASSERT_EQ(w.corner_uvs.size(), 3u);
+  EXPECT_EQ(w.corner_uvs[2], glm::vec2(0.5f, 0.6f));
+}
+
+TEST(ReadOff, ColoursNormalsCommentsAndPolygons) {
+  test::TempDir dir;
+  // Integer colours are 0-255, float colours 0-1; counts may sit on the header line.
+  const std::string path = dir.write("c.off",
+                                     "# comment\nCNOFF 4 1 0 # counts here\n"
+                                     "0 0 0  0 0 1  255 0 0 255\n1 0 0  0 0 1  0.5 0.5 0.5 1\n"
+                                     "1 1 0  0 0 1  0 255 0\n0 1 0  0 0 1  0 0 255 # blue\n"
+                                     "4 0 1 2 3  1 0 0\n");
+  LoadReport report;
+  const Mesh m = load(path, {}, &report);
+  EXPECT_EQ(report.format, "CNOFF");
+  EXPECT_EQ(m.triangleCount(), 2u);
+  EXPECT_EQ(m.colors[0], glm::vec3(1, 0, 0));
+  EXPECT_FLOAT_EQ(m.colors[1].x, srgbToLinear(0.5f));
+  EXPECT_EQ(m.normals[2], glm::vec3(0, 0, 1));
+  EXPECT_THAT(report.warnings, ::testing::Contains(HasSubstr("face colours")));
+}
+
+TEST(ReadStl, AsciiAndBinaryGiveTheSameWeldedMesh) {
+  test::TempDir dir;
+  const glm::vec3 p[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  std::string ascii = "solid t\n", binary(80, ' ');
+  const uint32_t count = 4;
+  binary.append(reinterpret_cast<const char*>(&count), 4);
+  for (const auto& f : faces) {
+    ascii += " facet normal 0 0 0\n  outer loop\n";
+    const float normal[3] = {0, 0, 0};
+    binary.append(reinterpret_cast<const char*>(normal), 12);
+    for (int k = 0; k < 3; ++k) {
+      ascii += "   vertex " + std::to_string(p[f[k]].x) + " " + std::to_string(p[f[k]].y) + " " + std::to_string(p[f[k]].z) + "\n";
+      binary.append(reinterpret_cast<const char*>(&p[f[k]]), 12);
+    }
+    ascii += "  endloop\n endfacet\n";
+    binary.append("\x12\x34", 2);  // attribute bytes, non-zero as in many files
+  }
+  ascii += "endsolid t\n";
+  binary.replace(0, 5, "solid");  // binary files that start with "solid" exist in the wild
+  const Mesh a = load(dir.write("a.stl", ascii)), b = load(dir.write("b.stl", binary));
+  EXPECT_EQ(a.vertexCount(), 4u);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_TRUE(analyzeTopology(b).closed());
+}
+
+TEST(WritePly, RoundTripsEveryAttribute) {
+  test::TempDir dir;
+  GenOptions options;
+  options.resolution = 16;
+  Mesh m = generateSurface(SurfaceKind::TwoToneBumps, options);
+  m.corner_uvs.resize(3 * m.triangleCount());
+  for (size_t c = 0; c < m.corner_uvs.size(); ++c) m.corner_uvs[c] = glm::vec2(c % 7 * 0.125f, c % 5 * 0.25f);
+  const std::string path = dir.file("out.ply");
+  ASSERT_TRUE(writePly(m, path));
+  const Mesh back = load(path);
+  EXPECT_EQ(back.positions, m.positions);
+  EXPECT_EQ(back.triangles, m.triangles);
+  EXPECT_EQ(back.normals, m.normals);
+  EXPECT_EQ(back.corner_uvs, m.corner_uvs);
+  ASSERT_EQ(back.colors.size(), m.colors.size());
+  for (size_t v = 0; v < m.colors.size(); ++v)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(back.colors[v][c], m.colors[v][c], 1e-6f);  // float sRGB round trip
+  // Nothing but the output is left in the folder (the temporary file was renamed).
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
+}
+
+TEST(WritePly, FailsCleanlyWhereItCannotWrite) {
+  test::TempDir dir;
+  Mesh m = generateSurface(SurfaceKind::Plane, {});
+  const std::string path = dir.file("no/such/folder/out.ply");
+  const auto written = writePly(m, path);
+  ASSERT_FALSE(written);
+  EXPECT_THAT(written.error().message, StartsWith(path + ": "));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
+}
+
+// ---- Malformed input ---------------------------------------------------------------------
+
+struct Malformed {
+  const char* name;      // file name in the temporary folder ("" for the folder itself)
+  std::string contents;  // what the test writes (unused for special cases)
+  const char* message;   // expected part of the error
+};
+
+std::string truncatedBinaryPly() {
+  GenOptions options;
+  options.resolution = 16;
+  test::TempDir dir;
+  const std::string path = dir.file("full.ply");
+  EXPECT_TRUE(writePly(generateSurface(SurfaceKind::Plane, options), path));
+  const std::string full = test::readAll(path);
+  return full.substr(0, full.size() * 3 / 4);
+}
+
+std::string truncatedBinaryStl() {
+  std::string s(80, ' ');
+  const uint32_t count = 10;
+  s.append(reinterpret_cast<const char*>(&count), 4);
+  s.append(50 * 7, '\0');
+  return s;
+}
+
+const std::string kCubeHeader = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+
+void PrintTo(const Malformed& m, std::ostream* os) { *os << m.name; }
+
+class MalformedInput : public ::testing::TestWithParam<Malformed> {};
+
+TEST_P(MalformedInput, GivesOneLineNamingTheFile) {
+  test::TempDir dir;
+  const Malformed& c = GetParam();
+  std::string path;
+  if (std::string(c.name) == "<directory>") path = dir.path().string();
+  else if (std::string(c.name) == "<missing>") path = dir.file("missing.obj");
+  else path = dir.write(c.name, c.contents);
+  if (std::string(c.name) == "zero-texture.obj") dir.write("empty.png", "");
+  if (std::string(c.name) == "corrupt-texture.obj") dir.write("corrupt.png", "this is not a PNG file at all");
+  if (std::string(c.name) == "missing-texture.obj" || std::string(c.name) == "zero-texture.obj" ||
+      std::string(c.name) == "corrupt-texture.obj") {
+    const std::string tex = std::string(c.name) == "zero-texture.obj" ? "empty.png" : std::string(c.name) == "corrupt-texture.obj" ? "corrupt.png" : "gone.png";
+    dir.write("t.mtl", "newmtl a\nmap_Kd " + tex + "\n");
+  }
+  LoadOptions options;
+  if (std::string(c.name) == "no-uvs.obj") options.texture = dir.write("tex.ppm", "P6\n1 1\n255\nabc");
+  const auto result = loadMesh(path, options);
+  ASSERT_FALSE(result) << c.name << " loaded";
+  const std::string& message = result.error().message;
+  EXPECT_THAT(message, StartsWith(path + ": "));
+  EXPECT_THAT(message, HasSubstr(c.message));
+  EXPECT_THAT(message, Not(HasSubstr("\n")));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, MalformedInput,
+    ::testing::Values(
+        Malformed{"empty.ply", "", "empty file (0 bytes)"}, Malformed{"<directory>", "", "is a directory"},
+        Malformed{"<missing>", "", "no such file"}, Malformed{"truncated.ply", truncatedBinaryPly(), "truncated"},
+        Malformed{"magic.ply", "plx\nformat ascii 1.0\n", "not a PLY file"},
+        Malformed{"noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", "no end_header"},
+        Malformed{"index.ply", kCubeHeader + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "vertex index 7 is out of range"},
+        Malformed{"count.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 5000000000\nproperty float x\nend_header\n",
+                  "element count too large"},
+        Malformed{"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 400000000\nproperty float x\nproperty float y\n"
+                  "property float z\nend_header\nabcdefghijkl",
+                  "truncated file?"},
+        Malformed{"nan.ply", kCubeHeader + "nan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "non-finite coordinate"},
+        Malformed{"shortface.ply", kCubeHeader + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "has 2 vertices"},
+        Malformed{"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "unknown property type"},
+        Malformed{"index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "line 4: face reference '4' is malformed or out of range"},
+        Malformed{"zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "out of range"},
+        Malformed{"nan.obj", "v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n", "vertex 1 has a non-finite coordinate"},
+        Malformed{"word.obj", "v 0 0 zero\n", "line 1: bad vertex coordinate 'zero'"},
+        Malformed{"two.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", "a face needs at least 3 vertices"},
+        Malformed{"points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no faces"},
+        Malformed{"nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "mtllib"},
+        Malformed{"missing-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "gone.png: no such file"},
+        Malformed{"zero-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "empty.png: empty file"},
+        Malformed{"corrupt-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "corrupt.png"},
+        Malformed{"no-uvs.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "--texture given, but the mesh has no texture coordinates"},
+        Malformed{"short.off", "OFF\n5 1 0\n0 0 0\n1 0 0\n0 1 0\n", "declares 5 vertices but the file ends after 3"},
+        Malformed{"absurd.off", "OFF\n80000 1 0\n0 0 0\n", "more than a file of 20 bytes can hold"},
+        Malformed{"faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "declares 2 faces but the file ends after 1"},
+        Malformed{"index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "vertex index 3 is out of range"},
+        Malformed{"header.off", "OOF\n3 1 0\n", "not an OFF file"}, Malformed{"four.off", "4OFF\n1 0 0\n0 0 0 0\n", "not supported"},
+        Malformed{"truncated.stl", truncatedBinaryStl(), "truncated"},
+        Malformed{"facet.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
+                  "exactly 3 vertices, found 2"},
+        Malformed{"mesh.xyz", "0 0 0\n1 1 1\n", "unknown mesh format"}),
+    [](const auto& param_info) {
+      std::string name = param_info.param.name;
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name;
+    });
+
+}  // namespace
+}  // namespace aplod

@@ -1,0 +1,99 @@
+#include "util/image_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+
+#include "util/file_io.h"
+
+namespace aplod {
+
+namespace {
+
+// Writes `pixels` through a temporary whose name keeps the extension, so that OpenImageIO
+// picks the writer.
+Result<void> writeImage(const std::string& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc format) {
+  return writeThroughTemporary(path, [&](const std::string& temp) -> Result<void> {
+    auto out = OIIO::ImageOutput::create(temp);
+    if (!out) return Error{path + ": cannot write: " + OIIO::geterror()};
+    if (!out->open(temp, spec) || !out->write_image(format, pixels) || !out->close()) {
+      const std::string message = out->geterror();
+      return Error{path + ": " + (message.empty() ? "cannot write" : message)};
+    }
+    return {};
+  });
+}
+
+}  // namespace
+
+Result<void> writeImageExr(const std::string& path, const Image& image, const std::map<std::string, double>& attributes) {
+  OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
+  spec.channelnames = {"R", "G", "B", "A"};
+  spec.alpha_channel = 3;
+  spec.attribute("compression", "zip");
+  spec.attribute("DateTime", "");
+  // As text with 17 digits: doubles come back bit for bit.
+  for (const auto& [name, value] : attributes) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", value);
+    spec.attribute("aplod:" + name, std::string(text));
+  }
+  std::vector<float> pixels(image.pixelCount() * 4);
+  for (size_t i = 0; i < image.pixelCount(); ++i) {
+    for (int c = 0; c < 3; ++c) pixels[4 * i + c] = image.rgb[i][c];
+    pixels[4 * i + 3] = image.coverage[i];
+  }
+  return writeImage(path, spec, pixels.data(), OIIO::TypeDesc::FLOAT);
+}
+
+Result<ImageFile> readImageExr(const std::string& path, const std::vector<std::string>& attributes) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return Error{path + ": " + OIIO::geterror()};
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.nchannels != 4 || spec.width <= 0 || spec.height <= 0) return Error{path + ": not an RGBA image"};
+  ImageFile f;
+  f.image = Image(spec.width, spec.height);
+  std::vector<float> pixels(static_cast<size_t>(spec.width) * spec.height * 4);
+  if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, pixels.data())) return Error{path + ": " + in->geterror()};
+  for (size_t i = 0; i < f.image.pixelCount(); ++i) {
+    f.image.rgb[i] = glm::vec3(pixels[4 * i], pixels[4 * i + 1], pixels[4 * i + 2]);
+    f.image.coverage[i] = pixels[4 * i + 3];
+    if (!std::isfinite(f.image.rgb[i].x + f.image.rgb[i].y + f.image.rgb[i].z + f.image.coverage[i]))
+      return Error{path + ": a pixel is not finite"};
+  }
+  for (const std::string& name : attributes) {
+    const std::string text = spec.get_string_attribute("aplod:" + name);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(value)) return Error{path + ": no aplod:" + name + " attribute"};
+    f.attributes[name] = value;
+  }
+  in->close();
+  return f;
+}
+
+Result<void> writePng(const std::string& path, int width, int height, const std::vector<float>& rgb) {
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  std::vector<unsigned char> pixels(rgb.size());
+  for (size_t i = 0; i < rgb.size(); ++i)
+    pixels[i] = static_cast<unsigned char>(std::lround(std::clamp(std::isfinite(rgb[i]) ? rgb[i] : 0.0f, 0.0f, 1.0f) * 255));
+  return writeImage(path, spec, pixels.data(), OIIO::TypeDesc::UINT8);
+}
+
+float srgbEncode(float x) {
+  x = std::clamp(std::isfinite(x) ? x : 0.0f, 0.0f, 1.0f);
+  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1 / 2.4f) - 0.055f;
+}
+
+void setImageThreads(int threads) { OIIO::attribute("threads", threads); }
+
+glm::vec3 heatColor(double value) {
+  const float t = static_cast<float>(std::clamp(std::isfinite(value) ? value : 1.0, 0.0, 1.0)) * 3;
+  return glm::vec3(std::min(t, 1.0f), std::clamp(t - 1, 0.0f, 1.0f), std::clamp(t - 2, 0.0f, 1.0f));
+}
+
+}  // namespace aplod

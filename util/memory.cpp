@@ -1,0 +1,97 @@
+#include "util/memory.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace aplod {
+
+namespace {
+
+// A cgroup limit file's number; 0 for "max", a missing file or anything else.
+uint64_t cgroupLimit(const char* path) {
+  std::ifstream in(path);
+  std::string text;
+  if (!(in >> text)) return 0;
+  uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  return ec == std::errc() && end == text.data() + text.size() ? v : 0;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+}  // namespace
+
+uint64_t availableMemory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  uint64_t bytes = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) : 0;
+  for (const char* path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    const uint64_t limit = cgroupLimit(path);
+    if (limit > 0 && (bytes == 0 || limit < bytes)) bytes = limit;
+  }
+  return bytes;
+}
+
+uint64_t defaultMaxMemory() { return static_cast<uint64_t>(kDefaultMemoryPercent / 100.0 * double(availableMemory())); }
+
+Result<uint64_t> parseMemorySize(std::string_view text) {
+  const std::string t = lower(text);
+  if (t == "none") return uint64_t{0};
+  double value = 0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
+  if (ec != std::errc() || end == t.data())
+    return Error{"'" + std::string(text) + "' is not a size (e.g. 8G, 512M, 50%, none)"};
+  const std::string unit(end, t.data() + t.size()), given(text.substr(static_cast<size_t>(end - t.data())));
+  double scale = 0;
+  if (unit == "%") {
+    if (value > 100) return Error{"'" + std::string(text) + "': more than 100% of memory"};
+    scale = double(availableMemory()) / 100;
+    if (scale == 0)
+      return Error{"'" + std::string(text) + "': this system does not say how much memory it has; give a size"};
+  } else {
+    static constexpr std::pair<const char*, double> kUnits[] = {
+        {"", 1},         {"b", 1},       {"k", 0x1p10},   {"kb", 0x1p10}, {"kib", 0x1p10},
+        {"m", 0x1p20},   {"mb", 0x1p20}, {"mib", 0x1p20}, {"g", 0x1p30},  {"gb", 0x1p30},
+        {"gib", 0x1p30}, {"t", 0x1p40},  {"tb", 0x1p40},  {"tib", 0x1p40}};
+    for (const auto& [name, s] : kUnits)
+      if (unit == name) scale = s;
+    if (scale == 0) return Error{"'" + std::string(text) + "': unknown unit '" + given + "' (K, M, G, T or %)"};
+  }
+  const double bytes = value * scale;
+  if (!(bytes >= 1) || !std::isfinite(bytes) || bytes > 0x1p62)
+    return Error{"'" + std::string(text) + "' is not a usable size"};
+  return static_cast<uint64_t>(bytes);
+}
+
+std::string memoryText(uint64_t bytes) {
+  char text[32];
+  if (bytes >= kGiB) {
+    std::snprintf(text, sizeof text, "%.3g GiB", double(bytes) / double(kGiB));
+  } else if (bytes >= kMiB) {
+    std::snprintf(text, sizeof text, "%.3g MiB", double(bytes) / double(kMiB));
+  } else if (bytes >= 1024) {
+    std::snprintf(text, sizeof text, "%.3g KiB", double(bytes) / 1024);
+  } else {
+    std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
+  }
+  return text;
+}
+
+std::string memoryLimitText(uint64_t limit) {
+  std::string text = "--max-memory " + memoryText(limit);
+  if (limit == defaultMaxMemory())
+    text += " (the default: " + std::to_string(kDefaultMemoryPercent) + "% of " +
+            memoryText(availableMemory()) + ")";
+  return text;
+}
+
+}  // namespace aplod

@@ -1,0 +1,137 @@
+#include "verify/lod_renderer.h"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <glm/geometric.hpp>
+
+#include "prefilter/frame.h"
+#include "verify/render_common.h"
+
+namespace aplod {
+
+namespace {
+
+// A ray's hit on the coarse mesh: barycentric weights, corners, the point, and the unit
+// geometric normal ng and interpolated normal g, both turned towards the viewer when the
+// hit is on the face's back.
+struct LodHit {
+  uint32_t face = 0;
+  double w0 = 1, w1 = 0, w2 = 0;
+  glm::dvec3 a{0.0}, b{0.0}, c{0.0}, p{0.0}, ng{0.0}, g{0.0};
+  bool back = false;
+};
+
+LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir) {
+  LodHit h;
+  h.face = hit.face;
+  const glm::uvec3 tri = mesh.triangles[hit.face];
+  h.w1 = hit.uv.x, h.w2 = hit.uv.y, h.w0 = 1 - h.w1 - h.w2;
+  h.a = glm::dvec3(mesh.positions[tri.x]), h.b = glm::dvec3(mesh.positions[tri.y]), h.c = glm::dvec3(mesh.positions[tri.z]);
+  glm::dvec3 ng = glm::cross(h.b - h.a, h.c - h.a);
+  const double ng_len = glm::length(ng);
+  ng = ng_len > 0 ? ng / ng_len : -dir;
+  glm::dvec3 g = mesh.hasNormals() ? h.w0 * glm::dvec3(mesh.normals[tri.x]) + h.w1 * glm::dvec3(mesh.normals[tri.y]) +
+                                         h.w2 * glm::dvec3(mesh.normals[tri.z])
+                                   : ng;
+  g = glm::length(g) > 1e-12 ? glm::normalize(g) : ng;
+  h.back = glm::dot(ng, -dir) < 0;
+  if (h.back) ng = -ng, g = -g;
+  h.ng = ng, h.g = g;
+  h.p = h.w0 * h.a + h.w1 * h.b + h.w2 * h.c;
+  return h;
+}
+
+// The coarse surface's own colour at the hit: vertex colours, else the texture (the full
+// mesh as lods[0]), else the material's.
+glm::dvec3 coarseColor(const Mesh& mesh, const LodHit& h) {
+  const glm::uvec3 tri = mesh.triangles[h.face];
+  if (mesh.hasColors())
+    return h.w0 * glm::dvec3(mesh.colors[tri.x]) + h.w1 * glm::dvec3(mesh.colors[tri.y]) + h.w2 * glm::dvec3(mesh.colors[tri.z]);
+  if (mesh.texture && mesh.hasUvs())
+    return glm::dvec3(mesh.texture->sample(glm::vec2(h.w0 * glm::dvec2(mesh.corner_uvs[3 * h.face]) +
+                                                     h.w1 * glm::dvec2(mesh.corner_uvs[3 * h.face + 1]) +
+                                                     h.w2 * glm::dvec2(mesh.corner_uvs[3 * h.face + 2]))));
+  return glm::dvec3(mesh.material.base_color);
+}
+
+// The UV at the hit and the pixel's footprint there: the next pixels' rays (ray
+// differentials) meet the triangle's plane at p + dp, whose UVs give the derivatives (zero
+// where they cannot be taken).
+void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y, glm::dvec2& uv, glm::dvec2& duv_dx,
+                 glm::dvec2& duv_dy) {
+  auto onPlane = [&](glm::dvec3 ray) { return camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / glm::dot(ray, h.ng)); };
+  const glm::dvec3 e1 = h.b - h.a, e2 = h.c - h.a;
+  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2), det = d11 * d22 - d12 * d12;
+  const glm::dvec2 uv0(mesh.corner_uvs[3 * h.face]), uv1(mesh.corner_uvs[3 * h.face + 1]), uv2(mesh.corner_uvs[3 * h.face + 2]);
+  auto uvAt = [&](glm::dvec3 q) {
+    const glm::dvec3 r = q - h.a;
+    const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
+    const double s = (d22 * r1 - d12 * r2) / det, t = (d11 * r2 - d12 * r1) / det;
+    return (1 - s - t) * uv0 + s * uv1 + t * uv2;
+  };
+  uv = h.w0 * uv0 + h.w1 * uv1 + h.w2 * uv2;
+  duv_dx = duv_dy = glm::dvec2(0.0);
+  if (std::abs(det) > 0) {
+    const glm::dvec3 px = onPlane(camera.rawDirection(x + 1.5, y + 0.5)), py = onPlane(camera.rawDirection(x + 0.5, y + 1.5));
+    duv_dx = uvAt(px) - uv, duv_dy = uvAt(py) - uv;
+    if (!std::isfinite(duv_dx.x + duv_dx.y + duv_dy.x + duv_dy.y)) duv_dx = duv_dy = glm::dvec2(0.0);
+  }
+}
+
+}  // namespace
+
+Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index) {
+  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size()) return Error{asset.folder + ": no LOD " + std::to_string(index)};
+  const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
+  auto scene = RayScene::build(std::move(device), mesh);
+  if (!scene) return Error{asset.folder + ": LOD " + std::to_string(index) + ": " + scene.error().message};
+  auto sampler = MapSampler::load(asset, index);
+  if (!sampler) return sampler.error();
+  std::unique_ptr<LodScene> s(new LodScene(mesh, std::move(scene).value(), std::move(sampler).value()));
+  s->index_ = index;
+  // The atlas's tangent per face (dP/du), the frame the horizon azimuths are measured in.
+  s->tangents_.resize(mesh.triangleCount());
+  for (size_t f = 0; f < mesh.triangleCount(); ++f) s->tangents_[f] = faceUvTangent(mesh, f);
+  return s;
+}
+
+Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options, MapFilter map_filter) const {
+  Image image(camera.width, camera.height);
+  const Mesh& mesh = *mesh_;
+  const double radius = computeBounds(mesh.positions).diagonal() / 2;
+  const glm::vec3 eye(camera.eye);
+  const MapSet used = mapsUsedBy(variant);
+  MapSet present = MapSet::none();
+  for (MapKind k : kMapKinds) present.set(k, sampler_.maps().has(k) && used.has(k));
+  const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) || present.has(MapKind::ColorNormal) ||
+                       present.has(MapKind::Horizon);
+  forEachPixel(camera, [&](int x, int y) {
+    const glm::dvec3 d = camera.rawDirection(x + 0.5, y + 0.5), dir = glm::normalize(d);
+    const std::optional<RayHit> hit = scene_.intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
+    if (!hit) return;
+    const size_t i = static_cast<size_t>(y) * camera.width + x;
+    image.coverage[i] = 1.0f;
+    const LodHit h = describeHit(mesh, *hit, dir);
+    if (glm::dot(h.ng, light) <= 0) return;  // the face turns away from the light
+    if (scene_.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f, std::numeric_limits<float>::infinity()))
+      return;
+    CoarsePoint coarse;
+    coarse.frame = frameAbout(h.g, tangents_[hit->face]);
+    coarse.color = coarseColor(mesh, h);
+    Footprint footprint;
+    thread_local std::vector<float> scratch;
+    thread_local TexelMoments moments;
+    if (!h.back && mesh.hasUvs() && any_map) {
+      glm::dvec2 uv, duv_dx, duv_dy;
+      uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
+      sampler_.filter(map_filter, uv, duv_dx, duv_dy, moments, scratch);
+      footprint = normalizeMoments(moments, present);
+    }
+    image.rgb[i] = glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options));
+  });
+  return image;
+}
+
+}  // namespace aplod

@@ -1,0 +1,56 @@
+// The sweep's LOD renderer (DESIGN 7): the coarse mesh with its maps, one ray per pixel
+// centre, ray differentials for the pixel's footprint in UV, the maps filtered over it
+// (verify/map_sampler.h), shading by variant (prefilter/variants.h) and a shadow ray
+// against the coarse mesh. It shades two-sided, as the reference does.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "asset/asset_folder.h"
+#include "asset/camera.h"
+#include "bake/ray_scene.h"
+#include "prefilter/variants.h"
+#include "util/image.h"
+#include "verify/map_sampler.h"
+
+namespace aplod {
+
+// One coarse LOD, ready to render: its scene, its maps' pyramids, its faces' tangents.
+class LodScene {
+ public:
+  // Asset lod `index`: its mesh's scene and its maps (errors name the file).
+  static Result<std::unique_ptr<LodScene>> load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index);
+
+  const Mesh& mesh() const { return *mesh_; }
+  const MapSet& maps() const { return sampler_.maps(); }
+  size_t mapBytes() const { return sampler_.mapBytes(); }  // level-0 bytes of the maps, as stored
+  int index() const { return index_; }
+
+  // The maps filtered over a pixel's footprint at uv (derivatives in UV per pixel), as the
+  // renderer does it.
+  TexelMoments sample(glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, MapFilter filter = MapFilter::Box) const {
+    TexelMoments m(sampler_.azimuths());
+    std::vector<float> scratch;
+    sampler_.filter(filter, uv, duv_dx, duv_dy, m, scratch);
+    return m;
+  }
+
+  // Renders with `variant` (which shades with the maps this LOD has of those it uses).
+  Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
+               MapFilter filter = MapFilter::Box) const;
+
+ private:
+  LodScene(const Mesh& mesh, RayScene scene, MapSampler sampler)
+      : mesh_(&mesh), scene_(std::move(scene)), sampler_(std::move(sampler)) {}
+
+  const Mesh* mesh_;
+  RayScene scene_;
+  MapSampler sampler_;
+  int index_ = 0;
+  std::vector<glm::dvec3> tangents_;  // per face: unit dP/du (zero where undefined)
+};
+
+}  // namespace aplod

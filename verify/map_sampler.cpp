@@ -1,0 +1,209 @@
+#include "verify/map_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include "util/check.h"
+
+namespace aplod {
+
+Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
+  CHECK(index >= 0 && static_cast<size_t>(index) < asset.meshes.size());
+  const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
+  MapSampler s;
+  const AssetLod& lod = asset.manifest.lods[static_cast<size_t>(index)];
+  if (asset.manifest.bake) s.azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
+  for (const MapEntry& entry : lod.maps) {
+    const std::optional<MapKind> kind = parseMapName(entry.name);
+    if (!kind) continue;  // a map of a later version: not ours to shade with
+    const std::string path = (std::filesystem::path(asset.folder) / entry.file).string();
+    auto file = readMapFile(path, entry.channels);
+    if (!file) return file.error();
+    if (static_cast<int>(entry.channels.size()) != channelCount(*kind, s.azimuths_))
+      return Error{path + ": " + std::to_string(entry.channels.size()) + " channels, expected " +
+                   std::to_string(channelCount(*kind, s.azimuths_))};
+    MapFile& f = file.value();
+    if (f.levels.empty()) return Error{path + ": no MIP level"};
+    s.map_bytes_ += static_cast<size_t>(f.levels[0].width) * f.levels[0].height * f.channels.size() * (f.half ? 2 : 4);
+    s.levels_[static_cast<size_t>(*kind)] = std::move(f.levels);
+    s.maps_.set(*kind, true);
+  }
+  for (const std::vector<MapLevel>& levels : s.levels_)
+    if (!levels.empty()) {
+      for (const std::vector<MapLevel>& other : s.levels_)
+        if (!other.empty() && (other.size() != levels.size() || other[0].width != levels[0].width || other[0].height != levels[0].height))
+          return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps differ in size"};
+      if (mesh.hasUvs()) s.labelCharts(mesh, levels[0].width, levels[0].height, static_cast<int>(levels.size()));
+      break;
+    }
+  return s;
+}
+
+void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels) {
+  const size_t nf = mesh.triangleCount();
+  // Charts: faces joined across edges whose two corners have the same UVs on both sides.
+  std::vector<uint32_t> parent(nf);
+  for (uint32_t f = 0; f < nf; ++f) parent[f] = f;
+  auto find = [&](uint32_t f) {
+    while (parent[f] != f) f = parent[f] = parent[parent[f]];
+    return f;
+  };
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<std::pair<uint32_t, int>>> edges;  // -> (face, corner of the edge's start)
+  for (uint32_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = mesh.triangles[f][k], b = mesh.triangles[f][(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].emplace_back(f, k);
+    }
+  for (const auto& [key, sides] : edges)
+    for (size_t i = 1; i < sides.size(); ++i) {
+      const auto [f, k] = sides[0];
+      const auto [g, m] = sides[i];
+      auto uvOf = [&](uint32_t face, int corner, uint32_t vertex) {
+        for (int c = 0; c < 3; ++c)
+          if (mesh.triangles[face][c] == vertex) return mesh.corner_uvs[3 * face + c];
+        return mesh.corner_uvs[3 * face + corner];
+      };
+      if (uvOf(f, k, key.first) == uvOf(g, m, key.first) && uvOf(f, k, key.second) == uvOf(g, m, key.second)) parent[find(f)] = find(g);
+    }
+
+  // Level 0: a texel belongs to the charts whose triangles overlap its square.
+  ChartLevel base{width, height, std::vector<int32_t>(static_cast<size_t>(width) * height, -1)};
+  for (uint32_t f = 0; f < nf; ++f) {
+    glm::dvec2 t[3];
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec2 uv = mesh.corner_uvs[3 * f + k];
+      t[k] = glm::dvec2(uv.x * width, (1 - uv.y) * height);
+    }
+    const glm::dvec2 lo = glm::min(glm::min(t[0], t[1]), t[2]), hi = glm::max(glm::max(t[0], t[1]), t[2]);
+    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x))), x1 = std::min(width - 1, static_cast<int>(std::floor(hi.x)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y))), y1 = std::min(height - 1, static_cast<int>(std::floor(hi.y)));
+    const int32_t chart = static_cast<int32_t>(find(f));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        // Separating axes: the square's (covered by the bounding box) and the edges' normals.
+        bool overlap = true;
+        for (int k = 0; k < 3 && overlap; ++k) {
+          const glm::dvec2 e = t[(k + 1) % 3] - t[k], n(-e.y, e.x);
+          const double side = glm::dot(t[(k + 2) % 3] - t[k], n);
+          double best = -1e300;
+          for (int c = 0; c < 4; ++c) best = std::max(best, (side >= 0 ? 1 : -1) * glm::dot(glm::dvec2(x + (c & 1), y + (c >> 1)) - t[k], n));
+          if (best < 0) overlap = false;
+        }
+        if (!overlap) continue;
+        int32_t& id = base.id[static_cast<size_t>(y) * width + x];
+        id = id == -1 || id == chart ? chart : -2;
+      }
+  }
+  charts_.clear();
+  charts_.push_back(std::move(base));
+  while (static_cast<int>(charts_.size()) < levels) {
+    const ChartLevel& fine = charts_.back();
+    ChartLevel coarse{std::max(1, fine.width / 2), std::max(1, fine.height / 2), {}};
+    coarse.id.assign(static_cast<size_t>(coarse.width) * coarse.height, -1);
+    for (int y = 0; y < coarse.height; ++y)
+      for (int x = 0; x < coarse.width; ++x) {
+        int32_t id = -1;
+        for (int dy = 0; dy < 2; ++dy)
+          for (int dx = 0; dx < 2; ++dx) {
+            const int fx = std::min(2 * x + dx, fine.width - 1), fy = std::min(2 * y + dy, fine.height - 1);
+            const int32_t c = fine.id[static_cast<size_t>(fy) * fine.width + fx];
+            if (c == -1) continue;
+            id = id == -1 || id == c ? c : -2;
+          }
+        coarse.id[static_cast<size_t>(y) * coarse.width + x] = id;
+      }
+    charts_.push_back(std::move(coarse));
+  }
+}
+
+bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
+  if (charts_.empty()) return true;
+  const ChartLevel& c = charts_[static_cast<size_t>(std::min(level, static_cast<int>(charts_.size()) - 1))];
+  const double tx = uv.x * c.width - 0.5, ty = (1 - uv.y) * c.height - 0.5;
+  const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
+  int32_t id = -1;
+  for (int dy = 0; dy < 2; ++dy)
+    for (int dx = 0; dx < 2; ++dx) {
+      const int x = ix + dx, y = iy + dy;
+      if (x < 0 || y < 0 || x >= c.width || y >= c.height) continue;
+      const int32_t t = c.id[static_cast<size_t>(y) * c.width + x];
+      if (t == -1) continue;
+      if (t == -2 || (id != -1 && t != id)) return false;
+      id = t;
+    }
+  return true;
+}
+
+void MapSampler::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight, std::vector<float>& sum) const {
+  lod = std::clamp(lod, 0.0, static_cast<double>(levels.size() - 1));
+  // The coarsest level used must keep its taps within the chart; finer ones then do too.
+  for (int top = static_cast<int>(std::ceil(lod)); top > 0; --top)
+    if (oneChart(top, uv)) break;
+    else lod = std::min(lod, top - 1.0);
+  const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
+  const double between = lod - l0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double w_level = weight * (pass == 0 ? 1 - between : between);
+    if (w_level <= 0) continue;
+    const MapLevel& m = levels[static_cast<size_t>(pass == 0 ? l0 : l1)];
+    // Texel centres at (i + 0.5) / width; v = 0 is the bottom row; outside the map is empty.
+    const double tx = uv.x * m.width - 0.5, ty = (1 - uv.y) * m.height - 0.5;
+    const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
+    const double ax = tx - ix, ay = ty - iy;
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx) {
+        const int x = ix + dx, y = iy + dy;
+        if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
+        const double w = w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay);
+        const float* t = m.texel(x, y);
+        for (int c = 0; c < m.channels; ++c) sum[static_cast<size_t>(c)] += static_cast<float>(w * t[c]);
+      }
+  }
+}
+
+void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
+                      std::vector<float>& scratch) const {
+  // Cleared in place: the renderer calls this per pixel with a thread's own `out`.
+  out.coverage = 0;
+  out.n = out.k = glm::dvec3(0.0);
+  out.nn = Sym3{};
+  out.kn = glm::dmat3(0.0);
+  out.horizon.assign(2 * static_cast<size_t>(azimuths_), 0.0);
+  for (MapKind kind : kMapKinds) {
+    const std::vector<MapLevel>& levels = levels_[static_cast<size_t>(kind)];
+    if (levels.empty()) continue;
+    const glm::dvec2 size(levels[0].width, levels[0].height);
+    // The footprint's axes in level-0 texels.
+    glm::dvec2 major = duv_dx * size, minor = duv_dy * size;
+    if (glm::length(minor) > glm::length(major)) std::swap(major, minor);
+    const double a = std::max(glm::length(major), 1e-12), b = std::max(glm::length(minor), 1e-12);
+    scratch.assign(static_cast<size_t>(levels[0].channels), 0.0f);
+    if (filter == MapFilter::Box) {
+      // The pixel's parallelogram, covered by a grid of probes each a quarter of its minor
+      // side (half per axis): close to the box filter the reference applies.
+      const int nb = 2, na = std::min(2 * kMaxAnisotropy, nb * static_cast<int>(std::ceil(a / b - 1e-9)));
+      const double level = std::log2(std::max(b / nb, a / na));
+      const glm::dvec2 u_major = major / size, u_minor = minor / size;
+      for (int i = 0; i < na; ++i)
+        for (int j = 0; j < nb; ++j)
+          probe(levels, uv + ((i + 0.5) / na - 0.5) * u_major + ((j + 0.5) / nb - 0.5) * u_minor, level, 1.0 / (na * nb), scratch);
+    } else if (filter == MapFilter::Trilinear || a <= 1.5 * b) {
+      probe(levels, uv, std::log2(a), 1.0, scratch);
+    } else {
+      // Probes evenly along the major axis, over the middle of each of `n` segments, at the
+      // level of the segment length (the minor axis, or longer where n is capped).
+      const int n = std::min(kMaxAnisotropy, static_cast<int>(std::ceil(a / b)));
+      const double level = std::log2(std::max(b, a / n));
+      const glm::dvec2 step = major / size / double(n);  // in UV
+      for (int k = 0; k < n; ++k) probe(levels, uv + (k + 0.5 - 0.5 * n) * step, level, 1.0 / n, scratch);
+    }
+    out.readChannels(kind, scratch.data());
+  }
+}
+
+}  // namespace aplod

@@ -1,0 +1,68 @@
+// The LOD renderer's map sampler: an LOD's maps in memory (every MIP level, as floats) and
+// the filters that integrate them over a pixel's footprint in UV. Every channel is
+// premultiplied by coverage (DESIGN 4.2), so each filter is a plain weighted sum of texels.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "asset/asset_folder.h"
+#include "asset/map_file.h"
+#include "prefilter/texel_moments.h"
+#include "util/result.h"
+
+namespace aplod {
+
+// How the maps are filtered over a pixel's footprint (an ellipse in UV with axes from the
+// ray differentials): Trilinear, one probe at the MIP level of the longer axis (blurs along
+// the shorter one); Anisotropic, up to kMaxAnisotropy trilinear probes spread along the
+// longer axis at the level of the shorter (or longer / kMaxAnisotropy). Either backs off to
+// a finer MIP level where the coarser one's bilinear taps would mix charts (texels that are
+// neighbours in the atlas only, not on the surface): a footprint near a chart border is
+// under-filtered rather than wrong.
+// Box: a grid of trilinear probes over the pixel's parallelogram (2 across the shorter
+// side, 2 per minor length along the longer), each at the level of its cell: the box
+// filter of the reference, at 4 to 64 probes.
+enum class MapFilter { Trilinear, Anisotropic, Box };
+inline constexpr int kMaxAnisotropy = 16;
+
+class MapSampler {
+ public:
+  // The maps of asset lod `index`, read from the asset folder (errors name the file), over
+  // its mesh's atlas. An LOD without maps gives a sampler of none.
+  static Result<MapSampler> load(const Asset& asset, int index);
+
+  const MapSet& maps() const { return maps_; }
+  size_t mapBytes() const { return map_bytes_; }  // level-0 bytes of the maps, as stored
+  int azimuths() const { return azimuths_; }
+
+  // Every map filtered over the footprint at uv (derivatives in UV per pixel) into `out`,
+  // which gets what the maps hold (zero coverage where none); `scratch` is the caller's.
+  void filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
+              std::vector<float>& scratch) const;
+
+ private:
+  // One trilinear probe of one map at MIP level `lod` (fractional; lowered to the finest
+  // level whose taps all lie in one chart), added times `weight`.
+  void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight, std::vector<float>& sum) const;
+  // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
+  bool oneChart(int level, glm::dvec2 uv) const;
+  // Labels every texel of every MIP level of the atlas with the chart whose triangles
+  // cover it: -1 none, -2 more than one.
+  void labelCharts(const Mesh& mesh, int width, int height, int levels);
+
+  MapSet maps_ = MapSet::none();
+  std::array<std::vector<MapLevel>, 4> levels_;  // per MapKind, level 0 first; empty if absent
+  size_t map_bytes_ = 0;
+  int azimuths_ = kDefaultHorizonAzimuths;
+  struct ChartLevel {
+    int width = 0, height = 0;
+    std::vector<int32_t> id;
+  };
+  std::vector<ChartLevel> charts_;  // per MIP level of the maps
+};
+
+}  // namespace aplod

@@ -79,6 +79,60 @@ struct Reader {
   }
 };
 
+// One lods[] entry.
+AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
+  AssetLod l;
+  l.index = r.get<int>(lj, "index", where);
+  l.mesh = r.get<std::string>(lj, "mesh", where);
+  l.triangles = r.get<size_t>(lj, "triangles", where);
+  l.vertices = r.get<size_t>(lj, "vertices", where);
+  l.target = r.get<size_t>(lj, "target_triangles", where);
+  l.hausdorff = r.get<double>(lj, "hausdorff", where);
+  l.error = r.get<double>(lj, "error", where);
+  l.switch_size_px = r.get<double>(lj, "switch_size_px", where);
+  const json atlas = r.get<json>(lj, "atlas", where);
+  if (r.problem.empty() && !atlas.is_null()) {
+    AtlasStats a;
+    a.width = r.get<int>(atlas, "width", where + "atlas.");
+    a.height = r.get<int>(atlas, "height", where + "atlas.");
+    a.texel_size = r.get<double>(atlas, "texel_size", where + "atlas.");
+    a.capped = r.get<bool>(atlas, "capped", where + "atlas.");
+    a.charts = r.get<size_t>(atlas, "charts", where + "atlas.");
+    a.charts_split = r.get<size_t>(atlas, "charts_split", where + "atlas.");
+    a.lscm_fallbacks = r.get<size_t>(atlas, "lscm_fallbacks", where + "atlas.");
+    a.packing_efficiency = r.get<double>(atlas, "packing_efficiency", where + "atlas.");
+    a.worst_stretch = r.get<double>(atlas, "worst_stretch", where + "atlas.");
+    l.gutter = r.get<int>(atlas, "gutter", where + "atlas.");
+    l.atlas = a;
+  }
+  for (const json& e : r.get<json>(lj, "maps", where)) {
+    MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
+                   r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
+                   r.get<std::string>(e, "precision", where + "maps[]."), r.get<int>(e, "levels", where + "maps[]."), {}, {}};
+    entry.measured = optionalField(e, "measured");
+    entry.threshold = optionalField(e, "threshold");
+    if (r.problem.empty() && (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
+      r.problem = where + "maps[].file must be a file name inside the asset";
+    if (r.problem.empty() && entry.precision != "half" && entry.precision != "float")
+      r.problem = where + "maps[].precision must be \"half\" or \"float\"";
+    l.maps.push_back(std::move(entry));
+  }
+  for (const json& s : r.get<json>(lj, "skipped", where)) {
+    SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."), r.get<std::string>(s, "reason", where + "skipped[]."), {}, {}};
+    k.measured = optionalField(s, "measured");
+    k.threshold = optionalField(s, "threshold");
+    l.skipped.push_back(std::move(k));
+  }
+  if (lj.contains("bake") && lj["bake"].is_object()) {
+    const json& b = lj["bake"];
+    l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
+                       r.get<size_t>(b, "rays", where + "bake."), r.get<double>(b, "seconds", where + "bake.")};
+  }
+  if (r.problem.empty() && (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
+    r.problem = where + "mesh must be a file name inside the asset";
+  return l;
+}
+
 }  // namespace
 
 std::string manifestToJson(const AssetManifest& m) {
@@ -173,60 +227,8 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   }
   const json lods = r.get<json>(j, "lods", "");
   if (r.problem.empty() && (!lods.is_array() || lods.empty())) r.problem = "lods must be a non-empty array";
-  for (size_t i = 0; r.problem.empty() && i < lods.size(); ++i) {
-    const json& lj = lods[i];
-    const std::string where = "lods[" + std::to_string(i) + "].";
-    AssetLod l;
-    l.index = r.get<int>(lj, "index", where);
-    l.mesh = r.get<std::string>(lj, "mesh", where);
-    l.triangles = r.get<size_t>(lj, "triangles", where);
-    l.vertices = r.get<size_t>(lj, "vertices", where);
-    l.target = r.get<size_t>(lj, "target_triangles", where);
-    l.hausdorff = r.get<double>(lj, "hausdorff", where);
-    l.error = r.get<double>(lj, "error", where);
-    l.switch_size_px = r.get<double>(lj, "switch_size_px", where);
-    const json atlas = r.get<json>(lj, "atlas", where);
-    if (r.problem.empty() && !atlas.is_null()) {
-      AtlasStats a;
-      a.width = r.get<int>(atlas, "width", where + "atlas.");
-      a.height = r.get<int>(atlas, "height", where + "atlas.");
-      a.texel_size = r.get<double>(atlas, "texel_size", where + "atlas.");
-      a.capped = r.get<bool>(atlas, "capped", where + "atlas.");
-      a.charts = r.get<size_t>(atlas, "charts", where + "atlas.");
-      a.charts_split = r.get<size_t>(atlas, "charts_split", where + "atlas.");
-      a.lscm_fallbacks = r.get<size_t>(atlas, "lscm_fallbacks", where + "atlas.");
-      a.packing_efficiency = r.get<double>(atlas, "packing_efficiency", where + "atlas.");
-      a.worst_stretch = r.get<double>(atlas, "worst_stretch", where + "atlas.");
-      l.gutter = r.get<int>(atlas, "gutter", where + "atlas.");
-      l.atlas = a;
-    }
-    for (const json& e : r.get<json>(lj, "maps", where)) {
-      MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
-                     r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
-                     r.get<std::string>(e, "precision", where + "maps[]."), r.get<int>(e, "levels", where + "maps[]."), {}, {}};
-      entry.measured = optionalField(e, "measured");
-      entry.threshold = optionalField(e, "threshold");
-      if (r.problem.empty() && (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
-        r.problem = where + "maps[].file must be a file name inside the asset";
-      if (r.problem.empty() && entry.precision != "half" && entry.precision != "float")
-        r.problem = where + "maps[].precision must be \"half\" or \"float\"";
-      l.maps.push_back(std::move(entry));
-    }
-    for (const json& s : r.get<json>(lj, "skipped", where)) {
-      SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."), r.get<std::string>(s, "reason", where + "skipped[]."), {}, {}};
-      k.measured = optionalField(s, "measured");
-      k.threshold = optionalField(s, "threshold");
-      l.skipped.push_back(std::move(k));
-    }
-    if (lj.contains("bake") && lj["bake"].is_object()) {
-      const json& b = lj["bake"];
-      l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
-                         r.get<size_t>(b, "rays", where + "bake."), r.get<double>(b, "seconds", where + "bake.")};
-    }
-    if (r.problem.empty() && (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
-      r.problem = where + "mesh must be a file name inside the asset";
-    m.lods.push_back(std::move(l));
-  }
+  for (size_t i = 0; r.problem.empty() && i < lods.size(); ++i)
+    m.lods.push_back(readLod(r, lods[i], "lods[" + std::to_string(i) + "]."));
   if (!r.problem.empty()) return fileError(path, r.problem);
   return m;
 }

@@ -5,7 +5,9 @@
 #include <filesystem>
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
+
+#include "util/check.h"
+#include "util/file_io.h"
 
 namespace aplod {
 
@@ -41,8 +43,6 @@ std::vector<MapLevel> mipChain(MapLevel level0) {
 
 namespace {
 
-int counter = 0;
-
 OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>& names, bool half) {
   OIIO::ImageSpec spec(level.width, level.height, level.channels, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
@@ -62,35 +62,30 @@ OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>&
 
 Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels, const std::vector<std::string>& names,
                           bool half) {
-  if (levels.empty() || static_cast<int>(names.size()) != levels.front().channels)
-    return fileError(path, "internal: map levels and channel names disagree");
+  CHECK(!levels.empty());
+  CHECK_EQ(static_cast<int>(names.size()), levels.front().channels);
+  // The bake's sums are finite (their inputs are: the readers refuse anything else), so a
+  // non-finite texel here is a bug, never written into a file.
   for (const MapLevel& level : levels)
-    for (float v : level.texels)
-      if (!std::isfinite(v)) return fileError(path, "internal: a map texel is not finite; not writing it");
-  // The temporary keeps the .exr extension so that OpenImageIO picks its OpenEXR writer.
-  const std::filesystem::path target(path);
-  const std::string temp =
-      (target.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + target.filename().string())).string();
-  auto out = OIIO::ImageOutput::create(temp);
-  if (!out) return fileError(path, "cannot create an OpenEXR writer: " + OIIO::geterror());
-  if (!out->supports("mipmap") || !out->supports("tiles")) return fileError(path, "the OpenEXR writer cannot write tiled MIP maps");
-  std::error_code ec;
-  auto fail = [&](const std::string& what) {
-    out->close();
-    std::filesystem::remove(temp, ec);
-    return fileError(path, what);
-  };
-  for (size_t i = 0; i < levels.size(); ++i) {
-    const OIIO::ImageSpec spec = levelSpec(levels[i], names, half);
-    const bool opened = i == 0 ? out->open(temp, spec, OIIO::ImageOutput::Create) : out->open(temp, spec, OIIO::ImageOutput::AppendMIPLevel);
-    if (!opened) return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, levels[i].texels.data()))
-      return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
-  }
-  if (!out->close()) return fail("cannot finish the file: " + out->geterror());
-  std::filesystem::rename(temp, target, ec);
-  if (ec) return fail("cannot move the map into place: " + ec.message());
-  return {};
+    for (float v : level.texels) CHECK(std::isfinite(v));
+  return writeThroughTemporary(path, [&](const std::string& temp) -> Result<void> {
+    auto out = OIIO::ImageOutput::create(temp);
+    if (!out) return fileError(path, "cannot create an OpenEXR writer: " + OIIO::geterror());
+    if (!out->supports("mipmap") || !out->supports("tiles")) return fileError(path, "the OpenEXR writer cannot write tiled MIP maps");
+    auto fail = [&](const std::string& what) {
+      out->close();
+      return fileError(path, what);
+    };
+    for (size_t i = 0; i < levels.size(); ++i) {
+      const OIIO::ImageSpec spec = levelSpec(levels[i], names, half);
+      const bool opened = i == 0 ? out->open(temp, spec, OIIO::ImageOutput::Create) : out->open(temp, spec, OIIO::ImageOutput::AppendMIPLevel);
+      if (!opened) return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
+      if (!out->write_image(OIIO::TypeDesc::FLOAT, levels[i].texels.data()))
+        return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
+    }
+    if (!out->close()) return fileError(path, "cannot finish the file: " + out->geterror());
+    return {};
+  });
 }
 
 Result<MapFile> readMapFile(const std::string& path, const std::vector<std::string>& channels) {

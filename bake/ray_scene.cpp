@@ -1,5 +1,7 @@
 #include "bake/ray_scene.h"
 
+#include "util/check.h"
+
 #include <cstring>
 #include <limits>
 
@@ -50,6 +52,7 @@ std::string EmbreeDevice::lastError() const {
 
 Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mesh& mesh) {
   if (mesh.triangles.empty()) return Error{"Embree: a scene needs at least one triangle"};
+  checkMesh(mesh);
   const size_t errors_before = device->errorCount();
   RayScene scene;
   scene.device_ = std::move(device);

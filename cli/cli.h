@@ -12,6 +12,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "util/format.h"
 #include "util/progress.h"
 
 namespace aplod::cli {
@@ -114,15 +115,7 @@ std::string flagName(std::string_view name);
 // "AZ:EL" in degrees (finite; elevation in [-90, 90]) as (azimuth, elevation).
 std::optional<glm::dvec2> parseAzimuthElevation(const std::string& text);
 
-// Formatting for output lines.
-std::string withCommas(unsigned long long n);
-std::string bytesText(unsigned long long bytes);
-std::string secondsText(double seconds);
-std::string fixed(double value, int digits);
-// The shortest of "0.01", "4096", "0.5": no trailing zeros.
-std::string numberText(double value);
 std::string vec3Text(glm::vec3 v, int digits = 3);
-double secondsSince(std::chrono::steady_clock::time_point start);
 
 int runGen(const ParsedArgs& args);
 int runInfo(const ParsedArgs& args);

@@ -35,6 +35,136 @@ constexpr BundledMesh kBundled[] = {
     {"cgal/armadillo-52k.off", nullptr},
 };
 
+// What the demo did, for its last line.
+struct DemoCounts {
+  size_t surfaces = 0, bundled = 0, assets = 0;
+  int failures = 0;
+};
+
+// Every test surface generated, written, loaded back through the same reader and cleaner
+// as user meshes, and checked unchanged; false where it cannot write.
+bool demoSurfaces(const fs::path& out_dir, int resolution, DemoCounts& n) {
+  std::cout << "generated test surfaces (resolution " << resolution << "), written and read back:\n";
+  for (const SurfaceInfo& info : surfaceKinds()) {
+    GenOptions options;
+    options.resolution = resolution;
+    const Mesh generated = generateSurface(info.kind, options);
+    const std::string path = (out_dir / (std::string(info.name) + ".ply")).string();
+    if (auto written = writePly(generated, path); !written) {
+      std::cerr << "aplod demo: " << written.error().message << "\n";
+      return false;
+    }
+    LoadReport report;
+    auto loaded = loadMesh(path, {}, &report);
+    if (!loaded) {
+      std::cerr << "aplod demo: " << loaded.error().message << "\n";
+      ++n.failures;
+      continue;
+    }
+    const Topology t = analyzeTopology(loaded.value());
+    const bool same = loaded.value().positions == generated.positions && loaded.value().triangles == generated.triangles;
+    const bool shape_ok = info.closed ? t.closed() && t.components == 1 : t.manifold() && t.boundary_loops == 1;
+    n.failures += !same || !shape_ok;
+    std::cout << "  " << info.name << std::string(16 - info.name.size(), ' ') << withCommas(generated.triangleCount())
+              << " triangles, " << (t.closed() ? "closed" : withCommas(t.boundary_loops) + " boundary loop") << ", "
+              << genusText(t) << ", " << (same ? "identical after reload" : "CHANGED on reload") << (shape_ok ? "" : ", UNEXPECTED topology")
+              << "  (" << path << ")\n";
+    ++n.surfaces;
+  }
+  return true;
+}
+
+// The bundled meshes loaded and described.
+void demoBundled(const fs::path& data, DemoCounts& n) {
+  std::cout << "\nbundled meshes (" << data.string() << "):\n";
+  for (const BundledMesh& b : kBundled) {
+    LoadOptions options;
+    if (b.texture) options.texture = (data / b.texture).string();
+    const std::string path = (data / b.path).string();
+    LoadReport report;
+    auto mesh = loadMesh(path, options, &report);
+    if (!mesh) {
+      std::cerr << "aplod demo: " << mesh.error().message << "\n";
+      ++n.failures;
+      continue;
+    }
+    const Topology t = analyzeTopology(mesh.value());
+    std::cout << "  " << b.path << ": " << report.format << ", " << withCommas(mesh.value().triangleCount()) << " triangles, "
+              << (t.closed() ? "closed" : withCommas(t.boundary_edges) + " boundary edges") << ", " << genusText(t)
+              << (mesh.value().texture ? ", textured" : mesh.value().hasColors() ? ", vertex colours" : "") << "; cleaning: "
+              << cleaningText(report.clean) << "\n";
+    ++n.bundled;
+  }
+}
+
+// Assets from bundled meshes: the LOD chain with its errors, switch sizes, atlases and maps.
+void demoAssets(const fs::path& data, const fs::path& out_dir, const std::shared_ptr<EmbreeDevice>& device, DemoCounts& n) {
+  struct DemoAsset {
+    const char* mesh;
+    const char* texture;
+    const char* name;
+    size_t min_triangles;
+  };
+  for (const DemoAsset& d : {DemoAsset{"spot/spot_triangulated.obj", "spot/spot_texture.png", "spot.aplod", 300},
+                             DemoAsset{"cgal/armadillo-52k.off", nullptr, "armadillo.aplod", 500}}) {
+    BuildOptions build;
+    build.mesh = (data / d.mesh).string();
+    if (d.texture) build.load.texture = (data / d.texture).string();
+    build.output = (out_dir / d.name).string();
+    build.force = true;
+    build.lod.min_triangles = d.min_triangles;
+    build.generator = "aplod " + version();
+    std::cout << "\nasset built from " << build.mesh << ":\n";
+    build.device = device;
+    build.bake_log = [](const std::string& line) { std::cout << "  bake: " << line << "\n"; };
+    auto built = buildAsset(build);
+    if (!built) {
+      std::cerr << "aplod demo: " << built.error().message << "\n";
+      ++n.failures;
+      continue;
+    }
+    printAssetReport(build.output, built.value().manifest, std::cout);
+    ++n.assets;
+  }
+}
+
+// A short distance sweep of the scan: the full mesh against every variant of its LODs, the
+// mean error per size; returns the report's path ("" where the sweep failed).
+std::string demoSweep(const fs::path& out_dir, const std::shared_ptr<EmbreeDevice>& device, DemoCounts& n) {
+  SweepOptions sweep;
+  sweep.asset = (out_dir / "armadillo.aplod").string();
+  sweep.out = (out_dir / "armadillo-sweep").string();
+  sweep.sizes = {256, 64, 16};
+  sweep.views = {{30, 20}, {200, 10}};
+  sweep.lights = {{60, 45}};
+  sweep.max_res = 256;
+  std::cout << "\ndistance sweep of " << sweep.asset << " (relative RMSE over the interior pixels):\n";
+  sweep.log = [](const std::string& line) { std::cout << "  " << line << "\n"; };
+  auto swept = runSweep(device, sweep);
+  if (!swept) {
+    std::cerr << "aplod demo: " << swept.error().message << "\n";
+    ++n.failures;
+    return "";
+  }
+  std::cout << "  size   lod";
+  for (Variant v : kVariants) std::cout << "  " << variantId(v) << "    ";
+  std::cout << "noise floor\n";
+  for (double size : sweep.sizes) {
+    std::map<Variant, double> error;
+    double floor = 0;
+    int lod = 0, count = 0;
+    for (const SweepRow& r : swept.value().rows)
+      if (r.size_px == size) {
+        error[r.variant] += r.rel_rmse_interior / (sweep.views.size() * sweep.lights.size());
+        floor += r.noise_floor, lod = r.lod, ++count;
+      }
+    std::printf("  %4.0f %5d", size, lod);
+    for (Variant v : kVariants) std::printf("  %.4f", error[v]);
+    std::printf("  %.4f\n", count ? floor / count : 0.0);
+  }
+  return swept.value().html;
+}
+
 }  // namespace
 
 int runDemo(const ParsedArgs& args) {
@@ -46,130 +176,22 @@ int runDemo(const ParsedArgs& args) {
     std::cerr << "aplod demo: " << out_dir.string() << ": cannot create the folder: " << ec.message() << "\n";
     return kExitFailure;
   }
-  int failures = 0;
-  size_t surfaces = 0, bundled = 0;
-  std::cout << "generated test surfaces (resolution " << args.integer("resolution") << "), written and read back:\n";
-  for (const SurfaceInfo& info : surfaceKinds()) {
-    GenOptions options;
-    options.resolution = static_cast<int>(args.integer("resolution"));
-    const Mesh generated = generateSurface(info.kind, options);
-    const std::string path = (out_dir / (std::string(info.name) + ".ply")).string();
-    if (auto written = writePly(generated, path); !written) {
-      std::cerr << "aplod demo: " << written.error().message << "\n";
-      return kExitFailure;
-    }
-    LoadReport report;
-    auto loaded = loadMesh(path, {}, &report);
-    if (!loaded) {
-      std::cerr << "aplod demo: " << loaded.error().message << "\n";
-      ++failures;
-      continue;
-    }
-    const Topology t = analyzeTopology(loaded.value());
-    const bool same = loaded.value().positions == generated.positions && loaded.value().triangles == generated.triangles;
-    const bool shape_ok = info.closed ? t.closed() && t.components == 1 : t.manifold() && t.boundary_loops == 1;
-    failures += !same || !shape_ok;
-    std::cout << "  " << info.name << std::string(16 - info.name.size(), ' ') << withCommas(generated.triangleCount())
-              << " triangles, " << (t.closed() ? "closed" : withCommas(t.boundary_loops) + " boundary loop") << ", "
-              << genusText(t) << ", " << (same ? "identical after reload" : "CHANGED on reload") << (shape_ok ? "" : ", UNEXPECTED topology")
-              << "  (" << path << ")\n";
-    ++surfaces;
-  }
-
+  DemoCounts n;
+  if (!demoSurfaces(out_dir, static_cast<int>(args.integer("resolution")), n)) return kExitFailure;
   const fs::path data = APLOD_DATA_DIR;
-  std::cout << "\nbundled meshes (" << data.string() << "):\n";
-  for (const BundledMesh& b : kBundled) {
-    LoadOptions options;
-    if (b.texture) options.texture = (data / b.texture).string();
-    const std::string path = (data / b.path).string();
-    LoadReport report;
-    auto mesh = loadMesh(path, options, &report);
-    if (!mesh) {
-      std::cerr << "aplod demo: " << mesh.error().message << "\n";
-      ++failures;
-      continue;
-    }
-    const Topology t = analyzeTopology(mesh.value());
-    std::cout << "  " << b.path << ": " << report.format << ", " << withCommas(mesh.value().triangleCount()) << " triangles, "
-              << (t.closed() ? "closed" : withCommas(t.boundary_edges) + " boundary edges") << ", " << genusText(t)
-              << (mesh.value().texture ? ", textured" : mesh.value().hasColors() ? ", vertex colours" : "") << "; cleaning: "
-              << cleaningText(report.clean) << "\n";
-    ++bundled;
-  }
-  // Assets from bundled meshes: the LOD chain with its errors, switch sizes, atlases and maps.
+  demoBundled(data, n);
   auto device = EmbreeDevice::create(args.threads);
   if (!device) {
     std::cerr << "aplod demo: " << device.error().message << "\n";
     return kExitFailure;
   }
-  struct DemoAsset {
-    const char* mesh;
-    const char* texture;
-    const char* name;
-    size_t min_triangles;
-  };
-  size_t assets = 0;
-  for (const DemoAsset& d : {DemoAsset{"spot/spot_triangulated.obj", "spot/spot_texture.png", "spot.aplod", 300},
-                             DemoAsset{"cgal/armadillo-52k.off", nullptr, "armadillo.aplod", 500}}) {
-    BuildOptions build;
-    build.mesh = (data / d.mesh).string();
-    if (d.texture) build.load.texture = (data / d.texture).string();
-    build.output = (out_dir / d.name).string();
-    build.force = true;
-    build.lod.min_triangles = d.min_triangles;
-    build.generator = "aplod " + version();
-    std::cout << "\nasset built from " << build.mesh << ":\n";
-    build.device = device.value();
-    build.bake_log = [](const std::string& line) { std::cout << "  bake: " << line << "\n"; };
-    auto built = buildAsset(build);
-    if (!built) {
-      std::cerr << "aplod demo: " << built.error().message << "\n";
-      ++failures;
-      continue;
-    }
-    printAssetReport(build.output, built.value().manifest, std::cout);
-    ++assets;
-  }
-
-  // A short distance sweep of the scan: the full mesh against every variant of its LODs.
-  SweepOptions sweep;
-  sweep.asset = (out_dir / "armadillo.aplod").string();
-  sweep.out = (out_dir / "armadillo-sweep").string();
-  sweep.sizes = {256, 64, 16};
-  sweep.views = {{30, 20}, {200, 10}};
-  sweep.lights = {{60, 45}};
-  sweep.max_res = 256;
-  std::cout << "\ndistance sweep of " << sweep.asset << " (relative RMSE over the interior pixels):\n";
-  sweep.log = [](const std::string& line) { std::cout << "  " << line << "\n"; };
-  std::string report_path;
-  auto swept = runSweep(device.value(), sweep);
-  if (!swept) {
-    std::cerr << "aplod demo: " << swept.error().message << "\n";
-    ++failures;
-  } else {
-    std::cout << "  size   lod";
-    for (Variant v : kVariants) std::cout << "  " << variantId(v) << "    ";
-    std::cout << "noise floor\n";
-    for (double size : sweep.sizes) {
-      std::map<Variant, double> error;
-      double floor = 0;
-      int lod = 0, count = 0;
-      for (const SweepRow& r : swept.value().rows)
-        if (r.size_px == size) {
-          error[r.variant] += r.rel_rmse_interior / (sweep.views.size() * sweep.lights.size());
-          floor += r.noise_floor, lod = r.lod, ++count;
-        }
-      std::printf("  %4.0f %5d", size, lod);
-      for (Variant v : kVariants) std::printf("  %.4f", error[v]);
-      std::printf("  %.4f\n", count ? floor / count : 0.0);
-    }
-    report_path = swept.value().html;
-  }
-  std::cout << "\ndemo: " << surfaces << " test surfaces generated and reloaded, " << bundled << " bundled meshes loaded, " << assets
-            << " assets built, " << (swept ? "1 sweep, " : "") << failures << " problems, files in " << out_dir.string() << ", "
-            << secondsText(secondsSince(start)) << "\n";
+  demoAssets(data, out_dir, device.value(), n);
+  const std::string report_path = demoSweep(out_dir, device.value(), n);
+  std::cout << "\ndemo: " << n.surfaces << " test surfaces generated and reloaded, " << n.bundled << " bundled meshes loaded, "
+            << n.assets << " assets built, " << (report_path.empty() ? "" : "1 sweep, ") << n.failures << " problems, files in "
+            << out_dir.string() << ", " << secondsText(secondsSince(start)) << "\n";
   if (!report_path.empty()) std::cout << report_path << "\n";
-  return failures ? kExitFailure : kExitOk;
+  return n.failures ? kExitFailure : kExitOk;
 }
 
 }  // namespace aplod::cli

@@ -17,6 +17,8 @@ function(aplod_apply_options target)
   if(APLOD_SANITIZE)
     target_compile_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})
     target_link_options(${target} PRIVATE ${APLOD_SANITIZER_FLAGS})
+    # The inner-loop invariants (DCHECK, util/check.h) run where the sanitizers run.
+    target_compile_definitions(${target} PRIVATE APLOD_DCHECK_ALWAYS=1)
   endif()
 endfunction()
 

@@ -21,6 +21,7 @@
 #include <tbb/parallel_for.h>
 
 #include "lod/quadric_simplify.h"
+#include "util/check.h"
 
 namespace aplod {
 
@@ -178,10 +179,13 @@ class QuadricCollapse {
     for (uint32_t f = 0; f < t_.size(); ++f)
       if (!removed(f))
         for (int k = 0; k < 3; ++k) around_[fill[t_[f][k]]++] = f;
+    for (size_t v = 0; v < p_.size(); ++v) DCHECK_EQ(fill[v], start_[v + 1]);
   }
 
   // Live triangles around vertex a that also contain b.
   int sharedTriangles(uint32_t a, uint32_t b) const {
+    DCHECK_LT(a, p_.size());
+    DCHECK_LT(b, p_.size());
     int n = 0;
     for (uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
       const glm::uvec3 t = t_[around_[i]];
@@ -246,8 +250,33 @@ class QuadricCollapse {
     return true;
   }
 
+  // Whether the two triangles of edge (a, b) have opposite corners c, d such that triangles
+  // (a, c, d) and (b, c, d) exist too.
+  bool closesTetrahedron(uint32_t a, uint32_t b) const {
+    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};
+    int found = 0;
+    for (uint32_t i = start_[a]; i < start_[a + 1] && found < 2; ++i) {
+      const glm::uvec3 t = t_[around_[i]];
+      if (t.x == t.y || !(t.x == b || t.y == b || t.z == b)) continue;
+      for (int k = 0; k < 3; ++k)
+        if (t[k] != a && t[k] != b) opposite[found++] = t[k];
+    }
+    if (found != 2) return false;
+    auto hasTriangle = [&](uint32_t v) {  // a live triangle of v, c and d
+      for (uint32_t i = start_[v]; i < start_[v + 1]; ++i) {
+        const glm::uvec3 t = t_[around_[i]];
+        int hits = 0;
+        for (int k = 0; k < 3; ++k) hits += t[k] == opposite[0] || t[k] == opposite[1];
+        if (t.x != t.y && hits == 2) return true;
+      }
+      return false;
+    };
+    return hasTriangle(a) && hasTriangle(b);
+  }
+
   // The link condition (the vertices next to both ends are exactly the edge's opposite
-  // corners) and no triangle around the edge turned over or flattened.
+  // corners, and no edge joins those corners in both ends' links) and no triangle around the
+  // edge turned over or flattened.
   bool legal(const Candidate& c) const {
     const uint32_t a = c.keep, b = c.remove;
     // Stamp the vertices next to a, then count b's neighbours that carry the stamp.
@@ -272,6 +301,10 @@ class QuadricCollapse {
       }
     }
     if (shared == 0 || both != static_cast<size_t>(shared)) return false;
+    // The link condition's edge part: an edge between the two opposite corners c, d in both
+    // ends' links (triangles acd and bcd) means the four vertices close a tetrahedron, which
+    // the collapse would flatten into two copies of one triangle.
+    if (shared == 2 && closesTetrahedron(a, b)) return false;
     // Triangles that stay: their normal may not turn by 90 degrees or more.
     for (uint32_t end : {a, b})
       for (uint32_t i = start_[end]; i < start_[end + 1]; ++i) {
@@ -287,6 +320,8 @@ class QuadricCollapse {
 
   void collapse(const Candidate& c) {
     const uint32_t a = c.keep, b = c.remove;
+    DCHECK_NE(a, b);
+    DCHECK(!touched_[a] && !touched_[b]);  // legal() ran on the adjacency as it is
     // a's adjacency list now misses b's triangles: a sits out the rest of the pass.
     touched_[a] = touched_[b] = true;
     for (uint32_t i = start_[b]; i < start_[b + 1]; ++i) {
@@ -294,6 +329,7 @@ class QuadricCollapse {
       if (t.x == t.y) continue;
       if (t.x == a || t.y == a || t.z == a) {
         t = glm::uvec3(0, 0, 0);  // removed
+        DCHECK_GT(live_, 0u);
         --live_;
       } else {
         for (int k = 0; k < 3; ++k)
@@ -321,6 +357,7 @@ class QuadricCollapse {
 }  // namespace
 
 std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets, const ProgressFn& progress) {
+  checkMesh(welded);
   std::vector<Mesh> levels;
   QuadricCollapse s(welded);
   size_t before = s.live();

@@ -4,6 +4,7 @@
 #include "lod/simplify_cgal.h"
 #include "lod/simplify_openmesh.h"
 #include "mesh/mesh_clean.h"
+#include "util/check.h"
 
 namespace aplod {
 
@@ -36,6 +37,8 @@ Mesh positionWelded(const Mesh& mesh) {
 
 std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& targets, Simplifier engine,
                                 const ProgressFn& progress) {
+  checkMesh(welded);
+  for (size_t i = 1; i < targets.size(); ++i) CHECK_LT(targets[i], targets[i - 1]);  // each level coarser
   if (welded.triangles.empty()) return {};
   switch (engine) {
     case Simplifier::Aplod: return simplifyQuadricChain(welded, targets, progress);

@@ -254,6 +254,104 @@ void removeUnreferenced(Work& w, CleanStats& st) {
   for (glm::uvec3& t : w.tris) t = glm::uvec3(remap[t.x], remap[t.y], remap[t.z]);
 }
 
+// Non-finite coordinates, colours or UVs in the file are errors (found here, before any use).
+Result<void> checkFinite(const RawMesh& raw, const std::string& path) {
+  for (size_t i = 0; i < raw.positions.size(); ++i)
+    if (!finite(raw.positions[i]))
+      return fileError(path, "vertex " + std::to_string(i) + " has a non-finite coordinate " + str(raw.positions[i]));
+  for (size_t i = 0; i < raw.colors.size(); ++i)
+    if (!finite(raw.colors[i])) return fileError(path, "vertex " + std::to_string(i) + " has a non-finite colour");
+  for (size_t i = 0; i < raw.vertex_uvs.size(); ++i)
+    if (!finite(raw.vertex_uvs[i])) return fileError(path, "vertex " + std::to_string(i) + " has a non-finite texture coordinate");
+  for (size_t i = 0; i < raw.corner_uvs.size(); ++i)
+    if (!finite(raw.corner_uvs[i])) return fileError(path, "face corner " + std::to_string(i) + " has a non-finite texture coordinate");
+  return {};
+}
+
+// Each triangle of the triangulated polygons as three corner ids into raw.corners.
+std::vector<uint32_t> triangulateCorners(const RawMesh& raw, CleanStats& st) {
+  std::vector<uint32_t> tri_corners;
+  tri_corners.reserve(3 * raw.polygonCount());
+  std::vector<glm::vec3> polygon;
+  for (size_t p = 0; p < raw.polygonCount(); ++p) {
+    const uint32_t s = raw.face_starts[p], n = raw.face_starts[p + 1] - s;
+    if (n == 3) {
+      tri_corners.insert(tri_corners.end(), {s, s + 1, s + 2});
+      continue;
+    }
+    ++st.polygons_triangulated;
+    polygon.resize(n);
+    for (uint32_t k = 0; k < n; ++k) polygon[k] = raw.positions[raw.corners[s + k]];
+    for (uint32_t local : triangulatePolygon(polygon)) tri_corners.push_back(s + local);
+  }
+  return tri_corners;
+}
+
+// The working mesh of the triangles: vertex attributes moved out of `raw`, UVs per corner.
+Work workMesh(RawMesh& raw, const std::vector<uint32_t>& tri_corners) {
+  Work w;
+  w.positions = std::move(raw.positions);
+  w.colors = std::move(raw.colors);
+  w.normals = std::move(raw.normals);
+  w.tris.resize(tri_corners.size() / 3);
+  for (size_t t = 0; t < w.tris.size(); ++t)
+    for (int k = 0; k < 3; ++k) w.tris[t][k] = raw.corners[tri_corners[3 * t + k]];
+  if (!raw.corner_uvs.empty()) {
+    w.uvs.resize(tri_corners.size());
+    for (size_t c = 0; c < tri_corners.size(); ++c) w.uvs[c] = raw.corner_uvs[tri_corners[c]];
+  } else if (!raw.vertex_uvs.empty()) {
+    w.uvs.resize(tri_corners.size());
+    for (size_t c = 0; c < tri_corners.size(); ++c) w.uvs[c] = raw.vertex_uvs[w.tris[c / 3][c % 3]];
+  }
+  return w;
+}
+
+// Per-corner normals (OBJ vn): a vertex whose corners disagree is split, one copy per
+// distinct normal, which keeps hard edges hard.
+void splitNormalSeams(Work& w, const RawMesh& raw, const std::vector<uint32_t>& tri_corners, CleanStats& st) {
+  std::vector<uint32_t> keys(3 * raw.normal_values.size());
+  for (size_t i = 0; i < raw.normal_values.size(); ++i)
+    for (int a = 0; a < 3; ++a) keys[3 * i + a] = floatKey(raw.normal_values[i][a]);
+  const std::vector<uint32_t> normal_id = groupEqualKeys(keys, 3, nullptr);
+  const size_t nv = w.positions.size();
+  w.normals.assign(nv, glm::vec3(0.0f));
+  std::vector<uint32_t> first_id(nv, UINT32_MAX);
+  std::unordered_map<uint64_t, uint32_t> copies;
+  for (size_t c = 0; c < tri_corners.size(); ++c) {
+    const uint32_t value = raw.corner_normals[tri_corners[c]], id = normal_id[value];
+    uint32_t& v = w.tris[c / 3][c % 3];
+    if (first_id[v] == UINT32_MAX) {
+      first_id[v] = id;
+      w.normals[v] = raw.normal_values[value];
+    } else if (first_id[v] != id) {
+      auto [it, inserted] = copies.try_emplace((static_cast<uint64_t>(v) << 32) | id, 0);
+      if (inserted) {
+        it->second = w.copyVertex(v);
+        w.normals[it->second] = raw.normal_values[value];
+        ++st.normal_seam_splits;
+      }
+      v = it->second;
+    }
+  }
+}
+
+// Unit normals everywhere: stored ones normalized (their bits kept when already unit),
+// missing or zero ones replaced by area-weighted face normals.
+void repairNormals(Work& w, CleanStats& st) {
+  std::vector<glm::vec3> face_based;  // computed only if some normal needs it
+  for (size_t i = 0; i < w.normals.size(); ++i) {
+    const float len = glm::length(w.normals[i]);
+    if (std::isfinite(len) && len > 1e-20f) {
+      // Unit normals as stored (|len - 1| ~ 1e-7) keep their bits.
+      if (std::abs(len - 1.0f) > 1e-6f) w.normals[i] /= len;
+      continue;
+    }
+    if (face_based.empty()) face_based = computeVertexNormals(w.positions, w.tris);
+    w.normals[i] = face_based[i];
+    ++st.normals_repaired;
+  }
+}
+
 }  // namespace
 
 std::vector<uint32_t> triangulatePolygon(const std::vector<glm::vec3>& polygon) {
@@ -319,76 +417,11 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
   st.file_polygons = raw.polygonCount();
   if (raw.polygonCount() == 0)
     return fileError(path, "no faces (" + std::to_string(raw.positions.size()) + " vertices and nothing else: a point cloud?)");
-  for (size_t i = 0; i < raw.positions.size(); ++i)
-    if (!finite(raw.positions[i]))
-      return fileError(path, "vertex " + std::to_string(i) + " has a non-finite coordinate " + str(raw.positions[i]));
-  for (size_t i = 0; i < raw.colors.size(); ++i)
-    if (!finite(raw.colors[i])) return fileError(path, "vertex " + std::to_string(i) + " has a non-finite colour");
-  for (size_t i = 0; i < raw.vertex_uvs.size(); ++i)
-    if (!finite(raw.vertex_uvs[i])) return fileError(path, "vertex " + std::to_string(i) + " has a non-finite texture coordinate");
-  for (size_t i = 0; i < raw.corner_uvs.size(); ++i)
-    if (!finite(raw.corner_uvs[i])) return fileError(path, "face corner " + std::to_string(i) + " has a non-finite texture coordinate");
-
-  // Triangulate: each triangle as three corner ids into raw.corners.
-  std::vector<uint32_t> tri_corners;
-  tri_corners.reserve(3 * raw.polygonCount());
-  std::vector<glm::vec3> polygon;
-  for (size_t p = 0; p < raw.polygonCount(); ++p) {
-    const uint32_t s = raw.face_starts[p], n = raw.face_starts[p + 1] - s;
-    if (n == 3) {
-      tri_corners.insert(tri_corners.end(), {s, s + 1, s + 2});
-      continue;
-    }
-    ++st.polygons_triangulated;
-    polygon.resize(n);
-    for (uint32_t k = 0; k < n; ++k) polygon[k] = raw.positions[raw.corners[s + k]];
-    for (uint32_t local : triangulatePolygon(polygon)) tri_corners.push_back(s + local);
-  }
+  if (auto ok = checkFinite(raw, path); !ok) return ok.error();
+  const std::vector<uint32_t> tri_corners = triangulateCorners(raw, st);
   st.file_triangles = tri_corners.size() / 3;
-
-  Work w;
-  w.positions = std::move(raw.positions);
-  w.colors = std::move(raw.colors);
-  w.normals = std::move(raw.normals);
-  w.tris.resize(tri_corners.size() / 3);
-  for (size_t t = 0; t < w.tris.size(); ++t)
-    for (int k = 0; k < 3; ++k) w.tris[t][k] = raw.corners[tri_corners[3 * t + k]];
-  if (!raw.corner_uvs.empty()) {
-    w.uvs.resize(tri_corners.size());
-    for (size_t c = 0; c < tri_corners.size(); ++c) w.uvs[c] = raw.corner_uvs[tri_corners[c]];
-  } else if (!raw.vertex_uvs.empty()) {
-    w.uvs.resize(tri_corners.size());
-    for (size_t c = 0; c < tri_corners.size(); ++c) w.uvs[c] = raw.vertex_uvs[w.tris[c / 3][c % 3]];
-  }
-
-  // Per-corner normals (OBJ vn): a vertex whose corners disagree is split, one copy per
-  // distinct normal, which keeps hard edges hard.
-  if (!raw.corner_normals.empty()) {
-    std::vector<uint32_t> keys(3 * raw.normal_values.size());
-    for (size_t i = 0; i < raw.normal_values.size(); ++i)
-      for (int a = 0; a < 3; ++a) keys[3 * i + a] = floatKey(raw.normal_values[i][a]);
-    const std::vector<uint32_t> normal_id = groupEqualKeys(keys, 3, nullptr);
-    const size_t nv = w.positions.size();
-    w.normals.assign(nv, glm::vec3(0.0f));
-    std::vector<uint32_t> first_id(nv, UINT32_MAX);
-    std::unordered_map<uint64_t, uint32_t> copies;
-    for (size_t c = 0; c < tri_corners.size(); ++c) {
-      const uint32_t value = raw.corner_normals[tri_corners[c]], id = normal_id[value];
-      uint32_t& v = w.tris[c / 3][c % 3];
-      if (first_id[v] == UINT32_MAX) {
-        first_id[v] = id;
-        w.normals[v] = raw.normal_values[value];
-      } else if (first_id[v] != id) {
-        auto [it, inserted] = copies.try_emplace((static_cast<uint64_t>(v) << 32) | id, 0);
-        if (inserted) {
-          it->second = w.copyVertex(v);
-          w.normals[it->second] = raw.normal_values[value];
-          ++st.normal_seam_splits;
-        }
-        v = it->second;
-      }
-    }
-  }
+  Work w = workMesh(raw, tri_corners);
+  if (!raw.corner_normals.empty()) splitNormalSeams(w, raw, tri_corners, st);
 
   mergeDuplicateVertices(w, st);
   removeDegenerateAndDuplicateFaces(w, st);
@@ -397,19 +430,7 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
   splitNonManifold(w, st);
   orientConsistently(w, st);
   removeUnreferenced(w, st);
-
-  std::vector<glm::vec3> face_based;  // computed only if some normal needs it
-  for (size_t i = 0; i < w.normals.size(); ++i) {
-    const float len = glm::length(w.normals[i]);
-    if (std::isfinite(len) && len > 1e-20f) {
-      // Unit normals as stored (|len - 1| ~ 1e-7) keep their bits.
-      if (std::abs(len - 1.0f) > 1e-6f) w.normals[i] /= len;
-      continue;
-    }
-    if (face_based.empty()) face_based = computeVertexNormals(w.positions, w.tris);
-    w.normals[i] = face_based[i];
-    ++st.normals_repaired;
-  }
+  repairNormals(w, st);
 
   Mesh mesh;
   mesh.positions = std::move(w.positions);

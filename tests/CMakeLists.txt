@@ -20,7 +20,7 @@ function(aplod_test name)
 endfunction()
 
 aplod_test(util_tests
-  SOURCES util/json_number_test.cpp util/memory_test.cpp util/sha256_test.cpp
+  SOURCES util/check_test.cpp util/json_number_test.cpp util/memory_test.cpp util/sha256_test.cpp
   DEPS aplod::util
   LABEL util)
 
@@ -54,7 +54,7 @@ aplod_test(gen_tests
   LABEL gen)
 
 aplod_test(lod_tests
-  SOURCES lod/lod_chain_test.cpp
+  SOURCES lod/lod_chain_test.cpp lod/quadric_simplify_test.cpp
   DEPS aplod::lod aplod::gen
   LABEL lod)
 

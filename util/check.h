@@ -2,8 +2,9 @@
 // relatives print the expression, both values and file:line to stderr, then abort. They
 // guard what the code itself guarantees (indices in range, sizes that agree, values the
 // previous stage made finite); bad user input is never a CHECK but a Result (result.h).
-// DCHECK and its relatives are the same in debug builds and compile to nothing under
-// NDEBUG (Release), for the inner loops of the simplifier and the bake.
+// DCHECK and its relatives are the same in debug builds and in the sanitizer build
+// (APLOD_DCHECK_ALWAYS, set by -DAPLOD_SANITIZE=ON), and compile to nothing under NDEBUG
+// (Release), for the inner loops of the simplifier and the bake.
 #pragma once
 
 #include <sstream>
@@ -41,7 +42,7 @@ template <class A, class B>
 #define CHECK_GT(a, b) APLOD_CHECK_OP(a, >, b)
 #define CHECK_GE(a, b) APLOD_CHECK_OP(a, >=, b)
 
-#ifdef NDEBUG
+#if defined(NDEBUG) && !defined(APLOD_DCHECK_ALWAYS)
 // Not evaluated, but still compiled: a DCHECK cannot rot into code that no longer builds.
 #define APLOD_DCHECK_NOTHING(x) \
   do {                          \

@@ -37,6 +37,143 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// The rows summarized per variant and size.
+struct SweepTable {
+  std::map<std::pair<int, double>, Cell> cells;  // (variant, size)
+  std::set<double, std::greater<>> sizes;
+  std::set<int> variants;
+};
+
+SweepTable summarize(const std::vector<SweepRow>& rows) {
+  SweepTable t;
+  for (const SweepRow& r : rows) {
+    Cell& c = t.cells[{static_cast<int>(r.variant), r.size_px}];
+    c.errors.push_back(r.rel_rmse_interior), c.floor += r.noise_floor, c.ms += r.frame_ms, c.ref_ms += r.ref_ms;
+    c.below += r.rel_rmse_interior <= r.noise_floor ? 1 : 0;
+    ++c.count;
+    t.sizes.insert(r.size_px);
+    t.variants.insert(static_cast<int>(r.variant));
+  }
+  for (auto& [key, c] : t.cells) {
+    c.error = median(c.errors);
+    c.worst = *std::max_element(c.errors.begin(), c.errors.end());
+    c.floor /= c.count, c.ms /= c.count, c.ref_ms /= c.count;
+  }
+  return t;
+}
+
+void writeHead(std::ostringstream& h, const AssetManifest& manifest, const std::string& asset) {
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod sweep: " << htmlEscape(asset) << "</title>\n"
+    << "<style>body{font:14px/1.4 sans-serif;margin:24px;max-width:1400px;color:#222}table{border-collapse:collapse;margin:8px 0}"
+       "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
+       ".below{background:#e6f4e6}.plot text{font:11px sans-serif}.strip img{max-width:100%;image-rendering:pixelated;"
+       "border:1px solid #ccc}.note{color:#2a6e2a}</style></head><body>\n";
+  h << "<h1>Distance sweep of " << htmlEscape(asset) << "</h1>\n";
+  h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles << " triangles). Material: base colour ("
+    << num(manifest.material.base_color.r) << ", " << num(manifest.material.base_color.g) << ", " << num(manifest.material.base_color.b)
+    << "), roughness " << num(manifest.material.roughness) << ", metallic " << num(manifest.material.metallic)
+    << ". Error: relative RMSE over the pixels both images cover fully; plots and the first table give the median over the "
+       "views and lights, the second table the worst (sweep.csv has every row). The noise floor is the reference's own (two "
+       "independent half-sample renders), its mean over the views and lights.</p>\n";
+}
+
+// The levels: triangles, errors, switch sizes, atlases, maps and what was skipped.
+void writeLevels(std::ostringstream& h, const AssetManifest& manifest) {
+  h << "<h2 id=\"lods\">Levels</h2>\n<table class=\"lods\"><tr><th>LOD</th><th>triangles</th><th>error</th><th>used at px and below</th>"
+       "<th>atlas</th><th class=\"l\">maps</th><th>bytes per texel</th><th class=\"l\">skipped</th></tr>\n";
+  for (const AssetLod& l : manifest.lods) {
+    h << "<tr><td>" << l.index << "</td><td>" << l.triangles << "</td><td>" << num(l.error) << "</td><td>"
+      << (l.switch_size_px >= kExactSwitchSize ? std::string("any") : num(l.switch_size_px, "%.1f")) << "</td><td>"
+      << (l.atlas ? std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) : std::string("-")) << "</td><td class=\"l\">";
+    for (size_t i = 0; i < l.maps.size(); ++i) h << (i ? ", " : "") << htmlEscape(l.maps[i].name);
+    if (l.maps.empty()) h << "none";
+    h << "</td><td>" << l.bytesPerTexel() << "</td><td class=\"l\">";
+    for (size_t i = 0; i < l.skipped.size(); ++i) {
+      const SkippedMap& s = l.skipped[i];
+      h << (i ? "<br>" : "") << htmlEscape(s.map) << ": " << htmlEscape(s.reason);
+      if (s.measured && s.threshold) h << " (" << num(*s.measured) << " &lt; " << num(*s.threshold) << ")";
+    }
+    h << "</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
+// Error against size and against frame time, one series per variant, with the noise floor.
+void writePlots(std::ostringstream& h, SweepTable& t) {
+  std::vector<PlotSeries> by_size, by_time;
+  PlotSeries floor{"noise floor", "#000000", {}, true}, reference{"reference", "#000000", {}, false};
+  for (int v : t.variants) {
+    PlotSeries a{std::string(variantId(Variant(v))) + " " + std::string(variantName(Variant(v))), variantColor(Variant(v)), {}, false};
+    PlotSeries b = a;
+    for (double size : t.sizes) {
+      const Cell& c = t.cells[{v, size}];
+      a.points.emplace_back(size, c.error);
+      b.points.emplace_back(c.ms, c.error);
+    }
+    by_size.push_back(a);
+    by_time.push_back(b);
+  }
+  if (!t.variants.empty())
+    for (double size : t.sizes) {
+      const Cell& c = t.cells[{*t.variants.begin(), size}];
+      floor.points.emplace_back(size, c.floor);
+      reference.points.emplace_back(c.ref_ms, c.floor);
+    }
+  by_size.push_back(floor);
+  by_time.push_back(reference);
+  h << "<h2 id=\"error-size\">Error against size</h2>\n" << svgPlot(by_size, "projected diameter (px)", "relative RMSE") << "\n";
+  h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise floor.</p>\n"
+    << svgPlot(by_time, "frame time (ms)", "relative RMSE") << "\n";
+}
+
+// The median and worst error tables, with the cells below the noise floor marked.
+void writeErrorTables(std::ostringstream& h, SweepTable& t) {
+  h << "<h2 id=\"table\">Relative RMSE (interior) per size: median over the views and lights</h2>\n<table class=\"errors\"><tr><th>size (px)</th>";
+  for (int v : t.variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
+  h << "<th>noise floor</th></tr>\n";
+  std::vector<std::string> notes;
+  for (double size : t.sizes) {
+    h << "<tr><td>" << num(size, "%g") << "</td>";
+    double f = 0;
+    for (int v : t.variants) {
+      const Cell& c = t.cells[{v, size}];
+      f = c.floor;
+      h << "<td" << (c.below == c.count ? " class=\"below\"" : "") << ">" << num(c.error, "%.4f") << "</td>";
+      if (c.below > 0)
+        notes.push_back(std::string(variantId(Variant(v))) + " at " + num(size, "%g") + " px: below the noise floor in " +
+                        std::to_string(c.below) + " of " + std::to_string(c.count) + " views and lights");
+    }
+    h << "<td>" << num(f, "%.4f") << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  h << "<h3 id=\"worst\">Worst over the views and lights</h3>\n<table class=\"errors\"><tr><th>size (px)</th>";
+  for (int v : t.variants) h << "<th>" << variantId(Variant(v)) << "</th>";
+  h << "</tr>\n";
+  for (double size : t.sizes) {
+    h << "<tr><td>" << num(size, "%g") << "</td>";
+    for (int v : t.variants) h << "<td>" << num(t.cells[{v, size}].worst, "%.4f") << "</td>";
+    h << "</tr>\n";
+  }
+  h << "</table>\n";
+  if (!notes.empty()) {
+    h << "<ul class=\"notes\">";
+    for (const std::string& n : notes) h << "<li class=\"note\">" << htmlEscape(n) << ": the difference cannot be told from the reference's noise</li>";
+    h << "</ul>\n";
+  }
+}
+
+void writeStrips(std::ostringstream& h, const std::vector<ReportStrip>& strips) {
+  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: black 0, "
+       "red, yellow, white at 50% of the mean reference).</p>\n";
+  for (const ReportStrip& s : strips) {
+    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption>" << num(s.size_px, "%g")
+      << " px, view " << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g") << ", light " << num(s.light.azimuth, "%g")
+      << ":" << num(s.light.elevation, "%g") << ": reference";
+    for (Variant v : s.variants) h << " | " << variantId(v) << " | difference";
+    h << "</figcaption></figure>\n";
+  }
+}
+
 }  // namespace
 
 std::string htmlEscape(const std::string& text) {
@@ -112,122 +249,13 @@ std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_
 
 std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, const std::vector<SweepRow>& rows,
                       const std::vector<ReportStrip>& strips) {
-  std::map<std::pair<int, double>, Cell> cells;  // (variant, size)
-  std::set<double, std::greater<>> sizes;
-  std::set<int> variants;
-  for (const SweepRow& r : rows) {
-    Cell& c = cells[{static_cast<int>(r.variant), r.size_px}];
-    c.errors.push_back(r.rel_rmse_interior), c.floor += r.noise_floor, c.ms += r.frame_ms, c.ref_ms += r.ref_ms;
-    c.below += r.rel_rmse_interior <= r.noise_floor ? 1 : 0;
-    ++c.count;
-    sizes.insert(r.size_px);
-    variants.insert(static_cast<int>(r.variant));
-  }
-  for (auto& [key, c] : cells) {
-    c.error = median(c.errors);
-    c.worst = *std::max_element(c.errors.begin(), c.errors.end());
-    c.floor /= c.count, c.ms /= c.count, c.ref_ms /= c.count;
-  }
-
+  SweepTable table = summarize(rows);
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod sweep: " << htmlEscape(asset) << "</title>\n"
-    << "<style>body{font:14px/1.4 sans-serif;margin:24px;max-width:1400px;color:#222}table{border-collapse:collapse;margin:8px 0}"
-       "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
-       ".below{background:#e6f4e6}.plot text{font:11px sans-serif}.strip img{max-width:100%;image-rendering:pixelated;"
-       "border:1px solid #ccc}.note{color:#2a6e2a}</style></head><body>\n";
-  h << "<h1>Distance sweep of " << htmlEscape(asset) << "</h1>\n";
-  h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles << " triangles). Material: base colour ("
-    << num(manifest.material.base_color.r) << ", " << num(manifest.material.base_color.g) << ", " << num(manifest.material.base_color.b)
-    << "), roughness " << num(manifest.material.roughness) << ", metallic " << num(manifest.material.metallic)
-    << ". Error: relative RMSE over the pixels both images cover fully; plots and the first table give the median over the "
-       "views and lights, the second table the worst (sweep.csv has every row). The noise floor is the reference's own (two "
-       "independent half-sample renders), its mean over the views and lights.</p>\n";
-
-  h << "<h2 id=\"lods\">Levels</h2>\n<table class=\"lods\"><tr><th>LOD</th><th>triangles</th><th>error</th><th>used at px and below</th>"
-       "<th>atlas</th><th class=\"l\">maps</th><th>bytes per texel</th><th class=\"l\">skipped</th></tr>\n";
-  for (const AssetLod& l : manifest.lods) {
-    h << "<tr><td>" << l.index << "</td><td>" << l.triangles << "</td><td>" << num(l.error) << "</td><td>"
-      << (l.switch_size_px >= kExactSwitchSize ? std::string("any") : num(l.switch_size_px, "%.1f")) << "</td><td>"
-      << (l.atlas ? std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) : std::string("-")) << "</td><td class=\"l\">";
-    for (size_t i = 0; i < l.maps.size(); ++i) h << (i ? ", " : "") << htmlEscape(l.maps[i].name);
-    if (l.maps.empty()) h << "none";
-    h << "</td><td>" << l.bytesPerTexel() << "</td><td class=\"l\">";
-    for (size_t i = 0; i < l.skipped.size(); ++i) {
-      const SkippedMap& s = l.skipped[i];
-      h << (i ? "<br>" : "") << htmlEscape(s.map) << ": " << htmlEscape(s.reason);
-      if (s.measured && s.threshold) h << " (" << num(*s.measured) << " &lt; " << num(*s.threshold) << ")";
-    }
-    h << "</td></tr>\n";
-  }
-  h << "</table>\n";
-
-  std::vector<PlotSeries> by_size, by_time;
-  PlotSeries floor{"noise floor", "#000000", {}, true}, reference{"reference", "#000000", {}, false};
-  for (int v : variants) {
-    PlotSeries a{std::string(variantId(Variant(v))) + " " + std::string(variantName(Variant(v))), variantColor(Variant(v)), {}, false};
-    PlotSeries b = a;
-    for (double size : sizes) {
-      const Cell& c = cells[{v, size}];
-      a.points.emplace_back(size, c.error);
-      b.points.emplace_back(c.ms, c.error);
-    }
-    by_size.push_back(a);
-    by_time.push_back(b);
-  }
-  if (!variants.empty())
-    for (double size : sizes) {
-      const Cell& c = cells[{*variants.begin(), size}];
-      floor.points.emplace_back(size, c.floor);
-      reference.points.emplace_back(c.ref_ms, c.floor);
-    }
-  by_size.push_back(floor);
-  by_time.push_back(reference);
-  h << "<h2 id=\"error-size\">Error against size</h2>\n" << svgPlot(by_size, "projected diameter (px)", "relative RMSE") << "\n";
-  h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise floor.</p>\n"
-    << svgPlot(by_time, "frame time (ms)", "relative RMSE") << "\n";
-
-  h << "<h2 id=\"table\">Relative RMSE (interior) per size: median over the views and lights</h2>\n<table class=\"errors\"><tr><th>size (px)</th>";
-  for (int v : variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
-  h << "<th>noise floor</th></tr>\n";
-  std::vector<std::string> notes;
-  for (double size : sizes) {
-    h << "<tr><td>" << num(size, "%g") << "</td>";
-    double f = 0;
-    for (int v : variants) {
-      const Cell& c = cells[{v, size}];
-      f = c.floor;
-      h << "<td" << (c.below == c.count ? " class=\"below\"" : "") << ">" << num(c.error, "%.4f") << "</td>";
-      if (c.below > 0)
-        notes.push_back(std::string(variantId(Variant(v))) + " at " + num(size, "%g") + " px: below the noise floor in " +
-                        std::to_string(c.below) + " of " + std::to_string(c.count) + " views and lights");
-    }
-    h << "<td>" << num(f, "%.4f") << "</td></tr>\n";
-  }
-  h << "</table>\n";
-  h << "<h3 id=\"worst\">Worst over the views and lights</h3>\n<table class=\"errors\"><tr><th>size (px)</th>";
-  for (int v : variants) h << "<th>" << variantId(Variant(v)) << "</th>";
-  h << "</tr>\n";
-  for (double size : sizes) {
-    h << "<tr><td>" << num(size, "%g") << "</td>";
-    for (int v : variants) h << "<td>" << num(cells[{v, size}].worst, "%.4f") << "</td>";
-    h << "</tr>\n";
-  }
-  h << "</table>\n";
-  if (!notes.empty()) {
-    h << "<ul class=\"notes\">";
-    for (const std::string& n : notes) h << "<li class=\"note\">" << htmlEscape(n) << ": the difference cannot be told from the reference's noise</li>";
-    h << "</ul>\n";
-  }
-
-  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: black 0, "
-       "red, yellow, white at 50% of the mean reference).</p>\n";
-  for (const ReportStrip& s : strips) {
-    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption>" << num(s.size_px, "%g")
-      << " px, view " << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g") << ", light " << num(s.light.azimuth, "%g")
-      << ":" << num(s.light.elevation, "%g") << ": reference";
-    for (Variant v : s.variants) h << " | " << variantId(v) << " | difference";
-    h << "</figcaption></figure>\n";
-  }
+  writeHead(h, manifest, asset);
+  writeLevels(h, manifest);
+  writePlots(h, table);
+  writeErrorTables(h, table);
+  writeStrips(h, strips);
   h << "</body></html>\n";
   return h.str();
 }

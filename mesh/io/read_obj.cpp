@@ -100,21 +100,183 @@ bool parseRef(std::string_view ref, long long counts[3], long long out[3]) {
   return ref.empty();
 }
 
+// The OBJ file line by line, then its per-corner attributes and its material.
+class ObjParser {
+ public:
+  explicit ObjParser(const std::string& path) : path_(path) { mesh_.format = "OBJ"; }
+
+  Result<void> parseLine(std::string_view line, size_t n) {
+    std::string_view rest = stripComment(line), keyword;
+    if (!nextToken(rest, keyword)) return {};
+    if (keyword == "v") return parseVertex(rest, n);
+    if (keyword == "vt") return parseTexcoord(rest, n);
+    if (keyword == "vn") return parseNormal(rest, n);
+    if (keyword == "f") return parseFace(rest, n);
+    if (keyword == "mtllib") {
+      mtllibs_.emplace_back(trim(rest));
+    } else if (keyword == "usemtl") {
+      const std::string name(trim(rest));
+      if (used_materials_.empty() || used_materials_.back() != name) used_materials_.push_back(name);
+    } else if (keyword == "o" || keyword == "g" || keyword == "s" || keyword == "mg") {
+      // grouping and smoothing groups carry nothing aplod uses
+    } else {
+      ++ignored_[std::string(keyword)];
+    }
+    return {};
+  }
+
+  // After the last line: the colours, corner UVs and normals the lines gave, the material.
+  Result<RawMesh> finish() {
+    if (mesh_.positions.size() > kMaxElements) return fileError(path_, "too many vertices");
+    for (const auto& [keyword, count] : ignored_)
+      mesh_.warnings.push_back("ignored " + std::to_string(count) + " '" + keyword + "' line(s)");
+    finishColors();
+    finishCorners();
+    if (auto ok = applyMaterial(); !ok) return ok.error();
+    return std::move(mesh_);
+  }
+
+ private:
+  Result<void> parseVertex(std::string_view rest, size_t n) {
+    float v[7];
+    int count = 0;
+    std::string_view token;
+    while (count < 7 && nextToken(rest, token)) {
+      if (!parseNumber(token, v[count])) return fileError(path_, lineError(n, "bad vertex coordinate '" + std::string(token) + "'"));
+      ++count;
+    }
+    if (count < 3 || count == 5 || count == 7) return fileError(path_, lineError(n, "a vertex needs x y z [w] or x y z r g b"));
+    mesh_.positions.emplace_back(v[0], v[1], v[2]);
+    if (count == 6) {
+      colors_.resize(mesh_.positions.size(), glm::vec3(0.0f));
+      colors_.back() = srgbToLinear(glm::vec3(v[3], v[4], v[5]));
+      ++vertices_with_color_;
+    }
+    return {};
+  }
+
+  Result<void> parseTexcoord(std::string_view rest, size_t n) {
+    glm::vec2 uv(0.0f);
+    std::string_view u, v;
+    if (!nextToken(rest, u) || !parseNumber(u, uv.x) || (nextToken(rest, v) && !parseNumber(v, uv.y)))
+      return fileError(path_, lineError(n, "bad texture coordinate"));
+    uv_values_.push_back(uv);
+    return {};
+  }
+
+  Result<void> parseNormal(std::string_view rest, size_t n) {
+    glm::vec3 nv;
+    std::string_view x, y, z;
+    if (!nextToken(rest, x) || !nextToken(rest, y) || !nextToken(rest, z) || !parseNumber(x, nv.x) || !parseNumber(y, nv.y) ||
+        !parseNumber(z, nv.z))
+      return fileError(path_, lineError(n, "a normal needs x y z"));
+    mesh_.normal_values.push_back(nv);
+    return {};
+  }
+
+  Result<void> parseFace(std::string_view rest, size_t n) {
+    long long counts[3] = {static_cast<long long>(mesh_.positions.size()), static_cast<long long>(uv_values_.size()),
+                           static_cast<long long>(mesh_.normal_values.size())};
+    polygon_.clear();
+    std::string_view ref;
+    while (nextToken(rest, ref)) {
+      long long idx[3];
+      if (!parseRef(ref, counts, idx))
+        return fileError(path_, lineError(n, "face reference '" + std::string(ref) + "' is malformed or out of range (" +
+                                                 std::to_string(counts[0]) + " vertices, " + std::to_string(counts[1]) +
+                                                 " texture coordinates, " + std::to_string(counts[2]) + " normals so far)"));
+      polygon_.push_back(static_cast<uint32_t>(idx[0]));
+      uv_refs_.push_back(idx[1]);
+      normal_refs_.push_back(idx[2]);
+      corners_with_uv_ += idx[1] >= 0;
+      corners_with_normal_ += idx[2] >= 0;
+    }
+    if (polygon_.size() < 3) return fileError(path_, lineError(n, "a face needs at least 3 vertices"));
+    if (mesh_.corners.size() + polygon_.size() > kMaxElements) return fileError(path_, "too many face corners");
+    mesh_.addPolygon(polygon_.data(), polygon_.size());
+    return {};
+  }
+
+  void finishColors() {
+    if (vertices_with_color_ == mesh_.positions.size() && !mesh_.positions.empty()) {
+      mesh_.colors = std::move(colors_);
+    } else if (vertices_with_color_ > 0) {
+      mesh_.warnings.push_back("only " + std::to_string(vertices_with_color_) + " of " + std::to_string(mesh_.positions.size()) +
+                               " vertices have colours; colours ignored");
+    }
+  }
+
+  void finishCorners() {
+    const size_t corner_count = mesh_.corners.size();
+    if (corners_with_uv_ > 0) {
+      if (corners_with_uv_ < corner_count)
+        mesh_.warnings.push_back(std::to_string(corner_count - corners_with_uv_) +
+                                 " face corners have no texture coordinate; they get (0, 0)");
+      mesh_.corner_uvs.resize(corner_count, glm::vec2(0.0f));
+      for (size_t i = 0; i < corner_count; ++i)
+        if (uv_refs_[i] >= 0) mesh_.corner_uvs[i] = uv_values_[static_cast<size_t>(uv_refs_[i])];
+    }
+    if (corners_with_normal_ > 0) {
+      if (corners_with_normal_ < corner_count) {
+        mesh_.warnings.push_back(std::to_string(corner_count - corners_with_normal_) +
+                                 " face corners have no normal; normals ignored, they are computed from the faces");
+        mesh_.normal_values.clear();
+      } else {
+        mesh_.corner_normals.resize(corner_count);
+        for (size_t i = 0; i < corner_count; ++i) mesh_.corner_normals[i] = static_cast<uint32_t>(normal_refs_[i]);
+      }
+    } else {
+      mesh_.normal_values.clear();
+    }
+  }
+
+  // Materials: aplod shades one material per mesh; the first one the faces use wins.
+  Result<void> applyMaterial() {
+    std::map<std::string, MtlMaterial> materials;
+    for (const std::string& lib : mtllibs_) {
+      const std::string mtl_path = (fs::path(path_).parent_path() / lib).string();
+      auto read = readMtl(mtl_path);
+      if (!read) return fileError(path_, "mtllib: " + read.error().message);
+      materials.merge(read.value());
+    }
+    std::string chosen;
+    for (const std::string& name : used_materials_) {
+      if (materials.count(name)) {
+        chosen = name;
+        break;
+      }
+    }
+    if (chosen.empty() && materials.size() == 1) chosen = materials.begin()->first;
+    std::set<std::string> distinct(used_materials_.begin(), used_materials_.end());
+    for (const std::string& name : distinct)
+      if (!materials.count(name) && !mtllibs_.empty())
+        mesh_.warnings.push_back("material '" + name + "' is used but not defined in the MTL");
+    if (distinct.size() > 1)
+      mesh_.warnings.push_back(std::to_string(distinct.size()) + " materials are used; aplod applies only '" + chosen +
+                               "' to the whole mesh");
+    if (!chosen.empty()) {
+      const MtlMaterial& m = materials[chosen];
+      mesh_.diffuse = m.diffuse;
+      mesh_.texture_path = m.texture;
+    }
+    return {};
+  }
+
+  const std::string& path_;
+  RawMesh mesh_;
+  std::vector<glm::vec2> uv_values_;
+  std::vector<glm::vec3> colors_;
+  size_t vertices_with_color_ = 0, corners_with_uv_ = 0, corners_with_normal_ = 0;
+  std::vector<std::string> mtllibs_, used_materials_;
+  std::map<std::string, size_t> ignored_;
+  std::vector<uint32_t> polygon_;
+  std::vector<long long> uv_refs_, normal_refs_;
+};
+
 }  // namespace
 
 Result<RawMesh> readObj(const std::string& path, std::string_view bytes, const ProgressFn& progress) {
-  RawMesh mesh;
-  mesh.format = "OBJ";
-  std::vector<glm::vec2> uv_values;
-  std::vector<glm::vec3> colors;
-  size_t vertices_with_color = 0;
-  size_t corners_with_uv = 0, corners_with_normal = 0;
-  std::vector<std::string> mtllibs;
-  std::vector<std::string> used_materials;
-  std::map<std::string, size_t> ignored;
-  std::vector<uint32_t> polygon;
-  std::vector<long long> uv_refs, normal_refs;
-
+  ObjParser parser(path);
   LineReader lines(bytes);
   std::string_view line;
   size_t next_report = 1 << 20;
@@ -123,130 +285,10 @@ Result<RawMesh> readObj(const std::string& path, std::string_view bytes, const P
       next_report += 1 << 20;
       progress(0.9 * static_cast<double>(bytes.size() - lines.rest().size()) / bytes.size());
     }
-    std::string_view rest = stripComment(line), keyword;
-    if (!nextToken(rest, keyword)) continue;
-    const size_t n = lines.lineNumber();
-    if (keyword == "v") {
-      float v[7];
-      int count = 0;
-      std::string_view token;
-      while (count < 7 && nextToken(rest, token)) {
-        if (!parseNumber(token, v[count])) return fileError(path, lineError(n, "bad vertex coordinate '" + std::string(token) + "'"));
-        ++count;
-      }
-      if (count < 3 || count == 5 || count == 7)
-        return fileError(path, lineError(n, "a vertex needs x y z [w] or x y z r g b"));
-      mesh.positions.emplace_back(v[0], v[1], v[2]);
-      if (count == 6) {
-        colors.resize(mesh.positions.size(), glm::vec3(0.0f));
-        colors.back() = srgbToLinear(glm::vec3(v[3], v[4], v[5]));
-        ++vertices_with_color;
-      }
-    } else if (keyword == "vt") {
-      glm::vec2 uv(0.0f);
-      std::string_view u, v;
-      if (!nextToken(rest, u) || !parseNumber(u, uv.x) || (nextToken(rest, v) && !parseNumber(v, uv.y)))
-        return fileError(path, lineError(n, "bad texture coordinate"));
-      uv_values.push_back(uv);
-    } else if (keyword == "vn") {
-      glm::vec3 nv;
-      std::string_view x, y, z;
-      if (!nextToken(rest, x) || !nextToken(rest, y) || !nextToken(rest, z) || !parseNumber(x, nv.x) ||
-          !parseNumber(y, nv.y) || !parseNumber(z, nv.z))
-        return fileError(path, lineError(n, "a normal needs x y z"));
-      mesh.normal_values.push_back(nv);
-    } else if (keyword == "f") {
-      long long counts[3] = {static_cast<long long>(mesh.positions.size()), static_cast<long long>(uv_values.size()),
-                             static_cast<long long>(mesh.normal_values.size())};
-      polygon.clear();
-      std::string_view ref;
-      while (nextToken(rest, ref)) {
-        long long idx[3];
-        if (!parseRef(ref, counts, idx))
-          return fileError(path, lineError(n, "face reference '" + std::string(ref) + "' is malformed or out of range (" +
-                                                  std::to_string(counts[0]) + " vertices, " + std::to_string(counts[1]) +
-                                                  " texture coordinates, " + std::to_string(counts[2]) + " normals so far)"));
-        polygon.push_back(static_cast<uint32_t>(idx[0]));
-        uv_refs.push_back(idx[1]);
-        normal_refs.push_back(idx[2]);
-        corners_with_uv += idx[1] >= 0;
-        corners_with_normal += idx[2] >= 0;
-      }
-      if (polygon.size() < 3) return fileError(path, lineError(n, "a face needs at least 3 vertices"));
-      if (mesh.corners.size() + polygon.size() > kMaxElements) return fileError(path, "too many face corners");
-      mesh.addPolygon(polygon.data(), polygon.size());
-    } else if (keyword == "mtllib") {
-      mtllibs.emplace_back(trim(rest));
-    } else if (keyword == "usemtl") {
-      const std::string name(trim(rest));
-      if (used_materials.empty() || used_materials.back() != name) used_materials.push_back(name);
-    } else if (keyword == "o" || keyword == "g" || keyword == "s" || keyword == "mg") {
-      // grouping and smoothing groups carry nothing aplod uses
-    } else {
-      ++ignored[std::string(keyword)];
-    }
+    if (auto ok = parser.parseLine(line, lines.lineNumber()); !ok) return ok.error();
   }
-  if (mesh.positions.size() > kMaxElements) return fileError(path, "too many vertices");
-
-  for (const auto& [keyword, count] : ignored)
-    mesh.warnings.push_back("ignored " + std::to_string(count) + " '" + keyword + "' line(s)");
-  if (vertices_with_color == mesh.positions.size() && !mesh.positions.empty()) {
-    mesh.colors = std::move(colors);
-  } else if (vertices_with_color > 0) {
-    mesh.warnings.push_back("only " + std::to_string(vertices_with_color) + " of " +
-                            std::to_string(mesh.positions.size()) + " vertices have colours; colours ignored");
-  }
-  const size_t corner_count = mesh.corners.size();
-  if (corners_with_uv > 0) {
-    if (corners_with_uv < corner_count)
-      mesh.warnings.push_back(std::to_string(corner_count - corners_with_uv) +
-                              " face corners have no texture coordinate; they get (0, 0)");
-    mesh.corner_uvs.resize(corner_count, glm::vec2(0.0f));
-    for (size_t i = 0; i < corner_count; ++i)
-      if (uv_refs[i] >= 0) mesh.corner_uvs[i] = uv_values[static_cast<size_t>(uv_refs[i])];
-  }
-  if (corners_with_normal > 0) {
-    if (corners_with_normal < corner_count) {
-      mesh.warnings.push_back(std::to_string(corner_count - corners_with_normal) +
-                              " face corners have no normal; normals ignored, they are computed from the faces");
-      mesh.normal_values.clear();
-    } else {
-      mesh.corner_normals.resize(corner_count);
-      for (size_t i = 0; i < corner_count; ++i) mesh.corner_normals[i] = static_cast<uint32_t>(normal_refs[i]);
-    }
-  } else {
-    mesh.normal_values.clear();
-  }
-
-  // Materials: aplod shades one material per mesh; the first one the faces use wins.
-  std::map<std::string, MtlMaterial> materials;
-  for (const std::string& lib : mtllibs) {
-    const std::string mtl_path = (fs::path(path).parent_path() / lib).string();
-    auto read = readMtl(mtl_path);
-    if (!read) return fileError(path, "mtllib: " + read.error().message);
-    materials.merge(read.value());
-  }
-  std::string chosen;
-  for (const std::string& name : used_materials) {
-    if (materials.count(name)) {
-      chosen = name;
-      break;
-    }
-  }
-  if (chosen.empty() && materials.size() == 1) chosen = materials.begin()->first;
-  std::set<std::string> distinct(used_materials.begin(), used_materials.end());
-  for (const std::string& name : distinct)
-    if (!materials.count(name) && !mtllibs.empty())
-      mesh.warnings.push_back("material '" + name + "' is used but not defined in the MTL");
-  if (distinct.size() > 1)
-    mesh.warnings.push_back(std::to_string(distinct.size()) + " materials are used; aplod applies only '" + chosen +
-                            "' to the whole mesh");
-  if (!chosen.empty()) {
-    const MtlMaterial& m = materials[chosen];
-    mesh.diffuse = m.diffuse;
-    mesh.texture_path = m.texture;
-  }
-  reportProgress(progress, 1.0);
+  auto mesh = parser.finish();
+  if (mesh) reportProgress(progress, 1.0);
   return mesh;
 }
 

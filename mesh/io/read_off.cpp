@@ -12,120 +12,156 @@ namespace aplod {
 
 namespace {
 
-std::string lineError(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
-
 bool looksInteger(std::string_view token) {
   return token.find_first_of(".eE") == std::string_view::npos && token.find_first_of("0123456789") != std::string_view::npos;
 }
 
-}  // namespace
+// The file's header, then its vertex and face lines.
+class OffParser {
+ public:
+  OffParser(const std::string& path, std::string_view bytes) : path_(path), bytes_(bytes), lines_(bytes) {}
 
-Result<RawMesh> readOff(const std::string& path, std::string_view bytes, const ProgressFn& progress) {
-  RawMesh mesh;
-  LineReader lines(bytes);
-  std::string_view line, rest, token;
+  Result<RawMesh> parse(const ProgressFn& progress) {
+    if (auto ok = header(); !ok) return ok.error();
+    if (auto ok = vertices(progress); !ok) return ok.error();
+    if (auto ok = faces(progress); !ok) return ok.error();
+    if (nextContent(rest_)) mesh_.warnings.push_back("content after the last face ignored (line " + std::to_string(lines_.lineNumber()) + ")");
+    return std::move(mesh_);
+  }
+
+ private:
   // The next line with something on it after comments are stripped.
-  auto nextContent = [&](std::string_view& content) {
-    while (lines.next(line)) {
+  bool nextContent(std::string_view& content) {
+    std::string_view line;
+    while (lines_.next(line)) {
       content = trim(stripComment(line));
       if (!content.empty()) return true;
     }
     return false;
-  };
-
-  if (!nextContent(rest) || !nextToken(rest, token)) return fileError(path, "empty OFF file");
-  std::string_view keyword = token;
-  bool has_st = false, has_color = false, has_normal = false;
-  if (keyword.substr(0, 2) == "ST") has_st = true, keyword.remove_prefix(2);
-  if (keyword.substr(0, 1) == "C") has_color = true, keyword.remove_prefix(1);
-  if (keyword.substr(0, 1) == "N") has_normal = true, keyword.remove_prefix(1);
-  if (keyword == "4OFF" || keyword == "nOFF") return fileError(path, "4OFF/nOFF (non-3D vertices) is not supported");
-  if (keyword != "OFF") return fileError(path, "not an OFF file (header '" + std::string(token) + "')");
-  mesh.format = std::string(token);
-  std::string_view peek = rest, maybe_binary;
-  if (nextToken(peek, maybe_binary) && maybe_binary == "BINARY") return fileError(path, "binary OFF is not supported");
-
-  if (trim(rest).empty() && !nextContent(rest)) return fileError(path, "missing vertex and face counts");
-  long long counts[3] = {0, 0, 0};
-  for (int i = 0; i < 2; ++i) {
-    if (!nextToken(rest, token) || !parseInteger(token, counts[i]) || counts[i] < 0)
-      return fileError(path, lineError(lines.lineNumber(), "expected vertex and face counts"));
   }
-  const size_t nv = static_cast<size_t>(counts[0]), nf = static_cast<size_t>(counts[1]);
-  // Every vertex line takes at least 6 bytes ("0 0 0\n"), every face line 8.
-  if (nv > bytes.size() / 6 + 1 || nf > bytes.size() / 8 + 1 || nv > kMaxElements)
-    return fileError(path, "declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
-                               " faces, more than a file of " + std::to_string(bytes.size()) + " bytes can hold (truncated?)");
 
-  const size_t fixed = 3 + (has_normal ? 3 : 0);
-  mesh.positions.reserve(nv);
-  size_t colored = 0;
-  for (size_t i = 0; i < nv; ++i) {
-    if (!nextContent(rest))
-      return fileError(path, "declares " + std::to_string(nv) + " vertices but the file ends after " + std::to_string(i));
+  Error lineError(const std::string& what) const { return fileError(path_, "line " + std::to_string(lines_.lineNumber()) + ": " + what); }
+
+  // [ST][C][N]OFF and the vertex and face counts (on its line or the next).
+  Result<void> header() {
+    std::string_view token;
+    if (!nextContent(rest_) || !nextToken(rest_, token)) return fileError(path_, "empty OFF file");
+    std::string_view keyword = token;
+    if (keyword.substr(0, 2) == "ST") has_st_ = true, keyword.remove_prefix(2);
+    if (keyword.substr(0, 1) == "C") has_color_ = true, keyword.remove_prefix(1);
+    if (keyword.substr(0, 1) == "N") has_normal_ = true, keyword.remove_prefix(1);
+    if (keyword == "4OFF" || keyword == "nOFF") return fileError(path_, "4OFF/nOFF (non-3D vertices) is not supported");
+    if (keyword != "OFF") return fileError(path_, "not an OFF file (header '" + std::string(token) + "')");
+    mesh_.format = std::string(token);
+    std::string_view peek = rest_, maybe_binary;
+    if (nextToken(peek, maybe_binary) && maybe_binary == "BINARY") return fileError(path_, "binary OFF is not supported");
+
+    if (trim(rest_).empty() && !nextContent(rest_)) return fileError(path_, "missing vertex and face counts");
+    long long counts[2] = {0, 0};
+    for (int i = 0; i < 2; ++i) {
+      if (!nextToken(rest_, token) || !parseInteger(token, counts[i]) || counts[i] < 0) return lineError("expected vertex and face counts");
+    }
+    nv_ = static_cast<size_t>(counts[0]), nf_ = static_cast<size_t>(counts[1]);
+    // Every vertex line takes at least 6 bytes ("0 0 0\n"), every face line 8.
+    if (nv_ > bytes_.size() / 6 + 1 || nf_ > bytes_.size() / 8 + 1 || nv_ > kMaxElements)
+      return fileError(path_, "declares " + std::to_string(nv_) + " vertices and " + std::to_string(nf_) +
+                                  " faces, more than a file of " + std::to_string(bytes_.size()) + " bytes can hold (truncated?)");
+    return {};
+  }
+
+  Result<void> vertices(const ProgressFn& progress) {
+    mesh_.positions.reserve(nv_);
+    size_t colored = 0;
+    for (size_t i = 0; i < nv_; ++i) {
+      if (!nextContent(rest_))
+        return fileError(path_, "declares " + std::to_string(nv_) + " vertices but the file ends after " + std::to_string(i));
+      if (auto ok = vertex(i, colored); !ok) return ok;
+      if (progress && (i & 0xFFFF) == 0) progress(0.45 * static_cast<double>(i) / nv_);
+    }
+    if (has_color_ && colored < nv_) {
+      if (colored) mesh_.warnings.push_back(std::to_string(nv_ - colored) + " of " + std::to_string(nv_) + " vertices have no colour; colours ignored");
+      mesh_.colors.clear();
+    }
+    return {};
+  }
+
+  // "x y z [nx ny nz] [r g b [a]] [s t]"; colours integer (0-255) or float (0-1).
+  Result<void> vertex(size_t i, size_t& colored) {
+    const size_t fixed = 3 + (has_normal_ ? 3 : 0);
     float values[12];
     size_t count = 0;
-    std::string_view tokens[12];
-    while (count < 12 && nextToken(rest, token)) {
-      if (!parseNumber(token, values[count]))
-        return fileError(path, lineError(lines.lineNumber(), "bad number '" + std::string(token) + "'"));
+    std::string_view tokens[12], token;
+    while (count < 12 && nextToken(rest_, token)) {
+      if (!parseNumber(token, values[count])) return lineError("bad number '" + std::string(token) + "'");
       tokens[count++] = token;
     }
-    if (count < fixed)
-      return fileError(path, lineError(lines.lineNumber(), "vertex " + std::to_string(i) + " needs " + std::to_string(fixed) + " numbers"));
-    mesh.positions.emplace_back(values[0], values[1], values[2]);
-    if (has_normal) mesh.normals.emplace_back(values[3], values[4], values[5]);
-    const size_t st = has_st ? 2 : 0;
+    if (count < fixed) return lineError("vertex " + std::to_string(i) + " needs " + std::to_string(fixed) + " numbers");
+    mesh_.positions.emplace_back(values[0], values[1], values[2]);
+    if (has_normal_) mesh_.normals.emplace_back(values[3], values[4], values[5]);
+    const size_t st = has_st_ ? 2 : 0;
     const size_t color_count = count - fixed - st;
-    if (has_st) {
-      if (count < fixed + st) return fileError(path, lineError(lines.lineNumber(), "vertex " + std::to_string(i) + " lacks s t"));
-      mesh.vertex_uvs.emplace_back(values[count - 2], values[count - 1]);
+    if (has_st_) {
+      if (count < fixed + st) return lineError("vertex " + std::to_string(i) + " lacks s t");
+      mesh_.vertex_uvs.emplace_back(values[count - 2], values[count - 1]);
     }
-    if (has_color) {
+    if (has_color_) {
       glm::vec3 c(1.0f);
       if (color_count == 3 || color_count == 4) {
         const bool ints = looksInteger(tokens[fixed]) && looksInteger(tokens[fixed + 1]) && looksInteger(tokens[fixed + 2]);
         c = glm::vec3(values[fixed], values[fixed + 1], values[fixed + 2]) / (ints ? 255.0f : 1.0f);
         ++colored;
       } else if (color_count != 0) {
-        return fileError(path, lineError(lines.lineNumber(), "vertex " + std::to_string(i) + " has " + std::to_string(color_count) +
-                                                                 " colour values (expected 3 or 4)"));
+        return lineError("vertex " + std::to_string(i) + " has " + std::to_string(color_count) + " colour values (expected 3 or 4)");
       }
-      mesh.colors.push_back(srgbToLinear(glm::clamp(c, 0.0f, 1.0f)));
+      mesh_.colors.push_back(srgbToLinear(glm::clamp(c, 0.0f, 1.0f)));
     }
-    if (progress && (i & 0xFFFF) == 0) progress(0.45 * static_cast<double>(i) / nv);
-  }
-  if (has_color && colored < nv) {
-    if (colored) mesh.warnings.push_back(std::to_string(nv - colored) + " of " + std::to_string(nv) + " vertices have no colour; colours ignored");
-    mesh.colors.clear();
+    return {};
   }
 
-  size_t faces_with_color = 0;
-  std::vector<uint32_t> polygon;
-  for (size_t f = 0; f < nf; ++f) {
-    if (!nextContent(rest))
-      return fileError(path, "declares " + std::to_string(nf) + " faces but the file ends after " + std::to_string(f));
-    long long n;
-    if (!nextToken(rest, token) || !parseInteger(token, n) || n < 3 || n > 1000000)
-      return fileError(path, lineError(lines.lineNumber(), "face " + std::to_string(f) + " needs a corner count of 3 or more"));
-    polygon.resize(static_cast<size_t>(n));
-    for (long long k = 0; k < n; ++k) {
-      long long index;
-      if (!nextToken(rest, token) || !parseInteger(token, index))
-        return fileError(path, lineError(lines.lineNumber(), "face " + std::to_string(f) + " has fewer than " + std::to_string(n) + " indices"));
-      if (index < 0 || static_cast<size_t>(index) >= nv)
-        return fileError(path, lineError(lines.lineNumber(), "face " + std::to_string(f) + ": vertex index " + std::to_string(index) +
-                                                                 " is out of range (" + std::to_string(nv) + " vertices)"));
-      polygon[static_cast<size_t>(k)] = static_cast<uint32_t>(index);
+  // "n i1 .. in [colour]"; face colours are counted and ignored.
+  Result<void> faces(const ProgressFn& progress) {
+    size_t faces_with_color = 0;
+    std::vector<uint32_t> polygon;
+    std::string_view token;
+    for (size_t f = 0; f < nf_; ++f) {
+      if (!nextContent(rest_))
+        return fileError(path_, "declares " + std::to_string(nf_) + " faces but the file ends after " + std::to_string(f));
+      long long n;
+      if (!nextToken(rest_, token) || !parseInteger(token, n) || n < 3 || n > 1000000)
+        return lineError("face " + std::to_string(f) + " needs a corner count of 3 or more");
+      polygon.resize(static_cast<size_t>(n));
+      for (long long k = 0; k < n; ++k) {
+        long long index;
+        if (!nextToken(rest_, token) || !parseInteger(token, index))
+          return lineError("face " + std::to_string(f) + " has fewer than " + std::to_string(n) + " indices");
+        if (index < 0 || static_cast<size_t>(index) >= nv_)
+          return lineError("face " + std::to_string(f) + ": vertex index " + std::to_string(index) + " is out of range (" +
+                           std::to_string(nv_) + " vertices)");
+        polygon[static_cast<size_t>(k)] = static_cast<uint32_t>(index);
+      }
+      faces_with_color += !trim(rest_).empty();
+      if (mesh_.corners.size() + polygon.size() > kMaxElements) return fileError(path_, "too many face corners");
+      mesh_.addPolygon(polygon.data(), polygon.size());
+      if (progress && (f & 0xFFFF) == 0) progress(0.45 + 0.45 * static_cast<double>(f) / nf_);
     }
-    faces_with_color += !trim(rest).empty();
-    if (mesh.corners.size() + polygon.size() > kMaxElements) return fileError(path, "too many face corners");
-    mesh.addPolygon(polygon.data(), polygon.size());
-    if (progress && (f & 0xFFFF) == 0) progress(0.45 + 0.45 * static_cast<double>(f) / nf);
+    if (faces_with_color) mesh_.warnings.push_back("face colours of " + std::to_string(faces_with_color) + " faces ignored");
+    return {};
   }
-  if (faces_with_color) mesh.warnings.push_back("face colours of " + std::to_string(faces_with_color) + " faces ignored");
-  if (nextContent(rest)) mesh.warnings.push_back("content after the last face ignored (line " + std::to_string(lines.lineNumber()) + ")");
-  reportProgress(progress, 1.0);
+
+  const std::string& path_;
+  std::string_view bytes_;
+  LineReader lines_;
+  std::string_view rest_;  // what is left of the current line
+  RawMesh mesh_;
+  bool has_st_ = false, has_color_ = false, has_normal_ = false;
+  size_t nv_ = 0, nf_ = 0;
+};
+
+}  // namespace
+
+Result<RawMesh> readOff(const std::string& path, std::string_view bytes, const ProgressFn& progress) {
+  auto mesh = OffParser(path, bytes).parse(progress);
+  if (mesh) reportProgress(progress, 1.0);
   return mesh;
 }
 

@@ -89,15 +89,21 @@ TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2);
 }
 
-TEST(MapFile, RefusesNonFiniteTexelsAndNamesBadFiles) {
+// A non-finite texel can only come from a bug (the bake's inputs are finite): it is an
+// invariant, checked before anything is written.
+TEST(MapFileDeathTest, NonFiniteTexelIsAnInvariantNeverWritten) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // OpenImageIO keeps threads
   test::TempDir dir;
   MapLevel m = ramp(8, 8, 1);
   m.texels[5] = std::numeric_limits<float>::quiet_NaN();
-  const auto written = writeMapFile(dir.file("nan.exr"), mipChain(m), {"coverage"}, false);
-  ASSERT_FALSE(written);
-  EXPECT_THAT(written.error().message, HasSubstr("not finite"));
-  EXPECT_FALSE(std::filesystem::exists(dir.file("nan.exr")));
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
+  EXPECT_DEATH((void)writeMapFile(dir.file("nan.exr"), mipChain(m), {"coverage"}, false), "CHECK failed: std::isfinite\\(v\\)");
+  EXPECT_DEATH((void)writeMapFile(dir.file("names.exr"), mipChain(ramp(8, 8, 2)), {"coverage"}, false),
+               "CHECK failed: .*names.size.* == levels.front\\(\\).channels \\(1 vs 2\\)");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0) << "nothing written";
+}
+
+TEST(MapFile, NamesBadFiles) {
+  test::TempDir dir;
 
   std::ofstream(dir.file("junk.exr")) << "not an image";
   const auto junk = readMapFile(dir.file("junk.exr"), {"coverage"});

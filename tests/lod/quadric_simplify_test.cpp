@@ -1,0 +1,144 @@
+// aplod's quadric engine on tiny meshes with exact expected outputs, in meshoptimizer's
+// manner: inputs that must not change, the link condition, the fold-over guard and the
+// boundary constraints, each on a mesh drawn in its comment.
+#include "lod/quadric_simplify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "mesh/topology.h"
+
+namespace aplod {
+namespace {
+
+Mesh meshOf(std::vector<glm::vec3> positions, std::vector<glm::uvec3> triangles) {
+  Mesh m;
+  m.positions = std::move(positions);
+  m.triangles = std::move(triangles);
+  return m;
+}
+
+// Whether some vertex of m is within 1e-6 of p (the placement solves a 3 x 3 system:
+// corners come out within rounding of where they were).
+bool hasVertexNear(const Mesh& m, glm::vec3 p) {
+  return std::any_of(m.positions.begin(), m.positions.end(), [&](glm::vec3 q) { return glm::length(q - p) < 1e-6f; });
+}
+
+double area(const Mesh& m) {
+  double a = 0;
+  for (size_t f = 0; f < m.triangleCount(); ++f) a += 0.5 * glm::length(faceNormalTimes2Area(m, f));
+  return a;
+}
+
+//        3
+//       /|\      A closed tetrahedron: every edge's ends share both other vertices, and
+//      / | \     collapsing any edge would leave two copies of one triangle, back to back.
+//     0--|--2    The link condition (the edge between the two opposite corners is in both
+//      \ | /     ends' links) forbids every collapse: the tetrahedron comes back unchanged.
+//       \|/
+//        1
+TEST(QuadricSimplify, TetrahedronCannotBeSimplified) {
+  const Mesh tetra = meshOf({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
+  EXPECT_TRUE(simplifyQuadricChain(tetra, {2}).empty()) << "no level: nothing could be removed";
+}
+
+//   t0 ---- t1 ---- t2 ---- t0     An open cylinder of two 3-vertex rings (6 triangles):
+//   | \      | \      | \    |     the ring edges fail the link condition (their ends also
+//   |   \    |   \    |   \  |     share the third ring vertex, which no face of the edge
+//   b0 ---- b1 ---- b2 ---- b0     has), and the vertical and diagonal edges join the two
+//                                  boundaries (a collapse would pinch them together).
+TEST(QuadricSimplify, LinkConditionKeepsATriangularCylinderWhole) {
+  std::vector<glm::vec3> p;
+  for (int i = 0; i < 3; ++i) p.emplace_back(std::cos(2.0944 * i), std::sin(2.0944 * i), 1.0f);  // t_i = i
+  for (int i = 0; i < 3; ++i) p.emplace_back(std::cos(2.0944 * i), std::sin(2.0944 * i), 0.0f);  // b_i = 3 + i
+  std::vector<glm::uvec3> t;
+  for (uint32_t i = 0; i < 3; ++i) {
+    const uint32_t j = (i + 1) % 3;
+    t.push_back({i, 3 + i, 3 + j});
+    t.push_back({i, 3 + j, j});
+  }
+  const Mesh cylinder = meshOf(p, t);
+  ASSERT_EQ(analyzeTopology(cylinder).boundary_loops, 2u);
+  EXPECT_TRUE(simplifyQuadricChain(cylinder, {4, 2}).empty());
+}
+
+// A flat square of 2 x 2 cells (9 vertices, 8 triangles) down to 2 triangles: the only
+// mesh with two triangles that keeps the boundary is the square's own two halves, on its
+// four corners.
+//   6---7---8        6-------8
+//   | / | / |        |     / |
+//   3---4---5   ->   |   /   |
+//   | / | / |        | /     |
+//   0---1---2        0-------2
+TEST(QuadricSimplify, SquareOfFourCellsBecomesItsTwoHalves) {
+  std::vector<glm::vec3> p;
+  for (int y = 0; y <= 2; ++y)
+    for (int x = 0; x <= 2; ++x) p.emplace_back(0.5f * x, 0.5f * y, 0.0f);
+  std::vector<glm::uvec3> t;
+  for (uint32_t y = 0; y < 2; ++y)
+    for (uint32_t x = 0; x < 2; ++x) {
+      const uint32_t a = 3 * y + x;
+      t.push_back({a, a + 1, a + 4});
+      t.push_back({a, a + 4, a + 3});
+    }
+  const std::vector<Mesh> levels = simplifyQuadricChain(meshOf(p, t), {2});
+  ASSERT_EQ(levels.size(), 1u);
+  const Mesh& m = levels[0];
+  ASSERT_EQ(m.triangleCount(), 2u);
+  ASSERT_EQ(m.vertexCount(), 4u);
+  for (const glm::vec3 corner : {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(1, 1, 0)})
+    EXPECT_TRUE(hasVertexNear(m, corner)) << corner.x << ", " << corner.y;
+  for (size_t f = 0; f < 2; ++f) EXPECT_GT(faceNormalTimes2Area(m, f).z, 0) << "face " << f << " turned over";
+  EXPECT_NEAR(area(m), 1.0, 1e-6);  // the square's area, up to the corners' rounding
+}
+
+// A flat square of 24 x 24 cells whose interior vertices are pushed off the grid (up to
+// 0.25 of a cell each way: every triangle still positive, but many collapses to an edge's
+// midpoint or to one of its ends would turn a neighbouring triangle over). Down to 1/16 of the
+// triangles, the fold-over guard keeps every triangle facing +z, and the boundary
+// constraints keep the square's outline: its corners, its sides straight, its area.
+TEST(QuadricSimplify, FoldOverGuardAndBoundaryOnAJitteredSquareGrid) {
+  constexpr int n = 24;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.25f, 0.25f);
+  std::vector<glm::vec3> p;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) {
+      const bool inside = x > 0 && x < n && y > 0 && y < n;
+      p.emplace_back((x + (inside ? jitter(rng) : 0.0f)) / n, (y + (inside ? jitter(rng) : 0.0f)) / n, 0.0f);
+    }
+  std::vector<glm::uvec3> t;
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x) {
+      const uint32_t a = (n + 1) * y + x;
+      t.push_back({a, a + 1, a + n + 2});
+      t.push_back({a, a + n + 2, a + n + 1});
+    }
+  const Mesh grid = meshOf(p, t);
+  for (size_t f = 0; f < grid.triangleCount(); ++f) ASSERT_GT(faceNormalTimes2Area(grid, f).z, 0) << "input face " << f;
+  const std::vector<Mesh> levels = simplifyQuadricChain(grid, {2 * n * n / 4, 2 * n * n / 16});
+  ASSERT_EQ(levels.size(), 2u);
+  for (const Mesh& m : levels) {
+    SCOPED_TRACE(std::to_string(m.triangleCount()) + " triangles");
+    for (size_t f = 0; f < m.triangleCount(); ++f) EXPECT_GT(faceNormalTimes2Area(m, f).z, 0) << "face " << f << " turned over";
+    for (const glm::vec3 corner : {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(1, 1, 0)})
+      EXPECT_TRUE(hasVertexNear(m, corner)) << "the corner " << corner.x << ", " << corner.y << " went";
+    // Every boundary vertex stays on the square's outline.
+    for (const glm::vec3 q : m.positions) {
+      const float to_side = std::min({std::abs(q.x), std::abs(q.y), std::abs(1 - q.x), std::abs(1 - q.y)});
+      const bool inside = q.x > 1e-6f && q.x < 1 - 1e-6f && q.y > 1e-6f && q.y < 1 - 1e-6f;
+      EXPECT_TRUE(inside || to_side < 1e-6f) << q.x << ", " << q.y << " left the square";
+    }
+    const Topology topo = analyzeTopology(m);
+    EXPECT_EQ(topo.boundary_loops, 1u);
+    EXPECT_EQ(topo.components, 1u);
+    EXPECT_NEAR(area(m), 1.0, 1e-5);  // float positions: the sum of their rounding over the triangles
+  }
+}
+
+}  // namespace
+}  // namespace aplod

@@ -1,0 +1,21 @@
+// Numbers as aplod's console output writes them.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace aplod {
+
+// "1,234,567".
+std::string withCommas(unsigned long long n);
+// `value` with `digits` after the point.
+std::string fixed(double value, int digits);
+// The shortest of "0.01", "4096", "0.5": no trailing zeros.
+std::string numberText(double value);
+// "12 B", "3.4 KiB", "56.7 MiB", "1.23 GiB".
+std::string bytesText(unsigned long long bytes);
+// "1.23 s" below 10 s, "12.3 s" above.
+std::string secondsText(double seconds);
+double secondsSince(std::chrono::steady_clock::time_point start);
+
+}  // namespace aplod

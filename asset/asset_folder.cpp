@@ -7,8 +7,8 @@
 #include <filesystem>
 
 #include <fcntl.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "mesh/mesh_io.h"
 #include "util/check.h"
@@ -30,7 +30,8 @@ void removeStaleTemporaries(const fs::path& folder) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
     const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      fs::remove_all(entry.path(), ec);
   }
 }
 
@@ -70,7 +71,8 @@ Result<Asset> readAsset(const std::string& folder) {
     mesh.value().material = asset.manifest.material;  // PLY has no material; the manifest does
     if (mesh.value().triangleCount() != l.triangles)
       return fileError((fs::path(folder) / l.mesh).string(), "has " + std::to_string(mesh.value().triangleCount()) +
-                                                                  " triangles, the manifest says " + std::to_string(l.triangles));
+                                                                 " triangles, the manifest says " +
+                                                                 std::to_string(l.triangles));
     asset.meshes.push_back(std::move(mesh.value()));
   }
   return asset;
@@ -113,7 +115,8 @@ Result<void> AssetTransaction::writeMeshes(const AssetManifest& manifest, const 
     Mesh mesh = meshes[i];
     if (mesh.texture && !mesh.texture->path.empty()) {
       // Self-contained: the texture travels with the asset.
-      const std::string name = "lod_" + std::to_string(i) + "_texture" + fs::path(mesh.texture->path).extension().string();
+      const std::string name =
+          "lod_" + std::to_string(i) + "_texture" + fs::path(mesh.texture->path).extension().string();
       fs::copy_file(mesh.texture->path, temp / name, fs::copy_options::overwrite_existing, ec);
       if (ec) return fileError(mesh.texture->path, "cannot copy the texture into the asset: " + ec.message());
       auto copy = std::make_shared<Texture>(*mesh.texture);

@@ -21,8 +21,8 @@ glm::dvec3 Camera::rawDirection(double x, double y) const {
 
 glm::dvec3 Camera::direction(double x, double y) const { return glm::normalize(rawDirection(x, y)); }
 
-Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg, double size_px,
-                  int max_res, int frame_px) {
+Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg,
+                  double size_px, int max_res, int frame_px) {
   Camera c;
   const double az = azimuth_deg * std::numbers::pi / 180, el = elevation_deg * std::numbers::pi / 180;
   const glm::dvec3 w = directionFromAngles(azimuth_deg, elevation_deg);
@@ -47,7 +47,8 @@ Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth
     const glm::dvec3 q = glm::dvec3(p) - c.eye;
     const double depth = glm::dot(q, c.forward);
     if (!(depth > 0)) continue;
-    const double x = glm::dot(q, c.right) / depth / c.pixel + 0.5 * frame_px, y = 0.5 * frame_px - glm::dot(q, c.up) / depth / c.pixel;
+    const double x = glm::dot(q, c.right) / depth / c.pixel + 0.5 * frame_px,
+                 y = 0.5 * frame_px - glm::dot(q, c.up) / depth / c.pixel;
     lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
   }
   if (!(lo_x <= hi_x)) lo_x = hi_x = lo_y = hi_y = 0.5 * frame_px;

@@ -26,8 +26,8 @@ glm::dvec3 directionFromAngles(double azimuth_deg, double elevation_deg);
 struct Camera {
   glm::dvec3 eye{0.0}, forward{0, 0, -1}, right{1, 0, 0}, up{0, 1, 0};
   double distance = 0;
-  double pixel = 0;  // the width of a pixel on the image plane at unit distance
-  int frame = 0;     // the frame's height (and width) in pixels
+  double pixel = 0;                           // the width of a pixel on the image plane at unit distance
+  int frame = 0;                              // the frame's height (and width) in pixels
   int x0 = 0, y0 = 0, width = 0, height = 0;  // the rendered window, in frame pixels (y down)
 
   // The unit direction through window position (x, y) in pixels (0..width, 0..height; the
@@ -42,7 +42,7 @@ inline constexpr double kVerticalFovDeg = 30;
 inline constexpr int kDefaultFramePx = 1080;  // a 1080-line screen
 
 // `mesh`: its bounds tighten the window around the object. size_px > 0, max_res >= 1.
-Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg, double size_px,
-                  int max_res, int frame_px = kDefaultFramePx);
+Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg,
+                  double size_px, int max_res, int frame_px = kDefaultFramePx);
 
 }  // namespace aplod

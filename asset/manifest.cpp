@@ -106,19 +106,27 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     l.atlas = a;
   }
   for (const json& e : r.get<json>(lj, "maps", where)) {
-    MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."), r.get<std::string>(e, "file", where + "maps[]."),
+    MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."),
+                   r.get<std::string>(e, "file", where + "maps[]."),
                    r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
-                   r.get<std::string>(e, "precision", where + "maps[]."), r.get<int>(e, "levels", where + "maps[]."), {}, {}};
+                   r.get<std::string>(e, "precision", where + "maps[]."),
+                   r.get<int>(e, "levels", where + "maps[]."),
+                   {},
+                   {}};
     entry.measured = optionalField(e, "measured");
     entry.threshold = optionalField(e, "threshold");
-    if (r.problem.empty() && (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
+    if (r.problem.empty() &&
+        (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
       r.problem = where + "maps[].file must be a file name inside the asset";
     if (r.problem.empty() && entry.precision != "half" && entry.precision != "float")
       r.problem = where + "maps[].precision must be \"half\" or \"float\"";
     l.maps.push_back(std::move(entry));
   }
   for (const json& s : r.get<json>(lj, "skipped", where)) {
-    SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."), r.get<std::string>(s, "reason", where + "skipped[]."), {}, {}};
+    SkippedMap k{r.get<std::string>(s, "map", where + "skipped[]."),
+                 r.get<std::string>(s, "reason", where + "skipped[]."),
+                 {},
+                 {}};
     k.measured = optionalField(s, "measured");
     k.threshold = optionalField(s, "threshold");
     l.skipped.push_back(std::move(k));
@@ -128,7 +136,8 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
                        r.get<size_t>(b, "rays", where + "bake."), r.get<double>(b, "seconds", where + "bake.")};
   }
-  if (r.problem.empty() && (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
+  if (r.problem.empty() &&
+      (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
     r.problem = where + "mesh must be a file name inside the asset";
   return l;
 }
@@ -140,11 +149,15 @@ std::string manifestToJson(const AssetManifest& m) {
   j["format"] = "aplod";
   j["version"] = m.version;
   j["generator"] = m.generator;
-  j["source"] = {{"path", m.source.path}, {"sha256", m.source.sha256}, {"triangles", m.source.triangles}, {"vertices", m.source.vertices}};
+  j["source"] = {{"path", m.source.path},
+                 {"sha256", m.source.sha256},
+                 {"triangles", m.source.triangles},
+                 {"vertices", m.source.vertices}};
   j["material"] = {{"base_color", {m.material.base_color.x, m.material.base_color.y, m.material.base_color.z}},
                    {"roughness", m.material.roughness},
                    {"metallic", m.material.metallic}};
-  j["bounding_sphere"] = {{"center", {m.sphere.center.x, m.sphere.center.y, m.sphere.center.z}}, {"radius", m.sphere.radius}};
+  j["bounding_sphere"] = {{"center", {m.sphere.center.x, m.sphere.center.y, m.sphere.center.z}},
+                          {"radius", m.sphere.radius}};
   j["pixel_error"] = m.pixel_error;
   j["simplifier"] = m.simplifier;
   j["hausdorff_samples"] = m.hausdorff_samples;
@@ -180,9 +193,15 @@ std::string manifestToJson(const AssetManifest& m) {
                              {"measured", optionalNumber(e.measured)},
                              {"threshold", optionalNumber(e.threshold)}});
     for (const SkippedMap& s : l.skipped)
-      lod["skipped"].push_back({{"map", s.map}, {"reason", s.reason}, {"measured", optionalNumber(s.measured)}, {"threshold", optionalNumber(s.threshold)}});
+      lod["skipped"].push_back({{"map", s.map},
+                                {"reason", s.reason},
+                                {"measured", optionalNumber(s.measured)},
+                                {"threshold", optionalNumber(s.threshold)}});
     lod["bytes_per_texel"] = l.bytesPerTexel();
-    lod["bake"] = l.bake ? json{{"samples", l.bake->samples}, {"misses", l.bake->misses}, {"rays", l.bake->rays}, {"seconds", l.bake->seconds}}
+    lod["bake"] = l.bake ? json{{"samples", l.bake->samples},
+                                {"misses", l.bake->misses},
+                                {"rays", l.bake->rays},
+                                {"seconds", l.bake->seconds}}
                          : json(nullptr);
     j["lods"].push_back(std::move(lod));
   }
@@ -192,12 +211,14 @@ std::string manifestToJson(const AssetManifest& m) {
 Result<AssetManifest> manifestFromJson(const std::string& text, const std::string& path) {
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return fileError(path, "not a JSON object");
-  if (!j.contains("format") || j["format"] != "aplod") return fileError(path, "not an aplod manifest (\"format\" is not \"aplod\")");
+  if (!j.contains("format") || j["format"] != "aplod")
+    return fileError(path, "not an aplod manifest (\"format\" is not \"aplod\")");
   Reader r{path, ""};
   AssetManifest m;
   m.version = r.get<int>(j, "version", "");
   if (r.problem.empty() && m.version != kAssetVersion)
-    return fileError(path, "manifest version " + std::to_string(m.version) + " (this aplod reads version " + std::to_string(kAssetVersion) + ")");
+    return fileError(path, "manifest version " + std::to_string(m.version) + " (this aplod reads version " +
+                               std::to_string(kAssetVersion) + ")");
   m.generator = r.get<std::string>(j, "generator", "");
   const json source = r.get<json>(j, "source", "");
   m.source.path = r.get<std::string>(source, "path", "source.");
@@ -220,9 +241,9 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   m.chain_stopped = r.get<std::string>(j, "chain_stopped", "");
   if (j.contains("bake") && j["bake"].is_object()) {
     const json& b = j["bake"];
-    m.bake = BakeParameters{r.get<int>(b, "samples", "bake."),          r.get<int>(b, "horizon_azimuths", "bake."),
-                            r.get<int>(b, "horizon_samples", "bake."),  r.get<int>(b, "horizon_steps", "bake."),
-                            r.get<double>(b, "cage", "bake."),          r.get<double>(b, "horizon_radius", "bake."),
+    m.bake = BakeParameters{r.get<int>(b, "samples", "bake."),           r.get<int>(b, "horizon_azimuths", "bake."),
+                            r.get<int>(b, "horizon_samples", "bake."),   r.get<int>(b, "horizon_steps", "bake."),
+                            r.get<double>(b, "cage", "bake."),           r.get<double>(b, "horizon_radius", "bake."),
                             r.get<std::string>(b, "selection", "bake."), r.get<double>(b, "threshold", "bake.")};
   }
   const json lods = r.get<json>(j, "lods", "");

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "atlas/atlas.h"
 #include "asset/lod_selection.h"
+#include "atlas/atlas.h"
 #include "mesh/mesh.h"
 #include "util/result.h"
 
@@ -18,11 +18,11 @@ namespace aplod {
 inline constexpr int kAssetVersion = 1;
 
 struct MapEntry {
-  std::string name;                   // normal_moments, color, color_normal, horizon
-  std::string file;                   // relative to the asset folder
-  std::vector<std::string> channels;  // in file order
-  std::string precision;              // "half" or "float"
-  int levels = 0;                     // MIP levels in the file, level 0 first, down to 1 x 1
+  std::string name;                           // normal_moments, color, color_normal, horizon
+  std::string file;                           // relative to the asset folder
+  std::vector<std::string> channels;          // in file order
+  std::string precision;                      // "half" or "float"
+  int levels = 0;                             // MIP levels in the file, level 0 first, down to 1 x 1
   std::optional<double> measured, threshold;  // what map selection measured, when it ran
 };
 

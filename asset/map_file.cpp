@@ -46,7 +46,7 @@ namespace {
 OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>& names, bool half) {
   OIIO::ImageSpec spec(level.width, level.height, level.channels, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
-  spec.alpha_channel = -1;  // coverage is not an alpha to unpremultiply by
+  spec.alpha_channel = -1;                  // coverage is not an alpha to unpremultiply by
   spec.tile_width = spec.tile_height = 64;  // the same on every level, as OpenEXR requires
   spec.attribute("compression", "zip");
   spec.attribute("openexr:levelmode", 1);  // MIPMAP_LEVELS, rounded down
@@ -60,8 +60,8 @@ OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>&
 
 }  // namespace
 
-Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels, const std::vector<std::string>& names,
-                          bool half) {
+Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels,
+                          const std::vector<std::string>& names, bool half) {
   CHECK(!levels.empty());
   CHECK_EQ(static_cast<int>(names.size()), levels.front().channels);
   // The bake's sums are finite (their inputs are: the readers refuse anything else), so a
@@ -71,14 +71,16 @@ Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& 
   return writeThroughTemporary(path, [&](const std::string& temp) -> Result<void> {
     auto out = OIIO::ImageOutput::create(temp);
     if (!out) return fileError(path, "cannot create an OpenEXR writer: " + OIIO::geterror());
-    if (!out->supports("mipmap") || !out->supports("tiles")) return fileError(path, "the OpenEXR writer cannot write tiled MIP maps");
+    if (!out->supports("mipmap") || !out->supports("tiles"))
+      return fileError(path, "the OpenEXR writer cannot write tiled MIP maps");
     auto fail = [&](const std::string& what) {
       out->close();
       return fileError(path, what);
     };
     for (size_t i = 0; i < levels.size(); ++i) {
       const OIIO::ImageSpec spec = levelSpec(levels[i], names, half);
-      const bool opened = i == 0 ? out->open(temp, spec, OIIO::ImageOutput::Create) : out->open(temp, spec, OIIO::ImageOutput::AppendMIPLevel);
+      const bool opened = i == 0 ? out->open(temp, spec, OIIO::ImageOutput::Create)
+                                 : out->open(temp, spec, OIIO::ImageOutput::AppendMIPLevel);
       if (!opened) return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
       if (!out->write_image(OIIO::TypeDesc::FLOAT, levels[i].texels.data()))
         return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
@@ -100,14 +102,16 @@ Result<MapFile> readMapFile(const std::string& path, const std::vector<std::stri
     where.push_back(static_cast<int>(it - stored.begin()));
   }
   if (stored.size() != channels.size())
-    return fileError(path, "has " + std::to_string(stored.size()) + " channels, " + std::to_string(channels.size()) + " expected");
+    return fileError(
+        path, "has " + std::to_string(stored.size()) + " channels, " + std::to_string(channels.size()) + " expected");
   MapFile file;
   file.channels = channels;
   file.half = in->spec().format == OIIO::TypeDesc::HALF;
   std::vector<float> raw;
   for (int level = 0; in->seek_subimage(0, level); ++level) {
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.nchannels != static_cast<int>(stored.size())) return fileError(path, "MIP levels with different channel counts");
+    if (spec.nchannels != static_cast<int>(stored.size()))
+      return fileError(path, "MIP levels with different channel counts");
     MapLevel m{spec.width, spec.height, spec.nchannels, {}};
     const size_t texels = static_cast<size_t>(m.width) * m.height;
     raw.resize(texels * m.channels);
@@ -117,7 +121,8 @@ Result<MapFile> readMapFile(const std::string& path, const std::vector<std::stri
     for (size_t t = 0; t < texels; ++t)
       for (int c = 0; c < m.channels; ++c) {
         const float v = raw[t * m.channels + where[c]];
-        if (!std::isfinite(v)) return fileError(path, "MIP level " + std::to_string(level) + " holds a value that is not finite");
+        if (!std::isfinite(v))
+          return fileError(path, "MIP level " + std::to_string(level) + " holds a value that is not finite");
         m.texels[t * m.channels + c] = v;
       }
     file.levels.push_back(std::move(m));

@@ -26,10 +26,10 @@ MapLevel reduceLevel(const MapLevel& level);
 // The whole pyramid down to 1 x 1, level 0 first.
 std::vector<MapLevel> mipChain(MapLevel level0);
 
-// Writes every level (level 0 first) as `path`: tiled 64 x 64 (levels smaller than a tile in one tile), zip-compressed, `half` or
-// float channels named `names`. Through a temporary file and a rename, like every output.
-Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels, const std::vector<std::string>& names,
-                          bool half);
+// Writes every level (level 0 first) as `path`: tiled 64 x 64 (levels smaller than a tile in one tile), zip-compressed,
+// `half` or float channels named `names`. Through a temporary file and a rename, like every output.
+Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels,
+                          const std::vector<std::string>& names, bool half);
 
 struct MapFile {
   std::vector<std::string> channels;

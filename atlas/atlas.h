@@ -18,22 +18,22 @@
 namespace aplod {
 
 struct AtlasOptions {
-  double texel_size = 0;    // world units per level-0 texel (the finest the LOD needs)
-  int max_size = 4096;      // the largest atlas side (a power of two)
-  int gutter = 4;           // empty texels around every chart, at level 0
-  double cone_deg = 75;     // the largest angle between a chart's face normals and its seed's
+  double texel_size = 0;  // world units per level-0 texel (the finest the LOD needs)
+  int max_size = 4096;    // the largest atlas side (a power of two)
+  int gutter = 4;         // empty texels around every chart, at level 0
+  double cone_deg = 75;   // the largest angle between a chart's face normals and its seed's
 };
 
 struct AtlasStats {
   int width = 0, height = 0;
-  double texel_size = 0;           // as used: up to 2x finer than asked where the power-of-two
-                                   // size leaves room, coarser when the atlas was capped
-  bool capped = false;             // max_size forced a coarser texel than asked
+  double texel_size = 0;  // as used: up to 2x finer than asked where the power-of-two
+                          // size leaves room, coarser when the atlas was capped
+  bool capped = false;    // max_size forced a coarser texel than asked
   size_t charts = 0;
-  size_t charts_split = 0;         // charts cut in two because they were not disks
-  size_t lscm_fallbacks = 0;       // charts LSCM could not map validly, planar-projected instead
-  double packing_efficiency = 0;   // chart area / atlas area
-  double worst_stretch = 1;        // largest per-chart L2 stretch (Sander 2001; 1 is isometric)
+  size_t charts_split = 0;        // charts cut in two because they were not disks
+  size_t lscm_fallbacks = 0;      // charts LSCM could not map validly, planar-projected instead
+  double packing_efficiency = 0;  // chart area / atlas area
+  double worst_stretch = 1;       // largest per-chart L2 stretch (Sander 2001; 1 is isometric)
 };
 
 // The texel size an LOD needs at the nearest distance it serves: there one pixel spans

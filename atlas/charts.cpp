@@ -19,7 +19,10 @@ using std::numbers::pi;
 // Grows one chart after another over the faces, each face in the first chart that takes it.
 struct ChartGrower {
   explicit ChartGrower(const FaceGraph& graph)
-      : neighbours(graph.neighbours), normal(graph.normal), area(graph.area), chart_id(graph.area.size(), -1),
+      : neighbours(graph.neighbours),
+        normal(graph.normal),
+        area(graph.area),
+        chart_id(graph.area.size(), -1),
         island_tag(graph.area.size(), -1) {}
 
   std::vector<std::vector<uint32_t>> grow(double cone_deg) {
@@ -157,10 +160,12 @@ FaceGraph faceGraph(const Mesh& mesh) {
   return graph;
 }
 
-std::vector<std::vector<uint32_t>> growCharts(const FaceGraph& graph, double cone_deg) { return ChartGrower(graph).grow(cone_deg); }
+std::vector<std::vector<uint32_t>> growCharts(const FaceGraph& graph, double cone_deg) {
+  return ChartGrower(graph).grow(cone_deg);
+}
 
-std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitInTwo(const std::vector<uint32_t>& faces,
-                                                                    const std::vector<std::vector<uint32_t>>& neighbours) {
+std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitInTwo(
+    const std::vector<uint32_t>& faces, const std::vector<std::vector<uint32_t>>& neighbours) {
   std::unordered_map<uint32_t, int> in;
   for (uint32_t f : faces) in[f] = -1;
   auto bfs = [&](std::vector<uint32_t> seeds, std::unordered_map<uint32_t, int>& label) {

@@ -32,7 +32,7 @@ std::vector<std::vector<uint32_t>> growCharts(const FaceGraph& graph, double con
 
 // Two halves of a chart: the faces nearer (in face-adjacency hops) to one of two faces far
 // apart than to the other. One half is empty where the faces are not connected.
-std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitInTwo(const std::vector<uint32_t>& faces,
-                                                                    const std::vector<std::vector<uint32_t>>& neighbours);
+std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitInTwo(
+    const std::vector<uint32_t>& faces, const std::vector<std::vector<uint32_t>>& neighbours);
 
 }  // namespace aplod

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <glm/geometric.hpp>
 #include <stb_rect_pack.h>
+#include <glm/geometric.hpp>
 
 namespace aplod {
 
@@ -16,7 +16,9 @@ std::vector<glm::dvec2> convexHull(std::vector<glm::dvec2> p) {
   if (p.size() < 3) return p;
   std::vector<glm::dvec2> hull(2 * p.size());
   size_t k = 0;
-  auto cross = [](glm::dvec2 o, glm::dvec2 a, glm::dvec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); };
+  auto cross = [](glm::dvec2 o, glm::dvec2 a, glm::dvec2 b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
   for (size_t i = 0; i < p.size(); ++i) {
     while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
     hull[k++] = p[i];
@@ -84,7 +86,8 @@ class Packer {
   // The texels of every box at `t`, gutters included.
   double rectArea(double t) const {
     double a = 0;
-    for (const glm::dvec2& size : sizes_) a += (std::ceil(size.x / t) + 1 + 2 * gutter_) * (std::ceil(size.y / t) + 1 + 2 * gutter_);
+    for (const glm::dvec2& size : sizes_)
+      a += (std::ceil(size.x / t) + 1 + 2 * gutter_) * (std::ceil(size.y / t) + 1 + 2 * gutter_);
     return a;
   }
 
@@ -134,8 +137,8 @@ void choosePacking(Packer& packer, const AtlasOptions& o, double& texel, AtlasSt
 
 }  // namespace
 
-void packCharts(std::vector<Chart>& charts, const std::vector<double>& area, const AtlasOptions& o, Mesh& mesh, AtlasStats& stats,
-                std::vector<uint32_t>* chart_of_face) {
+void packCharts(std::vector<Chart>& charts, const std::vector<double>& area, const AtlasOptions& o, Mesh& mesh,
+                AtlasStats& stats, std::vector<uint32_t>* chart_of_face) {
   const size_t nf = mesh.triangles.size();
   // Pack at the asked texel size in the smallest power-of-two square; if even max_size is
   // too small, coarsen the texel until it fits.

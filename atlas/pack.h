@@ -16,7 +16,7 @@ namespace aplod {
 // Packs `charts` (their UV in world units, scaled to the 3D area; turned in place) and
 // writes the corner UVs of their faces into mesh.corner_uvs (in [0, 1], v up); fills the
 // size, texel, capping and packing figures of `stats`, and `chart_of_face` when given.
-void packCharts(std::vector<Chart>& charts, const std::vector<double>& face_area, const AtlasOptions& options, Mesh& mesh,
-                AtlasStats& stats, std::vector<uint32_t>* chart_of_face);
+void packCharts(std::vector<Chart>& charts, const std::vector<double>& face_area, const AtlasOptions& options,
+                Mesh& mesh, AtlasStats& stats, std::vector<uint32_t>* chart_of_face);
 
 }  // namespace aplod

@@ -40,7 +40,9 @@ bool isDisk(const Chart& c) {
   return roots == 1;
 }
 
-double signedArea(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)); }
+double signedArea(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
+  return 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+}
 
 // Every triangle of positive 3D area keeps a positive UV area (no flip, no collapse).
 bool validMapping(const Chart& c, const Mesh& mesh) {
@@ -88,7 +90,9 @@ bool boundaryCrossesItself(const Chart& c) {
     for (int y = std::min(a.y, b.y); y <= std::max(a.y, b.y); ++y)
       for (int x = std::min(a.x, b.x); x <= std::max(a.x, b.x); ++x) grid[size_t(y) * n + x].push_back(i);
   }
-  auto orient = [](glm::dvec2 a, glm::dvec2 b, glm::dvec2 p) { return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x); };
+  auto orient = [](glm::dvec2 a, glm::dvec2 b, glm::dvec2 p) {
+    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+  };
   for (const std::vector<uint32_t>& bucket : grid)
     for (size_t i = 0; i < bucket.size(); ++i)
       for (size_t j = i + 1; j < bucket.size(); ++j) {
@@ -194,7 +198,8 @@ double chartStretch(const Chart& c, const Mesh& mesh) {
   double sum = 0, area = 0;
   for (size_t i = 0; i < c.local.size(); ++i) {
     const glm::uvec3 t = c.local[i];
-    const glm::dvec3 q1(mesh.positions[c.vertices[t.x]]), q2(mesh.positions[c.vertices[t.y]]), q3(mesh.positions[c.vertices[t.z]]);
+    const glm::dvec3 q1(mesh.positions[c.vertices[t.x]]), q2(mesh.positions[c.vertices[t.y]]),
+        q3(mesh.positions[c.vertices[t.z]]);
     const glm::dvec2 s1 = c.uv[t.x], s2 = c.uv[t.y], s3 = c.uv[t.z];
     const double a = signedArea(s1, s2, s3), a3 = 0.5 * glm::length(glm::cross(q2 - q1, q3 - q1));
     if (!(a > 1e-300) || !(a3 > 0)) continue;

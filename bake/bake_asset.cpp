@@ -20,9 +20,12 @@ std::string figure(double x) {
 
 std::string selectionText(const BakeOptions& o) {
   switch (o.selection) {
-    case BakeOptions::Selection::Auto: return "auto";
-    case BakeOptions::Selection::All: return "all";
-    case BakeOptions::Selection::List: break;
+    case BakeOptions::Selection::Auto:
+      return "auto";
+    case BakeOptions::Selection::All:
+      return "all";
+    case BakeOptions::Selection::List:
+      break;
   }
   std::string list;
   for (MapKind kind : kMapKinds)
@@ -46,9 +49,13 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
   std::string kept, skipped;
   for (const MapDecision& d : baked.decisions) {
     const std::string name(mapName(d.kind));
-    const std::string why = measured ? " (" + figure(d.measured) + (d.keep ? " >= " : " < ") + figure(d.threshold) + ")" : "";
+    const std::string why =
+        measured ? " (" + figure(d.measured) + (d.keep ? " >= " : " < ") + figure(d.threshold) + ")" : "";
     if (!d.keep) {
-      SkippedMap s{name, measured ? "below the threshold: " + d.what : "not asked for (--maps " + selectionText(o) + ")", {}, {}};
+      SkippedMap s{name,
+                   measured ? "below the threshold: " + d.what : "not asked for (--maps " + selectionText(o) + ")",
+                   {},
+                   {}};
       if (measured) s.measured = d.measured, s.threshold = d.threshold;
       l.skipped.push_back(std::move(s));
       skipped += (skipped.empty() ? "" : ", ") + name + why;
@@ -59,33 +66,42 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
     MapLevel level0{atlas.width, atlas.height, channelCount(d.kind, azimuths), std::move(baked.level0[k])};
     baked.level0[k] = {};
     const std::vector<MapLevel> levels = mipChain(std::move(level0));
-    MapEntry e{name, mapFileName(i, d.kind), channelNames(d.kind, azimuths), storedAsHalf(d.kind) ? "half" : "float",
-               static_cast<int>(levels.size()), {}, {}};
+    MapEntry e{name,
+               mapFileName(i, d.kind),
+               channelNames(d.kind, azimuths),
+               storedAsHalf(d.kind) ? "half" : "float",
+               static_cast<int>(levels.size()),
+               {},
+               {}};
     if (measured) e.measured = d.measured, e.threshold = d.threshold;
-    if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, storedAsHalf(d.kind)); !ok) return ok.error();
+    if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, storedAsHalf(d.kind)); !ok)
+      return ok.error();
     l.maps.push_back(std::move(e));
     kept += (kept.empty() ? "" : ", ") + name + why;
   }
   l.bake = BakeStats{baked.samples, baked.misses, baked.rays, baked.seconds};
-  std::string line = "lod " + std::to_string(i) + ": " + std::to_string(atlas.width) + "x" + std::to_string(atlas.height) + ", ";
+  std::string line =
+      "lod " + std::to_string(i) + ": " + std::to_string(atlas.width) + "x" + std::to_string(atlas.height) + ", ";
   if (baked.samples > 0) {
     line += std::to_string(baked.samples) + " samples";
     if (baked.misses > 0) line += " (" + std::to_string(baked.misses) + " missed the full mesh: coverage holes)";
     line += ", ";
   }
-  line += std::to_string(baked.rays) + " rays, " + figure(baked.seconds) + " s; kept " + (kept.empty() ? "no map" : kept) +
-          "; skipped " + (skipped.empty() ? "none" : skipped);
+  line += std::to_string(baked.rays) + " rays, " + figure(baked.seconds) + " s; kept " +
+          (kept.empty() ? "no map" : kept) + "; skipped " + (skipped.empty() ? "none" : skipped);
   return line;
 }
 
 }  // namespace
 
 BakeParameters bakeParameters(const BakeOptions& o) {
-  return {o.samples, o.horizon_azimuths, o.horizon_samples, o.horizon_steps, o.cage, o.horizon_radius, selectionText(o),
-          kSelectionThreshold};
+  return {o.samples, o.horizon_azimuths, o.horizon_samples, o.horizon_steps,
+          o.cage,    o.horizon_radius,   selectionText(o),  kSelectionThreshold};
 }
 
-std::string mapFileName(int lod, MapKind kind) { return "lod_" + std::to_string(lod) + "_" + std::string(mapName(kind)) + ".exr"; }
+std::string mapFileName(int lod, MapKind kind) {
+  return "lod_" + std::to_string(lod) + "_" + std::string(mapName(kind)) + ".exr";
+}
 
 Result<void> bakeAssetMaps(const std::shared_ptr<EmbreeDevice>& device, const std::vector<Mesh>& meshes,
                            const BakeOptions& options, const std::string& folder, AssetManifest& manifest,

@@ -9,9 +9,9 @@
 #include <numbers>
 #include <optional>
 
-#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <glm/geometric.hpp>
 
 #include "bake/horizon_search.h"
 #include "bake/map_memory.h"
@@ -114,7 +114,8 @@ class Baker {
       for (int x = x0; x < x1; ++x) {
         if (!pass.mask.covers(x)) continue;
         const SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
-        if (std::none_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; })) continue;
+        if (std::none_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; }))
+          continue;
         sink(x, y, bakeTexel(texel_claims, pass, angles, counters));
       }
     }
@@ -122,7 +123,8 @@ class Baker {
   }
 
   // One texel from its samples' claims, the horizon samples first.
-  TexelResult bakeTexel(const SampleClaim* claims, const Pass& pass, std::vector<double>& angles, Counters& counters) const {
+  TexelResult bakeTexel(const SampleClaim* claims, const Pass& pass, std::vector<double>& angles,
+                        Counters& counters) const {
     TexelResult result(horizons_.azimuths());
     MomentAccumulator acc(horizons_.azimuths());
     int traced = 0;
@@ -170,9 +172,10 @@ class Baker {
     const double w1 = claim.bary.x, w2 = claim.bary.y, w0 = 1 - w1 - w2;
     c.x = w0 * glm::dvec3(coarse_.positions[tri.x]) + w1 * glm::dvec3(coarse_.positions[tri.y]) +
           w2 * glm::dvec3(coarse_.positions[tri.z]);
-    glm::dvec3 g = coarse_.hasNormals() ? w0 * glm::dvec3(coarse_.normals[tri.x]) + w1 * glm::dvec3(coarse_.normals[tri.y]) +
-                                              w2 * glm::dvec3(coarse_.normals[tri.z])
-                                        : glm::dvec3(0.0);
+    glm::dvec3 g = coarse_.hasNormals()
+                       ? w0 * glm::dvec3(coarse_.normals[tri.x]) + w1 * glm::dvec3(coarse_.normals[tri.y]) +
+                             w2 * glm::dvec3(coarse_.normals[tri.z])
+                       : glm::dvec3(0.0);
     if (!(glm::length(g) > 1e-12)) g = faceNormalTimes2Area(coarse_, claim.face);
     const double g_len = glm::length(g);
     c.g = g_len > 0 ? g / g_len : glm::dvec3(0, 0, 1);
@@ -202,7 +205,8 @@ class Baker {
     if (glm::dot(side, c.g) < 0) side = -side;
     const glm::vec3 h_origin(p + offFacet(p, radius_) * side);
     const Frame frame = frameAbout(c.g, raster_.triangle(c.face).tangent);
-    for (int i = 0; i < n; ++i) angles[i] = horizons_.angle(fine_.scene(), static_cast<float>(radius_), h_origin, side, frame, i, rays);
+    for (int i = 0; i < n; ++i)
+      angles[i] = horizons_.angle(fine_.scene(), static_cast<float>(radius_), h_origin, side, frame, i, rays);
     if (!record) return;
     glm::dvec3 coarse_side = glm::normalize(faceNormalTimes2Area(coarse_, c.face));
     if (glm::dot(coarse_side, c.g) < 0) coarse_side = -coarse_side;
@@ -211,8 +215,8 @@ class Baker {
     for (int i = 0; i < n; ++i) {
       record->push_back(angles[i]);
       record->push_back(glm::dot(side, horizons_.direction(frame, i)));
-      record->push_back(coarse_scene_ ? horizons_.angle(*coarse_scene_, std::numeric_limits<float>::infinity(), c_origin,
-                                                        coarse_side, frame, i, rays)
+      record->push_back(coarse_scene_ ? horizons_.angle(*coarse_scene_, std::numeric_limits<float>::infinity(),
+                                                        c_origin, coarse_side, frame, i, rays)
                                       : -std::numbers::pi / 2);
     }
   }
@@ -229,8 +233,8 @@ class Baker {
 
 // Which maps: measured on a sparse subset for Auto, else as asked; color_normal brings
 // color (it shades with E[k_c]).
-std::array<MapDecision, 4> decideMaps(const Baker& baker, const Mesh& coarse, int width, int height, const BakeOptions& options,
-                                      BakedLod& baked) {
+std::array<MapDecision, 4> decideMaps(const Baker& baker, const Mesh& coarse, int width, int height,
+                                      const BakeOptions& options, BakedLod& baked) {
   std::array<MapDecision, 4> decisions;
   if (options.selection == BakeOptions::Selection::Auto) {
     SelectionBlocks blocks(width, height, std::max(1, options.horizon_azimuths));
@@ -263,7 +267,8 @@ std::array<MapDecision, 4> decideMaps(const Baker& baker, const Mesh& coarse, in
 
 }  // namespace
 
-BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int height, double error, const BakeOptions& options) {
+BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int height, double error,
+                 const BakeOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   BakedLod baked;
   baked.width = width;
@@ -299,11 +304,14 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
     for (size_t i = 0; i < kMapKinds.size(); ++i)
       if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal);
-    const Counters c = baker.run({{}, color, baked.kept.has(MapKind::Horizon), false}, options.progress, [&](int x, int y, const TexelResult& r) {
-      const size_t texel = static_cast<size_t>(y) * width + x;
-      for (size_t i = 0; i < kMapKinds.size(); ++i)
-        if (channels[i] > 0) r.moments.writeChannels(kMapKinds[i], baked.level0[i].data() + texel * channels[i]);
-    });
+    const Counters c =
+        baker.run({{}, color, baked.kept.has(MapKind::Horizon), false}, options.progress,
+                  [&](int x, int y, const TexelResult& r) {
+                    const size_t texel = static_cast<size_t>(y) * width + x;
+                    for (size_t i = 0; i < kMapKinds.size(); ++i)
+                      if (channels[i] > 0)
+                        r.moments.writeChannels(kMapKinds[i], baked.level0[i].data() + texel * channels[i]);
+                  });
     baked.samples = c.samples;
     baked.covered = c.covered;
     baked.misses = c.misses;

@@ -15,20 +15,20 @@
 
 #include "bake/fine_surface.h"
 #include "bake/map_selection.h"
-#include "util/progress.h"
 #include "prefilter/texel_moments.h"
+#include "util/progress.h"
 
 namespace aplod {
 
 struct BakeOptions {
-  int samples = 4;           // s: s x s stratified samples per texel
-  int horizon_azimuths = 8;  // N
-  int horizon_samples = 1;   // samples per texel whose horizons are traced (of the s^2)
-  int horizon_steps = 6;     // bisections of the elevation range: +-90 deg / 2^steps (1.4 deg for 6)
-  double cage = 2.0;         // D = cage x the LOD's error: how far from the coarse surface a hit may be
+  int samples = 4;              // s: s x s stratified samples per texel
+  int horizon_azimuths = 8;     // N
+  int horizon_samples = 1;      // samples per texel whose horizons are traced (of the s^2)
+  int horizon_steps = 6;        // bisections of the elevation range: +-90 deg / 2^steps (1.4 deg for 6)
+  double cage = 2.0;            // D = cage x the LOD's error: how far from the coarse surface a hit may be
   double horizon_radius = 4.0;  // R = horizon_radius x the LOD's error: the horizon search radius
   enum class Selection { Auto, All, List } selection = Selection::Auto;
-  MapSet list;               // the maps for Selection::List
+  MapSet list;  // the maps for Selection::List
   // The build's --max-memory in bytes (0: no limit), for messages; the build
   // (pipeline/build.h) gives each LOD's maps what the memory it holds leaves of it:
   uint64_t max_memory = 0;
@@ -41,14 +41,15 @@ struct BakeOptions {
 
 struct BakedLod {
   int width = 0, height = 0;
-  std::array<std::vector<float>, 4> level0;  // per MapKind: width * height * channels, row 0 at the top; empty if not baked
+  std::array<std::vector<float>, 4>
+      level0;  // per MapKind: width * height * channels, row 0 at the top; empty if not baked
   MapSet kept = MapSet::none();
   std::vector<MapDecision> decisions;
   // Samples on the charts, those that found the fine surface, and those that did not (the
   // misses: coverage holes), of the full pass (of map selection's sparse pass when no map
   // was kept).
   size_t samples = 0, covered = 0, misses = 0;
-  size_t rays = 0;                               // closest-hit and occlusion rays cast
+  size_t rays = 0;  // closest-hit and occlusion rays cast
   double seconds = 0;
   // Non-zero when the kept maps would have needed more than BakeOptions::map_memory: their
   // estimate (nothing was allocated for them; `decisions` says which they were).
@@ -58,6 +59,7 @@ struct BakedLod {
 // Bakes one coarse LOD (with atlas UVs) of `fine`. `error` is the LOD's geometric error
 // (it sets the cage and the horizon radius; errors below 1e-5 of the bounding-box diagonal
 // count as that much).
-BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int height, double error, const BakeOptions& options);
+BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int height, double error,
+                 const BakeOptions& options);
 
 }  // namespace aplod

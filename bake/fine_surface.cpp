@@ -19,8 +19,8 @@ glm::dvec3 FineSurface::faceNormal(uint32_t face) const {
 glm::dvec3 FineSurface::shadingNormal(uint32_t face, glm::vec2 uv) const {
   if (!mesh_->hasNormals()) return faceNormal(face);
   const glm::uvec3 t = mesh_->triangles[face];
-  const glm::dvec3 n = double(1 - uv.x - uv.y) * glm::dvec3(mesh_->normals[t.x]) + double(uv.x) * glm::dvec3(mesh_->normals[t.y]) +
-                       double(uv.y) * glm::dvec3(mesh_->normals[t.z]);
+  const glm::dvec3 n = double(1 - uv.x - uv.y) * glm::dvec3(mesh_->normals[t.x]) +
+                       double(uv.x) * glm::dvec3(mesh_->normals[t.y]) + double(uv.y) * glm::dvec3(mesh_->normals[t.z]);
   const double len = glm::length(n);
   return len > 1e-12 ? n / len : faceNormal(face);
 }
@@ -32,7 +32,8 @@ glm::dvec3 FineSurface::albedo(uint32_t face, glm::vec2 uv) const {
     return glm::dvec3(w * mesh_->colors[t.x] + uv.x * mesh_->colors[t.y] + uv.y * mesh_->colors[t.z]);
   }
   if (mesh_->texture && mesh_->hasUvs()) {
-    const glm::vec2 texcoord = w * mesh_->corner_uvs[3 * face] + uv.x * mesh_->corner_uvs[3 * face + 1] + uv.y * mesh_->corner_uvs[3 * face + 2];
+    const glm::vec2 texcoord = w * mesh_->corner_uvs[3 * face] + uv.x * mesh_->corner_uvs[3 * face + 1] +
+                               uv.y * mesh_->corner_uvs[3 * face + 2];
     return glm::dvec3(mesh_->texture->sample(texcoord));
   }
   return glm::dvec3(mesh_->material.base_color);
@@ -40,8 +41,8 @@ glm::dvec3 FineSurface::albedo(uint32_t face, glm::vec2 uv) const {
 
 glm::dvec3 FineSurface::point(uint32_t face, glm::vec2 uv) const {
   const glm::uvec3 t = mesh_->triangles[face];
-  return double(1 - uv.x - uv.y) * glm::dvec3(mesh_->positions[t.x]) + double(uv.x) * glm::dvec3(mesh_->positions[t.y]) +
-         double(uv.y) * glm::dvec3(mesh_->positions[t.z]);
+  return double(1 - uv.x - uv.y) * glm::dvec3(mesh_->positions[t.x]) +
+         double(uv.x) * glm::dvec3(mesh_->positions[t.y]) + double(uv.y) * glm::dvec3(mesh_->positions[t.z]);
 }
 
 }  // namespace aplod

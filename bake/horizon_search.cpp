@@ -16,11 +16,12 @@ HorizonSearch::HorizonSearch(int azimuths, int steps) : steps_(steps) {
   }
 }
 
-double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame, int i,
-                            size_t& rays) const {
+double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame,
+                            int i, size_t& rays) const {
   const glm::dvec3 d = direction(frame, i);
   const double facing = glm::dot(facet, frame.n);
-  double lo = facing > 1e-9 ? std::atan(-glm::dot(facet, d) / facing) : -std::numbers::pi / 2, hi = std::numbers::pi / 2;
+  double lo = facing > 1e-9 ? std::atan(-glm::dot(facet, d) / facing) : -std::numbers::pi / 2,
+         hi = std::numbers::pi / 2;
   for (int step = 0; step < steps_; ++step) {
     const double mid = 0.5 * (lo + hi);
     const glm::dvec3 w = std::cos(mid) * d + std::sin(mid) * frame.n;

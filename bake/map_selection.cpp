@@ -24,7 +24,8 @@ double largestTangentialVariance(const Footprint& f) {
   const glm::dvec3 m = f.mean_normal / r;
   const glm::dmat3 cov = f.second_moment - glm::outerProduct(f.mean_normal, f.mean_normal);
   const Frame frame = frameAbout(m, glm::dvec3(1, 0, 0));
-  const double a = glm::dot(frame.t, cov * frame.t), b = glm::dot(frame.t, cov * frame.b), d = glm::dot(frame.b, cov * frame.b);
+  const double a = glm::dot(frame.t, cov * frame.t), b = glm::dot(frame.t, cov * frame.b),
+               d = glm::dot(frame.b, cov * frame.b);
   const double mean = 0.5 * (a + d), spread = std::sqrt(std::max(0.0, 0.25 * (a - d) * (a - d) + b * b));
   return std::max(0.0, mean + spread);
 }
@@ -39,12 +40,14 @@ TexelFigures texelFigures(const Footprint& f, glm::dvec3 g, glm::dvec3 coarse_co
   TexelFigures out;
   const double lambda = largestTangentialVariance(f);
   out.normal = std::max(std::sqrt(1 + 2 * lambda / (alpha * alpha)) - 1, 1 - glm::dot(f.mean_normal, g));
-  const double brightest = std::max({f.color.r, f.color.g, f.color.b, coarse_color.r, coarse_color.g, coarse_color.b, 0.05});
+  const double brightest =
+      std::max({f.color.r, f.color.g, f.color.b, coarse_color.r, coarse_color.g, coarse_color.b, 0.05});
   for (int c = 0; c < 3; ++c) out.color = std::max(out.color, std::abs(f.color[c] - coarse_color[c]) / brightest);
   const double r = std::max(glm::length(f.mean_normal), 0.1);
   for (int c = 0; c < 3; ++c)
     if (f.color[c] >= 1e-3)
-      out.color_normal = std::max(out.color_normal, glm::length(f.color_normal[c] - f.color[c] * f.mean_normal) / (f.color[c] * r));
+      out.color_normal =
+          std::max(out.color_normal, glm::length(f.color_normal[c] - f.color[c] * f.mean_normal) / (f.color[c] * r));
   return out;
 }
 
@@ -71,7 +74,8 @@ TexelFigures surfaceFigures(const Blocks& blocks, int azimuths, const Material& 
           sum.moments *= 1.0 / (span * span);
           if (sum.covered == 0 || sum.moments.coverage < kMinCoverage) continue;
           const Footprint f = normalizeMoments(sum.moments, MapSet{});
-          const TexelFigures figures = texelFigures(f, glm::normalize(sum.g_sum), sum.coarse_color_sum / double(sum.covered), alpha);
+          const TexelFigures figures =
+              texelFigures(f, glm::normalize(sum.g_sum), sum.coarse_color_sum / double(sum.covered), alpha);
           out.normal = std::max(out.normal, figures.normal);
           out.color = std::max(out.color, figures.color);
           cn.emplace_back(figures.color_normal, f.coverage);
@@ -117,7 +121,8 @@ double castShadowFigure(const Blocks& blocks, int azimuths, double margin) {
         const double* h = &t.horizons[s * stride];
         for (int i = 0; i < azimuths; ++i)
           for (int e = 0; e < kElevations; ++e)
-            if (h[1 + 3 * i] > light[e] + margin && cos_light[e] * h[2 + 3 * i] + sin_light[e] * h[0] > std::sin(margin) &&
+            if (h[1 + 3 * i] > light[e] + margin &&
+                cos_light[e] * h[2 + 3 * i] + sin_light[e] * h[0] > std::sin(margin) &&
                 h[3 + 3 * i] < light[e] - margin)
               shadowed[static_cast<size_t>(i) * kElevations + e] += t.moments.coverage / traced;
       }
@@ -132,7 +137,8 @@ double castShadowFigure(const Blocks& blocks, int azimuths, double margin) {
 
 SelectionBlocks::SelectionBlocks(int width, int height, int azimuths) : azimuths_(azimuths) {
   stride_ = std::min(width, height) >= 4 * kSelectionBlock * kSelectionStride ? kSelectionStride : 1;
-  const int blocks_x = (width + kSelectionBlock - 1) / kSelectionBlock, blocks_y = (height + kSelectionBlock - 1) / kSelectionBlock;
+  const int blocks_x = (width + kSelectionBlock - 1) / kSelectionBlock,
+            blocks_y = (height + kSelectionBlock - 1) / kSelectionBlock;
   sparse_x_ = (blocks_x + stride_ - 1) / stride_;
   const int sparse_y = (blocks_y + stride_ - 1) / stride_;
   blocks_.assign(static_cast<size_t>(sparse_x_) * sparse_y,
@@ -149,9 +155,12 @@ SelectionTexel& SelectionBlocks::at(int x, int y) {
 std::array<MapDecision, 4> SelectionBlocks::measure(double margin, const Material& material) const {
   const TexelFigures surface = surfaceFigures(blocks_, azimuths_, material);
   std::array<MapDecision, 4> d;
-  d[0] = {MapKind::NormalMoments, false, surface.normal, kSelectionThreshold, "largest change of the specular lobe width or of the diffuse cosine"};
-  d[1] = {MapKind::Color, false, surface.color, kSelectionThreshold, "largest relative difference of a texel's albedo from the coarse colour"};
-  d[2] = {MapKind::ColorNormal, false, surface.color_normal, kSelectionThreshold, "99th percentile of |E[k n] - E[k] E[n]| / (E[k] |E[n]|)"};
+  d[0] = {MapKind::NormalMoments, false, surface.normal, kSelectionThreshold,
+          "largest change of the specular lobe width or of the diffuse cosine"};
+  d[1] = {MapKind::Color, false, surface.color, kSelectionThreshold,
+          "largest relative difference of a texel's albedo from the coarse colour"};
+  d[2] = {MapKind::ColorNormal, false, surface.color_normal, kSelectionThreshold,
+          "99th percentile of |E[k n] - E[k] E[n]| / (E[k] |E[n]|)"};
   d[3] = {MapKind::Horizon, false, castShadowFigure(blocks_, azimuths_, margin), kSelectionThreshold,
           "largest fraction of the area in cast shadow, light elevations 5 to 90 degrees"};
   return d;

@@ -64,7 +64,7 @@ inline size_t horizonRecordSize(int azimuths) { return 1 + 3 * static_cast<size_
 
 // What map selection keeps of a baked texel: sums, so that texels add up into MIP texels.
 struct SelectionTexel {
-  TexelMoments moments;  // premultiplied: texels average into the MIP level above
+  TexelMoments moments;                          // premultiplied: texels average into the MIP level above
   glm::dvec3 g_sum{0.0}, coarse_color_sum{0.0};  // over the covered samples
   int covered = 0;
   std::vector<double> horizons;  // horizonRecordSize() per traced sample

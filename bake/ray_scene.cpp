@@ -11,13 +11,20 @@ namespace {
 
 const char* errorName(RTCError code) {
   switch (code) {
-    case RTC_ERROR_NONE: return "no error";
-    case RTC_ERROR_UNKNOWN: return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-    case RTC_ERROR_CANCELLED: return "cancelled";
+    case RTC_ERROR_NONE:
+      return "no error";
+    case RTC_ERROR_UNKNOWN:
+      return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT:
+      return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION:
+      return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY:
+      return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU:
+      return "unsupported CPU";
+    case RTC_ERROR_CANCELLED:
+      return "cancelled";
   }
   return "error";
 }
@@ -28,7 +35,8 @@ Result<std::shared_ptr<EmbreeDevice>> EmbreeDevice::create(int threads) {
   std::shared_ptr<EmbreeDevice> device(new EmbreeDevice());
   const std::string config = "threads=" + std::to_string(threads);
   device->device_ = rtcNewDevice(config.c_str());
-  if (!device->device_) return Error{std::string("Embree: cannot create a device: ") + errorName(rtcGetDeviceError(nullptr))};
+  if (!device->device_)
+    return Error{std::string("Embree: cannot create a device: ") + errorName(rtcGetDeviceError(nullptr))};
   rtcSetDeviceErrorFunction(device->device_, &EmbreeDevice::onError, device.get());
   device->threads_ = threads;
   return device;
@@ -64,10 +72,10 @@ Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mes
 
   RTCGeometry geometry = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree owns (and pads) these buffers, so the mesh may go away after the build.
-  auto* vertices = static_cast<float*>(
-      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-  auto* indices = static_cast<uint32_t*>(
-      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangles.size()));
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh.positions.size()));
+  auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(uint32_t), mesh.triangles.size()));
   if (!vertices || !indices) {
     rtcReleaseGeometry(geometry);
     return Error{"Embree: cannot allocate the mesh buffers: " + scene.device_->lastError()};
@@ -82,7 +90,9 @@ Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mes
   return scene;
 }
 
-RayScene::RayScene(RayScene&& other) noexcept : device_(std::move(other.device_)), scene_(other.scene_) { other.scene_ = nullptr; }
+RayScene::RayScene(RayScene&& other) noexcept : device_(std::move(other.device_)), scene_(other.scene_) {
+  other.scene_ = nullptr;
+}
 
 RayScene& RayScene::operator=(RayScene&& other) noexcept {
   if (this != &other) {

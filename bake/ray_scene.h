@@ -46,9 +46,9 @@ class EmbreeDevice {
 };
 
 struct RayHit {
-  float t = 0;          // distance along the (unit or not) direction
-  uint32_t face = 0;    // triangle index in the mesh
-  glm::vec2 uv{0.0f};   // barycentrics: p = (1 - u - v) a + u b + v c
+  float t = 0;                       // distance along the (unit or not) direction
+  uint32_t face = 0;                 // triangle index in the mesh
+  glm::vec2 uv{0.0f};                // barycentrics: p = (1 - u - v) a + u b + v c
   glm::vec3 geometric_normal{0.0f};  // unnormalized, (b - a) x (c - a)
 };
 

@@ -67,7 +67,8 @@ void TexelRaster::tileBounds(size_t tile, int& x0, int& y0, int& x1, int& y1) co
 }
 
 glm::dvec2 TexelRaster::samplePosition(int x, int y, int j) const {
-  const uint64_t h = splitmix(splitmix((static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x)) + static_cast<uint64_t>(j));
+  const uint64_t h =
+      splitmix(splitmix((static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x)) + static_cast<uint64_t>(j));
   const double jx = unitInterval(h), jy = unitInterval(splitmix(h));
   return glm::dvec2(x + ((j % s_) + jx) / s_, y + ((j / s_) + jy) / s_);
 }

@@ -5,14 +5,14 @@
 #include <numeric>
 #include <random>
 
-#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <glm/geometric.hpp>
 
-#include "bake/bake_maps.h"
 #include "atlas/atlas.h"
-#include "pipeline/build.h"
+#include "bake/bake_maps.h"
 #include "lod/lod_chain.h"
+#include "pipeline/build.h"
 
 namespace aplod {
 
@@ -37,19 +37,23 @@ uint32_t morton(glm::vec3 p, const Bounds& b) {
 }
 
 // Area-uniform points of a mesh with their interpolated (or face) normals.
-void samplePoints(const Mesh& m, size_t count, uint64_t seed, std::vector<glm::dvec3>& points, std::vector<glm::dvec3>& normals) {
+void samplePoints(const Mesh& m, size_t count, uint64_t seed, std::vector<glm::dvec3>& points,
+                  std::vector<glm::dvec3>& normals) {
   std::vector<double> cdf(m.triangleCount());
   double total = 0;
   for (size_t f = 0; f < m.triangleCount(); ++f) cdf[f] = total += glm::length(faceNormalTimes2Area(m, f));
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   for (size_t i = 0; i < count; ++i) {
-    const size_t f = std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u(rng) * total) - cdf.begin(), cdf.size() - 1);
+    const size_t f =
+        std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u(rng) * total) - cdf.begin(), cdf.size() - 1);
     double a = u(rng), b = u(rng);
     if (a + b > 1) a = 1 - a, b = 1 - b;
     const glm::uvec3 t = m.triangles[f];
-    points.push_back((1 - a - b) * glm::dvec3(m.positions[t.x]) + a * glm::dvec3(m.positions[t.y]) + b * glm::dvec3(m.positions[t.z]));
-    glm::dvec3 n = m.hasNormals() ? (1 - a - b) * glm::dvec3(m.normals[t.x]) + a * glm::dvec3(m.normals[t.y]) + b * glm::dvec3(m.normals[t.z])
+    points.push_back((1 - a - b) * glm::dvec3(m.positions[t.x]) + a * glm::dvec3(m.positions[t.y]) +
+                     b * glm::dvec3(m.positions[t.z]));
+    glm::dvec3 n = m.hasNormals() ? (1 - a - b) * glm::dvec3(m.normals[t.x]) + a * glm::dvec3(m.normals[t.y]) +
+                                        b * glm::dvec3(m.normals[t.z])
                                   : faceNormalTimes2Area(m, f);
     normals.push_back(glm::length(n) > 0 ? glm::normalize(n) : glm::dvec3(0, 0, 1));
   }
@@ -87,7 +91,8 @@ double throughput(const std::vector<Ray>& rays, Query&& query) {
 
 }  // namespace
 
-BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device, const ProgressFn& progress) {
+BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
+                             const ProgressFn& progress) {
   BakeBenchResult r;
   r.mesh = name;
   r.triangles = full.triangleCount();
@@ -133,17 +138,21 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
   std::uniform_real_distribution<double> u(0, 1);
   for (size_t i = 0; i < points.size(); ++i) {
     const glm::dvec3 n = normals[i];
-    const glm::dvec3 t = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0)) : glm::cross(n, glm::dvec3(0, 1, 0)));
+    const glm::dvec3 t =
+        glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0)) : glm::cross(n, glm::dvec3(0, 1, 0)));
     const double phi = 2 * 3.141592653589793 * u(rng), z = u(rng), s = std::sqrt(1 - z * z);
     const glm::dvec3 w = s * std::cos(phi) * t + s * std::sin(phi) * glm::cross(n, t) + z * n;
-    occlusion.push_back({glm::vec3(points[i] + 4e-7 * diagonal * n), glm::vec3(w), static_cast<float>(options.horizon_radius * e)});
+    occlusion.push_back(
+        {glm::vec3(points[i] + 4e-7 * diagonal * n), glm::vec3(w), static_cast<float>(options.horizon_radius * e)});
   }
   const Bounds bounds = computeBounds(full.positions);
   mortonSort(closest, bounds);
   mortonSort(occlusion, bounds);
   const RayScene& scene = fine.value().scene();
-  r.raw_closest_per_s = throughput(closest, [&](const Ray& ray) { return scene.intersect(ray.origin, ray.direction, 0.0f, ray.t_far).has_value(); });
-  r.raw_occlusion_per_s = throughput(occlusion, [&](const Ray& ray) { return scene.occluded(ray.origin, ray.direction, 0.0f, ray.t_far); });
+  r.raw_closest_per_s = throughput(
+      closest, [&](const Ray& ray) { return scene.intersect(ray.origin, ray.direction, 0.0f, ray.t_far).has_value(); });
+  r.raw_occlusion_per_s =
+      throughput(occlusion, [&](const Ray& ray) { return scene.occluded(ray.origin, ray.direction, 0.0f, ray.t_far); });
   reportProgress(progress, 1.0);
   return r;
 }

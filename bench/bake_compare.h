@@ -15,9 +15,9 @@ namespace aplod {
 struct BakeBenchResult {
   std::string mesh;
   size_t triangles = 0, lod_triangles = 0;
-  int width = 0, height = 0;           // LOD 1's atlas
+  int width = 0, height = 0;  // LOD 1's atlas
   size_t closest_rays = 0, occlusion_rays = 0;
-  double bake_seconds = 0;             // bakeLod of LOD 1 with every map (texel setup and accumulation included)
+  double bake_seconds = 0;  // bakeLod of LOD 1 with every map (texel setup and accumulation included)
   double raw_closest_per_s = 0, raw_occlusion_per_s = 0;  // Embree alone, same kinds
   double bakeRaysPerSecond() const { return (closest_rays + occlusion_rays) / bake_seconds; }
   // What Embree alone would take for the bake's rays, kind by kind.

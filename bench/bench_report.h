@@ -37,7 +37,8 @@ struct SimplifySummary {
 SimplifySummary reportSimplify(const std::vector<SimplifyBenchRow>& rows, double fraction, int runs, std::ostream& out,
                                BenchCsv& csv);
 
-// The bake's throughput against Embree's raw throughput on the same rays.
+// The bake's throughput against Embree's raw throughput on rays of the same kinds and counts
+// (bench/bake_compare.h says which).
 void reportBake(const BakeBenchResult& result, int threads, std::ostream& out, BenchCsv& csv);
 // One whole build's wall time and peak memory, against its targets (target_seconds 0: none).
 void reportBuild(const std::string& name, const ChildRun& run, double target_seconds, std::ostream& out, BenchCsv& csv);

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <benchmark/benchmark.h>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <benchmark/benchmark.h>
 
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
@@ -50,7 +50,8 @@ void loadOurs(benchmark::State& state, const std::string& path) {
     if (!mesh) state.SkipWithError(mesh.error().message.c_str());
     benchmark::DoNotOptimize(mesh);
   }
-  state.counters["tris/s"] = benchmark::Counter(double(files().triangles), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tris/s"] =
+      benchmark::Counter(double(files().triangles), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void loadOpenMesh(benchmark::State& state, const std::string& path, bool attributes) {
@@ -67,7 +68,8 @@ void loadOpenMesh(benchmark::State& state, const std::string& path, bool attribu
     if (!OpenMesh::IO::read_mesh(mesh, path, options)) state.SkipWithError("OpenMesh failed");
     benchmark::DoNotOptimize(mesh);
   }
-  state.counters["tris/s"] = benchmark::Counter(double(files().triangles), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tris/s"] =
+      benchmark::Counter(double(files().triangles), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // Ours validates, welds, checks manifoldness and orientation on top of parsing.
@@ -78,13 +80,15 @@ void BM_LoadOff_OpenMesh(benchmark::State& state) { loadOpenMesh(state, files().
 
 void BM_Topology(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(aplod::analyzeTopology(files().mesh));
-  state.counters["tris/s"] = benchmark::Counter(double(files().triangles), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tris/s"] =
+      benchmark::Counter(double(files().triangles), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_Gen(benchmark::State& state) {
   aplod::GenOptions options;
   options.resolution = 512;
-  for (auto _ : state) benchmark::DoNotOptimize(aplod::generateSurface(static_cast<aplod::SurfaceKind>(state.range(0)), options));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(aplod::generateSurface(static_cast<aplod::SurfaceKind>(state.range(0)), options));
 }
 
 BENCHMARK(BM_LoadPly_Ours)->Unit(benchmark::kMillisecond);

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "bake/fine_surface.h"
-#include "verify/lod_renderer.h"
 #include "verify/image_metrics.h"
+#include "verify/lod_renderer.h"
 #include "verify/reference_renderer.h"
 
 namespace aplod {
@@ -26,8 +26,8 @@ double bestMilliseconds(int runs, Fn&& fn) {
 
 }  // namespace
 
-Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name, const std::string& folder,
-                                         double size_px, int runs) {
+Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name,
+                                         const std::string& folder, double size_px, int runs) {
   auto asset = readAsset(folder);
   if (!asset) return asset.error();
   const Asset& a = asset.value();
@@ -50,16 +50,20 @@ Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, c
   const ReferenceRender truth = renderReference(fine.value(), material, camera, light, r.truth_spp, 99);
   for (int spp : {1, 4, 16, 64, 256}) {
     ReferenceRender ref;
-    RenderBenchPoint p{"reference", spp, 0, 0};
+    RenderBenchPoint p{"reference", spp, 0, 0, 0};
     p.ms = bestMilliseconds(runs, [&] { ref = renderReference(fine.value(), material, camera, light, spp, 1); });
     p.spp = ref.spp;
-    p.rel_rmse = compareImages(truth.image, ref.image).rel_rmse_interior;
+    const ImageMetrics m = compareImages(truth.image, ref.image);
+    p.rel_rmse = m.rel_rmse_interior;
+    p.rel_rmse_silhouette = m.rel_rmse_silhouette;
     r.points.push_back(p);
   }
   Image lod_image;
-  RenderBenchPoint lod{"lod", 1, 0, 0};
+  RenderBenchPoint lod{"lod", 1, 0, 0, 0};
   lod.ms = bestMilliseconds(runs, [&] { lod_image = scene.value()->render(camera, light, r.variant); });
-  lod.rel_rmse = compareImages(truth.image, lod_image).rel_rmse_interior;
+  const ImageMetrics m = compareImages(truth.image, lod_image);
+  lod.rel_rmse = m.rel_rmse_interior;
+  lod.rel_rmse_silhouette = m.rel_rmse_silhouette;
   r.points.push_back(lod);
 
   // Where the reference's error (falling with spp) crosses the LOD's, in log-log; past the
@@ -80,8 +84,9 @@ Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, c
       if (ref[i].rel_rmse <= target) {
         r.equal_error_spp = logLerp(ref[i - 1].spp, ref[i - 1].rel_rmse, ref[i].spp, ref[i].rel_rmse, target);
         // Time between the two points, power-law in spp like the error.
-        r.equal_error_ms = ref[i - 1].ms * std::pow(ref[i].ms / ref[i - 1].ms, std::log(r.equal_error_spp / ref[i - 1].spp) /
-                                                                                 std::log(double(ref[i].spp) / ref[i - 1].spp));
+        r.equal_error_ms =
+            ref[i - 1].ms * std::pow(ref[i].ms / ref[i - 1].ms, std::log(r.equal_error_spp / ref[i - 1].spp) /
+                                                                    std::log(double(ref[i].spp) / ref[i - 1].spp));
         found = true;
       }
     if (!found) {

@@ -2,25 +2,29 @@
 // reference (the truth), then the reference renderer at 1, 4, 16, 64 and 256 samples per
 // pixel and the LOD renderer (one ray per pixel, the asset's best variant), each timed
 // and compared with the truth; the equal-error speedup is how many times faster the LOD
-// is than the reference at the samples it needs to reach the LOD's error.
+// is than the reference at the samples it needs to reach the LOD's error over the interior
+// pixels (the silhouette's error is reported beside it: at 1 ray per pixel the LOD's
+// silhouette is aliased, and its coarse outline differs, where the reference's is
+// box-filtered).
 #pragma once
 
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "bake/ray_scene.h"
 #include "asset/manifest.h"
-#include "util/result.h"
+#include "bake/ray_scene.h"
 #include "prefilter/variants.h"
+#include "util/result.h"
 
 namespace aplod {
 
 struct RenderBenchPoint {
   std::string renderer;  // "reference" or "lod"
   int spp = 1;
-  double ms = 0;         // best of the runs
-  double rel_rmse = 0;   // against the truth, interior pixels
+  double ms = 0;                   // best of the runs
+  double rel_rmse = 0;             // against the truth, over the interior pixels (both images cover them fully)
+  double rel_rmse_silhouette = 0;  // the same over the silhouette pixels (the rest of either's coverage)
 };
 
 struct RenderBenchResult {
@@ -30,13 +34,14 @@ struct RenderBenchResult {
   size_t lod_triangles = 0, full_triangles = 0;
   Variant variant = Variant::Full;
   std::vector<RenderBenchPoint> points;  // the reference's, by spp, then the LOD's
-  double equal_error_spp = 0;            // samples the reference needs for the LOD's error (interpolated in log-log, or extrapolated as 1/sqrt(spp))
-  double equal_error_ms = 0;             // the reference's time at those samples
-  double speedup = 0;                    // equal_error_ms / LOD ms
+  double equal_error_spp =
+      0;  // samples the reference needs for the LOD's error (interpolated in log-log, or extrapolated as 1/sqrt(spp))
+  double equal_error_ms = 0;  // the reference's time at those samples
+  double speedup = 0;         // equal_error_ms / LOD ms
 };
 
 // `asset`: a built asset folder. Renders at `size_px` from view (30, 45), light (60, 50).
-Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name, const std::string& asset,
-                                         double size_px, int runs);
+Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name,
+                                         const std::string& asset, double size_px, int runs);
 
 }  // namespace aplod

@@ -1,7 +1,9 @@
-// Map lookups per second, one thread: the LOD renderer's own in-memory sampler (verify/
-// render.h, box, anisotropic and trilinear) against OpenImageIO's TextureSystem on the same
-// map files (trilinear and its anisotropic mode), every map of a two-tone-bumps LOD (10 + 4
-// + 10 + 17 channels) per lookup, footprints of 1 to 8 texels, up to 4:1 anisotropic:
+// Map lookups per second, one thread: the LOD renderer's own in-memory sampler
+// (verify/map_sampler.h: box, anisotropic and trilinear) against OpenImageIO's
+// TextureSystem on the same map files (trilinear and its anisotropic mode; through texture
+// handles and the thread's Perthread record, its fast path, and by file name), every map of a
+// two-tone-bumps LOD (10 + 4 + 10 + 17 channels) per lookup, footprints of 1 to 8 texels,
+// up to 4:1 anisotropic:
 //   build/bench/sampler_bench
 #include <filesystem>
 #include <random>
@@ -11,9 +13,9 @@
 #include <benchmark/benchmark.h>
 
 #include "bake/bake_asset.h"
-#include "pipeline/build.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/build.h"
 #include "verify/lod_renderer.h"
 
 namespace {
@@ -78,32 +80,73 @@ void ownSampler(benchmark::State& state, MapFilter filter) {
   state.SetItemsProcessed(state.iterations());
 }
 
-void oiioTextureSystem(benchmark::State& state, OIIO::TextureOpt::MipMode mode) {
-  Setup& s = setup();
+OIIO::TextureSystem* textureSystem() {
   static OIIO::TextureSystem* ts = [] {
     OIIO::TextureSystem* t = OIIO::TextureSystem::create(true);
     t->attribute("max_memory_MB", 1024.0f);
     return t;
   }();
-  std::vector<OIIO::ustring> files;
-  std::vector<int> channels;
-  for (const MapEntry& m : s.asset.manifest.lods[s.lod].maps) {
-    files.emplace_back((fs::path(s.asset.folder) / m.file).string());
-    channels.push_back(static_cast<int>(m.channels.size()));
-  }
+  return ts;
+}
+
+OIIO::TextureOpt textureOpt(OIIO::TextureOpt::MipMode mode) {
   OIIO::TextureOpt opt;
   opt.mipmode = mode;
   opt.interpmode = OIIO::TextureOpt::InterpBilinear;
   opt.swrap = opt.twrap = OIIO::TextureOpt::WrapBlack;
+  return opt;
+}
+
+// OpenImageIO's TextureSystem on the same files, its fast path: a TextureHandle per file
+// and the thread's Perthread record, resolved once (no file-name lookup per call), every map
+// of the LOD per lookup as for ours.
+void oiioTextureSystem(benchmark::State& state, OIIO::TextureOpt::MipMode mode) {
+  Setup& s = setup();
+  OIIO::TextureSystem* ts = textureSystem();
+  OIIO::TextureSystem::Perthread* thread_info = ts->get_perthread_info();
+  std::vector<OIIO::TextureSystem::TextureHandle*> handles;
+  std::vector<int> channels;
+  for (const MapEntry& m : s.asset.manifest.lods[s.lod].maps) {
+    handles.push_back(ts->get_texture_handle(OIIO::ustring((fs::path(s.asset.folder) / m.file).string()), thread_info));
+    channels.push_back(static_cast<int>(m.channels.size()));
+  }
+  OIIO::TextureOpt opt = textureOpt(mode);
   std::vector<float> result(32);
   size_t i = 0;
   double sink = 0;
   for (auto _ : state) {
     const Lookup& l = s.lookups[i++ % s.lookups.size()];
     // OpenImageIO's t runs down the image: t = 1 - v, and so do its derivatives.
+    for (size_t f = 0; f < handles.size(); ++f) {
+      ts->texture(handles[f], thread_info, opt, float(l.uv.x), float(1 - l.uv.y), float(l.dx.x), float(-l.dx.y),
+                  float(l.dy.x), float(-l.dy.y), channels[f], result.data());
+      sink += result[0];
+    }
+  }
+  benchmark::DoNotOptimize(sink);
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The same lookups through the file-name interface (a name lookup and the thread's record
+// found on every call): its slow path, for comparison.
+void oiioTextureSystemByName(benchmark::State& state, OIIO::TextureOpt::MipMode mode) {
+  Setup& s = setup();
+  OIIO::TextureSystem* ts = textureSystem();
+  std::vector<OIIO::ustring> files;
+  std::vector<int> channels;
+  for (const MapEntry& m : s.asset.manifest.lods[s.lod].maps) {
+    files.emplace_back((fs::path(s.asset.folder) / m.file).string());
+    channels.push_back(static_cast<int>(m.channels.size()));
+  }
+  OIIO::TextureOpt opt = textureOpt(mode);
+  std::vector<float> result(32);
+  size_t i = 0;
+  double sink = 0;
+  for (auto _ : state) {
+    const Lookup& l = s.lookups[i++ % s.lookups.size()];
     for (size_t f = 0; f < files.size(); ++f) {
-      ts->texture(files[f], opt, float(l.uv.x), float(1 - l.uv.y), float(l.dx.x), float(-l.dx.y), float(l.dy.x), float(-l.dy.y), channels[f],
-                  result.data());
+      ts->texture(files[f], opt, float(l.uv.x), float(1 - l.uv.y), float(l.dx.x), float(-l.dx.y), float(l.dy.x),
+                  float(-l.dy.y), channels[f], result.data());
       sink += result[0];
     }
   }
@@ -116,6 +159,8 @@ BENCHMARK_CAPTURE(ownSampler, anisotropic, MapFilter::Anisotropic);
 BENCHMARK_CAPTURE(ownSampler, trilinear, MapFilter::Trilinear);
 BENCHMARK_CAPTURE(oiioTextureSystem, trilinear, OIIO::TextureOpt::MipModeTrilinear);
 BENCHMARK_CAPTURE(oiioTextureSystem, anisotropic, OIIO::TextureOpt::MipModeAniso);
+BENCHMARK_CAPTURE(oiioTextureSystemByName, trilinear, OIIO::TextureOpt::MipModeTrilinear);
+BENCHMARK_CAPTURE(oiioTextureSystemByName, anisotropic, OIIO::TextureOpt::MipModeAniso);
 
 }  // namespace
 

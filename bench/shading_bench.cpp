@@ -31,7 +31,8 @@ const Setup& setup() {
     std::vector<double> horizon(8);
     for (int i = 0; i < 256; ++i) {
       for (double& h : horizon) h = 0.3 * u(rng);
-      acc.addCovered(glm::normalize(glm::dvec3(0.3 * g(rng), 0.2 * g(rng), 1)), glm::dvec3(u(rng), u(rng), u(rng)), horizon.data());
+      acc.addCovered(glm::normalize(glm::dvec3(0.3 * g(rng), 0.2 * g(rng), 1)), glm::dvec3(u(rng), u(rng), u(rng)),
+                     horizon.data());
     }
     setup.footprint = normalizeMoments(acc.result(), MapSet{});
     for (int i = 0; i < 1024; ++i) {
@@ -61,7 +62,8 @@ void BM_BaseMaterial(benchmark::State& state) {
   const Setup& s = setup();
   size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(shadeBaseMaterial(glm::dvec3(0, 0, 1), s.dirs[i & 1023], s.dirs[(i * 7 + 3) & 1023], glm::dvec3(0.5), s.material));
+    benchmark::DoNotOptimize(shadeBaseMaterial(glm::dvec3(0, 0, 1), s.dirs[i & 1023], s.dirs[(i * 7 + 3) & 1023],
+                                               glm::dvec3(0.5), s.material));
     ++i;
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));

@@ -18,9 +18,9 @@ struct SimplifyBenchInput {
 struct SimplifyBenchRow {
   std::string mesh, engine;  // engine: aplod, cgal, openmesh, openmesh-mc, meshoptimizer (last of each mesh)
   size_t input_triangles = 0, target = 0, triangles = 0;
-  double seconds = 0;        // the fastest of the runs, simplification alone (single thread)
-  double hausdorff = 0;      // symmetric, to the full mesh, absolute units
-  double diagonal = 0;       // of the full mesh's bounding box
+  double seconds = 0;    // the fastest of the runs, simplification alone (single thread)
+  double hausdorff = 0;  // symmetric, to the full mesh, absolute units
+  double diagonal = 0;   // of the full mesh's bounding box
 };
 
 // Simplifies every input to target_fraction of its triangles with every engine; each timed

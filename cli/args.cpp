@@ -15,9 +15,7 @@ const OptionSpec* findOption(const std::vector<OptionSpec>& options, std::string
   return nullptr;
 }
 
-std::string rangeMessage(const OptionSpec& o) {
-  return numberText(o.min) + " to " + numberText(o.max);
-}
+std::string rangeMessage(const OptionSpec& o) { return numberText(o.min) + " to " + numberText(o.max); }
 
 bool parseVec3(std::string_view text, glm::vec3& v) {
   for (int i = 0; i < 3; ++i) {
@@ -49,16 +47,19 @@ std::string checkValue(const OptionSpec& o, const std::string& value) {
       glm::vec3 v;
       if (!parseVec3(value, v)) return flag + " expects three comma-separated numbers, not '" + value + "'";
       for (int i = 0; i < 3; ++i)
-        if (!(v[i] >= o.min && v[i] <= o.max)) return flag + " " + value + ": each component must be " + rangeMessage(o);
+        if (!(v[i] >= o.min && v[i] <= o.max))
+          return flag + " " + value + ": each component must be " + rangeMessage(o);
       return "";
     }
     case OptionKind::Choice:
-      if (std::find(o.choices.begin(), o.choices.end(), value) == o.choices.end()) return flag + ": unknown value '" + value + "'";
+      if (std::find(o.choices.begin(), o.choices.end(), value) == o.choices.end())
+        return flag + ": unknown value '" + value + "'";
       return "";
     case OptionKind::Text:
       if (value.empty()) return flag + " needs a value";
       return "";
-    case OptionKind::Flag: return "";
+    case OptionKind::Flag:
+      return "";
   }
   return "";
 }
@@ -144,7 +145,8 @@ int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, 
       continue;
     }
     if (!has_value) {
-      if (i + 1 >= args.size()) return usageError(&command, flagName(name) + " needs a value (" + std::string(spec->value_name) + ")");
+      if (i + 1 >= args.size())
+        return usageError(&command, flagName(name) + " needs a value (" + std::string(spec->value_name) + ")");
       value = args[++i];
     }
     if (const std::string problem = checkValue(*spec, value); !problem.empty()) return usageError(&command, problem);
@@ -156,7 +158,7 @@ int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, 
   for (const OptionSpec& o : command.options)
     if (o.required && !out.given(o.name)) return usageError(&command, flagName(o.name) + " is required");
   const size_t required = static_cast<size_t>(std::count_if(command.positional.begin(), command.positional.end(),
-                                                             [](std::string_view p) { return p.front() != '['; }));
+                                                            [](std::string_view p) { return p.front() != '['; }));
   if (out.positional.size() < required || out.positional.size() > command.positional.size()) {
     std::string names;
     for (std::string_view p : command.positional) names += " " + std::string(p);

@@ -23,10 +23,10 @@ inline constexpr int kExitOk = 0, kExitFailure = 1, kExitUsage = 2;
 enum class OptionKind { Flag, Int, Real, Text, Choice, Vec3 };
 
 struct OptionSpec {
-  std::string_view name;        // long name without the dashes
-  char short_name = 0;          // e.g. 'o' for -o, or 0
+  std::string_view name;  // long name without the dashes
+  char short_name = 0;    // e.g. 'o' for -o, or 0
   OptionKind kind = OptionKind::Text;
-  std::string_view value_name;  // "N", "FILE"
+  std::string_view value_name;     // "N", "FILE"
   std::string_view default_value;  // shown in help and used when absent; empty: none
   double min = 0, max = 0;         // inclusive range of Int, Real and each Vec3 component
   std::string_view help;
@@ -47,13 +47,13 @@ using RunFn = int (*)(const ParsedArgs&);
 
 struct CommandSpec {
   std::string_view name;
-  std::string_view synopsis;     // "KIND -o FILE.ply"
-  std::string_view summary;      // one line for `aplod help`
-  std::string_view description;  // paragraphs for `aplod help CMD`
+  std::string_view synopsis;                 // "KIND -o FILE.ply"
+  std::string_view summary;                  // one line for `aplod help`
+  std::string_view description;              // paragraphs for `aplod help CMD`
   std::vector<std::string_view> positional;  // names of the positional arguments; "[NAME]" is optional
   std::vector<OptionSpec> options;
-  RunFn run = nullptr;           // null: not available yet
-  std::string_view arrives;      // what a not-yet-available command will bring
+  RunFn run = nullptr;       // null: not available yet
+  std::string_view arrives;  // what a not-yet-available command will bring
 };
 
 const std::vector<CommandSpec>& commands();

@@ -10,9 +10,9 @@
 
 #include "bench/bench_report.h"
 #include "cli/cli.h"
-#include "util/file_io.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "util/file_io.h"
 
 namespace aplod::cli {
 
@@ -73,15 +73,18 @@ bool benchSimplify(const ParsedArgs& args, BenchCsv& csv) {
       runSimplifyBench(inputs.value(), args.real("fraction"), static_cast<int>(args.integer("runs")),
                        static_cast<size_t>(args.integer("hausdorff-samples")), progress.callback());
   progress.done();
-  const SimplifySummary summary = reportSimplify(rows, args.real("fraction"), static_cast<int>(args.integer("runs")), std::cout, csv);
-  std::cout << "bench: simplify, " << summary.meshes << " meshes: the default engine (aplod) takes " << fixed(summary.time_ratio, 2)
-            << "x meshoptimizer's time at " << fixed(summary.error_ratio, 2) << "x its Hausdorff error (geometric means), "
-            << secondsText(secondsSince(start)) << "\n";
+  const SimplifySummary summary =
+      reportSimplify(rows, args.real("fraction"), static_cast<int>(args.integer("runs")), std::cout, csv);
+  std::cout << "bench: simplify, " << summary.meshes << " meshes: the default engine (aplod) takes "
+            << fixed(summary.time_ratio, 2) << "x meshoptimizer's time at " << fixed(summary.error_ratio, 2)
+            << "x its Hausdorff error (geometric means), " << secondsText(secondsSince(start)) << "\n";
   return true;
 }
 
 // Runs this aplod binary with `args` (output to `log`), timing it and taking its peak memory.
-ChildRun runAplod(const std::vector<std::string>& args, const std::string& log) { return runChild("/proc/self/exe", args, log); }
+ChildRun runAplod(const std::vector<std::string>& args, const std::string& log) {
+  return runChild("/proc/self/exe", args, log);
+}
 
 // Appends the bake benchmark's rows to `csv` and prints its figures; false on failure.
 bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
@@ -149,7 +152,8 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     fs::remove_all(asset);
   }
   fs::remove(sphere);
-  std::cout << "bench: bake, ray throughput " << fixed(r.bakeRaysPerSecond() / r.rawRaysPerSecond(), 2) << "x Embree's raw, " << secondsText(secondsSince(start)) << "\n";
+  std::cout << "bench: bake, ray throughput " << fixed(r.bakeRaysPerSecond() / r.rawRaysPerSecond(), 2)
+            << "x Embree's raw, " << secondsText(secondsSince(start)) << "\n";
   return true;
 }
 
@@ -184,7 +188,8 @@ bool benchRender(const ParsedArgs& args, const fs::path& out, BenchCsv& csv, std
   std::cout << "render: the reference at 1-256 spp and the LOD at 1 ray per pixel (" << variantId(Variant::Full)
             << "), against a 4096-spp reference; view 30:45, light 60:50, " << args.threads << " threads, best of "
             << args.integer("runs") << " runs\n";
-  std::cout << "input                          renderer      spp    time ms   rel RMSE\n";
+  std::cout << "input                          renderer      spp    time ms   rel RMSE   silhouette\n"
+            << "(rel RMSE over the interior pixels, which both images cover fully; silhouette: over the rest)\n";
   bool headline = false;
   std::string built_for;
   const std::string asset = (out / "bench-render.aplod").string();

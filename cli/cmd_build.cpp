@@ -12,7 +12,9 @@ int runBuild(const ParsedArgs& args) {
   const CommandSpec* command = findCommand("build");
   const std::string stage = args.text("stage");
   BuildOptions o;
-  o.stage = stage == "atlas" ? BuildOptions::Stage::Atlas : stage == "bake" ? BuildOptions::Stage::Bake : BuildOptions::Stage::Simplify;
+  o.stage = stage == "atlas"  ? BuildOptions::Stage::Atlas
+            : stage == "bake" ? BuildOptions::Stage::Bake
+                              : BuildOptions::Stage::Simplify;
   if (o.stage == BuildOptions::Stage::Simplify && args.positional.empty()) return usageError(command, "missing MESH");
   if (!args.positional.empty()) o.mesh = args.positional[0];
   o.output = args.text("output");
@@ -51,7 +53,9 @@ int runBuild(const ParsedArgs& args) {
       const size_t end = std::min(maps.find(',', begin), maps.size());
       const std::string name = maps.substr(begin, end - begin);
       const auto kind = parseMapName(name);
-      if (!kind) return usageError(command, "--maps: unknown map '" + name + "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");
+      if (!kind)
+        return usageError(command, "--maps: unknown map '" + name +
+                                       "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");
       bake.list.set(*kind, true);
       begin = end + 1;
     }
@@ -75,7 +79,8 @@ int runBuild(const ParsedArgs& args) {
     return kExitFailure;
   }
   const AssetManifest& m = report.value().manifest;
-  for (const std::string& w : report.value().load.warnings) std::cerr << "aplod build: " << o.mesh << ": warning: " << w << "\n";
+  for (const std::string& w : report.value().load.warnings)
+    std::cerr << "aplod build: " << o.mesh << ": warning: " << w << "\n";
   printAssetReport(o.output, m, std::cout);
   std::string counts;
   for (const AssetLod& l : m.lods) counts += (counts.empty() ? "" : " / ") + withCommas(l.triangles);
@@ -83,8 +88,8 @@ int runBuild(const ParsedArgs& args) {
   if (m.lods.size() > 1) {
     const AtlasStats& first = *m.lods[1].atlas;
     const AtlasStats& last = *m.lods.back().atlas;
-    atlases = "atlases " + std::to_string(first.width) + "x" + std::to_string(first.height) + ".." + std::to_string(last.width) +
-              "x" + std::to_string(last.height);
+    atlases = "atlases " + std::to_string(first.width) + "x" + std::to_string(first.height) + ".." +
+              std::to_string(last.width) + "x" + std::to_string(last.height);
   }
   std::cout << "build: " << (o.mesh.empty() ? m.source.path : o.mesh) << ": " << m.lods.size() << " LODs (" << counts
             << " triangles), " << atlases << ", " << secondsText(secondsSince(start)) << " -> " << o.output << "\n";

@@ -4,13 +4,13 @@
 // runs a short distance sweep of the scan, ending with the report's path.
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <iostream>
+#include <map>
 
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
-#include "pipeline/build.h"
 #include "gen/surfaces.h"
+#include "pipeline/build.h"
 #include "verify/sweep.h"
 
 namespace aplod::cli {
@@ -62,13 +62,14 @@ bool demoSurfaces(const fs::path& out_dir, int resolution, DemoCounts& n) {
       continue;
     }
     const Topology t = analyzeTopology(loaded.value());
-    const bool same = loaded.value().positions == generated.positions && loaded.value().triangles == generated.triangles;
+    const bool same =
+        loaded.value().positions == generated.positions && loaded.value().triangles == generated.triangles;
     const bool shape_ok = info.closed ? t.closed() && t.components == 1 : t.manifold() && t.boundary_loops == 1;
     n.failures += !same || !shape_ok;
     std::cout << "  " << info.name << std::string(16 - info.name.size(), ' ') << withCommas(generated.triangleCount())
               << " triangles, " << (t.closed() ? "closed" : withCommas(t.boundary_loops) + " boundary loop") << ", "
-              << genusText(t) << ", " << (same ? "identical after reload" : "CHANGED on reload") << (shape_ok ? "" : ", UNEXPECTED topology")
-              << "  (" << path << ")\n";
+              << genusText(t) << ", " << (same ? "identical after reload" : "CHANGED on reload")
+              << (shape_ok ? "" : ", UNEXPECTED topology") << "  (" << path << ")\n";
     ++n.surfaces;
   }
   return true;
@@ -89,16 +90,20 @@ void demoBundled(const fs::path& data, DemoCounts& n) {
       continue;
     }
     const Topology t = analyzeTopology(mesh.value());
-    std::cout << "  " << b.path << ": " << report.format << ", " << withCommas(mesh.value().triangleCount()) << " triangles, "
-              << (t.closed() ? "closed" : withCommas(t.boundary_edges) + " boundary edges") << ", " << genusText(t)
-              << (mesh.value().texture ? ", textured" : mesh.value().hasColors() ? ", vertex colours" : "") << "; cleaning: "
-              << cleaningText(report.clean) << "\n";
+    std::cout << "  " << b.path << ": " << report.format << ", " << withCommas(mesh.value().triangleCount())
+              << " triangles, " << (t.closed() ? "closed" : withCommas(t.boundary_edges) + " boundary edges") << ", "
+              << genusText(t)
+              << (mesh.value().texture       ? ", textured"
+                  : mesh.value().hasColors() ? ", vertex colours"
+                                             : "")
+              << "; cleaning: " << cleaningText(report.clean) << "\n";
     ++n.bundled;
   }
 }
 
 // Assets from bundled meshes: the LOD chain with its errors, switch sizes, atlases and maps.
-void demoAssets(const fs::path& data, const fs::path& out_dir, const std::shared_ptr<EmbreeDevice>& device, DemoCounts& n) {
+void demoAssets(const fs::path& data, const fs::path& out_dir, const std::shared_ptr<EmbreeDevice>& device,
+                DemoCounts& n) {
   struct DemoAsset {
     const char* mesh;
     const char* texture;
@@ -187,9 +192,10 @@ int runDemo(const ParsedArgs& args) {
   }
   demoAssets(data, out_dir, device.value(), n);
   const std::string report_path = demoSweep(out_dir, device.value(), n);
-  std::cout << "\ndemo: " << n.surfaces << " test surfaces generated and reloaded, " << n.bundled << " bundled meshes loaded, "
-            << n.assets << " assets built, " << (report_path.empty() ? "" : "1 sweep, ") << n.failures << " problems, files in "
-            << out_dir.string() << ", " << secondsText(secondsSince(start)) << "\n";
+  std::cout << "\ndemo: " << n.surfaces << " test surfaces generated and reloaded, " << n.bundled
+            << " bundled meshes loaded, " << n.assets << " assets built, " << (report_path.empty() ? "" : "1 sweep, ")
+            << n.failures << " problems, files in " << out_dir.string() << ", " << secondsText(secondsSince(start))
+            << "\n";
   if (!report_path.empty()) std::cout << report_path << "\n";
   return n.failures ? kExitFailure : kExitOk;
 }

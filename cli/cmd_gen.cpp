@@ -1,9 +1,9 @@
 #include <iostream>
 
 #include "cli/cli.h"
-#include "util/file_io.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "util/file_io.h"
 
 namespace aplod::cli {
 
@@ -30,8 +30,8 @@ int runGen(const ParsedArgs& args) {
   }
   const auto size = regularFileSize(output);
   std::cout << "gen: " << name << ", " << withCommas(mesh.triangleCount()) << " triangles, "
-            << withCommas(mesh.vertexCount()) << " vertices -> " << output << " ("
-            << bytesText(size ? size.value() : 0) << "), " << secondsText(secondsSince(start)) << "\n";
+            << withCommas(mesh.vertexCount()) << " vertices -> " << output << " (" << bytesText(size ? size.value() : 0)
+            << "), " << secondsText(secondsSince(start)) << "\n";
   return kExitOk;
 }
 

@@ -32,7 +32,8 @@ std::string genusText(const Topology& t) {
   for (int g : t.genus) ++counts[g];
   std::string text;
   for (const auto& [g, n] : counts)
-    text += (text.empty() ? "" : ", ") + (g < 0 ? std::string("undefined") : "genus " + std::to_string(g)) + " x" + withCommas(n);
+    text += (text.empty() ? "" : ", ") + (g < 0 ? std::string("undefined") : "genus " + std::to_string(g)) + " x" +
+            withCommas(n);
   return text;
 }
 
@@ -71,10 +72,13 @@ std::string attributesText(const Mesh& mesh) {
 
 }  // namespace
 
-void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport& r, const Topology& t, std::ostream& out) {
+void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport& r, const Topology& t,
+                     std::ostream& out) {
   const Bounds b = computeBounds(mesh.positions);
   const CleanStats& c = r.clean;
-  auto row = [&](const char* label, const std::string& text) { out << "  " << label << std::string(12 - std::string(label).size(), ' ') << text << "\n"; };
+  auto row = [&](const char* label, const std::string& text) {
+    out << "  " << label << std::string(12 - std::string(label).size(), ' ') << text << "\n";
+  };
   out << path << ": " << r.format << ", " << bytesText(r.file_bytes) << "\n";
   row("vertices", withCommas(mesh.vertexCount()) + " (file: " + withCommas(c.file_vertices) + ")");
   row("triangles", withCommas(mesh.triangleCount()) + " (file: " + withCommas(c.file_polygons) + " polygons, " +
@@ -82,9 +86,9 @@ void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport
   row("bounds", "min " + vec3Text(b.min, 4) + " max " + vec3Text(b.max, 4) + ", diagonal " + fixed(b.diagonal(), 4));
   row("attributes", attributesText(mesh));
   row("topology", withCommas(t.components) + (t.components == 1 ? " component" : " components") + " (" +
-                      withCommas(t.closed_components) + " closed), " + (t.manifold() ? "manifold" : "non-manifold") + ", " +
-                      (t.oriented() ? "consistently oriented" : "not consistently oriented") + ", " + genusText(t) +
-                      ", Euler characteristic " + std::to_string(t.euler));
+                      withCommas(t.closed_components) + " closed), " + (t.manifold() ? "manifold" : "non-manifold") +
+                      ", " + (t.oriented() ? "consistently oriented" : "not consistently oriented") + ", " +
+                      genusText(t) + ", Euler characteristic " + std::to_string(t.euler));
   row("edges", withCommas(t.edges) + ", " + withCommas(t.boundary_edges) + " on the boundary in " +
                    withCommas(t.boundary_loops) + (t.boundary_loops == 1 ? " loop" : " loops") +
                    (t.nonmanifold_edges ? ", " + withCommas(t.nonmanifold_edges) + " non-manifold" : ""));
@@ -92,8 +96,9 @@ void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport
   row("seams", withCommas(t.seam_vertices) + " vertices share their position with another");
   row("cleaning", cleaningText(c));
   const Material& m = mesh.material;
-  row("material", "base colour " + vec3Text(m.base_color) + (mesh.hasColors() || mesh.texture ? " (unused: the mesh is coloured)" : "") +
-                      ", roughness " + fixed(m.roughness, 3) + ", metallic " + fixed(m.metallic, 3));
+  row("material", "base colour " + vec3Text(m.base_color) +
+                      (mesh.hasColors() || mesh.texture ? " (unused: the mesh is coloured)" : "") + ", roughness " +
+                      fixed(m.roughness, 3) + ", metallic " + fixed(m.metallic, 3));
   for (const std::string& w : r.warnings) row("warning", w);
 }
 
@@ -109,8 +114,11 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
   j["file_vertices"] = c.file_vertices;
   j["file_polygons"] = c.file_polygons;
   j["file_triangles"] = c.file_triangles;
-  j["bounds"] = {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}, {"diagonal", b.diagonal()}};
-  j["attributes"] = {{"normals", mesh.hasNormals()}, {"colors", mesh.hasColors()}, {"uvs", mesh.hasUvs()},
+  j["bounds"] = {
+      {"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}, {"diagonal", b.diagonal()}};
+  j["attributes"] = {{"normals", mesh.hasNormals()},
+                     {"colors", mesh.hasColors()},
+                     {"uvs", mesh.hasUvs()},
                      {"texture", mesh.texture ? nlohmann::json(mesh.texture->path) : nlohmann::json(nullptr)}};
   j["topology"] = {{"vertices", t.vertices},
                    {"edges", t.edges},
@@ -139,7 +147,9 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
                    {"unreferenced_vertices", c.unreferenced_vertices},
                    {"normals_repaired", c.normals_repaired}};
   const Material& m = mesh.material;
-  j["material"] = {{"base_color", {m.base_color.x, m.base_color.y, m.base_color.z}}, {"roughness", m.roughness}, {"metallic", m.metallic}};
+  j["material"] = {{"base_color", {m.base_color.x, m.base_color.y, m.base_color.z}},
+                   {"roughness", m.roughness},
+                   {"metallic", m.metallic}};
   j["warnings"] = r.warnings;
   return j;
 }
@@ -148,22 +158,23 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
   out << folder << ": aplod asset, version " << m.version << ", written by " << m.generator << "\n";
   out << "  source      " << m.source.path << " (" << withCommas(m.source.triangles) << " triangles, sha256 "
       << m.source.sha256.substr(0, 16) << "...)\n";
-  out << "  material    base colour " << vec3Text(m.material.base_color) << ", roughness " << fixed(m.material.roughness, 3)
-      << ", metallic " << fixed(m.material.metallic, 3) << "\n";
+  out << "  material    base colour " << vec3Text(m.material.base_color) << ", roughness "
+      << fixed(m.material.roughness, 3) << ", metallic " << fixed(m.material.metallic, 3) << "\n";
   out << "  sphere      centre " << vec3Text(glm::vec3(m.sphere.center), 4) << ", radius " << m.sphere.radius << "\n";
-  out << "  chain       " << m.simplifier << ", pixel error " << m.pixel_error << ", Hausdorff from " << withCommas(m.hausdorff_samples)
-      << " samples per surface; " << m.chain_stopped << "\n";
+  out << "  chain       " << m.simplifier << ", pixel error " << m.pixel_error << ", Hausdorff from "
+      << withCommas(m.hausdorff_samples) << " samples per surface; " << m.chain_stopped << "\n";
   for (const AssetLod& l : m.lods) {
     out << "  lod " << l.index << "       " << withCommas(l.triangles) << " triangles, ";
     if (l.index == 0) {
       out << "the full mesh";
     } else {
-      out << "Hausdorff " << l.hausdorff << " (" << fixed(100 * l.hausdorff / (2 * m.sphere.radius), 3) << "% of the diameter), "
+      out << "Hausdorff " << l.hausdorff << " (" << fixed(100 * l.hausdorff / (2 * m.sphere.radius), 3)
+          << "% of the diameter), "
           << "used at " << fixed(l.switch_size_px, 1) << " px and below";
       if (l.atlas)
         out << ", atlas " << l.atlas->width << "x" << l.atlas->height << " (" << l.atlas->charts << " charts, packing "
-            << fixed(l.atlas->packing_efficiency, 2) << ", stretch " << fixed(l.atlas->worst_stretch, 2) << (l.atlas->capped ? ", capped" : "")
-            << ")";
+            << fixed(l.atlas->packing_efficiency, 2) << ", stretch " << fixed(l.atlas->worst_stretch, 2)
+            << (l.atlas->capped ? ", capped" : "") << ")";
       std::string maps, skipped;
       for (const MapEntry& e : l.maps) maps += (maps.empty() ? "" : ", ") + e.name;
       for (const SkippedMap& s : l.skipped) skipped += (skipped.empty() ? "" : ", ") + s.map;
@@ -171,11 +182,13 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
       if (!maps.empty()) out << " (" << l.bytesPerTexel() << " bytes per texel)";
       if (!skipped.empty()) {
         // One reason for all when they share it (an unbaked asset), else see the manifest.
-        const bool same = std::all_of(l.skipped.begin(), l.skipped.end(), [&](const SkippedMap& s) { return s.reason == l.skipped.front().reason; });
+        const bool same = std::all_of(l.skipped.begin(), l.skipped.end(),
+                                      [&](const SkippedMap& s) { return s.reason == l.skipped.front().reason; });
         out << "; skipped: " << skipped << (same ? " (" + l.skipped.front().reason + ")" : "");
       }
       if (l.bake && l.bake->misses > 0)
-        out << "; " << withCommas(l.bake->misses) << " of " << withCommas(l.bake->samples) << " bake samples missed the full mesh";
+        out << "; " << withCommas(l.bake->misses) << " of " << withCommas(l.bake->samples)
+            << " bake samples missed the full mesh";
     }
     out << "\n";
   }
@@ -198,8 +211,9 @@ int runInfo(const ParsedArgs& args) {
       }
     }
     printAssetReport(path, m, std::cout);
-    std::cout << "info: " << path << ": asset of " << m.lods.size() << " LODs (" << withCommas(m.lods.front().triangles) << ".."
-              << withCommas(m.lods.back().triangles) << " triangles), " << secondsText(secondsSince(start)) << "\n";
+    std::cout << "info: " << path << ": asset of " << m.lods.size() << " LODs (" << withCommas(m.lods.front().triangles)
+              << ".." << withCommas(m.lods.back().triangles) << " triangles), " << secondsText(secondsSince(start))
+              << "\n";
     return kExitOk;
   }
   auto options = meshLoadOptions(args);
@@ -219,7 +233,8 @@ int runInfo(const ParsedArgs& args) {
   const Topology topology = analyzeTopology(mesh.value());
   if (args.given("json")) {
     const std::string json_path = args.text("json");
-    if (auto written = writeFileAtomic(json_path, meshReportJson(path, mesh.value(), report, topology).dump(2) + "\n"); !written) {
+    if (auto written = writeFileAtomic(json_path, meshReportJson(path, mesh.value(), report, topology).dump(2) + "\n");
+        !written) {
       std::cerr << "aplod info: " << written.error().message << "\n";
       return kExitFailure;
     }

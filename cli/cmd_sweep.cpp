@@ -33,7 +33,8 @@ int runSweep(const ParsedArgs& args) {
     for (const std::string& s : splitCommas(args.text("sizes"))) {
       char* end = nullptr;
       const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || *end != '\0' || !(v >= 1 && v <= 1e6)) return usageError(command, "--sizes: '" + s + "' is not a size in pixels (1 to 1e6)");
+      if (s.empty() || *end != '\0' || !(v >= 1 && v <= 1e6))
+        return usageError(command, "--sizes: '" + s + "' is not a size in pixels (1 to 1e6)");
       o.sizes.push_back(v);
     }
   }
@@ -43,7 +44,8 @@ int runSweep(const ParsedArgs& args) {
     list.clear();
     for (const std::string& text : args.all(name)) {
       const auto a = parseAzimuthElevation(text);
-      if (!a) return usageError(command, flagName(name) + ": '" + text + "' is not AZ:EL in degrees (elevation -90 to 90)");
+      if (!a)
+        return usageError(command, flagName(name) + ": '" + text + "' is not AZ:EL in degrees (elevation -90 to 90)");
       list.push_back({a->x, a->y});
     }
   }
@@ -51,7 +53,9 @@ int runSweep(const ParsedArgs& args) {
   if (variants != "all")
     for (const std::string& v : splitCommas(variants)) {
       const auto parsed = parseVariant(v);
-      if (!parsed) return usageError(command, "--variants: unknown variant '" + v + "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
+      if (!parsed)
+        return usageError(command, "--variants: unknown variant '" + v +
+                                       "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
       o.variants.push_back(*parsed);
     }
   o.spp = static_cast<int>(args.integer("spp"));
@@ -59,7 +63,9 @@ int runSweep(const ParsedArgs& args) {
   o.out = args.text("out");
   o.cache = args.text("cache");
   o.images = !args.given("no-images");
-  o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear : args.text("filter") == "box" ? MapFilter::Box : MapFilter::Anisotropic;
+  o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear
+             : args.text("filter") == "box"     ? MapFilter::Box
+                                                : MapFilter::Anisotropic;
 
   auto device = EmbreeDevice::create(args.threads);
   if (!device) {

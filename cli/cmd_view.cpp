@@ -13,12 +13,16 @@ int runView(const ParsedArgs& args) {
   ViewState s;
   const std::string variant = args.text("variant");
   const auto v = parseVariant(variant);
-  if (!v) return usageError(command, "--variant: unknown variant '" + variant + "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
+  if (!v)
+    return usageError(command, "--variant: unknown variant '" + variant +
+                                   "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
   s.variant = *v;
   s.size = args.real("size");
   for (const char* name : {"view", "light"}) {
     const auto a = parseAzimuthElevation(args.text(name));
-    if (!a) return usageError(command, flagName(name) + ": '" + args.text(name) + "' is not AZ:EL in degrees (elevation -90 to 90)");
+    if (!a)
+      return usageError(command,
+                        flagName(name) + ": '" + args.text(name) + "' is not AZ:EL in degrees (elevation -90 to 90)");
     (std::string(name) == "view" ? s.azimuth : s.light_azimuth) = a->x;
     (std::string(name) == "view" ? s.elevation : s.light_elevation) = a->y;
   }
@@ -39,9 +43,10 @@ int runView(const ParsedArgs& args) {
       std::cerr << "aplod view: " << shot.error().message << "\n";
       return kExitFailure;
     }
-    std::cout << "view: " << asset.value().folder << ": LOD " << shot.value().lod << " (" << withCommas(shot.value().triangles)
-              << " triangles), " << variantId(s.variant) << " " << variantName(s.variant) << ", " << numberText(s.size)
-              << " px, " << shot.value().renderer << " -> " << screenshot << "\n";
+    std::cout << "view: " << asset.value().folder << ": LOD " << shot.value().lod << " ("
+              << withCommas(shot.value().triangles) << " triangles), " << variantId(s.variant) << " "
+              << variantName(s.variant) << ", " << numberText(s.size) << " px, " << shot.value().renderer << " -> "
+              << screenshot << "\n";
     return kExitOk;
   }
   if (auto ok = runWindow(asset.value(), s, width, height, frames, screenshot); !ok) {

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/cli.h"
 #include "asset/asset_folder.h"
+#include "cli/cli.h"
 #include "mesh/mesh_io.h"
 #include "mesh/topology.h"
 
@@ -25,6 +25,7 @@ void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport
 // switch sizes, atlas and maps.
 void printAssetReport(const std::string& folder, const AssetManifest& manifest, std::ostream& out);
 
-nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const LoadReport& report, const Topology& topology);
+nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const LoadReport& report,
+                              const Topology& topology);
 
 }  // namespace aplod::cli

@@ -11,7 +11,10 @@
 namespace aplod::cli {
 
 ProgressLine::ProgressLine(std::string label)
-    : label_(std::move(label)), start_(std::chrono::steady_clock::now()), last_draw_(start_), terminal_(::isatty(STDERR_FILENO) == 1) {}
+    : label_(std::move(label)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_),
+      terminal_(::isatty(STDERR_FILENO) == 1) {}
 
 ProgressLine::~ProgressLine() { done(); }
 
@@ -41,6 +44,5 @@ std::string vec3Text(glm::vec3 v, int digits) {
   s << "(" << v.x << ", " << v.y << ", " << v.z << ")";
   return s.str();
 }
-
 
 }  // namespace aplod::cli

@@ -9,9 +9,9 @@
 #include <string_view>
 
 #include "asset/manifest.h"
+#include "mesh/io/readers.h"
 #include "mesh/material_file.h"
 #include "mesh/mesh_clean.h"
-#include "mesh/io/readers.h"
 
 namespace {
 

@@ -5,9 +5,9 @@
 #include <numbers>
 #include <unordered_map>
 
+#include <tbb/parallel_for.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
-#include <tbb/parallel_for.h>
 
 #include "util/random.h"
 
@@ -122,7 +122,9 @@ Mesh brushed(const GenOptions& o) {
       const double theta = -beta + 2.0 * beta * i / s;
       const double y = -0.5 + double(j) / ny;
       // The arc's ends sit on the shared lattice so that neighbours meet bit for bit.
-      const double x = i == 0 ? -0.5 + c * period : i == s ? -0.5 + (c + 1) * period : centre + radius * std::sin(theta);
+      const double x = i == 0   ? -0.5 + c * period
+                       : i == s ? -0.5 + (c + 1) * period
+                                : centre + radius * std::sin(theta);
       const double z = (i == 0 || i == s) ? -mean : radius * (std::cos(theta) - std::cos(beta)) - mean;
       b.add({x, y, z}, {std::sin(theta), 0.0, std::cos(theta)}, kGrey);
     });
@@ -164,11 +166,16 @@ Mesh twoToneBumps(const GenOptions& o) {
       auto borderStep = [&](int i) {
         const int half = K / 2;
         int lx, ly;
-        if (i < half) lx = K, ly = half + i;
-        else if (i < half + K) lx = K - (i - half), ly = K;
-        else if (i < half + 2 * K) lx = 0, ly = K - (i - half - K);
-        else if (i < half + 3 * K) lx = i - half - 2 * K, ly = 0;
-        else lx = K, ly = i - half - 3 * K;
+        if (i < half)
+          lx = K, ly = half + i;
+        else if (i < half + K)
+          lx = K - (i - half), ly = K;
+        else if (i < half + 2 * K)
+          lx = 0, ly = K - (i - half - K);
+        else if (i < half + 3 * K)
+          lx = i - half - 2 * K, ly = 0;
+        else
+          lx = K, ly = i - half - 3 * K;
         return glm::ivec2(cx * K + lx, cy * K + ly);
       };
       auto borderVertex = [&](int i) {
@@ -268,7 +275,8 @@ Mesh terrain(const GenOptions& o) {
   reference.resize((kReference + 1) * (kReference + 1));
   tbb::parallel_for(0, kReference + 1, [&](int j) {
     for (int i = 0; i <= kReference; ++i)
-      reference[size_t(j) * (kReference + 1) + i] = fbm(-0.5 + double(i) / kReference, -0.5 + double(j) / kReference, seed);
+      reference[size_t(j) * (kReference + 1) + i] =
+          fbm(-0.5 + double(i) / kReference, -0.5 + double(j) / kReference, seed);
   });
   double lo = reference[0], hi = reference[0], sum = 0;
   for (double z : reference) lo = std::min(lo, z), hi = std::max(hi, z), sum += z;
@@ -324,7 +332,8 @@ Mesh bumpySphere(const GenOptions& o) {
   auto field = [&](glm::dvec3 p, double& h1, glm::dvec3& g1) {
     const glm::dvec3 q = rotation * p;
     h1 = std::sin(k * q.x + phase.x) + std::sin(k * q.y + phase.y) + std::sin(k * q.z + phase.z);
-    const glm::dvec3 grad_q = k * glm::dvec3(std::cos(k * q.x + phase.x), std::cos(k * q.y + phase.y), std::cos(k * q.z + phase.z));
+    const glm::dvec3 grad_q =
+        k * glm::dvec3(std::cos(k * q.x + phase.x), std::cos(k * q.y + phase.y), std::cos(k * q.z + phase.z));
     const glm::dvec3 grad = glm::conjugate(rotation) * grad_q;
     g1 = grad - glm::dot(grad, p) * p;
   };
@@ -396,11 +405,16 @@ Mesh bumpySphere(const GenOptions& o) {
 
 const std::vector<SurfaceInfo>& surfaceKinds() {
   static const std::vector<SurfaceInfo> kinds = {
-      {SurfaceKind::BumpySphere, "bumpy-sphere", "fine bumps (up to 30 deg) on a unit sphere: normal spread plus coarse curvature", true, true},
-      {SurfaceKind::VGrooves, "v-grooves", "45-degree grooves along y: masking, shadowing and the hotspot", false, false},
-      {SurfaceKind::TwoToneBumps, "two-tone-bumps", "dark hemispherical bumps on bright ground, half the area each: colour/normal correlation", false, true},
-      {SurfaceKind::Terrain, "terrain", "fractal height field, green tops and brown valleys: colour/visibility correlation", false, true},
-      {SurfaceKind::Brushed, "brushed", "parallel micro-cylinders along y: an anisotropic normal distribution", false, false},
+      {SurfaceKind::BumpySphere, "bumpy-sphere",
+       "fine bumps (up to 30 deg) on a unit sphere: normal spread plus coarse curvature", true, true},
+      {SurfaceKind::VGrooves, "v-grooves", "45-degree grooves along y: masking, shadowing and the hotspot", false,
+       false},
+      {SurfaceKind::TwoToneBumps, "two-tone-bumps",
+       "dark hemispherical bumps on bright ground, half the area each: colour/normal correlation", false, true},
+      {SurfaceKind::Terrain, "terrain",
+       "fractal height field, green tops and brown valleys: colour/visibility correlation", false, true},
+      {SurfaceKind::Brushed, "brushed", "parallel micro-cylinders along y: an anisotropic normal distribution", false,
+       false},
       {SurfaceKind::Plane, "plane", "flat and uniformly coloured: the case where no map is needed", false, false},
   };
   return kinds;
@@ -423,12 +437,24 @@ Mesh generateSurface(SurfaceKind kind, const GenOptions& options) {
   o.resolution = std::clamp(o.resolution, kMinResolution, kMaxResolution);
   Mesh mesh;
   switch (kind) {
-    case SurfaceKind::BumpySphere: mesh = bumpySphere(o); break;
-    case SurfaceKind::VGrooves: mesh = vGrooves(o); break;
-    case SurfaceKind::TwoToneBumps: mesh = twoToneBumps(o); break;
-    case SurfaceKind::Terrain: mesh = terrain(o); break;
-    case SurfaceKind::Brushed: mesh = brushed(o); break;
-    case SurfaceKind::Plane: mesh = plane(o); break;
+    case SurfaceKind::BumpySphere:
+      mesh = bumpySphere(o);
+      break;
+    case SurfaceKind::VGrooves:
+      mesh = vGrooves(o);
+      break;
+    case SurfaceKind::TwoToneBumps:
+      mesh = twoToneBumps(o);
+      break;
+    case SurfaceKind::Terrain:
+      mesh = terrain(o);
+      break;
+    case SurfaceKind::Brushed:
+      mesh = brushed(o);
+      break;
+    case SurfaceKind::Plane:
+      mesh = plane(o);
+      break;
   }
   mesh.source = std::string(surfaceInfo(kind).name);
   reportProgress(o.progress, 1.0);

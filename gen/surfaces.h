@@ -47,16 +47,16 @@ Mesh generateSurface(SurfaceKind kind, const GenOptions& options);
 
 // The constants that define the surfaces (see gen_surfaces.cpp for their statistics).
 namespace surface {
-inline constexpr double kGroovePeriods = 512;       // v-grooves across x: finer than a 2,000-triangle LOD can keep
-inline constexpr double kCylinders = 64;            // brushed: micro-cylinders across x
+inline constexpr double kGroovePeriods = 512;  // v-grooves across x: finer than a 2,000-triangle LOD can keep
+inline constexpr double kCylinders = 64;       // brushed: micro-cylinders across x
 inline constexpr double kCylinderHalfAngle = 0.785398163397448309616;  // pi/4: arcs span +-45 deg
-inline constexpr int kBumpCells = 16;               // two-tone: bumps per side
-inline constexpr double kBumpJitter = 0.08;         // two-tone: centre jitter, in cells
+inline constexpr int kBumpCells = 16;                                  // two-tone: bumps per side
+inline constexpr double kBumpJitter = 0.08;                            // two-tone: centre jitter, in cells
 inline constexpr double kDarkAlbedo = 0.1, kBrightAlbedo = 0.9;
-inline constexpr double kSphereWaveNumber = 24;     // bumpy-sphere: sin(24 q) per axis
-inline constexpr double kSphereMaxSlopeDeg = 30;    // bumpy-sphere: steepest bump flank
-inline constexpr double kTerrainRelief = 0.1;       // terrain: peak-to-peak height
-inline constexpr double kGreyAlbedo = 0.8;          // plane, v-grooves, brushed, bumpy-sphere
+inline constexpr double kSphereWaveNumber = 24;   // bumpy-sphere: sin(24 q) per axis
+inline constexpr double kSphereMaxSlopeDeg = 30;  // bumpy-sphere: steepest bump flank
+inline constexpr double kTerrainRelief = 0.1;     // terrain: peak-to-peak height
+inline constexpr double kGreyAlbedo = 0.8;        // plane, v-grooves, brushed, bumpy-sphere
 }  // namespace surface
 
 }  // namespace aplod

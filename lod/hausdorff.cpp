@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <random>
 
-#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
+#include <glm/geometric.hpp>
 
 namespace aplod {
 
@@ -14,13 +14,15 @@ std::vector<glm::dvec3> surfaceSamples(const Mesh& mesh, size_t count, uint64_t 
   if (mesh.triangles.empty()) return samples;
   std::vector<double> cumulative(mesh.triangles.size());
   double total = 0;
-  for (size_t f = 0; f < mesh.triangles.size(); ++f) cumulative[f] = total += 0.5 * glm::length(faceNormalTimes2Area(mesh, f));
+  for (size_t f = 0; f < mesh.triangles.size(); ++f)
+    cumulative[f] = total += 0.5 * glm::length(faceNormalTimes2Area(mesh, f));
   std::mt19937_64 rng(seed);
   // The area pick and the point in the triangle (square-root warping: pdf 1 / area).
   std::uniform_real_distribution<double> u(0, 1);
   for (size_t i = 0; i < count; ++i) {
-    const size_t f = std::min<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * total) - cumulative.begin(),
-                                      mesh.triangles.size() - 1);
+    const size_t f =
+        std::min<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * total) - cumulative.begin(),
+                         mesh.triangles.size() - 1);
     const double s = std::sqrt(u(rng)), r = u(rng);
     const glm::uvec3 t = mesh.triangles[f];
     samples.push_back((1 - s) * glm::dvec3(mesh.positions[t.x]) + s * (1 - r) * glm::dvec3(mesh.positions[t.y]) +
@@ -43,8 +45,8 @@ double maxDistance(const std::vector<glm::dvec3>& points, const SurfaceQuery& qu
 
 }  // namespace
 
-HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b, const SurfaceQuery& query_b,
-                                  size_t count, uint64_t seed) {
+HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b,
+                                  const SurfaceQuery& query_b, size_t count, uint64_t seed) {
   const std::vector<glm::dvec3> on_a = surfaceSamples(a, count, seed), on_b = surfaceSamples(b, count, seed + 1);
   HausdorffResult h;
   h.samples_a = on_a.size();

@@ -25,7 +25,7 @@ struct HausdorffResult {
 
 // Symmetric Hausdorff distance estimated from surfaceSamples(count) of each mesh, queries
 // in parallel. An estimate from below: the true maximum may fall between samples.
-HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b, const SurfaceQuery& query_b,
-                                  size_t count, uint64_t seed = 1);
+HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b,
+                                  const SurfaceQuery& query_b, size_t count, uint64_t seed = 1);
 
 }  // namespace aplod

@@ -5,8 +5,8 @@
 
 #include <glm/geometric.hpp>
 
-#include "mesh/mesh_clean.h"
 #include "lod/hausdorff.h"
+#include "mesh/mesh_clean.h"
 
 namespace aplod {
 
@@ -49,13 +49,15 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
     reportProgress(o.progress, 0.7 + 0.3 * double(i + 1) / meshes.size());
   }
   const size_t last = chain.levels.back().mesh.triangleCount();
-  if (meshes.size() < targets.size() || (!meshes.empty() && last > targets[meshes.size() - 1] + targets[meshes.size() - 1] / 20))
+  if (meshes.size() < targets.size() ||
+      (!meshes.empty() && last > targets[meshes.size() - 1] + targets[meshes.size() - 1] / 20))
     chain.stopped = "level " + std::to_string(chain.levels.size() - (meshes.empty() ? 0 : 1)) + " could not reach " +
                     std::to_string(targets[std::min(meshes.size(), targets.size() - 1)]) + " triangles (the " +
                     std::string(simplifierName(o.engine)) + " simplifier found no more legal collapses)";
   else
-    chain.stopped = o.levels > 0 ? "made the " + std::to_string(o.levels) + " levels asked for"
-                                 : "the next level would have fewer than " + std::to_string(o.min_triangles) + " triangles";
+    chain.stopped = o.levels > 0
+                        ? "made the " + std::to_string(o.levels) + " levels asked for"
+                        : "the next level would have fewer than " + std::to_string(o.min_triangles) + " triangles";
   return chain;
 }
 
@@ -69,10 +71,12 @@ void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine
     const SurfaceQuery::Closest c = fine_query.closest(glm::dvec3(coarse.positions[v]));
     const glm::uvec3 t = fine.triangles[c.face];
     if (fine.hasColors()) {
-      coarse.colors[v] = glm::vec3(c.barycentric.x * glm::dvec3(fine.colors[t.x]) + c.barycentric.y * glm::dvec3(fine.colors[t.y]) +
-                                   c.barycentric.z * glm::dvec3(fine.colors[t.z]));
+      coarse.colors[v] =
+          glm::vec3(c.barycentric.x * glm::dvec3(fine.colors[t.x]) + c.barycentric.y * glm::dvec3(fine.colors[t.y]) +
+                    c.barycentric.z * glm::dvec3(fine.colors[t.z]));
     } else {
-      const glm::vec2 uv = float(c.barycentric.x) * fine.corner_uvs[3 * c.face] + float(c.barycentric.y) * fine.corner_uvs[3 * c.face + 1] +
+      const glm::vec2 uv = float(c.barycentric.x) * fine.corner_uvs[3 * c.face] +
+                           float(c.barycentric.y) * fine.corner_uvs[3 * c.face + 1] +
                            float(c.barycentric.z) * fine.corner_uvs[3 * c.face + 2];
       coarse.colors[v] = fine.texture->sample(uv);
     }

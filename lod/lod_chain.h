@@ -7,27 +7,27 @@
 #include <string>
 #include <vector>
 
-#include "mesh/mesh.h"
 #include "lod/simplify.h"
 #include "lod/surface_query.h"
+#include "mesh/mesh.h"
 #include "util/progress.h"
 
 namespace aplod {
 
 struct LodOptions {
   Simplifier engine = Simplifier::Aplod;
-  double ratio = 0.25;          // triangles kept per level, in (0, 1)
-  size_t min_triangles = 500;   // no level below this (when levels == 0)
-  int levels = 0;               // coarse levels to make; 0: down to min_triangles
+  double ratio = 0.25;                // triangles kept per level, in (0, 1)
+  size_t min_triangles = 500;         // no level below this (when levels == 0)
+  int levels = 0;                     // coarse levels to make; 0: down to min_triangles
   size_t hausdorff_samples = 100000;  // area-uniform samples per surface, besides the vertices
   ProgressFn progress;
 };
 
 struct LodLevel {
-  Mesh mesh;                 // level 0: the cleaned full mesh; others: welded, smooth normals, colours transferred
-  size_t target = 0;         // the triangle count asked for (0 for level 0)
-  double hausdorff = 0;      // measured symmetric Hausdorff distance to the full mesh
-  double error = 0;          // the largest hausdorff of this and every finer level: what switching uses
+  Mesh mesh;             // level 0: the cleaned full mesh; others: welded, smooth normals, colours transferred
+  size_t target = 0;     // the triangle count asked for (0 for level 0)
+  double hausdorff = 0;  // measured symmetric Hausdorff distance to the full mesh
+  double error = 0;      // the largest hausdorff of this and every finer level: what switching uses
 };
 
 struct LodChain {
@@ -43,6 +43,5 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& options);
 // interpolated, or its texture at its corner UVs; none when fine has neither), and smooth
 // area-weighted vertex normals of the coarse faces.
 void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query);
-
 
 }  // namespace aplod

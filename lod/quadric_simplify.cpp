@@ -15,10 +15,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <glm/geometric.hpp>
 
 #include "lod/quadric_simplify.h"
 #include "util/check.h"
@@ -58,7 +58,8 @@ struct Quadric {
     if (!(trace > 0) || !(std::abs(det) > 1e-9 * trace * trace * trace)) return false;
     const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
     const double inv = -1.0 / det;
-    x = glm::dvec3(c00 * b0 + c01 * b1 + c02 * b2, c01 * b0 + c11 * b1 + c12 * b2, c02 * b0 + c12 * b1 + c22 * b2) * inv;
+    x = glm::dvec3(c00 * b0 + c01 * b1 + c02 * b2, c01 * b0 + c11 * b1 + c12 * b2, c02 * b0 + c12 * b1 + c22 * b2) *
+        inv;
     value = b0 * x.x + b1 * x.y + b2 * x.z + c;
     return std::isfinite(value);
   }
@@ -72,7 +73,8 @@ struct Candidate {
 
 class QuadricCollapse {
  public:
-  explicit QuadricCollapse(const Mesh& mesh) : p_(mesh.positions.begin(), mesh.positions.end()), t_(mesh.triangles), q_(p_.size()) {
+  explicit QuadricCollapse(const Mesh& mesh)
+      : p_(mesh.positions.begin(), mesh.positions.end()), t_(mesh.triangles), q_(p_.size()) {
     live_ = t_.size();
     touched_.assign(p_.size(), false);
     survivor_.assign(p_.size(), false);
@@ -128,11 +130,13 @@ class QuadricCollapse {
       std::vector<Candidate>& candidates = candidates_;
       // Only the cheapest share of the candidates is open to this pass, so that a collapse
       // never waits behind a costlier one for long (a global heap would order them all).
-      const size_t open = std::min(candidates.size(), std::max<size_t>(1, static_cast<size_t>(candidates.size() * kOpenShare)));
+      const size_t open =
+          std::min(candidates.size(), std::max<size_t>(1, static_cast<size_t>(candidates.size() * kOpenShare)));
       auto cheaper = [](const Candidate& x, const Candidate& y) {
         return x.cost != y.cost ? x.cost < y.cost : x.keep != y.keep ? x.keep < y.keep : x.remove < y.remove;
       };
-      std::nth_element(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(open - 1), candidates.end(), cheaper);
+      std::nth_element(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(open - 1), candidates.end(),
+                       cheaper);
       std::sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(open), cheaper);
       std::fill(touched_.begin(), touched_.end(), false);
       const size_t budget = std::max<size_t>(1, (live_ - target + 1) / 2);
@@ -210,7 +214,8 @@ class QuadricCollapse {
         for (uint32_t i = start_[a]; i < start_[a + 1]; ++i)
           for (int k = 0; k < 3; ++k) {
             const uint32_t b = t_[around_[i]][k];  // the adjacency is fresh: no removed triangles
-            if (b == a || (b < a && (!around || survivor_[b])) || std::find(seen.begin(), seen.end(), b) != seen.end()) continue;
+            if (b == a || (b < a && (!around || survivor_[b])) || std::find(seen.begin(), seen.end(), b) != seen.end())
+              continue;
             seen.push_back(b);
             Candidate c;
             if (best(a, b, c)) out.push_back(c);
@@ -242,9 +247,12 @@ class QuadricCollapse {
       c = {qx, b, a, x};
     } else {
       const double qa = q(p_[a]), qb = q(p_[b]), qm = q(mid);
-      if (qm <= qa && qm <= qb) c = {qm, b, a, mid};
-      else if (qa <= qb) c = {qa, a, b, p_[a]};
-      else c = {qb, b, a, p_[b]};
+      if (qm <= qa && qm <= qb)
+        c = {qm, b, a, mid};
+      else if (qa <= qb)
+        c = {qa, a, b, p_[a]};
+      else
+        c = {qb, b, a, p_[b]};
     }
     c.cost = std::max(c.cost, 0.0);
     return true;
@@ -312,7 +320,8 @@ class QuadricCollapse {
         if (t.x == t.y || ((t.x == a || t.y == a || t.z == a) && (t.x == b || t.y == b || t.z == b))) continue;
         glm::dvec3 q[3];
         for (int k = 0; k < 3; ++k) q[k] = (t[k] == a || t[k] == b) ? c.position : p_[t[k]];
-        const glm::dvec3 before = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]), after = glm::cross(q[1] - q[0], q[2] - q[0]);
+        const glm::dvec3 before = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]),
+                         after = glm::cross(q[1] - q[0], q[2] - q[0]);
         if (!(glm::dot(before, after) > 1e-6 * glm::length(before) * glm::length(after))) return false;
       }
     return true;
@@ -356,7 +365,8 @@ class QuadricCollapse {
 
 }  // namespace
 
-std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets, const ProgressFn& progress) {
+std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets,
+                                       const ProgressFn& progress) {
   checkMesh(welded);
   std::vector<Mesh> levels;
   QuadricCollapse s(welded);

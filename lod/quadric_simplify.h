@@ -14,6 +14,7 @@ namespace aplod {
 // most each of the decreasing `targets` triangle counts in turn, each level continuing from
 // the one before. Returns as many levels as it reached (it stops where no legal collapse is
 // left); positions and triangles only.
-std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets, const ProgressFn& progress = {});
+std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets,
+                                       const ProgressFn& progress = {});
 
 }  // namespace aplod

@@ -10,10 +10,14 @@ namespace aplod {
 
 std::string_view simplifierName(Simplifier s) {
   switch (s) {
-    case Simplifier::Aplod: return "aplod";
-    case Simplifier::OpenMesh: return "openmesh";
-    case Simplifier::OpenMeshMultipleChoice: return "openmesh-mc";
-    case Simplifier::Cgal: return "cgal";
+    case Simplifier::Aplod:
+      return "aplod";
+    case Simplifier::OpenMesh:
+      return "openmesh";
+    case Simplifier::OpenMeshMultipleChoice:
+      return "openmesh-mc";
+    case Simplifier::Cgal:
+      return "cgal";
   }
   return "";
 }
@@ -41,7 +45,8 @@ std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& t
   for (size_t i = 1; i < targets.size(); ++i) CHECK_LT(targets[i], targets[i - 1]);  // each level coarser
   if (welded.triangles.empty()) return {};
   switch (engine) {
-    case Simplifier::Aplod: return simplifyQuadricChain(welded, targets, progress);
+    case Simplifier::Aplod:
+      return simplifyQuadricChain(welded, targets, progress);
     case Simplifier::OpenMesh:
       return simplifyOpenMeshChain(welded, targets, false, progress);
     case Simplifier::OpenMeshMultipleChoice:

@@ -1,6 +1,8 @@
 // OpenMesh's Decimater as a simplification engine (its own translation unit: OpenMesh's
 // decimater headers are heavy).
+// The mesh kernel first: OpenMesh's QuadricT.hh uses its vector traits without including them.
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
 #include <OpenMesh/Core/Geometry/QuadricT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/McDecimaterT.hh>
@@ -153,8 +155,7 @@ std::vector<Mesh> openMeshChain(const Mesh& welded, const std::vector<size_t>& t
 
 std::vector<Mesh> simplifyOpenMeshChain(const Mesh& welded, const std::vector<size_t>& targets, bool multiple_choice,
                                         const ProgressFn& progress) {
-  if (multiple_choice)
-    return openMeshChain<OpenMesh::Decimater::McDecimaterT<OmMesh>>(welded, targets, true, progress);
+  if (multiple_choice) return openMeshChain<OpenMesh::Decimater::McDecimaterT<OmMesh>>(welded, targets, true, progress);
   return openMeshChain<OpenMesh::Decimater::DecimaterT<OmMesh>>(welded, targets, false, progress);
 }
 

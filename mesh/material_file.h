@@ -8,8 +8,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "util/result.h"
 #include "prefilter/material.h"
+#include "util/result.h"
 
 namespace aplod {
 

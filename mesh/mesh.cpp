@@ -72,9 +72,10 @@ glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face) {
 glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face) {
   if (!mesh.hasUvs()) return glm::dvec3(0.0);
   const glm::uvec3 t = mesh.triangles[face];
-  const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0, dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
+  const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0,
+                                            dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
   const glm::dvec2 uv0(mesh.corner_uvs[3 * face]), duv1 = glm::dvec2(mesh.corner_uvs[3 * face + 1]) - uv0,
-      duv2 = glm::dvec2(mesh.corner_uvs[3 * face + 2]) - uv0;
+                                                   duv2 = glm::dvec2(mesh.corner_uvs[3 * face + 2]) - uv0;
   const double det = duv1.x * duv2.y - duv1.y * duv2.x;
   if (!(std::abs(det) > 0)) return glm::dvec3(0.0);
   const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;

@@ -32,11 +32,11 @@ struct Texture {
 };
 
 struct Mesh {
-  std::vector<glm::vec3> positions;    // #V
-  std::vector<glm::uvec3> triangles;   // #F, counter-clockwise seen from the front
-  std::vector<glm::vec3> normals;      // empty or #V, unit length
-  std::vector<glm::vec3> colors;       // empty or #V, linear RGB in [0, 1]
-  std::vector<glm::vec2> corner_uvs;   // empty or 3 * #F: corner k of triangle f is 3 f + k
+  std::vector<glm::vec3> positions;        // #V
+  std::vector<glm::uvec3> triangles;       // #F, counter-clockwise seen from the front
+  std::vector<glm::vec3> normals;          // empty or #V, unit length
+  std::vector<glm::vec3> colors;           // empty or #V, linear RGB in [0, 1]
+  std::vector<glm::vec2> corner_uvs;       // empty or 3 * #F: corner k of triangle f is 3 f + k
   std::shared_ptr<const Texture> texture;  // null, or sampled at corner_uvs
   Material material;
   std::string source;  // the file it came from, for messages; may be empty

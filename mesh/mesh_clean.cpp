@@ -25,7 +25,9 @@ std::string str(glm::vec3 v) {
 bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 bool finite(glm::vec2 v) { return std::isfinite(v.x) && std::isfinite(v.y); }
 
-double orient2d(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
+double orient2d(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
 
 // The triangle soup being cleaned.
 struct Work {
@@ -217,7 +219,8 @@ void orientConsistently(Work& w, CleanStats& st) {
       for (uint32_t f : component) volume += glm::dot(glm::dvec3(w.positions[w.tris[f].x]), signedNormal(f));
       invert = volume < 0;
     } else {
-      const size_t flipped = std::count_if(component.begin(), component.end(), [&](uint32_t f) { return flip[f] == 1; });
+      const size_t flipped =
+          std::count_if(component.begin(), component.end(), [&](uint32_t f) { return flip[f] == 1; });
       invert = 2 * flipped > component.size();
     }
     if (invert)
@@ -262,9 +265,11 @@ Result<void> checkFinite(const RawMesh& raw, const std::string& path) {
   for (size_t i = 0; i < raw.colors.size(); ++i)
     if (!finite(raw.colors[i])) return fileError(path, "vertex " + std::to_string(i) + " has a non-finite colour");
   for (size_t i = 0; i < raw.vertex_uvs.size(); ++i)
-    if (!finite(raw.vertex_uvs[i])) return fileError(path, "vertex " + std::to_string(i) + " has a non-finite texture coordinate");
+    if (!finite(raw.vertex_uvs[i]))
+      return fileError(path, "vertex " + std::to_string(i) + " has a non-finite texture coordinate");
   for (size_t i = 0; i < raw.corner_uvs.size(); ++i)
-    if (!finite(raw.corner_uvs[i])) return fileError(path, "face corner " + std::to_string(i) + " has a non-finite texture coordinate");
+    if (!finite(raw.corner_uvs[i]))
+      return fileError(path, "face corner " + std::to_string(i) + " has a non-finite texture coordinate");
   return {};
 }
 
@@ -416,7 +421,8 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
   st.file_vertices = raw.positions.size();
   st.file_polygons = raw.polygonCount();
   if (raw.polygonCount() == 0)
-    return fileError(path, "no faces (" + std::to_string(raw.positions.size()) + " vertices and nothing else: a point cloud?)");
+    return fileError(
+        path, "no faces (" + std::to_string(raw.positions.size()) + " vertices and nothing else: a point cloud?)");
   if (auto ok = checkFinite(raw, path); !ok) return ok.error();
   const std::vector<uint32_t> tri_corners = triangulateCorners(raw, st);
   st.file_triangles = tri_corners.size() / 3;

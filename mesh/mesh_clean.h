@@ -24,18 +24,18 @@ namespace aplod {
 struct CleanStats {
   size_t file_vertices = 0;
   size_t file_polygons = 0;
-  size_t file_triangles = 0;           // after triangulation, before any removal
-  size_t polygons_triangulated = 0;    // polygons with more than three corners
-  size_t normal_seam_splits = 0;       // vertex copies made for corners with other normals
-  size_t duplicate_vertices = 0;       // merged: same position and attributes as another
-  size_t degenerate_faces = 0;         // removed
-  size_t duplicate_faces = 0;          // removed
-  size_t nonmanifold_edges = 0;        // edges with more than two faces, cut apart
-  size_t nonmanifold_vertices = 0;     // vertex copies made to give every vertex one fan
-  size_t faces_flipped = 0;            // to make the orientation consistent
-  size_t nonorientable_components = 0; // components no flipping can orient consistently
-  size_t unreferenced_vertices = 0;    // removed
-  size_t normals_repaired = 0;         // zero or non-finite normals replaced
+  size_t file_triangles = 0;            // after triangulation, before any removal
+  size_t polygons_triangulated = 0;     // polygons with more than three corners
+  size_t normal_seam_splits = 0;        // vertex copies made for corners with other normals
+  size_t duplicate_vertices = 0;        // merged: same position and attributes as another
+  size_t degenerate_faces = 0;          // removed
+  size_t duplicate_faces = 0;           // removed
+  size_t nonmanifold_edges = 0;         // edges with more than two faces, cut apart
+  size_t nonmanifold_vertices = 0;      // vertex copies made to give every vertex one fan
+  size_t faces_flipped = 0;             // to make the orientation consistent
+  size_t nonorientable_components = 0;  // components no flipping can orient consistently
+  size_t unreferenced_vertices = 0;     // removed
+  size_t normals_repaired = 0;          // zero or non-finite normals replaced
 };
 
 // `path` names the file in error messages.

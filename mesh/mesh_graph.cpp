@@ -75,7 +75,8 @@ EdgeGraph buildEdgeGraph(const std::vector<glm::uvec3>& triangles, const std::ve
   g.edge_vertices.reserve(corners / 2 + 1);
   for (uint32_t v = 0; v < vertex_count; ++v) {
     auto first = slots.begin() + bucket[v], last = slots.begin() + bucket[v + 1];
-    std::sort(first, last, [&](uint32_t x, uint32_t y) { return ends[x].y != ends[y].y ? ends[x].y < ends[y].y : x < y; });
+    std::sort(first, last,
+              [&](uint32_t x, uint32_t y) { return ends[x].y != ends[y].y ? ends[x].y < ends[y].y : x < y; });
     for (auto it = first; it != last; ++it) {
       const size_t i = static_cast<size_t>(it - slots.begin());
       if (it == first || ends[*it].y != ends[*(it - 1)].y) {

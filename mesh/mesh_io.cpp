@@ -4,11 +4,11 @@
 #include <cstring>
 #include <filesystem>
 
-#include "util/file_io.h"
-#include "util/sha256.h"
 #include "mesh/io/readers.h"
 #include "mesh/texture.h"
 #include "prefilter/color.h"
+#include "util/file_io.h"
+#include "util/sha256.h"
 
 namespace aplod {
 
@@ -41,11 +41,20 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
 
   Result<RawMesh> raw = Error{};
   switch (detectFormat(path, data)) {
-    case Format::Obj: raw = readObj(path, data, options.progress); break;
-    case Format::Ply: raw = readPly(path, data, options.progress); break;
-    case Format::Off: raw = readOff(path, data, options.progress); break;
-    case Format::Stl: raw = readStl(path, data, options.progress); break;
-    case Format::Unknown: return fileError(path, "unknown mesh format (expected .obj, .ply, .off or .stl)");
+    case Format::Obj:
+      raw = readObj(path, data, options.progress);
+      break;
+    case Format::Ply:
+      raw = readPly(path, data, options.progress);
+      break;
+    case Format::Off:
+      raw = readOff(path, data, options.progress);
+      break;
+    case Format::Stl:
+      raw = readStl(path, data, options.progress);
+      break;
+    case Format::Unknown:
+      return fileError(path, "unknown mesh format (expected .obj, .ply, .off or .stl)");
   }
   if (!raw) return raw.error();
   RawMesh& file = raw.value();

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "mesh/mesh.h"
 #include "mesh/material_file.h"
+#include "mesh/mesh.h"
 #include "mesh/mesh_clean.h"
 #include "util/progress.h"
 
@@ -29,9 +29,9 @@ struct LoadOptions {
 };
 
 struct LoadReport {
-  std::string format;     // e.g. "PLY binary little-endian"
+  std::string format;  // e.g. "PLY binary little-endian"
   size_t file_bytes = 0;
-  std::string sha256;     // of the file, with LoadOptions::hash
+  std::string sha256;  // of the file, with LoadOptions::hash
   CleanStats clean;
   std::vector<std::string> warnings;  // each a sentence; the path is not repeated in them
 };

@@ -11,7 +11,6 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-
 namespace aplod {
 
 struct RawMesh {
@@ -24,14 +23,14 @@ struct RawMesh {
 
   // Polygon p has corners [face_starts[p], face_starts[p + 1]) of `corners`.
   std::vector<uint32_t> face_starts{0};
-  std::vector<uint32_t> corners;          // vertex index of each corner, checked < #V
-  std::vector<glm::vec2> corner_uvs;      // empty or #corners (OBJ vt, PLY texcoord lists)
-  std::vector<uint32_t> corner_normals;   // empty or #corners: index into normal_values
-  std::vector<glm::vec3> normal_values;   // OBJ vn
+  std::vector<uint32_t> corners;         // vertex index of each corner, checked < #V
+  std::vector<glm::vec2> corner_uvs;     // empty or #corners (OBJ vt, PLY texcoord lists)
+  std::vector<uint32_t> corner_normals;  // empty or #corners: index into normal_values
+  std::vector<glm::vec3> normal_values;  // OBJ vn
 
-  std::string texture_path;            // diffuse texture the file names (resolved path), or empty
-  std::optional<glm::vec3> diffuse;    // linear diffuse colour the file names (OBJ Kd)
-  std::vector<std::string> warnings;   // things read but not used, or repaired
+  std::string texture_path;           // diffuse texture the file names (resolved path), or empty
+  std::optional<glm::vec3> diffuse;   // linear diffuse colour the file names (OBJ Kd)
+  std::vector<std::string> warnings;  // things read but not used, or repaired
 
   size_t polygonCount() const { return face_starts.size() - 1; }
   void addPolygon(const uint32_t* indices, size_t count) {

@@ -5,8 +5,8 @@
 #include <OpenImageIO/imageio.h>
 #include <glm/common.hpp>
 
-#include "util/file_io.h"
 #include "prefilter/color.h"
+#include "util/file_io.h"
 
 namespace aplod {
 

@@ -44,7 +44,8 @@ struct TopologyCount {
     std::unordered_map<uint32_t, uint32_t> component_of_root;
     component.resize(nf);
     for (uint32_t f = 0; f < nf; ++f) {
-      const auto [it, inserted] = component_of_root.try_emplace(faces.find(f), static_cast<uint32_t>(component_of_root.size()));
+      const auto [it, inserted] =
+          component_of_root.try_emplace(faces.find(f), static_cast<uint32_t>(component_of_root.size()));
       component[f] = it->second;
     }
     topo.components = component_of_root.size();

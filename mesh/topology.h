@@ -13,8 +13,8 @@ struct Topology {
   size_t vertices = 0;  // distinct positions used by faces
   size_t edges = 0;
   size_t faces = 0;
-  size_t boundary_edges = 0;  // edges with one face
-  size_t boundary_loops = 0;  // connected chains of boundary edges
+  size_t boundary_edges = 0;        // edges with one face
+  size_t boundary_loops = 0;        // connected chains of boundary edges
   size_t nonmanifold_edges = 0;     // edges with three or more faces
   size_t nonmanifold_vertices = 0;  // positions whose faces form more than one fan
   size_t seam_vertices = 0;         // vertices that share their position with another vertex

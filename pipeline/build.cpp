@@ -31,7 +31,8 @@ void skipAllMaps(AssetLod& l) {
   l.maps.clear();
   l.skipped.clear();
   l.bake.reset();
-  for (MapKind kind : kMapKinds) l.skipped.push_back({std::string(mapName(kind)), "not baked (built without the bake stage)", {}, {}});
+  for (MapKind kind : kMapKinds)
+    l.skipped.push_back({std::string(mapName(kind)), "not baked (built without the bake stage)", {}, {}});
 }
 
 // The bake's options under the build's memory budget: what the held memory leaves of
@@ -44,8 +45,9 @@ Result<BakeOptions> budgetedBake(const BuildOptions& o, const AssetManifest& m, 
   if (o.max_memory == 0) return bake;
   const uint64_t held = estimateHeldMemory(full);
   if (held >= o.max_memory)
-    return Error{(full.source.empty() ? "" : full.source + ": ") + "the full mesh (" + std::to_string(full.triangleCount()) +
-                 " triangles) needs an estimated " + memoryText(held) + " to bake, over " + memoryLimitText(o.max_memory)};
+    return Error{(full.source.empty() ? "" : full.source + ": ") + "the full mesh (" +
+                 std::to_string(full.triangleCount()) + " triangles) needs an estimated " + memoryText(held) +
+                 " to bake, over " + memoryLimitText(o.max_memory)};
   bake.map_memory = o.max_memory - held;
   if (bake.selection == BakeOptions::Selection::Auto) return bake;
   MapSet kept = bake.selection == BakeOptions::Selection::All ? MapSet{{true, true, true, true}} : bake.list;
@@ -62,7 +64,8 @@ Result<BakeOptions> budgetedBake(const BuildOptions& o, const AssetManifest& m, 
 
 // Writes the asset, baking its maps on the way when there is a bake; progress from `from`
 // to 1.
-Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, const std::vector<Mesh>& meshes, bool replace, double from) {
+Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, const std::vector<Mesh>& meshes, bool replace,
+                           double from) {
   auto transaction = AssetTransaction::begin(o.output, replace);
   if (!transaction) return transaction.error();
   if (auto ok = transaction.value().writeMeshes(m, meshes); !ok) return ok;
@@ -70,7 +73,8 @@ Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, const std::v
     auto bake = budgetedBake(o, m, meshes[0]);
     if (!bake) return bake.error();
     bake.value().progress = [&](double f) { reportProgress(o.progress, from + (1 - from) * f); };
-    if (auto ok = bakeAssetMaps(o.device, meshes, bake.value(), transaction.value().temporaryFolder(), m, o.bake_log); !ok)
+    if (auto ok = bakeAssetMaps(o.device, meshes, bake.value(), transaction.value().temporaryFolder(), m, o.bake_log);
+        !ok)
       return ok;
   } else {
     m.bake.reset();
@@ -116,16 +120,18 @@ Result<BuildReport> rebuildFromAsset(const BuildOptions& o) {
 Result<Mesh> loadWithinBudget(const BuildOptions& o, LoadReport& report) {
   std::error_code ec;
   if (const auto bytes = fs::file_size(o.mesh, ec); !ec && o.max_memory > 0 && estimateLoadMemory(bytes) > o.max_memory)
-    return fileError(o.mesh, "a " + memoryText(bytes) + " file needs at least " + memoryText(estimateLoadMemory(bytes)) +
-                                 " to load, over " + memoryLimitText(o.max_memory));
+    return fileError(o.mesh, "a " + memoryText(bytes) + " file needs at least " +
+                                 memoryText(estimateLoadMemory(bytes)) + " to load, over " +
+                                 memoryLimitText(o.max_memory));
   LoadOptions load = o.load;
   load.hash = true;  // the manifest records the source's SHA-256, from the bytes read here
   load.progress = [&](double f) { reportProgress(o.progress, 0.1 * f); };
   auto mesh = loadMesh(o.mesh, load, &report);
   if (!mesh) return mesh.error();
-  if (const uint64_t need = estimateMeshMemory(mesh.value(), o.lod.hausdorff_samples); o.max_memory > 0 && need > o.max_memory)
-    return fileError(o.mesh, std::to_string(mesh.value().triangleCount()) + " triangles need an estimated " + memoryText(need) +
-                                 " to simplify and bake, over " + memoryLimitText(o.max_memory) +
+  if (const uint64_t need = estimateMeshMemory(mesh.value(), o.lod.hausdorff_samples);
+      o.max_memory > 0 && need > o.max_memory)
+    return fileError(o.mesh, std::to_string(mesh.value().triangleCount()) + " triangles need an estimated " +
+                                 memoryText(need) + " to simplify and bake, over " + memoryLimitText(o.max_memory) +
                                  "; raise --max-memory or decimate the mesh first");
   return mesh;
 }
@@ -137,7 +143,8 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
   BuildReport report;
   std::error_code ec;
   if (fs::exists(o.output, ec) && !o.force) return fileError(o.output, "already exists (use --force to replace it)");
-  if (fs::exists(o.output, ec) && !isAssetFolder(o.output)) return fileError(o.output, "exists and is not an aplod asset; not replacing it");
+  if (fs::exists(o.output, ec) && !isAssetFolder(o.output))
+    return fileError(o.output, "exists and is not an aplod asset; not replacing it");
   auto mesh = loadWithinBudget(o, report.load);
   if (!mesh) return mesh.error();
 

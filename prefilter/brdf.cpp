@@ -17,7 +17,8 @@ glm::dvec3 halfVector(glm::dvec3 l, glm::dvec3 v) {
 }
 
 double materialAlpha(const Material& material) {
-  const double r = std::clamp(static_cast<double>(material.roughness), static_cast<double>(Material::kMinRoughness), 1.0);
+  const double r =
+      std::clamp(static_cast<double>(material.roughness), static_cast<double>(Material::kMinRoughness), 1.0);
   return r * r;
 }
 

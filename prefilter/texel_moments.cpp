@@ -4,10 +4,14 @@ namespace aplod {
 
 std::string_view mapName(MapKind kind) {
   switch (kind) {
-    case MapKind::NormalMoments: return "normal_moments";
-    case MapKind::Color: return "color";
-    case MapKind::ColorNormal: return "color_normal";
-    case MapKind::Horizon: return "horizon";
+    case MapKind::NormalMoments:
+      return "normal_moments";
+    case MapKind::Color:
+      return "color";
+    case MapKind::ColorNormal:
+      return "color_normal";
+    case MapKind::Horizon:
+      return "horizon";
   }
   return "";
 }
@@ -46,10 +50,14 @@ std::vector<std::string> channelNames(MapKind kind, int azimuths) {
 
 int channelCount(MapKind kind, int azimuths) {
   switch (kind) {
-    case MapKind::NormalMoments: return 10;
-    case MapKind::Color: return 4;
-    case MapKind::ColorNormal: return 10;
-    case MapKind::Horizon: return 1 + 2 * azimuths;
+    case MapKind::NormalMoments:
+      return 10;
+    case MapKind::Color:
+      return 4;
+    case MapKind::ColorNormal:
+      return 10;
+    case MapKind::Horizon:
+      return 1 + 2 * azimuths;
   }
   return 0;
 }
@@ -112,7 +120,9 @@ void TexelMoments::readChannels(MapKind kind, const float* in) {
       n = glm::dvec3(in[1], in[2], in[3]);
       nn = {in[4], in[5], in[6], in[7], in[8], in[9]};
       break;
-    case MapKind::Color: k = glm::dvec3(in[1], in[2], in[3]); break;
+    case MapKind::Color:
+      k = glm::dvec3(in[1], in[2], in[3]);
+      break;
     case MapKind::ColorNormal:
       for (int c = 0; c < 3; ++c)
         for (int a = 0; a < 3; ++a) kn[c][a] = in[1 + 3 * c + a];
@@ -156,7 +166,8 @@ TexelMoments MomentAccumulator::result() const {
   // Every covered sample traced: the line above already gave sum / samples. Otherwise the
   // traced samples' mean, times the coverage.
   if (traced_ > 0 && traced_ != covered_)
-    for (size_t i = 0; i < m.horizon.size(); ++i) m.horizon[i] = sum_.horizon[i] / static_cast<double>(traced_) * m.coverage;
+    for (size_t i = 0; i < m.horizon.size(); ++i)
+      m.horizon[i] = sum_.horizon[i] / static_cast<double>(traced_) * m.coverage;
   return m;
 }
 

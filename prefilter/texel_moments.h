@@ -60,10 +60,10 @@ struct Sym3 {
 // quantity over the covered part. Every operation here is linear.
 struct TexelMoments {
   double coverage = 0;
-  glm::dvec3 n{0.0};           // c E[n]
-  Sym3 nn;                     // c E[n n^T]
-  glm::dvec3 k{0.0};           // c E[k]
-  glm::dmat3 kn{0.0};          // column j: c E[k_j n]
+  glm::dvec3 n{0.0};            // c E[n]
+  Sym3 nn;                      // c E[n n^T]
+  glm::dvec3 k{0.0};            // c E[k]
+  glm::dmat3 kn{0.0};           // column j: c E[k_j n]
   std::vector<double> horizon;  // per azimuth i: [2i] = c E[theta_i], [2i + 1] = c E[theta_i^2]
 
   explicit TexelMoments(int azimuths = kDefaultHorizonAzimuths) : horizon(2 * static_cast<size_t>(azimuths), 0.0) {}
@@ -104,13 +104,13 @@ class MomentAccumulator {
 
 // Moments divided by the coverage: what shading uses.
 struct Footprint {
-  double coverage = 0;                 // 0: nothing under this footprint (shade the coarse surface)
-  MapSet maps = MapSet::none();        // which of the fields below carry data
-  glm::dvec3 mean_normal{0, 0, 1};     // E[n], |E[n]| <= 1
-  glm::dmat3 second_moment{1.0};       // E[n n^T]
-  glm::dvec3 color{0.0};               // E[k]
-  glm::dmat3 color_normal{0.0};        // column j: E[k_j n]
-  std::vector<glm::dvec2> horizon;     // per azimuth: (E[theta], E[theta^2])
+  double coverage = 0;              // 0: nothing under this footprint (shade the coarse surface)
+  MapSet maps = MapSet::none();     // which of the fields below carry data
+  glm::dvec3 mean_normal{0, 0, 1};  // E[n], |E[n]| <= 1
+  glm::dmat3 second_moment{1.0};    // E[n n^T]
+  glm::dvec3 color{0.0};            // E[k]
+  glm::dmat3 color_normal{0.0};     // column j: E[k_j n]
+  std::vector<glm::dvec2> horizon;  // per azimuth: (E[theta], E[theta^2])
 };
 
 // Coverages below kMinCoverage carry no usable data (their moments are rounding noise).

@@ -61,7 +61,8 @@ std::string_view variantId(Variant variant) {
 }
 
 std::string_view variantName(Variant variant) {
-  static constexpr std::string_view kNames[] = {"coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full"};
+  static constexpr std::string_view kNames[] = {"coarse",  "normal-map",      "toksvig",
+                                                "moments", "moments+horizon", "full"};
   return kNames[static_cast<int>(variant)];
 }
 
@@ -111,9 +112,10 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   // variance), normalized and masked as a microfacet lobe on the macro normal m.
   const AnisotropicGgx wide{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
   const bool horizon = variant >= Variant::MomentsHorizon && texel.maps.has(MapKind::Horizon) && !texel.horizon.empty();
-  const double visibility = horizon ? bidirectionalVisibility(visibleFraction(texel.horizon, coarse.frame, l),
-                                                              visibleFraction(texel.horizon, coarse.frame, v), glm::dot(l, v))
-                                    : 1.0;
+  const double visibility =
+      horizon ? bidirectionalVisibility(visibleFraction(texel.horizon, coarse.frame, l),
+                                        visibleFraction(texel.horizon, coarse.frame, v), glm::dot(l, v))
+              : 1.0;
   const glm::dvec3 h = halfVector(l, v);
   const double m_dot_l = std::max(glm::dot(m, l), 0.0), m_dot_v = glm::dot(m, v);
   double lobe_value = 0;  // D Vis (m.l), the specular lobe without Fresnel
@@ -148,7 +150,8 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     const double mean_y = glm::dot(v, g) + glm::dot(mu, v_t) / mu_g;
     const double sigma_y = std::sqrt(std::max(glm::dot(v_t, sigma * v_t), 0.0)) / mu_g;
     const double seen = clampedGaussianMean(mean_y, sigma_y);
-    if (seen > 1e-9 && sigma_y > 1e-12) view_shift = glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+    if (seen > 1e-9 && sigma_y > 1e-12)
+      view_shift = glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
   }
   if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal) && texel.maps.has(MapKind::Color)) {
     // (S8.1.2) per channel: W_c E_c[max(n.l, 0)] with W_c = E[k_c] and the colour-weighted

@@ -29,16 +29,17 @@ enum class Variant { Coarse = 0, NormalMap, Toksvig, Moments, MomentsHorizon, Fu
 inline constexpr Variant kVariants[] = {Variant::Coarse,  Variant::NormalMap,      Variant::Toksvig,
                                         Variant::Moments, Variant::MomentsHorizon, Variant::Full};
 
-std::string_view variantId(Variant variant);    // "V0" .. "V5"
-std::string_view variantName(Variant variant);  // "coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full"
+std::string_view variantId(Variant variant);  // "V0" .. "V5"
+std::string_view variantName(
+    Variant variant);  // "coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full"
 std::optional<Variant> parseVariant(std::string_view id_or_name);
 // The maps a variant reads (a variant shades with what a footprint has of them).
 MapSet mapsUsedBy(Variant variant);
 
 // The coarse surface at the shaded point.
 struct CoarsePoint {
-  Frame frame;             // n: interpolated coarse normal g; t, b: from the atlas UV derivatives
-  glm::dvec3 color{0.8};   // the coarse surface's own linear colour (what V0 shades with)
+  Frame frame;            // n: interpolated coarse normal g; t, b: from the atlas UV derivatives
+  glm::dvec3 color{0.8};  // the coarse surface's own linear colour (what V0 shades with)
 };
 
 // Approximations with an alternative; the defaults are those the oracle tests chose

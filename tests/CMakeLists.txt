@@ -105,3 +105,21 @@ aplod_test(stress_tests
   SOURCES stress/stress_test.cpp
   DEPS aplod::verify aplod::pipeline aplod::gen
   LABEL stress)
+
+# The link graph of the module libraries, for the layout test: "module: lib;lib;..." per
+# library (their direct links, PUBLIC and PRIVATE).
+get_property(aplod_modules GLOBAL PROPERTY APLOD_MODULES)
+set(link_graph "")
+foreach(module IN LISTS aplod_modules)
+  string(APPEND link_graph "${module}: $<TARGET_PROPERTY:aplod_${module},LINK_LIBRARIES>\n")
+endforeach()
+foreach(objects IN ITEMS lod_cgal atlas_cgal)
+  string(APPEND link_graph "${objects}: $<TARGET_PROPERTY:aplod_${objects},LINK_LIBRARIES>\n")
+endforeach()
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/layout/links.txt CONTENT "${link_graph}")
+
+aplod_test(layout_tests
+  SOURCES layout/layout_test.cpp
+  DEPS
+  LABEL layout)
+target_compile_definitions(layout_tests PRIVATE APLOD_LINK_GRAPH="${CMAKE_BINARY_DIR}/layout/links.txt")

@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "bake/bake_asset.h"
-#include "pipeline/build.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/build.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 
@@ -44,7 +44,8 @@ inline std::optional<AssetManifest> buildMeshAsset(const TempDir& dir, const Mes
   return report.value().manifest;
 }
 
-inline std::optional<AssetManifest> buildSurfaceAsset(const TempDir& dir, SurfaceKind kind, int resolution, const AssetSpec& spec = {}) {
+inline std::optional<AssetManifest> buildSurfaceAsset(const TempDir& dir, SurfaceKind kind, int resolution,
+                                                      const AssetSpec& spec = {}) {
   GenOptions g;
   g.resolution = resolution;
   return buildMeshAsset(dir, generateSurface(kind, g), spec);

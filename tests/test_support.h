@@ -29,7 +29,7 @@ inline std::optional<fs::path> sharedDataDir() {
   return std::nullopt;
 }
 
-#define APLOD_REQUIRE_SHARED_DATA(dir)                                                                  \
+#define APLOD_REQUIRE_SHARED_DATA(dir)                                                                 \
   const auto dir##_opt = ::aplod::test::sharedDataDir();                                               \
   if (!dir##_opt) GTEST_SKIP() << "../shared/data is not present (set APLOD_SHARED_DATA to run this)"; \
   const std::filesystem::path dir = *dir##_opt

@@ -16,8 +16,8 @@ namespace aplod::check_detail {
 [[noreturn]] void fail(const char* file, int line, const std::string& what);
 
 template <class A, class B>
-[[noreturn]] void failCompare(const char* file, int line, const char* a_text, const char* op, const char* b_text, const A& a,
-                              const B& b) {
+[[noreturn]] void failCompare(const char* file, int line, const char* a_text, const char* op, const char* b_text,
+                              const A& a, const B& b) {
   std::ostringstream s;
   s << a_text << " " << op << " " << b_text << " (" << a << " vs " << b << ")";
   fail(file, line, s.str());
@@ -27,12 +27,12 @@ template <class A, class B>
 
 #define CHECK(x) ((x) ? (void)0 : ::aplod::check_detail::fail(__FILE__, __LINE__, #x))
 
-#define APLOD_CHECK_OP(a, op, b)                                                                               \
-  do {                                                                                                         \
-    const auto& aplod_check_a = (a);                                                                           \
-    const auto& aplod_check_b = (b);                                                                           \
-    if (!(aplod_check_a op aplod_check_b))                                                                     \
-      ::aplod::check_detail::failCompare(__FILE__, __LINE__, #a, #op, #b, aplod_check_a, aplod_check_b);       \
+#define APLOD_CHECK_OP(a, op, b)                                                                         \
+  do {                                                                                                   \
+    const auto& aplod_check_a = (a);                                                                     \
+    const auto& aplod_check_b = (b);                                                                     \
+    if (!(aplod_check_a op aplod_check_b))                                                               \
+      ::aplod::check_detail::failCompare(__FILE__, __LINE__, #a, #op, #b, aplod_check_a, aplod_check_b); \
   } while (false)
 
 #define CHECK_EQ(a, b) APLOD_CHECK_OP(a, ==, b)

@@ -57,8 +57,8 @@ Result<void> syncAndRename(const std::string& temp, const std::string& path) {
 
 std::string temporaryPath(const std::string& path) {
   const fs::path target(path);
-  const std::string name = ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter++) + "-" +
-                           target.filename().string();
+  const std::string name =
+      ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter++) + "-" + target.filename().string();
   return (target.parent_path() / name).string();
 }
 

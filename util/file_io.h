@@ -24,7 +24,8 @@ std::string temporaryPath(const std::string& path);
 // Writes `path` by calling `write` with a temporary path (temporaryPath); when it
 // succeeds, syncs the temporary to disk and renames it onto `path`. The temporary is
 // removed whenever anything fails. Every file aplod writes goes through this.
-Result<void> writeThroughTemporary(const std::string& path, const std::function<Result<void>(const std::string& temp)>& write);
+Result<void> writeThroughTemporary(const std::string& path,
+                                   const std::function<Result<void>(const std::string& temp)>& write);
 
 // A stream onto a temporary file that becomes `path` on commit().
 class AtomicFile {

@@ -13,8 +13,8 @@ namespace aplod {
 struct Image {
   int width = 0;
   int height = 0;
-  std::vector<glm::vec3> rgb;     // width * height, row-major
-  std::vector<float> coverage;    // width * height, in [0, 1]
+  std::vector<glm::vec3> rgb;   // width * height, row-major
+  std::vector<float> coverage;  // width * height, in [0, 1]
 
   Image() = default;
   Image(int w, int h) : width(w), height(h), rgb(size_t(w) * h, glm::vec3(0.0f)), coverage(size_t(w) * h, 0.0f) {}

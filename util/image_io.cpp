@@ -16,7 +16,8 @@ namespace {
 
 // Writes `pixels` through a temporary whose name keeps the extension, so that OpenImageIO
 // picks the writer.
-Result<void> writeImage(const std::string& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc format) {
+Result<void> writeImage(const std::string& path, const OIIO::ImageSpec& spec, const void* pixels,
+                        OIIO::TypeDesc format) {
   return writeThroughTemporary(path, [&](const std::string& temp) -> Result<void> {
     auto out = OIIO::ImageOutput::create(temp);
     if (!out) return Error{path + ": cannot write: " + OIIO::geterror()};
@@ -30,7 +31,8 @@ Result<void> writeImage(const std::string& path, const OIIO::ImageSpec& spec, co
 
 }  // namespace
 
-Result<void> writeImageExr(const std::string& path, const Image& image, const std::map<std::string, double>& attributes) {
+Result<void> writeImageExr(const std::string& path, const Image& image,
+                           const std::map<std::string, double>& attributes) {
   OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
   spec.channelnames = {"R", "G", "B", "A"};
   spec.alpha_channel = 3;
@@ -80,7 +82,8 @@ Result<void> writePng(const std::string& path, int width, int height, const std:
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
   std::vector<unsigned char> pixels(rgb.size());
   for (size_t i = 0; i < rgb.size(); ++i)
-    pixels[i] = static_cast<unsigned char>(std::lround(std::clamp(std::isfinite(rgb[i]) ? rgb[i] : 0.0f, 0.0f, 1.0f) * 255));
+    pixels[i] =
+        static_cast<unsigned char>(std::lround(std::clamp(std::isfinite(rgb[i]) ? rgb[i] : 0.0f, 0.0f, 1.0f) * 255));
   return writeImage(path, spec, pixels.data(), OIIO::TypeDesc::UINT8);
 }
 

@@ -7,14 +7,15 @@
 #include <string>
 #include <vector>
 
-#include "util/result.h"
 #include "util/image.h"
+#include "util/result.h"
 
 namespace aplod {
 
 // An Image as RGBA float OpenEXR (A = coverage), with `attributes` (name -> number) in
 // the header under "aplod:NAME".
-Result<void> writeImageExr(const std::string& path, const Image& image, const std::map<std::string, double>& attributes);
+Result<void> writeImageExr(const std::string& path, const Image& image,
+                           const std::map<std::string, double>& attributes);
 struct ImageFile {
   Image image;
   std::map<std::string, double> attributes;

@@ -89,8 +89,7 @@ std::string memoryText(uint64_t bytes) {
 std::string memoryLimitText(uint64_t limit) {
   std::string text = "--max-memory " + memoryText(limit);
   if (limit == defaultMaxMemory())
-    text += " (the default: " + std::to_string(kDefaultMemoryPercent) + "% of " +
-            memoryText(availableMemory()) + ")";
+    text += " (the default: " + std::to_string(kDefaultMemoryPercent) + "% of " + memoryText(availableMemory()) + ")";
   return text;
 }
 

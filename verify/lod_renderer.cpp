@@ -1,5 +1,6 @@
 #include "verify/lod_renderer.h"
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -28,7 +29,8 @@ LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir) {
   h.face = hit.face;
   const glm::uvec3 tri = mesh.triangles[hit.face];
   h.w1 = hit.uv.x, h.w2 = hit.uv.y, h.w0 = 1 - h.w1 - h.w2;
-  h.a = glm::dvec3(mesh.positions[tri.x]), h.b = glm::dvec3(mesh.positions[tri.y]), h.c = glm::dvec3(mesh.positions[tri.z]);
+  h.a = glm::dvec3(mesh.positions[tri.x]), h.b = glm::dvec3(mesh.positions[tri.y]),
+  h.c = glm::dvec3(mesh.positions[tri.z]);
   glm::dvec3 ng = glm::cross(h.b - h.a, h.c - h.a);
   const double ng_len = glm::length(ng);
   ng = ng_len > 0 ? ng / ng_len : -dir;
@@ -48,7 +50,8 @@ LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir) {
 glm::dvec3 coarseColor(const Mesh& mesh, const LodHit& h) {
   const glm::uvec3 tri = mesh.triangles[h.face];
   if (mesh.hasColors())
-    return h.w0 * glm::dvec3(mesh.colors[tri.x]) + h.w1 * glm::dvec3(mesh.colors[tri.y]) + h.w2 * glm::dvec3(mesh.colors[tri.z]);
+    return h.w0 * glm::dvec3(mesh.colors[tri.x]) + h.w1 * glm::dvec3(mesh.colors[tri.y]) +
+           h.w2 * glm::dvec3(mesh.colors[tri.z]);
   if (mesh.texture && mesh.hasUvs())
     return glm::dvec3(mesh.texture->sample(glm::vec2(h.w0 * glm::dvec2(mesh.corner_uvs[3 * h.face]) +
                                                      h.w1 * glm::dvec2(mesh.corner_uvs[3 * h.face + 1]) +
@@ -59,12 +62,15 @@ glm::dvec3 coarseColor(const Mesh& mesh, const LodHit& h) {
 // The UV at the hit and the pixel's footprint there: the next pixels' rays (ray
 // differentials) meet the triangle's plane at p + dp, whose UVs give the derivatives (zero
 // where they cannot be taken).
-void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y, glm::dvec2& uv, glm::dvec2& duv_dx,
-                 glm::dvec2& duv_dy) {
-  auto onPlane = [&](glm::dvec3 ray) { return camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / glm::dot(ray, h.ng)); };
+void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y, glm::dvec2& uv,
+                 glm::dvec2& duv_dx, glm::dvec2& duv_dy) {
+  auto onPlane = [&](glm::dvec3 ray) {
+    return camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / glm::dot(ray, h.ng));
+  };
   const glm::dvec3 e1 = h.b - h.a, e2 = h.c - h.a;
   const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2), det = d11 * d22 - d12 * d12;
-  const glm::dvec2 uv0(mesh.corner_uvs[3 * h.face]), uv1(mesh.corner_uvs[3 * h.face + 1]), uv2(mesh.corner_uvs[3 * h.face + 2]);
+  const glm::dvec2 uv0(mesh.corner_uvs[3 * h.face]), uv1(mesh.corner_uvs[3 * h.face + 1]),
+      uv2(mesh.corner_uvs[3 * h.face + 2]);
   auto uvAt = [&](glm::dvec3 q) {
     const glm::dvec3 r = q - h.a;
     const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
@@ -74,7 +80,8 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
   uv = h.w0 * uv0 + h.w1 * uv1 + h.w2 * uv2;
   duv_dx = duv_dy = glm::dvec2(0.0);
   if (std::abs(det) > 0) {
-    const glm::dvec3 px = onPlane(camera.rawDirection(x + 1.5, y + 0.5)), py = onPlane(camera.rawDirection(x + 0.5, y + 1.5));
+    const glm::dvec3 px = onPlane(camera.rawDirection(x + 1.5, y + 0.5)),
+                     py = onPlane(camera.rawDirection(x + 0.5, y + 1.5));
     duv_dx = uvAt(px) - uv, duv_dy = uvAt(py) - uv;
     if (!std::isfinite(duv_dx.x + duv_dx.y + duv_dy.x + duv_dy.y)) duv_dx = duv_dy = glm::dvec2(0.0);
   }
@@ -83,7 +90,8 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
 }  // namespace
 
 Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index) {
-  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size()) return Error{asset.folder + ": no LOD " + std::to_string(index)};
+  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
+    return Error{asset.folder + ": no LOD " + std::to_string(index)};
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
   auto scene = RayScene::build(std::move(device), mesh);
   if (!scene) return Error{asset.folder + ": LOD " + std::to_string(index) + ": " + scene.error().message};
@@ -97,7 +105,8 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
   return s;
 }
 
-Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options, MapFilter map_filter) const {
+Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options,
+                       MapFilter map_filter, ShadingStats* stats) const {
   Image image(camera.width, camera.height);
   const Mesh& mesh = *mesh_;
   const double radius = computeBounds(mesh.positions).diagonal() / 2;
@@ -105,17 +114,20 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   const MapSet used = mapsUsedBy(variant);
   MapSet present = MapSet::none();
   for (MapKind k : kMapKinds) present.set(k, sampler_.maps().has(k) && used.has(k));
-  const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) || present.has(MapKind::ColorNormal) ||
-                       present.has(MapKind::Horizon);
+  const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) ||
+                       present.has(MapKind::ColorNormal) || present.has(MapKind::Horizon);
+  std::atomic<size_t> clamped{0};
   forEachPixel(camera, [&](int x, int y) {
     const glm::dvec3 d = camera.rawDirection(x + 0.5, y + 0.5), dir = glm::normalize(d);
-    const std::optional<RayHit> hit = scene_.intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
+    const std::optional<RayHit> hit =
+        scene_.intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
     if (!hit) return;
     const size_t i = static_cast<size_t>(y) * camera.width + x;
     image.coverage[i] = 1.0f;
     const LodHit h = describeHit(mesh, *hit, dir);
     if (glm::dot(h.ng, light) <= 0) return;  // the face turns away from the light
-    if (scene_.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f, std::numeric_limits<float>::infinity()))
+    if (scene_.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f,
+                        std::numeric_limits<float>::infinity()))
       return;
     CoarsePoint coarse;
     coarse.frame = frameAbout(h.g, tangents_[hit->face]);
@@ -129,8 +141,12 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
       sampler_.filter(map_filter, uv, duv_dx, duv_dy, moments, scratch);
       footprint = normalizeMoments(moments, present);
     }
-    image.rgb[i] = glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options));
+    ShadingStats pixel_stats;
+    image.rgb[i] =
+        glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options, &pixel_stats));
+    if (pixel_stats.clamped_covariances > 0) ++clamped;
   });
+  if (stats) stats->clamped_covariances += clamped;
   return image;
 }
 

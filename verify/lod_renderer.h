@@ -38,9 +38,10 @@ class LodScene {
     return m;
   }
 
-  // Renders with `variant` (which shades with the maps this LOD has of those it uses).
+  // Renders with `variant` (which shades with the maps this LOD has of those it uses);
+  // `stats` (may be null) counts the pixels whose shading clamped something.
   Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
-               MapFilter filter = MapFilter::Box) const;
+               MapFilter filter = MapFilter::Box, ShadingStats* stats = nullptr) const;
 
  private:
   LodScene(const Mesh& mesh, RayScene scene, MapSampler sampler)

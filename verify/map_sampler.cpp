@@ -36,7 +36,8 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   for (const std::vector<MapLevel>& levels : s.levels_)
     if (!levels.empty()) {
       for (const std::vector<MapLevel>& other : s.levels_)
-        if (!other.empty() && (other.size() != levels.size() || other[0].width != levels[0].width || other[0].height != levels[0].height))
+        if (!other.empty() &&
+            (other.size() != levels.size() || other[0].width != levels[0].width || other[0].height != levels[0].height))
           return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps differ in size"};
       if (mesh.hasUvs()) s.labelCharts(mesh, levels[0].width, levels[0].height, static_cast<int>(levels.size()));
       break;
@@ -53,7 +54,8 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
     while (parent[f] != f) f = parent[f] = parent[parent[f]];
     return f;
   };
-  std::map<std::pair<uint32_t, uint32_t>, std::vector<std::pair<uint32_t, int>>> edges;  // -> (face, corner of the edge's start)
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<std::pair<uint32_t, int>>>
+      edges;  // -> (face, corner of the edge's start)
   for (uint32_t f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = mesh.triangles[f][k], b = mesh.triangles[f][(k + 1) % 3];
@@ -68,7 +70,8 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
           if (mesh.triangles[face][c] == vertex) return mesh.corner_uvs[3 * face + c];
         return mesh.corner_uvs[3 * face + corner];
       };
-      if (uvOf(f, k, key.first) == uvOf(g, m, key.first) && uvOf(f, k, key.second) == uvOf(g, m, key.second)) parent[find(f)] = find(g);
+      if (uvOf(f, k, key.first) == uvOf(g, m, key.first) && uvOf(f, k, key.second) == uvOf(g, m, key.second))
+        parent[find(f)] = find(g);
     }
 
   // Level 0: a texel belongs to the charts whose triangles overlap its square.
@@ -80,8 +83,10 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
       t[k] = glm::dvec2(uv.x * width, (1 - uv.y) * height);
     }
     const glm::dvec2 lo = glm::min(glm::min(t[0], t[1]), t[2]), hi = glm::max(glm::max(t[0], t[1]), t[2]);
-    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x))), x1 = std::min(width - 1, static_cast<int>(std::floor(hi.x)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y))), y1 = std::min(height - 1, static_cast<int>(std::floor(hi.y)));
+    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x))),
+              x1 = std::min(width - 1, static_cast<int>(std::floor(hi.x)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y))),
+              y1 = std::min(height - 1, static_cast<int>(std::floor(hi.y)));
     const int32_t chart = static_cast<int32_t>(find(f));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
@@ -91,7 +96,8 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
           const glm::dvec2 e = t[(k + 1) % 3] - t[k], n(-e.y, e.x);
           const double side = glm::dot(t[(k + 2) % 3] - t[k], n);
           double best = -1e300;
-          for (int c = 0; c < 4; ++c) best = std::max(best, (side >= 0 ? 1 : -1) * glm::dot(glm::dvec2(x + (c & 1), y + (c >> 1)) - t[k], n));
+          for (int c = 0; c < 4; ++c)
+            best = std::max(best, (side >= 0 ? 1 : -1) * glm::dot(glm::dvec2(x + (c & 1), y + (c >> 1)) - t[k], n));
           if (best < 0) overlap = false;
         }
         if (!overlap) continue;
@@ -139,12 +145,15 @@ bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
   return true;
 }
 
-void MapSampler::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight, std::vector<float>& sum) const {
+void MapSampler::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight,
+                       std::vector<float>& sum) const {
   lod = std::clamp(lod, 0.0, static_cast<double>(levels.size() - 1));
   // The coarsest level used must keep its taps within the chart; finer ones then do too.
   for (int top = static_cast<int>(std::ceil(lod)); top > 0; --top)
-    if (oneChart(top, uv)) break;
-    else lod = std::min(lod, top - 1.0);
+    if (oneChart(top, uv))
+      break;
+    else
+      lod = std::min(lod, top - 1.0);
   const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
   const double between = lod - l0;
   for (int pass = 0; pass < 2; ++pass) {
@@ -167,7 +176,7 @@ void MapSampler::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, doubl
 }
 
 void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
-                      std::vector<float>& scratch) const {
+                        std::vector<float>& scratch) const {
   // Cleared in place: the renderer calls this per pixel with a thread's own `out`.
   out.coverage = 0;
   out.n = out.k = glm::dvec3(0.0);
@@ -191,7 +200,8 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
       const glm::dvec2 u_major = major / size, u_minor = minor / size;
       for (int i = 0; i < na; ++i)
         for (int j = 0; j < nb; ++j)
-          probe(levels, uv + ((i + 0.5) / na - 0.5) * u_major + ((j + 0.5) / nb - 0.5) * u_minor, level, 1.0 / (na * nb), scratch);
+          probe(levels, uv + ((i + 0.5) / na - 0.5) * u_major + ((j + 0.5) / nb - 0.5) * u_minor, level,
+                1.0 / (na * nb), scratch);
     } else if (filter == MapFilter::Trilinear || a <= 1.5 * b) {
       probe(levels, uv, std::log2(a), 1.0, scratch);
     } else {

@@ -47,7 +47,8 @@ class MapSampler {
  private:
   // One trilinear probe of one map at MIP level `lod` (fractional; lowered to the finest
   // level whose taps all lie in one chart), added times `weight`.
-  void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight, std::vector<float>& sum) const;
+  void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight,
+             std::vector<float>& sum) const;
   // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
   bool oneChart(int level, glm::dvec2 uv) const;
   // Labels every texel of every MIP level of the atlas with the chart whose triangles

@@ -27,10 +27,10 @@ std::string ReferenceCache::key(const std::string& mesh_hash, const Material& m,
                                 const Angles& light, double size_px, int spp_key) {
   std::ostringstream s;
   s << "aplod-reference-" << kReferenceVersion << "|" << mesh_hash << "|material " << number(m.base_color.r) << ' '
-    << number(m.base_color.g) << ' ' << number(m.base_color.b) << ' ' << number(m.roughness) << ' ' << number(m.metallic)
-    << "|view " << number(view.azimuth) << ' ' << number(view.elevation) << "|size " << number(size_px) << "|frame "
-    << c.frame << " window " << c.x0 << ' ' << c.y0 << ' ' << c.width << ' ' << c.height << "|light "
-    << number(light.azimuth) << ' ' << number(light.elevation) << "|spp " << spp_key;
+    << number(m.base_color.g) << ' ' << number(m.base_color.b) << ' ' << number(m.roughness) << ' '
+    << number(m.metallic) << "|view " << number(view.azimuth) << ' ' << number(view.elevation) << "|size "
+    << number(size_px) << "|frame " << c.frame << " window " << c.x0 << ' ' << c.y0 << ' ' << c.width << ' ' << c.height
+    << "|light " << number(light.azimuth) << ' ' << number(light.elevation) << "|spp " << spp_key;
   return sha256Hex(s.str()).substr(0, 32);
 }
 
@@ -43,7 +43,8 @@ std::optional<ReferenceRender> ReferenceCache::find(const std::string& key, cons
   const std::string file_path = path(key);
   if (!std::filesystem::exists(file_path, ec)) return std::nullopt;
   auto file = readImageExr(file_path, {"noise_floor", "ms", "spp"});
-  if (!file || file.value().image.width != camera.width || file.value().image.height != camera.height) return std::nullopt;
+  if (!file || file.value().image.width != camera.width || file.value().image.height != camera.height)
+    return std::nullopt;
   ReferenceRender ref;
   ref.image = std::move(file.value().image);
   ref.noise_floor = file.value().attributes["noise_floor"];

@@ -21,8 +21,8 @@ class ReferenceCache {
 
   // The key of a reference: `mesh_hash` says which full mesh (and texture) it renders;
   // `spp_key` is the samples per pixel asked for, negative for adaptive from that many.
-  static std::string key(const std::string& mesh_hash, const Material& material, const Camera& camera, const Angles& view,
-                         const Angles& light, double size_px, int spp_key);
+  static std::string key(const std::string& mesh_hash, const Material& material, const Camera& camera,
+                         const Angles& view, const Angles& light, double size_px, int spp_key);
 
   // The stored reference of `key`, or none where there is none for this camera's window (or
   // it cannot be read: it is then rendered again).

@@ -23,8 +23,8 @@ int adaptiveSpp(size_t triangles, double size_px) {
   return n * n;
 }
 
-ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera, glm::dvec3 light,
-                                int spp, uint64_t seed) {
+ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera,
+                                glm::dvec3 light, int spp, uint64_t seed) {
   const auto start = std::chrono::steady_clock::now();
   const int n = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(std::max(spp, 1))) - 1e-9)));
   const double radius = computeBounds(fine.mesh().positions).diagonal() / 2;
@@ -33,13 +33,15 @@ ReferenceRender renderReference(const FineSurface& fine, const Material& materia
   forEachPixel(camera, [&](int x, int y) {
     glm::dvec3 sum[2] = {glm::dvec3(0.0), glm::dvec3(0.0)};
     int hits[2] = {0, 0}, count[2] = {0, 0};
-    const uint64_t pixel_key = splitmix(seed ^ splitmix((static_cast<uint64_t>(y + camera.y0) << 32) ^ static_cast<uint32_t>(x + camera.x0)));
+    const uint64_t pixel_key =
+        splitmix(seed ^ splitmix((static_cast<uint64_t>(y + camera.y0) << 32) ^ static_cast<uint32_t>(x + camera.x0)));
     for (int j = 0; j < n * n; ++j) {
       const int sx = j % n, sy = j / n, h = (sx + sy) & 1;
       const uint64_t r = splitmix(pixel_key + static_cast<uint64_t>(j));
       const glm::dvec3 dir = camera.direction(x + (sx + unitInterval(r)) / n, y + (sy + unitInterval(splitmix(r))) / n);
       ++count[h];
-      const std::optional<RayHit> hit = fine.scene().intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
+      const std::optional<RayHit> hit =
+          fine.scene().intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
       if (!hit) continue;
       ++hits[h];
       const glm::dvec3 v = -dir;
@@ -49,7 +51,8 @@ ReferenceRender renderReference(const FineSurface& fine, const Material& materia
       // The hit from its barycentrics: eye + t dir carries the float rounding of t at the
       // camera's distance, enough to put shadow rays below the surface.
       const glm::dvec3 p = fine.point(hit->face, hit->uv);
-      if (fine.scene().occluded(glm::vec3(p + rayOffset(p, radius) * ng), glm::vec3(light), 0.0f, std::numeric_limits<float>::infinity()))
+      if (fine.scene().occluded(glm::vec3(p + rayOffset(p, radius) * ng), glm::vec3(light), 0.0f,
+                                std::numeric_limits<float>::infinity()))
         continue;
       sum[h] += shadeBaseMaterial(ns, light, v, fine.albedo(hit->face, hit->uv), material);
     }
@@ -79,7 +82,8 @@ ReferenceRender renderAdaptiveReference(const FineSurface& fine, const Material&
   ReferenceRender ref = renderReference(fine, material, camera, light, spp);
   double ms = ref.ms;
   const double pixels = double(camera.width) * camera.height;
-  while (ref.noise_floor > kNoiseTarget && ref.spp * 4 <= kMaxAdaptiveSpp && pixels * ref.spp * 4 <= kMaxAdaptiveSamples) {
+  while (ref.noise_floor > kNoiseTarget && ref.spp * 4 <= kMaxAdaptiveSpp &&
+         pixels * ref.spp * 4 <= kMaxAdaptiveSamples) {
     ref = renderReference(fine, material, camera, light, ref.spp * 4);
     ms += ref.ms;
   }

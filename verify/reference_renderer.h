@@ -33,8 +33,8 @@ int adaptiveSpp(size_t triangles, double size_px);
 
 // spp: rounded up to a square; at 1, a single jittered sample per pixel and no noise floor
 // (there are no halves to compare).
-ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera, glm::dvec3 light,
-                                int spp, uint64_t seed = 1);
+ReferenceRender renderReference(const FineSurface& fine, const Material& material, const Camera& camera,
+                                glm::dvec3 light, int spp, uint64_t seed = 1);
 
 // The sweep's adaptive reference: from `spp`, 4x the samples while the noise floor is above
 // kNoiseTarget (glossy glints need many), up to kMaxAdaptiveSpp per pixel and

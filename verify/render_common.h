@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cmath>
 
-#include <glm/vec3.hpp>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
+#include <glm/vec3.hpp>
 
 #include "asset/camera.h"
 
@@ -24,10 +24,11 @@ inline double rayOffset(glm::dvec3 p, double object_radius) {
 // fn(x, y) for every pixel of the camera's window, in parallel over 8 x 8 blocks.
 template <class PixelFn>
 void forEachPixel(const Camera& camera, PixelFn&& fn) {
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, camera.height, 8, 0, camera.width, 8), [&](const tbb::blocked_range2d<int>& r) {
-    for (int y = r.rows().begin(); y != r.rows().end(); ++y)
-      for (int x = r.cols().begin(); x != r.cols().end(); ++x) fn(x, y);
-  });
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, camera.height, 8, 0, camera.width, 8),
+                    [&](const tbb::blocked_range2d<int>& r) {
+                      for (int y = r.rows().begin(); y != r.rows().end(); ++y)
+                        for (int x = r.cols().begin(); x != r.cols().end(); ++x) fn(x, y);
+                    });
 }
 
 inline double millisecondsSince(std::chrono::steady_clock::time_point start) {

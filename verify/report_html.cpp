@@ -63,28 +63,35 @@ SweepTable summarize(const std::vector<SweepRow>& rows) {
 }
 
 void writeHead(std::ostringstream& h, const AssetManifest& manifest, const std::string& asset) {
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod sweep: " << htmlEscape(asset) << "</title>\n"
-    << "<style>body{font:14px/1.4 sans-serif;margin:24px;max-width:1400px;color:#222}table{border-collapse:collapse;margin:8px 0}"
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>aplod sweep: " << htmlEscape(asset)
+    << "</title>\n"
+    << "<style>body{font:14px/1.4 "
+       "sans-serif;margin:24px;max-width:1400px;color:#222}table{border-collapse:collapse;margin:8px 0}"
        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
        ".below{background:#e6f4e6}.plot text{font:11px sans-serif}.strip img{max-width:100%;image-rendering:pixelated;"
        "border:1px solid #ccc}.note{color:#2a6e2a}</style></head><body>\n";
   h << "<h1>Distance sweep of " << htmlEscape(asset) << "</h1>\n";
-  h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles << " triangles). Material: base colour ("
-    << num(manifest.material.base_color.r) << ", " << num(manifest.material.base_color.g) << ", " << num(manifest.material.base_color.b)
-    << "), roughness " << num(manifest.material.roughness) << ", metallic " << num(manifest.material.metallic)
-    << ". Error: relative RMSE over the pixels both images cover fully; plots and the first table give the median over the "
-       "views and lights, the second table the worst (sweep.csv has every row). The noise floor is the reference's own (two "
+  h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles
+    << " triangles). Material: base colour (" << num(manifest.material.base_color.r) << ", "
+    << num(manifest.material.base_color.g) << ", " << num(manifest.material.base_color.b) << "), roughness "
+    << num(manifest.material.roughness) << ", metallic " << num(manifest.material.metallic)
+    << ". Error: relative RMSE over the pixels both images cover fully; plots and the first table give the median over "
+       "the "
+       "views and lights, the second table the worst (sweep.csv has every row). The noise floor is the reference's own "
+       "(two "
        "independent half-sample renders), its mean over the views and lights.</p>\n";
 }
 
 // The levels: triangles, errors, switch sizes, atlases, maps and what was skipped.
 void writeLevels(std::ostringstream& h, const AssetManifest& manifest) {
-  h << "<h2 id=\"lods\">Levels</h2>\n<table class=\"lods\"><tr><th>LOD</th><th>triangles</th><th>error</th><th>used at px and below</th>"
+  h << "<h2 id=\"lods\">Levels</h2>\n<table class=\"lods\"><tr><th>LOD</th><th>triangles</th><th>error</th><th>used at "
+       "px and below</th>"
        "<th>atlas</th><th class=\"l\">maps</th><th>bytes per texel</th><th class=\"l\">skipped</th></tr>\n";
   for (const AssetLod& l : manifest.lods) {
     h << "<tr><td>" << l.index << "</td><td>" << l.triangles << "</td><td>" << num(l.error) << "</td><td>"
       << (l.switch_size_px >= kExactSwitchSize ? std::string("any") : num(l.switch_size_px, "%.1f")) << "</td><td>"
-      << (l.atlas ? std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) : std::string("-")) << "</td><td class=\"l\">";
+      << (l.atlas ? std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) : std::string("-"))
+      << "</td><td class=\"l\">";
     for (size_t i = 0; i < l.maps.size(); ++i) h << (i ? ", " : "") << htmlEscape(l.maps[i].name);
     if (l.maps.empty()) h << "none";
     h << "</td><td>" << l.bytesPerTexel() << "</td><td class=\"l\">";
@@ -103,7 +110,10 @@ void writePlots(std::ostringstream& h, SweepTable& t) {
   std::vector<PlotSeries> by_size, by_time;
   PlotSeries floor{"noise floor", "#000000", {}, true}, reference{"reference", "#000000", {}, false};
   for (int v : t.variants) {
-    PlotSeries a{std::string(variantId(Variant(v))) + " " + std::string(variantName(Variant(v))), variantColor(Variant(v)), {}, false};
+    PlotSeries a{std::string(variantId(Variant(v))) + " " + std::string(variantName(Variant(v))),
+                 variantColor(Variant(v)),
+                 {},
+                 false};
     PlotSeries b = a;
     for (double size : t.sizes) {
       const Cell& c = t.cells[{v, size}];
@@ -121,14 +131,17 @@ void writePlots(std::ostringstream& h, SweepTable& t) {
     }
   by_size.push_back(floor);
   by_time.push_back(reference);
-  h << "<h2 id=\"error-size\">Error against size</h2>\n" << svgPlot(by_size, "projected diameter (px)", "relative RMSE") << "\n";
-  h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise floor.</p>\n"
+  h << "<h2 id=\"error-size\">Error against size</h2>\n"
+    << svgPlot(by_size, "projected diameter (px)", "relative RMSE") << "\n";
+  h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise "
+       "floor.</p>\n"
     << svgPlot(by_time, "frame time (ms)", "relative RMSE") << "\n";
 }
 
 // The median and worst error tables, with the cells below the noise floor marked.
 void writeErrorTables(std::ostringstream& h, SweepTable& t) {
-  h << "<h2 id=\"table\">Relative RMSE (interior) per size: median over the views and lights</h2>\n<table class=\"errors\"><tr><th>size (px)</th>";
+  h << "<h2 id=\"table\">Relative RMSE (interior) per size: median over the views and lights</h2>\n<table "
+       "class=\"errors\"><tr><th>size (px)</th>";
   for (int v : t.variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
   h << "<th>noise floor</th></tr>\n";
   std::vector<std::string> notes;
@@ -140,8 +153,9 @@ void writeErrorTables(std::ostringstream& h, SweepTable& t) {
       f = c.floor;
       h << "<td" << (c.below == c.count ? " class=\"below\"" : "") << ">" << num(c.error, "%.4f") << "</td>";
       if (c.below > 0)
-        notes.push_back(std::string(variantId(Variant(v))) + " at " + num(size, "%g") + " px: below the noise floor in " +
-                        std::to_string(c.below) + " of " + std::to_string(c.count) + " views and lights");
+        notes.push_back(std::string(variantId(Variant(v))) + " at " + num(size, "%g") +
+                        " px: below the noise floor in " + std::to_string(c.below) + " of " + std::to_string(c.count) +
+                        " views and lights");
     }
     h << "<td>" << num(f, "%.4f") << "</td></tr>\n";
   }
@@ -157,18 +171,20 @@ void writeErrorTables(std::ostringstream& h, SweepTable& t) {
   h << "</table>\n";
   if (!notes.empty()) {
     h << "<ul class=\"notes\">";
-    for (const std::string& n : notes) h << "<li class=\"note\">" << htmlEscape(n) << ": the difference cannot be told from the reference's noise</li>";
+    for (const std::string& n : notes)
+      h << "<li class=\"note\">" << htmlEscape(n) << ": the difference cannot be told from the reference's noise</li>";
     h << "</ul>\n";
   }
 }
 
 void writeStrips(std::ostringstream& h, const std::vector<ReportStrip>& strips) {
-  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: black 0, "
+  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: "
+       "black 0, "
        "red, yellow, white at 50% of the mean reference).</p>\n";
   for (const ReportStrip& s : strips) {
-    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption>" << num(s.size_px, "%g")
-      << " px, view " << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g") << ", light " << num(s.light.azimuth, "%g")
-      << ":" << num(s.light.elevation, "%g") << ": reference";
+    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption>"
+      << num(s.size_px, "%g") << " px, view " << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g")
+      << ", light " << num(s.light.azimuth, "%g") << ":" << num(s.light.elevation, "%g") << ": reference";
     for (Variant v : s.variants) h << " | " << variantId(v) << " | difference";
     h << "</figcaption></figure>\n";
   }
@@ -180,11 +196,20 @@ std::string htmlEscape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -200,8 +225,8 @@ std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_
         y0 = std::min(y0, std::log10(y)), y1 = std::max(y1, std::log10(y));
       }
   std::ostringstream s;
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << ' ' << H
-    << "\" class=\"plot\">";
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
+    << ' ' << H << "\" class=\"plot\">";
   if (x0 > x1) {
     s << "<text x=\"20\" y=\"40\">no data</text></svg>";
     return s.str();
@@ -210,21 +235,26 @@ std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_
   y0 = std::floor(y0), y1 = std::max(y0 + 1, std::ceil(y1));
   auto px = [&](double x) { return left + (std::log10(x) - x0) / (x1 - x0) * (W - left - right); };
   auto py = [&](double y) { return H - bottom - (std::log10(y) - y0) / (y1 - y0) * (H - top - bottom); };
-  s << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << W - left - right << "\" height=\"" << H - top - bottom
-    << "\" fill=\"none\" stroke=\"#999\"/>";
+  s << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << W - left - right << "\" height=\""
+    << H - top - bottom << "\" fill=\"none\" stroke=\"#999\"/>";
   for (double e = std::ceil(x0); e <= x1 + 1e-9; e += 1) {
     const double x = px(std::pow(10, e));
-    s << "<line x1=\"" << x << "\" y1=\"" << top << "\" x2=\"" << x << "\" y2=\"" << H - bottom << "\" stroke=\"#ddd\"/>"
-      << "<text x=\"" << x << "\" y=\"" << H - bottom + 16 << "\" text-anchor=\"middle\">" << num(std::pow(10, e), "%g") << "</text>";
+    s << "<line x1=\"" << x << "\" y1=\"" << top << "\" x2=\"" << x << "\" y2=\"" << H - bottom
+      << "\" stroke=\"#ddd\"/>"
+      << "<text x=\"" << x << "\" y=\"" << H - bottom + 16 << "\" text-anchor=\"middle\">" << num(std::pow(10, e), "%g")
+      << "</text>";
   }
   for (double e = y0; e <= y1 + 1e-9; e += 1) {
     const double y = py(std::pow(10, e));
-    s << "<line x1=\"" << left << "\" y1=\"" << y << "\" x2=\"" << W - right << "\" y2=\"" << y << "\" stroke=\"#ddd\"/>"
-      << "<text x=\"" << left - 6 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << num(std::pow(10, e), "%g") << "</text>";
+    s << "<line x1=\"" << left << "\" y1=\"" << y << "\" x2=\"" << W - right << "\" y2=\"" << y
+      << "\" stroke=\"#ddd\"/>"
+      << "<text x=\"" << left - 6 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << num(std::pow(10, e), "%g")
+      << "</text>";
   }
-  s << "<text x=\"" << (left + W - right) / 2 << "\" y=\"" << H - 8 << "\" text-anchor=\"middle\">" << htmlEscape(x_label) << "</text>"
-    << "<text transform=\"translate(14," << (top + H - bottom) / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << htmlEscape(y_label)
-    << "</text>";
+  s << "<text x=\"" << (left + W - right) / 2 << "\" y=\"" << H - 8 << "\" text-anchor=\"middle\">"
+    << htmlEscape(x_label) << "</text>"
+    << "<text transform=\"translate(14," << (top + H - bottom) / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+    << htmlEscape(y_label) << "</text>";
   int legend = 0;
   for (const PlotSeries& series_i : series) {
     std::vector<std::pair<double, double>> pts;
@@ -232,15 +262,17 @@ std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_
       if (p.first > 0 && p.second > 0 && std::isfinite(p.first) && std::isfinite(p.second)) pts.push_back(p);
     if (pts.empty()) continue;
     std::sort(pts.begin(), pts.end());
-    s << "<polyline fill=\"none\" stroke=\"" << series_i.color << "\" stroke-width=\"2\"" << (series_i.dashed ? " stroke-dasharray=\"5,4\"" : "")
-      << " points=\"";
+    s << "<polyline fill=\"none\" stroke=\"" << series_i.color << "\" stroke-width=\"2\""
+      << (series_i.dashed ? " stroke-dasharray=\"5,4\"" : "") << " points=\"";
     for (const auto& [x, y] : pts) s << num(px(x), "%.1f") << ',' << num(py(y), "%.1f") << ' ';
     s << "\"/>";
     for (const auto& [x, y] : pts)
-      s << "<circle cx=\"" << num(px(x), "%.1f") << "\" cy=\"" << num(py(y), "%.1f") << "\" r=\"3\" fill=\"" << series_i.color << "\"/>";
+      s << "<circle cx=\"" << num(px(x), "%.1f") << "\" cy=\"" << num(py(y), "%.1f") << "\" r=\"3\" fill=\""
+        << series_i.color << "\"/>";
     const double ly = top + 14 + 18 * legend++;
     s << "<line x1=\"" << W - right + 10 << "\" y1=\"" << ly - 4 << "\" x2=\"" << W - right + 30 << "\" y2=\"" << ly - 4
-      << "\" stroke=\"" << series_i.color << "\" stroke-width=\"2\"" << (series_i.dashed ? " stroke-dasharray=\"5,4\"" : "") << "/>"
+      << "\" stroke=\"" << series_i.color << "\" stroke-width=\"2\""
+      << (series_i.dashed ? " stroke-dasharray=\"5,4\"" : "") << "/>"
       << "<text x=\"" << W - right + 36 << "\" y=\"" << ly << "\">" << htmlEscape(series_i.name) << "</text>";
   }
   s << "</svg>";

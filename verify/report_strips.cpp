@@ -60,14 +60,16 @@ Result<void> writeStrip(const std::string& path, int width, int height, const st
     for (int y = 0; y < height; ++y)
       for (int x = 0; x < width; ++x)
         for (int c = 0; c < 3; ++c)
-          rgb[(static_cast<size_t>(y) * total + p * (width + gap) + x) * 3 + c] = panels[p][(static_cast<size_t>(y) * width + x) * 3 + c];
+          rgb[(static_cast<size_t>(y) * total + p * (width + gap) + x) * 3 + c] =
+              panels[p][(static_cast<size_t>(y) * width + x) * 3 + c];
   return writePng(path, total, height, rgb);
 }
 
 }  // namespace
 
-Result<ReportStrip> writeReportStrip(const std::string& out_dir, double size_px, const Angles& view, const Angles& light,
-                                     const Image& reference, const std::vector<std::pair<Variant, Image>>& variants) {
+Result<ReportStrip> writeReportStrip(const std::string& out_dir, double size_px, const Angles& view,
+                                     const Angles& light, const Image& reference,
+                                     const std::vector<std::pair<Variant, Image>>& variants) {
   const ImageMetrics self = compareImages(reference, reference);
   const double exposure = 0.85 / std::max(brightPercentile(reference), 1e-30);
   std::vector<std::vector<float>> panels = {toneMapped(reference, exposure)};
@@ -82,7 +84,8 @@ Result<ReportStrip> writeReportStrip(const std::string& out_dir, double size_px,
   }
   strip.file = "images/strip-" + number(size_px) + "-v" + number(view.azimuth) + "_" + number(view.elevation) + "-l" +
                number(light.azimuth) + "_" + number(light.elevation) + ".png";
-  auto written = writeStrip((std::filesystem::path(out_dir) / strip.file).string(), reference.width, reference.height, panels);
+  auto written =
+      writeStrip((std::filesystem::path(out_dir) / strip.file).string(), reference.width, reference.height, panels);
   if (!written) return written.error();
   return strip;
 }

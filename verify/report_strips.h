@@ -14,7 +14,8 @@ namespace aplod {
 
 // Writes the strip into out_dir/images/ and returns its entry for the page; the differences
 // are heat maps of |LOD - reference| relative to the mean reference, white at 50%.
-Result<ReportStrip> writeReportStrip(const std::string& out_dir, double size_px, const Angles& view, const Angles& light,
-                                     const Image& reference, const std::vector<std::pair<Variant, Image>>& variants);
+Result<ReportStrip> writeReportStrip(const std::string& out_dir, double size_px, const Angles& view,
+                                     const Angles& light, const Image& reference,
+                                     const std::vector<std::pair<Variant, Image>>& variants);
 
 }  // namespace aplod

@@ -32,12 +32,13 @@ std::string number(double v) {
 
 std::string csvRow(const SweepRow& r) {
   std::ostringstream s;
-  s << number(r.size_px) << ',' << number(r.view.azimuth) << ',' << number(r.view.elevation) << ',' << number(r.light.azimuth) << ','
-    << number(r.light.elevation) << ',' << variantId(r.variant) << ',' << r.lod << ',' << r.triangles << ',' << r.map_bytes << ','
-    << r.interior_pixels << ',' << number(r.rel_rmse_interior) << ',' << number(r.rel_rmse_silhouette) << ',' << number(r.max_abs)
-    << ',' << number(r.bias) << ',' << number(r.noise_floor) << ',' << number(r.frame_ms) << ',' << number(r.ref_ms) << ','
-    << variantName(r.variant) << ',' << r.spp << ',' << r.silhouette_pixels << ',' << (r.reference_cached ? 1 : 0) << ','
-    << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << '\n';
+  s << number(r.size_px) << ',' << number(r.view.azimuth) << ',' << number(r.view.elevation) << ','
+    << number(r.light.azimuth) << ',' << number(r.light.elevation) << ',' << variantId(r.variant) << ',' << r.lod << ','
+    << r.triangles << ',' << r.map_bytes << ',' << r.interior_pixels << ',' << number(r.rel_rmse_interior) << ','
+    << number(r.rel_rmse_silhouette) << ',' << number(r.max_abs) << ',' << number(r.bias) << ','
+    << number(r.noise_floor) << ',' << number(r.frame_ms) << ',' << number(r.ref_ms) << ',' << variantName(r.variant)
+    << ',' << r.spp << ',' << r.silhouette_pixels << ',' << (r.reference_cached ? 1 : 0) << ','
+    << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances << '\n';
   return s.str();
 }
 
@@ -70,7 +71,8 @@ Result<FullMesh> fullMesh(const SweepOptions& o, const Asset& asset) {
     auto hash = sha256File(full.mesh.texture->path);
     if (hash) full.hash += " texture " + hash.value();
   }
-  if (full.mesh.triangles.empty()) return Error{(o.source.empty() ? o.asset : o.source) + ": the full mesh has no triangles"};
+  if (full.mesh.triangles.empty())
+    return Error{(o.source.empty() ? o.asset : o.source) + ": the full mesh has no triangles"};
   return full;
 }
 
@@ -89,9 +91,9 @@ Result<void> makeFolders(const SweepOptions& o, const std::string& cache) {
 
 // The reference of one size, view and light: from the cache, else rendered (adaptively
 // unless --spp) and stored.
-Result<ReferenceRender> reference(const SweepOptions& o, const FineSurface& fine, const FullMesh& full, const Material& material,
-                                  const ReferenceCache& cache, const Camera& camera, double size, const Angles& view,
-                                  const Angles& light, bool& cached) {
+Result<ReferenceRender> reference(const SweepOptions& o, const FineSurface& fine, const FullMesh& full,
+                                  const Material& material, const ReferenceCache& cache, const Camera& camera,
+                                  double size, const Angles& view, const Angles& light, bool& cached) {
   const glm::dvec3 l = directionFromAngles(light.azimuth, light.elevation);
   const int spp = o.spp > 0 ? o.spp : adaptiveSpp(full.mesh.triangleCount(), size);
   const std::string key = ReferenceCache::key(full.hash, material, camera, view, light, size, o.spp > 0 ? spp : -spp);
@@ -100,7 +102,8 @@ Result<ReferenceRender> reference(const SweepOptions& o, const FineSurface& fine
     return std::move(*found);
   }
   cached = false;
-  ReferenceRender ref = o.spp > 0 ? renderReference(fine, material, camera, l, spp) : renderAdaptiveReference(fine, material, camera, l, spp);
+  ReferenceRender ref = o.spp > 0 ? renderReference(fine, material, camera, l, spp)
+                                  : renderAdaptiveReference(fine, material, camera, l, spp);
   if (auto written = cache.store(key, ref); !written) return written.error();
   return ref;
 }
@@ -131,10 +134,29 @@ std::string csvText(const std::vector<SweepRow>& rows) {
 }  // namespace
 
 const std::vector<std::string>& sweepColumns() {
-  static const std::vector<std::string> columns = {
-      "size_px", "view_az", "view_el", "light_az", "light_el", "variant", "lod", "triangles", "map_bytes", "interior_pixels",
-      "rel_rmse_interior", "rel_rmse_silhouette", "max_abs", "bias", "noise_floor", "frame_ms", "ref_ms",
-      "variant_name", "spp", "silhouette_pixels", "reference_cached", "below_noise_floor"};
+  static const std::vector<std::string> columns = {"size_px",
+                                                   "view_az",
+                                                   "view_el",
+                                                   "light_az",
+                                                   "light_el",
+                                                   "variant",
+                                                   "lod",
+                                                   "triangles",
+                                                   "map_bytes",
+                                                   "interior_pixels",
+                                                   "rel_rmse_interior",
+                                                   "rel_rmse_silhouette",
+                                                   "max_abs",
+                                                   "bias",
+                                                   "noise_floor",
+                                                   "frame_ms",
+                                                   "ref_ms",
+                                                   "variant_name",
+                                                   "spp",
+                                                   "silhouette_pixels",
+                                                   "reference_cached",
+                                                   "below_noise_floor",
+                                                   "clamped_covariances"};
   return columns;
 }
 
@@ -146,7 +168,8 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
   if (!asset) return asset.error();
   const AssetManifest& manifest = asset.value().manifest;
   if (asset.value().meshes.empty()) return fileError(o.asset, "the asset has no LOD");
-  if (o.sizes.empty() || o.views.empty() || o.lights.empty()) return Error{"the sweep needs at least one size, view and light"};
+  if (o.sizes.empty() || o.views.empty() || o.lights.empty())
+    return Error{"the sweep needs at least one size, view and light"};
   auto full = fullMesh(o, asset.value());
   if (!full) return full.error();
   auto fine = FineSurface::build(device, full.value().mesh);
@@ -173,7 +196,8 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
       scene = std::move(loaded).value();
     }
     for (const Angles& view : o.views) {
-      const Camera camera = makeCamera(manifest.sphere, full.value().mesh, view.azimuth, view.elevation, size, o.max_res);
+      const Camera camera =
+          makeCamera(manifest.sphere, full.value().mesh, view.azimuth, view.elevation, size, o.max_res);
       for (const Angles& light : o.lights) {
         bool cached = false;
         auto ref = reference(o, fine.value(), full.value(), material, cache, camera, size, view, light, cached);
@@ -181,14 +205,17 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
         ++report.references;
         report.cache_hits += cached ? 1 : 0;
         log("reference " + number(size) + " px, view " + angleText(view) + ", light " + angleText(light) + ": " +
-            std::to_string(camera.width) + "x" + std::to_string(camera.height) + ", " + std::to_string(ref.value().spp) + " spp, " +
-            (cached ? "cache hit" : number(std::round(ref.value().ms)) + " ms") + ", noise floor " + number(ref.value().noise_floor));
+            std::to_string(camera.width) + "x" + std::to_string(camera.height) + ", " +
+            std::to_string(ref.value().spp) + " spp, " +
+            (cached ? "cache hit" : number(std::round(ref.value().ms)) + " ms") + ", noise floor " +
+            number(ref.value().noise_floor));
 
         const glm::dvec3 l = directionFromAngles(light.azimuth, light.elevation);
         std::vector<std::pair<Variant, Image>> kept;  // for the strip
         for (Variant variant : variants) {
           const auto start = std::chrono::steady_clock::now();
-          Image image = scene->render(camera, l, variant, o.shading, o.filter);
+          ShadingStats stats;
+          Image image = scene->render(camera, l, variant, o.shading, o.filter, &stats);
           const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
           SweepRow row = rowOf(compareImages(ref.value().image, image), ref.value(), cached);
           row.frame_ms = ms;
@@ -199,8 +226,11 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
           row.lod = lod;
           row.triangles = scene->mesh().triangleCount();
           row.map_bytes = scene->mapBytes();
+          row.clamped_covariances = stats.clamped_covariances;
+          report.clamped_covariances += stats.clamped_covariances;
           report.rows.push_back(row);
-          if (o.images && (variant == Variant::NormalMap || variant == variants.back())) kept.emplace_back(variant, std::move(image));
+          if (o.images && (variant == Variant::NormalMap || variant == variants.back()))
+            kept.emplace_back(variant, std::move(image));
         }
         if (o.images) {
           auto strip = writeReportStrip(o.out, size, view, light, ref.value().image, kept);
@@ -212,6 +242,11 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
     }
   }
 
+  // DESIGN 4.5: a clamp a user can hit warns once.
+  if (report.clamped_covariances > 0)
+    log("warning: " + std::to_string(report.clamped_covariances) +
+        " LOD pixels had a slope covariance with a negative eigenvalue beyond rounding (the maps' stored precision "
+        "or their filtering), clamped to positive semi-definite; sweep.csv's clamped_covariances says where");
   report.csv = fs::absolute(fs::path(o.out) / "sweep.csv").lexically_normal().string();
   if (auto w = writeFileAtomic(report.csv, csvText(report.rows)); !w) return w.error();
   if (o.images) {

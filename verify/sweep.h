@@ -11,27 +11,27 @@
 #include <string>
 #include <vector>
 
-#include "bake/ray_scene.h"
 #include "asset/manifest.h"
-#include "util/progress.h"
+#include "bake/ray_scene.h"
 #include "prefilter/variants.h"
+#include "util/progress.h"
 #include "verify/lod_renderer.h"
 
 namespace aplod {
 
 struct SweepOptions {
-  std::string asset;                 // the asset folder
-  std::string source;                // another full mesh than the asset's lods[0]; "" for that
-  std::string texture;               // with `source`: a texture to use instead of the one it names
+  std::string asset;    // the asset folder
+  std::string source;   // another full mesh than the asset's lods[0]; "" for that
+  std::string texture;  // with `source`: a texture to use instead of the one it names
   std::vector<double> sizes = {1024, 512, 256, 128, 64, 32, 16, 8};
   std::vector<Angles> views = {{30, 60}, {150, 35}, {270, 12}};  // the last grazes
   std::vector<Angles> lights = {{60, 50}, {0, 12}};              // the last grazes
-  std::vector<Variant> variants;     // empty: every variant
-  int spp = 0;                       // reference samples per pixel; 0: adaptiveSpp
+  std::vector<Variant> variants;                                 // empty: every variant
+  int spp = 0;                                                   // reference samples per pixel; 0: adaptiveSpp
   int max_res = 512;
   std::string out = "aplod-sweep";
-  std::string cache;                 // "" : OUT/reference-cache
-  bool images = true;                // write the strips and index.html
+  std::string cache;   // "" : OUT/reference-cache
+  bool images = true;  // write the strips and index.html
   ShadingOptions shading;
   MapFilter filter = MapFilter::Box;
   std::function<void(const std::string&)> log;  // one line per reference and per size
@@ -51,12 +51,16 @@ struct SweepRow {
   int spp = 0;
   size_t silhouette_pixels = 0;
   bool reference_cached = false;
+  // Pixels whose slope covariance had a negative eigenvalue beyond rounding (half-float
+  // storage or filtering rounding) and was clamped to positive semi-definite.
+  size_t clamped_covariances = 0;
 };
 
 struct SweepReport {
   std::vector<SweepRow> rows;
   size_t references = 0, cache_hits = 0;
-  std::string csv, html;  // the paths written ("" for html without images)
+  size_t clamped_covariances = 0;  // over every row; the log warns once when any clamp fired
+  std::string csv, html;           // the paths written ("" for html without images)
 };
 
 // The columns of sweep.csv, in order.

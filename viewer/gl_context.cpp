@@ -2,9 +2,9 @@
 
 #include <cstdio>
 
-#include <GL/glew.h>
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
+#include <GL/glew.h>
 
 namespace aplod {
 
@@ -20,7 +20,8 @@ std::string eglError(const char* what) {
 
 Result<std::unique_ptr<OffscreenGl>> OffscreenGl::create(int width, int height) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-    return Error{"OpenGL: framebuffer size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range"};
+    return Error{"OpenGL: framebuffer size " + std::to_string(width) + "x" + std::to_string(height) +
+                 " is out of range"};
   auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!get_display) return Error{"EGL: eglGetPlatformDisplayEXT is not available"};
   EGLDisplay display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
@@ -28,8 +29,9 @@ Result<std::unique_ptr<OffscreenGl>> OffscreenGl::create(int width, int height) 
   EGLint major = 0, minor = 0;
   if (!eglInitialize(display, &major, &minor)) return Error{eglError("eglInitialize")};
   if (!eglBindAPI(EGL_OPENGL_API)) return Error{eglError("eglBindAPI(OpenGL)")};
-  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                                       EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  const EGLint context_attributes[] = {
+      EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
   // Surfaceless rendering needs no config (EGL_KHR_no_config_context).
   EGLContext context = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, context_attributes);
   if (context == EGL_NO_CONTEXT) return Error{eglError("an OpenGL 3.3 core context")};
@@ -59,7 +61,8 @@ Result<std::unique_ptr<OffscreenGl>> OffscreenGl::create(int width, int height) 
   glBindRenderbuffer(GL_RENDERBUFFER, gl->depth_);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, gl->depth_);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return Error{"OpenGL: the float framebuffer is incomplete"};
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    return Error{"OpenGL: the float framebuffer is incomplete"};
   glViewport(0, 0, width, height);
   return gl;
 }

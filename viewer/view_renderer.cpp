@@ -6,8 +6,8 @@
 
 #include <GL/glew.h>
 #include <glm/geometric.hpp>
-#include <glm/mat4x4.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <glm/mat4x4.hpp>
 
 #include "asset/map_file.h"
 #include "viewer/gl_context.h"
@@ -33,7 +33,8 @@ unsigned uploadTexture(const std::vector<MapLevel>& levels, int c0, float anisot
     for (int y = 0; y < m.height; ++y)
       for (int x = 0; x < m.width; ++x) {
         const float* t = m.texel(x, y);
-        for (int c = 0; c < 4 && c0 + c < m.channels; ++c) rgba[(static_cast<size_t>(y) * m.width + x) * 4 + c] = t[c0 + c];
+        for (int c = 0; c < 4 && c0 + c < m.channels; ++c)
+          rgba[(static_cast<size_t>(y) * m.width + x) * 4 + c] = t[c0 + c];
       }
     glTexImage2D(GL_TEXTURE_2D, static_cast<int>(l), GL_RGBA32F, m.width, m.height, 0, GL_RGBA, GL_FLOAT, rgba.data());
   }
@@ -45,7 +46,8 @@ unsigned uploadTexture(const std::vector<MapLevel>& levels, int c0, float anisot
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
   const float black[4] = {0, 0, 0, 0};
   glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, black);
-  if (anisotropy > 1 && GLEW_EXT_texture_filter_anisotropic) glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, anisotropy);
+  if (anisotropy > 1 && GLEW_EXT_texture_filter_anisotropic)
+    glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, anisotropy);
   return texture;
 }
 
@@ -54,7 +56,8 @@ std::string shaderSource(const char* body) { return std::string("#version 330 co
 }  // namespace
 
 Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, float max_anisotropy) {
-  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size()) return Error{asset.folder + ": no LOD " + std::to_string(index)};
+  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
+    return Error{asset.folder + ": no LOD " + std::to_string(index)};
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
   const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(index)];
   std::unique_ptr<GpuLod> lod(new GpuLod());
@@ -66,7 +69,8 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   std::vector<float> corners(mesh.triangleCount() * 3 * kFloatsPerCorner, 0.0f);
   for (size_t f = 0; f < mesh.triangleCount(); ++f) {
     const glm::uvec3 tri = mesh.triangles[f];
-    const glm::dvec3 p0(mesh.positions[tri.x]), dp1 = glm::dvec3(mesh.positions[tri.y]) - p0, dp2 = glm::dvec3(mesh.positions[tri.z]) - p0;
+    const glm::dvec3 p0(mesh.positions[tri.x]), dp1 = glm::dvec3(mesh.positions[tri.y]) - p0,
+                                                dp2 = glm::dvec3(mesh.positions[tri.z]) - p0;
     const glm::dvec3 face = glm::cross(dp1, dp2);
     const glm::dvec3 tangent = faceUvTangent(mesh, f);  // as LodScene and the bake use it
     for (int k = 0; k < 3; ++k) {
@@ -75,9 +79,23 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
       const glm::vec3 n = mesh.hasNormals() ? mesh.normals[v] : glm::vec3(0.0f);
       const glm::vec3 col = mesh.hasColors() ? mesh.colors[v] : mesh.material.base_color;
       const glm::vec2 uv = mesh.hasUvs() ? mesh.corner_uvs[3 * f + k] : glm::vec2(0.0f);
-      const float values[kFloatsPerCorner] = {mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z, n.x, n.y, n.z, col.r, col.g, col.b,
-                                              uv.x, uv.y, float(tangent.x), float(tangent.y), float(tangent.z),
-                                              float(face.x), float(face.y), float(face.z)};
+      const float values[kFloatsPerCorner] = {mesh.positions[v].x,
+                                              mesh.positions[v].y,
+                                              mesh.positions[v].z,
+                                              n.x,
+                                              n.y,
+                                              n.z,
+                                              col.r,
+                                              col.g,
+                                              col.b,
+                                              uv.x,
+                                              uv.y,
+                                              float(tangent.x),
+                                              float(tangent.y),
+                                              float(tangent.z),
+                                              float(face.x),
+                                              float(face.y),
+                                              float(face.z)};
       std::copy(values, values + kFloatsPerCorner, c);
     }
   }
@@ -85,7 +103,8 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   glBindVertexArray(lod->vao_);
   glGenBuffers(1, &lod->vbo_);
   glBindBuffer(GL_ARRAY_BUFFER, lod->vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * sizeof(float)), corners.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * sizeof(float)), corners.data(),
+               GL_STATIC_DRAW);
   const int offsets[6] = {0, 3, 6, 9, 11, 14}, sizes[6] = {3, 3, 3, 2, 3, 3};
   for (int a = 0; a < 6; ++a) {
     glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kFloatsPerCorner * sizeof(float),
@@ -101,9 +120,11 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     auto file = readMapFile(path, e.channels);
     if (!file) return file.error();
     const int channels = static_cast<int>(e.channels.size());
-    if (channels != channelCount(*kind, lod->azimuths_)) return Error{path + ": " + std::to_string(channels) + " channels, expected " +
-                                                                      std::to_string(channelCount(*kind, lod->azimuths_))};
-    for (int c0 = 0; c0 < channels; c0 += 4) lod->textures_[static_cast<size_t>(*kind)].push_back(uploadTexture(file.value().levels, c0, max_anisotropy));
+    if (channels != channelCount(*kind, lod->azimuths_))
+      return Error{path + ": " + std::to_string(channels) + " channels, expected " +
+                   std::to_string(channelCount(*kind, lod->azimuths_))};
+    for (int c0 = 0; c0 < channels; c0 += 4)
+      lod->textures_[static_cast<size_t>(*kind)].push_back(uploadTexture(file.value().levels, c0, max_anisotropy));
     lod->maps_.set(*kind, true);
   }
   if (mesh.texture && mesh.hasUvs() && !mesh.hasColors()) {
@@ -113,7 +134,8 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     // Texture rows are top first like map rows, so both sample at (u, 1 - v).
     lod->base_texture_ = uploadTexture(mipChain(std::move(level)), 0, max_anisotropy);
   }
-  if (glGetError() != GL_NO_ERROR) return Error{asset.folder + ": LOD " + std::to_string(index) + ": OpenGL refused the upload"};
+  if (glGetError() != GL_NO_ERROR)
+    return Error{asset.folder + ": LOD " + std::to_string(index) + ": OpenGL refused the upload"};
   return lod;
 }
 
@@ -168,7 +190,8 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   glUniform3f(loc("light"), float(frame.light.x), float(frame.light.y), float(frame.light.z));
   glUniform1i(loc("variant"), static_cast<int>(frame.variant));
   glUniform3f(loc("base_color"), frame.material.base_color.r, frame.material.base_color.g, frame.material.base_color.b);
-  glUniform1f(loc("roughness"), std::clamp(frame.material.roughness * frame.roughness_scale, Material::kMinRoughness, 1.0f));
+  glUniform1f(loc("roughness"),
+              std::clamp(frame.material.roughness * frame.roughness_scale, Material::kMinRoughness, 1.0f));
   glUniform1f(loc("metallic"), frame.material.metallic);
   glUniform1i(loc("tone_map"), frame.tone_map ? 1 : 0);
   glUniform1f(loc("exposure"), frame.exposure);
@@ -213,8 +236,8 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   glBindVertexArray(0);
 }
 
-Camera viewerCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg, double size_px, int width,
-                    int height) {
+Camera viewerCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg,
+                    double size_px, int width, int height) {
   Camera c = makeCamera(sphere, mesh, azimuth_deg, elevation_deg, size_px, std::max(width, height), height);
   c.x0 = (height - width) / 2;
   c.y0 = 0;

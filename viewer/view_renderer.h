@@ -14,9 +14,9 @@
 #include <glm/vec3.hpp>
 
 #include "asset/asset_folder.h"
-#include "util/result.h"
-#include "prefilter/variants.h"
 #include "asset/camera.h"
+#include "prefilter/variants.h"
+#include "util/result.h"
 
 namespace aplod {
 
@@ -53,13 +53,13 @@ class ViewRenderer {
   ~ViewRenderer();
 
   struct Frame {
-    Camera camera;           // its window is the viewport
+    Camera camera;  // its window is the viewport
     glm::dvec3 light{0, 0, 1};
     Variant variant = Variant::Full;
     Material material;
     float roughness_scale = 1;
     bool wireframe = false;
-    bool tone_map = false;   // false: linear radiance (float targets); true: display sRGB
+    bool tone_map = false;  // false: linear radiance (float targets); true: display sRGB
     float exposure = 1;
   };
   // Draws `lod` into the bound framebuffer (viewport = the camera window's size).
@@ -72,7 +72,7 @@ class ViewRenderer {
 
 // The camera the viewer uses for an object `size_px` across in a width x height window:
 // the sweep's camera with a frame of `height` lines and the window centred on it.
-Camera viewerCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg, double size_px,
-                    int width, int height);
+Camera viewerCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg,
+                    double size_px, int width, int height);
 
 }  // namespace aplod

@@ -87,7 +87,8 @@ void applyInput(GLFWwindow* window, ViewState& s) {
   input.pressed.clear();
   double mx = 0, my = 0;
   glfwGetCursorPos(window, &mx, &my);
-  const bool down = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
+  const bool down =
+      glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
   if (down && input.dragging) {
     s.azimuth -= 0.4 * (mx - input.x);
     s.elevation = std::clamp(s.elevation + 0.4 * (my - input.y), -89.0, 89.0);
@@ -132,8 +133,8 @@ Result<void> captureWindow(const std::string& path, int width, int height) {
   return writePng(path, width, height, rgb);
 }
 
-Result<void> frameLoop(GLFWwindow* window, const ViewRenderer& renderer, const Asset& asset, ViewState s, long long frames,
-                       const std::string& capture) {
+Result<void> frameLoop(GLFWwindow* window, const ViewRenderer& renderer, const Asset& asset, ViewState s,
+                       long long frames, const std::string& capture) {
   std::map<int, std::unique_ptr<GpuLod>> uploaded;
   int current = -1;
   double frame_ms = 0;

@@ -5,10 +5,10 @@
 #include <map>
 #include <set>
 
-#include "util/file_io.h"
 #include "mesh/io/readers.h"
-#include "util/text_scan.h"
 #include "prefilter/color.h"
+#include "util/file_io.h"
+#include "util/text_scan.h"
 
 namespace aplod {
 
@@ -25,9 +25,9 @@ std::string lineError(size_t line, const std::string& what) { return "line " + s
 
 // map_Kd [-option args...] filename: the options are skipped by their argument counts.
 std::string_view mapFileName(std::string_view rest) {
-  static const std::map<std::string_view, int> kArgs = {
-      {"-blendu", 1}, {"-blendv", 1}, {"-bm", 1}, {"-boost", 1}, {"-cc", 1}, {"-clamp", 1}, {"-imfchan", 1},
-      {"-mm", 2},     {"-texres", 1}, {"-o", 3},  {"-s", 3},     {"-t", 3}};
+  static const std::map<std::string_view, int> kArgs = {{"-blendu", 1}, {"-blendv", 1}, {"-bm", 1},      {"-boost", 1},
+                                                        {"-cc", 1},     {"-clamp", 1},  {"-imfchan", 1}, {"-mm", 2},
+                                                        {"-texres", 1}, {"-o", 3},      {"-s", 3},       {"-t", 3}};
   std::string_view cursor = rest, token;
   while (true) {
     std::string_view before = cursor;
@@ -142,10 +142,12 @@ class ObjParser {
     int count = 0;
     std::string_view token;
     while (count < 7 && nextToken(rest, token)) {
-      if (!parseNumber(token, v[count])) return fileError(path_, lineError(n, "bad vertex coordinate '" + std::string(token) + "'"));
+      if (!parseNumber(token, v[count]))
+        return fileError(path_, lineError(n, "bad vertex coordinate '" + std::string(token) + "'"));
       ++count;
     }
-    if (count < 3 || count == 5 || count == 7) return fileError(path_, lineError(n, "a vertex needs x y z [w] or x y z r g b"));
+    if (count < 3 || count == 5 || count == 7)
+      return fileError(path_, lineError(n, "a vertex needs x y z [w] or x y z r g b"));
     mesh_.positions.emplace_back(v[0], v[1], v[2]);
     if (count == 6) {
       colors_.resize(mesh_.positions.size(), glm::vec3(0.0f));
@@ -167,8 +169,8 @@ class ObjParser {
   Result<void> parseNormal(std::string_view rest, size_t n) {
     glm::vec3 nv;
     std::string_view x, y, z;
-    if (!nextToken(rest, x) || !nextToken(rest, y) || !nextToken(rest, z) || !parseNumber(x, nv.x) || !parseNumber(y, nv.y) ||
-        !parseNumber(z, nv.z))
+    if (!nextToken(rest, x) || !nextToken(rest, y) || !nextToken(rest, z) || !parseNumber(x, nv.x) ||
+        !parseNumber(y, nv.y) || !parseNumber(z, nv.z))
       return fileError(path_, lineError(n, "a normal needs x y z"));
     mesh_.normal_values.push_back(nv);
     return {};
@@ -182,9 +184,10 @@ class ObjParser {
     while (nextToken(rest, ref)) {
       long long idx[3];
       if (!parseRef(ref, counts, idx))
-        return fileError(path_, lineError(n, "face reference '" + std::string(ref) + "' is malformed or out of range (" +
-                                                 std::to_string(counts[0]) + " vertices, " + std::to_string(counts[1]) +
-                                                 " texture coordinates, " + std::to_string(counts[2]) + " normals so far)"));
+        return fileError(path_,
+                         lineError(n, "face reference '" + std::string(ref) + "' is malformed or out of range (" +
+                                          std::to_string(counts[0]) + " vertices, " + std::to_string(counts[1]) +
+                                          " texture coordinates, " + std::to_string(counts[2]) + " normals so far)"));
       polygon_.push_back(static_cast<uint32_t>(idx[0]));
       uv_refs_.push_back(idx[1]);
       normal_refs_.push_back(idx[2]);
@@ -201,8 +204,8 @@ class ObjParser {
     if (vertices_with_color_ == mesh_.positions.size() && !mesh_.positions.empty()) {
       mesh_.colors = std::move(colors_);
     } else if (vertices_with_color_ > 0) {
-      mesh_.warnings.push_back("only " + std::to_string(vertices_with_color_) + " of " + std::to_string(mesh_.positions.size()) +
-                               " vertices have colours; colours ignored");
+      mesh_.warnings.push_back("only " + std::to_string(vertices_with_color_) + " of " +
+                               std::to_string(mesh_.positions.size()) + " vertices have colours; colours ignored");
     }
   }
 

@@ -5,15 +5,16 @@
 #include <glm/common.hpp>
 
 #include "mesh/io/readers.h"
-#include "util/text_scan.h"
 #include "prefilter/color.h"
+#include "util/text_scan.h"
 
 namespace aplod {
 
 namespace {
 
 bool looksInteger(std::string_view token) {
-  return token.find_first_of(".eE") == std::string_view::npos && token.find_first_of("0123456789") != std::string_view::npos;
+  return token.find_first_of(".eE") == std::string_view::npos &&
+         token.find_first_of("0123456789") != std::string_view::npos;
 }
 
 // The file's header, then its vertex and face lines.
@@ -25,7 +26,9 @@ class OffParser {
     if (auto ok = header(); !ok) return ok.error();
     if (auto ok = vertices(progress); !ok) return ok.error();
     if (auto ok = faces(progress); !ok) return ok.error();
-    if (nextContent(rest_)) mesh_.warnings.push_back("content after the last face ignored (line " + std::to_string(lines_.lineNumber()) + ")");
+    if (nextContent(rest_))
+      mesh_.warnings.push_back("content after the last face ignored (line " + std::to_string(lines_.lineNumber()) +
+                               ")");
     return std::move(mesh_);
   }
 
@@ -40,7 +43,9 @@ class OffParser {
     return false;
   }
 
-  Error lineError(const std::string& what) const { return fileError(path_, "line " + std::to_string(lines_.lineNumber()) + ": " + what); }
+  Error lineError(const std::string& what) const {
+    return fileError(path_, "line " + std::to_string(lines_.lineNumber()) + ": " + what);
+  }
 
   // [ST][C][N]OFF and the vertex and face counts (on its line or the next).
   Result<void> header() {
@@ -54,18 +59,21 @@ class OffParser {
     if (keyword != "OFF") return fileError(path_, "not an OFF file (header '" + std::string(token) + "')");
     mesh_.format = std::string(token);
     std::string_view peek = rest_, maybe_binary;
-    if (nextToken(peek, maybe_binary) && maybe_binary == "BINARY") return fileError(path_, "binary OFF is not supported");
+    if (nextToken(peek, maybe_binary) && maybe_binary == "BINARY")
+      return fileError(path_, "binary OFF is not supported");
 
     if (trim(rest_).empty() && !nextContent(rest_)) return fileError(path_, "missing vertex and face counts");
     long long counts[2] = {0, 0};
     for (int i = 0; i < 2; ++i) {
-      if (!nextToken(rest_, token) || !parseInteger(token, counts[i]) || counts[i] < 0) return lineError("expected vertex and face counts");
+      if (!nextToken(rest_, token) || !parseInteger(token, counts[i]) || counts[i] < 0)
+        return lineError("expected vertex and face counts");
     }
     nv_ = static_cast<size_t>(counts[0]), nf_ = static_cast<size_t>(counts[1]);
     // Every vertex line takes at least 6 bytes ("0 0 0\n"), every face line 8.
     if (nv_ > bytes_.size() / 6 + 1 || nf_ > bytes_.size() / 8 + 1 || nv_ > kMaxElements)
       return fileError(path_, "declares " + std::to_string(nv_) + " vertices and " + std::to_string(nf_) +
-                                  " faces, more than a file of " + std::to_string(bytes_.size()) + " bytes can hold (truncated?)");
+                                  " faces, more than a file of " + std::to_string(bytes_.size()) +
+                                  " bytes can hold (truncated?)");
     return {};
   }
 
@@ -74,12 +82,15 @@ class OffParser {
     size_t colored = 0;
     for (size_t i = 0; i < nv_; ++i) {
       if (!nextContent(rest_))
-        return fileError(path_, "declares " + std::to_string(nv_) + " vertices but the file ends after " + std::to_string(i));
+        return fileError(path_,
+                         "declares " + std::to_string(nv_) + " vertices but the file ends after " + std::to_string(i));
       if (auto ok = vertex(i, colored); !ok) return ok;
       if (progress && (i & 0xFFFF) == 0) progress(0.45 * static_cast<double>(i) / nv_);
     }
     if (has_color_ && colored < nv_) {
-      if (colored) mesh_.warnings.push_back(std::to_string(nv_ - colored) + " of " + std::to_string(nv_) + " vertices have no colour; colours ignored");
+      if (colored)
+        mesh_.warnings.push_back(std::to_string(nv_ - colored) + " of " + std::to_string(nv_) +
+                                 " vertices have no colour; colours ignored");
       mesh_.colors.clear();
     }
     return {};
@@ -107,11 +118,13 @@ class OffParser {
     if (has_color_) {
       glm::vec3 c(1.0f);
       if (color_count == 3 || color_count == 4) {
-        const bool ints = looksInteger(tokens[fixed]) && looksInteger(tokens[fixed + 1]) && looksInteger(tokens[fixed + 2]);
+        const bool ints =
+            looksInteger(tokens[fixed]) && looksInteger(tokens[fixed + 1]) && looksInteger(tokens[fixed + 2]);
         c = glm::vec3(values[fixed], values[fixed + 1], values[fixed + 2]) / (ints ? 255.0f : 1.0f);
         ++colored;
       } else if (color_count != 0) {
-        return lineError("vertex " + std::to_string(i) + " has " + std::to_string(color_count) + " colour values (expected 3 or 4)");
+        return lineError("vertex " + std::to_string(i) + " has " + std::to_string(color_count) +
+                         " colour values (expected 3 or 4)");
       }
       mesh_.colors.push_back(srgbToLinear(glm::clamp(c, 0.0f, 1.0f)));
     }
@@ -125,7 +138,8 @@ class OffParser {
     std::string_view token;
     for (size_t f = 0; f < nf_; ++f) {
       if (!nextContent(rest_))
-        return fileError(path_, "declares " + std::to_string(nf_) + " faces but the file ends after " + std::to_string(f));
+        return fileError(path_,
+                         "declares " + std::to_string(nf_) + " faces but the file ends after " + std::to_string(f));
       long long n;
       if (!nextToken(rest_, token) || !parseInteger(token, n) || n < 3 || n > 1000000)
         return lineError("face " + std::to_string(f) + " needs a corner count of 3 or more");
@@ -135,8 +149,8 @@ class OffParser {
         if (!nextToken(rest_, token) || !parseInteger(token, index))
           return lineError("face " + std::to_string(f) + " has fewer than " + std::to_string(n) + " indices");
         if (index < 0 || static_cast<size_t>(index) >= nv_)
-          return lineError("face " + std::to_string(f) + ": vertex index " + std::to_string(index) + " is out of range (" +
-                           std::to_string(nv_) + " vertices)");
+          return lineError("face " + std::to_string(f) + ": vertex index " + std::to_string(index) +
+                           " is out of range (" + std::to_string(nv_) + " vertices)");
         polygon[static_cast<size_t>(k)] = static_cast<uint32_t>(index);
       }
       faces_with_color += !trim(rest_).empty();
@@ -144,7 +158,8 @@ class OffParser {
       mesh_.addPolygon(polygon.data(), polygon.size());
       if (progress && (f & 0xFFFF) == 0) progress(0.45 + 0.45 * static_cast<double>(f) / nf_);
     }
-    if (faces_with_color) mesh_.warnings.push_back("face colours of " + std::to_string(faces_with_color) + " faces ignored");
+    if (faces_with_color)
+      mesh_.warnings.push_back("face colours of " + std::to_string(faces_with_color) + " faces ignored");
     return {};
   }
 

@@ -11,8 +11,8 @@
 #include <glm/common.hpp>
 
 #include "mesh/io/readers.h"
-#include "util/text_scan.h"
 #include "prefilter/color.h"
+#include "util/text_scan.h"
 
 namespace aplod {
 
@@ -22,9 +22,9 @@ enum class Type { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 
 bool parseType(std::string_view name, Type& type) {
   static const std::map<std::string_view, Type> kTypes = {
-      {"char", Type::Int8},     {"int8", Type::Int8},     {"uchar", Type::UInt8},    {"uint8", Type::UInt8},
-      {"short", Type::Int16},   {"int16", Type::Int16},   {"ushort", Type::UInt16},  {"uint16", Type::UInt16},
-      {"int", Type::Int32},     {"int32", Type::Int32},   {"uint", Type::UInt32},    {"uint32", Type::UInt32},
+      {"char", Type::Int8},     {"int8", Type::Int8},       {"uchar", Type::UInt8},    {"uint8", Type::UInt8},
+      {"short", Type::Int16},   {"int16", Type::Int16},     {"ushort", Type::UInt16},  {"uint16", Type::UInt16},
+      {"int", Type::Int32},     {"int32", Type::Int32},     {"uint", Type::UInt32},    {"uint32", Type::UInt32},
       {"float", Type::Float32}, {"float32", Type::Float32}, {"double", Type::Float64}, {"float64", Type::Float64}};
   const auto it = kTypes.find(name);
   if (it == kTypes.end()) return false;
@@ -34,10 +34,18 @@ bool parseType(std::string_view name, Type& type) {
 
 size_t typeSize(Type t) {
   switch (t) {
-    case Type::Int8: case Type::UInt8: return 1;
-    case Type::Int16: case Type::UInt16: return 2;
-    case Type::Int32: case Type::UInt32: case Type::Float32: return 4;
-    case Type::Float64: return 8;
+    case Type::Int8:
+    case Type::UInt8:
+      return 1;
+    case Type::Int16:
+    case Type::UInt16:
+      return 2;
+    case Type::Int32:
+    case Type::UInt32:
+    case Type::Float32:
+      return 4;
+    case Type::Float64:
+      return 8;
   }
   return 1;
 }
@@ -47,9 +55,14 @@ bool isFloat(Type t) { return t == Type::Float32 || t == Type::Float64; }
 // The value that means "full intensity" for a colour stored in this type.
 double colorScale(Type t) {
   switch (t) {
-    case Type::UInt16: case Type::Int16: return 65535.0;
-    case Type::Float32: case Type::Float64: return 1.0;
-    default: return 255.0;
+    case Type::UInt16:
+    case Type::Int16:
+      return 65535.0;
+    case Type::Float32:
+    case Type::Float64:
+      return 1.0;
+    default:
+      return 255.0;
   }
 }
 
@@ -71,13 +84,29 @@ struct Element {
 };
 
 Role vertexRole(std::string_view name) {
-  static const std::map<std::string_view, Role> kRoles = {
-      {"x", Role::X},           {"y", Role::Y},           {"z", Role::Z},           {"nx", Role::NX},
-      {"ny", Role::NY},         {"nz", Role::NZ},         {"red", Role::R},         {"green", Role::G},
-      {"blue", Role::B},        {"r", Role::R},           {"g", Role::G},           {"b", Role::B},
-      {"diffuse_red", Role::R}, {"diffuse_green", Role::G}, {"diffuse_blue", Role::B}, {"texture_u", Role::U},
-      {"texture_v", Role::V},   {"texture_s", Role::U},   {"texture_t", Role::V},   {"u", Role::U},
-      {"v", Role::V},           {"s", Role::U},           {"t", Role::V}};
+  static const std::map<std::string_view, Role> kRoles = {{"x", Role::X},
+                                                          {"y", Role::Y},
+                                                          {"z", Role::Z},
+                                                          {"nx", Role::NX},
+                                                          {"ny", Role::NY},
+                                                          {"nz", Role::NZ},
+                                                          {"red", Role::R},
+                                                          {"green", Role::G},
+                                                          {"blue", Role::B},
+                                                          {"r", Role::R},
+                                                          {"g", Role::G},
+                                                          {"b", Role::B},
+                                                          {"diffuse_red", Role::R},
+                                                          {"diffuse_green", Role::G},
+                                                          {"diffuse_blue", Role::B},
+                                                          {"texture_u", Role::U},
+                                                          {"texture_v", Role::V},
+                                                          {"texture_s", Role::U},
+                                                          {"texture_t", Role::V},
+                                                          {"u", Role::U},
+                                                          {"v", Role::V},
+                                                          {"s", Role::U},
+                                                          {"t", Role::V}};
   const auto it = kRoles.find(name);
   return it == kRoles.end() ? Role::None : it->second;
 }
@@ -101,14 +130,46 @@ class BodyReader {
     if (format_ == Format::BinaryBE) std::reverse(b, b + size);
     rest_.remove_prefix(size);
     switch (type) {
-      case Type::Int8: value = static_cast<int8_t>(b[0]); break;
-      case Type::UInt8: value = b[0]; break;
-      case Type::Int16: { int16_t v; std::memcpy(&v, b, 2); value = v; break; }
-      case Type::UInt16: { uint16_t v; std::memcpy(&v, b, 2); value = v; break; }
-      case Type::Int32: { int32_t v; std::memcpy(&v, b, 4); value = v; break; }
-      case Type::UInt32: { uint32_t v; std::memcpy(&v, b, 4); value = v; break; }
-      case Type::Float32: { float v; std::memcpy(&v, b, 4); value = v; break; }
-      case Type::Float64: { std::memcpy(&value, b, 8); break; }
+      case Type::Int8:
+        value = static_cast<int8_t>(b[0]);
+        break;
+      case Type::UInt8:
+        value = b[0];
+        break;
+      case Type::Int16: {
+        int16_t v;
+        std::memcpy(&v, b, 2);
+        value = v;
+        break;
+      }
+      case Type::UInt16: {
+        uint16_t v;
+        std::memcpy(&v, b, 2);
+        value = v;
+        break;
+      }
+      case Type::Int32: {
+        int32_t v;
+        std::memcpy(&v, b, 4);
+        value = v;
+        break;
+      }
+      case Type::UInt32: {
+        uint32_t v;
+        std::memcpy(&v, b, 4);
+        value = v;
+        break;
+      }
+      case Type::Float32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        value = v;
+        break;
+      }
+      case Type::Float64: {
+        std::memcpy(&value, b, 8);
+        break;
+      }
     }
     return true;
   }
@@ -128,7 +189,9 @@ size_t minimumBytes(const Element& e, Format format) {
   return std::max<size_t>(bytes, 1);
 }
 
-bool isIndex(double v, size_t vertex_count) { return v >= 0 && v < static_cast<double>(vertex_count) && v == static_cast<double>(static_cast<uint64_t>(v)); }
+bool isIndex(double v, size_t vertex_count) {
+  return v >= 0 && v < static_cast<double>(vertex_count) && v == static_cast<double>(static_cast<uint64_t>(v));
+}
 
 struct Header {
   Format format = Format::Ascii;
@@ -165,10 +228,14 @@ Result<bool> parseHeaderLine(const std::string& path, const std::string& where, 
   if (keyword == "format") {
     std::string_view name;
     nextToken(rest, name);
-    if (name == "ascii") h.format = Format::Ascii;
-    else if (name == "binary_little_endian") h.format = Format::BinaryLE;
-    else if (name == "binary_big_endian") h.format = Format::BinaryBE;
-    else return fileError(path, where + "unknown format '" + std::string(name) + "'");
+    if (name == "ascii")
+      h.format = Format::Ascii;
+    else if (name == "binary_little_endian")
+      h.format = Format::BinaryLE;
+    else if (name == "binary_big_endian")
+      h.format = Format::BinaryBE;
+    else
+      return fileError(path, where + "unknown format '" + std::string(name) + "'");
     have_format = true;
   } else if (keyword == "comment") {
     std::string_view key;
@@ -201,7 +268,8 @@ Result<Header> parseHeader(const std::string& path, std::string_view bytes) {
   Header h;
   bool have_format = false, have_end = false;
   while (!have_end && reader.next(line)) {
-    auto more = parseHeaderLine(path, "header line " + std::to_string(reader.lineNumber()) + ": ", line, h, have_format);
+    auto more =
+        parseHeaderLine(path, "header line " + std::to_string(reader.lineNumber()) + ": ", line, h, have_format);
     if (!more) return more.error();
     have_end = !more.value();
   }
@@ -213,7 +281,8 @@ Result<Header> parseHeader(const std::string& path, std::string_view bytes) {
 
 // Gives each property of the vertex and face elements its role, and warns of the rest.
 // Returns the vertex element.
-Result<const Element*> assignRoles(const std::string& path, std::vector<Element>& elements, std::vector<std::string>& warnings) {
+Result<const Element*> assignRoles(const std::string& path, std::vector<Element>& elements,
+                                   std::vector<std::string>& warnings) {
   const Element* vertex_element = nullptr;
   for (Element& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face" || e.name == "tristrips";
@@ -221,7 +290,8 @@ Result<const Element*> assignRoles(const std::string& path, std::vector<Element>
     std::vector<std::string> unused;
     for (Property& p : e.properties) {
       if (is_vertex && !p.is_list) p.role = vertexRole(p.name);
-      if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) p.role = Role::VertexIndices;
+      if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+        p.role = Role::VertexIndices;
       if (e.name == "face" && p.is_list && p.name == "texcoord") p.role = Role::TexCoords;
       if (p.role == Role::None && (is_vertex || is_face)) unused.push_back(p.name);
     }
@@ -243,7 +313,8 @@ class PlyBody {
   PlyBody(const std::string& path, const Header& header, const Element& vertices, RawMesh& mesh)
       : path_(path), header_(header), vertices_(vertices), mesh_(mesh), body_(header.body, header.format) {
     auto hasRole = [&](Role r) {
-      return std::any_of(vertices.properties.begin(), vertices.properties.end(), [r](const Property& p) { return p.role == r; });
+      return std::any_of(vertices.properties.begin(), vertices.properties.end(),
+                         [r](const Property& p) { return p.role == r; });
     };
     has_xyz_ = hasRole(Role::X) && hasRole(Role::Y) && hasRole(Role::Z);
     has_normals_ = hasRole(Role::NX) && hasRole(Role::NY) && hasRole(Role::NZ);
@@ -272,9 +343,11 @@ class PlyBody {
         }
       }
     }
-    if (clamped_colors_) mesh_.warnings.push_back(std::to_string(clamped_colors_) + " vertex colours outside [0, 1] were clamped");
+    if (clamped_colors_)
+      mesh_.warnings.push_back(std::to_string(clamped_colors_) + " vertex colours outside [0, 1] were clamped");
     if (strip_degenerates_)
-      mesh_.warnings.push_back("tristrips expanded; " + std::to_string(strip_degenerates_) + " joining triangles dropped");
+      mesh_.warnings.push_back("tristrips expanded; " + std::to_string(strip_degenerates_) +
+                               " joining triangles dropped");
     return {};
   }
 
@@ -295,8 +368,8 @@ class PlyBody {
     const bool is_strips = e.name == "tristrips";
     for (const Property& p : e.properties) {
       auto truncated = [&] {
-        return fileError(path_, "truncated or malformed at " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
-                                    " (property '" + p.name + "')");
+        return fileError(path_, "truncated or malformed at " + e.name + " " + std::to_string(i) + " of " +
+                                    std::to_string(e.count) + " (property '" + p.name + "')");
       };
       if (!p.is_list) {
         double value;
@@ -322,12 +395,15 @@ class PlyBody {
             continue;
           }
           if (!isIndex(item, vertices_.count))
-            return fileError(path_, e.name + " " + std::to_string(i) + ": vertex index " + std::to_string(static_cast<long long>(item)) +
-                                        " is out of range (" + std::to_string(vertices_.count) + " vertices)");
+            return fileError(path_, e.name + " " + std::to_string(i) + ": vertex index " +
+                                        std::to_string(static_cast<long long>(item)) + " is out of range (" +
+                                        std::to_string(vertices_.count) + " vertices)");
           polygon_.push_back(static_cast<uint32_t>(item));
         } else if (p.role == Role::TexCoords) {
-          if (k % 2 == 0) texcoords_.emplace_back(static_cast<float>(item), 0.0f);
-          else texcoords_.back().y = static_cast<float>(item);
+          if (k % 2 == 0)
+            texcoords_.emplace_back(static_cast<float>(item), 0.0f);
+          else
+            texcoords_.back().y = static_cast<float>(item);
         }
       }
     }
@@ -348,10 +424,12 @@ class PlyBody {
 
   Result<void> addFace(size_t i) {
     if (polygon_.size() < 3)
-      return fileError(path_, "face " + std::to_string(i) + " has " + std::to_string(polygon_.size()) + " vertices (needs 3 or more)");
+      return fileError(path_, "face " + std::to_string(i) + " has " + std::to_string(polygon_.size()) +
+                                  " vertices (needs 3 or more)");
     if (!texcoords_.empty() && texcoords_.size() != polygon_.size())
-      return fileError(path_, "face " + std::to_string(i) + ": texcoord list has " + std::to_string(2 * texcoords_.size()) +
-                                  " values for " + std::to_string(polygon_.size()) + " corners");
+      return fileError(path_, "face " + std::to_string(i) + ": texcoord list has " +
+                                  std::to_string(2 * texcoords_.size()) + " values for " +
+                                  std::to_string(polygon_.size()) + " corners");
     if (mesh_.corners.size() + polygon_.size() > kMaxElements) return fileError(path_, "too many face corners");
     if (!texcoords_.empty()) {
       if (mesh_.corner_uvs.size() != mesh_.corners.size())
@@ -408,9 +486,11 @@ Result<RawMesh> readPly(const std::string& path, std::string_view bytes, const P
   if (!header) return header.error();
   Header& h = header.value();
   RawMesh mesh;
-  mesh.format = h.format == Format::Ascii ? "PLY ascii" : h.format == Format::BinaryLE ? "PLY binary little-endian"
-                                                                                       : "PLY binary big-endian";
-  if (!h.texture_file.empty()) mesh.texture_path = (std::filesystem::path(path).parent_path() / h.texture_file).string();
+  mesh.format = h.format == Format::Ascii      ? "PLY ascii"
+                : h.format == Format::BinaryLE ? "PLY binary little-endian"
+                                               : "PLY binary big-endian";
+  if (!h.texture_file.empty())
+    mesh.texture_path = (std::filesystem::path(path).parent_path() / h.texture_file).string();
   auto vertices = assignRoles(path, h.elements, mesh.warnings);
   if (!vertices) return vertices.error();
   PlyBody body(path, h, *vertices.value(), mesh);

@@ -3,8 +3,8 @@
 // facet normals and binary attribute bytes are not used: shading takes face normals.
 #include <cstring>
 
-#include "mesh/mesh_graph.h"
 #include "mesh/io/readers.h"
+#include "mesh/mesh_graph.h"
 #include "util/text_scan.h"
 
 namespace aplod {
@@ -52,7 +52,8 @@ Result<RawMesh> readAscii(const std::string& path, std::string_view bytes, const
     } else if (keyword == "outer") {
       in_loop = 0;
     } else if (keyword == "endloop") {
-      if (in_loop != 3) return fileError(path, where + "a facet needs exactly 3 vertices, found " + std::to_string(in_loop));
+      if (in_loop != 3)
+        return fileError(path, where + "a facet needs exactly 3 vertices, found " + std::to_string(in_loop));
     } else if (keyword != "solid" && keyword != "facet" && keyword != "endfacet" && keyword != "endsolid") {
       return fileError(path, where + "unexpected '" + std::string(keyword) + "' in ASCII STL");
     }

@@ -31,7 +31,8 @@ Result<void> writePly(const Mesh& mesh, const std::string& path) {
   if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
   if (colors) out += "property float red\nproperty float green\nproperty float blue\n";
   const bool wide = nv > 0x7FFFFFFFu;
-  out += "element face " + std::to_string(nf) + "\nproperty list uchar " + (wide ? "uint" : "int") + " vertex_indices\n";
+  out +=
+      "element face " + std::to_string(nf) + "\nproperty list uchar " + (wide ? "uint" : "int") + " vertex_indices\n";
   if (uvs) out += "property list uchar float texcoord\n";
   out += "end_header\n";
 

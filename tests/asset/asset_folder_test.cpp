@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/build.h"
-#include "util/sha256.h"
 #include "tests/test_support.h"
+#include "util/sha256.h"
 
 namespace aplod {
 namespace {
@@ -59,7 +59,8 @@ TEST(Asset, BuildWritesAReadableAsset) {
   for (const char* key : {"index", "mesh", "triangles", "hausdorff", "switch_size_px", "atlas", "maps", "skipped"})
     EXPECT_TRUE(j["lods"][1].contains(key)) << key;
   EXPECT_TRUE(j["lods"][1]["atlas"].contains("width"));
-  for (const char* key : {"map", "reason", "measured", "threshold"}) EXPECT_TRUE(j["lods"][1]["skipped"][0].contains(key)) << key;
+  for (const char* key : {"map", "reason", "measured", "threshold"})
+    EXPECT_TRUE(j["lods"][1]["skipped"][0].contains(key)) << key;
   // Nothing but the asset in the folder: no temporaries left.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), {}), 1);
 }
@@ -115,19 +116,20 @@ TEST(Asset, BadManifestsNameTheProblem) {
   struct Case {
     std::string from, to, message;
   };
-  const Case cases[] = {{"\"format\": \"aplod\"", "\"format\": \"other\"", "not an aplod manifest"},
-                        {"\"version\": 1", "\"version\": 7", "manifest version 7"},
-                        {"\"switch_size_px\"", "\"switch_size\"", "lods[0].switch_size_px is missing"},
-                        {"\"mesh\": \"lod_1.ply\"", "\"mesh\": \"../lod_1.ply\"", "mesh must be a file name inside the asset"},
-                        {"\"radius\":", "\"radius\": \"big\", \"r\":", "bounding_sphere.radius has the wrong type"},
-                        // fuzz_manifest's findings: numbers no int, size_t or float holds (UBSan: the
-                        // conversion was undefined).
-                        {"\"version\": 1", "\"version\": 7e12", "version is out of range or not a whole number"},
-                        {"\"hausdorff_samples\": ", "\"hausdorff_samples\": 1.88889e+120, \"h\": ",
-                         "hausdorff_samples is out of range or not a whole number"},
-                        {"\"width\": ", "\"width\": 2.5, \"w\": ", "atlas.width is out of range or not a whole number"},
-                        {"\"roughness\": ", "\"roughness\": 1e300, \"r\": ", "material.roughness is out of range"},
-                        {"\"base_color\": [", "\"base_color\": [-1e39, ", "material.base_color[0] is out of range"}};
+  const Case cases[] = {
+      {"\"format\": \"aplod\"", "\"format\": \"other\"", "not an aplod manifest"},
+      {"\"version\": 1", "\"version\": 7", "manifest version 7"},
+      {"\"switch_size_px\"", "\"switch_size\"", "lods[0].switch_size_px is missing"},
+      {"\"mesh\": \"lod_1.ply\"", "\"mesh\": \"../lod_1.ply\"", "mesh must be a file name inside the asset"},
+      {"\"radius\":", "\"radius\": \"big\", \"r\":", "bounding_sphere.radius has the wrong type"},
+      // fuzz_manifest's findings: numbers no int, size_t or float holds (UBSan: the
+      // conversion was undefined).
+      {"\"version\": 1", "\"version\": 7e12", "version is out of range or not a whole number"},
+      {"\"hausdorff_samples\": ", "\"hausdorff_samples\": 1.88889e+120, \"h\": ",
+       "hausdorff_samples is out of range or not a whole number"},
+      {"\"width\": ", "\"width\": 2.5, \"w\": ", "atlas.width is out of range or not a whole number"},
+      {"\"roughness\": ", "\"roughness\": 1e300, \"r\": ", "material.roughness is out of range"},
+      {"\"base_color\": [", "\"base_color\": [-1e39, ", "material.base_color[0] is out of range"}};
   for (const Case& c : cases) {
     std::string bad = good;
     const size_t at = bad.find(c.from);

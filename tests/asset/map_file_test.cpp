@@ -96,7 +96,8 @@ TEST(MapFileDeathTest, NonFiniteTexelIsAnInvariantNeverWritten) {
   test::TempDir dir;
   MapLevel m = ramp(8, 8, 1);
   m.texels[5] = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_DEATH((void)writeMapFile(dir.file("nan.exr"), mipChain(m), {"coverage"}, false), "CHECK failed: std::isfinite\\(v\\)");
+  EXPECT_DEATH((void)writeMapFile(dir.file("nan.exr"), mipChain(m), {"coverage"}, false),
+               "CHECK failed: std::isfinite\\(v\\)");
   EXPECT_DEATH((void)writeMapFile(dir.file("names.exr"), mipChain(ramp(8, 8, 2)), {"coverage"}, false),
                "CHECK failed: .*names.size.* == levels.front\\(\\).channels \\(1 vs 2\\)");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0) << "nothing written";

@@ -24,7 +24,8 @@ bool isPowerOfTwo(int x) { return x > 0 && (x & (x - 1)) == 0; }
 
 // Checks one atlas: UVs in range, every face mapped without a flip, charts apart by the
 // gutter, no chart overlapping itself, one texel density.
-void checkAtlas(const Mesh& m, const AtlasStats& s, const std::vector<uint32_t>& chart, int gutter, const std::string& what) {
+void checkAtlas(const Mesh& m, const AtlasStats& s, const std::vector<uint32_t>& chart, int gutter,
+                const std::string& what) {
   SCOPED_TRACE(what);
   ASSERT_TRUE(isPowerOfTwo(s.width) && isPowerOfTwo(s.height)) << s.width << "x" << s.height;
   ASSERT_EQ(chart.size(), m.triangleCount());
@@ -47,7 +48,8 @@ void checkAtlas(const Mesh& m, const AtlasStats& s, const std::vector<uint32_t>&
   // One density: texels per unit of surface area, 1 / texel^2, for every chart.
   for (size_t c = 0; c < s.charts; ++c)
     if (chart_area[c] > 0) {
-      EXPECT_NEAR(chart_uv_area[c] / chart_area[c] * s.texel_size * s.texel_size, 1.0, 0.01) << "chart " << c;  // float UVs
+      EXPECT_NEAR(chart_uv_area[c] / chart_area[c] * s.texel_size * s.texel_size, 1.0, 0.01)
+          << "chart " << c;  // float UVs
     }
 
   // Rasterize: each chart conservatively (4x4 sub-samples per texel, edges included) into a
@@ -58,13 +60,16 @@ void checkAtlas(const Mesh& m, const AtlasStats& s, const std::vector<uint32_t>&
   for (size_t f = 0; f < m.triangleCount(); ++f) {
     glm::dvec2 p[3];
     for (int k = 0; k < 3; ++k) p[k] = glm::dvec2(m.corner_uvs[3 * f + k]) * size;
-    const int x0 = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x})))), x1 = std::min(w - 1, int(std::max({p[0].x, p[1].x, p[2].x})));
-    const int y0 = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y})))), y1 = std::min(h - 1, int(std::max({p[0].y, p[1].y, p[2].y})));
+    const int x0 = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x})))),
+              x1 = std::min(w - 1, int(std::max({p[0].x, p[1].x, p[2].x})));
+    const int y0 = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y})))),
+              y1 = std::min(h - 1, int(std::max({p[0].y, p[1].y, p[2].y})));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         bool any = false;
         for (int sy = 0; sy < 4 && !any; ++sy)
-          for (int sx = 0; sx < 4 && !any; ++sx) any = inside(p[0], p[1], p[2], {x + (sx + 0.5) / 4, y + (sy + 0.5) / 4}, 1e-9);
+          for (int sx = 0; sx < 4 && !any; ++sx)
+            any = inside(p[0], p[1], p[2], {x + (sx + 0.5) / 4, y + (sy + 0.5) / 4}, 1e-9);
         if (any) {
           int& l = label[size_t(y) * w + x];
           if (l >= 0 && l != int(chart[f])) ++conflicts;
@@ -109,7 +114,7 @@ void checkChainAtlases(const Mesh& full, const std::string& what) {
   for (size_t i = 1; i < chain.levels.size(); ++i) {
     AtlasOptions a;
     a.texel_size = chain.levels[i].error / 0.5;  // the default --pixel-error
-    a.max_size = 1024;  // keeps the rasterization cheap
+    a.max_size = 1024;                           // keeps the rasterization cheap
     std::vector<uint32_t> chart;
     const AtlasStats s = buildAtlas(chain.levels[i].mesh, a, &chart);
     checkAtlas(chain.levels[i].mesh, s, chart, a.gutter, what + " level " + std::to_string(i));
@@ -117,7 +122,8 @@ void checkChainAtlases(const Mesh& full, const std::string& what) {
 }
 
 TEST(Atlas, BundledMeshes) {
-  for (const char* name : {"cgal/eight.off", "cgal/mushroom.off", "cgal/mesh_with_border.off", "knot/knot.obj", "spot/spot_triangulated.obj"}) {
+  for (const char* name : {"cgal/eight.off", "cgal/mushroom.off", "cgal/mesh_with_border.off", "knot/knot.obj",
+                           "spot/spot_triangulated.obj"}) {
     auto m = loadMesh((test::dataDir() / name).string());
     ASSERT_TRUE(m) << m.error().message;
     checkChainAtlases(m.value(), name);
@@ -164,7 +170,7 @@ TEST(Atlas, FinerTexelsFillThePowerOfTwo) {
   a.texel_size = 0.01;
   const AtlasStats s = buildAtlas(mesh, a);
   EXPECT_FALSE(s.capped);
-  EXPECT_LE(s.texel_size, a.texel_size);       // never coarser than asked when not capped
+  EXPECT_LE(s.texel_size, a.texel_size);        // never coarser than asked when not capped
   EXPECT_GE(s.texel_size, 0.5 * a.texel_size);  // at most twice as fine
 }
 

@@ -5,12 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tests/asset_support.h"
-#include "tests/embree_support.h"
-#include "gen/surfaces.h"
 #include "asset/map_file.h"
+#include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
 #include "prefilter/storage.h"
+#include "tests/asset_support.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 
 namespace aplod {

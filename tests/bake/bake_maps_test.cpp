@@ -13,9 +13,9 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
-#include "tests/embree_support.h"
 #include "asset/map_file.h"
 #include "prefilter/texel_moments.h"
+#include "tests/embree_support.h"
 
 namespace aplod {
 namespace {
@@ -168,7 +168,8 @@ TEST(BakeMaps, NormalMomentsMatchQuadratureAtLevel0AndCoarseLevels) {
         EXPECT_NEAR(t.coverage, 1.0, 1e-6) << level << " " << i << " " << j;
         const Footprint f = normalizeMoments(t, MapSet{});
         const double errors[] = {glm::length(f.mean_normal - mean), std::abs(f.second_moment[0][0] - second[0][0]),
-                                 std::abs(f.second_moment[1][1] - second[1][1]), std::abs(f.second_moment[0][1] - second[0][1]),
+                                 std::abs(f.second_moment[1][1] - second[1][1]),
+                                 std::abs(f.second_moment[0][1] - second[0][1]),
                                  std::abs(f.second_moment[0][2] - second[0][2])};
         for (double e : errors) {
           worst = std::max(worst, e);
@@ -287,7 +288,8 @@ TEST(BakeMaps, ColorAndColorNormalAreTheAlbedoMoments) {
     for (int i = 0; i < 64; ++i) {
       glm::dvec2 lo, hi;
       ASSERT_TRUE(chart.texelRect(i, j, 64, 64, lo, hi));
-      const glm::dvec3 k = quadrature(lo, hi, [&](double x, double y) { return glm::dvec3(0.5 + w.normal(x, y).x, 0.5, 0.2); });
+      const glm::dvec3 k =
+          quadrature(lo, hi, [&](double x, double y) { return glm::dvec3(0.5 + w.normal(x, y).x, 0.5, 0.2); });
       const glm::dmat3 kn = quadrature(lo, hi, [&](double x, double y) {
         const glm::dvec3 n = w.normal(x, y);
         return glm::outerProduct(n, glm::dvec3(0.5 + n.x, 0.5, 0.2));  // column c: k_c n
@@ -297,7 +299,8 @@ TEST(BakeMaps, ColorAndColorNormalAreTheAlbedoMoments) {
       t.readChannels(MapKind::ColorNormal, cn.texel(i, j));
       const Footprint f = normalizeMoments(t, MapSet{});
       EXPECT_LT(glm::length(f.color - k), lipschitz_stratum) << i << " " << j;
-      for (int c = 0; c < 3; ++c) EXPECT_LT(glm::length(f.color_normal[c] - kn[c]), 2 * lipschitz_stratum) << i << " " << j << " " << c;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_LT(glm::length(f.color_normal[c] - kn[c]), 2 * lipschitz_stratum) << i << " " << j << " " << c;
       sum_sq += glm::dot(f.color - k, f.color - k);
     }
   EXPECT_LT(std::sqrt(sum_sq / (64 * 64)), 0.25 * lipschitz_stratum);

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
-#include "tests/embree_support.h"
 #include "gen/surfaces.h"
+#include "tests/embree_support.h"
 
 namespace aplod {
 namespace {
@@ -44,7 +44,8 @@ TEST(RayScene, NearestHitAgreesWithBruteForce) {
     double best = std::numeric_limits<double>::infinity();
     uint32_t best_face = 0;
     for (uint32_t f = 0; f < m.triangleCount(); ++f) {
-      const auto t = hitDistance(origin, dir, m.positions[m.triangles[f].x], m.positions[m.triangles[f].y], m.positions[m.triangles[f].z]);
+      const auto t = hitDistance(origin, dir, m.positions[m.triangles[f].x], m.positions[m.triangles[f].y],
+                                 m.positions[m.triangles[f].z]);
       if (t && *t < best) best = *t, best_face = f;
     }
     const auto hit = scene.value().intersect(glm::vec3(origin), glm::vec3(dir), 0.0f, 100.0f);
@@ -61,7 +62,8 @@ TEST(RayScene, NearestHitAgreesWithBruteForce) {
     }
     // The barycentrics reconstruct the hit point.
     const glm::uvec3 t = m.triangles[hit->face];
-    const glm::vec3 p = (1 - hit->uv.x - hit->uv.y) * m.positions[t.x] + hit->uv.x * m.positions[t.y] + hit->uv.y * m.positions[t.z];
+    const glm::vec3 p =
+        (1 - hit->uv.x - hit->uv.y) * m.positions[t.x] + hit->uv.x * m.positions[t.y] + hit->uv.y * m.positions[t.z];
     EXPECT_LT(glm::length(p - glm::vec3(origin + double(hit->t) * dir)), 1e-4f);
     EXPECT_TRUE(scene.value().occluded(glm::vec3(origin), glm::vec3(dir), 0.0f, hit->t * 1.001f));
     EXPECT_FALSE(scene.value().occluded(glm::vec3(origin), glm::vec3(dir), 0.0f, hit->t * 0.999f));
@@ -78,7 +80,8 @@ TEST(RayScene, RaysThroughEdgesDoNotLeakAndVertexCracksAreRare) {
   options.resolution = 128;
   const Mesh m = generateSurface(SurfaceKind::BumpySphere, options);
   for (size_t f = 0; f < m.triangleCount(); ++f)
-    ASSERT_GT(glm::dot(faceNormalTimes2Area(m, f), glm::dvec3(m.positions[m.triangles[f].x])), 0) << "not star-shaped at " << f;
+    ASSERT_GT(glm::dot(faceNormalTimes2Area(m, f), glm::dvec3(m.positions[m.triangles[f].x])), 0)
+        << "not star-shaped at " << f;
   auto scene = RayScene::build(device(), m);
   ASSERT_TRUE(scene);
   int edge_misses = 0, vertex_misses = 0;
@@ -87,7 +90,8 @@ TEST(RayScene, RaysThroughEdgesDoNotLeakAndVertexCracksAreRare) {
       const glm::vec3 mid = 0.5f * (m.positions[t[k]] + m.positions[t[(k + 1) % 3]]);
       edge_misses += !scene.value().intersect(glm::vec3(0), glm::normalize(mid), 0, 10).has_value();
     }
-  for (const glm::vec3& p : m.positions) vertex_misses += !scene.value().intersect(glm::vec3(0), glm::normalize(p), 0, 10).has_value();
+  for (const glm::vec3& p : m.positions)
+    vertex_misses += !scene.value().intersect(glm::vec3(0), glm::normalize(p), 0, 10).has_value();
   EXPECT_EQ(edge_misses, 0);
   // Measured: 186 of 24,578 vertices (0.8%) on Debian's Embree 3.13.5; a regression in
   // robust mode (or the flag missing) misses far more, and edges too.

@@ -1,7 +1,7 @@
 // The aplod command line, run as a user runs it: exit codes, messages, outputs.
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
-#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 
@@ -14,8 +14,8 @@
 
 #include "asset/asset_folder.h"
 #include "bake/map_memory.h"
-#include "pipeline/memory_model.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/memory_model.h"
 #include "prefilter/texel_moments.h"
 #include "tests/test_support.h"
 
@@ -33,8 +33,8 @@ struct CliRun {
 // Runs `aplod ARGS` in `dir` with stdout and stderr captured.
 CliRun aplod(const std::string& args, const test::TempDir& dir, const std::string& environment = "") {
   const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
-  const std::string command = "cd '" + dir.path().string() + "' && " + environment + "'" + std::string(APLOD_BINARY) + "' " + args +
-                              " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string command = "cd '" + dir.path().string() + "' && " + environment + "'" + std::string(APLOD_BINARY) +
+                              "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(command.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -57,7 +57,8 @@ pid_t spawnAplod(const std::vector<std::string>& args, const std::string& stderr
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
-  if (!stderr_path.empty()) posix_spawn_file_actions_addopen(&files, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!stderr_path.empty())
+    posix_spawn_file_actions_addopen(&files, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
   const int spawned = posix_spawn(&pid, APLOD_BINARY, &files, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&files);
@@ -83,7 +84,8 @@ TEST(Cli, CommandHelpGivesDefaultsAndRanges) {
   EXPECT_THAT(r.out, HasSubstr("--resolution N"));
   EXPECT_THAT(r.out, HasSubstr("default 256; 16-4096"));
   EXPECT_THAT(r.out, HasSubstr("required"));
-  for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"}) EXPECT_THAT(r.out, HasSubstr(kind));
+  for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
+    EXPECT_THAT(r.out, HasSubstr(kind));
   EXPECT_EQ(aplod("gen --help", dir).out, r.out);
   const CliRun info = aplod("help info", dir);
   EXPECT_THAT(info.out, HasSubstr("--roughness R"));
@@ -137,7 +139,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Cli, FlagValuesAcceptBothSpellings) {
   test::TempDir dir;
-  const CliRun a = aplod("gen plane -o a.ply --resolution 16", dir), b = aplod("gen plane --output=b.ply --resolution=16", dir);
+  const CliRun a = aplod("gen plane -o a.ply --resolution 16", dir),
+               b = aplod("gen plane --output=b.ply --resolution=16", dir);
   EXPECT_EQ(a.code, 0) << a.err;
   EXPECT_EQ(b.code, 0) << b.err;
   EXPECT_EQ(test::readAll(dir.file("a.ply")), test::readAll(dir.file("b.ply")));
@@ -164,7 +167,9 @@ TEST(Cli, ViewRendersEveryVariantHeadlessAndNamesBadInput) {
   ASSERT_EQ(aplod("build t.ply -o t.aplod --threads 2", dir).code, 0);
   for (const char* variant : {"V0", "V1", "V2", "V3", "V4", "V5", "moments"}) {
     const std::string png = std::string("v_") + variant + ".png";
-    const CliRun r = aplod(std::string("view t.aplod --variant ") + variant + " --size 40 --width 64 --height 48 --screenshot " + png, dir, kNoLeakCheck);
+    const CliRun r = aplod(
+        std::string("view t.aplod --variant ") + variant + " --size 40 --width 64 --height 48 --screenshot " + png, dir,
+        kNoLeakCheck);
     EXPECT_EQ(r.code, 0) << variant << ": " << r.err;
     EXPECT_THAT(r.out, HasSubstr(" px, ")) << variant;
     EXPECT_GT(std::filesystem::file_size(dir.file(png)), 100u) << variant;
@@ -190,7 +195,9 @@ TEST(Cli, ViewOpensAWindowUnderXvfb) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen bumpy-sphere -o b.ply --resolution 32", dir).code, 0);
   ASSERT_EQ(aplod("build b.ply -o b.aplod --threads 2", dir).code, 0);
-  const std::string command = "cd '" + dir.path().string() + "' && " + kNoLeakCheck + "xvfb-run -a '" APLOD_BINARY "' view b.aplod --frames 3 --width 320 --height 240 --screenshot w.png > out.txt 2>&1";
+  const std::string command = "cd '" + dir.path().string() + "' && " + kNoLeakCheck +
+                              "xvfb-run -a '" APLOD_BINARY
+                              "' view b.aplod --frames 3 --width 320 --height 240 --screenshot w.png > out.txt 2>&1";
   EXPECT_EQ(std::system(command.c_str()), 0) << test::readAll(dir.file("out.txt"));
   EXPECT_GT(std::filesystem::file_size(dir.file("w.png")), 1000u);
 }
@@ -199,13 +206,15 @@ TEST(Cli, SweepWritesTheCsvAndReportAndNamesBadInput) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen plane -o p.ply --resolution 16", dir).code, 0);
   ASSERT_EQ(aplod("build p.ply -o p.aplod --threads 2", dir).code, 0);
-  const CliRun r = aplod("sweep p.aplod --sizes 32,8 --view 0:90 --view 45:30 --light 10:60 --variants V0,V3 --max-res 24 --out s", dir);
+  const CliRun r = aplod(
+      "sweep p.aplod --sizes 32,8 --view 0:90 --view 45:30 --light 10:60 --variants V0,V3 --max-res 24 --out s", dir);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("sweep: reference 32 px, view 0:90, light 10:60"));
   EXPECT_THAT(r.out, HasSubstr("8 rows, 4 references (0 from the cache)"));
   EXPECT_TRUE(r.out.size() > 11 && r.out.substr(r.out.size() - 11) == "index.html\n") << "the report's path comes last";
   EXPECT_TRUE(std::filesystem::exists(dir.file("s/sweep.csv")));
-  const CliRun again = aplod("sweep p.aplod --sizes 32,8 --view 0:90 --view 45:30 --light 10:60 --variants V0,V3 --max-res 24 --out s", dir);
+  const CliRun again = aplod(
+      "sweep p.aplod --sizes 32,8 --view 0:90 --view 45:30 --light 10:60 --variants V0,V3 --max-res 24 --out s", dir);
   EXPECT_THAT(again.out, HasSubstr("4 references (4 from the cache)"));
 
   const CliRun missing = aplod("sweep nothing.aplod", dir);
@@ -254,8 +263,9 @@ TEST(Cli, MaterialFileAndFlags) {
 TEST(Cli, BadInputGivesOneLineAndWritesNothing) {
   test::TempDir dir;
   dir.write("empty.obj", "");
-  dir.write("nan.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\nnan 1 0\n0 1 0\n3 0 1 2\n");
+  dir.write("nan.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\nnan 1 0\n0 1 0\n3 0 1 2\n");
   dir.write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
   std::filesystem::create_directory(dir.path() / "folder.off");
   for (const char* file : {"empty.obj", "nan.ply", "range.obj", "folder.off", "missing.stl"}) {
@@ -280,7 +290,8 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
   test::TempDir dir;
   const CliRun r = aplod("demo --out d --resolution 16", dir);
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 7 bundled meshes loaded, 2 assets built, 1 sweep, 0 problems"));
+  EXPECT_THAT(r.out, HasSubstr("demo: 6 test surfaces generated and reloaded, 7 bundled meshes loaded, 2 assets built, "
+                               "1 sweep, 0 problems"));
   EXPECT_TRUE(isAssetFolder(dir.file("d/spot.aplod")));
   EXPECT_TRUE(isAssetFolder(dir.file("d/armadillo.aplod")));
   EXPECT_THAT(r.out, HasSubstr("bake: lod 1: "));  // the assets' maps
@@ -317,18 +328,21 @@ TEST(Cli, BuildWritesAnAssetThatInfoDescribes) {
   EXPECT_THAT(build.out, HasSubstr("bake: lod 1: "));
   EXPECT_THAT(build.out, HasSubstr("bake: lod 2: "));
   for (const auto& lod : j["lods"])
-    for (const auto& map : lod["maps"]) EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / map["file"].get<std::string>()));
+    for (const auto& map : lod["maps"])
+      EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / map["file"].get<std::string>()));
   // The bake alone, with every map: four files per coarse LOD.
   const CliRun bake = aplod("build --stage bake -o m.aplod --maps all --samples 2", dir);
   ASSERT_EQ(bake.code, 0) << bake.err;
   EXPECT_THAT(bake.out, HasSubstr("kept normal_moments, color, color_normal, horizon; skipped none"));
   for (int lod = 1; lod <= 2; ++lod)
     for (const char* map : {"normal_moments", "color", "color_normal", "horizon"})
-      EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / ("lod_" + std::to_string(lod) + "_" + map + ".exr"))) << lod << map;
+      EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / ("lod_" + std::to_string(lod) + "_" + map + ".exr")))
+          << lod << map;
   const CliRun listed = aplod("build --stage bake -o m.aplod --maps color,horizon", dir);
   ASSERT_EQ(listed.code, 0) << listed.err;
   EXPECT_THAT(listed.out, HasSubstr("kept color, horizon; skipped normal_moments, color_normal"));
-  EXPECT_FALSE(std::filesystem::exists(dir.path() / "m.aplod" / "lod_1_normal_moments.exr"));  // the old asset's maps went with it
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "m.aplod" /
+                                       "lod_1_normal_moments.exr"));  // the old asset's maps went with it
   const CliRun wrong = aplod("build --stage bake -o m.aplod --maps color,bumps", dir);
   EXPECT_EQ(wrong.code, 2);
   EXPECT_THAT(wrong.err, HasSubstr("--maps: unknown map 'bumps'"));
@@ -379,7 +393,8 @@ TEST(Cli, BuildIsBitIdenticalAcrossThreadCounts) {
     const std::string name = entry.path().filename().string();
     if (name == "manifest.json") continue;  // it records the seconds each bake took
     ++files;
-    EXPECT_TRUE(test::readAll(entry.path().string()) == test::readAll((dir.path() / "two.aplod" / name).string())) << name << " differs";
+    EXPECT_TRUE(test::readAll(entry.path().string()) == test::readAll((dir.path() / "two.aplod" / name).string()))
+        << name << " differs";
   }
   EXPECT_GE(files, 3u + 3 * 4);  // lod_0..3.ply and four maps for each coarse LOD
 }
@@ -433,7 +448,8 @@ uint64_t estimatedPeak(const std::string& mesh, const std::string& asset_path) {
         if (m.name == mapName(kMapKinds[k])) channels[k] = static_cast<int>(m.channels.size());
     if (l.atlas) maps = std::max(maps, estimateMapMemory(l.atlas->width, l.atlas->height, channels));
   }
-  return std::max(estimateMeshMemory(full.value(), asset.value().manifest.hausdorff_samples), estimateHeldMemory(full.value()) + maps);
+  return std::max(estimateMeshMemory(full.value(), asset.value().manifest.hausdorff_samples),
+                  estimateHeldMemory(full.value()) + maps);
 }
 
 // The oracle of the memory model: the peak resident set of real builds, one dominated by
@@ -445,17 +461,20 @@ TEST(Cli, MemoryEstimateBoundsTheMeasuredPeak) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 192", dir).code, 0);
   const std::string mesh = dir.file("s.ply"), out = dir.file("s.aplod");
-  for (const std::vector<std::string>& flags : {std::vector<std::string>{"--maps", "normal_moments", "--max-atlas", "256"},
-                                                std::vector<std::string>{"--maps", "all", "--max-atlas", "2048", "--samples", "1"}}) {
+  for (const std::vector<std::string>& flags :
+       {std::vector<std::string>{"--maps", "normal_moments", "--max-atlas", "256"},
+        std::vector<std::string>{"--maps", "all", "--max-atlas", "2048", "--samples", "1"}}) {
     std::vector<std::string> args = {"build", mesh, "-o", out, "--force"};
     args.insert(args.end(), flags.begin(), flags.end());
     const MeasuredRun run = measuredAplod(args, dir);
     ASSERT_EQ(run.code, 0) << run.err;
     const uint64_t estimate = estimatedPeak(mesh, out);
-    std::cout << "--maps " << flags[1] << ": estimated " << memoryText(estimate) << ", measured " << memoryText(run.peak_bytes) << "\n";
-    EXPECT_GE(estimate, run.peak_bytes) << flags[1] << ": estimated " << memoryText(estimate) << ", measured " << memoryText(run.peak_bytes);
-    EXPECT_LE(double(estimate), 1.5 * double(run.peak_bytes)) << flags[1] << ": estimated " << memoryText(estimate) << ", measured "
-                                                                 << memoryText(run.peak_bytes);
+    std::cout << "--maps " << flags[1] << ": estimated " << memoryText(estimate) << ", measured "
+              << memoryText(run.peak_bytes) << "\n";
+    EXPECT_GE(estimate, run.peak_bytes) << flags[1] << ": estimated " << memoryText(estimate) << ", measured "
+                                        << memoryText(run.peak_bytes);
+    EXPECT_LE(double(estimate), 1.5 * double(run.peak_bytes))
+        << flags[1] << ": estimated " << memoryText(estimate) << ", measured " << memoryText(run.peak_bytes);
   }
 }
 
@@ -479,9 +498,12 @@ TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
   };
   const std::vector<Case> cases = {
       {{}, held - 10 * kMiB, "s.ply: 110592 triangles need an estimated"},
-      {{"--maps", "all", "--max-atlas", "2048"}, held + 100 * kMiB,
+      {{"--maps", "all", "--max-atlas", "2048"},
+       held + 100 * kMiB,
        "s.ply: lod 1: its maps (normal_moments, color, color_normal, horizon, 2048x1024 texels) need an estimated"},
-      {{"--max-atlas", "2048"}, held + 30 * kMiB, "s.ply: lod 1: its maps (normal_moments, 2048x1024 texels) need an estimated"},
+      {{"--max-atlas", "2048"},
+       held + 30 * kMiB,
+       "s.ply: lod 1: its maps (normal_moments, 2048x1024 texels) need an estimated"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"build", mesh, "-o", out, "--force", "--max-memory", std::to_string(c.limit)};
@@ -496,11 +518,13 @@ TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
     EXPECT_EQ(test::readAll(dir.file("s.aplod/manifest.json")), before) << c.message;
   }
   // A fresh output: nothing is left behind.
-  const MeasuredRun fresh = measuredAplod({"build", mesh, "-o", dir.file("new.aplod"), "--max-memory", std::to_string(held - kMiB)}, dir);
+  const MeasuredRun fresh =
+      measuredAplod({"build", mesh, "-o", dir.file("new.aplod"), "--max-memory", std::to_string(held - kMiB)}, dir);
   EXPECT_EQ(fresh.code, 1);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "new.aplod"));
   for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
-    EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr("new.aplod"))) << "a temporary folder was left";
+    EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr("new.aplod")))
+        << "a temporary folder was left";
   // The forms a size takes, and a wrong one.
   EXPECT_EQ(aplod("build s.ply -o s.aplod --force --max-atlas 256 --samples 1 --max-memory none", dir).code, 0);
   EXPECT_EQ(aplod("build s.ply -o s.aplod --force --max-atlas 256 --samples 1 --max-memory 90%", dir).code, 0);

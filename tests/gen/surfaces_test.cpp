@@ -46,8 +46,10 @@ double projectedMean(const Mesh& m, F f) {
           // Centroid of sub-triangle (i, j), upright or inverted, in barycentrics.
           const double u = up ? (i + 2.0 / 3) / 4 : (i + 1.0 / 3) / 4, v = up ? (j + 2.0 / 3) / 4 : (j + 1.0 / 3) / 4;
           const double w = 1 - u - v;
-          const glm::dvec3 n = glm::normalize(w * glm::dvec3(m.normals[t.x]) + u * glm::dvec3(m.normals[t.y]) + v * glm::dvec3(m.normals[t.z]));
-          const glm::dvec3 k = w * glm::dvec3(m.colors[t.x]) + u * glm::dvec3(m.colors[t.y]) + v * glm::dvec3(m.colors[t.z]);
+          const glm::dvec3 n = glm::normalize(w * glm::dvec3(m.normals[t.x]) + u * glm::dvec3(m.normals[t.y]) +
+                                              v * glm::dvec3(m.normals[t.z]));
+          const glm::dvec3 k =
+              w * glm::dvec3(m.colors[t.x]) + u * glm::dvec3(m.colors[t.y]) + v * glm::dvec3(m.colors[t.z]);
           local += f(n, k);
           ++count;
         }
@@ -64,7 +66,8 @@ std::pair<double, double> normalMismatchDegrees(const Mesh& m) {
   for (size_t f = 0; f < m.triangleCount(); ++f) {
     const glm::uvec3 t = m.triangles[f];
     const glm::dvec3 face = glm::normalize(faceNormalTimes2Area(m, f));
-    const glm::dvec3 mean = glm::normalize(glm::dvec3(m.normals[t.x]) + glm::dvec3(m.normals[t.y]) + glm::dvec3(m.normals[t.z]));
+    const glm::dvec3 mean =
+        glm::normalize(glm::dvec3(m.normals[t.x]) + glm::dvec3(m.normals[t.y]) + glm::dvec3(m.normals[t.z]));
     const double angle = degrees(std::acos(std::clamp(glm::dot(face, mean), -1.0, 1.0)));
     worst = std::max(worst, angle);
     sum += angle;
@@ -83,8 +86,8 @@ TEST_P(EveryKind, IsDeterministicForASeed) {
   EXPECT_EQ(test::readAll(dir.file("a.ply")), test::readAll(dir.file("b.ply")));
   if (GetParam().uses_seed) {
     EXPECT_NE(test::readAll(dir.file("a.ply")), test::readAll(dir.file("c.ply")));
-  }
-  else EXPECT_EQ(test::readAll(dir.file("a.ply")), test::readAll(dir.file("c.ply")));
+  } else
+    EXPECT_EQ(test::readAll(dir.file("a.ply")), test::readAll(dir.file("c.ply")));
 }
 
 TEST_P(EveryKind, IsWatertightWhereItShouldBe) {
@@ -113,8 +116,8 @@ TEST_P(EveryKind, ReloadsUnchangedAndNeedsNoCleaning) {
   EXPECT_EQ(back.value().triangles, m.triangles);
   EXPECT_EQ(back.value().normals, m.normals);
   const CleanStats& c = report.clean;
-  EXPECT_EQ(c.duplicate_vertices + c.degenerate_faces + c.duplicate_faces + c.nonmanifold_edges + c.nonmanifold_vertices +
-                c.faces_flipped + c.unreferenced_vertices + c.normals_repaired,
+  EXPECT_EQ(c.duplicate_vertices + c.degenerate_faces + c.duplicate_faces + c.nonmanifold_edges +
+                c.nonmanifold_vertices + c.faces_flipped + c.unreferenced_vertices + c.normals_repaired,
             0u);
 }
 
@@ -140,13 +143,12 @@ TEST_P(EveryKind, TrianglesGrowWithTheSquareOfTheResolution) {
   EXPECT_NEAR(ratio, 4.0, 0.15) << GetParam().name;
 }
 
-INSTANTIATE_TEST_SUITE_P(All, EveryKind, ::testing::ValuesIn(surfaceKinds()),
-                         [](const auto& param_info) {
-                           std::string name(param_info.param.name);
-                           for (char& c : name)
-                             if (c == '-') c = '_';
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(All, EveryKind, ::testing::ValuesIn(surfaceKinds()), [](const auto& param_info) {
+  std::string name(param_info.param.name);
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name;
+});
 
 TEST(Plane, IsFlatUnitAndUniform) {
   const Mesh m = gen(SurfaceKind::Plane, 64);
@@ -190,8 +192,9 @@ TEST(Brushed, NormalDistributionMatchesTheClosedForms) {
   // Closed forms for the continuous arcs (gen_surfaces.cpp); the tessellation replaces
   // each arc by 8 chords, which moves these moments by O(segment angle^2) = about 0.3%.
   EXPECT_NEAR(projectedMean(m, [](glm::dvec3 n, glm::dvec3) { return n.x * n.x; }), 1.0 / 6.0, 0.003 / 6);
-  EXPECT_NEAR(projectedMean(m, [](glm::dvec3 n, glm::dvec3) { return n.z; }), (beta + std::sin(beta) * std::cos(beta)) / (2 * std::sin(beta)), 0.001);
-  EXPECT_NEAR(projectedMean(m, [](glm::dvec3 n, glm::dvec3) { return n.x; }), 0.0, 1e-9);  // symmetric arcs
+  EXPECT_NEAR(projectedMean(m, [](glm::dvec3 n, glm::dvec3) { return n.z; }),
+              (beta + std::sin(beta) * std::cos(beta)) / (2 * std::sin(beta)), 0.001);
+  EXPECT_NEAR(projectedMean(m, [](glm::dvec3 n, glm::dvec3) { return n.x; }), 0.0, 1e-9);         // symmetric arcs
   EXPECT_NEAR(projectedMean(m, [](glm::dvec3 n, glm::dvec3) { return n.y * n.y; }), 0.0, 1e-12);  // no spread along y
 }
 
@@ -209,8 +212,8 @@ TEST(TwoToneBumps, DarkBumpsCoverExactlyHalfTheProjectedArea) {
     surface_area += 0.5 * glm::length(n2a);
     if (is_dark) dark += 0.5 * n2a.z, dark_surface += 0.5 * glm::length(n2a);
   }
-  EXPECT_NEAR(total, 1.0, 1e-6);          // float positions
-  EXPECT_NEAR(dark / total, 0.5, 1e-6);   // by construction of the foot polygon
+  EXPECT_NEAR(total, 1.0, 1e-6);                              // float positions
+  EXPECT_NEAR(dark / total, 0.5, 1e-6);                       // by construction of the foot polygon
   EXPECT_NEAR(dark_surface / surface_area, 2.0 / 3.0, 0.01);  // polygonal hemisphere: 32 x 8 facets
   // Colour/normal correlation, per projected area (closed forms for the hemisphere).
   const double k = projectedMean(m, [](glm::dvec3, glm::dvec3 c) { return c.x; });
@@ -237,7 +240,7 @@ TEST(Terrain, ReliefAndColourSplitAreFixedByConstruction) {
     cov += (m.colors[v].y - mean_g) * m.positions[v].z;
   }
   EXPECT_NEAR(double(green) / m.vertexCount(), 0.5, 0.01);  // split at the median height
-  EXPECT_GT(cov, 0);  // green goes with height
+  EXPECT_GT(cov, 0);                                        // green goes with height
 }
 
 TEST(BumpySphere, SteepestFlankIs30DegreesOnAUnitSphere) {

@@ -7,8 +7,8 @@
 #include <glm/geometric.hpp>
 
 #include "gen/surfaces.h"
-#include "mesh/mesh_io.h"
 #include "lod/hausdorff.h"
+#include "mesh/mesh_io.h"
 #include "mesh/topology.h"
 #include "tests/test_support.h"
 
@@ -29,7 +29,8 @@ LodOptions options(Simplifier engine, size_t min_triangles = 100) {
   return o;
 }
 
-// The invariants of every chain: fewer triangles per level, errors monotone, topology (closedness, components, genus) kept.
+// The invariants of every chain: fewer triangles per level, errors monotone, topology (closedness, components, genus)
+// kept.
 void checkChain(const Mesh& full, const LodChain& chain, const std::string& what) {
   SCOPED_TRACE(what);
   ASSERT_GE(chain.levels.size(), 2u) << chain.stopped;
@@ -57,7 +58,8 @@ void checkChain(const Mesh& full, const LodChain& chain, const std::string& what
 class Engines : public ::testing::TestWithParam<Simplifier> {};
 
 TEST_P(Engines, ChainInvariantsOnBundledMeshes) {
-  for (const char* name : {"cgal/eight.off", "cgal/mushroom.off", "cgal/mesh_with_border.off", "knot/knot.obj", "spot/spot_triangulated.obj"}) {
+  for (const char* name : {"cgal/eight.off", "cgal/mushroom.off", "cgal/mesh_with_border.off", "knot/knot.obj",
+                           "spot/spot_triangulated.obj"}) {
     const Mesh full = loadData(name);
     checkChain(full, buildLodChain(full, options(GetParam())), name);
   }
@@ -73,7 +75,8 @@ TEST_P(Engines, ChainInvariantsOnTestSurfaces) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Engines,
-                         ::testing::Values(Simplifier::Aplod, Simplifier::Cgal, Simplifier::OpenMesh, Simplifier::OpenMeshMultipleChoice),
+                         ::testing::Values(Simplifier::Aplod, Simplifier::Cgal, Simplifier::OpenMesh,
+                                           Simplifier::OpenMeshMultipleChoice),
                          [](const auto& param_info) {
                            std::string name(simplifierName(param_info.param));
                            for (char& c : name)
@@ -84,8 +87,8 @@ INSTANTIATE_TEST_SUITE_P(All, Engines,
 TEST(LodChain, SharedScansGroupedByTopology) {
   APLOD_REQUIRE_SHARED_DATA(shared);
   // closed genus 0, closed genus 1, open (boundaries); the scans give at least three LODs.
-  for (const char* name : {"scans/armadillo-52k.off", "scans/lucy-15k.ply", "color_uv/knot/knot.obj", "scans/stanford-bunny.obj",
-                           "color_uv/laurana-vcolor.ply"}) {
+  for (const char* name : {"scans/armadillo-52k.off", "scans/lucy-15k.ply", "color_uv/knot/knot.obj",
+                           "scans/stanford-bunny.obj", "color_uv/laurana-vcolor.ply"}) {
     auto full = loadMesh((shared / "meshes" / name).string());
     ASSERT_TRUE(full) << full.error().message;
     LodOptions o = options(Simplifier::Aplod, 500);
@@ -113,7 +116,8 @@ double pointTriangleDistance(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return glm::length(p - (a + d2 / (d2 - d6) * ac));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return glm::length(p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)));
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return glm::length(p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)));
   const double denom = 1 / (va + vb + vc);
   return glm::length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
 }
@@ -138,7 +142,8 @@ TEST(LodChain, HausdorffMatchesBruteForce) {
   const LodChain chain = buildLodChain(full, o);
   for (size_t i = 1; i < chain.levels.size(); ++i) {
     const Mesh& coarse = chain.levels[i].mesh;
-    const double brute = std::max(bruteOneSided(surfaceSamples(full, 50000, 9), coarse), bruteOneSided(surfaceSamples(coarse, 50000, 10), full));
+    const double brute = std::max(bruteOneSided(surfaceSamples(full, 50000, 9), coarse),
+                                  bruteOneSided(surfaceSamples(coarse, 50000, 10), full));
     // The estimate is a maximum over other samples: within 2% of the dense one on a mesh of
     // this size (the farthest points are near vertices, which both include).
     EXPECT_NEAR(chain.levels[i].hausdorff, brute, 0.02 * brute) << "level " << i;
@@ -157,7 +162,8 @@ TEST(LodChain, ExactlyScaleInvariantForPowersOfTwo) {
     ASSERT_EQ(chain.levels.size(), reference.levels.size()) << scale;
     for (size_t i = 1; i < chain.levels.size(); ++i) {
       EXPECT_EQ(chain.levels[i].mesh.triangles, reference.levels[i].mesh.triangles) << scale << " level " << i;
-      EXPECT_NEAR(chain.levels[i].hausdorff / scale, reference.levels[i].hausdorff, 1e-9 * reference.levels[i].hausdorff);
+      EXPECT_NEAR(chain.levels[i].hausdorff / scale, reference.levels[i].hausdorff,
+                  1e-9 * reference.levels[i].hausdorff);
     }
   }
 }
@@ -175,14 +181,18 @@ TEST(LodChain, ScaleInvariance) {
       const LodChain chain = buildLodChain(scaled, options(engine));
       ASSERT_EQ(chain.levels.size(), reference.levels.size()) << scale;
       for (size_t i = 1; i < chain.levels.size(); ++i) {
-        const std::string where = std::string(simplifierName(engine)) + " x" + std::to_string(scale) + " level " + std::to_string(i);
+        const std::string where =
+            std::string(simplifierName(engine)) + " x" + std::to_string(scale) + " level " + std::to_string(i);
         const Topology a = analyzeTopology(chain.levels[i].mesh), b = analyzeTopology(reference.levels[i].mesh);
         EXPECT_EQ(a.closed(), b.closed()) << where;
         EXPECT_EQ(a.components, b.components) << where;
         EXPECT_EQ(a.genus, b.genus) << where;
         EXPECT_NEAR(double(chain.levels[i].mesh.triangleCount()), double(reference.levels[i].mesh.triangleCount()),
-                    0.01 * reference.levels[i].mesh.triangleCount()) << where;
-        EXPECT_NEAR(chain.levels[i].hausdorff / scale, reference.levels[i].hausdorff, 0.15 * reference.levels[i].hausdorff) << where;
+                    0.01 * reference.levels[i].mesh.triangleCount())
+            << where;
+        EXPECT_NEAR(chain.levels[i].hausdorff / scale, reference.levels[i].hausdorff,
+                    0.15 * reference.levels[i].hausdorff)
+            << where;
       }
     }
   }

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <random>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "mesh/topology.h"
 
@@ -124,7 +124,8 @@ TEST(QuadricSimplify, FoldOverGuardAndBoundaryOnAJitteredSquareGrid) {
   ASSERT_EQ(levels.size(), 2u);
   for (const Mesh& m : levels) {
     SCOPED_TRACE(std::to_string(m.triangleCount()) + " triangles");
-    for (size_t f = 0; f < m.triangleCount(); ++f) EXPECT_GT(faceNormalTimes2Area(m, f).z, 0) << "face " << f << " turned over";
+    for (size_t f = 0; f < m.triangleCount(); ++f)
+      EXPECT_GT(faceNormalTimes2Area(m, f).z, 0) << "face " << f << " turned over";
     for (const glm::vec3 corner : {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(1, 1, 0)})
       EXPECT_TRUE(hasVertexNear(m, corner)) << "the corner " << corner.x << ", " << corner.y << " went";
     // Every boundary vertex stays on the square's outline.

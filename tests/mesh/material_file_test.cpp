@@ -56,17 +56,18 @@ TEST_P(MaterialFileErrors, NameTheFileAndTheProblem) {
   EXPECT_THAT(read.error().message, HasSubstr(GetParam().message));
 }
 
-INSTANTIATE_TEST_SUITE_P(All, MaterialFileErrors,
-                         ::testing::Values(BadMaterial{"{", "not valid JSON"}, BadMaterial{"[1, 2]", "expected a JSON object"},
-                                           BadMaterial{R"({"rougness": 0.5})", "unknown key 'rougness'"},
-                                           BadMaterial{R"({"roughness": 0.001})", "roughness must be in [0.01, 1]"},
-                                           BadMaterial{R"({"roughness": "shiny"})", "roughness must be a number"},
-                                           BadMaterial{R"({"metallic": 2})", "metallic must be in [0, 1]"},
-                                           BadMaterial{R"({"base_color": [1, 0]})", "three numbers"},
-                                           BadMaterial{R"({"base_color": [1.5, 0, 0]})", "three components in [0, 1]"},
-                                           // Beyond float's range: the conversion would be undefined.
-                                           BadMaterial{R"({"roughness": 1e300})", "roughness must be in [0.01, 1]"},
-                                           BadMaterial{R"({"base_color": [1e300, 0, 0]})", "three components in [0, 1]"}));
+INSTANTIATE_TEST_SUITE_P(
+    All, MaterialFileErrors,
+    ::testing::Values(BadMaterial{"{", "not valid JSON"}, BadMaterial{"[1, 2]", "expected a JSON object"},
+                      BadMaterial{R"({"rougness": 0.5})", "unknown key 'rougness'"},
+                      BadMaterial{R"({"roughness": 0.001})", "roughness must be in [0.01, 1]"},
+                      BadMaterial{R"({"roughness": "shiny"})", "roughness must be a number"},
+                      BadMaterial{R"({"metallic": 2})", "metallic must be in [0, 1]"},
+                      BadMaterial{R"({"base_color": [1, 0]})", "three numbers"},
+                      BadMaterial{R"({"base_color": [1.5, 0, 0]})", "three components in [0, 1]"},
+                      // Beyond float's range: the conversion would be undefined.
+                      BadMaterial{R"({"roughness": 1e300})", "roughness must be in [0.01, 1]"},
+                      BadMaterial{R"({"base_color": [1e300, 0, 0]})", "three components in [0, 1]"}));
 
 TEST(Material, MissingFileIsAnError) {
   const auto read = readMaterialFile("/nonexistent/material.json");

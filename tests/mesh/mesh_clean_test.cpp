@@ -31,7 +31,8 @@ Mesh clean(RawMesh m, CleanStats* stats) {
 
 double signedVolume(const Mesh& m) {
   double v = 0;
-  for (size_t f = 0; f < m.triangleCount(); ++f) v += glm::dot(glm::dvec3(m.positions[m.triangles[f].x]), faceNormalTimes2Area(m, f));
+  for (size_t f = 0; f < m.triangleCount(); ++f)
+    v += glm::dot(glm::dvec3(m.positions[m.triangles[f].x]), faceNormalTimes2Area(m, f));
   return v / 6.0;
 }
 
@@ -88,7 +89,7 @@ TEST(CleanMesh, OpenSurfaceKeepsTheMajorityOrientation) {
 
 TEST(CleanMesh, VertexNormalsDecideTheOrientation) {
   RawMesh r = raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});  // winding says +z
-  r.normals.assign(3, glm::vec3(0, 0, -1));                          // the file's normals say -z
+  r.normals.assign(3, glm::vec3(0, 0, -1));                         // the file's normals say -z
   CleanStats st;
   const Mesh m = clean(std::move(r), &st);
   EXPECT_EQ(st.faces_flipped, 1u);
@@ -144,7 +145,8 @@ TEST(CleanMesh, KeepsVerticesWhoseAttributesDiffer) {
 // cleaning no edge has more than two faces and the pages are still all there.
 TEST(CleanMesh, CutsNonManifoldEdges) {
   CleanStats st;
-  const Mesh m = clean(raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}), &st);
+  const Mesh m =
+      clean(raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}), &st);
   EXPECT_EQ(st.nonmanifold_edges, 1u);
   EXPECT_EQ(m.triangleCount(), 3u);
   EXPECT_LE(maxFacesPerEdge(m), 2u);
@@ -169,7 +171,8 @@ TEST(CleanMesh, ReportsNonOrientableSurfaces) {
   const int n = 6;
   for (int i = 0; i < n; ++i) {
     const double a = 2 * std::numbers::pi * i / n, twist = a / 2;
-    const glm::dvec3 centre(std::cos(a), std::sin(a), 0), out(std::cos(a) * std::cos(twist), std::sin(a) * std::cos(twist), std::sin(twist));
+    const glm::dvec3 centre(std::cos(a), std::sin(a), 0),
+        out(std::cos(a) * std::cos(twist), std::sin(a) * std::cos(twist), std::sin(twist));
     p.emplace_back(centre + 0.3 * out);
     p.emplace_back(centre - 0.3 * out);
   }
@@ -232,7 +235,8 @@ TEST(CleanMesh, RejectsMeshesWithoutFaces) {
 
 double polygonArea2d(const std::vector<glm::vec3>& p) {
   double a = 0;
-  for (size_t i = 0; i < p.size(); ++i) a += double(p[i].x) * p[(i + 1) % p.size()].y - double(p[(i + 1) % p.size()].x) * p[i].y;
+  for (size_t i = 0; i < p.size(); ++i)
+    a += double(p[i].x) * p[(i + 1) % p.size()].y - double(p[(i + 1) % p.size()].x) * p[i].y;
   return 0.5 * a;
 }
 

@@ -2,9 +2,9 @@
 
 #include <cstring>
 
-#include <glm/geometric.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "gen/surfaces.h"
 #include "mesh/topology.h"
@@ -56,7 +56,9 @@ TEST(ReadObj, ReferencesColoursAndMaterial) {
 }
 
 // A 2x2 binary PPM with the given sRGB bytes, row 0 on top.
-std::string ppm(const unsigned char (&rgb)[12]) { return std::string("P6\n2 2\n255\n") + std::string(reinterpret_cast<const char*>(rgb), 12); }
+std::string ppm(const unsigned char (&rgb)[12]) {
+  return std::string("P6\n2 2\n255\n") + std::string(reinterpret_cast<const char*>(rgb), 12);
+}
 
 TEST(ReadObj, TextureFromMtlIsDecodedToLinear) {
   test::TempDir dir;
@@ -64,8 +66,9 @@ TEST(ReadObj, TextureFromMtlIsDecodedToLinear) {
   std::filesystem::create_directory(dir.path() / "tex");
   dir.write("tex/t.ppm", ppm(texels));
   dir.write("m.mtl", "newmtl a\nKd 1 1 1\nmap_Kd -s 1 1 1 tex/t.ppm\n");
-  const std::string path = dir.write("m.obj", "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
-                                              "vt 0.25 0.75\nvt 0.75 0.75\nvt 0.25 0.25\nf 1/1 2/2 3/3\n");
+  const std::string path = dir.write("m.obj",
+                                     "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                     "vt 0.25 0.75\nvt 0.75 0.75\nvt 0.25 0.25\nf 1/1 2/2 3/3\n");
   const Mesh m = load(path);
   ASSERT_TRUE(m.texture);
   EXPECT_EQ(m.texture->width, 2);
@@ -90,10 +93,12 @@ struct TinyMesh {
 // blue (uchar), faces as "list uchar int".
 std::string tinyPly(const std::string& format) {
   const TinyMesh t;
-  std::string out = "ply\nformat " + format + " 1.0\ncomment test\nelement vertex 4\n"
-                    "property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
-                    "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-                    "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string out =
+      "ply\nformat " + format +
+      " 1.0\ncomment test\nelement vertex 4\n"
+      "property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
   auto raw = [&](const void* p, size_t n) {
     std::string b(static_cast<const char*>(p), n);
     if (format == "binary_big_endian") std::reverse(b.begin(), b.end());
@@ -101,12 +106,16 @@ std::string tinyPly(const std::string& format) {
   };
   for (int v = 0; v < 4; ++v) {
     if (format == "ascii") {
-      for (float f : {t.positions[v].x, t.positions[v].y, t.positions[v].z, t.normals[v].x, t.normals[v].y, t.normals[v].z})
+      for (float f :
+           {t.positions[v].x, t.positions[v].y, t.positions[v].z, t.normals[v].x, t.normals[v].y, t.normals[v].z})
         out += std::to_string(f) + " ";
-      out += std::to_string(t.colors[v][0]) + " " + std::to_string(t.colors[v][1]) + " " + std::to_string(t.colors[v][2]) + "\n";
+      out += std::to_string(t.colors[v][0]) + " " + std::to_string(t.colors[v][1]) + " " +
+             std::to_string(t.colors[v][2]) + "\n";
       continue;
     }
-    for (float f : {t.positions[v].x, t.positions[v].y, t.positions[v].z, t.normals[v].x, t.normals[v].y, t.normals[v].z}) raw(&f, 4);
+    for (float f :
+         {t.positions[v].x, t.positions[v].y, t.positions[v].z, t.normals[v].x, t.normals[v].y, t.normals[v].z})
+      raw(&f, 4);
     out.append(reinterpret_cast<const char*>(t.colors[v].data()), 3);
   }
   for (const glm::uvec3& f : t.faces) {
@@ -145,21 +154,23 @@ INSTANTIATE_TEST_SUITE_P(All, ReadPlyFormats, ::testing::Values("ascii", "binary
 TEST(ReadPly, TristripsAndCornerTexcoords) {
   test::TempDir dir;
   // Strip 0 1 2 3, restart, strip 4 5 6: triangles (0 1 2), (2 1 3) and (4 5 6).
-  const std::string path = dir.write("s.ply",
-                                     "ply\nformat ascii 1.0\nelement vertex 7\nproperty float x\nproperty float y\nproperty float z\n"
-                                     "element tristrips 1\nproperty list int int vertex_indices\nend_header\n"
-                                     "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 0\n4 0 0\n3 1 0\n"
-                                     "8 0 1 2 3 -1 4 5 6\n");
+  const std::string path =
+      dir.write("s.ply",
+                "ply\nformat ascii 1.0\nelement vertex 7\nproperty float x\nproperty float y\nproperty float z\n"
+                "element tristrips 1\nproperty list int int vertex_indices\nend_header\n"
+                "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 0\n4 0 0\n3 1 0\n"
+                "8 0 1 2 3 -1 4 5 6\n");
   const Mesh m = load(path);
   ASSERT_EQ(m.triangleCount(), 3u);
   EXPECT_EQ(m.triangles[0], glm::uvec3(0, 1, 2));
   EXPECT_EQ(m.triangles[1], glm::uvec3(2, 1, 3));  // (1 2 3) reversed to keep the strip's winding
   EXPECT_EQ(m.triangles[2], glm::uvec3(4, 5, 6));
 
-  const std::string uv = dir.write("uv.ply",
-                                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
-                                   "element face 1\nproperty list uchar uint vertex_indices\nproperty list uchar float texcoord\nend_header\n"
-                                   "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 6 0.1 0.2 0.3 0.4 0.5 0.6\n");
+  const std::string uv = dir.write(
+      "uv.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+      "element face 1\nproperty list uchar uint vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 6 0.1 0.2 0.3 0.4 0.5 0.6\n");
   const Mesh w = load(uv);
   ASSERT_EQ(w.corner_uvs.size(), 3u);
   EXPECT_EQ(w.corner_uvs[2], glm::vec2(0.5f, 0.6f));
@@ -195,7 +206,8 @@ TEST(ReadStl, AsciiAndBinaryGiveTheSameWeldedMesh) {
     const float normal[3] = {0, 0, 0};
     binary.append(reinterpret_cast<const char*>(normal), 12);
     for (int k = 0; k < 3; ++k) {
-      ascii += "   vertex " + std::to_string(p[f[k]].x) + " " + std::to_string(p[f[k]].y) + " " + std::to_string(p[f[k]].z) + "\n";
+      ascii += "   vertex " + std::to_string(p[f[k]].x) + " " + std::to_string(p[f[k]].y) + " " +
+               std::to_string(p[f[k]].z) + "\n";
       binary.append(reinterpret_cast<const char*>(&p[f[k]]), 12);
     }
     ascii += "  endloop\n endfacet\n";
@@ -267,8 +279,9 @@ std::string truncatedBinaryStl() {
   return s;
 }
 
-const std::string kCubeHeader = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                                "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+const std::string kCubeHeader =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
 
 void PrintTo(const Malformed& m, std::ostream* os) { *os << m.name; }
 
@@ -278,14 +291,19 @@ TEST_P(MalformedInput, GivesOneLineNamingTheFile) {
   test::TempDir dir;
   const Malformed& c = GetParam();
   std::string path;
-  if (std::string(c.name) == "<directory>") path = dir.path().string();
-  else if (std::string(c.name) == "<missing>") path = dir.file("missing.obj");
-  else path = dir.write(c.name, c.contents);
+  if (std::string(c.name) == "<directory>")
+    path = dir.path().string();
+  else if (std::string(c.name) == "<missing>")
+    path = dir.file("missing.obj");
+  else
+    path = dir.write(c.name, c.contents);
   if (std::string(c.name) == "zero-texture.obj") dir.write("empty.png", "");
   if (std::string(c.name) == "corrupt-texture.obj") dir.write("corrupt.png", "this is not a PNG file at all");
   if (std::string(c.name) == "missing-texture.obj" || std::string(c.name) == "zero-texture.obj" ||
       std::string(c.name) == "corrupt-texture.obj") {
-    const std::string tex = std::string(c.name) == "zero-texture.obj" ? "empty.png" : std::string(c.name) == "corrupt-texture.obj" ? "corrupt.png" : "gone.png";
+    const std::string tex = std::string(c.name) == "zero-texture.obj"      ? "empty.png"
+                            : std::string(c.name) == "corrupt-texture.obj" ? "corrupt.png"
+                                                                           : "gone.png";
     dir.write("t.mtl", "newmtl a\nmap_Kd " + tex + "\n");
   }
   LoadOptions options;
@@ -306,32 +324,43 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"magic.ply", "plx\nformat ascii 1.0\n", "not a PLY file"},
         Malformed{"noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", "no end_header"},
         Malformed{"index.ply", kCubeHeader + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "vertex index 7 is out of range"},
-        Malformed{"count.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 5000000000\nproperty float x\nend_header\n",
+        Malformed{"count.ply",
+                  "ply\nformat binary_little_endian 1.0\nelement vertex 5000000000\nproperty float x\nend_header\n",
                   "element count too large"},
-        Malformed{"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 400000000\nproperty float x\nproperty float y\n"
+        Malformed{"huge.ply",
+                  "ply\nformat binary_little_endian 1.0\nelement vertex 400000000\nproperty float x\nproperty float y\n"
                   "property float z\nend_header\nabcdefghijkl",
                   "truncated file?"},
         Malformed{"nan.ply", kCubeHeader + "nan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "non-finite coordinate"},
         Malformed{"shortface.ply", kCubeHeader + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "has 2 vertices"},
-        Malformed{"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "unknown property type"},
-        Malformed{"index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "line 4: face reference '4' is malformed or out of range"},
+        Malformed{"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n",
+                  "unknown property type"},
+        Malformed{"index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+                  "line 4: face reference '4' is malformed or out of range"},
         Malformed{"zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "out of range"},
         Malformed{"nan.obj", "v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n", "vertex 1 has a non-finite coordinate"},
         Malformed{"word.obj", "v 0 0 zero\n", "line 1: bad vertex coordinate 'zero'"},
         Malformed{"two.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", "a face needs at least 3 vertices"},
         Malformed{"points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no faces"},
         Malformed{"nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "mtllib"},
-        Malformed{"missing-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "gone.png: no such file"},
-        Malformed{"zero-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "empty.png: empty file"},
-        Malformed{"corrupt-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "corrupt.png"},
-        Malformed{"no-uvs.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "--texture given, but the mesh has no texture coordinates"},
+        Malformed{"missing-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n",
+                  "gone.png: no such file"},
+        Malformed{"zero-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n",
+                  "empty.png: empty file"},
+        Malformed{"corrupt-texture.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n",
+                  "corrupt.png"},
+        Malformed{"no-uvs.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+                  "--texture given, but the mesh has no texture coordinates"},
         Malformed{"short.off", "OFF\n5 1 0\n0 0 0\n1 0 0\n0 1 0\n", "declares 5 vertices but the file ends after 3"},
         Malformed{"absurd.off", "OFF\n80000 1 0\n0 0 0\n", "more than a file of 20 bytes can hold"},
-        Malformed{"faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "declares 2 faces but the file ends after 1"},
+        Malformed{"faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                  "declares 2 faces but the file ends after 1"},
         Malformed{"index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "vertex index 3 is out of range"},
-        Malformed{"header.off", "OOF\n3 1 0\n", "not an OFF file"}, Malformed{"four.off", "4OFF\n1 0 0\n0 0 0 0\n", "not supported"},
+        Malformed{"header.off", "OOF\n3 1 0\n", "not an OFF file"},
+        Malformed{"four.off", "4OFF\n1 0 0\n0 0 0 0\n", "not supported"},
         Malformed{"truncated.stl", truncatedBinaryStl(), "truncated"},
-        Malformed{"facet.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
+        Malformed{"facet.stl",
+                  "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
                   "exactly 3 vertices, found 2"},
         Malformed{"mesh.xyz", "0 0 0\n1 1 1\n", "unknown mesh format"}),
     [](const auto& param_info) {

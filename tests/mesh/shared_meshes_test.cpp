@@ -17,11 +17,11 @@ namespace {
 using ::testing::HasSubstr;
 
 struct SharedMesh {
-  const char* path;  // under meshes/
-  size_t vertices;   // V in SOURCES.md (the file's vertices; welded corners for STL)
-  size_t triangles;  // T in SOURCES.md (polygons fan-triangulated)
-  long boundary_edges = -1;  // where SOURCES.md states it (or "closed": 0)
-  int genus = -2;            // where SOURCES.md states it
+  const char* path;             // under meshes/
+  size_t vertices;              // V in SOURCES.md (the file's vertices; welded corners for STL)
+  size_t triangles;             // T in SOURCES.md (polygons fan-triangulated)
+  long boundary_edges = -1;     // where SOURCES.md states it (or "closed": 0)
+  int genus = -2;               // where SOURCES.md states it
   bool openmesh_agrees = true;  // OpenMesh's V equals the file's (false: it duplicates some)
   const char* texture = nullptr;
 };
@@ -175,13 +175,16 @@ TEST(RobustnessMeshes, NonManifoldCadStlIsCutApartAndReported) {
 TEST(RobustnessMeshes, TruncatedCopiesAreRefused) {
   APLOD_REQUIRE_SHARED_DATA(shared);
   test::TempDir dir;
-  for (const char* name : {"knot-vcglib-wedge-texcoord.ply", "mesh_with_colors-comments-COFF.off", "cylinder-head-occt-nonmanifold.stl"}) {
+  for (const char* name :
+       {"knot-vcglib-wedge-texcoord.ply", "mesh_with_colors-comments-COFF.off", "cylinder-head-occt-nonmanifold.stl"}) {
     const std::string full = test::readAll((shared / "meshes/robustness" / name).string());
     // Cuts inside the data; for the text file, also just before its last face line (a cut
     // inside a trailing comment would leave a whole file).
     std::vector<size_t> cuts = {full.size() / 5, full.size() * 3 / 5};
-    if (full.rfind("\n5 ") != std::string::npos) cuts.push_back(full.rfind("\n5 ") + 1);
-    else cuts.push_back(full.size() * 97 / 100);
+    if (full.rfind("\n5 ") != std::string::npos)
+      cuts.push_back(full.rfind("\n5 ") + 1);
+    else
+      cuts.push_back(full.size() * 97 / 100);
     for (size_t cut : cuts) {
       const std::string path = dir.write(std::string("cut-") + name, full.substr(0, cut));
       const auto result = loadMesh(path);

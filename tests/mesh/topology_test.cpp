@@ -77,9 +77,12 @@ TEST(Topology, BundledMeshes) {
     size_t components, boundary_edges;
     std::vector<int> genus;
   };
-  const Case cases[] = {{"cgal/eight.off", 1, 0, {2}},           {"cgal/tetrahedron.off", 1, 0, {0}},
-                        {"cgal/mesh_with_border.off", 1, 80, {0}}, {"cgal/mushroom.off", 1, 64, {0}},
-                        {"knot/knot.obj", 1, 0, {1}},             {"spot/spot_triangulated.obj", 1, 0, {0}}};
+  const Case cases[] = {{"cgal/eight.off", 1, 0, {2}},
+                        {"cgal/tetrahedron.off", 1, 0, {0}},
+                        {"cgal/mesh_with_border.off", 1, 80, {0}},
+                        {"cgal/mushroom.off", 1, 64, {0}},
+                        {"knot/knot.obj", 1, 0, {1}},
+                        {"spot/spot_triangulated.obj", 1, 0, {0}}};
   for (const Case& c : cases) {
     auto mesh = loadMesh((test::dataDir() / c.file).string());
     ASSERT_TRUE(mesh) << mesh.error().message;

@@ -27,7 +27,8 @@ glm::dvec3 randomAbove(std::mt19937& rng, glm::dvec3 n) {
 
 // The glTF 2.0 specification's formulas (Appendix B), transcribed as written there, with
 // its implementation section's height-correlated Smith V: the oracle for brdf.cpp.
-glm::dvec3 gltfReference(glm::dvec3 N, glm::dvec3 L, glm::dvec3 V, glm::dvec3 baseColor, double roughness, double metallic) {
+glm::dvec3 gltfReference(glm::dvec3 N, glm::dvec3 L, glm::dvec3 V, glm::dvec3 baseColor, double roughness,
+                         double metallic) {
   const glm::dvec3 H = glm::normalize(L + V);
   const double alpha = roughness * roughness;
   const double NdotL = glm::dot(N, L), NdotV = glm::dot(N, V), NdotH = glm::dot(N, H), VdotH = glm::dot(V, H);
@@ -55,7 +56,8 @@ TEST(BaseMaterial, MatchesTheGltfSpecification) {
     m.roughness = static_cast<float>(0.01 + 0.99 * u(rng));
     m.metallic = static_cast<float>(i % 3 == 0 ? 0.0 : i % 3 == 1 ? 1.0 : u(rng));
     const glm::dvec3 ours = shadeBaseMaterial(n, l, v, k, m), spec = gltfReference(n, l, v, k, m.roughness, m.metallic);
-    for (int c = 0; c < 3; ++c) ASSERT_NEAR(ours[c], spec[c], 1e-9 * (1 + spec[c])) << "sample " << i;  // double rounding
+    for (int c = 0; c < 3; ++c)
+      ASSERT_NEAR(ours[c], spec[c], 1e-9 * (1 + spec[c])) << "sample " << i;  // double rounding
   }
 }
 
@@ -130,7 +132,8 @@ TEST(Ggx, AnisotropicFormReducesToTheIsotropicOne) {
     const AnisotropicGgx a{f.t, f.b, f.n, alpha * alpha * glm::dmat2(1.0)};
     const glm::dvec3 h = glm::normalize(l + v);
     ASSERT_NEAR(a.D(h), ggxD(glm::dot(m, h), alpha), 1e-9 * (1 + ggxD(glm::dot(m, h), alpha)));
-    ASSERT_NEAR(a.visibility(l, v), ggxVisibility(glm::dot(m, l), glm::dot(m, v), alpha), 1e-9 * (1 + a.visibility(l, v)));
+    ASSERT_NEAR(a.visibility(l, v), ggxVisibility(glm::dot(m, l), glm::dot(m, v), alpha),
+                1e-9 * (1 + a.visibility(l, v)));
   }
 }
 
@@ -146,7 +149,8 @@ TEST(Ggx, AnisotropicDistributionIsNormalized) {
     const double theta = (i + 0.5) / kTheta * pi / 2;
     for (int j = 0; j < kPhi; ++j) {
       const double phi = (j + 0.5) / kPhi * 2 * pi;
-      const glm::dvec3 h = f.toWorld({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)});
+      const glm::dvec3 h =
+          f.toWorld({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)});
       sum += a.D(h) * std::cos(theta) * std::sin(theta) * (pi / 2 / kTheta) * (2 * pi / kPhi);
     }
   }
@@ -159,7 +163,8 @@ TEST(BaseMaterial, HandlesDegenerateDirections) {
   // Light from below, grazing, opposite to the view: finite, non-negative, zero from below.
   EXPECT_EQ(shadeBaseMaterial(n, {0, 0, -1}, n, glm::dvec3(0.5), m), glm::dvec3(0.0));
   const glm::dvec3 grazing = shadeBaseMaterial(n, glm::normalize(glm::dvec3(1, 0, 1e-9)), n, glm::dvec3(0.5), m);
-  const glm::dvec3 opposite = shadeBaseMaterial(n, glm::normalize(glm::dvec3(1, 0, 1e-3)), glm::normalize(glm::dvec3(-1, 0, -1e-3)), glm::dvec3(0.5), m);
+  const glm::dvec3 opposite = shadeBaseMaterial(n, glm::normalize(glm::dvec3(1, 0, 1e-3)),
+                                                glm::normalize(glm::dvec3(-1, 0, -1e-3)), glm::dvec3(0.5), m);
   for (int c = 0; c < 3; ++c) {
     EXPECT_TRUE(std::isfinite(grazing[c]) && grazing[c] >= 0);
     EXPECT_TRUE(std::isfinite(opposite[c]) && opposite[c] >= 0);

@@ -48,7 +48,8 @@ TEST(Horizon, VisibleFractionMatchesMonteCarlo) {
     constexpr int kSamples = 200000;
     for (int i = 0; i < kSamples; ++i) visible += theta(rng) < elevation;
     // 3 sigma of a binomial proportion of 2e5 draws: <= 0.0034.
-    EXPECT_NEAR(visibleFraction(moments, kCoarse, direction(elevation, 1.0)), double(visible) / kSamples, 0.0034) << elevation;
+    EXPECT_NEAR(visibleFraction(moments, kCoarse, direction(elevation, 1.0)), double(visible) / kSamples, 0.0034)
+        << elevation;
   }
 }
 

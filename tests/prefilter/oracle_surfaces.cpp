@@ -38,7 +38,8 @@ OracleCase makeCase(std::string name, HeightField surface, Material material, in
       sample.xy = c.surface.patch * glm::dvec2((i + u(rng)) / s, (j + u(rng)) / s);
       sample.n = c.surface.normal(sample.xy.x, sample.xy.y);
       sample.k = c.surface.albedo(sample.xy.x, sample.xy.y);
-      for (int a = 0; a < azimuths; ++a) sample.horizon.push_back(horizonAt(c.surface, sample.xy, 2 * pi * a / azimuths));
+      for (int a = 0; a < azimuths; ++a)
+        sample.horizon.push_back(horizonAt(c.surface, sample.xy, 2 * pi * a / azimuths));
       c.samples.push_back(std::move(sample));
     }
   return c;
@@ -58,7 +59,8 @@ std::vector<glm::dvec3> footprintReferences(const OracleCase& c, const std::vect
   for (size_t s = 0; s < c.samples.size(); ++s)
     for (size_t d = 0; d < nd; ++d) {
       const glm::dvec3 w = dirs[d];
-      visible[s * nd + d] = std::asin(std::clamp(w.z, -1.0, 1.0)) > horizonAt(c.surface, c.samples[s].xy, std::atan2(w.y, w.x));
+      visible[s * nd + d] =
+          std::asin(std::clamp(w.z, -1.0, 1.0)) > horizonAt(c.surface, c.samples[s].xy, std::atan2(w.y, w.x));
     }
   std::vector<glm::dvec3> result(nd * nd, glm::dvec3(0.0));
   for (size_t vi = 0; vi < nd; ++vi) {

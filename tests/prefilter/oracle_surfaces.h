@@ -23,8 +23,8 @@ struct HeightField {
   std::function<double(double, double)> height;
   std::function<glm::dvec3(double, double)> normal;  // unit, analytic
   std::function<glm::dvec3(double, double)> albedo;  // linear
-  double patch = 1;          // samples cover [0, patch]^2
-  double search_radius = 1;  // horizon search radius (bounded, DESIGN 4.3)
+  double patch = 1;                                  // samples cover [0, patch]^2
+  double search_radius = 1;                          // horizon search radius (bounded, DESIGN 4.3)
 };
 
 struct OracleSample {

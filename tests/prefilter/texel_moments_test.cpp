@@ -53,15 +53,19 @@ TEST(TexelMoments, AccumulationGivesTheMeans) {
 // the accumulation of all their samples at once.
 TEST(TexelMoments, MipReductionEqualsAccumulatingAllSamples) {
   const auto samples = randomSamples(64, 4, 2);
-  MomentAccumulator all(4), quarter[4] = {MomentAccumulator(4), MomentAccumulator(4), MomentAccumulator(4), MomentAccumulator(4)};
+  MomentAccumulator all(4),
+      quarter[4] = {MomentAccumulator(4), MomentAccumulator(4), MomentAccumulator(4), MomentAccumulator(4)};
   for (size_t i = 0; i < samples.size(); ++i) {
     const bool covered = i % 5 != 0;  // holes in every child
     for (MomentAccumulator* a : {&all, &quarter[i % 4]}) {
-      if (covered) a->addCovered(samples[i].n, samples[i].k, samples[i].horizon.data());
-      else a->addUncovered();
+      if (covered)
+        a->addCovered(samples[i].n, samples[i].k, samples[i].horizon.data());
+      else
+        a->addUncovered();
     }
   }
-  const TexelMoments mip = mipReduce(quarter[0].result(), quarter[1].result(), quarter[2].result(), quarter[3].result());
+  const TexelMoments mip =
+      mipReduce(quarter[0].result(), quarter[1].result(), quarter[2].result(), quarter[3].result());
   const TexelMoments direct = all.result();
   EXPECT_NEAR(mip.coverage, direct.coverage, 1e-15);
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(mip.n[a], direct.n[a], 1e-15);
@@ -89,9 +93,11 @@ TEST(TexelMoments, ChannelsRoundTripInTheirNamedLayout) {
   EXPECT_FLOAT_EQ(float(back.k.b), float(t.k.b));
   EXPECT_FLOAT_EQ(float(back.kn[1].z), float(t.kn[1].z));
   EXPECT_FLOAT_EQ(float(back.horizon[15]), float(t.horizon[15]));
-  EXPECT_THAT(channelNames(MapKind::NormalMoments), ::testing::ElementsAre("coverage", "n.x", "n.y", "n.z", "nn.xx", "nn.yy",
-                                                                           "nn.zz", "nn.xy", "nn.xz", "nn.yz"));
-  EXPECT_EQ(channelNames(MapKind::Horizon, 2), (std::vector<std::string>{"coverage", "h0.mean", "h0.sq", "h1.mean", "h1.sq"}));
+  EXPECT_THAT(
+      channelNames(MapKind::NormalMoments),
+      ::testing::ElementsAre("coverage", "n.x", "n.y", "n.z", "nn.xx", "nn.yy", "nn.zz", "nn.xy", "nn.xz", "nn.yz"));
+  EXPECT_EQ(channelNames(MapKind::Horizon, 2),
+            (std::vector<std::string>{"coverage", "h0.mean", "h0.sq", "h1.mean", "h1.sq"}));
   EXPECT_EQ(channelNames(MapKind::ColorNormal)[4], "kn.g.x");
 }
 

@@ -52,10 +52,12 @@ TEST(Variants, UniformPatchIsTheBaseMaterial) {
     m.metallic = i % 4 == 0 ? 1.0f : 0.0f;
     const Footprint f = footprint({{n, k}, {n, k}, {n, k}});
     const glm::dvec3 expected = shadeBaseMaterial(n, l, v, k, m);
-    for (Variant variant : {Variant::NormalMap, Variant::Toksvig, Variant::Moments, Variant::MomentsHorizon, Variant::Full}) {
+    for (Variant variant :
+         {Variant::NormalMap, Variant::Toksvig, Variant::Moments, Variant::MomentsHorizon, Variant::Full}) {
       const glm::dvec3 got = shadeVariant(variant, f, m, kCoarse, l, v);
       for (int c = 0; c < 3; ++c)
-        ASSERT_NEAR(got[c], expected[c], 1e-7 * (1 + expected[c])) << variantId(variant) << " sample " << i;  // rounding of Sigma ~ 1e-17
+        ASSERT_NEAR(got[c], expected[c], 1e-7 * (1 + expected[c]))
+            << variantId(variant) << " sample " << i;  // rounding of Sigma ~ 1e-17
     }
   }
 }
@@ -95,7 +97,8 @@ TEST(Variants, HotspotSeesNoShadows) {
   const glm::dvec3 w(std::cos(0.3), 0, std::sin(0.3));
   Material m;
   for (Variant variant : {Variant::MomentsHorizon, Variant::Full}) {
-    const glm::dvec3 hot = shadeVariant(variant, shadowed, m, kCoarse, w, w), free = shadeVariant(variant, open, m, kCoarse, w, w);
+    const glm::dvec3 hot = shadeVariant(variant, shadowed, m, kCoarse, w, w),
+                     free = shadeVariant(variant, open, m, kCoarse, w, w);
     EXPECT_NEAR(hot.x, free.x, 1e-12) << variantId(variant);
     // Away from the hotspot the shadows show.
     const glm::dvec3 l(-std::cos(0.3), 0, std::sin(0.3));
@@ -107,9 +110,12 @@ TEST(Variants, HotspotSeesNoShadows) {
 // V3 adds, so it is compared where masking and shadowing are minor (light and view at 30
 // degrees of elevation or more; grazing directions are V4's).
 TEST(Variants, MomentsBeatNormalMapAndToksvigOnBumpyGlossyPatches) {
-  const test::OracleCase cases[] = {test::bumpsCase("bumps-10", 10, 1, 0.15), test::bumpsCase("bumps-25", 25, 1, 0.15),
-                                    test::bumpsCase("bumps-25-fine", 25, 4, 0.15), test::sineCase("sine-30", 30, 0.15, false),
-                                    test::sineCase("ridges-25", 25, 0.15, true), test::cylindersCase(0.15),
+  const test::OracleCase cases[] = {test::bumpsCase("bumps-10", 10, 1, 0.15),
+                                    test::bumpsCase("bumps-25", 25, 1, 0.15),
+                                    test::bumpsCase("bumps-25-fine", 25, 4, 0.15),
+                                    test::sineCase("sine-30", 30, 0.15, false),
+                                    test::sineCase("ridges-25", 25, 0.15, true),
+                                    test::cylindersCase(0.15),
                                     test::sphereCapCase(30, 0.15)};
   std::vector<glm::dvec3> dirs;
   for (const glm::dvec3& d : test::oracleDirections())
@@ -124,7 +130,8 @@ TEST(Variants, MomentsBeatNormalMapAndToksvigOnBumpyGlossyPatches) {
       double sum = 0;
       for (size_t i = 0; i < dirs.size(); ++i)
         for (size_t j = 0; j < dirs.size(); ++j) {
-          const double r = ref[i * dirs.size() + j].x, got = shadeVariant(variant, f, c.material, coarse, dirs[i], dirs[j]).x;
+          const double r = ref[i * dirs.size() + j].x,
+                       got = shadeVariant(variant, f, c.material, coarse, dirs[i], dirs[j]).x;
           sum += std::abs(got - r) / std::max(r, floor);
         }
       return sum / double(dirs.size() * dirs.size());
@@ -152,7 +159,8 @@ TEST(VariantsStability, NoMeanDirection) {
     const glm::dvec3 l = randomUnit(rng), v = randomUnit(rng);
     glm::dvec3 brute(0.0);  // the uniform average of the base material over the samples
     for (const auto& s : samples) brute += shadeBaseMaterial(s.first, l, v, s.second, m) / double(samples.size());
-    for (Variant variant : kVariants) ASSERT_TRUE(finiteNonNegative(shadeVariant(variant, f, m, kCoarse, l, v))) << variantId(variant);
+    for (Variant variant : kVariants)
+      ASSERT_TRUE(finiteNonNegative(shadeVariant(variant, f, m, kCoarse, l, v))) << variantId(variant);
     brute_max = std::max(brute_max, brute.x);
     v3_max = std::max(v3_max, shadeVariant(Variant::Moments, f, m, kCoarse, l, v).x);
   }
@@ -163,12 +171,14 @@ TEST(VariantsStability, NoMeanDirection) {
 }
 
 TEST(VariantsStability, NonPositiveCovarianceIsClamped) {
-  Footprint f = footprint({{glm::normalize(glm::dvec3(0.1, 0, 1)), glm::dvec3(0.5)}, {glm::normalize(glm::dvec3(-0.1, 0, 1)), glm::dvec3(0.5)}});
+  Footprint f = footprint({{glm::normalize(glm::dvec3(0.1, 0, 1)), glm::dvec3(0.5)},
+                           {glm::normalize(glm::dvec3(-0.1, 0, 1)), glm::dvec3(0.5)}});
   f.second_moment[0][0] -= 0.05;  // E[n_x^2] below E[n_x]^2: as half-float rounding can leave it
   ShadingStats stats;
   Material m;
   for (Variant variant : kVariants) {
-    const glm::dvec3 got = shadeVariant(variant, f, m, kCoarse, glm::normalize(glm::dvec3(0.3, 0.1, 1)), glm::dvec3(0, 0, 1), {}, &stats);
+    const glm::dvec3 got =
+        shadeVariant(variant, f, m, kCoarse, glm::normalize(glm::dvec3(0.3, 0.1, 1)), glm::dvec3(0, 0, 1), {}, &stats);
     EXPECT_TRUE(finiteNonNegative(got)) << variantId(variant);
   }
   EXPECT_GT(stats.clamped_covariances, 0u);
@@ -186,7 +196,8 @@ TEST(VariantsStability, ZeroHorizonSpreadIsAStep) {
 TEST(VariantsStability, GrazingAndOppositeDirections) {
   std::mt19937 rng(3);
   std::vector<std::pair<glm::dvec3, glm::dvec3>> samples;
-  for (int i = 0; i < 100; ++i) samples.push_back({glm::normalize(glm::dvec3(0.3 * randomUnit(rng)) + glm::dvec3(0, 0, 1)), glm::dvec3(0.7)});
+  for (int i = 0; i < 100; ++i)
+    samples.push_back({glm::normalize(glm::dvec3(0.3 * randomUnit(rng)) + glm::dvec3(0, 0, 1)), glm::dvec3(0.7)});
   const Footprint f = footprint(samples, 0.1);
   Material m;
   m.roughness = 0.01f;
@@ -195,7 +206,8 @@ TEST(VariantsStability, GrazingAndOppositeDirections) {
     for (double az : {0.0, 1.0, pi}) {
       const glm::dvec3 l = glm::normalize(glm::dvec3(std::cos(az), std::sin(az), z));
       for (const glm::dvec3& v : {l, -l, glm::normalize(glm::dvec3(-l.x, -l.y, z)), glm::dvec3(0, 0, 1)})
-        for (Variant variant : kVariants) EXPECT_TRUE(finiteNonNegative(shadeVariant(variant, f, m, kCoarse, l, v))) << variantId(variant);
+        for (Variant variant : kVariants)
+          EXPECT_TRUE(finiteNonNegative(shadeVariant(variant, f, m, kCoarse, l, v))) << variantId(variant);
     }
 }
 
@@ -207,7 +219,8 @@ TEST(VariantsStability, VanishingCoverageShadesTheCoarseSurface) {
   Material m;
   const glm::dvec3 l = glm::normalize(glm::dvec3(1, 0, 1)), v(0, 0, 1);
   for (Variant variant : kVariants)
-    EXPECT_EQ(shadeVariant(variant, f, m, kCoarse, l, v), shadeVariant(Variant::Coarse, f, m, kCoarse, l, v)) << variantId(variant);
+    EXPECT_EQ(shadeVariant(variant, f, m, kCoarse, l, v), shadeVariant(Variant::Coarse, f, m, kCoarse, l, v))
+        << variantId(variant);
 }
 
 // ---- Fuzzing the math -------------------------------------------------------------------
@@ -221,7 +234,11 @@ TEST(VariantsFuzz, MillionTexelsNeverNaNNorNegative) {
   std::uniform_real_distribution<double> u(0, 1), s(-1, 1);
   auto extreme = [&]() {
     const double pick = u(rng);
-    return pick < 0.1 ? 0.0 : pick < 0.2 ? 1e-300 * s(rng) : pick < 0.3 ? 1e-9 * s(rng) : pick < 0.35 ? 10 * s(rng) : s(rng);
+    return pick < 0.1    ? 0.0
+           : pick < 0.2  ? 1e-300 * s(rng)
+           : pick < 0.3  ? 1e-9 * s(rng)
+           : pick < 0.35 ? 10 * s(rng)
+                         : s(rng);
   };
   size_t bad = 0;
   for (int i = 0; i < 1000000; ++i) {
@@ -229,7 +246,7 @@ TEST(VariantsFuzz, MillionTexelsNeverNaNNorNegative) {
     t.coverage = u(rng) < 0.1 ? (u(rng) < 0.5 ? 0.0 : 1e-7) : u(rng);
     t.n = t.coverage * glm::dvec3(extreme(), extreme(), extreme());
     t.nn = {t.coverage * std::abs(extreme()), t.coverage * std::abs(extreme()), t.coverage * std::abs(extreme()),
-            t.coverage * extreme(), t.coverage * extreme(), t.coverage * extreme()};
+            t.coverage * extreme(),           t.coverage * extreme(),           t.coverage * extreme()};
     t.k = t.coverage * glm::dvec3(u(rng) * 1.1, u(rng), u(rng) < 0.1 ? 0.0 : u(rng));
     for (int c = 0; c < 3; ++c) t.kn[c] = t.coverage * glm::dvec3(extreme(), extreme(), extreme());
     for (int a = 0; a < 8; ++a) {
@@ -243,7 +260,8 @@ TEST(VariantsFuzz, MillionTexelsNeverNaNNorNegative) {
     m.base_color = glm::vec3(u(rng), u(rng), u(rng));
     const glm::dvec3 l = randomUnit(rng);
     const glm::dvec3 v = u(rng) < 0.1 ? -l : u(rng) < 0.1 ? l : randomUnit(rng);
-    const CoarsePoint coarse{frameAbout(glm::normalize(glm::dvec3(s(rng), s(rng), 1)), glm::dvec3(1, 0, 0)), glm::dvec3(u(rng))};
+    const CoarsePoint coarse{frameAbout(glm::normalize(glm::dvec3(s(rng), s(rng), 1)), glm::dvec3(1, 0, 0)),
+                             glm::dvec3(u(rng))};
     for (Variant variant : kVariants) {
       const glm::dvec3 c = shadeVariant(variant, f, m, coarse, l, v);
       if (!finiteNonNegative(c) && ++bad <= 5)
@@ -290,16 +308,19 @@ double halfError(const test::OracleCase& c, MapKind kind, Variant variant, doubl
 // the shading by at most half of kHalfTolerance anywhere on the direction grid, on glossy
 // and near-mirror patches, axis-aligned or tilted.
 TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
-  const test::OracleCase cases[] = {test::bumpsCase("bumps-2-mirror", 2, 1, 0.03), test::bumpsCase("bumps-10", 10, 1, 0.15),
-                                    test::bumpsCase("bumps-25", 25, 1, 0.15), test::vGrooveCase(0.3), test::twoToneBumpsCase(0.5)};
+  const test::OracleCase cases[] = {test::bumpsCase("bumps-2-mirror", 2, 1, 0.03),
+                                    test::bumpsCase("bumps-10", 10, 1, 0.15), test::bumpsCase("bumps-25", 25, 1, 0.15),
+                                    test::vGrooveCase(0.3), test::twoToneBumpsCase(0.5)};
   std::printf("\nworst relative shading change with one map in half floats (V5; V3 for normal_moments)\n");
-  std::printf("%-16s %5s %14s %10s %13s %10s\n", "surface", "tilt", "normal_moments", "color", "color_normal", "horizon");
+  std::printf("%-16s %5s %14s %10s %13s %10s\n", "surface", "tilt", "normal_moments", "color", "color_normal",
+              "horizon");
   std::array<double, 4> worst{};
   for (const test::OracleCase& c : cases)
     for (double tilt_deg : {0.0, 40.0}) {
       std::printf("%-16s %5.0f", c.name.c_str(), tilt_deg);
       for (MapKind kind : kMapKinds) {
-        const double e = halfError(c, kind, kind == MapKind::NormalMoments ? Variant::Moments : Variant::Full, tilt_deg * pi / 180);
+        const double e =
+            halfError(c, kind, kind == MapKind::NormalMoments ? Variant::Moments : Variant::Full, tilt_deg * pi / 180);
         worst[static_cast<size_t>(kind)] = std::max(worst[static_cast<size_t>(kind)], e);
         std::printf(" %12.2e", e);
       }
@@ -307,7 +328,8 @@ TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
     }
   for (MapKind kind : kMapKinds) {
     const bool half_suffices = worst[static_cast<size_t>(kind)] <= 0.5 * kHalfTolerance;
-    EXPECT_EQ(storedAsHalf(kind), half_suffices) << mapName(kind) << ": worst change " << worst[static_cast<size_t>(kind)];
+    EXPECT_EQ(storedAsHalf(kind), half_suffices)
+        << mapName(kind) << ": worst change " << worst[static_cast<size_t>(kind)];
   }
 }
 

@@ -11,12 +11,12 @@
 
 #include <gtest/gtest.h>
 
-#include "bake/bake_asset.h"
-#include "pipeline/build.h"
-#include "gen/surfaces.h"
 #include "asset/asset_folder.h"
 #include "asset/map_file.h"
+#include "bake/bake_asset.h"
+#include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/build.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
@@ -35,7 +35,8 @@ struct Outcome {
 
 // Every number in every map level, mesh, sweep.csv and reference image (the cached EXRs
 // in `cache`) is finite, and the report and its strips were written.
-void expectFiniteOutputs(const Asset& asset, const std::string& csv, const std::string& cache, const std::string& html) {
+void expectFiniteOutputs(const Asset& asset, const std::string& csv, const std::string& cache,
+                         const std::string& html) {
   size_t references = 0;
   for (const auto& entry : fs::directory_iterator(cache))
     if (entry.path().extension() == ".exr") {
@@ -49,7 +50,8 @@ void expectFiniteOutputs(const Asset& asset, const std::string& csv, const std::
   ASSERT_FALSE(html.empty());
   EXPECT_TRUE(fs::exists(html));
   size_t strips = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(html).parent_path() / "images")) strips += entry.path().extension() == ".png";
+  for (const auto& entry : fs::directory_iterator(fs::path(html).parent_path() / "images"))
+    strips += entry.path().extension() == ".png";
   EXPECT_GT(strips, 0u);
   for (size_t i = 0; i < asset.meshes.size(); ++i) {
     for (const glm::vec3& p : asset.meshes[i].positions) ASSERT_TRUE(std::isfinite(p.x + p.y + p.z)) << "lod " << i;
@@ -79,7 +81,8 @@ void expectFiniteOutputs(const Asset& asset, const std::string& csv, const std::
 }
 
 // Sweeps the asset `asset` with `sweep` (its out set here) and checks its outputs finite.
-std::vector<SweepRow> sweepAsset(const test::TempDir& dir, const std::string& asset, const std::string& name, SweepOptions sweep) {
+std::vector<SweepRow> sweepAsset(const test::TempDir& dir, const std::string& asset, const std::string& name,
+                                 SweepOptions sweep) {
   sweep.asset = asset;
   sweep.out = dir.file(name);
   sweep.cache = dir.file("reference-cache");
@@ -94,7 +97,8 @@ std::vector<SweepRow> sweepAsset(const test::TempDir& dir, const std::string& as
 }
 
 // Builds `mesh` (default chain, bake) and sweeps it; the outputs are checked for finiteness.
-Outcome run(const test::TempDir& dir, const Mesh& mesh, const SweepOptions& sweep, float roughness = 0.3f, size_t min_triangles = 500) {
+Outcome run(const test::TempDir& dir, const Mesh& mesh, const SweepOptions& sweep, float roughness = 0.3f,
+            size_t min_triangles = 500) {
   Outcome out;
   test::AssetSpec spec;
   spec.roughness = roughness;
@@ -139,11 +143,13 @@ TEST(Stress, ScaleInvariance) {
     const Outcome o = run(dir, transformed(bumpySphere(), scale, glm::dvec3(0.0)), smallSweep());
     ASSERT_EQ(o.manifest.lods.size(), base.manifest.lods.size()) << scale;
     for (size_t i = 0; i < o.manifest.lods.size(); ++i)
-      EXPECT_NEAR(double(o.manifest.lods[i].triangles), double(base.manifest.lods[i].triangles), 0.02 * base.manifest.lods[i].triangles)
+      EXPECT_NEAR(double(o.manifest.lods[i].triangles), double(base.manifest.lods[i].triangles),
+                  0.02 * base.manifest.lods[i].triangles)
           << "scale " << scale << ", lod " << i;
     ASSERT_EQ(o.rows.size(), base.rows.size());
     for (size_t r = 0; r < o.rows.size(); ++r)
-      EXPECT_NEAR(o.rows[r].rel_rmse_interior, base.rows[r].rel_rmse_interior, 0.02 + 0.1 * base.rows[r].rel_rmse_interior)
+      EXPECT_NEAR(o.rows[r].rel_rmse_interior, base.rows[r].rel_rmse_interior,
+                  0.02 + 0.1 * base.rows[r].rel_rmse_interior)
           << "scale " << scale << ", " << o.rows[r].size_px << " px, " << variantId(o.rows[r].variant);
   }
 }
@@ -167,7 +173,8 @@ TEST(Stress, TranslationFarFromTheOrigin) {
     e_far[far.rows[r].variant] += far.rows[r].rel_rmse_interior;
   }
   for (size_t i = 0; i < far.manifest.lods.size(); ++i)
-    EXPECT_NEAR(double(far.manifest.lods[i].triangles), double(near.manifest.lods[i].triangles), 0.02 * near.manifest.lods[i].triangles);
+    EXPECT_NEAR(double(far.manifest.lods[i].triangles), double(near.manifest.lods[i].triangles),
+                0.02 * near.manifest.lods[i].triangles);
   const double rows = double(far.rows.size()) / e_near.size();
   for (const auto& [variant, sum] : e_near)
     if (variant != Variant::Coarse) {
@@ -195,7 +202,8 @@ TEST(Stress, MirrorFlatPlane) {
   s.variants.assign(std::begin(kVariants), std::end(kVariants));
   const Outcome o = run(dir, generateSurface(SurfaceKind::Plane, g), s, 0.01f);
   ASSERT_FALSE(o.rows.empty());
-  for (const SweepRow& r : o.rows) EXPECT_LE(r.rel_rmse_interior, r.noise_floor + 1e-4) << r.size_px << " px, " << variantId(r.variant);
+  for (const SweepRow& r : o.rows)
+    EXPECT_LE(r.rel_rmse_interior, r.noise_floor + 1e-4) << r.size_px << " px, " << variantId(r.variant);
 }
 
 // Views and lights 89.9 degrees from the normal of a plane: grazing to the limit.
@@ -229,8 +237,10 @@ TEST(Stress, ManyDisconnectedComponents) {
     for (int j = 0; j < 20; ++j) {
       const glm::vec3 o(i * 0.05f, j * 0.05f, 0);
       const uint32_t b = static_cast<uint32_t>(m.positions.size());
-      m.positions.insert(m.positions.end(), {o, o + glm::vec3(0.02f, 0, 0), o + glm::vec3(0, 0.02f, 0), o + glm::vec3(0, 0, 0.02f)});
-      m.triangles.insert(m.triangles.end(), {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}});
+      m.positions.insert(m.positions.end(),
+                         {o, o + glm::vec3(0.02f, 0, 0), o + glm::vec3(0, 0.02f, 0), o + glm::vec3(0, 0, 0.02f)});
+      m.triangles.insert(m.triangles.end(),
+                         {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}});
     }
   const Outcome o = run(dir, m, smallSweep(), 0.3f, 100);
   EXPECT_GE(o.manifest.lods.size(), 1u);
@@ -297,12 +307,18 @@ void copyWithMapPrecision(const std::string& from, const std::string& to, bool h
 }
 
 // Maps stored in half against float: every map of a glossy and of a near-mirror bumpy
-// sphere rewritten both ways and swept. Half keeps 11 significant bits (relative rounding
-// 2^-12 = 2.4e-4). The normal moments are stored in the coarse tangent frame, so the
-// tangential second moments of gentle bumps are small numbers rounded relative to
-// themselves, not differences of numbers near 1: even for roughness 0.05 (alpha^2 = 6e-6,
-// below half's rounding of 1) the lobe keeps its width. The errors agree within 0.005 + 2%
-// (measured: at most 2e-4 at 0.3, 6e-3 at 0.05); nothing is non-finite.
+// sphere rewritten both ways and swept. Half keeps 11 significant bits: a value v is
+// rounded by up to 2^-12 |v|. The normal moments are stored in the world frame (DESIGN
+// 4.1), so a tilted texel's E[n n^T] holds entries near 0.5, whose rounding (about 1e-4)
+// passes unreduced into the covariance E[n n^T] - E[n] E[n]^T. On this surface that is far
+// below the spread of the normals themselves (bumps with 30-degree flanks: slope variances
+// near 0.1 in every texel): the lobe's width moves by about 0.1%, even at roughness 0.05,
+// whose alpha^2 (6e-6) is below the rounding, because there the bumps set the width, not
+// alpha. (prefilter/storage.h measures the opposite case, 2-degree bumps under a
+// near-mirror, where half changes the shading by 21%: that is why normal_moments are stored
+// as float.) The errors agree within 0.005 + 2%: that lobe change times a near-mirror's
+// sensitivity to it (measured: at most 2e-4 at 0.3, 6e-3 at 0.05, 1% of the error), with
+// room; nothing is non-finite.
 TEST(Stress, MapsStoredHalfAgainstFloat) {
   for (float roughness : {0.3f, 0.05f}) {
     test::TempDir dir;
@@ -395,8 +411,8 @@ TEST(Stress, DegenerateCoarseTriangles) {
         << damaged[r].size_px << " px, lod " << damaged[r].lod << ", " << variantId(damaged[r].variant);
   }
   EXPECT_GT(on_lod1, 0u) << "no sweep row drew the damaged LOD";
-  std::cout << "mean error: damaged " << damaged_sum / damaged.size() << ", undamaged " << whole_sum / whole.size() << " (" << on_lod1
-            << " of " << damaged.size() << " rows on lod 1)\n";
+  std::cout << "mean error: damaged " << damaged_sum / damaged.size() << ", undamaged " << whole_sum / whole.size()
+            << " (" << on_lod1 << " of " << damaged.size() << " rows on lod 1)\n";
 }
 
 }  // namespace

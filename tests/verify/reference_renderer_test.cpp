@@ -1,17 +1,17 @@
-#include "verify/image_metrics.h"
 #include "verify/reference_renderer.h"
+#include "verify/image_metrics.h"
 
 #include <cmath>
 #include <numbers>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
-#include "tests/embree_support.h"
+#include "asset/camera.h"
 #include "gen/surfaces.h"
 #include "lod/lod_chain.h"
 #include "prefilter/brdf.h"
-#include "asset/camera.h"
+#include "tests/embree_support.h"
 
 namespace aplod {
 namespace {
@@ -25,9 +25,9 @@ Mesh gen(SurfaceKind kind, int resolution) {
 }
 
 TEST(Reference, SamplesPerPixelAreAdaptive) {
-  EXPECT_EQ(adaptiveSpp(100, 512), 64);  // sparse: the floor
+  EXPECT_EQ(adaptiveSpp(100, 512), 64);        // sparse: the floor
   EXPECT_EQ(adaptiveSpp(1'000'000, 8), 1024);  // dense: the cap
-  const int mid = adaptiveSpp(200'000, 64);  // ~31 triangles per pixel: 4 per triangle
+  const int mid = adaptiveSpp(200'000, 64);    // ~31 triangles per pixel: 4 per triangle
   EXPECT_GE(mid, 121);
   EXPECT_LE(mid, 144);
   EXPECT_EQ(static_cast<int>(std::lround(std::sqrt(mid))) * static_cast<int>(std::lround(std::sqrt(mid))), mid);
@@ -51,7 +51,8 @@ TEST(Reference, FlatPlaneIsTheClosedForm) {
       if (r.image.coverage[i] < 1) continue;
       ++interior;
       const glm::dvec3 v = -c.direction(x + 0.5, y + 0.5);
-      const glm::dvec3 expected = shadeBaseMaterial({0, 0, 1}, light, v, glm::dvec3(plane.material.base_color), plane.material);
+      const glm::dvec3 expected =
+          shadeBaseMaterial({0, 0, 1}, light, v, glm::dvec3(plane.material.base_color), plane.material);
       // The view direction varies across the pixel: the specular moves by a little.
       EXPECT_NEAR(r.image.rgb[i].x, expected.x, 2e-3 * expected.x + 1e-6) << x << "," << y;
     }
@@ -68,8 +69,10 @@ TEST(Reference, ConvergesAsOneOverSqrtSpp) {
   const Camera c = makeCamera(boundingSphere(mesh), mesh, 20, 40, 24, 512);
   const glm::dvec3 light = directionFromAngles(200, 35);
   const ReferenceRender truth = renderReference(fine.value(), mesh.material, c, light, 4096, 7);
-  const double e64 = compareImages(truth.image, renderReference(fine.value(), mesh.material, c, light, 64, 1).image).rel_rmse_interior;
-  const double e256 = compareImages(truth.image, renderReference(fine.value(), mesh.material, c, light, 256, 2).image).rel_rmse_interior;
+  const double e64 =
+      compareImages(truth.image, renderReference(fine.value(), mesh.material, c, light, 64, 1).image).rel_rmse_interior;
+  const double e256 = compareImages(truth.image, renderReference(fine.value(), mesh.material, c, light, 256, 2).image)
+                          .rel_rmse_interior;
   EXPECT_GT(e64, 0);
   EXPECT_GT(e64 / e256, 1.6) << e64 << " " << e256;
   EXPECT_LT(e64 / e256, 4.0) << e64 << " " << e256;

@@ -1,8 +1,10 @@
 #include "verify/sweep.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 
@@ -10,12 +12,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tests/asset_support.h"
-#include "tests/embree_support.h"
+#include "asset/map_file.h"
 #include "bake/bake_asset.h"
-#include "pipeline/build.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/build.h"
+#include "tests/asset_support.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 
 namespace aplod {
@@ -33,7 +36,8 @@ std::string buildAsset(const test::TempDir& dir, SurfaceKind kind, int resolutio
   return dir.file("mesh.aplod");
 }
 
-std::vector<std::map<std::string, std::string>> readCsv(const std::string& path, std::vector<std::string>* header = nullptr) {
+std::vector<std::map<std::string, std::string>> readCsv(const std::string& path,
+                                                        std::vector<std::string>* header = nullptr) {
   std::ifstream in(path);
   std::string line;
   std::vector<std::string> columns;
@@ -92,9 +96,23 @@ TEST(Sweep, CsvHasEveryColumnFiniteValuesAndReusesTheReferences) {
   EXPECT_EQ(first.value().cache_hits, 0u);
   std::vector<std::string> header;
   const auto rows = readCsv(first.value().csv, &header);
-  const std::vector<std::string> required = {"size_px", "view_az", "view_el", "light_az", "light_el", "variant", "lod",
-                                             "triangles", "map_bytes", "interior_pixels", "rel_rmse_interior",
-                                             "rel_rmse_silhouette", "max_abs", "bias", "noise_floor", "frame_ms", "ref_ms"};
+  const std::vector<std::string> required = {"size_px",
+                                             "view_az",
+                                             "view_el",
+                                             "light_az",
+                                             "light_el",
+                                             "variant",
+                                             "lod",
+                                             "triangles",
+                                             "map_bytes",
+                                             "interior_pixels",
+                                             "rel_rmse_interior",
+                                             "rel_rmse_silhouette",
+                                             "max_abs",
+                                             "bias",
+                                             "noise_floor",
+                                             "frame_ms",
+                                             "ref_ms"};
   ASSERT_GE(header.size(), required.size());
   for (size_t i = 0; i < required.size(); ++i) EXPECT_EQ(header[i], required[i]) << "column " << i;
   ASSERT_EQ(rows.size(), 2u * 3 * 2 * 6);
@@ -140,17 +158,20 @@ TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
   auto report = runSweep(device(), o);
   ASSERT_TRUE(report) << report.error().message;
   const std::string html = test::readAll(report.value().html);
-  for (const char* part : {"<!DOCTYPE html>", "id=\"lods\"", "id=\"error-size\"", "id=\"error-time\"", "id=\"table\"", "id=\"strips\"",
-                           "<svg", "<polyline", "relative RMSE", "V0", "V5", "noise floor", "bytes per texel"})
+  for (const char* part :
+       {"<!DOCTYPE html>", "id=\"lods\"", "id=\"error-size\"", "id=\"error-time\"", "id=\"table\"", "id=\"strips\"",
+        "<svg", "<polyline", "relative RMSE", "V0", "V5", "noise floor", "bytes per texel"})
     EXPECT_THAT(html, HasSubstr(part));
-  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg")) << "no link off the page but the SVG namespace";
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"))
+      << "no link off the page but the SVG namespace";
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   // Every image the page shows is beside it.
   size_t images = 0;
   for (size_t at = html.find("<img src=\""); at != std::string::npos; at = html.find("<img src=\"", at + 1)) {
     const size_t start = at + 10, end = html.find('"', start);
-    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / html.substr(start, end - start))) << html.substr(start, end - start);
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / html.substr(start, end - start)))
+        << html.substr(start, end - start);
     ++images;
   }
   EXPECT_EQ(images, 2u * 1 * 2);
@@ -170,8 +191,9 @@ std::map<std::pair<double, Variant>, double> meanErrors(const SweepReport& repor
 
 // The mean errors of a sweep of a generated surface, built with the default chain: sizes
 // 64 to 8 px, 64-pixel windows, CSV only.
-std::map<std::pair<double, Variant>, double> sweepErrors(SurfaceKind kind, int resolution, float roughness, std::vector<Angles> views,
-                                                         std::vector<Angles> lights, std::vector<Variant> variants) {
+std::map<std::pair<double, Variant>, double> sweepErrors(SurfaceKind kind, int resolution, float roughness,
+                                                         std::vector<Angles> views, std::vector<Angles> lights,
+                                                         std::vector<Variant> variants) {
   test::TempDir dir;
   SweepOptions o;
   o.asset = buildAsset(dir, kind, resolution, roughness);
@@ -193,7 +215,8 @@ constexpr double kComparedSizes[] = {64, 32, 16, 8};
 // wide and curved, which the moments' anisotropic lobe follows and Toksvig's isotropic
 // widening (V2) and the plain normal map (V1) do not.
 TEST(Sweep, BumpySphereMomentsBeatNormalMapAndToksvig) {
-  const auto e = sweepErrors(SurfaceKind::BumpySphere, 128, 0.15f, {}, {}, {Variant::NormalMap, Variant::Toksvig, Variant::Moments});
+  const auto e = sweepErrors(SurfaceKind::BumpySphere, 128, 0.15f, {}, {},
+                             {Variant::NormalMap, Variant::Toksvig, Variant::Moments});
   ASSERT_FALSE(e.empty());
   for (double size : kComparedSizes) {
     EXPECT_LT(e.at({size, Variant::Moments}), e.at({size, Variant::NormalMap})) << size;
@@ -207,53 +230,122 @@ TEST(Sweep, BumpySphereMomentsBeatNormalMapAndToksvig) {
 // both share (the box-filtered reference's beat against the 16 x 16 bump grid, and the
 // LODs' bumps at 1 ray per pixel) keeps the ratio near 0.7, which the closing note states.
 TEST(Sweep, TwoToneBumpsCorrelatedColourBeatsMoments) {
-  const auto e = sweepErrors(SurfaceKind::TwoToneBumps, 96, 0.8f, {{0, 90}}, {{0, 90}}, {Variant::Moments, Variant::Full});
+  const auto e =
+      sweepErrors(SurfaceKind::TwoToneBumps, 96, 0.8f, {{0, 90}}, {{0, 90}}, {Variant::Moments, Variant::Full});
   ASSERT_FALSE(e.empty());
-  for (double size : kComparedSizes) EXPECT_LT(e.at({size, Variant::Full}), 0.8 * e.at({size, Variant::Moments})) << size;
+  for (double size : kComparedSizes)
+    EXPECT_LT(e.at({size, Variant::Full}), 0.8 * e.at({size, Variant::Moments})) << size;
   EXPECT_LT(e.at({8.0, Variant::Full}), 0.6 * e.at({8.0, Variant::Moments}));
 }
 
 // 45-degree grooves lit at 12 degrees across the ridges: most of each lit facet lies in the
 // next ridge's shadow, which the coarsest LOD (flat) loses and the horizon map restores.
 TEST(Sweep, VGroovesHorizonBeatsMomentsAtGrazingLight) {
-  const auto e = sweepErrors(SurfaceKind::VGrooves, 16, 0.3f, {{0, 90}, {90, 40}}, {{0, 12}}, {Variant::Moments, Variant::MomentsHorizon});
+  const auto e = sweepErrors(SurfaceKind::VGrooves, 16, 0.3f, {{0, 90}, {90, 40}}, {{0, 12}},
+                             {Variant::Moments, Variant::MomentsHorizon});
   ASSERT_FALSE(e.empty());
-  for (double size : kComparedSizes) EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
+  for (double size : kComparedSizes)
+    EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
 }
 
 // A mesh wound and normalled inside out (as some scans are): the reference turns its
 // normals to the viewer, and so must the bake, toward the coarse surface; else the maps'
-// mean normals point into the object and every map-based variant renders it black.
+// mean normals point into the object and every map-based variant renders it black. The
+// inside-out asset must render as the same mesh the right way out does: the same errors for
+// every variant (measured equal to 6 digits; 1% allows for rounding in the flipped frames).
 TEST(Sweep, InsideOutMeshShadesWithItsMaps) {
   test::TempDir dir;
   GenOptions g;
   g.resolution = 48;
-  Mesh mesh = generateSurface(SurfaceKind::BumpySphere, g);
-  for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
-  for (glm::vec3& n : mesh.normals) n = -n;
-  ASSERT_TRUE(writePly(mesh, dir.file("inside-out.ply")));
-  BuildOptions o;
-  o.mesh = dir.file("inside-out.ply");
-  o.output = dir.file("inside-out.aplod");
-  o.lod.hausdorff_samples = 20000;
-  o.device = device();
-  ASSERT_TRUE(aplod::buildAsset(o));
-  SweepOptions so;
-  so.asset = o.output;
-  so.out = dir.file("sweep");
-  so.sizes = {48, 16};
-  so.views = {{30, 40}};
-  so.lights = {{60, 50}};
-  so.max_res = 48;
-  so.images = false;
-  so.variants = {Variant::Coarse, Variant::Moments};
-  auto report = runSweep(device(), so);
-  ASSERT_TRUE(report) << report.error().message;
-  const auto e = meanErrors(report.value());
-  for (double size : so.sizes) {
-    EXPECT_LT(e.at({size, Variant::Moments}), 0.5) << size;
-    EXPECT_LT(e.at({size, Variant::Moments}), 1.5 * e.at({size, Variant::Coarse})) << size;
+  const Mesh outside = generateSurface(SurfaceKind::BumpySphere, g);
+  Mesh inside = outside;
+  for (glm::uvec3& t : inside.triangles) std::swap(t.y, t.z);
+  for (glm::vec3& n : inside.normals) n = -n;
+  std::map<std::string, std::map<std::pair<double, Variant>, double>> errors;
+  for (const auto& [name, mesh] : {std::pair<std::string, const Mesh&>{"outside", outside}, {"inside", inside}}) {
+    ASSERT_TRUE(writePly(mesh, dir.file(name + ".ply")));
+    BuildOptions o;
+    o.mesh = dir.file(name + ".ply");
+    o.output = dir.file(name + ".aplod");
+    o.lod.hausdorff_samples = 20000;
+    o.device = device();
+    ASSERT_TRUE(aplod::buildAsset(o));
+    SweepOptions so;
+    so.asset = o.output;
+    so.out = dir.file(name + "-sweep");
+    so.sizes = {48, 16};
+    so.views = {{30, 40}};
+    so.lights = {{60, 50}};
+    so.max_res = 48;
+    so.images = false;
+    so.variants = {Variant::Coarse, Variant::Moments};
+    auto report = runSweep(device(), so);
+    ASSERT_TRUE(report) << report.error().message;
+    errors[name] = meanErrors(report.value());
   }
+  for (double size : {48.0, 16.0})
+    for (Variant v : {Variant::Coarse, Variant::Moments}) {
+      const double in = errors["inside"].at({size, v}), out = errors["outside"].at({size, v});
+      std::cout << size << " px " << variantId(v) << ": inside out " << in << ", right way out " << out << "\n";
+      EXPECT_NEAR(in, out, 0.01 * out) << size << " px " << variantId(v);  // black would be an error near 1
+    }
+  // And the maps do their work on it: the moments beat the coarse normals.
+  for (double size : {48.0, 16.0})
+    EXPECT_LT(errors["inside"].at({size, Variant::Moments}), errors["inside"].at({size, Variant::Coarse})) << size;
+}
+
+// DESIGN 4.5: a clamp a user can hit warns once. Normal moments whose E[n_x^2] sits below
+// E[n_x]^2 (as too coarse a storage could leave them) make the slope covariance indefinite:
+// the sweep counts the pixels it clamped, per row in sweep.csv and in one warning line.
+TEST(Sweep, ClampedCovariancesAreCountedAndWarnedOnce) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::BumpySphere, 32);
+  o.out = dir.file("sweep");
+  auto built = readAsset(o.asset);
+  ASSERT_TRUE(built);
+  o.sizes = {0.9 * built.value().manifest.lods.back().switch_size_px};  // the coarsest LOD, with its maps
+  o.views = {{30, 40}};
+  o.lights = {{60, 50}};
+  o.max_res = 32;
+  o.images = false;
+  o.variants = {Variant::Moments};
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& line) { lines.push_back(line); };
+  auto clean = runSweep(device(), o);
+  ASSERT_TRUE(clean) << clean.error().message;
+  EXPECT_EQ(clean.value().clamped_covariances, 0u) << "maps as baked: nothing to clamp";
+  const int lod = clean.value().rows.front().lod;
+  ASSERT_GT(lod, 0);
+
+  // Every texel's E[n_x^2] lowered by 0.2 of its coverage: below E[n_x]^2 wherever the
+  // normals' x spread is under 0.2 (everywhere on these bumps).
+  auto asset = readAsset(o.asset);
+  ASSERT_TRUE(asset);
+  const AssetLod& l = asset.value().manifest.lods[static_cast<size_t>(lod)];
+  const auto entry =
+      std::find_if(l.maps.begin(), l.maps.end(), [](const MapEntry& e) { return e.name == "normal_moments"; });
+  ASSERT_NE(entry, l.maps.end());
+  const std::string path = (std::filesystem::path(o.asset) / entry->file).string();
+  auto file = readMapFile(path, entry->channels);
+  ASSERT_TRUE(file) << file.error().message;
+  for (MapLevel& level : file.value().levels)
+    for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels))
+      level.texels[t + 4] -= 0.2f * level.texels[t];  // channel 4: nn.xx; 0: coverage
+  ASSERT_TRUE(writeMapFile(path, file.value().levels, entry->channels, file.value().half));
+
+  lines.clear();
+  o.cache = dir.file("sweep/reference-cache");
+  auto clamped = runSweep(device(), o);
+  ASSERT_TRUE(clamped) << clamped.error().message;
+  const size_t count = clamped.value().clamped_covariances;
+  EXPECT_GT(count, 0u);
+  const auto warnings =
+      std::count_if(lines.begin(), lines.end(), [](const std::string& line) { return line.rfind("warning:", 0) == 0; });
+  EXPECT_EQ(warnings, 1) << "warned once";
+  size_t in_csv = 0;
+  for (const auto& row : readCsv(clamped.value().csv)) in_csv += std::stoul(row.at("clamped_covariances"));
+  EXPECT_EQ(in_csv, count);
 }
 
 // Where Chromium is installed: the report renders headless into a screenshot with more
@@ -269,8 +361,12 @@ TEST(Sweep, ReportRendersInChromium) {
   auto report = runSweep(device(), o);
   ASSERT_TRUE(report) << report.error().message;
   const std::string shot = dir.file("shot.png");
-  const std::string command = "'" + browser + "' --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1200,1600 "
-                              "--screenshot='" + shot + "' 'file://" + report.value().html + "' > '" + dir.file("chromium.log") + "' 2>&1";
+  // Headless without a network: no first-run, background or update traffic (docs/DEPENDENCIES.md, pitfall 14).
+  const std::string command = "'" + browser +
+                              "' --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking "
+                              "--disable-component-update --disable-sync --user-data-dir='" +
+                              dir.file("profile") + "' --hide-scrollbars --window-size=1200,1600 --screenshot='" +
+                              shot + "' 'file://" + report.value().html + "' > '" + dir.file("chromium.log") + "' 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << test::readAll(dir.file("chromium.log"));
   auto in = OIIO::ImageInput::open(shot);
   ASSERT_TRUE(in) << "no screenshot";
@@ -280,7 +376,8 @@ TEST(Sweep, ReportRendersInChromium) {
   ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data()));
   // A page of text, plots and images: many pixels far from the white background.
   size_t inked = 0;
-  for (size_t i = 0; i + 2 < pixels.size(); i += spec.nchannels) inked += pixels[i] + pixels[i + 1] + pixels[i + 2] < 600;
+  for (size_t i = 0; i + 2 < pixels.size(); i += spec.nchannels)
+    inked += pixels[i] + pixels[i + 1] + pixels[i + 2] < 600;
   EXPECT_GT(inked, pixels.size() / spec.nchannels / 50) << "the page looks blank";
 }
 

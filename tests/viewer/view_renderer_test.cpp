@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include "bake/bake_asset.h"
-#include "pipeline/build.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/build.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
@@ -45,9 +45,11 @@ struct Difference {
 
 // The GPU frame against the CPU LOD renderer's, same camera, light and variant (trilinear
 // on both sides).
-Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Variant variant, Angles view, int side = 96) {
+Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Variant variant, Angles view,
+                          int side = 96) {
   const int lod = selectLod(asset.manifest, size);
-  const Camera camera = viewerCamera(asset.manifest.sphere, asset.meshes[0], view.azimuth, view.elevation, size, side, side);
+  const Camera camera =
+      viewerCamera(asset.manifest.sphere, asset.meshes[0], view.azimuth, view.elevation, size, side, side);
   auto scene = LodScene::load(test::embreeDevice(), asset, lod);
   EXPECT_TRUE(scene);
   const Image cpu = scene.value()->render(camera, light, variant, {}, MapFilter::Trilinear);
@@ -125,11 +127,14 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
     ASSERT_EQ(selectLod(b->asset.manifest, size), static_cast<int>(lod));
     ASSERT_FALSE(b->asset.manifest.lods[lod].maps.empty());
     for (Variant variant : kVariants) {
-      const Difference d = compareWithCpu(b->asset, size, directionFromAngles(view.azimuth, view.elevation), variant, view);
+      const Difference d =
+          compareWithCpu(b->asset, size, directionFromAngles(view.azimuth, view.elevation), variant, view);
       EXPECT_GT(d.pixels, 100u) << size;
       EXPECT_LT(d.mean, 0.04) << variantId(variant) << " at " << size << " px (LOD " << lod << ")";
       EXPECT_LT(d.p95, 0.08) << variantId(variant) << " at " << size << " px (LOD " << lod << ")";
-      if (std::getenv("APLOD_DUMP")) std::printf("LOD %zu %s: mean %.4f p95 %.4f over %zu px\n", lod, std::string(variantId(variant)).c_str(), d.mean, d.p95, d.pixels);
+      if (std::getenv("APLOD_DUMP"))
+        std::printf("LOD %zu %s: mean %.4f p95 %.4f over %zu px\n", lod, std::string(variantId(variant)).c_str(),
+                    d.mean, d.p95, d.pixels);
       ++compared;
     }
   }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
-#include <random>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -13,6 +12,7 @@
 #include "bake/bake_maps.h"
 #include "lod/lod_chain.h"
 #include "pipeline/build.h"
+#include "util/random.h"
 
 namespace aplod {
 
@@ -42,12 +42,11 @@ void samplePoints(const Mesh& m, size_t count, uint64_t seed, std::vector<glm::d
   std::vector<double> cdf(m.triangleCount());
   double total = 0;
   for (size_t f = 0; f < m.triangleCount(); ++f) cdf[f] = total += glm::length(faceNormalTimes2Area(m, f));
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
+  SplitMix64 rng{seed};
   for (size_t i = 0; i < count; ++i) {
     const size_t f =
-        std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u(rng) * total) - cdf.begin(), cdf.size() - 1);
-    double a = u(rng), b = u(rng);
+        std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), rng.uniform() * total) - cdf.begin(), cdf.size() - 1);
+    double a = rng.uniform(), b = rng.uniform();
     if (a + b > 1) a = 1 - a, b = 1 - b;
     const glm::uvec3 t = m.triangles[f];
     points.push_back((1 - a - b) * glm::dvec3(m.positions[t.x]) + a * glm::dvec3(m.positions[t.y]) +
@@ -134,13 +133,12 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
   points.clear(), normals.clear();
   samplePoints(full, count, 2, points, normals);
   std::vector<Ray> occlusion;
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(0, 1);
+  SplitMix64 rng{3};
   for (size_t i = 0; i < points.size(); ++i) {
     const glm::dvec3 n = normals[i];
     const glm::dvec3 t =
         glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0)) : glm::cross(n, glm::dvec3(0, 1, 0)));
-    const double phi = 2 * 3.141592653589793 * u(rng), z = u(rng), s = std::sqrt(1 - z * z);
+    const double phi = 2 * 3.141592653589793 * rng.uniform(), z = rng.uniform(), s = std::sqrt(1 - z * z);
     const glm::dvec3 w = s * std::cos(phi) * t + s * std::sin(phi) * glm::cross(n, t) + z * n;
     occlusion.push_back(
         {glm::vec3(points[i] + 4e-7 * diagonal * n), glm::vec3(w), static_cast<float>(options.horizon_radius * e)});

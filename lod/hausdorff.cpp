@@ -1,11 +1,12 @@
 #include "lod/hausdorff.h"
 
 #include <algorithm>
-#include <random>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
+
 #include <glm/geometric.hpp>
+#include "util/random.h"
 
 namespace aplod {
 
@@ -16,14 +17,15 @@ std::vector<glm::dvec3> surfaceSamples(const Mesh& mesh, size_t count, uint64_t 
   double total = 0;
   for (size_t f = 0; f < mesh.triangles.size(); ++f)
     cumulative[f] = total += 0.5 * glm::length(faceNormalTimes2Area(mesh, f));
-  std::mt19937_64 rng(seed);
+  // Platform-independent numbers (util/random.h): the same samples, hence the same errors
+  // and switch sizes, on every machine.
+  SplitMix64 rng{seed};
   // The area pick and the point in the triangle (square-root warping: pdf 1 / area).
-  std::uniform_real_distribution<double> u(0, 1);
   for (size_t i = 0; i < count; ++i) {
-    const size_t f =
-        std::min<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * total) - cumulative.begin(),
-                         mesh.triangles.size() - 1);
-    const double s = std::sqrt(u(rng)), r = u(rng);
+    const size_t f = std::min<size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), rng.uniform() * total) - cumulative.begin(),
+        mesh.triangles.size() - 1);
+    const double s = std::sqrt(rng.uniform()), r = rng.uniform();
     const glm::uvec3 t = mesh.triangles[f];
     samples.push_back((1 - s) * glm::dvec3(mesh.positions[t.x]) + s * (1 - r) * glm::dvec3(mesh.positions[t.y]) +
                       s * r * glm::dvec3(mesh.positions[t.z]));

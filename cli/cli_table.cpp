@@ -121,177 +121,209 @@ const std::vector<OptionSpec>& globalOptions() {
   return options;
 }
 
-const std::vector<CommandSpec>& commands() {
+namespace {
+
+// One function per command: its synopsis, description and options.
+CommandSpec buildCommand() {
+  // Static: the table's options keep string_views of these.
   static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
   static const std::string memory_help =
       "the most memory the build may use: a size (8G, 512M), a percentage of the machine's memory (" +
       memoryText(availableMemory()) +
       " here) or none; a mesh estimated to need more is refused before the stage that would need it";
-  static const std::vector<CommandSpec> table = {
-      {"build",
-       "MESH -o ASSET.aplod",
-       "simplify a mesh into an LOD chain, bake its pre-filtered maps, write the asset",
-       "Loads and cleans MESH, simplifies it into a chain of coarser LODs (each keeping --ratio of the triangles "
-       "of the one before), measures each LOD's symmetric Hausdorff distance to the full mesh and the projected "
-       "size below which it may be used (its error then projects to at most --pixel-error pixels), gives every "
-       "coarse LOD a UV atlas whose texels are as fine as its nearest use needs, bakes what each LOD lost into "
-       "MIP-mapped maps of linear moments (normal moments, colour, colour x normal, horizon angles: Embree rays "
-       "from --samples^2 points per texel to the full mesh), and writes the asset folder (manifest.json, lod_I.ply, "
-       "lod_I_MAP.exr; docs/asset-format.md). --maps auto measures on one texel in 16 what each map would change "
-       "and skips those below 2% (the decisions are printed and kept in the manifest). --stage atlas redoes the "
-       "atlases and the bake of an existing asset, --stage bake the bake alone (MESH is not needed for either).",
-       {"[MESH]"},
-       concat(
-           {requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
-            choiceOption("simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
-                         "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
-                         "OpenMesh multiple choice"),
-            option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
-            option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
-            option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
-            option("pixel-error", K::Real, "T", "0.5",
-                   "projected geometric error (pixels) at which a level may be used", 0.01, 100),
-            option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
-            option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
-            option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance",
-                   1000, 1e7),
-            choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
-                         "where to start: simplify (everything), atlas, bake"),
-            option("maps", K::Text, "auto|all|LIST", "auto",
-                   "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
-                   "color_normal, horizon"),
-            option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
-            option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
-            option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
-            option("max-memory", K::Text, "SIZE", memory_default, memory_help),
-            flagOption(0, "force", "replace an existing asset")},
-           meshInputOptions()),
-       runBuild,
-       ""},
-      {"sweep",
-       "ASSET.aplod",
-       "render the full mesh and each LOD over distances and report the error",
-       "Distance-sweep validation (DESIGN 7). For each size (the bounding sphere's projected diameter in pixels, "
-       "30 degree vertical field of view, a 1080-line frame), view and light: an Embree reference of the full mesh "
-       "(stratified supersampling, shadow rays against it, its noise floor from two independent halves) and, for "
-       "each variant, the LOD the manifest selects for that size at 1 ray per pixel (maps filtered over the pixel's "
-       "footprint, shadow rays against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), "
-       "DIR/index.html and its "
-       "images. References are cached in DIR/reference-cache (or --cache) by what they depend on; a second sweep "
-       "of a rebuilt asset reuses them. Angles are AZ:EL in degrees (azimuth 0 along +x, 90 along +y; elevation 90 "
-       "from above).",
-       {"ASSET.aplod"},
-       {option("source", K::Text, "MESH", "", "full mesh to compare against (default: the asset's own lods[0])"),
-        option("texture", K::Text, "FILE", "", "with --source: a texture instead of the one it names"),
-        option("sizes", K::Text, "N,...", "1024,512,256,128,64,32,16,8", "projected diameters in pixels"),
-        option("view", K::Text, "AZ:EL", "30:60, 150:35, 270:12", "a view direction (repeat for more)"),
-        option("light", K::Text, "AZ:EL", "60:50, 0:12", "a light direction (repeat for more)"),
-        option("variants", K::Text, "V0,...", "all", "variants to render: ids (V0..V5) or names"),
-        option("spp", K::Int, "N", "0",
-               "reference samples per pixel (0: adaptive, 64 to 4096 by triangles per pixel and noise)", 0, 65536),
-        option("max-res", K::Int, "N", "512", "largest rendered window side in pixels", 8, 8192),
-        option("out", K::Text, "DIR", "aplod-sweep", "output folder"),
-        option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
-        choiceOption("filter", "box", {"box", "anisotropic", "trilinear"},
-                     "how the LOD renderer filters the maps over a pixel"),
-        flagOption(0, "no-images", "write sweep.csv only")},
-       runSweep,
-       ""},
-      {"view",
-       "ASSET.aplod",
-       "interactive preview with LOD switching and variant toggles",
-       "An OpenGL 3.3 window (GLFW) showing the asset with the LOD its manifest selects for the projected size "
-       "(with 10% hysteresis), shaded by the GLSL port of the variants with the maps as trilinear, anisotropic "
-       "float textures. Drag to orbit, wheel to zoom, F1-F4 for 1024/256/64/16 px, 0-5 for the variant, W for "
-       "wireframe; an overlay shows the LOD, its triangles, the size and the frame time, with controls for the "
-       "variant, light, roughness scale and exposure. With --screenshot it renders one frame headless (EGL, no "
-       "display needed) into a PNG and exits. The GPU draws no cast shadows (the sweep's LOD renderer traces them).",
-       {"ASSET.aplod"},
-       {option("variant", K::Text, "V", "V5", "shading variant: V0..V5 or its name"),
-        option("size", K::Real, "D", "256", "projected diameter of the bounding sphere in pixels", 1, 1e6),
-        option("view", K::Text, "AZ:EL", "30:30", "view direction in degrees"),
-        option("light", K::Text, "AZ:EL", "60:45", "light direction in degrees"),
-        option("screenshot", K::Text, "FILE.png", "",
-               "render one frame headless into FILE.png and exit (with --frames: the window's last frame, overlay "
-               "included)"),
-        option("width", K::Int, "W", "1024", "window or screenshot width", 16, 8192),
-        option("height", K::Int, "H", "768", "window or screenshot height", 16, 8192),
-        option("roughness-scale", K::Real, "S", "1", "multiplies the material's roughness", 0.01, 100),
-        option("exposure", K::Real, "E", "0",
-               "display exposure (0: the screenshot maps its 99th percentile to 0.85; the window starts at 3)", 0, 1e6),
-        flagOption(0, "wireframe", "draw the triangles' edges"),
-        option("frames", K::Int, "N", "0", "close the window after N frames (0: when closed)", 0, 1e9)},
-       runView,
-       ""},
-      {"bench",
-       "[NAME]",
-       "run time against error, as ratios against peers measured in the same run",
-       "Runs the benchmarks (NAME: simplify, bake or render; none: all three), prints their "
-       "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio) and, with render, "
-       "DIR/bench.html (error against time). simplify: every "
-       "engine and meshoptimizer simplify the same meshes to the same triangle count, timed on one thread, with the "
-       "symmetric Hausdorff distance of each result. The meshes are the shared scans where the checkout has them "
-       "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells. bake: the bake of one LOD "
-       "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
-       "raw throughput on --threads threads: the same scene traced by up to 4M rays of each of the bake's two kinds "
-       "in a tight loop, fastest of 3 passes (closest-hit rays along +-g from points of the LOD within the cage, "
-       "occlusion rays from points of the full mesh into random directions of their upper hemisphere within the "
-       "horizon radius, origins in Morton order), its time scaled to the bake's ray counts kind by kind; then the "
-       "wall time and peak memory "
-       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own. render: "
-       "igea at 64 and 256 px (where present) and a glossy 256-cell bumpy sphere at 64 px, the reference at 1, 4, 16, "
-       "64 and 256 spp and the LOD at 1 ray per pixel, timed (best of --runs) and compared with a 4096-spp reference "
-       "over the interior pixels (both images cover them fully), the silhouette's error beside it; the equal-error "
-       "speedup is the reference's time at the samples it needs for the LOD's interior error over the LOD's time.",
-       {"[NAME]"},
-       {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
-        option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
-        option("fraction", K::Real, "F", "0.0625", "fraction of the triangles to keep", 0.001, 0.9),
-        option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
-        option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000,
-               1e7)},
-       runBench,
-       ""},
-      {"info",
-       "FILE",
-       "print a mesh's or an asset's figures",
-       "For a mesh (OBJ with MTL and texture, PLY, OFF or STL): loads it the way every aplod command does, "
-       "validates and cleans it, and prints what it found: counts in the file and after cleaning, bounds, "
-       "attributes, boundary edges and loops, components, manifoldness, orientation, genus where defined, every "
-       "repair, the material. For an asset folder: its source, material and LODs with their errors, switch "
-       "sizes, atlases and maps.",
-       {"FILE"},
-       concat({option("json", K::Text, "FILE", "", "also write the figures as JSON to FILE")}, meshInputOptions()),
-       runInfo,
-       ""},
-      {"gen",
-       "KIND -o FILE.ply",
-       "write a procedural test surface as binary PLY",
-       "Writes one of the procedural test surfaces (binary PLY with vertex normals and colours). Planar kinds lie "
-       "in the xy-plane, +z up, centred at the origin, 1 unit across; the sphere has mean radius 1 at the origin. "
-       "The same kind, resolution and seed always give the same file.",
-       {"KIND"},
-       {requiredOption('o', "output", "FILE.ply", "output file"),
-        option("resolution", K::Int, "N", "256",
-               "cells across the object: 2 N^2 triangles for a plane, 3 N^2 for the sphere; v-grooves: at least 1,024 "
-               "across (2 per groove)",
-               kMinResolution, kMaxResolution),
-        option("seed", K::Int, "S", "1", "random seed (bumpy-sphere, two-tone-bumps, terrain)", 0, 4294967295.0)},
-       runGen,
-       ""},
-      {"demo",
-       "",
-       "run what aplod can do on bundled and generated meshes",
-       "Generates every test surface, loads each back and checks it, loads the bundled meshes in data/, builds "
-       "assets (LOD chain, atlases, baked maps) from the bundled Spot and Armadillo scan, and runs a short distance "
-       "sweep of the Armadillo (3 sizes, 2 views, 1 light, every variant). The last line is the sweep report's path.",
-       {},
-       {option("out", K::Text, "DIR", "aplod-demo", "folder for the demo's files"),
-        option("resolution", K::Int, "N", "128", "resolution of the generated surfaces", kMinResolution,
-               kMaxResolution)},
-       runDemo,
-       ""},
-  };
+  return {
+      "build",
+      "MESH -o ASSET.aplod",
+      "simplify a mesh into an LOD chain, bake its pre-filtered maps, write the asset",
+      "Loads and cleans MESH, simplifies it into a chain of coarser LODs (each keeping --ratio of the triangles "
+      "of the one before), measures each LOD's symmetric Hausdorff distance to the full mesh and the projected "
+      "size below which it may be used (its error then projects to at most --pixel-error pixels), gives every "
+      "coarse LOD a UV atlas whose texels are as fine as its nearest use needs, bakes what each LOD lost into "
+      "MIP-mapped maps of linear moments (normal moments, colour, colour x normal, horizon angles: Embree rays "
+      "from --samples^2 points per texel to the full mesh), and writes the asset folder (manifest.json, lod_I.ply, "
+      "lod_I_MAP.exr; docs/asset-format.md). --maps auto measures on one texel in 16 what each map would change "
+      "and skips those below 2% (the decisions are printed and kept in the manifest). --stage atlas redoes the "
+      "atlases and the bake of an existing asset, --stage bake the bake alone (MESH is not needed for either).",
+      {"[MESH]"},
+      concat(
+          {requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
+           choiceOption("simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
+                        "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
+                        "OpenMesh multiple choice"),
+           option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
+           option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
+           option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
+           option("pixel-error", K::Real, "T", "0.5", "projected geometric error (pixels) at which a level may be used",
+                  0.01, 100),
+           option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+           option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
+           option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance",
+                  1000, 1e7),
+           choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
+                        "where to start: simplify (everything), atlas, bake"),
+           option("maps", K::Text, "auto|all|LIST", "auto",
+                  "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
+                  "color_normal, horizon"),
+           option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
+           option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
+           option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
+           option("max-memory", K::Text, "SIZE", memory_default, memory_help),
+           flagOption(0, "force", "replace an existing asset")},
+          meshInputOptions()),
+      runBuild,
+      ""};
+}
+
+CommandSpec sweepCommand() {
+  return {"sweep",
+          "ASSET.aplod",
+          "render the full mesh and each LOD over distances and report the error",
+          "Distance-sweep validation (DESIGN 7). For each size (the bounding sphere's projected diameter in pixels, "
+          "30 degree vertical field of view, a 1080-line frame), view and light: an Embree reference of the full mesh "
+          "(stratified supersampling, shadow rays against it, its noise floor from two independent halves) and, for "
+          "each variant, the LOD the manifest selects for that size at 1 ray per pixel (maps filtered over the pixel's "
+          "footprint, shadow rays against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), "
+          "DIR/index.html and its "
+          "images. References are cached in DIR/reference-cache (or --cache) by what they depend on; a second sweep "
+          "of a rebuilt asset reuses them. Angles are AZ:EL in degrees (azimuth 0 along +x, 90 along +y; elevation 90 "
+          "from above).",
+          {"ASSET.aplod"},
+          {option("source", K::Text, "MESH", "", "full mesh to compare against (default: the asset's own lods[0])"),
+           option("texture", K::Text, "FILE", "", "with --source: a texture instead of the one it names"),
+           option("sizes", K::Text, "N,...", "1024,512,256,128,64,32,16,8", "projected diameters in pixels"),
+           option("view", K::Text, "AZ:EL", "30:60, 150:35, 270:12", "a view direction (repeat for more)"),
+           option("light", K::Text, "AZ:EL", "60:50, 0:12", "a light direction (repeat for more)"),
+           option("variants", K::Text, "V0,...", "all", "variants to render: ids (V0..V5) or names"),
+           option("spp", K::Int, "N", "0",
+                  "reference samples per pixel (0: adaptive, 64 to 4096 by triangles per pixel and noise)", 0, 65536),
+           option("max-res", K::Int, "N", "512", "largest rendered window side in pixels", 8, 8192),
+           option("out", K::Text, "DIR", "aplod-sweep", "output folder"),
+           option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
+           choiceOption("filter", "box", {"box", "anisotropic", "trilinear"},
+                        "how the LOD renderer filters the maps over a pixel"),
+           flagOption(0, "no-images", "write sweep.csv only")},
+          runSweep,
+          ""};
+}
+
+CommandSpec viewCommand() {
+  return {
+      "view",
+      "ASSET.aplod",
+      "interactive preview with LOD switching and variant toggles",
+      "An OpenGL 3.3 window (GLFW) showing the asset with the LOD its manifest selects for the projected size "
+      "(with 10% hysteresis), shaded by the GLSL port of the variants with the maps as trilinear, anisotropic "
+      "float textures. Drag to orbit, wheel to zoom, F1-F4 for 1024/256/64/16 px, 0-5 for the variant, W for "
+      "wireframe; an overlay shows the LOD, its triangles, the size and the frame time, with controls for the "
+      "variant, light, roughness scale and exposure. With --screenshot it renders one frame headless (EGL, no "
+      "display needed) into a PNG and exits. The GPU draws no cast shadows (the sweep's LOD renderer traces them).",
+      {"ASSET.aplod"},
+      {option("variant", K::Text, "V", "V5", "shading variant: V0..V5 or its name"),
+       option("size", K::Real, "D", "256", "projected diameter of the bounding sphere in pixels", 1, 1e6),
+       option("view", K::Text, "AZ:EL", "30:30", "view direction in degrees"),
+       option("light", K::Text, "AZ:EL", "60:45", "light direction in degrees"),
+       option("screenshot", K::Text, "FILE.png", "",
+              "render one frame headless into FILE.png and exit (with --frames: the window's last frame, overlay "
+              "included)"),
+       option("width", K::Int, "W", "1024", "window or screenshot width", 16, 8192),
+       option("height", K::Int, "H", "768", "window or screenshot height", 16, 8192),
+       option("roughness-scale", K::Real, "S", "1", "multiplies the material's roughness", 0.01, 100),
+       option("exposure", K::Real, "E", "0",
+              "display exposure (0: the screenshot maps its 99th percentile to 0.85; the window starts at 3)", 0, 1e6),
+       flagOption(0, "wireframe", "draw the triangles' edges"),
+       option("frames", K::Int, "N", "0", "close the window after N frames (0: when closed)", 0, 1e9)},
+      runView,
+      ""};
+}
+
+CommandSpec benchCommand() {
+  return {
+      "bench",
+      "[NAME]",
+      "run time against error, as ratios against peers measured in the same run",
+      "Runs the benchmarks (NAME: simplify, bake or render; none: all three), prints their "
+      "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio) and, with render, "
+      "DIR/bench.html (error against time). simplify: every "
+      "engine and meshoptimizer simplify the same meshes to the same triangle count, timed on one thread, with the "
+      "symmetric Hausdorff distance of each result. The meshes are the shared scans where the checkout has them "
+      "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells. bake: the bake of one LOD "
+      "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
+      "raw throughput on --threads threads: the same scene traced by up to 4M rays of each of the bake's two kinds "
+      "in a tight loop, fastest of 3 passes (closest-hit rays along +-g from points of the LOD within the cage, "
+      "occlusion rays from points of the full mesh into random directions of their upper hemisphere within the "
+      "horizon radius, origins in Morton order), its time scaled to the bake's ray counts kind by kind; then the "
+      "wall time and peak memory "
+      "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own. render: "
+      "igea at 64 and 256 px (where present) and a glossy 256-cell bumpy sphere at 64 px, the reference at 1, 4, 16, "
+      "64 and 256 spp and the LOD at 1 ray per pixel, timed (best of --runs) and compared with a 4096-spp reference "
+      "over the interior pixels (both images cover them fully), the silhouette's error beside it; the equal-error "
+      "speedup is the reference's time at the samples it needs for the LOD's interior error over the LOD's time.",
+      {"[NAME]"},
+      {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
+       option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
+       option("fraction", K::Real, "F", "0.0625", "fraction of the triangles to keep", 0.001, 0.9),
+       option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
+       option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000,
+              1e7)},
+      runBench,
+      ""};
+}
+
+CommandSpec infoCommand() {
+  return {"info",
+          "FILE",
+          "print a mesh's or an asset's figures",
+          "For a mesh (OBJ with MTL and texture, PLY, OFF or STL): loads it the way every aplod command does, "
+          "validates and cleans it, and prints what it found: counts in the file and after cleaning, bounds, "
+          "attributes, boundary edges and loops, components, manifoldness, orientation, genus where defined, every "
+          "repair, the material. For an asset folder: its source, material and LODs with their errors, switch "
+          "sizes, atlases and maps.",
+          {"FILE"},
+          concat({option("json", K::Text, "FILE", "", "also write the figures as JSON to FILE")}, meshInputOptions()),
+          runInfo,
+          ""};
+}
+
+CommandSpec genCommand() {
+  return {
+      "gen",
+      "KIND -o FILE.ply",
+      "write a procedural test surface as binary PLY",
+      "Writes one of the procedural test surfaces (binary PLY with vertex normals and colours). Planar kinds lie "
+      "in the xy-plane, +z up, centred at the origin, 1 unit across; the sphere has mean radius 1 at the origin. "
+      "The same kind, resolution and seed always give the same file.",
+      {"KIND"},
+      {requiredOption('o', "output", "FILE.ply", "output file"),
+       option("resolution", K::Int, "N", "256",
+              "cells across the object: 2 N^2 triangles for a plane, 3 N^2 for the sphere; v-grooves: at least 1,024 "
+              "across (2 per groove)",
+              kMinResolution, kMaxResolution),
+       option("seed", K::Int, "S", "1", "random seed (bumpy-sphere, two-tone-bumps, terrain)", 0, 4294967295.0)},
+      runGen,
+      ""};
+}
+
+CommandSpec demoCommand() {
+  return {
+      "demo",
+      "",
+      "run what aplod can do on bundled and generated meshes",
+      "Generates every test surface, loads each back and checks it, loads the bundled meshes in data/, builds "
+      "assets (LOD chain, atlases, baked maps) from the bundled Spot and Armadillo scan, and runs a short distance "
+      "sweep of the Armadillo (3 sizes, 2 views, 1 light, every variant). The last line is the sweep report's path.",
+      {},
+      {option("out", K::Text, "DIR", "aplod-demo", "folder for the demo's files"),
+       option("resolution", K::Int, "N", "128", "resolution of the generated surfaces", kMinResolution,
+              kMaxResolution)},
+      runDemo,
+      ""};
+}
+
+}  // namespace
+
+const std::vector<CommandSpec>& commands() {
+  static const std::vector<CommandSpec> table = {buildCommand(), sweepCommand(), viewCommand(), benchCommand(),
+                                                 infoCommand(),  genCommand(),   demoCommand()};
   return table;
 }
 

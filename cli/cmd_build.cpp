@@ -1,4 +1,5 @@
 #include <iostream>
+#include <optional>
 
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
@@ -6,6 +7,45 @@
 #include "util/memory.h"
 
 namespace aplod::cli {
+
+namespace {
+
+// --maps auto|all|LIST into the bake's selection; the bad name, if any.
+std::optional<std::string> parseMaps(const std::string& maps, BakeOptions& bake) {
+  if (maps == "auto") return std::nullopt;
+  if (maps == "all") {
+    bake.selection = BakeOptions::Selection::All;
+    return std::nullopt;
+  }
+  bake.selection = BakeOptions::Selection::List;
+  bake.list = MapSet::none();
+  for (size_t begin = 0; begin <= maps.size();) {
+    const size_t end = std::min(maps.find(',', begin), maps.size());
+    const std::string name = maps.substr(begin, end - begin);
+    const auto kind = parseMapName(name);
+    if (!kind) return name;
+    bake.list.set(*kind, true);
+    begin = end + 1;
+  }
+  return std::nullopt;
+}
+
+// The command's last line: the levels' triangles, the atlases, the time.
+void printSummary(const BuildOptions& o, const AssetManifest& m, std::chrono::steady_clock::time_point start) {
+  std::string counts;
+  for (const AssetLod& l : m.lods) counts += (counts.empty() ? "" : " / ") + withCommas(l.triangles);
+  std::string atlases = "no atlases";
+  if (m.lods.size() > 1) {
+    const AtlasStats& first = *m.lods[1].atlas;
+    const AtlasStats& last = *m.lods.back().atlas;
+    atlases = "atlases " + std::to_string(first.width) + "x" + std::to_string(first.height) + ".." +
+              std::to_string(last.width) + "x" + std::to_string(last.height);
+  }
+  std::cout << "build: " << (o.mesh.empty() ? m.source.path : o.mesh) << ": " << m.lods.size() << " LODs (" << counts
+            << " triangles), " << atlases << ", " << secondsText(secondsSince(start)) << " -> " << o.output << "\n";
+}
+
+}  // namespace
 
 int runBuild(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
@@ -43,23 +83,9 @@ int runBuild(const ParsedArgs& args) {
   bake.samples = static_cast<int>(args.integer("samples"));
   bake.horizon_azimuths = static_cast<int>(args.integer("horizon-azimuths"));
   bake.horizon_samples = static_cast<int>(args.integer("horizon-samples"));
-  const std::string maps = args.text("maps");
-  if (maps == "all") {
-    bake.selection = BakeOptions::Selection::All;
-  } else if (maps != "auto") {
-    bake.selection = BakeOptions::Selection::List;
-    bake.list = MapSet::none();
-    for (size_t begin = 0; begin <= maps.size();) {
-      const size_t end = std::min(maps.find(',', begin), maps.size());
-      const std::string name = maps.substr(begin, end - begin);
-      const auto kind = parseMapName(name);
-      if (!kind)
-        return usageError(command, "--maps: unknown map '" + name +
-                                       "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");
-      bake.list.set(*kind, true);
-      begin = end + 1;
-    }
-  }
+  if (const auto bad = parseMaps(args.text("maps"), bake))
+    return usageError(command, "--maps: unknown map '" + *bad +
+                                   "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");
   auto device = EmbreeDevice::create(args.threads);
   if (!device) {
     std::cerr << "aplod build: " << device.error().message << "\n";
@@ -82,17 +108,7 @@ int runBuild(const ParsedArgs& args) {
   for (const std::string& w : report.value().load.warnings)
     std::cerr << "aplod build: " << o.mesh << ": warning: " << w << "\n";
   printAssetReport(o.output, m, std::cout);
-  std::string counts;
-  for (const AssetLod& l : m.lods) counts += (counts.empty() ? "" : " / ") + withCommas(l.triangles);
-  std::string atlases = "no atlases";
-  if (m.lods.size() > 1) {
-    const AtlasStats& first = *m.lods[1].atlas;
-    const AtlasStats& last = *m.lods.back().atlas;
-    atlases = "atlases " + std::to_string(first.width) + "x" + std::to_string(first.height) + ".." +
-              std::to_string(last.width) + "x" + std::to_string(last.height);
-  }
-  std::cout << "build: " << (o.mesh.empty() ? m.source.path : o.mesh) << ": " << m.lods.size() << " LODs (" << counts
-            << " triangles), " << atlases << ", " << secondsText(secondsSince(start)) << " -> " << o.output << "\n";
+  printSummary(o, m, start);
   return kExitOk;
 }
 

@@ -143,88 +143,112 @@ Mesh brushed(const GenOptions& o) {
 // For the continuous hemisphere, per projected area, E[n_z] = 1/2 + 1/2 * 2/3 = 5/6,
 // E[k n_z] = 0.45 + 0.05 * 2/3 = 0.48333 against E[k] E[n_z] = 0.41667; the caps' surface
 // area is twice their feet, so the dark albedo covers 2/3 of the surface area.
-Mesh twoToneBumps(const GenOptions& o) {
+// The bumps of twoToneBumps, cell by cell: each a dark hemisphere on a ring of bright ground
+// that meets the cell's border on the shared lattice.
+struct TwoToneCells {
+  explicit TwoToneCells(int resolution) {
+    // K lattice steps per cell side (even, so that side midpoints are lattice points);
+    // M = 4K corners around each foot; J rings of ground between foot and cell border.
+    K = std::max(2, 2 * static_cast<int>(std::lround(resolution / (4.0 * cells))));
+    M = 4 * K, J = std::max(1, K / 4), rows = K;
+    radius = s / std::sqrt(M * std::sin(2.0 * pi / M));
+    lattice = cells * K;
+    ring_prev.resize(M), ring_next.resize(M), cap_prev.resize(M), cap_next.resize(M);
+  }
+
+  // Border corner i walks the cell's perimeter counter-clockwise from the middle of its
+  // right side, one lattice step at a time; foot corner i is at angle 2 pi i / M.
+  glm::ivec2 borderStep(int cx, int cy, int i) const {
+    const int half = K / 2;
+    int lx, ly;
+    if (i < half)
+      lx = K, ly = half + i;
+    else if (i < half + K)
+      lx = K - (i - half), ly = K;
+    else if (i < half + 2 * K)
+      lx = 0, ly = K - (i - half - K);
+    else if (i < half + 3 * K)
+      lx = i - half - 2 * K, ly = 0;
+    else
+      lx = K, ly = i - half - 3 * K;
+    return glm::ivec2(cx * K + lx, cy * K + ly);
+  }
+
+  uint32_t borderVertex(int cx, int cy, int i) {
+    const glm::ivec2 step = borderStep(cx, cy, i);
+    const int64_t key = int64_t(step.y) * (lattice + 1) + step.x;
+    auto [it, inserted] = border.try_emplace(key, 0);
+    if (inserted)
+      it->second = b.add({-0.5 + double(step.x) / lattice, -0.5 + double(step.y) / lattice, 0.0}, kUp, bright);
+    return it->second;
+  }
+
+  glm::dvec2 foot(glm::dvec2 centre, int i) const {
+    const double a = 2.0 * pi * i / M;
+    return glm::dvec2(centre.x + radius * std::cos(a), centre.y + radius * std::sin(a));
+  }
+
+  // Ground: rings from the foot (t = 0) out to the cell border (t = 1).
+  void ground(int cx, int cy, glm::dvec2 centre) {
+    for (int i = 0; i < M; ++i) ring_prev[i] = b.add({foot(centre, i), 0.0}, kUp, bright);
+    for (int j = 1; j <= J; ++j) {
+      const double t = double(j) / J;
+      for (int i = 0; i < M; ++i) {
+        if (j == J) {
+          ring_next[i] = borderVertex(cx, cy, i);
+          continue;
+        }
+        const glm::ivec2 step = borderStep(cx, cy, i);
+        const glm::dvec2 edge(-0.5 + double(step.x) / lattice, -0.5 + double(step.y) / lattice);
+        ring_next[i] = b.add({(1.0 - t) * foot(centre, i) + t * edge, 0.0}, kUp, bright);
+      }
+      for (int i = 0; i < M; ++i) b.quad(ring_prev[i], ring_next[i], ring_next[(i + 1) % M], ring_prev[(i + 1) % M]);
+      std::swap(ring_prev, ring_next);
+    }
+  }
+
+  // Cap: latitude rows from the foot (horizontal normals) to the pole.
+  void cap(glm::dvec2 centre) {
+    for (int row = 0; row < rows; ++row) {
+      const double phi = 0.5 * pi * row / rows;
+      for (int i = 0; i < M; ++i) {
+        const double a = 2.0 * pi * i / M;
+        const glm::dvec3 n(std::cos(phi) * std::cos(a), std::cos(phi) * std::sin(a), std::sin(phi));
+        const glm::dvec3 p = row == 0 ? glm::dvec3(foot(centre, i), 0.0) : glm::dvec3(centre, 0.0) + radius * n;
+        cap_next[i] = b.add(p, n, dark);
+      }
+      if (row > 0)
+        for (int i = 0; i < M; ++i) b.quad(cap_prev[i], cap_prev[(i + 1) % M], cap_next[(i + 1) % M], cap_next[i]);
+      std::swap(cap_prev, cap_next);
+    }
+    const uint32_t pole = b.add({centre, radius}, kUp, dark);
+    for (int i = 0; i < M; ++i) b.tri(cap_prev[i], cap_prev[(i + 1) % M], pole);
+  }
+
+  static constexpr int cells = surface::kBumpCells;
+  static constexpr double s = 1.0 / cells;
+  const glm::dvec3 dark{surface::kDarkAlbedo}, bright{surface::kBrightAlbedo};
   Builder b;
-  const int cells = surface::kBumpCells;
-  const double s = 1.0 / cells;
-  // K lattice steps per cell side (even, so that side midpoints are lattice points);
-  // M = 4K corners around each foot; J rings of ground between foot and cell border.
-  const int K = std::max(2, 2 * static_cast<int>(std::lround(o.resolution / (4.0 * cells))));
-  const int M = 4 * K, J = std::max(1, K / 4), rows = K;
-  const double radius = s / std::sqrt(M * std::sin(2.0 * pi / M));
-  const glm::dvec3 dark(surface::kDarkAlbedo), bright(surface::kBrightAlbedo);
-  const int lattice = cells * K;
+  int K = 2, M = 8, J = 1, rows = 2, lattice = 0;
+  double radius = 0;
   std::unordered_map<int64_t, uint32_t> border;  // ground vertices on cell borders, shared
+  std::vector<uint32_t> ring_prev, ring_next, cap_prev, cap_next;
+};
+
+Mesh twoToneBumps(const GenOptions& o) {
+  TwoToneCells t(o.resolution);
+  const double s = TwoToneCells::s;
   SplitMix64 rng{o.seed};
-  std::vector<uint32_t> ring_prev(M), ring_next(M), cap_prev(M), cap_next(M);
-  for (int cy = 0; cy < cells; ++cy) {
-    for (int cx = 0; cx < cells; ++cx) {
+  for (int cy = 0; cy < TwoToneCells::cells; ++cy) {
+    for (int cx = 0; cx < TwoToneCells::cells; ++cx) {
       const glm::dvec2 centre(-0.5 + (cx + 0.5) * s + surface::kBumpJitter * s * rng.symmetric(),
                               -0.5 + (cy + 0.5) * s + surface::kBumpJitter * s * rng.symmetric());
-      // Border corner i walks the cell's perimeter counter-clockwise from the middle of its
-      // right side, one lattice step at a time; foot corner i is at angle 2 pi i / M.
-      auto borderStep = [&](int i) {
-        const int half = K / 2;
-        int lx, ly;
-        if (i < half)
-          lx = K, ly = half + i;
-        else if (i < half + K)
-          lx = K - (i - half), ly = K;
-        else if (i < half + 2 * K)
-          lx = 0, ly = K - (i - half - K);
-        else if (i < half + 3 * K)
-          lx = i - half - 2 * K, ly = 0;
-        else
-          lx = K, ly = i - half - 3 * K;
-        return glm::ivec2(cx * K + lx, cy * K + ly);
-      };
-      auto borderVertex = [&](int i) {
-        const glm::ivec2 step = borderStep(i);
-        const int64_t key = int64_t(step.y) * (lattice + 1) + step.x;
-        auto [it, inserted] = border.try_emplace(key, 0);
-        if (inserted)
-          it->second = b.add({-0.5 + double(step.x) / lattice, -0.5 + double(step.y) / lattice, 0.0}, kUp, bright);
-        return it->second;
-      };
-      auto foot = [&](int i) {
-        const double a = 2.0 * pi * i / M;
-        return glm::dvec2(centre.x + radius * std::cos(a), centre.y + radius * std::sin(a));
-      };
-      // Ground: rings from the foot (t = 0) out to the cell border (t = 1).
-      for (int i = 0; i < M; ++i) ring_prev[i] = b.add({foot(i), 0.0}, kUp, bright);
-      for (int j = 1; j <= J; ++j) {
-        const double t = double(j) / J;
-        for (int i = 0; i < M; ++i) {
-          if (j == J) {
-            ring_next[i] = borderVertex(i);
-            continue;
-          }
-          const glm::ivec2 step = borderStep(i);
-          const glm::dvec2 edge(-0.5 + double(step.x) / lattice, -0.5 + double(step.y) / lattice);
-          ring_next[i] = b.add({(1.0 - t) * foot(i) + t * edge, 0.0}, kUp, bright);
-        }
-        for (int i = 0; i < M; ++i) b.quad(ring_prev[i], ring_next[i], ring_next[(i + 1) % M], ring_prev[(i + 1) % M]);
-        std::swap(ring_prev, ring_next);
-      }
-      // Cap: latitude rows from the foot (horizontal normals) to the pole.
-      for (int row = 0; row < rows; ++row) {
-        const double phi = 0.5 * pi * row / rows;
-        for (int i = 0; i < M; ++i) {
-          const double a = 2.0 * pi * i / M;
-          const glm::dvec3 n(std::cos(phi) * std::cos(a), std::cos(phi) * std::sin(a), std::sin(phi));
-          const glm::dvec3 p = row == 0 ? glm::dvec3(foot(i), 0.0) : glm::dvec3(centre, 0.0) + radius * n;
-          cap_next[i] = b.add(p, n, dark);
-        }
-        if (row > 0)
-          for (int i = 0; i < M; ++i) b.quad(cap_prev[i], cap_prev[(i + 1) % M], cap_next[(i + 1) % M], cap_next[i]);
-        std::swap(cap_prev, cap_next);
-      }
-      const uint32_t pole = b.add({centre, radius}, kUp, dark);
-      for (int i = 0; i < M; ++i) b.tri(cap_prev[i], cap_prev[(i + 1) % M], pole);
+      t.ground(cx, cy, centre);
+      t.cap(centre);
     }
-    reportProgress(o.progress, double(cy + 1) / cells);
+    reportProgress(o.progress, double(cy + 1) / TwoToneCells::cells);
   }
-  return std::move(b.mesh);
+  return std::move(t.b.mesh);
 }
 
 // Gradient noise (Perlin 2002, quintic fade) on the integer lattice, seeded per lattice

@@ -123,6 +123,42 @@ SweepRow rowOf(const ImageMetrics& m, const ReferenceRender& ref, bool cached) {
   return row;
 }
 
+// Where one row set renders: size, view and light.
+struct Shot {
+  double size = 0;
+  Angles view, light;
+};
+
+// The LOD rendered with every variant against one reference: a row each (into `report`),
+// and the images the strip shows (V1 and the last variant).
+std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, const std::vector<Variant>& variants,
+                                                      const LodScene& scene, const Camera& camera, const Shot& shot,
+                                                      const ReferenceRender& ref, bool cached, SweepReport& report) {
+  const glm::dvec3 l = directionFromAngles(shot.light.azimuth, shot.light.elevation);
+  std::vector<std::pair<Variant, Image>> kept;
+  for (Variant variant : variants) {
+    const auto start = std::chrono::steady_clock::now();
+    ShadingStats stats;
+    Image image = scene.render(camera, l, variant, o.shading, o.filter, &stats);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    SweepRow row = rowOf(compareImages(ref.image, image), ref, cached);
+    row.frame_ms = ms;
+    row.size_px = shot.size;
+    row.view = shot.view;
+    row.light = shot.light;
+    row.variant = variant;
+    row.lod = scene.index();
+    row.triangles = scene.mesh().triangleCount();
+    row.map_bytes = scene.mapBytes();
+    row.clamped_covariances = stats.clamped_covariances;
+    report.clamped_covariances += stats.clamped_covariances;
+    report.rows.push_back(row);
+    if (o.images && (variant == Variant::NormalMap || variant == variants.back()))
+      kept.emplace_back(variant, std::move(image));
+  }
+  return kept;
+}
+
 std::string csvText(const std::vector<SweepRow>& rows) {
   std::string csv;
   for (size_t i = 0; i < sweepColumns().size(); ++i) csv += (i ? "," : "") + sweepColumns()[i];
@@ -210,28 +246,8 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
             (cached ? "cache hit" : number(std::round(ref.value().ms)) + " ms") + ", noise floor " +
             number(ref.value().noise_floor));
 
-        const glm::dvec3 l = directionFromAngles(light.azimuth, light.elevation);
-        std::vector<std::pair<Variant, Image>> kept;  // for the strip
-        for (Variant variant : variants) {
-          const auto start = std::chrono::steady_clock::now();
-          ShadingStats stats;
-          Image image = scene->render(camera, l, variant, o.shading, o.filter, &stats);
-          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-          SweepRow row = rowOf(compareImages(ref.value().image, image), ref.value(), cached);
-          row.frame_ms = ms;
-          row.size_px = size;
-          row.view = view;
-          row.light = light;
-          row.variant = variant;
-          row.lod = lod;
-          row.triangles = scene->mesh().triangleCount();
-          row.map_bytes = scene->mapBytes();
-          row.clamped_covariances = stats.clamped_covariances;
-          report.clamped_covariances += stats.clamped_covariances;
-          report.rows.push_back(row);
-          if (o.images && (variant == Variant::NormalMap || variant == variants.back()))
-            kept.emplace_back(variant, std::move(image));
-        }
+        const std::vector<std::pair<Variant, Image>> kept =
+            renderVariants(o, variants, *scene, camera, {size, view, light}, ref.value(), cached, report);
         if (o.images) {
           auto strip = writeReportStrip(o.out, size, view, light, ref.value().image, kept);
           if (!strip) return strip.error();

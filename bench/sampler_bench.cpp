@@ -97,56 +97,38 @@ OIIO::TextureOpt textureOpt(OIIO::TextureOpt::MipMode mode) {
   return opt;
 }
 
-// OpenImageIO's TextureSystem on the same files, its fast path: a TextureHandle per file
-// and the thread's Perthread record, resolved once (no file-name lookup per call), every map
-// of the LOD per lookup as for ours.
-void oiioTextureSystem(benchmark::State& state, OIIO::TextureOpt::MipMode mode) {
+// OpenImageIO's TextureSystem on the same files, every map of the LOD per lookup as for
+// ours: through a TextureHandle per file and the thread's Perthread record, resolved once
+// (its fast path), or by file name (a name lookup and the thread's record found on every
+// call: its slow path, for comparison).
+void oiioTextureSystem(benchmark::State& state, OIIO::TextureOpt::MipMode mode, bool by_name) {
   Setup& s = setup();
   OIIO::TextureSystem* ts = textureSystem();
   OIIO::TextureSystem::Perthread* thread_info = ts->get_perthread_info();
+  std::vector<OIIO::ustring> files;
   std::vector<OIIO::TextureSystem::TextureHandle*> handles;
   std::vector<int> channels;
   for (const MapEntry& m : s.asset.manifest.lods[s.lod].maps) {
-    handles.push_back(ts->get_texture_handle(OIIO::ustring((fs::path(s.asset.folder) / m.file).string()), thread_info));
+    files.emplace_back((fs::path(s.asset.folder) / m.file).string());
+    handles.push_back(ts->get_texture_handle(files.back(), thread_info));
     channels.push_back(static_cast<int>(m.channels.size()));
   }
-  OIIO::TextureOpt opt = textureOpt(mode);
+  const OIIO::TextureOpt opt = textureOpt(mode);
+  OIIO::TextureOpt per_call = opt;  // the texture() calls may write into their options
   std::vector<float> result(32);
   size_t i = 0;
   double sink = 0;
   for (auto _ : state) {
     const Lookup& l = s.lookups[i++ % s.lookups.size()];
     // OpenImageIO's t runs down the image: t = 1 - v, and so do its derivatives.
-    for (size_t f = 0; f < handles.size(); ++f) {
-      ts->texture(handles[f], thread_info, opt, float(l.uv.x), float(1 - l.uv.y), float(l.dx.x), float(-l.dx.y),
-                  float(l.dy.x), float(-l.dy.y), channels[f], result.data());
-      sink += result[0];
-    }
-  }
-  benchmark::DoNotOptimize(sink);
-  state.SetItemsProcessed(state.iterations());
-}
-
-// The same lookups through the file-name interface (a name lookup and the thread's record
-// found on every call): its slow path, for comparison.
-void oiioTextureSystemByName(benchmark::State& state, OIIO::TextureOpt::MipMode mode) {
-  Setup& s = setup();
-  OIIO::TextureSystem* ts = textureSystem();
-  std::vector<OIIO::ustring> files;
-  std::vector<int> channels;
-  for (const MapEntry& m : s.asset.manifest.lods[s.lod].maps) {
-    files.emplace_back((fs::path(s.asset.folder) / m.file).string());
-    channels.push_back(static_cast<int>(m.channels.size()));
-  }
-  OIIO::TextureOpt opt = textureOpt(mode);
-  std::vector<float> result(32);
-  size_t i = 0;
-  double sink = 0;
-  for (auto _ : state) {
-    const Lookup& l = s.lookups[i++ % s.lookups.size()];
+    const float u = float(l.uv.x), t = float(1 - l.uv.y), dsdx = float(l.dx.x), dtdx = float(-l.dx.y),
+                dsdy = float(l.dy.x), dtdy = float(-l.dy.y);
     for (size_t f = 0; f < files.size(); ++f) {
-      ts->texture(files[f], opt, float(l.uv.x), float(1 - l.uv.y), float(l.dx.x), float(-l.dx.y), float(l.dy.x),
-                  float(-l.dy.y), channels[f], result.data());
+      per_call = opt;
+      if (by_name)
+        ts->texture(files[f], per_call, u, t, dsdx, dtdx, dsdy, dtdy, channels[f], result.data());
+      else
+        ts->texture(handles[f], thread_info, per_call, u, t, dsdx, dtdx, dsdy, dtdy, channels[f], result.data());
       sink += result[0];
     }
   }
@@ -157,10 +139,10 @@ void oiioTextureSystemByName(benchmark::State& state, OIIO::TextureOpt::MipMode 
 BENCHMARK_CAPTURE(ownSampler, box, MapFilter::Box);
 BENCHMARK_CAPTURE(ownSampler, anisotropic, MapFilter::Anisotropic);
 BENCHMARK_CAPTURE(ownSampler, trilinear, MapFilter::Trilinear);
-BENCHMARK_CAPTURE(oiioTextureSystem, trilinear, OIIO::TextureOpt::MipModeTrilinear);
-BENCHMARK_CAPTURE(oiioTextureSystem, anisotropic, OIIO::TextureOpt::MipModeAniso);
-BENCHMARK_CAPTURE(oiioTextureSystemByName, trilinear, OIIO::TextureOpt::MipModeTrilinear);
-BENCHMARK_CAPTURE(oiioTextureSystemByName, anisotropic, OIIO::TextureOpt::MipModeAniso);
+BENCHMARK_CAPTURE(oiioTextureSystem, trilinear, OIIO::TextureOpt::MipModeTrilinear, false);
+BENCHMARK_CAPTURE(oiioTextureSystem, anisotropic, OIIO::TextureOpt::MipModeAniso, false);
+BENCHMARK_CAPTURE(oiioTextureSystem, trilinear_by_name, OIIO::TextureOpt::MipModeTrilinear, true);
+BENCHMARK_CAPTURE(oiioTextureSystem, anisotropic_by_name, OIIO::TextureOpt::MipModeAniso, true);
 
 }  // namespace
 

@@ -47,6 +47,11 @@ int runView(const ParsedArgs& args) {
               << withCommas(shot.value().triangles) << " triangles), " << variantId(s.variant) << " "
               << variantName(s.variant) << ", " << numberText(s.size) << " px, " << shot.value().renderer << " -> "
               << screenshot << "\n";
+    // DESIGN 4.5: a clamp a user can hit warns once.
+    if (shot.value().clamped_pixels > 0)
+      std::cerr << "aplod view: warning: " << withCommas(shot.value().clamped_pixels)
+                << " pixels had a slope covariance with a negative eigenvalue beyond rounding (the maps' stored "
+                   "precision or their filtering), clamped to positive semi-definite\n";
     return kExitOk;
   }
   if (auto ok = runWindow(asset.value(), s, width, height, frames, screenshot); !ok) {

@@ -39,13 +39,17 @@ double toksvigAlpha(double alpha, double r) {
 }
 
 // The 2x2 symmetric matrix with negative eigenvalues raised to zero.
+constexpr double kClampedEigenvalue = 1e-6;
 glm::dmat2 clampToPsd(glm::dmat2 s, ShadingStats* stats) {
   const double a = s[0][0], b = s[1][0], d = s[1][1];
   const double mean = 0.5 * (a + d), radius = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
   const double l1 = mean + radius, l2 = mean - radius;
   if (l2 >= 0) return s;
-  // Rounding leaves eigenvalues of about -1e-16; more than that means real cancellation.
-  if (stats && l2 < -1e-9) ++stats->clamped_covariances;
+  // Rounding leaves negative eigenvalues down to about -1e-7: of 1,000 footprints of one
+  // flat facet each, stored in floats as the maps are, half had one below -1e-9 and none
+  // below -1e-7. Below -1e-6 it is real cancellation, which a user should hear of (the sweep
+  // and the viewer count it; the GLSL port uses the same bound).
+  if (stats && l2 < -kClampedEigenvalue) ++stats->clamped_covariances;
   if (l1 <= 0) return glm::dmat2(0.0);
   // Keep the positive eigen-direction: e1 for l1 is (b, l1 - a) or (l1 - d, b).
   glm::dvec2 e = std::abs(b) > 1e-300 ? glm::dvec2(b, l1 - a) : (a >= d ? glm::dvec2(1, 0) : glm::dvec2(0, 1));

@@ -85,7 +85,7 @@ if(APLOD_SANITIZE)
   set(viewer_test_environment "ASAN_OPTIONS=detect_leaks=0")
 endif()
 aplod_test(viewer_tests
-  SOURCES viewer/gl_context_test.cpp viewer/view_renderer_test.cpp
+  SOURCES viewer/gl_context_test.cpp viewer/screenshot_test.cpp viewer/shader_variants_test.cpp viewer/view_renderer_test.cpp
   DEPS aplod::viewer aplod::verify aplod::pipeline aplod::gen GLEW::GLEW OpenGL::OpenGL
   LABEL viewer
   ENVIRONMENT ${viewer_test_environment})

@@ -57,6 +57,12 @@ Result<std::unique_ptr<OffscreenGl>> OffscreenGl::create(int width, int height) 
   glBindRenderbuffer(GL_RENDERBUFFER, gl->color_);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, gl->color_);
+  glGenRenderbuffers(1, &gl->flags_);
+  glBindRenderbuffer(GL_RENDERBUFFER, gl->flags_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, width, height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, gl->flags_);
+  const GLenum draw_buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, draw_buffers);
   glGenRenderbuffers(1, &gl->depth_);
   glBindRenderbuffer(GL_RENDERBUFFER, gl->depth_);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
@@ -71,6 +77,7 @@ OffscreenGl::~OffscreenGl() {
   if (framebuffer_) {
     glDeleteFramebuffers(1, &framebuffer_);
     glDeleteRenderbuffers(1, &color_);
+    glDeleteRenderbuffers(1, &flags_);
     glDeleteRenderbuffers(1, &depth_);
   }
   if (display_) {
@@ -86,9 +93,19 @@ std::string OffscreenGl::version() const { return reinterpret_cast<const char*>(
 std::vector<glm::vec4> OffscreenGl::readPixels() const {
   std::vector<glm::vec4> pixels(static_cast<size_t>(width_) * height_);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glReadPixels(0, 0, width_, height_, GL_RGBA, GL_FLOAT, pixels.data());
   return pixels;
+}
+
+std::vector<float> OffscreenGl::readFlags() const {
+  std::vector<float> flags(static_cast<size_t>(width_) * height_);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width_, height_, GL_RED, GL_FLOAT, flags.data());
+  return flags;
 }
 
 Result<unsigned> linkProgram(const std::string& vertex_source, const std::string& fragment_source) {

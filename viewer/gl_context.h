@@ -15,8 +15,10 @@ namespace aplod {
 
 class OffscreenGl {
  public:
-  // A current context with a width x height RGBA32F colour and a depth attachment bound
-  // as the draw framebuffer, or an error saying what EGL or GL refused.
+  // A current context with a width x height RGBA32F colour attachment (a fragment
+  // shader's location 0), an R32F one for per-pixel flags (location 1: lod.frag marks the
+  // pixels whose shading clamped a covariance) and a depth attachment, bound as the draw
+  // framebuffer, or an error saying what EGL or GL refused.
   static Result<std::unique_ptr<OffscreenGl>> create(int width, int height);
   ~OffscreenGl();
   OffscreenGl(const OffscreenGl&) = delete;
@@ -28,12 +30,14 @@ class OffscreenGl {
   std::string version() const;   // GL_VERSION
   // The framebuffer's pixels, row 0 at the bottom (OpenGL's order).
   std::vector<glm::vec4> readPixels() const;
+  // The flags attachment, in the same order.
+  std::vector<float> readFlags() const;
 
  private:
   OffscreenGl() = default;
   void* display_ = nullptr;
   void* context_ = nullptr;
-  unsigned framebuffer_ = 0, color_ = 0, depth_ = 0;
+  unsigned framebuffer_ = 0, color_ = 0, flags_ = 0, depth_ = 0;
   int width_ = 0, height_ = 0;
 };
 

@@ -48,7 +48,10 @@ Result<ScreenshotInfo> renderScreenshot(const Asset& asset, const ViewState& s, 
       for (int c = 0; c < 3; ++c) rgb[(static_cast<size_t>(y) * width + x) * 3 + c] = srgbEncode(p[c] * exposure);
     }
   if (auto ok = writePng(path, width, height, rgb); !ok) return ok.error();
-  return ScreenshotInfo{index, lod.value()->triangles(), gl.value()->renderer()};
+  const std::vector<float> flags = gl.value()->readFlags();
+  const size_t clamped =
+      static_cast<size_t>(std::count_if(flags.begin(), flags.end(), [](float f) { return f > 0.5f; }));
+  return ScreenshotInfo{index, lod.value()->triangles(), gl.value()->renderer(), clamped};
 }
 
 }  // namespace aplod

@@ -12,6 +12,10 @@ struct ScreenshotInfo {
   int lod = 0;
   size_t triangles = 0;
   std::string renderer;  // GL_RENDERER
+  // Pixels whose slope covariance had a negative eigenvalue beyond rounding, clamped to
+  // positive semi-definite (the maps' precision or filtering; the sweep's
+  // clamped_covariances): a clamp a user can hit, so the CLI warns (DESIGN 4.5).
+  size_t clamped_pixels = 0;
 };
 
 // Draws `state` at width x height and writes it to `path` (through a temporary and a

@@ -53,6 +53,36 @@ TEST(OffscreenGl, DrawsWithAShaderIntoTheFloatTarget) {
   glDeleteProgram(program.value());
 }
 
+// A fragment shader's location 1 lands in the flags attachment, location 0 in the colour.
+TEST(OffscreenGl, WritesLocationOneIntoTheFlags) {
+  auto gl = OffscreenGl::create(16, 8);
+  ASSERT_TRUE(gl) << gl.error().message;
+  auto program = linkProgram(
+      "#version 330 core\nvoid main() { gl_Position = vec4(float((gl_VertexID & 1) * 4 - 1), "
+      "float((gl_VertexID >> 1) * 4 - 1), 0.0, 1.0); }\n",
+      "#version 330 core\nlayout(location = 0) out vec4 color;\nlayout(location = 1) out float flag;\n"
+      "void main() { color = vec4(2.0); flag = gl_FragCoord.x < 4.0 ? 1.0 : 0.0; }\n");
+  ASSERT_TRUE(program) << program.error().message;
+  GLuint vao = 0;
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glUseProgram(program.value());
+  glDrawArrays(GL_TRIANGLES, 0, 3);  // one triangle over the whole frame
+  ASSERT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+  const auto flags = gl.value()->readFlags();
+  const auto pixels = gl.value()->readPixels();
+  ASSERT_EQ(flags.size(), 16u * 8u);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 16; ++x) {
+      ASSERT_EQ(flags[y * 16 + x], x < 4 ? 1.0f : 0.0f) << x << ", " << y;
+      ASSERT_EQ(pixels[y * 16 + x], glm::vec4(2.0f)) << x << ", " << y;
+    }
+  glDeleteVertexArrays(1, &vao);
+  glDeleteProgram(program.value());
+}
+
 TEST(OffscreenGl, ShaderErrorsCarryTheLog) {
   auto gl = OffscreenGl::create(8, 8);
   ASSERT_TRUE(gl) << gl.error().message;

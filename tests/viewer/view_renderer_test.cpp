@@ -43,22 +43,27 @@ struct Difference {
   size_t pixels = 0;
 };
 
-// The GPU frame against the CPU LOD renderer's, same camera, light and variant (trilinear
-// on both sides).
+// The map filters a frame is compared at: the GPU's anisotropy and the CPU's filter.
+struct Filtering {
+  float anisotropy;
+  MapFilter cpu;
+};
+
+// The GPU frame against the CPU LOD renderer's, same camera, light and variant.
 Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Variant variant, Angles view,
-                          int side = 96) {
+                          Filtering filtering, int side = 96) {
   const int lod = selectLod(asset.manifest, size);
   const Camera camera =
       viewerCamera(asset.manifest.sphere, asset.meshes[0], view.azimuth, view.elevation, size, side, side);
   auto scene = LodScene::load(test::embreeDevice(), asset, lod);
   EXPECT_TRUE(scene);
-  const Image cpu = scene.value()->render(camera, light, variant, {}, MapFilter::Trilinear);
+  const Image cpu = scene.value()->render(camera, light, variant, {}, filtering.cpu);
 
   auto gl = OffscreenGl::create(side, side);
   EXPECT_TRUE(gl) << (gl ? "" : gl.error().message);
   auto renderer = ViewRenderer::create();
   EXPECT_TRUE(renderer) << (renderer ? "" : renderer.error().message);
-  auto gpu_lod = GpuLod::upload(asset, lod, 1.0f);
+  auto gpu_lod = GpuLod::upload(asset, lod, filtering.anisotropy);
   EXPECT_TRUE(gpu_lod) << (gpu_lod ? "" : gpu_lod.error().message);
   if (!gl || !renderer || !gpu_lod) return {};
   glViewport(0, 0, side, side);
@@ -80,8 +85,10 @@ Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Var
         g.rgb[static_cast<size_t>(y) * side + x] = glm::vec3(p);
         g.coverage[static_cast<size_t>(y) * side + x] = p.a;
       }
-    (void)writeImageExr("/tmp/dump_gpu_" + std::to_string(int(size)) + std::to_string(int(variant)) + ".exr", g, {});
-    (void)writeImageExr("/tmp/dump_cpu_" + std::to_string(int(size)) + std::to_string(int(variant)) + ".exr", cpu, {});
+    const std::string name = std::to_string(int(size)) + std::to_string(int(variant)) + "_" +
+                             std::to_string(int(filtering.anisotropy)) + "x.exr";
+    (void)writeImageExr("/tmp/dump_gpu_" + name, g, {});
+    (void)writeImageExr("/tmp/dump_cpu_" + name, cpu, {});
   }
   std::vector<double> diffs;
   double mean = 0;
@@ -111,12 +118,29 @@ Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Var
   return out;
 }
 
+// The viewer's filter, 16x anisotropic (screenshot.cpp, window.cpp), against the CPU's
+// model of such a filter, MapFilter::Anisotropic: up to 16 trilinear probes along the
+// footprint's major axis at the level of its minor one. llvmpipe's anisotropic path (Mesa
+// 22.3) reads a single MIP level instead, the one below the minor axis' (a footprint of
+// 3 x 3 texels reads level 1, where trilinear blends levels 1 and 2 at 1.58), so it keeps
+// up to a level more of the bumps than the CPU: mean 3.5-9.2% of the mean radiance, 95th
+// percentile 10-25% (LOD 2-1), against 0.2-1.2% and 0.8-2.2% for plain trilinear on both
+// sides, which is also compared: it holds the shading, the map layout and the camera to
+// what the filters leave.
+constexpr Filtering kViewerFiltering{16.0f, MapFilter::Anisotropic};
+constexpr double kViewerMean = 0.12;  // measured at most 0.092: llvmpipe's single-level filter; margin 1.3
+constexpr double kViewerP95 = 0.32;   // measured at most 0.25; margin 1.3
+constexpr Filtering kTrilinear{1.0f, MapFilter::Trilinear};
+constexpr double kTrilinearMean = 0.018;  // measured at most 0.012: derivatives and MIP level rounding; margin 1.5
+constexpr double kTrilinearP95 = 0.034;   // measured at most 0.022; margin 1.5
+
 // Every variant on every coarse LOD (each seen just inside its switch size): the GLSL port
 // and prefilter/ agree. The light is along the view, so no cast shadow is visible (the GPU
 // traces none); what differs is the filtering (the hardware's derivatives and MIP level
 // against the CPU's ray differentials), float against double, and the few pixels whose
 // centre lies on an edge between a dark bump and bright ground, which one renderer gives
-// to each side. Tolerances: mean 4%, 95th percentile 8% of the mean radiance.
+// to each side. The shading itself is compared to float precision in
+// shader_variants_test.cpp.
 TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
   const auto b = build(SurfaceKind::TwoToneBumps, 64, 0.5f);
   const Angles view{30, 50};
@@ -127,14 +151,19 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
     ASSERT_EQ(selectLod(b->asset.manifest, size), static_cast<int>(lod));
     ASSERT_FALSE(b->asset.manifest.lods[lod].maps.empty());
     for (Variant variant : kVariants) {
-      const Difference d =
-          compareWithCpu(b->asset, size, directionFromAngles(view.azimuth, view.elevation), variant, view);
-      EXPECT_GT(d.pixels, 100u) << size;
-      EXPECT_LT(d.mean, 0.04) << variantId(variant) << " at " << size << " px (LOD " << lod << ")";
-      EXPECT_LT(d.p95, 0.08) << variantId(variant) << " at " << size << " px (LOD " << lod << ")";
-      if (std::getenv("APLOD_DUMP"))
-        std::printf("LOD %zu %s: mean %.4f p95 %.4f over %zu px\n", lod, std::string(variantId(variant)).c_str(),
-                    d.mean, d.p95, d.pixels);
+      const glm::dvec3 light = directionFromAngles(view.azimuth, view.elevation);
+      const std::string where =
+          std::string(variantId(variant)) + " at " + std::to_string(size) + " px (LOD " + std::to_string(lod) + ")";
+      const Difference d = compareWithCpu(b->asset, size, light, variant, view, kViewerFiltering);
+      const Difference t = compareWithCpu(b->asset, size, light, variant, view, kTrilinear);
+      std::printf("figure,viewer_cpu,%s,%zu,%.4f,%.4f\n", std::string(variantId(variant)).c_str(), lod, d.mean, d.p95);
+      std::printf("figure,viewer_cpu_trilinear,%s,%zu,%.4f,%.4f\n", std::string(variantId(variant)).c_str(), lod,
+                  t.mean, t.p95);
+      EXPECT_GT(d.pixels, 100u) << where;
+      EXPECT_LT(d.mean, kViewerMean) << where;
+      EXPECT_LT(d.p95, kViewerP95) << where;
+      EXPECT_LT(t.mean, kTrilinearMean) << where << ", trilinear";
+      EXPECT_LT(t.p95, kTrilinearP95) << where << ", trilinear";
       ++compared;
     }
   }

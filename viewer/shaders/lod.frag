@@ -1,5 +1,5 @@
 // (prepended: #version 330 core and variants.glsl)
-// The CPU LOD renderer's pixel (verify/render.cpp, LodScene::render) without its shadow
+// The CPU LOD renderer's pixel (verify/lod_renderer.cpp, LodScene::render) without its shadow
 // ray: two-sided, black where the face turns from the light, the maps at the corner's UV
 // (row 0 of a map is its top: v is flipped), then shadeVariant.
 in vec3 v_world;
@@ -26,7 +26,10 @@ uniform sampler2D nm0, nm1, nm2, col0, cn0, cn1, cn2, hz0, hz1, hz2, hz3, hz4;
 uniform bool tone_map;
 uniform float exposure;
 uniform bool wireframe_tint;
-out vec4 out_color;
+layout(location = 0) out vec4 out_color;
+// 1 where the shading clamped a slope covariance to PSD (a negative eigenvalue beyond
+// rounding), else 0: the screenshot counts these pixels (DESIGN 4.5).
+layout(location = 1) out float out_clamped;
 
 float srgb(float x) {
   x = clamp(x, 0.0, 1.0);
@@ -40,6 +43,7 @@ void main() {
   bool back = dot(ng, v) < 0.0;
   if (back) { ng = -ng; g = -g; }
   vec3 radiance = vec3(0.0);
+  int clamped = 0;
   if (dot(ng, light) > 0.0) {
     vec3 coarse_color = has_colors ? v_color : has_base_texture ? texture(base_texture, vec2(v_uv.x, 1.0 - v_uv.y)).rgb : base_color;
     Material material = Material(base_color, roughness, metallic);
@@ -93,9 +97,13 @@ void main() {
         for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] *= inv;
       }
     }
-    radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, light, v);
+    radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, light, v, clamped);
   }
-  if (wireframe_tint) radiance = vec3(0.9, 0.9, 0.2) / max(exposure, 1e-6);
+  if (wireframe_tint) {  // a line shows the tint, not the shading
+    radiance = vec3(0.9, 0.9, 0.2) / max(exposure, 1e-6);
+    clamped = 0;
+  }
   out_color = tone_map ? vec4(srgb(radiance.r * exposure), srgb(radiance.g * exposure), srgb(radiance.b * exposure), 1.0)
                        : vec4(radiance, 1.0);
+  out_clamped = clamped > 0 ? 1.0 : 0.0;
 }

@@ -1,20 +1,28 @@
 // The shading variants of prefilter/ in GLSL 3.30: a line-by-line port of
 // prefilter/variants.cpp (shadeVariant with the default ShadingOptions), brdf.cpp, ggx.cpp,
 // horizon.cpp and gaussian.h, in the same order. A change to one must be made to the other;
-// tests/viewer compares the two renders pixel by pixel.
+// tests/viewer/shader_variants_test.cpp compares the two case by case to float precision,
+// view_renderer_test.cpp the renders. Where float needs another form of the same formula
+// (a cancellation, a built-in without stated precision) the comment says so.
 
 const float PI = 3.14159265358979;
 const float kMinCoverage = 1e-6;
 const float kMinMeanLength = 1e-6;
 const float kMinRoughness = 0.01;
 const int kMaxAzimuths = 8;
+const float kClampedEigenvalue = 1e-6;
 
 // gaussian.h
 float normalPdf(float x) { return exp(-0.5 * x * x) / sqrt(2.0 * PI); }
-// Phi(x) = erfc(-x / sqrt 2) / 2; GLSL has no erfc: Abramowitz-Stegun 7.1.26 (|error| < 1.5e-7).
+// Phi(x) = erfc(-x / sqrt 2) / 2; GLSL has no erfc: Numerical Recipes' erfcc (Press et al.,
+// 2nd ed., 6.2, Chebyshev fit), relative error below 1.2e-7 everywhere, so that the tails
+// (back-lit diffuse, deep horizons) keep float precision (Abramowitz-Stegun 7.1.26 is
+// within 1.5e-7 absolute but 1% off at erfc(6)).
 float erfcApprox(float x) {
-  float z = abs(x), t = 1.0 / (1.0 + 0.3275911 * z);
-  float y = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429)))) * exp(-z * z);
+  float z = abs(x), t = 1.0 / (1.0 + 0.5 * z);
+  float p = 0.27886807 + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)));
+  p = -1.26551223 + t * (1.00002368 + t * (0.37409196 + t * (0.09678418 + t * (-0.18628806 + t * p))));
+  float y = t * exp(-z * z + p);
   return x >= 0.0 ? y : 2.0 - y;
 }
 float normalCdf(float x) { return 0.5 * erfcApprox(-x / sqrt(2.0)); }
@@ -25,9 +33,14 @@ float clampedGaussianMean(float mean, float sigma) {
 }
 
 // ggx.cpp
-float ggxD(float n_dot_h, float alpha) {
+// Its d = (n.h)^2 (a^2 - 1) + 1 loses 1 - (n.h)^2 to float rounding near the mirror
+// direction (0.25% at roughness 0.05, d = 0 and D infinite at 0.01); for unit n and h it is
+// |n x h|^2 + (n.h)^2 a^2 (Lagrange's identity), which keeps float precision (Filament's D_GGX).
+float ggxD(vec3 n, vec3 h, float alpha) {
+  float n_dot_h = dot(n, h);
   if (n_dot_h <= 0.0) return 0.0;
-  float a2 = alpha * alpha, d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+  vec3 n_x_h = cross(n, h);
+  float a2 = alpha * alpha, d = dot(n_x_h, n_x_h) + n_dot_h * n_dot_h * a2;
   return a2 / (PI * d * d);
 }
 float ggxVisibility(float n_dot_l, float n_dot_v, float alpha) {
@@ -93,7 +106,7 @@ vec3 shadeBaseMaterial(vec3 n, vec3 l, vec3 v, vec3 albedo, Material m, float al
   float n_dot_v = clamp(dot(n, v), 0.0, 1.0);
   vec3 h = halfVector(l, v), diffuse, specular;
   brdfWeights(l, v, albedo, m, diffuse, specular);
-  float s = ggxD(dot(n, h), alpha) * ggxVisibility(min(n_dot_l, 1.0), n_dot_v, alpha);
+  float s = ggxD(n, h, alpha) * ggxVisibility(min(n_dot_l, 1.0), n_dot_v, alpha);
   return (diffuse + specular * s) * min(n_dot_l, 1.0);
 }
 
@@ -105,22 +118,38 @@ vec2 horizonGaussian(vec2 moments[kMaxAzimuths], int count, float phi) {
   vec2 m = (1.0 - f) * moments[i0] + f * moments[i1];
   return vec2(m.x, sqrt(max(m.y - m.x * m.x, 0.0)));
 }
-float visibleFraction(vec2 moments[kMaxAzimuths], int count, vec3 t, vec3 b, vec3 n, vec3 w) {
-  if (count == 0) return 1.0;
+// std::asin: GLSL's asin has no stated precision, and Mesa's is off by up to 4e-4 rad (0.6%
+// of a horizon visibility of spread 0.05 at its mean); Cephes' asinf (Moshier), relative
+// error below 2.5e-7 on [-1, 1]: a polynomial in x^2 up to 0.5, asin x = pi/2 - 2 asin
+// sqrt((1 - x) / 2) beyond.
+float preciseAsin(float x) {
+  float a = abs(x), y = a > 0.5 ? sqrt(0.5 * (1.0 - a)) : a, z = y * y;
+  float p = ((((4.2163199048e-2 * z + 2.4181311049e-2) * z + 4.5470025998e-2) * z + 7.4953002686e-2) * z +
+             1.6666752422e-1) * z * y + y;
+  if (a > 0.5) p = PI / 2.0 - 2.0 * p;
+  return x < 0.0 ? -p : p;
+}
+// (V, 1 - V): the complement from its own erfc, as float cannot take it from a V near 1
+// (1 - 1e-9 rounds to 1) and bidirectionalVisibility divides it by a V_v that may be 1e-7.
+vec2 visibleFraction(vec2 moments[kMaxAzimuths], int count, vec3 t, vec3 b, vec3 n, vec3 w) {
+  if (count == 0) return vec2(1.0, 0.0);
   vec3 local = vec3(dot(w, t), dot(w, b), dot(w, n));
-  float elevation = asin(clamp(local.z, -1.0, 1.0));
+  float elevation = preciseAsin(clamp(local.z, -1.0, 1.0));
   float azimuth = atan(local.y, local.x);
   if (azimuth < 0.0) azimuth += 2.0 * PI;
   vec2 g = horizonGaussian(moments, count, azimuth);
   float d = elevation - g.x;
-  if (!(g.y > 1e-6)) return d > 0.0 ? 1.0 : d < 0.0 ? 0.0 : 0.5;
-  return normalCdf(d / g.y);
+  if (!(g.y > 1e-6)) return d > 0.0 ? vec2(1.0, 0.0) : d < 0.0 ? vec2(0.0, 1.0) : vec2(0.5);
+  return vec2(normalCdf(d / g.y), normalCdf(-d / g.y));
 }
-float bidirectionalVisibility(float v_l, float v_v, float l_dot_v) {
-  v_l = clamp(v_l, 0.0, 1.0);
-  v_v = clamp(v_v, 1e-9, 1.0);
+// l, v: (V, 1 - V) of each direction.
+float bidirectionalVisibility(vec2 l, vec2 v, float l_dot_v) {
+  float v_l = clamp(l.x, 0.0, 1.0), v_v = clamp(v.x, 1e-9, 1.0);
   float a = clamp(0.5 * (1.0 + l_dot_v), 0.0, 1.0);
-  float both = a * min(v_l, v_v) + (1.0 - a) * max(v_l + v_v - 1.0, 0.0);
+  // v_l + v_v - 1 as the smaller minus the larger's complement: in float the sum rounds
+  // near 1 and loses the smaller visibility (0.6% of V4 at a grazing view into grooves).
+  float overlap = v_l < v_v ? v_l - v.y : v_v - l.y;
+  float both = a * min(v_l, v_v) + (1.0 - a) * max(overlap, 0.0);
   return clamp(both / v_v, 0.0, 1.0);
 }
 
@@ -141,11 +170,15 @@ float toksvigAlpha(float alpha, float r) {
   float sigma2 = (1.0 - r) / r, s = 2.0 / (alpha * alpha) - 2.0, s_wide = s / (1.0 + s * sigma2);
   return min(sqrt(2.0 / (s_wide + 2.0)), 1.0);
 }
-mat2 clampToPsd(mat2 s) {
+// clamped: ShadingStats::clamped_covariances.
+mat2 clampToPsd(mat2 s, inout int clamped) {
   float a = s[0][0], b = s[1][0], d = s[1][1];
   float mean = 0.5 * (a + d), radius = sqrt(0.25 * (a - d) * (a - d) + b * b);
   float l1 = mean + radius, l2 = mean - radius;
   if (l2 >= 0.0) return s;
+  // Float rounding leaves a flat footprint (covariance 0) eigenvalues down to about -1e-7;
+  // below -kClampedEigenvalue means real cancellation.
+  if (l2 < -kClampedEigenvalue) ++clamped;
   if (l1 <= 0.0) return mat2(0.0);
   vec2 e = abs(b) > 1e-30 ? vec2(b, l1 - a) : (a >= d ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
   e = normalize(e);
@@ -165,7 +198,9 @@ void frameAbout(vec3 n, vec3 hint, out vec3 t, out vec3 b) {
 }
 
 // shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
-vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l, vec3 v) {
+// clamped_covariances: ShadingStats::clamped_covariances, counted up.
+vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l, vec3 v,
+                  inout int clamped_covariances) {
   vec3 ft, fb;
   frameAbout(g, tangent_hint, ft, fb);
   float alpha = materialAlpha(material);
@@ -182,7 +217,7 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
   frameAbout(m, ft, lt, lb);
   // glm::dmat2(c00, c01, c10, c11) is column-major, like GLSL's mat2.
   mat2 s = mat2(dot(lt, sigma * lt), dot(lb, sigma * lt), dot(lt, sigma * lb), dot(lb, sigma * lb));
-  s = clampToPsd(s);
+  s = clampToPsd(s, clamped_covariances);
   s /= max(r * r, 1e-12);  // ShadingOptions::Slopes::ProjectedOverR2
   AnisotropicGgx wide = AnisotropicGgx(lt, lb, m, alpha * alpha * mat2(1.0) + 2.0 * s);
   bool horizon = variant >= 4 && f.has_horizon && f.azimuths > 0;

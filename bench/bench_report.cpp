@@ -122,6 +122,7 @@ void reportRender(const RenderBenchResult& r, bool headline, std::ostream& out, 
     csv.row("render", "silhouette:" + r.name + ":" + what, benchNumber(p.rel_rmse_silhouette), "rel_rmse");
     (p.renderer == "lod" ? lod_series : reference).points.emplace_back(p.ms, p.rel_rmse);
   }
+  csv.row("render", "lod:" + r.name, std::to_string(r.lod), "lod", "triangles", std::to_string(r.lod_triangles));
   const std::string peer = "reference_spp_" + std::to_string(static_cast<long long>(std::lround(r.equal_error_spp)));
   out << "  " << r.name << ": the LOD (" << withCommas(r.lod_triangles) << " of " << withCommas(r.full_triangles)
       << " triangles) reaches in " << fixed(lod.ms, 2) << " ms the error the reference needs "

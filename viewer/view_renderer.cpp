@@ -53,19 +53,9 @@ unsigned uploadTexture(const std::vector<MapLevel>& levels, int c0, float anisot
 
 std::string shaderSource(const char* body) { return std::string("#version 330 core\n") + kVariantsGlsl + "\n" + body; }
 
-}  // namespace
-
-Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, float max_anisotropy) {
-  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
-    return Error{asset.folder + ": no LOD " + std::to_string(index)};
-  const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
-  const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(index)];
-  std::unique_ptr<GpuLod> lod(new GpuLod());
-  lod->index_ = index;
-  lod->triangles_ = mesh.triangleCount();
-  if (asset.manifest.bake) lod->azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
-  if (lod->azimuths_ > 8) return Error{asset.folder + ": the viewer shades at most 8 horizon azimuths"};
-
+// Three corners per triangle (UVs live on the corners): position, normal, colour, UV, the
+// face's tangent (dP/du, as LodScene and the bake use it) and its unnormalized normal.
+std::vector<float> cornerAttributes(const Mesh& mesh) {
   std::vector<float> corners(mesh.triangleCount() * 3 * kFloatsPerCorner, 0.0f);
   for (size_t f = 0; f < mesh.triangleCount(); ++f) {
     const glm::uvec3 tri = mesh.triangles[f];
@@ -99,10 +89,15 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
       std::copy(values, values + kFloatsPerCorner, c);
     }
   }
-  glGenVertexArrays(1, &lod->vao_);
-  glBindVertexArray(lod->vao_);
-  glGenBuffers(1, &lod->vbo_);
-  glBindBuffer(GL_ARRAY_BUFFER, lod->vbo_);
+  return corners;
+}
+
+// The corners as the vertex array's buffer: attribute a at offsets[a] floats.
+void uploadCorners(const std::vector<float>& corners, unsigned& vao, unsigned& vbo) {
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glGenBuffers(1, &vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * sizeof(float)), corners.data(),
                GL_STATIC_DRAW);
   const int offsets[6] = {0, 3, 6, 9, 11, 14}, sizes[6] = {3, 3, 3, 2, 3, 3};
@@ -112,6 +107,22 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     glEnableVertexAttribArray(a);
   }
   glBindVertexArray(0);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, float max_anisotropy) {
+  if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
+    return Error{asset.folder + ": no LOD " + std::to_string(index)};
+  const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
+  const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(index)];
+  std::unique_ptr<GpuLod> lod(new GpuLod());
+  lod->index_ = index;
+  lod->triangles_ = mesh.triangleCount();
+  if (asset.manifest.bake) lod->azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
+  if (lod->azimuths_ > 8) return Error{asset.folder + ": the viewer shades at most 8 horizon azimuths"};
+
+  uploadCorners(cornerAttributes(mesh), lod->vao_, lod->vbo_);
 
   for (const MapEntry& e : entry.maps) {
     const std::optional<MapKind> kind = parseMapName(e.name);

@@ -1,0 +1,170 @@
+#!/usr/bin/env bash
+# Writes every figure the README quotes into docs/figures/*.csv. Each file starts with
+# comment lines (#) naming the command that made it, the date and the machine's cores, then
+# a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
+# so timings are compared as ratios measured in one run.
+#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory]...
+# bench (aplod bench: simplify, bake, render) takes about 10 minutes on 2 cores, the rest
+# about 8 together.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${APLOD_BUILD_DIR:-$root/build}
+aplod=$build/cli/aplod
+out=$root/docs/figures
+work=$(mktemp -d "${TMPDIR:-/tmp}/aplod-figures.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$out"
+[[ -x $aplod ]] || { echo "figures: no $aplod (build first: scripts/setup.sh)" >&2; exit 1; }
+
+# header FILE COMMAND: the comment lines every figures file starts with.
+header() {
+  {
+    echo "# $2"
+    echo "# $(date -u +%Y-%m-%d), $(nproc) cores, $("$aplod" --version)"
+  } > "$1"
+}
+
+# `aplod bench`: the simplifiers against meshoptimizer, the bake against Embree's raw
+# throughput, whole builds, the LOD renderer against the reference. Its own wall time too.
+bench() {
+  local f=$out/bench.csv start
+  header "$f" "aplod bench --out DIR (DIR/bench.csv, then the run's wall time)"
+  start=$(date +%s)
+  "$aplod" bench --out "$work/bench" > "$work/bench.log"
+  cat "$work/bench/bench.csv" >> "$f"
+  echo "bench,wall_seconds,$(($(date +%s) - start)),s,,," >> "$f"
+  echo "figures: $f"
+  engines
+}
+
+# Per simplification engine, from bench.csv's per-mesh rows: the geometric means (and the
+# ranges) of its time and its Hausdorff error as multiples of meshoptimizer's.
+engines() {
+  local f=$out/simplify_engines.csv
+  header "$f" "from docs/figures/bench.csv (aplod bench): per engine over the meshes, ratios to meshoptimizer"
+  python3 - "$out/bench.csv" >> "$f" <<'PY'
+import csv, math, sys
+rows = [r for r in csv.reader(l for l in open(sys.argv[1]) if not l.startswith("#")) if len(r) == 7]
+ratios = {}
+for benchmark, metric, value, unit, peer, peer_value, ratio in rows:
+    if benchmark != "simplify" or metric.count(":") != 2:
+        continue
+    what, mesh, engine = metric.split(":")
+    ratios.setdefault((engine, what), []).append(float(ratio))
+print("engine,meshes,time_x_meshoptimizer,time_min,time_max,error_x_meshoptimizer,error_min,error_max")
+for engine in ["aplod", "cgal", "openmesh", "openmesh-mc"]:
+    t, e = ratios.get((engine, "time"), []), ratios.get((engine, "hausdorff"), [])
+    if not t:
+        continue
+    g = lambda v: math.exp(sum(math.log(max(x, 1e-12)) for x in v) / len(v))
+    print(f"{engine},{len(t)},{g(t):.3f},{min(t):.3f},{max(t):.3f},{g(e):.3f},{min(e):.3f},{max(e):.3f}")
+PY
+  echo "figures: $f"
+}
+
+# The Google Benchmark programs: map lookups (ours against OpenImageIO's TextureSystem),
+# shading evaluations per variant, mesh loading (ours against OpenMesh).
+micro() {
+  local name
+  for name in sampler_bench shading_bench mesh_io_bench; do
+    local f=$out/${name%_bench}.csv
+    header "$f" "build/bench/$name --benchmark_format=csv --benchmark_repetitions=3 --benchmark_report_aggregates_only=true"
+    "$build/bench/$name" --benchmark_format=csv --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+      2> /dev/null | grep -v '^$' >> "$f"
+    echo "figures: $f"
+  done
+}
+
+# Every variant against the brute-force footprint average (S4) on the oracle surfaces.
+oracle() {
+  local f=$out/variants_oracle.csv
+  header "$f" "build/tests/prefilter_tests --gtest_filter=VariantsOracle.OrderingsOfTheReadmeTable (its oracle, lines)"
+  echo "table,surface,variant,mean_relative_error,worst_relative_error" >> "$f"
+  "$build/tests/prefilter_tests" --gtest_filter='VariantsOracle.OrderingsOfTheReadmeTable' | grep '^oracle,' >> "$f"
+  echo "figures: $f"
+}
+
+# The GLSL port against the CPU: per case and per rendered frame.
+viewer() {
+  local f=$out/viewer.csv
+  header "$f" "build/tests/viewer_tests (its figure, lines)"
+  echo "figure,what,variant,lod_or_worst,mean,p95" >> "$f"
+  "$build/tests/viewer_tests" | grep '^figure,' >> "$f"
+  echo "figures: $f"
+}
+
+# The LOD renderer's map filters on a glossy bumpy sphere: V3's error at 64 px, mean over
+# the default views and lights.
+filters() {
+  local f=$out/map_filters.csv filter
+  header "$f" "aplod gen bumpy-sphere --resolution 128 -o s.ply; aplod build s.ply -o s.aplod --roughness 0.15; aplod sweep s.aplod --sizes 64 --variants V3 --filter F --no-images"
+  "$aplod" gen bumpy-sphere --resolution 128 -o "$work/s.ply" > /dev/null
+  "$aplod" build "$work/s.ply" -o "$work/s.aplod" --roughness 0.15 > /dev/null
+  echo "filter,size_px,variant,mean_rel_rmse_interior,rows" >> "$f"
+  for filter in box anisotropic trilinear; do
+    "$aplod" sweep "$work/s.aplod" --sizes 64 --variants V3 --filter "$filter" --no-images \
+      --out "$work/sweep-$filter" --cache "$work/cache" > /dev/null
+    python3 - "$work/sweep-$filter/sweep.csv" "$filter" >> "$f" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+mean = sum(float(r["rel_rmse_interior"]) for r in rows) / len(rows)
+print(f"{sys.argv[2]},64,V3,{mean:.4f},{len(rows)}")
+PY
+  done
+  echo "figures: $f"
+}
+
+# Map selection on the procedural surfaces at their default size and build: per LOD and
+# map, the figure measured, the threshold and the decision.
+selection() {
+  local f=$out/map_selection.csv kind
+  header "$f" "aplod gen KIND -o K.ply; aplod build K.ply -o K.aplod (manifest.json: maps[] and skipped[])"
+  echo "surface,lod,triangles,map,measured,threshold,kept" >> "$f"
+  for kind in plane v-grooves bumpy-sphere two-tone-bumps terrain brushed; do
+    "$aplod" gen "$kind" -o "$work/$kind.ply" > /dev/null
+    "$aplod" build "$work/$kind.ply" -o "$work/$kind.aplod" > /dev/null
+    python3 - "$work/$kind.aplod/manifest.json" "$kind" >> "$f" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+for lod in m["lods"][1:]:
+    for entry, kept in [(e, 1) for e in lod["maps"]] + [(s, 0) for s in lod["skipped"]]:
+        name = entry.get("name", entry.get("map"))
+        measured, threshold = entry.get("measured"), entry.get("threshold")
+        fmt = lambda x: "" if x is None else f"{x:.4g}"
+        print(f"{sys.argv[2]},{lod['index']},{lod['triangles']},{name},{fmt(measured)},{fmt(threshold)},{kept}")
+PY
+  done
+  echo "figures: $f"
+}
+
+# The README's first command's run: aplod demo's wall time.
+demo() {
+  local f=$out/demo.csv start
+  header "$f" "aplod demo --out DIR (its wall time)"
+  start=$(date +%s.%N)
+  "$aplod" demo --out "$work/demo" > "$work/demo.log"
+  echo "figure,seconds" >> "$f"
+  echo "demo_wall,$(python3 -c "print(round($(date +%s.%N) - $start, 1))")" >> "$f"
+  echo "figures: $f"
+}
+
+# --max-memory's model against the measured peak of real builds.
+memory() {
+  local f=$out/memory.csv
+  header "$f" "build/tests/cli_tests --gtest_filter=Cli.MemoryEstimateBoundsTheMeasuredPeak (its estimated/measured lines)"
+  echo "maps,estimated,measured" >> "$f"
+  "$build/tests/cli_tests" --gtest_filter='Cli.MemoryEstimateBoundsTheMeasuredPeak' |
+    sed -n 's/^--maps \([^:]*\): estimated \(.*\), measured \(.*\)$/\1,\2,\3/p' >> "$f"
+  echo "figures: $f"
+}
+
+what=("$@")
+((${#what[@]})) || what=(all)
+for w in "${what[@]}"; do
+  case "$w" in
+    all) bench; micro; oracle; viewer; filters; selection; demo; memory ;;
+    bench|engines|micro|oracle|viewer|filters|selection|demo|memory) "$w" ;;
+    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory]..." >&2; exit 2 ;;
+  esac
+done

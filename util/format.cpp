@@ -1,5 +1,7 @@
 #include "util/format.h"
 
+#include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace aplod {
@@ -33,6 +35,12 @@ std::string bytesText(unsigned long long bytes) {
   if (bytes < 1024ull * 1024) return fixed(bytes / 1024.0, 1) + " KiB";
   if (bytes < 1024ull * 1024 * 1024) return fixed(bytes / (1024.0 * 1024), 1) + " MiB";
   return fixed(bytes / (1024.0 * 1024 * 1024), 2) + " GiB";
+}
+
+std::string floatText(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.9g", std::isfinite(v) ? v : 0.0);
+  return buffer;
 }
 
 std::string secondsText(double seconds) { return seconds < 10 ? fixed(seconds, 2) + " s" : fixed(seconds, 1) + " s"; }

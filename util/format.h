@@ -14,6 +14,9 @@ std::string fixed(double value, int digits);
 std::string numberText(double value);
 // "12 B", "3.4 KiB", "56.7 MiB", "1.23 GiB".
 std::string bytesText(unsigned long long bytes);
+// 9 significant digits (%.9g: any float reads back exactly), a non-finite value as "0":
+// sweep.csv's cells, the reference cache's keys, the strips' file names.
+std::string floatText(double value);
 // "1.23 s" below 10 s, "12.3 s" above.
 std::string secondsText(double seconds);
 double secondsSince(std::chrono::steady_clock::time_point start);

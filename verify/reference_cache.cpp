@@ -1,10 +1,9 @@
 #include "verify/reference_cache.h"
 
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "util/format.h"
 #include "util/image_io.h"
 #include "util/sha256.h"
 
@@ -15,22 +14,16 @@ namespace {
 // Bumped whenever the reference renderer's output changes: older cache entries then miss.
 constexpr int kReferenceVersion = 3;
 
-std::string number(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.9g", std::isfinite(v) ? v : 0.0);
-  return buffer;
-}
-
 }  // namespace
 
 std::string ReferenceCache::key(const std::string& mesh_hash, const Material& m, const Camera& c, const Angles& view,
                                 const Angles& light, double size_px, int spp_key) {
   std::ostringstream s;
-  s << "aplod-reference-" << kReferenceVersion << "|" << mesh_hash << "|material " << number(m.base_color.r) << ' '
-    << number(m.base_color.g) << ' ' << number(m.base_color.b) << ' ' << number(m.roughness) << ' '
-    << number(m.metallic) << "|view " << number(view.azimuth) << ' ' << number(view.elevation) << "|size "
-    << number(size_px) << "|frame " << c.frame << " window " << c.x0 << ' ' << c.y0 << ' ' << c.width << ' ' << c.height
-    << "|light " << number(light.azimuth) << ' ' << number(light.elevation) << "|spp " << spp_key;
+  s << "aplod-reference-" << kReferenceVersion << "|" << mesh_hash << "|material " << floatText(m.base_color.r) << ' '
+    << floatText(m.base_color.g) << ' ' << floatText(m.base_color.b) << ' ' << floatText(m.roughness) << ' '
+    << floatText(m.metallic) << "|view " << floatText(view.azimuth) << ' ' << floatText(view.elevation) << "|size "
+    << floatText(size_px) << "|frame " << c.frame << " window " << c.x0 << ' ' << c.y0 << ' ' << c.width << ' '
+    << c.height << "|light " << floatText(light.azimuth) << ' ' << floatText(light.elevation) << "|spp " << spp_key;
   return sha256Hex(s.str()).substr(0, 32);
 }
 

@@ -1,24 +1,17 @@
 #include "verify/report_strips.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include <glm/common.hpp>
 
+#include "util/format.h"
 #include "util/image_io.h"
 #include "verify/image_metrics.h"
 
 namespace aplod {
 
 namespace {
-
-std::string number(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.9g", std::isfinite(v) ? v : 0.0);
-  return buffer;
-}
 
 // The 99th percentile of the covered pixels' mean channel value: what the strips map to
 // near white (a mean would let a bright crescent on a dark object saturate).
@@ -82,8 +75,8 @@ Result<ReportStrip> writeReportStrip(const std::string& out_dir, double size_px,
     panels.push_back(heatMap(reference, image, self.mean_reference));
     strip.variants.push_back(variant);
   }
-  strip.file = "images/strip-" + number(size_px) + "-v" + number(view.azimuth) + "_" + number(view.elevation) + "-l" +
-               number(light.azimuth) + "_" + number(light.elevation) + ".png";
+  strip.file = "images/strip-" + floatText(size_px) + "-v" + floatText(view.azimuth) + "_" + floatText(view.elevation) +
+               "-l" + floatText(light.azimuth) + "_" + floatText(light.elevation) + ".png";
   auto written =
       writeStrip((std::filesystem::path(out_dir) / strip.file).string(), reference.width, reference.height, panels);
   if (!written) return written.error();

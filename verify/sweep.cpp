@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -11,6 +10,7 @@
 #include "bake/fine_surface.h"
 #include "mesh/mesh_io.h"
 #include "util/file_io.h"
+#include "util/format.h"
 #include "util/sha256.h"
 #include "verify/image_metrics.h"
 #include "verify/reference_cache.h"
@@ -24,25 +24,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string number(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.9g", std::isfinite(v) ? v : 0.0);
-  return buffer;
-}
-
 std::string csvRow(const SweepRow& r) {
   std::ostringstream s;
-  s << number(r.size_px) << ',' << number(r.view.azimuth) << ',' << number(r.view.elevation) << ','
-    << number(r.light.azimuth) << ',' << number(r.light.elevation) << ',' << variantId(r.variant) << ',' << r.lod << ','
-    << r.triangles << ',' << r.map_bytes << ',' << r.interior_pixels << ',' << number(r.rel_rmse_interior) << ','
-    << number(r.rel_rmse_silhouette) << ',' << number(r.max_abs) << ',' << number(r.bias) << ','
-    << number(r.noise_floor) << ',' << number(r.frame_ms) << ',' << number(r.ref_ms) << ',' << variantName(r.variant)
-    << ',' << r.spp << ',' << r.silhouette_pixels << ',' << (r.reference_cached ? 1 : 0) << ','
-    << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances << '\n';
+  s << floatText(r.size_px) << ',' << floatText(r.view.azimuth) << ',' << floatText(r.view.elevation) << ','
+    << floatText(r.light.azimuth) << ',' << floatText(r.light.elevation) << ',' << variantId(r.variant) << ',' << r.lod
+    << ',' << r.triangles << ',' << r.map_bytes << ',' << r.interior_pixels << ',' << floatText(r.rel_rmse_interior)
+    << ',' << floatText(r.rel_rmse_silhouette) << ',' << floatText(r.max_abs) << ',' << floatText(r.bias) << ','
+    << floatText(r.noise_floor) << ',' << floatText(r.frame_ms) << ',' << floatText(r.ref_ms) << ','
+    << variantName(r.variant) << ',' << r.spp << ',' << r.silhouette_pixels << ',' << (r.reference_cached ? 1 : 0)
+    << ',' << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances << '\n';
   return s.str();
 }
 
-std::string angleText(const Angles& a) { return number(a.azimuth) + ":" + number(a.elevation); }
+std::string angleText(const Angles& a) { return floatText(a.azimuth) + ":" + floatText(a.elevation); }
 
 // The full mesh the references render: the asset's lods[0] (the source as the build cleaned
 // it, texture included), or --source; and what identifies it for the reference cache.
@@ -240,11 +234,11 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
         if (!ref) return ref.error();
         ++report.references;
         report.cache_hits += cached ? 1 : 0;
-        log("reference " + number(size) + " px, view " + angleText(view) + ", light " + angleText(light) + ": " +
+        log("reference " + floatText(size) + " px, view " + angleText(view) + ", light " + angleText(light) + ": " +
             std::to_string(camera.width) + "x" + std::to_string(camera.height) + ", " +
             std::to_string(ref.value().spp) + " spp, " +
-            (cached ? "cache hit" : number(std::round(ref.value().ms)) + " ms") + ", noise floor " +
-            number(ref.value().noise_floor));
+            (cached ? "cache hit" : floatText(std::round(ref.value().ms)) + " ms") + ", noise floor " +
+            floatText(ref.value().noise_floor));
 
         const std::vector<std::pair<Variant, Image>> kept =
             renderVariants(o, variants, *scene, camera, {size, view, light}, ref.value(), cached, report);

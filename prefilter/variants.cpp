@@ -57,6 +57,20 @@ glm::dmat2 clampToPsd(glm::dmat2 s, ShadingStats* stats) {
   return l1 * glm::outerProduct(e, e);
 }
 
+// ShadingOptions::Diffuse::ViewWeighted: how far weighting the facets by what the viewer
+// sees moves the mean of X = n.l, Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+] with Y the
+// foreshortening n.v over n.g; 0 where the mean normal leans too far from g (mu.g < 0.1).
+double viewWeightedShift(glm::dvec3 mu, const glm::dmat3& sigma, glm::dvec3 g, glm::dvec3 l, glm::dvec3 v) {
+  const double mu_g = glm::dot(mu, g);
+  if (!(mu_g >= 0.1)) return 0.0;  // NaN included
+  const glm::dvec3 v_t = v - glm::dot(v, g) * g;
+  const double mean_y = glm::dot(v, g) + glm::dot(mu, v_t) / mu_g;
+  const double sigma_y = std::sqrt(std::max(glm::dot(v_t, sigma * v_t), 0.0)) / mu_g;
+  const double seen = clampedGaussianMean(mean_y, sigma_y);
+  if (!(seen > 1e-9 && sigma_y > 1e-12)) return 0.0;
+  return glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+}
+
 }  // namespace
 
 std::string_view variantId(Variant variant) {
@@ -147,16 +161,8 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     return facing > 0 ? clamped * std::min(1.0, visibility / facing) : 0.0;
   };
   const double sigma_l = std::sqrt(std::max(glm::dot(l, sigma * l), 0.0));
-  double view_shift = 0;  // Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+] (ShadingOptions::Diffuse)
-  const double mu_g = glm::dot(mu, g);
-  if (options.diffuse == ShadingOptions::Diffuse::ViewWeighted && mu_g >= 0.1) {
-    const glm::dvec3 v_t = v - glm::dot(v, g) * g;
-    const double mean_y = glm::dot(v, g) + glm::dot(mu, v_t) / mu_g;
-    const double sigma_y = std::sqrt(std::max(glm::dot(v_t, sigma * v_t), 0.0)) / mu_g;
-    const double seen = clampedGaussianMean(mean_y, sigma_y);
-    if (seen > 1e-9 && sigma_y > 1e-12)
-      view_shift = glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
-  }
+  const double view_shift =
+      options.diffuse == ShadingOptions::Diffuse::ViewWeighted ? viewWeightedShift(mu, sigma, g, l, v) : 0.0;
   if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal) && texel.maps.has(MapKind::Color)) {
     // (S8.1.2) per channel: W_c E_c[max(n.l, 0)] with W_c = E[k_c] and the colour-weighted
     // mean normal mu_c = E[k_c n] / W_c (the variance is the unweighted one: the maps hold

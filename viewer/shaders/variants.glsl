@@ -197,6 +197,28 @@ void frameAbout(vec3 n, vec3 hint, out vec3 t, out vec3 b) {
   b = cross(n, t);
 }
 
+// viewWeightedShift in prefilter/variants.cpp.
+float viewWeightedShift(vec3 mu, mat3 sigma, vec3 g, vec3 l, vec3 v) {
+  float mu_g = dot(mu, g);
+  if (!(mu_g >= 0.1)) return 0.0;
+  vec3 v_t = v - dot(v, g) * g;
+  float mean_y = dot(v, g) + dot(mu, v_t) / mu_g;
+  float sigma_y = sqrt(max(dot(v_t, sigma * v_t), 0.0)) / mu_g;
+  float seen = clampedGaussianMean(mean_y, sigma_y);
+  if (!(seen > 1e-9 && sigma_y > 1e-12)) return 0.0;
+  return dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+}
+
+// shadeVariant's diffuseCosine in prefilter/variants.cpp: the clamped Gaussian mean of n.l,
+// with horizons times the cast-shadow part V / P(n.l > 0) only. float: the point-mass test
+// is 1e-6 relative where double uses 1e-12.
+float diffuseCosine(float mean, float spread, bool horizon, float visibility) {
+  float clamped = clampedGaussianMean(mean, spread);
+  if (!horizon) return clamped;
+  float facing = spread > 1e-6 * (1.0 + abs(mean)) ? normalCdf(mean / spread) : (mean > 0.0 ? 1.0 : 0.0);
+  return facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
+}
+
 // shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
 // clamped_covariances: ShadingStats::clamped_covariances, counted up.
 vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l, vec3 v,
@@ -233,33 +255,15 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
   vec3 radiance = a_specular * lobe_value;
 
   float sigma_l = sqrt(max(dot(l, sigma * l), 0.0));
-  float view_shift = 0.0;  // ShadingOptions::Diffuse::ViewWeighted
-  float mu_g = dot(mu, g);
-  if (mu_g >= 0.1) {
-    vec3 v_t = v - dot(v, g) * g;
-    float mean_y = dot(v, g) + dot(mu, v_t) / mu_g;
-    float sigma_y = sqrt(max(dot(v_t, sigma * v_t), 0.0)) / mu_g;
-    float seen = clampedGaussianMean(mean_y, sigma_y);
-    if (seen > 1e-9 && sigma_y > 1e-12) view_shift = dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
-  }
+  float view_shift = viewWeightedShift(mu, sigma, g, l, v);  // ShadingOptions::Diffuse::ViewWeighted
   if (variant == 5 && f.has_color_normal && f.has_color) {
     for (int c = 0; c < 3; ++c) {
       float weight = f.color[c];
       float mean_c = weight > 1e-9 ? dot(f.color_normal[c], l) / weight : dot(mu, l);
-      float x = mean_c + view_shift, clamped = clampedGaussianMean(x, sigma_l), d = clamped;
-      if (horizon) {
-        float facing = sigma_l > 1e-6 * (1.0 + abs(x)) ? normalCdf(x / sigma_l) : (x > 0.0 ? 1.0 : 0.0);
-        d = facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
-      }
-      radiance[c] += w_diffuse[c] * weight * d;
+      radiance[c] += w_diffuse[c] * weight * diffuseCosine(mean_c + view_shift, sigma_l, horizon, visibility);
     }
   } else {
-    float x = dot(mu, l) + view_shift, clamped = clampedGaussianMean(x, sigma_l), d = clamped;
-    if (horizon) {
-      float facing = sigma_l > 1e-6 * (1.0 + abs(x)) ? normalCdf(x / sigma_l) : (x > 0.0 ? 1.0 : 0.0);
-      d = facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
-    }
-    radiance += w_diffuse * albedo * d;
+    radiance += w_diffuse * albedo * diffuseCosine(dot(mu, l) + view_shift, sigma_l, horizon, visibility);
   }
   return max(radiance, vec3(0.0));
 }

@@ -141,5 +141,42 @@ TEST(QuadricSimplify, FoldOverGuardAndBoundaryOnAJitteredSquareGrid) {
   }
 }
 
+// A flat strip of six cells with a waist: its two boundary vertices at x = 3 are 0.01
+// apart, so the rung between them is the cheapest edge once the straight runs of the
+// outline are gone (moving each end 0.005 off its outline costs ~1e-5; any other collapse
+// moves a corner by 1). Both ends are on the boundary but the edge is not: collapsing it
+// would pinch the strip into two halves joined at one vertex. Down to 4 triangles, the
+// strip stays one manifold disk with one boundary loop, and the waist two vertices.
+//   t0--t1--t2      t4--t5--t6
+//   |  / |  / \    / |  / |  /|
+//   | /  | /   t3-/  | /  | / |
+//   |/   |/    b3    |/   |/  |
+//   b0--b1--b2 ---- b4--b5--b6
+TEST(QuadricSimplify, AnEdgeJoiningTwoBoundariesIsNotCollapsed) {
+  std::vector<glm::vec3> p;
+  for (int x = 0; x <= 6; ++x) p.emplace_back(x, x == 3 ? 0.005f : 1.0f, 0.0f);    // t_x = x
+  for (int x = 0; x <= 6; ++x) p.emplace_back(x, x == 3 ? -0.005f : -1.0f, 0.0f);  // b_x = 7 + x
+  std::vector<glm::uvec3> t;
+  for (uint32_t x = 0; x < 6; ++x) {
+    t.push_back({x, 7 + x, 8 + x});
+    t.push_back({x, 8 + x, x + 1});
+  }
+  const Mesh strip = meshOf(p, t);
+  ASSERT_TRUE(analyzeTopology(strip).manifold());
+  const std::vector<Mesh> levels = simplifyQuadricChain(strip, {4});
+  ASSERT_EQ(levels.size(), 1u);
+  const Mesh& m = levels[0];
+  const Topology topo = analyzeTopology(m);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u) << "the waist was pinched to one vertex";
+  EXPECT_EQ(topo.boundary_loops, 1u);
+  EXPECT_EQ(topo.components, 1u);
+  // The waist stays open: at x = 3 one vertex either side of the axis.
+  const auto atWaist = [&](float side) {
+    return std::any_of(m.positions.begin(), m.positions.end(),
+                       [&](glm::vec3 q) { return std::abs(q.x - 3) < 1e-4f && side * q.y > 0; });
+  };
+  EXPECT_TRUE(atWaist(1) && atWaist(-1)) << "the waist closed";
+}
+
 }  // namespace
 }  // namespace aplod

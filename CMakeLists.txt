@@ -26,7 +26,7 @@ include(cmake/aplod_target.cmake)
 
 # The modules in data-flow order (README, Layout): each links only those before it, and
 # tests/layout checks that every include and every link keeps to that order.
-set(APLOD_MODULE_ORDER util prefilter mesh gen lod atlas asset bake verify viewer pipeline bench cli)
+set(APLOD_MODULE_ORDER util prefilter mesh gen lod atlas asset bake gltf verify viewer pipeline bench cli)
 foreach(module IN LISTS APLOD_MODULE_ORDER)
   add_subdirectory(${module})
 endforeach()

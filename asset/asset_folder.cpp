@@ -1,5 +1,6 @@
 #include "asset/asset_folder.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -160,6 +161,32 @@ Result<void> writeAsset(const std::string& folder, const AssetManifest& manifest
   if (!transaction) return transaction.error();
   if (auto ok = transaction.value().writeMeshes(manifest, meshes); !ok) return ok;
   return transaction.value().commit(manifest);
+}
+
+Result<LodMaps> readLodMaps(const Asset& asset, int index) {
+  CHECK(index >= 0 && static_cast<size_t>(index) < asset.manifest.lods.size());
+  LodMaps out;
+  if (asset.manifest.bake) out.azimuths = std::max(1, asset.manifest.bake->horizon_azimuths);
+  for (const MapEntry& entry : asset.manifest.lods[static_cast<size_t>(index)].maps) {
+    const std::optional<MapKind> kind = parseMapName(entry.name);
+    if (!kind) continue;  // a map of a later version: not ours to shade with
+    const std::string path = (std::filesystem::path(asset.folder) / entry.file).string();
+    auto file = readMapFile(path, entry.channels);
+    if (!file) return file.error();
+    if (static_cast<int>(entry.channels.size()) != channelCount(*kind, out.azimuths))
+      return Error{path + ": " + std::to_string(entry.channels.size()) + " channels, expected " +
+                   std::to_string(channelCount(*kind, out.azimuths))};
+    MapFile& f = file.value();
+    if (f.levels.empty()) return Error{path + ": no MIP level"};
+    out.bytes += static_cast<size_t>(f.levels[0].width) * f.levels[0].height * f.channels.size() * (f.half ? 2 : 4);
+    out.levels[static_cast<size_t>(*kind)] = std::move(f.levels);
+    out.maps.set(*kind, true);
+  }
+  for (const std::vector<MapLevel>& a : out.levels)
+    for (const std::vector<MapLevel>& b : out.levels)
+      if (!a.empty() && !b.empty() && (a.size() != b.size() || a[0].width != b[0].width || a[0].height != b[0].height))
+        return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps differ in size"};
+  return out;
 }
 
 }  // namespace aplod

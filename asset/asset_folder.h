@@ -8,8 +8,12 @@
 #include <string>
 #include <vector>
 
+#include <array>
+
 #include "asset/manifest.h"
+#include "asset/map_file.h"
 #include "mesh/mesh.h"
+#include "prefilter/texel_moments.h"
 #include "util/result.h"
 
 namespace aplod {
@@ -24,6 +28,19 @@ struct Asset {
 bool isAssetFolder(const std::string& folder);
 // Reads the manifest and every LOD mesh.
 Result<Asset> readAsset(const std::string& folder);
+
+// The maps of one LOD in memory, every MIP level as floats, per MapKind (empty where the
+// LOD has no such map); maps of a later version's kinds are ignored.
+struct LodMaps {
+  MapSet maps = MapSet::none();
+  int azimuths = kDefaultHorizonAzimuths;       // of the horizon map: the bake's count
+  std::array<std::vector<MapLevel>, 4> levels;  // level 0 first
+  size_t bytes = 0;                             // level-0 bytes as stored
+  const std::vector<MapLevel>& of(MapKind kind) const { return levels[static_cast<size_t>(kind)]; }
+};
+// Reads asset LOD `index`'s maps; errors name the file (a wrong channel count, no level)
+// or the asset (maps of different sizes).
+Result<LodMaps> readLodMaps(const Asset& asset, int index);
 
 // One write of an asset folder: begin() makes the temporary folder, the writer puts the
 // meshes (writeMeshes) and any other files (the maps: temporaryFolder()) into it, and

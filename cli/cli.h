@@ -12,6 +12,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "gltf/gltf_export.h"
 #include "util/format.h"
 #include "util/progress.h"
 
@@ -124,5 +125,14 @@ int runBuild(const ParsedArgs& args);
 int runBench(const ParsedArgs& args);
 int runSweep(const ParsedArgs& args);
 int runView(const ParsedArgs& args);
+int runExport(const ParsedArgs& args);
+
+// The glTF export behind `aplod export` and `aplod build --glb` (cli/cmd_export.cpp).
+// Why `path` cannot name a glTF export (not .glb; .gltf is refused), or nothing.
+std::optional<std::string> gltfOutputProblem(const std::string& path);
+// --screen WxH into the options; the message if it is malformed.
+std::optional<std::string> parseScreen(const std::string& text, GltfExportOptions& options);
+// Reads the asset folder and exports it; prints the summary or the error ("aplod COMMAND: ...").
+int exportAssetToGlb(const std::string& command, const std::string& folder, const GltfExportOptions& options);
 
 }  // namespace aplod::cli

@@ -168,7 +168,10 @@ CommandSpec buildCommand() {
            option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
            option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
            option("max-memory", K::Text, "SIZE", memory_default, memory_help),
-           flagOption(0, "force", "replace an existing asset")},
+           flagOption(0, "force", "replace an existing asset"),
+           option("glb", K::Text, "FILE.glb", "", "also export the asset as glTF 2.0 binary (as aplod export does)"),
+           flagOption(0, "split", "with --glb: also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
+           option("screen", K::Text, "WxH", "1920x1080", "with --glb: the frame MSFT_screencoverage is a share of")},
           meshInputOptions()),
       runBuild,
       ""};
@@ -269,6 +272,26 @@ CommandSpec benchCommand() {
       ""};
 }
 
+CommandSpec exportCommand() {
+  return {"export",
+          "ASSET.aplod -o OUT.glb",
+          "export an asset as glTF 2.0 binary: every LOD, with textures a stock engine reads",
+          "Writes OUT.glb with every LOD of the asset: the full mesh's node carries MSFT_lod (the coarser nodes' ids; "
+          "those nodes stay out of the scene) and extras.MSFT_screencoverage, the share of a --screen frame covered by "
+          "the projected bounding sphere at each level's switch size (docs/gltf-export.md). Coarse LODs get 8-bit PNG "
+          "textures from their maps: base colour (sRGB), a tangent-space normal map in the exported tangent frame, "
+          "and roughness (G) with occlusion (R, where the horizon map was kept) standing in for the pre-filtered "
+          "normal distribution. Meshes are split at UV seams, +Y up (aplod's +Z turned), one unit a metre. Nodes' "
+          "extras hold each level's triangles, Hausdorff distance and switch size. --split also writes NAME_LOD0.glb, "
+          "NAME_LOD1.glb, ... beside OUT.glb.",
+          {"ASSET.aplod"},
+          {requiredOption('o', "output", "OUT.glb", "the GLB to write (its folder must exist)"),
+           flagOption(0, "split", "also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
+           option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of")},
+          runExport,
+          ""};
+}
+
 CommandSpec infoCommand() {
   return {"info",
           "FILE",
@@ -322,8 +345,8 @@ CommandSpec demoCommand() {
 }  // namespace
 
 const std::vector<CommandSpec>& commands() {
-  static const std::vector<CommandSpec> table = {buildCommand(), sweepCommand(), viewCommand(), benchCommand(),
-                                                 infoCommand(),  genCommand(),   demoCommand()};
+  static const std::vector<CommandSpec> table = {buildCommand(), exportCommand(), sweepCommand(), viewCommand(),
+                                                 benchCommand(), infoCommand(),   genCommand(),   demoCommand()};
   return table;
 }
 

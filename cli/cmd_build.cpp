@@ -58,6 +58,20 @@ int runBuild(const ParsedArgs& args) {
   if (o.stage == BuildOptions::Stage::Simplify && args.positional.empty()) return usageError(command, "missing MESH");
   if (!args.positional.empty()) o.mesh = args.positional[0];
   o.output = args.text("output");
+  // -o names the asset folder: a name that reads as glTF would get a folder called x.glb.
+  for (const char* ext : {".glb", ".gltf"})
+    if (o.output.size() > 4 && o.output.rfind(ext) == o.output.size() - std::string(ext).size())
+      return usageError(command, "-o " + o.output + " names the asset folder (NAME.aplod); for glTF use --glb " +
+                                     o.output + " beside it, or aplod export");
+  GltfExportOptions glb;
+  glb.output = args.text("glb");
+  if (!glb.output.empty()) {
+    if (const auto problem = gltfOutputProblem(glb.output)) return usageError(command, "--glb " + *problem);
+    if (const auto bad = parseScreen(args.text("screen"), glb)) return usageError(command, *bad);
+    glb.split = args.given("split");
+  } else if (args.given("split")) {
+    return usageError(command, "--split goes with --glb");
+  }
   o.force = args.given("force");
   o.generator = "aplod " + version();
   o.lod.engine = *parseSimplifier(args.text("simplifier"));
@@ -109,6 +123,7 @@ int runBuild(const ParsedArgs& args) {
     std::cerr << "aplod build: " << o.mesh << ": warning: " << w << "\n";
   printAssetReport(o.output, m, std::cout);
   printSummary(o, m, start);
+  if (!glb.output.empty()) return exportAssetToGlb("build", o.output, glb);
   return kExitOk;
 }
 

@@ -3,6 +3,7 @@
 // bundled meshes in data/ and prints their figures; builds assets from two of them and
 // runs a short distance sweep of the scan, ending with the report's path.
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -130,6 +131,18 @@ void demoAssets(const fs::path& data, const fs::path& out_dir, const std::shared
     }
     printAssetReport(build.output, built.value().manifest, std::cout);
     ++n.assets;
+    // And as glTF 2.0 binary, which Blender, three.js and the engines load.
+    auto asset = readAsset(build.output);
+    GltfExportOptions glb;
+    glb.output = (out_dir / (std::string(d.name, std::strlen(d.name) - 6) + ".glb")).string();
+    glb.generator = build.generator;
+    auto exported = asset ? exportGltf(asset.value(), glb) : Result<GltfExportSummary>(asset.error());
+    if (!exported) {
+      std::cerr << "aplod demo: " << exported.error().message << "\n";
+      ++n.failures;
+      continue;
+    }
+    std::cout << "  export: " << glb.output << " (" << bytesText(exported.value().bytes) << ")\n";
   }
 }
 

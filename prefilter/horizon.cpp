@@ -47,4 +47,32 @@ double bidirectionalVisibility(double v_l, double v_v, double l_dot_v) {
   return std::clamp(both / v_v, 0.0, 1.0);
 }
 
+double ambientVisibility(const std::vector<glm::dvec2>& moments) {
+  if (moments.empty()) return 1;
+  double sum = 0;
+  for (const glm::dvec2& moment : moments) {
+    const double mu = moment.x, sigma = std::sqrt(std::max(moment.y - mu * mu, 0.0));
+    if (!(sigma > 1e-9)) {
+      const double c = std::cos(std::clamp(mu, 0.0, pi / 2));
+      sum += c * c;
+      continue;
+    }
+    double slice = 0.5 * (normalCdf((pi / 2 - mu) / sigma) + normalCdf(-mu / sigma));
+    const double z0 = std::max(-mu / sigma, -6.0), z1 = std::min((pi / 2 - mu) / sigma, 6.0);
+    if (z1 > z0) {
+      constexpr int kIntervals = 32;  // even, for Simpson
+      const double h = (z1 - z0) / kIntervals;
+      double integral = 0;
+      for (int i = 0; i <= kIntervals; ++i) {
+        const double z = z0 + h * i;
+        const double weight = i == 0 || i == kIntervals ? 1 : (i % 2 ? 4 : 2);
+        integral += weight * std::cos(2 * (mu + sigma * z)) * normalPdf(z);
+      }
+      slice += 0.5 * integral * h / 3;
+    }
+    sum += std::clamp(slice, 0.0, 1.0);
+  }
+  return sum / static_cast<double>(moments.size());
+}
+
 }  // namespace aplod

@@ -34,4 +34,14 @@ double visibleFraction(const std::vector<glm::dvec2>& moments, const Frame& coar
 // evaluated with V_v >= 1e-9 and clamped to [0, 1].
 double bidirectionalVisibility(double v_l, double v_v, double l_dot_v);
 
+// The cosine-weighted fraction of the hemisphere about the coarse normal that the
+// footprint sees, (1 / pi) integral V_A(w) (w.g)+ dw: what a glTF occlusion texture holds.
+// Per stored azimuth, in elevation e, (w.g) dw = sin e cos e de dphi, so the slice is
+//   integral_0^{pi/2} sin 2e Phi((e - mu) / sigma) de
+//   = [Phi((pi/2 - mu) / sigma) + Phi(-mu / sigma)] / 2 + integral_{z0}^{z1} cos(2 (mu + sigma z)) phi(z) dz / 2
+// (by parts; z0 = -mu / sigma, z1 = (pi/2 - mu) / sigma), which is cos^2 of mu clamped to
+// [0, pi/2] when sigma -> 0; the last integral by Simpson's rule over [z0, z1] within
+// [-6, 6]. The azimuths are averaged (the trapezoid rule over phi). 1 without moments.
+double ambientVisibility(const std::vector<glm::dvec2>& moments);
+
 }  // namespace aplod

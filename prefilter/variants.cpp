@@ -100,6 +100,27 @@ MapSet mapsUsedBy(Variant variant) {
   return maps;
 }
 
+WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
+                        const ShadingOptions& options, ShadingStats* stats) {
+  const glm::dvec3 g = coarse.frame.n;
+  const double alpha = materialAlpha(material);
+  const bool has_normals = texel.coverage >= kMinCoverage && texel.maps.has(MapKind::NormalMoments);
+  WidenedLobe out;
+  out.mu = has_normals ? texel.mean_normal : g;
+  out.r = glm::length(out.mu);
+  const glm::dvec3 m = out.r > kMinMeanLength ? out.mu / out.r : g;
+  // The normals under the footprint as a 3D Gaussian (S17), projected on m's plane.
+  out.sigma = has_normals ? texel.second_moment - glm::outerProduct(out.mu, out.mu) : glm::dmat3(0.0);
+  const Frame lobe = frameAbout(m, coarse.frame.t);
+  const glm::dmat3& sigma = out.sigma;
+  glm::dmat2 s(glm::dot(lobe.t, sigma * lobe.t), glm::dot(lobe.b, sigma * lobe.t), glm::dot(lobe.t, sigma * lobe.b),
+               glm::dot(lobe.b, sigma * lobe.b));
+  s = clampToPsd(s, stats);
+  if (options.slopes == ShadingOptions::Slopes::ProjectedOverR2) s /= std::max(out.r * out.r, 1e-12);
+  out.ggx = AnisotropicGgx{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
+  return out;
+}
+
 glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material& material, const CoarsePoint& coarse,
                         glm::dvec3 l, glm::dvec3 v, const ShadingOptions& options, ShadingStats* stats) {
   const glm::dvec3 g = coarse.frame.n;
@@ -107,28 +128,22 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   if (variant == Variant::Coarse || texel.coverage < kMinCoverage)
     return finiteNonNegative(shadeBaseMaterial(g, l, v, coarse.color, material, alpha));
 
-  const bool has_normals = texel.maps.has(MapKind::NormalMoments);
   const glm::dvec3 albedo = texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
-  const glm::dvec3 mu = has_normals ? texel.mean_normal : g;
-  const double r = glm::length(mu);
-  const glm::dvec3 m = r > kMinMeanLength ? mu / r : g;
+  // V1 and V2 use no covariance: they count no clamped ones.
+  const WidenedLobe widened =
+      widenedLobe(texel, material, coarse, options, variant >= Variant::Moments ? stats : nullptr);
+  const glm::dvec3 mu = widened.mu, m = widened.ggx.m;
+  const glm::dmat3& sigma = widened.sigma;
+  const AnisotropicGgx& wide = widened.ggx;
+  const Frame lobe{wide.t, wide.b, m};
 
   if (variant == Variant::NormalMap) return finiteNonNegative(shadeBaseMaterial(m, l, v, albedo, material, alpha));
   if (variant == Variant::Toksvig)
-    return finiteNonNegative(shadeBaseMaterial(m, l, v, albedo, material, toksvigAlpha(alpha, has_normals ? r : 1.0)));
+    return finiteNonNegative(shadeBaseMaterial(
+        m, l, v, albedo, material, toksvigAlpha(alpha, texel.maps.has(MapKind::NormalMoments) ? widened.r : 1.0)));
 
-  // V3 and up: the normals under the footprint as a 3D Gaussian (S17).
-  const glm::dmat3 sigma = has_normals ? texel.second_moment - glm::outerProduct(mu, mu) : glm::dmat3(0.0);
-  const Frame lobe = frameAbout(m, coarse.frame.t);
-  glm::dmat2 s(glm::dot(lobe.t, sigma * lobe.t), glm::dot(lobe.b, sigma * lobe.t), glm::dot(lobe.t, sigma * lobe.b),
-               glm::dot(lobe.b, sigma * lobe.b));
-  s = clampToPsd(s, stats);
-  if (options.slopes == ShadingOptions::Slopes::ProjectedOverR2) s /= std::max(r * r, 1e-12);
-
-  // Specular: anisotropic GGX about m with alpha_eff^2 = alpha^2 I + 2 Sigma_s (the
-  // LEAN convolution of two slope Gaussians, Beckmann's alpha^2 being twice the slope
-  // variance), normalized and masked as a microfacet lobe on the macro normal m.
-  const AnisotropicGgx wide{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
+  // V3 and up: specular from the widened lobe, normalized and masked as a microfacet lobe
+  // on the macro normal m.
   const bool horizon = variant >= Variant::MomentsHorizon && texel.maps.has(MapKind::Horizon) && !texel.horizon.empty();
   const double visibility =
       horizon ? bidirectionalVisibility(visibleFraction(texel.horizon, coarse.frame, l),

@@ -20,6 +20,7 @@
 #include <glm/vec3.hpp>
 
 #include "prefilter/frame.h"
+#include "prefilter/ggx.h"
 #include "prefilter/material.h"
 #include "prefilter/texel_moments.h"
 
@@ -92,6 +93,21 @@ struct ShadingOptions {
 struct ShadingStats {
   size_t clamped_covariances = 0;  // slope covariances with a negative eigenvalue set to 0
 };
+
+// V3's specular lobe of a footprint, shared by shadeVariant and the glTF export: the
+// mean normal mu = E[n] (r = |mu|), the covariance of normals Sigma = E[n n^T] - mu mu^T,
+// and anisotropic GGX about m = mu / r (the coarse normal where r is rounding noise or
+// there are no normal moments) in the frame about m whose tangent follows the coarse t,
+// with alpha_eff^2 = alpha^2 I + 2 Sigma_s (the LEAN convolution of two slope Gaussians,
+// Beckmann's alpha^2 being twice the slope variance).
+struct WidenedLobe {
+  glm::dvec3 mu{0.0};
+  double r = 1;
+  glm::dmat3 sigma{0.0};
+  AnisotropicGgx ggx;
+};
+WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
+                        const ShadingOptions& options = {}, ShadingStats* stats = nullptr);
 
 // Reflected radiance per channel for a directional light of unit irradiance from l, seen
 // from v (unit vectors), of the footprint `texel` on the coarse point `coarse`. A texel

@@ -28,6 +28,7 @@ aplod_test(prefilter_tests
   SOURCES
     prefilter/brdf_test.cpp
     prefilter/color_test.cpp
+    prefilter/gltf_material_test.cpp
     prefilter/horizon_test.cpp
     prefilter/oracle_surfaces.cpp
     prefilter/texel_moments_test.cpp
@@ -72,6 +73,18 @@ aplod_test(bake_tests
   SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/map_memory_test.cpp bake/ray_scene_test.cpp
   DEPS aplod::pipeline aplod::gen
   LABEL bake)
+
+aplod_test(gltf_tests
+  SOURCES gltf/gltf_export_test.cpp gltf/gltf_validator_test.cpp
+  DEPS aplod::gltf aplod::pipeline aplod::gen nlohmann_json::nlohmann_json
+  LABEL gltf)
+# The npm test tools (tests/gltf/js): their manifests and scripts copied into the build folder,
+# where scripts/setup.sh test runs `npm ci`; the tests find them there.
+set(APLOD_JS_DIR ${CMAKE_BINARY_DIR}/js)
+foreach(file IN ITEMS package.json package-lock.json validate.mjs)
+  configure_file(gltf/js/${file} ${APLOD_JS_DIR}/${file} COPYONLY)
+endforeach()
+target_compile_definitions(gltf_tests PRIVATE APLOD_JS_DIR="${APLOD_JS_DIR}")
 
 aplod_test(verify_tests
   SOURCES verify/image_metrics_test.cpp verify/reference_renderer_test.cpp verify/sweep_test.cpp

@@ -6,8 +6,10 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include "util/check.h"
 #include "util/file_io.h"
 
 namespace aplod {
@@ -85,6 +87,39 @@ Result<void> writePng(const std::string& path, int width, int height, const std:
     pixels[i] =
         static_cast<unsigned char>(std::lround(std::clamp(std::isfinite(rgb[i]) ? rgb[i] : 0.0f, 0.0f, 1.0f) * 255));
   return writeImage(path, spec, pixels.data(), OIIO::TypeDesc::UINT8);
+}
+
+Result<std::string> encodePng(int width, int height, int channels, const std::vector<unsigned char>& pixels) {
+  CHECK(channels >= 1 && channels <= 4);
+  CHECK_EQ(pixels.size(), static_cast<size_t>(width) * height * channels);
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput proxy(bytes);
+  auto out = OIIO::ImageOutput::create("png");
+  if (!out) return Error{"PNG encoder: " + OIIO::geterror()};
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
+  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
+  if (!out->open("memory.png", spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close())
+    return Error{"PNG encoder: " + out->geterror()};
+  return std::string(bytes.begin(), bytes.end());
+}
+
+Result<DecodedPng> decodePng(const std::string& bytes) {
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::ImageSpec config;
+  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
+  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
+  auto in = OIIO::ImageInput::open("memory.png", &config);
+  if (!in) return Error{"PNG decoder: " + OIIO::geterror()};
+  DecodedPng png;
+  const OIIO::ImageSpec& spec = in->spec();
+  png.width = spec.width;
+  png.height = spec.height;
+  png.channels = spec.nchannels;
+  png.pixels.resize(static_cast<size_t>(png.width) * png.height * png.channels);
+  if (!in->read_image(0, 0, 0, png.channels, OIIO::TypeDesc::UINT8, png.pixels.data()))
+    return Error{"PNG decoder: " + in->geterror()};
+  return png;
 }
 
 float srgbEncode(float x) {

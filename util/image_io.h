@@ -26,6 +26,16 @@ Result<ImageFile> readImageExr(const std::string& path, const std::vector<std::s
 // 8-bit RGB PNG of `rgb` (width * height, already display-encoded values in [0, 1]).
 Result<void> writePng(const std::string& path, int width, int height, const std::vector<float>& rgb);
 
+// An 8-bit PNG of `channels` (1 to 4) interleaved bytes per pixel, row 0 at the top, as
+// the file's bytes (for a glTF bufferView). Deterministic: no time stamp.
+Result<std::string> encodePng(int width, int height, int channels, const std::vector<unsigned char>& pixels);
+// Decodes a PNG from memory into 8-bit `channels` per pixel (what encodePng wrote).
+struct DecodedPng {
+  int width = 0, height = 0, channels = 0;
+  std::vector<unsigned char> pixels;
+};
+Result<DecodedPng> decodePng(const std::string& bytes);
+
 // Display encodings for the report: linear radiance times `exposure`, clamped, sRGB-
 // encoded; and a heat map (black, red, yellow, white as value goes 0, 1/3, 2/3, 1).
 float srgbEncode(float linear);

@@ -16,29 +16,14 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   CHECK(index >= 0 && static_cast<size_t>(index) < asset.meshes.size());
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
   MapSampler s;
-  const AssetLod& lod = asset.manifest.lods[static_cast<size_t>(index)];
-  if (asset.manifest.bake) s.azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
-  for (const MapEntry& entry : lod.maps) {
-    const std::optional<MapKind> kind = parseMapName(entry.name);
-    if (!kind) continue;  // a map of a later version: not ours to shade with
-    const std::string path = (std::filesystem::path(asset.folder) / entry.file).string();
-    auto file = readMapFile(path, entry.channels);
-    if (!file) return file.error();
-    if (static_cast<int>(entry.channels.size()) != channelCount(*kind, s.azimuths_))
-      return Error{path + ": " + std::to_string(entry.channels.size()) + " channels, expected " +
-                   std::to_string(channelCount(*kind, s.azimuths_))};
-    MapFile& f = file.value();
-    if (f.levels.empty()) return Error{path + ": no MIP level"};
-    s.map_bytes_ += static_cast<size_t>(f.levels[0].width) * f.levels[0].height * f.channels.size() * (f.half ? 2 : 4);
-    s.levels_[static_cast<size_t>(*kind)] = std::move(f.levels);
-    s.maps_.set(*kind, true);
-  }
+  auto maps = readLodMaps(asset, index);
+  if (!maps) return maps.error();
+  s.azimuths_ = maps.value().azimuths;
+  s.map_bytes_ = maps.value().bytes;
+  s.maps_ = maps.value().maps;
+  s.levels_ = std::move(maps.value().levels);
   for (const std::vector<MapLevel>& levels : s.levels_)
     if (!levels.empty()) {
-      for (const std::vector<MapLevel>& other : s.levels_)
-        if (!other.empty() &&
-            (other.size() != levels.size() || other[0].width != levels[0].width || other[0].height != levels[0].height))
-          return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps differ in size"};
       if (mesh.hasUvs()) s.labelCharts(mesh, levels[0].width, levels[0].height, static_cast<int>(levels.size()));
       break;
     }

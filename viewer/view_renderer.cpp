@@ -115,7 +115,6 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
     return Error{asset.folder + ": no LOD " + std::to_string(index)};
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
-  const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(index)];
   std::unique_ptr<GpuLod> lod(new GpuLod());
   lod->index_ = index;
   lod->triangles_ = mesh.triangleCount();
@@ -124,19 +123,14 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
 
   uploadCorners(cornerAttributes(mesh), lod->vao_, lod->vbo_);
 
-  for (const MapEntry& e : entry.maps) {
-    const std::optional<MapKind> kind = parseMapName(e.name);
-    if (!kind) continue;
-    const std::string path = (std::filesystem::path(asset.folder) / e.file).string();
-    auto file = readMapFile(path, e.channels);
-    if (!file) return file.error();
-    const int channels = static_cast<int>(e.channels.size());
-    if (channels != channelCount(*kind, lod->azimuths_))
-      return Error{path + ": " + std::to_string(channels) + " channels, expected " +
-                   std::to_string(channelCount(*kind, lod->azimuths_))};
-    for (int c0 = 0; c0 < channels; c0 += 4)
-      lod->textures_[static_cast<size_t>(*kind)].push_back(uploadTexture(file.value().levels, c0, max_anisotropy));
-    lod->maps_.set(*kind, true);
+  auto maps = readLodMaps(asset, index);
+  if (!maps) return maps.error();
+  for (const MapKind kind : kMapKinds) {
+    const std::vector<MapLevel>& levels = maps.value().of(kind);
+    if (levels.empty()) continue;
+    for (int c0 = 0; c0 < levels[0].channels; c0 += 4)
+      lod->textures_[static_cast<size_t>(kind)].push_back(uploadTexture(levels, c0, max_anisotropy));
+    lod->maps_.set(kind, true);
   }
   if (mesh.texture && mesh.hasUvs() && !mesh.hasColors()) {
     MapLevel level;

@@ -71,7 +71,7 @@ TEST(Cli, HelpListsEveryCommand) {
   test::TempDir dir;
   const CliRun r = aplod("help", dir);
   EXPECT_EQ(r.code, 0);
-  for (const char* command : {"build", "sweep", "view", "bench", "info", "gen", "demo", "help"})
+  for (const char* command : {"build", "export", "sweep", "view", "bench", "info", "gen", "demo", "help"})
     EXPECT_THAT(r.out, HasSubstr("\n  " + std::string(command) + " ")) << command;
   EXPECT_THAT(r.out, HasSubstr("--threads N"));
   EXPECT_THAT(r.out, HasSubstr("--version"));
@@ -135,7 +135,15 @@ INSTANTIATE_TEST_SUITE_P(
                       UsageCase{"info m.ply --roughness 2", "--roughness 2 is outside 0.01 to 1"},
                       UsageCase{"info m.ply --base-color 1,2", "three comma-separated numbers"},
                       UsageCase{"info m.ply --threads 0", "--threads 0 is outside 1 to 4096"},
-                      UsageCase{"info m.ply --help=yes", "--help takes no value"}));
+                      UsageCase{"info m.ply --help=yes", "--help takes no value"},
+                      UsageCase{"build m.off -o lion.glb", "-o lion.glb names the asset folder (NAME.aplod)"},
+                      UsageCase{"build m.off -o lion.gltf", "for glTF use --glb lion.gltf beside it"},
+                      UsageCase{"build m.off -o a.aplod --glb a.gltf", "aplod writes binary glTF only"},
+                      UsageCase{"build m.off -o a.aplod --split", "--split goes with --glb"},
+                      UsageCase{"export a.aplod -o a.gltf", "name it .glb"},
+                      UsageCase{"export a.aplod -o a.obj", "a glTF export is a .glb file"},
+                      UsageCase{"export a.aplod -o a.glb --screen 1920", "--screen: expected WIDTHxHEIGHT"},
+                      UsageCase{"export -o a.glb", "missing ASSET.aplod"}));
 
 TEST(Cli, FlagValuesAcceptBothSpellings) {
   test::TempDir dir;
@@ -294,6 +302,9 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
                                "1 sweep, 0 problems"));
   EXPECT_TRUE(isAssetFolder(dir.file("d/spot.aplod")));
   EXPECT_TRUE(isAssetFolder(dir.file("d/armadillo.aplod")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("d/spot.glb")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("d/armadillo.glb")));
+  EXPECT_THAT(r.out, HasSubstr("  export: "));
   EXPECT_THAT(r.out, HasSubstr("bake: lod 1: "));  // the assets' maps
   EXPECT_THAT(r.out, HasSubstr("distance sweep of "));
   // The last line is the sweep report's path.
@@ -302,6 +313,39 @@ TEST(Cli, DemoRunsAndSaysWhatItDid) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("d/armadillo-sweep/sweep.csv")));
   for (const char* kind : {"bumpy-sphere", "v-grooves", "two-tone-bumps", "terrain", "brushed", "plane"})
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "d" / (std::string(kind) + ".ply"))) << kind;
+}
+
+// aplod export and build --glb: the GLB and its summary line; bad input exits 1 naming the
+// file, with nothing written.
+TEST(Cli, ExportWritesAGlbAndNamesBadInput) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 24", dir).code, 0);
+  const CliRun build = aplod("build s.ply -o s.aplod --min-triangles 100 --glb s.glb --split", dir);
+  ASSERT_EQ(build.code, 0) << build.err;
+  EXPECT_THAT(build.out, HasSubstr("export: s.aplod: 3 LODs, textures "));
+  EXPECT_THAT(build.out, HasSubstr("-> s.glb (and 3 per-LOD files)"));
+  for (const char* f : {"s.glb", "s_LOD0.glb", "s_LOD1.glb", "s_LOD2.glb"})
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
+  const CliRun again = aplod("export s.aplod -o t.glb --screen 1280x720", dir);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(lines(again.out), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "t.glb"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "t_LOD0.glb"));
+
+  const CliRun missing = aplod("export nothing.aplod -o n.glb", dir);
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("nothing.aplod"));
+  EXPECT_EQ(lines(missing.err), 1u);
+  // A half-written asset: a folder without its manifest.
+  std::filesystem::create_directories(dir.path() / "half.aplod");
+  dir.write("half.aplod/lod_0.ply", "ply\n");
+  const CliRun half = aplod("export half.aplod -o h.glb", dir);
+  EXPECT_EQ(half.code, 1);
+  EXPECT_THAT(half.err, HasSubstr("half.aplod"));
+  const CliRun nowhere = aplod("export s.aplod -o no/such/folder.glb", dir);
+  EXPECT_EQ(nowhere.code, 1);
+  EXPECT_THAT(nowhere.err, HasSubstr("does not exist"));
+  for (const char* f : {"n.glb", "h.glb"}) EXPECT_FALSE(std::filesystem::exists(dir.path() / f)) << f;
 }
 
 TEST(Cli, BuildWritesAnAssetThatInfoDescribes) {

@@ -26,8 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // The modules in data-flow order: each may use those before it, never those after.
-const std::vector<std::string> kOrder = {"util", "prefilter", "mesh",   "gen",      "lod",   "atlas", "asset",
-                                         "bake", "verify",    "viewer", "pipeline", "bench", "cli"};
+const std::vector<std::string> kOrder = {"util", "prefilter", "mesh",   "gen",    "lod",      "atlas", "asset",
+                                         "bake", "gltf",      "verify", "viewer", "pipeline", "bench", "cli"};
 
 int rank(const std::string& folder) {
   const auto it = std::find(kOrder.begin(), kOrder.end(), folder);
@@ -44,7 +44,8 @@ const std::map<std::string, std::vector<std::string>> kUses = {{"util", {}},
                                                                {"atlas", {"mesh"}},
                                                                {"asset", {"mesh", "lod", "atlas"}},
                                                                {"bake", {"asset", "prefilter"}},
-                                                               {"verify", {"bake", "asset"}},
+                                                               {"gltf", {"asset", "prefilter"}},
+                                                               {"verify", {"bake", "asset", "gltf"}},
                                                                {"viewer", {"asset", "mesh"}}};
 
 std::set<std::string> mayUse(const std::string& module) {

@@ -1,0 +1,72 @@
+#include <iostream>
+
+#include "cli/cli.h"
+#include "gltf/gltf_export.h"
+#include "util/file_io.h"
+
+namespace aplod::cli {
+
+namespace {
+
+bool endsWith(const std::string& s, std::string_view tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+}  // namespace
+
+std::optional<std::string> gltfOutputProblem(const std::string& path) {
+  if (endsWith(path, ".gltf"))
+    return path + ": aplod writes binary glTF only (the textures inside one file): name it .glb";
+  if (!endsWith(path, ".glb")) return path + ": a glTF export is a .glb file";
+  return std::nullopt;
+}
+
+std::optional<std::string> parseScreen(const std::string& text, GltfExportOptions& options) {
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 1 || h < 1 || w > 65536 ||
+      h > 65536)
+    return "--screen: expected WIDTHxHEIGHT in pixels, got '" + text + "'";
+  options.screen_width = w, options.screen_height = h;
+  return std::nullopt;
+}
+
+int exportAssetToGlb(const std::string& command, const std::string& folder, const GltfExportOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  auto asset = readAsset(folder);
+  if (!asset) {
+    std::cerr << "aplod " << command << ": " << asset.error().message << "\n";
+    return kExitFailure;
+  }
+  GltfExportOptions o = options;
+  if (o.generator.empty()) o.generator = "aplod " + version();
+  auto summary = exportGltf(asset.value(), o);
+  if (!summary) {
+    std::cerr << "aplod " << command << ": " << summary.error().message << "\n";
+    return kExitFailure;
+  }
+  const GltfExportSummary& s = summary.value();
+  std::string textures;
+  for (const GltfExportLevel& l : s.levels)
+    if (l.texture_width > 0)
+      textures +=
+          (textures.empty() ? "" : ", ") + std::to_string(l.texture_width) + "x" + std::to_string(l.texture_height);
+  std::cout << "export: " << folder << ": " << s.levels.size() << " LODs, textures "
+            << (textures.empty() ? "none" : textures) << ", " << bytesText(s.bytes) << ", "
+            << secondsText(secondsSince(start)) << " -> " << s.files[0];
+  if (s.files.size() > 1) std::cout << " (and " << s.files.size() - 1 << " per-LOD files)";
+  std::cout << "\n";
+  return kExitOk;
+}
+
+int runExport(const ParsedArgs& args) {
+  const CommandSpec* command = findCommand("export");
+  GltfExportOptions o;
+  o.output = args.text("output");
+  if (const auto problem = gltfOutputProblem(o.output)) return usageError(command, *problem);
+  if (const auto bad = parseScreen(args.text("screen"), o)) return usageError(command, *bad);
+  o.split = args.given("split");
+  return exportAssetToGlb("export", args.positional[0], o);
+}
+
+}  // namespace aplod::cli

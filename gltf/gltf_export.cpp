@@ -1,0 +1,222 @@
+#include "gltf/gltf_export.h"
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <numbers>
+
+#include "gltf/glb_writer.h"
+#include "gltf/gltf_mesh.h"
+#include "gltf/gltf_textures.h"
+#include "util/check.h"
+#include "util/file_io.h"
+#include "util/image_io.h"
+
+namespace aplod {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One LOD ready to be written: its split mesh and encoded textures.
+struct LodContent {
+  int index = 0;
+  GltfMesh mesh;
+  std::string base_color_png, normal_png, orm_png;
+  bool occlusion = false;
+  bool vertex_colors = false;
+  int texture_width = 0, texture_height = 0;
+};
+
+Result<std::string> encode(const GltfImage& image, const std::string& what) {
+  auto png = encodePng(image.width, image.height, image.channels, image.pixels);
+  if (!png) return Error{what + ": " + png.error().message};
+  return png.value();
+}
+
+// The full mesh's own texture as sRGB PNG (colours win over it, as in the viewer).
+Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
+  if (!mesh.texture || !mesh.hasUvs() || mesh.hasColors()) return {};
+  const Texture& t = *mesh.texture;
+  GltfImage image{t.width, t.height, 3, std::vector<unsigned char>(t.texels.size() * 3)};
+  for (size_t i = 0; i < t.texels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      image.pixels[3 * i + c] = static_cast<unsigned char>(std::lround(srgbEncode(t.texels[i][c]) * 255));
+  auto png = encode(image, t.path);
+  if (!png) return png.error();
+  content.base_color_png = std::move(png.value());
+  content.texture_width = t.width, content.texture_height = t.height;
+  return {};
+}
+
+Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOptions& options) {
+  const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
+  LodContent content;
+  content.index = index;
+  content.mesh = toGltfMesh(mesh);
+  if (index == 0) {
+    if (auto r = fullMeshTexture(mesh, content); !r) return r.error();
+  } else {
+    auto maps = readLodMaps(asset, index);
+    if (!maps) return maps.error();
+    const GltfLodTextures t = bakeGltfTextures(mesh, content.mesh, maps.value(), asset.manifest.material, options.fit);
+    const std::string what = asset.folder + ": LOD " + std::to_string(index);
+    for (auto [image, png] : {std::pair{&t.base_color, &content.base_color_png},
+                              std::pair{&t.normal, &content.normal_png}, std::pair{&t.orm, &content.orm_png}}) {
+      if (image->empty()) continue;
+      auto encoded = encode(*image, what);
+      if (!encoded) return encoded.error();
+      *png = std::move(encoded.value());
+      content.texture_width = image->width, content.texture_height = image->height;
+    }
+    content.occlusion = t.occlusion;
+  }
+  content.vertex_colors = mesh.hasColors() && content.base_color_png.empty();
+  return content;
+}
+
+std::vector<glm::vec3> yUp(const std::vector<glm::vec3>& v) {
+  std::vector<glm::vec3> out(v.size());
+  for (size_t i = 0; i < v.size(); ++i) out[i] = zUpToYUp(v[i]);
+  return out;
+}
+
+// The LOD's material, mesh and node; the node's index.
+int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::string& name) {
+  const Material& material = asset.manifest.material;
+  const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(c.index)];
+  nlohmann::json& doc = glb.document();
+  nlohmann::json pbr = {{"metallicFactor", material.metallic}};
+  nlohmann::json mat = {{"name", name}};
+  if (!c.base_color_png.empty()) {
+    pbr["baseColorTexture"] = {{"index", glb.addPngTexture(c.base_color_png, name + "_base_color")}};
+  } else if (!c.vertex_colors) {
+    pbr["baseColorFactor"] = {material.base_color.r, material.base_color.g, material.base_color.b, 1.0};
+  }
+  if (!c.orm_png.empty()) {
+    const int orm = glb.addPngTexture(c.orm_png, name + "_occlusion_roughness_metallic");
+    pbr["metallicRoughnessTexture"] = {{"index", orm}};
+    pbr["roughnessFactor"] = 1.0;
+    if (c.occlusion) mat["occlusionTexture"] = {{"index", orm}};
+  } else {
+    pbr["roughnessFactor"] = material.roughness;
+  }
+  if (!c.normal_png.empty()) mat["normalTexture"] = {{"index", glb.addPngTexture(c.normal_png, name + "_normal")}};
+  mat["pbrMetallicRoughness"] = pbr;
+  doc["materials"].push_back(mat);
+  const int material_index = static_cast<int>(doc["materials"].size()) - 1;
+
+  const GltfMesh& m = c.mesh;
+  nlohmann::json attributes = {{"POSITION", glb.addVec3(yUp(m.positions), true)},
+                               {"NORMAL", glb.addVec3(yUp(m.normals), false)}};
+  const bool textured = !c.base_color_png.empty() || !c.normal_png.empty() || !c.orm_png.empty();
+  if (textured) attributes["TEXCOORD_0"] = glb.addVec2(m.uvs);
+  if (!c.normal_png.empty()) {
+    std::vector<glm::vec4> tangents(m.tangents.size());
+    for (size_t i = 0; i < tangents.size(); ++i)
+      tangents[i] = glm::vec4(zUpToYUp(glm::vec3(m.tangents[i])), m.tangents[i].w);
+    attributes["TANGENT"] = glb.addVec4(tangents);
+  }
+  if (c.vertex_colors) attributes["COLOR_0"] = glb.addVec3(m.colors, false);
+  const int indices = glb.addIndices(m.indices, m.positions.size());
+  doc["meshes"].push_back(
+      {{"name", name},
+       {"primitives",
+        nlohmann::json::array(
+            {{{"attributes", attributes}, {"indices", indices}, {"material", material_index}, {"mode", 4}}})}});
+  nlohmann::json node = {{"name", name}, {"mesh", static_cast<int>(doc["meshes"].size()) - 1}};
+  node["extras"] = {{"lod", c.index},
+                    {"triangles", entry.triangles},
+                    {"hausdorff", entry.hausdorff},
+                    {"error", entry.error},
+                    {"switch_size_px", entry.switch_size_px}};
+  doc["nodes"].push_back(node);
+  return static_cast<int>(doc["nodes"].size()) - 1;
+}
+
+std::string stemOf(const std::string& path) { return fs::path(path).stem().string(); }
+
+}  // namespace
+
+double screenCoverage(double diameter_px, int width, int height) {
+  return std::numbers::pi * diameter_px * diameter_px / (4.0 * width * height);
+}
+
+Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions& options) {
+  const fs::path out(options.output);
+  const fs::path folder = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec))
+    return fileError(options.output, "its folder " + folder.string() + " does not exist");
+  if (fs::is_directory(out, ec)) return fileError(options.output, "is a folder");
+  const size_t levels = asset.meshes.size();
+  CHECK_EQ(levels, asset.manifest.lods.size());
+  if (levels == 0) return fileError(asset.folder, "the asset has no LOD");
+
+  std::vector<LodContent> contents;
+  for (size_t i = 0; i < levels; ++i) {
+    auto c = prepareLod(asset, static_cast<int>(i), options);
+    if (!c) return c.error();
+    contents.push_back(std::move(c.value()));
+  }
+  const std::string name = stemOf(options.output);
+  GltfExportSummary summary;
+  for (size_t i = 0; i < levels; ++i) {
+    GltfExportLevel level;
+    level.vertices = contents[i].mesh.positions.size();
+    level.triangles = contents[i].mesh.indices.size() / 3;
+    level.texture_width = contents[i].texture_width, level.texture_height = contents[i].texture_height;
+    level.base_color = !contents[i].base_color_png.empty();
+    level.normal = !contents[i].normal_png.empty();
+    level.roughness = !contents[i].orm_png.empty();
+    level.occlusion = contents[i].occlusion;
+    // Level i draws down to where level i + 1 may be used; the last to nothing.
+    level.coverage = i + 1 < levels ? screenCoverage(asset.manifest.lods[i + 1].switch_size_px, options.screen_width,
+                                                     options.screen_height)
+                                    : 0.0;
+    summary.levels.push_back(level);
+  }
+
+  // Every file in memory first, then written: a failure writes nothing.
+  std::vector<std::pair<std::string, std::string>> files;
+  {
+    GlbWriter glb(options.generator);
+    std::vector<int> nodes;
+    for (size_t i = 0; i < levels; ++i)
+      nodes.push_back(emitLod(glb, contents[i], asset, name + "_LOD" + std::to_string(i)));
+    nlohmann::json& doc = glb.document();
+    if (levels > 1) {
+      doc["extensionsUsed"] = {"MSFT_lod"};
+      doc["nodes"][nodes[0]]["extensions"]["MSFT_lod"]["ids"] = std::vector<int>(nodes.begin() + 1, nodes.end());
+      nlohmann::json coverage = nlohmann::json::array();
+      for (const GltfExportLevel& l : summary.levels) coverage.push_back(l.coverage);
+      doc["nodes"][nodes[0]]["extras"]["MSFT_screencoverage"] = coverage;
+    }
+    doc["scenes"] = nlohmann::json::array({{{"name", name}, {"nodes", {nodes[0]}}}});
+    doc["scene"] = 0;
+    files.emplace_back(options.output, glb.serialize());
+  }
+  if (options.split)
+    for (size_t i = 0; i < levels; ++i) {
+      GlbWriter glb(options.generator);
+      const std::string lod_name = name + "_LOD" + std::to_string(i);
+      const int node = emitLod(glb, contents[i], asset, lod_name);
+      glb.document()["scenes"] = nlohmann::json::array({{{"name", lod_name}, {"nodes", {node}}}});
+      glb.document()["scene"] = 0;
+      files.emplace_back((folder / (lod_name + ".glb")).string(), glb.serialize());
+    }
+  std::vector<std::unique_ptr<AtomicFile>> pending;
+  for (const auto& [path, bytes] : files) {
+    pending.push_back(std::make_unique<AtomicFile>(path));
+    if (!pending.back()->isOpen()) return fileError(path, "cannot be written");
+    pending.back()->stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!pending.back()->stream()) return fileError(path, "write failed");
+  }
+  for (auto& file : pending)
+    if (auto r = file->commit(); !r) return r.error();
+  summary.bytes = files[0].second.size();
+  for (const auto& f : files) summary.files.push_back(f.first);
+  return summary;
+}
+
+}  // namespace aplod

@@ -1,0 +1,46 @@
+// An asset as glTF 2.0 binary: one GLB holding every LOD, the full mesh's node carrying
+// MSFT_lod (the coarser nodes' ids, those nodes outside the scene) and the switch points as
+// extras.MSFT_screencoverage; optionally one GLB per LOD besides (NAME_LOD0.glb, ...).
+// docs/gltf-export.md documents what is written and why.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "asset/asset_folder.h"
+#include "prefilter/gltf_material.h"
+#include "util/result.h"
+
+namespace aplod {
+
+struct GltfExportOptions {
+  std::string output;                             // the GLB to write; its folder must exist
+  bool split = false;                             // also NAME_LOD0.glb, NAME_LOD1.glb, ... beside it
+  int screen_width = 1920, screen_height = 1080;  // the frame MSFT_screencoverage is a share of
+  IsotropicFit fit = kDefaultIsotropicFit;
+  std::string generator;  // asset.generator
+};
+
+struct GltfExportLevel {
+  size_t vertices = 0, triangles = 0;         // as written (vertices split at UV seams)
+  int texture_width = 0, texture_height = 0;  // 0 without textures
+  bool base_color = false, normal = false, roughness = false, occlusion = false;
+  double coverage = 0;  // the MSFT_screencoverage value below which the next level takes over (0 for the last)
+};
+
+struct GltfExportSummary {
+  std::vector<std::string> files;  // written, the combined GLB first
+  std::vector<GltfExportLevel> levels;
+  size_t bytes = 0;  // of the combined GLB
+};
+
+// MSFT_screencoverage of an object whose bounding sphere projects to `diameter_px` pixels
+// on a width x height frame: the disk's share of the frame, pi d^2 / (4 width height)
+// (Babylon.js's definition: projected bounding-sphere area over the screen's area).
+double screenCoverage(double diameter_px, int width, int height);
+
+// Writes the GLB (and with `split` the per-LOD ones), each through a temporary file and a
+// rename; errors (an unreadable map, a missing folder) name the file and write nothing.
+Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions& options);
+
+}  // namespace aplod

@@ -1,0 +1,363 @@
+// The glTF export: the vertex split and tangent frame, the textures decoded as an engine
+// decodes them (three.js's interpolated frame, glTF's normal-texture encoding) against the
+// moments they came from, the gutter fill, and whole GLBs read back by an independent
+// reader (tests/gltf/glb_reader.h): MSFT_lod, the accessors, the images, the errors.
+#include "gltf/gltf_export.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "gltf/glb_writer.h"
+#include "gltf/gltf_mesh.h"
+#include "gltf/gltf_textures.h"
+#include "tests/asset_support.h"
+#include "tests/gltf/glb_reader.h"
+#include "util/image_io.h"
+
+namespace aplod {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// A unit square in z = 0 from two triangles, its corner UVs from `uv_of` (x, y) -> uv.
+Mesh square(const std::function<glm::vec2(glm::vec2)>& uv_of, std::vector<glm::vec3> normals = {}) {
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  for (const glm::uvec3& t : m.triangles)
+    for (int k = 0; k < 3; ++k) m.corner_uvs.push_back(uv_of(glm::vec2(m.positions[t[k]])));
+  m.normals = normals.empty() ? std::vector<glm::vec3>(4, glm::vec3(0, 0, 1)) : normals;
+  return m;
+}
+
+TEST(GltfMesh, TangentFollowsUAndHandednessFollowsV) {
+  const GltfMesh plain = toGltfMesh(square([](glm::vec2 p) { return p; }));
+  ASSERT_EQ(plain.positions.size(), 4u);  // one chart: no split
+  for (const glm::vec4& t : plain.tangents) {
+    EXPECT_NEAR(glm::length(glm::vec3(t) - glm::vec3(1, 0, 0)), 0, 1e-6);
+    EXPECT_EQ(t.w, 1.0f);  // cross(+z, +x) = +y = dP/dv
+  }
+  // glTF's UVs start at the top left: v flipped.
+  EXPECT_EQ(plain.uvs[0], glm::vec2(0, 1));
+  const GltfMesh mirrored = toGltfMesh(square([](glm::vec2 p) { return glm::vec2(1 - p.x, p.y); }));
+  for (const glm::vec4& t : mirrored.tangents) {
+    EXPECT_NEAR(glm::length(glm::vec3(t) - glm::vec3(-1, 0, 0)), 0, 1e-6);
+    EXPECT_EQ(t.w, -1.0f);  // cross(+z, -x) = -y, against dP/dv = +y
+  }
+}
+
+TEST(GltfMesh, VerticesSplitWhereCornersDisagree) {
+  // The square's two triangles in two charts: the diagonal's ends get two UVs each.
+  Mesh m = square([](glm::vec2 p) { return p; });
+  for (int k = 3; k < 6; ++k) m.corner_uvs[k] = 0.5f * m.corner_uvs[k] + glm::vec2(0.5f, 0);
+  const GltfMesh g = toGltfMesh(m);
+  EXPECT_EQ(g.positions.size(), 6u);
+  EXPECT_EQ(g.indices.size(), 6u);
+  for (size_t i = 0; i < g.indices.size(); ++i) {
+    const uint32_t v = g.indices[i];
+    EXPECT_EQ(g.positions[v], m.positions[m.triangles[i / 3][i % 3]]);
+    EXPECT_EQ(g.uvs[v], glm::vec2(m.corner_uvs[i].x, 1 - m.corner_uvs[i].y));
+  }
+  // Without UVs: one vertex per mesh vertex, no tangents.
+  Mesh bare = m;
+  bare.corner_uvs.clear();
+  const GltfMesh b = toGltfMesh(bare);
+  EXPECT_EQ(b.positions.size(), 4u);
+  EXPECT_TRUE(b.tangents.empty() && b.uvs.empty());
+}
+
+// Maps of one constant footprint: coverage 1, normals half tilted +theta and half -theta
+// about `axis` from n0's side (so E[n] is along n0 and the spread lies along `axis`).
+LodMaps constantMaps(int size, glm::dvec3 n0, glm::dvec3 axis, double theta, glm::dvec3 color) {
+  const glm::dvec3 a = std::cos(theta) * n0 + std::sin(theta) * axis, b = std::cos(theta) * n0 - std::sin(theta) * axis;
+  TexelMoments t;
+  t.coverage = 1;
+  t.n = 0.5 * (a + b);
+  t.nn = Sym3::outer(a);
+  t.nn += Sym3::outer(b);
+  t.nn *= 0.5;
+  t.k = color;
+  LodMaps maps;
+  for (const MapKind kind : {MapKind::NormalMoments, MapKind::Color}) {
+    MapLevel level{size, size, channelCount(kind), {}};
+    level.texels.resize(static_cast<size_t>(size) * size * level.channels);
+    for (int i = 0; i < size * size; ++i) t.writeChannels(kind, level.texels.data() + i * level.channels);
+    maps.levels[static_cast<size_t>(kind)] = mipChain(std::move(level));
+    maps.maps.set(kind, true);
+  }
+  return maps;
+}
+
+// What an engine shows at texel (x, y): the vertex attributes interpolated at the texel's
+// centre (found here by its own barycentric search over the glTF triangles), the
+// bitangent cross(n, t) w per vertex, and n = normalize(T x + B y + N z) with the texel's
+// bytes decoded as 2 b / 255 - 1.
+glm::dvec3 engineNormal(const GltfMesh& g, const GltfImage& normal, int x, int y) {
+  const glm::dvec2 c((x + 0.5) / normal.width, (y + 0.5) / normal.height);
+  for (size_t f = 0; f < g.indices.size() / 3; ++f) {
+    const glm::dvec2 p0 = g.uvs[g.indices[3 * f]], p1 = g.uvs[g.indices[3 * f + 1]], p2 = g.uvs[g.indices[3 * f + 2]];
+    const double det = (p1.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (p1.y - p0.y);
+    const double b1 = ((c.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (c.y - p0.y)) / det;
+    const double b2 = ((p1.x - p0.x) * (c.y - p0.y) - (c.x - p0.x) * (p1.y - p0.y)) / det;
+    const double b[3] = {1 - b1 - b2, b1, b2};
+    if (b[0] < 0 || b[1] < 0 || b[2] < 0) continue;
+    glm::dvec3 n(0.0), t(0.0), bt(0.0);
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = g.indices[3 * f + k];
+      n += b[k] * glm::dvec3(g.normals[v]);
+      t += b[k] * glm::dvec3(g.tangents[v]);
+      bt += b[k] * glm::cross(glm::dvec3(g.normals[v]), glm::dvec3(g.tangents[v])) * double(g.tangents[v].w);
+    }
+    const unsigned char* px = normal.texel(x, y);
+    const glm::dvec3 local(2.0 * px[0] / 255 - 1, 2.0 * px[1] / 255 - 1, 2.0 * px[2] / 255 - 1);
+    return glm::normalize(local.x * glm::normalize(t) + local.y * glm::normalize(bt) + local.z * glm::normalize(n));
+  }
+  ADD_FAILURE() << "texel " << x << ", " << y << " is outside every triangle";
+  return glm::dvec3(0.0);
+}
+
+// The mean normal comes back from the normal texture in the engine's frame, whatever the
+// chart's rotation or mirroring and however the vertex normals lean; the roughness is the
+// fit's; the base colour is E[k] in sRGB.
+TEST(GltfTextures, AnEngineDecodesTheMeanNormalAndTheWidenedRoughness) {
+  const glm::dvec3 n0 = glm::normalize(glm::dvec3(0.35, -0.2, 1)), axis = glm::normalize(glm::cross(n0, {0, 1, 0}));
+  const double theta = 0.25;
+  const LodMaps maps = constantMaps(16, n0, axis, theta, {0.2, 0.5, 0.05});
+  Material material;
+  material.roughness = 0.4f;
+  const std::vector<glm::vec3> leaning = {glm::normalize(glm::vec3(0.2f, 0, 1)), glm::normalize(glm::vec3(0, 0.3f, 1)),
+                                          glm::normalize(glm::vec3(-0.1f, -0.2f, 1)), glm::vec3(0, 0, 1)};
+  const double c = std::cos(0.5), s = std::sin(0.5);
+  const std::vector<std::function<glm::vec2(glm::vec2)>> charts = {
+      [](glm::vec2 p) { return p; },
+      [c, s](glm::vec2 p) {  // rotated by 0.5 rad about the centre, shrunk to stay inside
+        const glm::vec2 q = p - 0.5f;
+        return glm::vec2(0.5 + 0.7 * (c * q.x - s * q.y), 0.5 + 0.7 * (s * q.x + c * q.y));
+      },
+      [](glm::vec2 p) { return glm::vec2(1 - p.x, p.y); },  // mirrored
+  };
+  for (size_t k = 0; k < charts.size(); ++k) {
+    SCOPED_TRACE("chart " + std::to_string(k));
+    const Mesh lod = square(charts[k], leaning);
+    const GltfMesh g = toGltfMesh(lod);
+    const GltfLodTextures t = bakeGltfTextures(lod, g, maps, material);
+    ASSERT_FALSE(t.normal.empty() || t.orm.empty() || t.base_color.empty());
+    EXPECT_FALSE(t.occlusion);
+    // V3's lobe: slope variance tan^2 theta along `axis` (E[n] = cos theta n0: the spread over r^2),
+    // alpha_eff^2 = alpha^2 I + 2 Sigma_s, and the default fit's geometric mean of its eigenvalues.
+    const double alpha2 = std::pow(0.4, 4),
+                 expected_alpha2 = std::sqrt((alpha2 + 2 * std::pow(std::tan(theta), 2)) * alpha2);
+    const double expected_roughness = std::pow(expected_alpha2, 0.25);
+    int checked = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) {
+        // Texels whose centre lies inside the chart (the others are the gutter's fill).
+        const glm::dvec2 c2((x + 0.5) / 16, (y + 0.5) / 16);
+        bool inside = false;
+        for (size_t f = 0; f < 2 && !inside; ++f) {
+          const glm::dvec2 p0 = g.uvs[g.indices[3 * f]], p1 = g.uvs[g.indices[3 * f + 1]],
+                           p2 = g.uvs[g.indices[3 * f + 2]];
+          auto side = [](glm::dvec2 a, glm::dvec2 b, glm::dvec2 p) {
+            return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+          };
+          const double s0 = side(p0, p1, c2), s1 = side(p1, p2, c2), s2 = side(p2, p0, c2);
+          inside = (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
+        }
+        if (!inside) continue;
+        ++checked;
+        // 8 bits per component: each is off by at most 1/255, about 0.45 degrees; 1 degree allowed.
+        const glm::dvec3 shown = engineNormal(g, t.normal, x, y);
+        EXPECT_LT(std::acos(std::min(1.0, glm::dot(shown, n0))), 1.0 * std::numbers::pi / 180) << x << ", " << y;
+        // Roughness in 8 bits: within 1/255.
+        EXPECT_NEAR(t.orm.texel(x, y)[1] / 255.0, expected_roughness, 0.6 / 255) << x << ", " << y;
+        EXPECT_EQ(t.orm.texel(x, y)[0], 255);  // no horizon map: no occlusion
+        EXPECT_EQ(t.base_color.texel(x, y)[1], std::lround(srgbEncode(0.5f) * 255));
+      }
+    EXPECT_GT(checked, 60);
+  }
+}
+
+TEST(GltfTextures, PushPullFillsEveryHoleFromTheNearestTexels) {
+  const int w = 8, h = 8;
+  std::vector<float> values(w * h, 0.0f), weight(w * h, 0.0f);
+  values[2 * w + 2] = 1, weight[2 * w + 2] = 1;
+  values[5 * w + 6] = 3, weight[5 * w + 6] = 0.5f;
+  pushPullFill(w, h, 1, values, weight);
+  EXPECT_EQ(values[2 * w + 2], 1.0f);  // given texels stay
+  EXPECT_EQ(values[5 * w + 6], 3.0f);
+  EXPECT_EQ(values[3 * w + 3], 1.0f);  // same 2 x 2 block as (2, 2)
+  EXPECT_EQ(values[4 * w + 7], 3.0f);  // same 2 x 2 block as (6, 5)
+  for (float v : values) EXPECT_TRUE(v >= 1.0f && v <= 3.0f) << v;
+  // The top: the weighted mean (1 + 0.5 * 3) / 1.5 reaches the far corner.
+  EXPECT_NEAR(values[7 * w + 0], (1 + 0.5 * 3) / 1.5, 1e-6);
+}
+
+TEST(GltfExport, ScreenCoverageIsTheProjectedDiskOverTheFrame) {
+  EXPECT_NEAR(screenCoverage(std::sqrt(4.0 * 1920 * 1080 / std::numbers::pi), 1920, 1080), 1.0, 1e-12);
+  EXPECT_NEAR(screenCoverage(100, 1000, 1000), std::numbers::pi * 2500 / 1e6, 1e-15);
+}
+
+// One asset shared by the export tests: the bumpy sphere down to 100 triangles.
+struct Exported {
+  test::TempDir dir;
+  Asset asset;
+  GltfExportSummary summary;
+  test::Glb glb;
+};
+const Exported& exported() {
+  static const std::unique_ptr<Exported> shared = [] {
+    auto e = std::make_unique<Exported>();
+    test::AssetSpec spec;
+    spec.min_triangles = 100;
+    EXPECT_TRUE(test::buildSurfaceAsset(e->dir, SurfaceKind::BumpySphere, 24, spec));
+    auto asset = readAsset(e->dir.file("mesh.aplod"));
+    EXPECT_TRUE(asset) << (asset ? "" : asset.error().message);
+    if (asset) e->asset = std::move(asset.value());
+    GltfExportOptions o;
+    o.output = e->dir.file("sphere.glb");
+    o.split = true;
+    o.generator = "aplod test";
+    auto summary = exportGltf(e->asset, o);
+    EXPECT_TRUE(summary) << (summary ? "" : summary.error().message);
+    if (summary) e->summary = summary.value();
+    e->glb = test::parseGlb(test::readAll(o.output));
+    return e;
+  }();
+  return *shared;
+}
+
+TEST(GltfExport, OneGlbWithEveryLodBehindMsftLod) {
+  const Exported& e = exported();
+  ASSERT_TRUE(e.glb.error.empty()) << e.glb.error;
+  const size_t levels = e.asset.manifest.lods.size();
+  ASSERT_GE(levels, 3u);
+  test::expectValidMsftLod(e.glb, levels);
+  const nlohmann::json& root = e.glb.json["nodes"][0];
+  const std::vector<double> coverage = root["extras"]["MSFT_screencoverage"];
+  for (size_t i = 0; i + 1 < levels; ++i) {
+    EXPECT_DOUBLE_EQ(coverage[i], screenCoverage(e.asset.manifest.lods[i + 1].switch_size_px, 1920, 1080));
+    if (i > 0) {
+      EXPECT_LT(coverage[i], coverage[i - 1]);  // no exact coarse level here: every level is drawn somewhere
+    }
+  }
+  for (size_t i = 0; i < levels; ++i) {
+    const nlohmann::json& node = e.glb.json["nodes"][i];
+    EXPECT_EQ(node["extras"]["triangles"], e.asset.manifest.lods[i].triangles);
+    EXPECT_DOUBLE_EQ(node["extras"]["hausdorff"].get<double>(), e.asset.manifest.lods[i].hausdorff);
+    EXPECT_DOUBLE_EQ(node["extras"]["switch_size_px"].get<double>(), e.asset.manifest.lods[i].switch_size_px);
+  }
+  EXPECT_EQ(e.summary.files.size(), levels + 1);
+}
+
+// Every primitive: POSITION bounds as stored, +Y up (aplod's +z), unit normals, unit
+// tangents orthogonal to them with w = +-1, indices in range, and triangles as many as the LOD's.
+TEST(GltfExport, AccessorsAreWhatGltfRequires) {
+  const Exported& e = exported();
+  ASSERT_TRUE(e.glb.error.empty()) << e.glb.error;
+  for (size_t i = 0; i < e.asset.meshes.size(); ++i) {
+    SCOPED_TRACE("LOD " + std::to_string(i));
+    const nlohmann::json& prim = e.glb.json["meshes"][i]["primitives"][0];
+    const nlohmann::json& attributes = prim["attributes"];
+    const int pos = attributes["POSITION"];
+    const std::vector<double> p = test::accessorValues(e.glb, pos);
+    const size_t count = p.size() / 3;
+    std::vector<double> lo(3, 1e30), hi(3, -1e30);
+    for (size_t v = 0; v < count; ++v)
+      for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p[3 * v + c]), hi[c] = std::max(hi[c], p[3 * v + c]);
+    EXPECT_EQ(e.glb.json["accessors"][pos]["min"].get<std::vector<double>>(), lo);
+    EXPECT_EQ(e.glb.json["accessors"][pos]["max"].get<std::vector<double>>(), hi);
+    const Bounds b = computeBounds(e.asset.meshes[i].positions);
+    EXPECT_FLOAT_EQ(static_cast<float>(hi[1]), b.max.z);  // up is +Y
+    EXPECT_FLOAT_EQ(static_cast<float>(hi[2]), -b.min.y);
+    const std::vector<double> n = test::accessorValues(e.glb, attributes["NORMAL"]);
+    for (size_t v = 0; v < count; ++v)
+      EXPECT_NEAR(std::hypot(n[3 * v], n[3 * v + 1], n[3 * v + 2]), 1, 1e-5) << v;  // float normals
+    if (attributes.contains("TANGENT")) {
+      const std::vector<double> t = test::accessorValues(e.glb, attributes["TANGENT"]);
+      for (size_t v = 0; v < count; ++v) {
+        EXPECT_NEAR(std::hypot(t[4 * v], t[4 * v + 1], t[4 * v + 2]), 1, 1e-5);
+        EXPECT_NEAR(t[4 * v] * n[3 * v] + t[4 * v + 1] * n[3 * v + 1] + t[4 * v + 2] * n[3 * v + 2], 0, 1e-5);
+        EXPECT_TRUE(t[4 * v + 3] == 1 || t[4 * v + 3] == -1);
+      }
+    }
+    const std::vector<double> idx = test::accessorValues(e.glb, prim["indices"]);
+    EXPECT_EQ(idx.size(), 3 * e.asset.meshes[i].triangleCount());
+    for (double x : idx) EXPECT_LT(x, count);
+    EXPECT_EQ(e.glb.json["accessors"][prim["indices"].get<int>()]["componentType"], count < 65535 ? 5123 : 5125);
+  }
+}
+
+// Coarse LODs: normal, roughness and base colour textures at their atlas's size, PNG in
+// bufferViews (no URIs, no data URIs), on one trilinear, clamped sampler.
+TEST(GltfExport, CoarseLodsCarryTheirTexturesInTheFile) {
+  const Exported& e = exported();
+  ASSERT_TRUE(e.glb.error.empty()) << e.glb.error;
+  for (const nlohmann::json& image : e.glb.json["images"]) {
+    EXPECT_FALSE(image.contains("uri"));
+    EXPECT_EQ(image["mimeType"], "image/png");
+  }
+  for (size_t i = 1; i < e.asset.meshes.size(); ++i) {
+    SCOPED_TRACE("LOD " + std::to_string(i));
+    const nlohmann::json& material = e.glb.json["materials"][i];
+    ASSERT_TRUE(material.contains("normalTexture"));
+    const int normal = material["normalTexture"]["index"];
+    const int orm = material["pbrMetallicRoughness"]["metallicRoughnessTexture"]["index"];
+    for (const int texture : {normal, orm}) {
+      auto png = decodePng(test::imageBytes(e.glb, texture));
+      ASSERT_TRUE(png) << png.error().message;
+      EXPECT_EQ(png.value().width, e.asset.manifest.lods[i].atlas->width);
+      EXPECT_EQ(png.value().height, e.asset.manifest.lods[i].atlas->height);
+      EXPECT_EQ(png.value().channels, 3);
+    }
+    EXPECT_TRUE(e.glb.json["meshes"][i]["primitives"][0]["attributes"].contains("TANGENT"));
+  }
+  EXPECT_EQ(e.glb.json["samplers"].size(), 1u);
+  EXPECT_EQ(e.glb.json["samplers"][0]["minFilter"], kGlLinearMipmapLinear);
+}
+
+TEST(GltfExport, SplitWritesOneGlbPerLodNamedAsEnginesGroupThem) {
+  const Exported& e = exported();
+  for (size_t i = 0; i < e.asset.meshes.size(); ++i) {
+    const std::string path = e.dir.file("sphere_LOD" + std::to_string(i) + ".glb");
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const test::Glb g = test::parseGlb(test::readAll(path));
+    ASSERT_TRUE(g.error.empty()) << g.error;
+    EXPECT_EQ(g.json["nodes"].size(), 1u);
+    EXPECT_FALSE(g.json["nodes"][0].contains("extensions"));
+    EXPECT_EQ(g.json["nodes"][0]["extras"]["lod"], i);
+  }
+}
+
+// Errors name the file and leave nothing behind.
+TEST(GltfExport, ErrorsNameTheFileAndWriteNothing) {
+  const Exported& e = exported();
+  test::TempDir dir;
+  GltfExportOptions o;
+  o.output = dir.file("missing/out.glb");
+  auto r = exportGltf(e.asset, o);
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr("does not exist"));
+  // A corrupt map: the asset copied, one map file cut short.
+  fs::copy(e.asset.folder, dir.file("copy.aplod"));
+  Asset copy = e.asset;
+  copy.folder = dir.file("copy.aplod");
+  const std::string map = (fs::path(copy.folder) / copy.manifest.lods[1].maps[0].file).string();
+  const std::string bytes = test::readAll(map);
+  dir.write("copy.aplod/" + copy.manifest.lods[1].maps[0].file, bytes.substr(0, bytes.size() / 2));
+  o.output = dir.file("out.glb");
+  r = exportGltf(copy, o);
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr(copy.manifest.lods[1].maps[0].file));
+  EXPECT_FALSE(fs::exists(o.output));
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().filename(), "copy.aplod") << "left behind: " << entry.path();
+}
+
+}  // namespace
+}  // namespace aplod

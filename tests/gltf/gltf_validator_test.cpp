@@ -1,0 +1,141 @@
+// Khronos' glTF-Validator (npm gltf-validator, through tests/gltf/js/validate.mjs) on every GLB
+// the export writes for every `aplod gen` surface, the demo's two assets and, where
+// ../shared is present, a scan: 0 errors and 0 warnings each, and MSFT_lod, which the
+// validator passes over, checked by tests/gltf/glb_reader.h.
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "gltf/gltf_export.h"
+#include "tests/asset_support.h"
+#include "tests/gltf/glb_reader.h"
+
+namespace aplod {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The npm tools scripts/setup.sh test installs into the build folder; without them the
+// test skips, unless APLOD_REQUIRE_JS is set (as the set-up sets it), where it fails.
+bool haveValidator() {
+  if (fs::exists(fs::path(APLOD_JS_DIR) / "node_modules" / "gltf-validator")) return true;
+  if (std::getenv("APLOD_REQUIRE_JS")) ADD_FAILURE() << APLOD_JS_DIR << " has no gltf-validator: npm ci failed?";
+  return false;
+}
+
+struct Input {
+  std::string name;
+  std::string mesh, texture;  // a file, or
+  std::optional<SurfaceKind> kind;
+  size_t min_triangles = 100;
+};
+
+struct Validated {
+  test::TempDir dir;
+  std::vector<std::string> files;
+  std::map<std::string, size_t> levels;  // of each combined GLB
+  std::map<std::string, nlohmann::json> reports;
+};
+
+// Builds and exports every input (with --split), then validates every file in one run of node.
+const Validated& validated() {
+  static const std::unique_ptr<Validated> shared = [] {
+    auto v = std::make_unique<Validated>();
+    std::vector<Input> inputs;
+    for (const SurfaceInfo& info : surfaceKinds()) inputs.push_back({std::string(info.name), "", "", info.kind});
+    const fs::path data = test::dataDir();
+    inputs.push_back({"spot", (data / "spot/spot_triangulated.obj").string(), (data / "spot/spot_texture.png").string(),
+                      std::nullopt, 300});
+    inputs.push_back({"armadillo", (data / "cgal/armadillo-52k.off").string(), "", std::nullopt, 500});
+    if (const auto shared_data = test::sharedDataDir())
+      inputs.push_back({"lucy", (*shared_data / "meshes/scans/lucy-15k.ply").string(), "", std::nullopt, 500});
+    for (const Input& in : inputs) {
+      BuildOptions o;
+      if (in.kind) {
+        GenOptions g;
+        g.resolution = 32;
+        o.mesh = v->dir.file(in.name + ".ply");
+        EXPECT_TRUE(writePly(generateSurface(*in.kind, g), o.mesh));
+      } else {
+        o.mesh = in.mesh;
+        o.load.texture = in.texture;
+      }
+      o.output = v->dir.file(in.name + ".aplod");
+      o.lod.min_triangles = in.min_triangles;
+      o.lod.hausdorff_samples = 20000;
+      o.max_atlas = 512;  // v-grooves' exact levels would take the largest atlas
+      o.generator = "aplod test";
+      o.device = test::embreeDevice();
+      auto built = buildAsset(o);
+      EXPECT_TRUE(built) << in.name << ": " << (built ? "" : built.error().message);
+      if (!built) continue;
+      auto asset = readAsset(o.output);
+      EXPECT_TRUE(asset) << (asset ? "" : asset.error().message);
+      if (!asset) continue;
+      GltfExportOptions e;
+      e.output = v->dir.file(in.name + ".glb");
+      e.split = true;
+      e.generator = "aplod test";
+      auto summary = exportGltf(asset.value(), e);
+      EXPECT_TRUE(summary) << in.name << ": " << (summary ? "" : summary.error().message);
+      if (!summary) continue;
+      v->levels[e.output] = summary.value().levels.size();
+      for (const std::string& f : summary.value().files) v->files.push_back(f);
+    }
+    if (!haveValidator()) return v;
+    std::string command = "node " + (fs::path(APLOD_JS_DIR) / "validate.mjs").string();
+    for (const std::string& f : v->files) command += " '" + f + "'";
+    FILE* pipe = popen(command.c_str(), "r");
+    EXPECT_NE(pipe, nullptr);
+    if (!pipe) return v;
+    std::string out;
+    std::array<char, 4096> buffer;
+    while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+    EXPECT_EQ(pclose(pipe), 0) << out;
+    for (size_t begin = 0; begin < out.size();) {
+      const size_t end = std::min(out.find('\n', begin), out.size());
+      if (end > begin) {
+        const nlohmann::json report = nlohmann::json::parse(out.substr(begin, end - begin));
+        v->reports[report["file"]] = report;
+      }
+      begin = end + 1;
+    }
+    return v;
+  }();
+  return *shared;
+}
+
+// One test, so that the assets are built once.
+TEST(GltfValidator, EveryExportHasNoErrorNoWarningAndAValidMsftLod) {
+  const Validated& v = validated();
+  ASSERT_FALSE(v.levels.empty());
+  for (const auto& [file, levels] : v.levels) {
+    SCOPED_TRACE(file);
+    const test::Glb g = test::parseGlb(test::readAll(file));
+    ASSERT_TRUE(g.error.empty()) << g.error;
+    if (levels > 1) test::expectValidMsftLod(g, levels);
+  }
+  if (!haveValidator())
+    GTEST_SKIP() << "no npm test tools in " << APLOD_JS_DIR << " (scripts/setup.sh test installs them)";
+  ASSERT_GE(v.files.size(), 2 * surfaceKinds().size());
+  for (const std::string& file : v.files) {
+    SCOPED_TRACE(file);
+    const auto it = v.reports.find(file);
+    ASSERT_NE(it, v.reports.end()) << "no report";
+    const nlohmann::json& r = it->second;
+    ASSERT_FALSE(r.contains("error")) << r["error"];
+    EXPECT_EQ(r["errors"], 0) << r["messages"].dump(1);
+    EXPECT_EQ(r["warnings"], 0) << r["messages"].dump(1);
+    // What remains are infos: MSFT_lod is unknown to the validator, and the LOD nodes no scene holds.
+    for (const nlohmann::json& m : r["messages"])
+      EXPECT_TRUE(m["code"] == "UNSUPPORTED_EXTENSION" || m["code"] == "UNUSED_OBJECT") << m.dump();
+  }
+}
+
+}  // namespace
+}  // namespace aplod

@@ -196,7 +196,7 @@ CommandSpec sweepCommand() {
            option("sizes", K::Text, "N,...", "1024,512,256,128,64,32,16,8", "projected diameters in pixels"),
            option("view", K::Text, "AZ:EL", "30:60, 150:35, 270:12", "a view direction (repeat for more)"),
            option("light", K::Text, "AZ:EL", "60:50, 0:12", "a light direction (repeat for more)"),
-           option("variants", K::Text, "V0,...", "all", "variants to render: ids (V0..V5) or names"),
+           option("variants", K::Text, "V0,...", "all", "variants to render: ids (V0..V6) or names"),
            option("spp", K::Int, "N", "0",
                   "reference samples per pixel (0: adaptive, 64 to 4096 by triangles per pixel and noise)", 0, 65536),
            option("max-res", K::Int, "N", "512", "largest rendered window side in pixels", 8, 8192),

@@ -165,7 +165,7 @@ std::string demoSweep(const fs::path& out_dir, const std::shared_ptr<EmbreeDevic
     return "";
   }
   std::cout << "  size   lod";
-  for (Variant v : kVariants) std::cout << "  " << variantId(v) << "    ";
+  for (Variant v : kSweepVariants) std::cout << "  " << variantId(v) << "    ";
   std::cout << "noise floor\n";
   for (double size : sweep.sizes) {
     std::map<Variant, double> error;
@@ -177,7 +177,7 @@ std::string demoSweep(const fs::path& out_dir, const std::shared_ptr<EmbreeDevic
         floor += r.noise_floor, lod = r.lod, ++count;
       }
     std::printf("  %4.0f %5d", size, lod);
-    for (Variant v : kVariants) std::printf("  %.4f", error[v]);
+    for (Variant v : kSweepVariants) std::printf("  %.4f", error[v]);
     std::printf("  %.4f\n", count ? floor / count : 0.0);
   }
   return swept.value().html;

@@ -54,8 +54,9 @@ int runSweep(const ParsedArgs& args) {
     for (const std::string& v : splitCommas(variants)) {
       const auto parsed = parseVariant(v);
       if (!parsed)
-        return usageError(command, "--variants: unknown variant '" + v +
-                                       "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
+        return usageError(command,
+                          "--variants: unknown variant '" + v +
+                              "' (V0..V6 or coarse, normal-map, toksvig, moments, moments+horizon, full, gltf)");
       o.variants.push_back(*parsed);
     }
   o.spp = static_cast<int>(args.integer("spp"));

@@ -16,6 +16,10 @@ int runView(const ParsedArgs& args) {
   if (!v)
     return usageError(command, "--variant: unknown variant '" + variant +
                                    "' (V0..V5 or coarse, normal-map, toksvig, moments, moments+horizon, full)");
+  if (*v == Variant::Gltf)
+    return usageError(command,
+                      "--variant V6: the viewer shades the moments (V0..V5); V6 is the glTF export, which "
+                      "any glTF viewer opens (aplod export)");
   s.variant = *v;
   s.size = args.real("size");
   for (const char* name : {"view", "light"}) {

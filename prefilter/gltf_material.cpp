@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "prefilter/brdf.h"
 #include "prefilter/horizon.h"
 
 namespace aplod {
@@ -32,6 +33,10 @@ GltfTexel gltfTexel(const Footprint& texel, const Material& material, const Coar
   out.base_color = covered && texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
   out.occlusion = covered && texel.maps.has(MapKind::Horizon) ? ambientVisibility(texel.horizon) : 1.0;
   return out;
+}
+
+glm::dvec3 shadeGltf(const GltfTexel& texel, const Material& material, glm::dvec3 l, glm::dvec3 v) {
+  return shadeBaseMaterial(texel.normal, l, v, texel.base_color, material, texel.roughness * texel.roughness);
 }
 
 }  // namespace aplod

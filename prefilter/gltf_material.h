@@ -40,4 +40,9 @@ struct GltfTexel {
 GltfTexel gltfTexel(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
                     IsotropicFit fit = kDefaultIsotropicFit);
 
+// The glTF BRDF (prefilter/brdf.h's base material with alpha = roughness^2) on a texel,
+// for a directional light of unit irradiance from l seen from v. Occlusion is left out:
+// glTF applies it to indirect light only, and the sweep lights with one directional light.
+glm::dvec3 shadeGltf(const GltfTexel& texel, const Material& material, glm::dvec3 l, glm::dvec3 v);
+
 }  // namespace aplod

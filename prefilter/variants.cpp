@@ -10,6 +10,7 @@
 #include "prefilter/brdf.h"
 #include "prefilter/gaussian.h"
 #include "prefilter/ggx.h"
+#include "prefilter/gltf_material.h"
 #include "prefilter/horizon.h"
 
 namespace aplod {
@@ -74,18 +75,18 @@ double viewWeightedShift(glm::dvec3 mu, const glm::dmat3& sigma, glm::dvec3 g, g
 }  // namespace
 
 std::string_view variantId(Variant variant) {
-  static constexpr std::string_view kIds[] = {"V0", "V1", "V2", "V3", "V4", "V5"};
+  static constexpr std::string_view kIds[] = {"V0", "V1", "V2", "V3", "V4", "V5", "V6"};
   return kIds[static_cast<int>(variant)];
 }
 
 std::string_view variantName(Variant variant) {
-  static constexpr std::string_view kNames[] = {"coarse",  "normal-map",      "toksvig",
-                                                "moments", "moments+horizon", "full"};
+  static constexpr std::string_view kNames[] = {"coarse",          "normal-map", "toksvig", "moments",
+                                                "moments+horizon", "full",       "gltf"};
   return kNames[static_cast<int>(variant)];
 }
 
 std::optional<Variant> parseVariant(std::string_view text) {
-  for (Variant v : kVariants)
+  for (Variant v : kSweepVariants)
     if (text == variantId(v) || text == variantName(v)) return v;
   return std::nullopt;
 }
@@ -95,7 +96,7 @@ MapSet mapsUsedBy(Variant variant) {
   if (variant == Variant::Coarse) return maps;
   maps.set(MapKind::NormalMoments, true);
   maps.set(MapKind::Color, true);
-  if (variant >= Variant::MomentsHorizon) maps.set(MapKind::Horizon, true);
+  if (variant >= Variant::MomentsHorizon) maps.set(MapKind::Horizon, true);  // V6: its occlusion
   if (variant == Variant::Full) maps.set(MapKind::ColorNormal, true);
   return maps;
 }
@@ -128,6 +129,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   if (variant == Variant::Coarse || texel.coverage < kMinCoverage)
     return finiteNonNegative(shadeBaseMaterial(g, l, v, coarse.color, material, alpha));
 
+  if (variant == Variant::Gltf) return finiteNonNegative(shadeGltf(gltfTexel(texel, material, coarse), material, l, v));
   const glm::dvec3 albedo = texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
   // V1 and V2 use no covariance: they count no clamped ones.
   const WidenedLobe widened =

@@ -9,6 +9,11 @@
 //                      E[max(n.l, 0)] through the Gaussian of n.l
 //   V4 moments+horizon V3 times the bidirectional visibility of the horizon moments (S26, S28)
 //   V5 full            V4 with the diffuse of each colour channel from E[k_c n] (S8.1.2)
+//   V6 gltf            what a stock glTF engine can hold of it: V3's lobe reduced to one
+//                      normal and one isotropic roughness (prefilter/gltf_material.h) under
+//                      the base material's BRDF. Shaded from a footprint it is that reduction
+//                      of the filtered moments; the sweep renders it instead from the export's
+//                      own 8-bit textures, filtered as an engine filters them (verify/gltf_sampler.h)
 //
 // Based on: Toksvig. Mipmapping normal maps. 2005. Olano, Baker. LEAN mapping. 2010.
 //           Kaplanyan et al. Filtering distributions of normals for shading antialiasing. 2016.
@@ -26,13 +31,18 @@
 
 namespace aplod {
 
-enum class Variant { Coarse = 0, NormalMap, Toksvig, Moments, MomentsHorizon, Full };
+enum class Variant { Coarse = 0, NormalMap, Toksvig, Moments, MomentsHorizon, Full, Gltf };
+// The variants of the moments (what the viewer's GLSL port shades), and with V6 those the
+// sweep renders.
 inline constexpr Variant kVariants[] = {Variant::Coarse,  Variant::NormalMap,      Variant::Toksvig,
                                         Variant::Moments, Variant::MomentsHorizon, Variant::Full};
+inline constexpr Variant kSweepVariants[] = {Variant::Coarse,  Variant::NormalMap,      Variant::Toksvig,
+                                             Variant::Moments, Variant::MomentsHorizon, Variant::Full,
+                                             Variant::Gltf};
 
-std::string_view variantId(Variant variant);  // "V0" .. "V5"
+std::string_view variantId(Variant variant);  // "V0" .. "V6"
 std::string_view variantName(
-    Variant variant);  // "coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full"
+    Variant variant);  // "coarse", "normal-map", "toksvig", "moments", "moments+horizon", "full", "gltf"
 std::optional<Variant> parseVariant(std::string_view id_or_name);
 // The maps a variant reads (a variant shades with what a footprint has of them).
 MapSet mapsUsedBy(Variant variant);

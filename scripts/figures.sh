@@ -3,7 +3,7 @@
 # comment lines (#) naming the command that made it, the date and the machine's cores, then
 # a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
 # so timings are compared as ratios measured in one run.
-#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory]...
+#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf]...
 # bench (aplod bench: simplify, bake, render) takes about 10 minutes on 2 cores, the rest
 # about 8 together.
 set -euo pipefail
@@ -159,12 +159,48 @@ memory() {
   echo "figures: $f"
 }
 
+# The glTF export in a stock engine (V6) against the plain normal map (V1), the moments (V3)
+# and the full model (V5): the sweep's median relative RMSE over its default views and
+# lights at 64 and 16 px, with the sweep's box filter and with an engine's trilinear one.
+gltf() {
+  local f=$out/gltf.csv
+  header "$f" "aplod build MESH -o A.aplod; aplod sweep A.aplod --sizes 64,16 --variants V1,V6,V3,V5 --filter F (medians over 3 views x 2 lights)"
+  echo "mesh,filter,size_px,lod,V1,V6,V3,V5,v6_share_of_v3_gain" >> "$f"
+  local meshes=() name
+  "$aplod" gen bumpy-sphere --resolution 128 -o "$work/bumpy-sphere.ply" > /dev/null
+  "$aplod" gen two-tone-bumps --resolution 128 -o "$work/two-tone-bumps.ply" > /dev/null
+  meshes+=("$work/bumpy-sphere.ply" "$work/two-tone-bumps.ply")
+  local shared=${APLOD_SHARED_DATA:-$root/../shared/data}
+  [[ -f $shared/meshes/scans/igea.ply ]] && meshes+=("$shared/meshes/scans/igea.ply")
+  for mesh in "${meshes[@]}"; do
+    name=$(basename "${mesh%.*}")
+    "$aplod" build "$mesh" -o "$work/$name.aplod" --force > /dev/null
+    for filter in box trilinear; do
+      "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V1,V6,V3,V5 --filter "$filter" \
+        --out "$work/$name-$filter" > /dev/null
+      python3 - "$work/$name-$filter/sweep.csv" "$name" "$filter" >> "$f" <<'PY'
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for size in sorted({float(r["size_px"]) for r in rows}, reverse=True):
+    m = {}
+    for v in ["V1", "V6", "V3", "V5"]:
+        m[v] = statistics.median(float(r["rel_rmse_interior"]) for r in rows if float(r["size_px"]) == size and r["variant"] == v)
+    lod = next(r["lod"] for r in rows if float(r["size_px"]) == size)
+    gain = m["V1"] - m["V3"]
+    share = (m["V1"] - m["V6"]) / gain if gain > 0 else float("nan")
+    print(f"{sys.argv[2]},{sys.argv[3]},{size:g},{lod},{m['V1']:.4f},{m['V6']:.4f},{m['V3']:.4f},{m['V5']:.4f},{share:.2f}")
+PY
+    done
+  done
+  echo "figures: $f"
+}
+
 what=("$@")
 ((${#what[@]})) || what=(all)
 for w in "${what[@]}"; do
   case "$w" in
-    all) bench; micro; oracle; viewer; filters; selection; demo; memory ;;
-    bench|engines|micro|oracle|viewer|filters|selection|demo|memory) "$w" ;;
-    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory]..." >&2; exit 2 ;;
+    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf ;;
+    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf) "$w" ;;
+    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf]..." >&2; exit 2 ;;
   esac
 done

@@ -75,19 +75,20 @@ aplod_test(bake_tests
   LABEL bake)
 
 aplod_test(gltf_tests
-  SOURCES gltf/gltf_export_test.cpp gltf/gltf_validator_test.cpp
-  DEPS aplod::gltf aplod::pipeline aplod::gen nlohmann_json::nlohmann_json
+  SOURCES gltf/gltf_browser_test.cpp gltf/gltf_export_test.cpp gltf/gltf_validator_test.cpp
+  DEPS aplod::gltf aplod::verify aplod::pipeline aplod::gen nlohmann_json::nlohmann_json
   LABEL gltf)
 # The npm test tools (tests/gltf/js): their manifests and scripts copied into the build folder,
 # where scripts/setup.sh test runs `npm ci`; the tests find them there.
 set(APLOD_JS_DIR ${CMAKE_BINARY_DIR}/js)
-foreach(file IN ITEMS package.json package-lock.json validate.mjs)
+foreach(file IN ITEMS package.json package-lock.json render.mjs validate.mjs)
   configure_file(gltf/js/${file} ${APLOD_JS_DIR}/${file} COPYONLY)
 endforeach()
 target_compile_definitions(gltf_tests PRIVATE APLOD_JS_DIR="${APLOD_JS_DIR}")
 
 aplod_test(verify_tests
-  SOURCES verify/image_metrics_test.cpp verify/reference_renderer_test.cpp verify/sweep_test.cpp
+  SOURCES verify/gltf_sampler_test.cpp verify/image_metrics_test.cpp verify/reference_renderer_test.cpp
+          verify/sweep_test.cpp
   DEPS aplod::verify aplod::pipeline aplod::gen OpenImageIO::OpenImageIO
   LABEL verify)
 

@@ -7,7 +7,9 @@
 
 #include <glm/geometric.hpp>
 
+#include "prefilter/brdf.h"
 #include "prefilter/frame.h"
+#include "prefilter/gltf_material.h"
 #include "verify/render_common.h"
 
 namespace aplod {
@@ -89,7 +91,8 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
 
 }  // namespace
 
-Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index) {
+Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
+                                                 bool gltf) {
   if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
     return Error{asset.folder + ": no LOD " + std::to_string(index)};
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
@@ -99,6 +102,11 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
   if (!sampler) return sampler.error();
   std::unique_ptr<LodScene> s(new LodScene(mesh, std::move(scene).value(), std::move(sampler).value()));
   s->index_ = index;
+  if (gltf && index > 0 && mesh.hasUvs()) {
+    auto maps = readLodMaps(asset, index);
+    if (!maps) return maps.error();
+    s->gltf_ = GltfSampler(mesh, maps.value(), asset.manifest.material);
+  }
   // The atlas's tangent per face (dP/du), the frame the horizon azimuths are measured in.
   s->tangents_.resize(mesh.triangleCount());
   for (size_t f = 0; f < mesh.triangleCount(); ++f) s->tangents_[f] = faceUvTangent(mesh, f);
@@ -132,6 +140,16 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
     CoarsePoint coarse;
     coarse.frame = frameAbout(h.g, tangents_[hit->face]);
     coarse.color = coarseColor(mesh, h);
+    if (variant == Variant::Gltf) {
+      GltfTexel texel{coarse.frame.n, std::sqrt(materialAlpha(mesh.material)), coarse.color, 1};
+      if (!h.back && mesh.hasUvs() && gltf_.textured()) {
+        glm::dvec2 uv, duv_dx, duv_dy;
+        uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
+        texel = gltf_.texel(map_filter, hit->face, {h.w0, h.w1, h.w2}, uv, duv_dx, duv_dy, coarse, mesh.material);
+      }
+      image.rgb[i] = glm::vec3(shadeGltf(texel, mesh.material, light, -dir));
+      return;
+    }
     Footprint footprint;
     thread_local std::vector<float> scratch;
     thread_local TexelMoments moments;

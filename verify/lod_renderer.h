@@ -14,6 +14,7 @@
 #include "bake/ray_scene.h"
 #include "prefilter/variants.h"
 #include "util/image.h"
+#include "verify/gltf_sampler.h"
 #include "verify/map_sampler.h"
 
 namespace aplod {
@@ -21,8 +22,10 @@ namespace aplod {
 // One coarse LOD, ready to render: its scene, its maps' pyramids, its faces' tangents.
 class LodScene {
  public:
-  // Asset lod `index`: its mesh's scene and its maps (errors name the file).
-  static Result<std::unique_ptr<LodScene>> load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index);
+  // Asset lod `index`: its mesh's scene and its maps (errors name the file); with `gltf`,
+  // also the export's textures, which the `gltf` variant (V6) renders from.
+  static Result<std::unique_ptr<LodScene>> load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
+                                                bool gltf = false);
 
   const Mesh& mesh() const { return *mesh_; }
   const MapSet& maps() const { return sampler_.maps(); }
@@ -50,6 +53,7 @@ class LodScene {
   const Mesh* mesh_;
   RayScene scene_;
   MapSampler sampler_;
+  GltfSampler gltf_;
   int index_ = 0;
   std::vector<glm::dvec3> tangents_;  // per face: unit dP/du (zero where undefined)
 };

@@ -160,6 +160,35 @@ void MapSampler::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, doubl
   }
 }
 
+void footprintProbes(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, glm::dvec2 size,
+                     std::vector<FilterProbe>& probes) {
+  probes.clear();
+  // The footprint's axes in level-0 texels.
+  glm::dvec2 major = duv_dx * size, minor = duv_dy * size;
+  if (glm::length(minor) > glm::length(major)) std::swap(major, minor);
+  const double a = std::max(glm::length(major), 1e-12), b = std::max(glm::length(minor), 1e-12);
+  if (filter == MapFilter::Box) {
+    // The pixel's parallelogram, covered by a grid of probes each a quarter of its minor
+    // side (half per axis): close to the box filter the reference applies.
+    const int nb = 2, na = std::min(2 * kMaxAnisotropy, nb * static_cast<int>(std::ceil(a / b - 1e-9)));
+    const double level = std::log2(std::max(b / nb, a / na));
+    const glm::dvec2 u_major = major / size, u_minor = minor / size;
+    for (int i = 0; i < na; ++i)
+      for (int j = 0; j < nb; ++j)
+        probes.push_back(
+            {uv + ((i + 0.5) / na - 0.5) * u_major + ((j + 0.5) / nb - 0.5) * u_minor, level, 1.0 / (na * nb)});
+  } else if (filter == MapFilter::Trilinear || a <= 1.5 * b) {
+    probes.push_back({uv, std::log2(a), 1.0});
+  } else {
+    // Probes evenly along the major axis, over the middle of each of `n` segments, at the
+    // level of the segment length (the minor axis, or longer where n is capped).
+    const int n = std::min(kMaxAnisotropy, static_cast<int>(std::ceil(a / b)));
+    const double level = std::log2(std::max(b, a / n));
+    const glm::dvec2 step = major / size / double(n);  // in UV
+    for (int k = 0; k < n; ++k) probes.push_back({uv + (k + 0.5 - 0.5 * n) * step, level, 1.0 / n});
+  }
+}
+
 void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
                         std::vector<float>& scratch) const {
   // Cleared in place: the renderer calls this per pixel with a thread's own `out`.
@@ -171,32 +200,10 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   for (MapKind kind : kMapKinds) {
     const std::vector<MapLevel>& levels = levels_[static_cast<size_t>(kind)];
     if (levels.empty()) continue;
-    const glm::dvec2 size(levels[0].width, levels[0].height);
-    // The footprint's axes in level-0 texels.
-    glm::dvec2 major = duv_dx * size, minor = duv_dy * size;
-    if (glm::length(minor) > glm::length(major)) std::swap(major, minor);
-    const double a = std::max(glm::length(major), 1e-12), b = std::max(glm::length(minor), 1e-12);
     scratch.assign(static_cast<size_t>(levels[0].channels), 0.0f);
-    if (filter == MapFilter::Box) {
-      // The pixel's parallelogram, covered by a grid of probes each a quarter of its minor
-      // side (half per axis): close to the box filter the reference applies.
-      const int nb = 2, na = std::min(2 * kMaxAnisotropy, nb * static_cast<int>(std::ceil(a / b - 1e-9)));
-      const double level = std::log2(std::max(b / nb, a / na));
-      const glm::dvec2 u_major = major / size, u_minor = minor / size;
-      for (int i = 0; i < na; ++i)
-        for (int j = 0; j < nb; ++j)
-          probe(levels, uv + ((i + 0.5) / na - 0.5) * u_major + ((j + 0.5) / nb - 0.5) * u_minor, level,
-                1.0 / (na * nb), scratch);
-    } else if (filter == MapFilter::Trilinear || a <= 1.5 * b) {
-      probe(levels, uv, std::log2(a), 1.0, scratch);
-    } else {
-      // Probes evenly along the major axis, over the middle of each of `n` segments, at the
-      // level of the segment length (the minor axis, or longer where n is capped).
-      const int n = std::min(kMaxAnisotropy, static_cast<int>(std::ceil(a / b)));
-      const double level = std::log2(std::max(b, a / n));
-      const glm::dvec2 step = major / size / double(n);  // in UV
-      for (int k = 0; k < n; ++k) probe(levels, uv + (k + 0.5 - 0.5 * n) * step, level, 1.0 / n, scratch);
-    }
+    thread_local std::vector<FilterProbe> probes;
+    footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2(levels[0].width, levels[0].height), probes);
+    for (const FilterProbe& p : probes) probe(levels, p.uv, p.level, p.weight, scratch);
     out.readChannels(kind, scratch.data());
   }
 }

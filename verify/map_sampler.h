@@ -29,6 +29,16 @@ namespace aplod {
 enum class MapFilter { Trilinear, Anisotropic, Box };
 inline constexpr int kMaxAnisotropy = 16;
 
+// Where `filter` probes a footprint (derivatives in UV per pixel) of a map of level-0
+// `size` texels: each probe a trilinear lookup at uv, at MIP level `level` (fractional),
+// times `weight` (the weights sum to 1).
+struct FilterProbe {
+  glm::dvec2 uv;
+  double level = 0, weight = 1;
+};
+void footprintProbes(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, glm::dvec2 size,
+                     std::vector<FilterProbe>& probes);
+
 class MapSampler {
  public:
   // The maps of asset lod `index`, read from the asset folder (errors name the file), over

@@ -17,9 +17,9 @@ std::string num(double v, const char* format = "%.3g") {
   return buffer;
 }
 
-const char* kColors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+const char* kColors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"};
 
-std::string variantColor(Variant v) { return kColors[static_cast<int>(v) % 6 + 1]; }
+std::string variantColor(Variant v) { return kColors[static_cast<int>(v) % 7 + 1]; }
 
 // Per (variant, size) over the views and lights: the median error (one backlit or
 // grazing pair, whose mean reference is small, would dominate a mean), the worst, and

@@ -209,7 +209,8 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
   const ReferenceCache cache(cache_folder);
 
   std::vector<Variant> variants = o.variants;
-  if (variants.empty()) variants.assign(std::begin(kVariants), std::end(kVariants));
+  if (variants.empty()) variants.assign(std::begin(kSweepVariants), std::end(kSweepVariants));
+  const bool gltf = std::find(variants.begin(), variants.end(), Variant::Gltf) != variants.end();
   const Material& material = manifest.material;
 
   SweepReport report;
@@ -221,7 +222,7 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
     const int lod = selectLod(manifest, size);
     if (!scene || scene->index() != lod) {
       scene.reset();  // one LOD's maps in memory at a time
-      auto loaded = LodScene::load(device, asset.value(), lod);
+      auto loaded = LodScene::load(device, asset.value(), lod, gltf);
       if (!loaded) return loaded.error();
       scene = std::move(loaded).value();
     }

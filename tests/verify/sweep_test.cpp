@@ -62,8 +62,8 @@ std::vector<std::map<std::string, std::string>> readCsv(const std::string& path,
 }
 
 // A flat plane needs no map and loses nothing to simplification: at every size, for
-// every variant, the LOD is the reference within its noise floor (which, the plane being
-// uniform, is float rounding: hence the 1e-5 allowance).
+// every variant (the glTF export's V6 included), the LOD is the reference within its noise floor (which, the plane
+// being uniform, is float rounding: hence the 1e-5 allowance).
 TEST(Sweep, FlatPlaneLodEqualsTheReferenceForEveryVariant) {
   test::TempDir dir;
   SweepOptions o;
@@ -73,7 +73,7 @@ TEST(Sweep, FlatPlaneLodEqualsTheReferenceForEveryVariant) {
   o.images = false;
   auto report = runSweep(device(), o);
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_EQ(report.value().rows.size(), 8u * 3 * 2 * 6);
+  EXPECT_EQ(report.value().rows.size(), 8u * 3 * 2 * 7);  // V0..V6
   for (const SweepRow& r : report.value().rows) {
     // Smaller, the grazing view may cover no pixel fully.
     if (r.size_px >= 32) {
@@ -115,11 +115,11 @@ TEST(Sweep, CsvHasEveryColumnFiniteValuesAndReusesTheReferences) {
                                              "ref_ms"};
   ASSERT_GE(header.size(), required.size());
   for (size_t i = 0; i < required.size(); ++i) EXPECT_EQ(header[i], required[i]) << "column " << i;
-  ASSERT_EQ(rows.size(), 2u * 3 * 2 * 6);
+  ASSERT_EQ(rows.size(), 2u * 3 * 2 * 7);  // V0..V6
   for (const auto& row : rows)
     for (const auto& [column, value] : row) {
       if (column == "variant") {
-        EXPECT_TRUE(value.size() == 2 && value[0] == 'V' && value[1] >= '0' && value[1] <= '5') << value;
+        EXPECT_TRUE(value.size() == 2 && value[0] == 'V' && value[1] >= '0' && value[1] <= '6') << value;
       } else if (column != "variant_name") {
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);

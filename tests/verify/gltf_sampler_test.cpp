@@ -1,0 +1,80 @@
+// The `gltf` variant's engine emulation: the filters' probe weights sum to one (a constant
+// texture comes back constant under every filter), and on a flat chart whose maps hold one
+// footprint the engine's texel is that footprint's glTF reduction (gltfTexel) up to the
+// 8-bit encoding.
+#include "verify/gltf_sampler.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "prefilter/color.h"
+#include "prefilter/frame.h"
+
+namespace aplod {
+namespace {
+
+TEST(GltfSampler, EveryFilterKeepsAConstant) {
+  MapLevel level{32, 16, 3, std::vector<float>(32 * 16 * 3)};
+  for (size_t i = 0; i < level.texels.size(); i += 3)
+    level.texels[i] = 0.25f, level.texels[i + 1] = 0.5f, level.texels[i + 2] = 1;
+  const std::vector<MapLevel> levels = mipChain(level);
+  for (const MapFilter f : {MapFilter::Box, MapFilter::Trilinear, MapFilter::Anisotropic})
+    for (const glm::dvec2 dx : {glm::dvec2(0.001, 0), glm::dvec2(0.05, 0.01), glm::dvec2(0.4, 0.3)}) {
+      const glm::dvec3 v = GltfSampler::filtered(levels, f, {0.3, 0.7}, dx, {-0.2 * dx.y, 0.2 * dx.x});
+      EXPECT_NEAR(v.x, 0.25, 1e-6);  // float texels, weights summed in double
+      EXPECT_NEAR(v.y, 0.5, 1e-6);
+      EXPECT_NEAR(v.z, 1.0, 1e-6);
+    }
+}
+
+// A unit square in z = 0 with identity UVs, maps of one footprint: normals half tilted by
+// +-0.2 rad about y from n0, colour (0.3, 0.6, 0.1).
+TEST(GltfSampler, AFlatChartShowsItsFootprintsReduction) {
+  Mesh lod;
+  lod.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  lod.triangles = {{0, 1, 2}, {0, 2, 3}};
+  for (const glm::uvec3& t : lod.triangles)
+    for (int k = 0; k < 3; ++k) lod.corner_uvs.push_back(glm::vec2(lod.positions[t[k]]));
+  lod.normals.assign(4, glm::vec3(0, 0, 1));
+  const glm::dvec3 n0 = glm::normalize(glm::dvec3(0.2, 0.1, 1)), axis = glm::normalize(glm::cross(n0, {0, 1, 0}));
+  const glm::dvec3 a = std::cos(0.2) * n0 + std::sin(0.2) * axis, b = std::cos(0.2) * n0 - std::sin(0.2) * axis;
+  TexelMoments t;
+  t.coverage = 1;
+  t.n = 0.5 * (a + b);
+  t.nn = Sym3::outer(a);
+  t.nn += Sym3::outer(b);
+  t.nn *= 0.5;
+  t.k = {0.3, 0.6, 0.1};
+  LodMaps maps;
+  for (const MapKind kind : {MapKind::NormalMoments, MapKind::Color}) {
+    MapLevel level{16, 16, channelCount(kind), {}};
+    level.texels.resize(16 * 16 * static_cast<size_t>(level.channels));
+    for (int i = 0; i < 16 * 16; ++i) t.writeChannels(kind, level.texels.data() + i * level.channels);
+    maps.levels[static_cast<size_t>(kind)] = mipChain(std::move(level));
+    maps.maps.set(kind, true);
+  }
+  Material material;
+  material.roughness = 0.35f;
+  const GltfSampler sampler(lod, maps, material);
+  ASSERT_TRUE(sampler.textured());
+  const CoarsePoint coarse{frameAbout({0, 0, 1}, {1, 0, 0}), glm::dvec3(0.8)};
+  const GltfTexel ideal = gltfTexel(normalizeMoments(t, maps.maps), material, coarse);
+  for (const glm::dvec2 uv : {glm::dvec2(0.5, 0.5), glm::dvec2(0.2, 0.7), glm::dvec2(0.8, 0.15)}) {
+    // Face 0 holds x >= y; barycentrics of (x, y) there: (1 - x, x - y, y).
+    const uint32_t face = uv.x >= uv.y ? 0 : 1;
+    const glm::dvec3 bary =
+        face == 0 ? glm::dvec3(1 - uv.x, uv.x - uv.y, uv.y) : glm::dvec3(1 - uv.y, uv.x, uv.y - uv.x);
+    const GltfTexel e = sampler.texel(MapFilter::Box, face, bary, uv, {0.02, 0}, {0, 0.02}, coarse, material);
+    // 8 bits a component: the normal within a degree, roughness and colour within a step.
+    EXPECT_LT(std::acos(std::min(1.0, glm::dot(e.normal, ideal.normal))), std::numbers::pi / 180);
+    EXPECT_NEAR(e.roughness, ideal.roughness, 1.0 / 255);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(linearToSrgb(float(e.base_color[c])), linearToSrgb(float(ideal.base_color[c])), 1.0 / 255);
+  }
+}
+
+}  // namespace
+}  // namespace aplod

@@ -1,0 +1,97 @@
+#include "verify/gltf_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include "prefilter/brdf.h"
+#include "prefilter/color.h"
+
+namespace aplod {
+
+namespace {
+
+// 8-bit texels to a float pyramid; `srgb` decodes to linear first (as a GPU's sRGB
+// texture does before filtering).
+std::vector<MapLevel> pyramid(const GltfImage& image, bool srgb) {
+  if (image.empty()) return {};
+  MapLevel level{image.width, image.height, image.channels, std::vector<float>(image.pixels.size())};
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    const float x = image.pixels[i] / 255.0f;
+    level.texels[i] = srgb ? srgbToLinear(x) : x;
+  }
+  return mipChain(std::move(level));
+}
+
+glm::dvec3 bilinear(const MapLevel& m, glm::dvec2 uv) {
+  const double s = uv.x * m.width - 0.5, t = uv.y * m.height - 0.5;
+  const int x0 = static_cast<int>(std::floor(s)), y0 = static_cast<int>(std::floor(t));
+  const double fx = s - x0, fy = t - y0;
+  glm::dvec3 sum(0.0);
+  for (int dy = 0; dy < 2; ++dy)
+    for (int dx = 0; dx < 2; ++dx) {
+      const int x = std::clamp(x0 + dx, 0, m.width - 1), y = std::clamp(y0 + dy, 0, m.height - 1);
+      const double w = (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy);
+      const float* p = m.texel(x, y);
+      sum += w * glm::dvec3(p[0], p[1], p[2]);
+    }
+  return sum;
+}
+
+}  // namespace
+
+GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material) : mesh_(toGltfMesh(lod)) {
+  const GltfLodTextures t = bakeGltfTextures(lod, mesh_, maps, material);
+  base_color_ = pyramid(t.base_color, true);
+  normal_ = pyramid(t.normal, false);
+  orm_ = pyramid(t.orm, false);
+}
+
+glm::dvec3 GltfSampler::filtered(const std::vector<MapLevel>& levels, MapFilter filter, glm::dvec2 uv,
+                                 glm::dvec2 duv_dx, glm::dvec2 duv_dy) {
+  thread_local std::vector<FilterProbe> probes;
+  footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2(levels[0].width, levels[0].height), probes);
+  glm::dvec3 sum(0.0);
+  for (const FilterProbe& p : probes) {
+    // Trilinear: bilinear at the two levels about `level`, clamped to the pyramid.
+    const double lambda = std::clamp(std::isfinite(p.level) ? p.level : 0.0, 0.0, double(levels.size() - 1));
+    const int l0 = static_cast<int>(std::floor(lambda)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
+    const double f = lambda - l0;
+    glm::dvec3 value = bilinear(levels[static_cast<size_t>(l0)], p.uv);
+    if (f > 0) value = (1 - f) * value + f * bilinear(levels[static_cast<size_t>(l1)], p.uv);
+    sum += p.weight * value;
+  }
+  return sum;
+}
+
+GltfTexel GltfSampler::texel(MapFilter filter, uint32_t face, glm::dvec3 bary, glm::dvec2 uv, glm::dvec2 duv_dx,
+                             glm::dvec2 duv_dy, const CoarsePoint& coarse, const Material& material) const {
+  GltfTexel out;
+  out.normal = coarse.frame.n;
+  out.roughness = std::sqrt(materialAlpha(material));
+  out.base_color = coarse.color;
+  const glm::dvec2 gl_uv(uv.x, 1 - uv.y);  // glTF's origin is the top left
+  const glm::dvec2 gl_dx(duv_dx.x, -duv_dx.y), gl_dy(duv_dy.x, -duv_dy.y);
+  if (!base_color_.empty()) out.base_color = filtered(base_color_, filter, gl_uv, gl_dx, gl_dy);
+  if (!orm_.empty()) out.roughness = std::clamp(filtered(orm_, filter, gl_uv, gl_dx, gl_dy).y, 0.0, 1.0);
+  if (!normal_.empty() && !mesh_.tangents.empty()) {
+    glm::dvec3 n(0.0), t(0.0), b(0.0);
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = mesh_.indices[3 * face + k];
+      const glm::dvec3 nv = mesh_.normals[v], tv = glm::dvec3(mesh_.tangents[v]);
+      n += bary[k] * nv;
+      t += bary[k] * tv;
+      b += bary[k] * glm::cross(nv, tv) * double(mesh_.tangents[v].w);
+    }
+    const glm::dvec3 local = 2.0 * filtered(normal_, filter, gl_uv, gl_dx, gl_dy) - 1.0;
+    const glm::dvec3 world = local.x * glm::normalize(t) + local.y * glm::normalize(b) + local.z * glm::normalize(n);
+    if (glm::length(world) > 1e-12) out.normal = glm::normalize(world);
+    // The renderer shades a back face with the flipped frame: keep the decoded normal on its side.
+    if (glm::dot(n, coarse.frame.n) < 0) out.normal = -out.normal;
+  }
+  return out;
+}
+
+}  // namespace aplod

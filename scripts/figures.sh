@@ -193,6 +193,19 @@ PY
     done
   done
   echo "figures: $f"
+  # The README's screenshot: three.js in headless Chromium (the test tools of
+  # scripts/setup.sh test) drawing LOD 2 of the bumpy sphere's export at 110 px, a size it
+  # is used at (133 px and below), enlarged 4x by pixel repetition.
+  if [[ -d $build/js/node_modules/three ]]; then
+    "$aplod" export "$work/bumpy-sphere.aplod" -o "$work/bumpy-sphere.glb" > /dev/null
+    cat > "$work/scene.json" <<JSON
+{"glb": "$work/bumpy-sphere.glb", "lod": 2, "width": 128, "height": 128, "frame": 128, "x0": 0, "y0": 0,
+ "distance": 4.4, "eye": [0, 1.4, 4.17], "forward": [0, -0.318, -0.948], "up": [0, 0.948, -0.318], "light": [0.6, 0.8, 0.6]}
+JSON
+    node "$build/js/render.mjs" "$work/scene.json" "$work/three.png" > /dev/null
+    oiiotool "$work/three.png" --resample 512x512 -o "$root/docs/images/gltf-three.png"
+    echo "figures: $root/docs/images/gltf-three.png"
+  fi
 }
 
 what=("$@")

@@ -17,6 +17,7 @@
 #include "gltf/gltf_textures.h"
 #include "tests/asset_support.h"
 #include "tests/gltf/glb_reader.h"
+#include "tests/gltf/gltf_support.h"
 #include "util/image_io.h"
 
 namespace aplod {
@@ -72,28 +73,6 @@ TEST(GltfMesh, VerticesSplitWhereCornersDisagree) {
   EXPECT_TRUE(b.tangents.empty() && b.uvs.empty());
 }
 
-// Maps of one constant footprint: coverage 1, normals half tilted +theta and half -theta
-// about `axis` from n0's side (so E[n] is along n0 and the spread lies along `axis`).
-LodMaps constantMaps(int size, glm::dvec3 n0, glm::dvec3 axis, double theta, glm::dvec3 color) {
-  const glm::dvec3 a = std::cos(theta) * n0 + std::sin(theta) * axis, b = std::cos(theta) * n0 - std::sin(theta) * axis;
-  TexelMoments t;
-  t.coverage = 1;
-  t.n = 0.5 * (a + b);
-  t.nn = Sym3::outer(a);
-  t.nn += Sym3::outer(b);
-  t.nn *= 0.5;
-  t.k = color;
-  LodMaps maps;
-  for (const MapKind kind : {MapKind::NormalMoments, MapKind::Color}) {
-    MapLevel level{size, size, channelCount(kind), {}};
-    level.texels.resize(static_cast<size_t>(size) * size * level.channels);
-    for (int i = 0; i < size * size; ++i) t.writeChannels(kind, level.texels.data() + i * level.channels);
-    maps.levels[static_cast<size_t>(kind)] = mipChain(std::move(level));
-    maps.maps.set(kind, true);
-  }
-  return maps;
-}
-
 // What an engine shows at texel (x, y): the vertex attributes interpolated at the texel's
 // centre (found here by its own barycentric search over the glTF triangles), the
 // bitangent cross(n, t) w per vertex, and n = normalize(T x + B y + N z) with the texel's
@@ -128,7 +107,7 @@ glm::dvec3 engineNormal(const GltfMesh& g, const GltfImage& normal, int x, int y
 TEST(GltfTextures, AnEngineDecodesTheMeanNormalAndTheWidenedRoughness) {
   const glm::dvec3 n0 = glm::normalize(glm::dvec3(0.35, -0.2, 1)), axis = glm::normalize(glm::cross(n0, {0, 1, 0}));
   const double theta = 0.25;
-  const LodMaps maps = constantMaps(16, n0, axis, theta, {0.2, 0.5, 0.05});
+  const LodMaps maps = test::constantMaps(16, test::twoNormalMoments(n0, axis, theta, {0.2, 0.5, 0.05}));
   Material material;
   material.roughness = 0.4f;
   const std::vector<glm::vec3> leaning = {glm::normalize(glm::vec3(0.2f, 0, 1)), glm::normalize(glm::vec3(0, 0.3f, 1)),

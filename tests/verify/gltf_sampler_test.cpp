@@ -12,6 +12,7 @@
 
 #include "prefilter/color.h"
 #include "prefilter/frame.h"
+#include "tests/gltf/gltf_support.h"
 
 namespace aplod {
 namespace {
@@ -40,22 +41,8 @@ TEST(GltfSampler, AFlatChartShowsItsFootprintsReduction) {
     for (int k = 0; k < 3; ++k) lod.corner_uvs.push_back(glm::vec2(lod.positions[t[k]]));
   lod.normals.assign(4, glm::vec3(0, 0, 1));
   const glm::dvec3 n0 = glm::normalize(glm::dvec3(0.2, 0.1, 1)), axis = glm::normalize(glm::cross(n0, {0, 1, 0}));
-  const glm::dvec3 a = std::cos(0.2) * n0 + std::sin(0.2) * axis, b = std::cos(0.2) * n0 - std::sin(0.2) * axis;
-  TexelMoments t;
-  t.coverage = 1;
-  t.n = 0.5 * (a + b);
-  t.nn = Sym3::outer(a);
-  t.nn += Sym3::outer(b);
-  t.nn *= 0.5;
-  t.k = {0.3, 0.6, 0.1};
-  LodMaps maps;
-  for (const MapKind kind : {MapKind::NormalMoments, MapKind::Color}) {
-    MapLevel level{16, 16, channelCount(kind), {}};
-    level.texels.resize(16 * 16 * static_cast<size_t>(level.channels));
-    for (int i = 0; i < 16 * 16; ++i) t.writeChannels(kind, level.texels.data() + i * level.channels);
-    maps.levels[static_cast<size_t>(kind)] = mipChain(std::move(level));
-    maps.maps.set(kind, true);
-  }
+  const TexelMoments t = test::twoNormalMoments(n0, axis, 0.2, {0.3, 0.6, 0.1});
+  const LodMaps maps = test::constantMaps(16, t);
   Material material;
   material.roughness = 0.35f;
   const GltfSampler sampler(lod, maps, material);

@@ -64,6 +64,7 @@ const server = createServer(async (req, res) => {
   try {
     const url = decodeURIComponent(req.url.split("?")[0]);
     let body, type = "application/octet-stream";
+    if (url === "/favicon.ico") { res.writeHead(204); res.end(); return; }
     if (url === "/") body = page, type = "text/html";
     else if (url === "/model.glb") body = await readFile(scene.glb), type = "model/gltf-binary";
     else if (url.startsWith("/three/") && !url.includes("..")) body = await readFile(join(here, "node_modules", url)), type = "text/javascript";

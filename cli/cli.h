@@ -132,6 +132,8 @@ int runExport(const ParsedArgs& args);
 std::optional<std::string> gltfOutputProblem(const std::string& path);
 // --screen WxH into the options; the message if it is malformed.
 std::optional<std::string> parseScreen(const std::string& text, GltfExportOptions& options);
+// --texture-level auto|0|1|2.
+int textureLevel(const std::string& choice);
 // Reads the asset folder and exports it; prints the summary or the error ("aplod COMMAND: ...").
 int exportAssetToGlb(const std::string& command, const std::string& folder, const GltfExportOptions& options);
 

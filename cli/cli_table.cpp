@@ -171,7 +171,9 @@ CommandSpec buildCommand() {
            flagOption(0, "force", "replace an existing asset"),
            option("glb", K::Text, "FILE.glb", "", "also export the asset as glTF 2.0 binary (as aplod export does)"),
            flagOption(0, "split", "with --glb: also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
-           option("screen", K::Text, "WxH", "1920x1080", "with --glb: the frame MSFT_screencoverage is a share of")},
+           option("screen", K::Text, "WxH", "1920x1080", "with --glb: the frame MSFT_screencoverage is a share of"),
+           choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
+                        "with --glb: the maps' MIP level the textures are made from (as aplod export)")},
           meshInputOptions()),
       runBuild,
       ""};
@@ -204,6 +206,8 @@ CommandSpec sweepCommand() {
            option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
            choiceOption("filter", "box", {"box", "anisotropic", "trilinear"},
                         "how the LOD renderer filters the maps over a pixel"),
+           choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
+                        "V6: the maps' MIP level the export's textures are made from, as aplod export's"),
            flagOption(0, "no-images", "write sweep.csv only")},
           runSweep,
           ""};
@@ -287,7 +291,10 @@ CommandSpec exportCommand() {
           {"ASSET.aplod"},
           {requiredOption('o', "output", "OUT.glb", "the GLB to write (its folder must exist)"),
            flagOption(0, "split", "also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
-           option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of")},
+           option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of"),
+           choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
+                        "the maps' MIP level the textures are made from: auto (the middle of each LOD's use range, "
+                        "at most 1), or 0 (the atlas's size), 1, 2")},
           runExport,
           ""};
 }

@@ -69,6 +69,7 @@ int runBuild(const ParsedArgs& args) {
     if (const auto problem = gltfOutputProblem(glb.output)) return usageError(command, "--glb " + *problem);
     if (const auto bad = parseScreen(args.text("screen"), glb)) return usageError(command, *bad);
     glb.split = args.given("split");
+    glb.texture_level = textureLevel(args.text("texture-level"));
   } else if (args.given("split")) {
     return usageError(command, "--split goes with --glb");
   }

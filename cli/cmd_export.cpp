@@ -31,6 +31,8 @@ std::optional<std::string> parseScreen(const std::string& text, GltfExportOption
   return std::nullopt;
 }
 
+int textureLevel(const std::string& choice) { return choice == "auto" ? kAutoTextureLevel : std::stoi(choice); }
+
 int exportAssetToGlb(const std::string& command, const std::string& folder, const GltfExportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   auto asset = readAsset(folder);
@@ -66,6 +68,7 @@ int runExport(const ParsedArgs& args) {
   if (const auto problem = gltfOutputProblem(o.output)) return usageError(command, *problem);
   if (const auto bad = parseScreen(args.text("screen"), o)) return usageError(command, *bad);
   o.split = args.given("split");
+  o.texture_level = textureLevel(args.text("texture-level"));
   return exportAssetToGlb("export", args.positional[0], o);
 }
 

@@ -1,5 +1,6 @@
 #include "gltf/gltf_export.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -59,7 +60,10 @@ Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOpt
   } else {
     auto maps = readLodMaps(asset, index);
     if (!maps) return maps.error();
-    const GltfLodTextures t = bakeGltfTextures(mesh, content.mesh, maps.value(), asset.manifest.material, options.fit);
+    const int level =
+        options.texture_level == kAutoTextureLevel ? autoTextureLevel(asset.manifest, index) : options.texture_level;
+    const GltfLodTextures t =
+        bakeGltfTextures(mesh, content.mesh, maps.value(), asset.manifest.material, options.fit, level);
     const std::string what = asset.folder + ": LOD " + std::to_string(index);
     for (auto [image, png] : {std::pair{&t.base_color, &content.base_color_png},
                               std::pair{&t.normal, &content.normal_png}, std::pair{&t.orm, &content.orm_png}}) {
@@ -137,6 +141,18 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
 std::string stemOf(const std::string& path) { return fs::path(path).stem().string(); }
 
 }  // namespace
+
+int autoTextureLevel(const AssetManifest& manifest, int index) {
+  const std::vector<AssetLod>& lods = manifest.lods;
+  CHECK(index >= 0 && static_cast<size_t>(index) < lods.size());
+  if (index == 0 || lods.size() < 2) return 0;
+  // The use range [switch(i + 1), switch(i)]; the last level's lower end at the span of the one before.
+  const size_t i = static_cast<size_t>(index);
+  const double span = i + 1 < lods.size() ? lods[i].switch_size_px / lods[i + 1].switch_size_px
+                                          : lods[i - 1].switch_size_px / lods[i].switch_size_px;
+  if (!(span > 1)) return 0;
+  return std::min(1, static_cast<int>(std::floor(std::log2(span) / 2)));
+}
 
 double screenCoverage(double diameter_px, int width, int height) {
   return std::numbers::pi * diameter_px * diameter_px / (4.0 * width * height);

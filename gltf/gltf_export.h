@@ -13,12 +13,24 @@
 
 namespace aplod {
 
+// The MIP level of a coarse LOD's maps its textures are made from. An engine minifies a
+// level-0 texture by the whole of the LOD's use range, from its switch size down to the
+// next level's, and its averaged MIP levels lose the spread of the normals that the
+// moments' own levels keep. Auto: half the range's span in MIP levels, rounded down and at
+// most 1, so that the texture sits at the range's middle once that is a whole level away
+// (the last level takes the span of the one before): level 1 gave V6 lower median errors
+// than level 0 for the bumpy sphere and two-tone bumps at 64 and 16 px with either filter,
+// and level 2 overshot (README, The glTF export).
+inline constexpr int kAutoTextureLevel = -1;
+int autoTextureLevel(const AssetManifest& manifest, int index);
+
 struct GltfExportOptions {
   std::string output;                             // the GLB to write; its folder must exist
   bool split = false;                             // also NAME_LOD0.glb, NAME_LOD1.glb, ... beside it
   int screen_width = 1920, screen_height = 1080;  // the frame MSFT_screencoverage is a share of
   IsotropicFit fit = kDefaultIsotropicFit;
-  std::string generator;  // asset.generator
+  int texture_level = kAutoTextureLevel;  // the maps' MIP level the textures are made from, or auto
+  std::string generator;                  // asset.generator
 };
 
 struct GltfExportLevel {

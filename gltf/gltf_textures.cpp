@@ -125,11 +125,13 @@ void pushPullFill(int width, int height, int channels, std::vector<float>& value
 }
 
 GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const LodMaps& maps, const Material& material,
-                                 IsotropicFit fit) {
+                                 IsotropicFit fit, int level) {
   GltfLodTextures out;
   const bool normals = maps.maps.has(MapKind::NormalMoments), colors = maps.maps.has(MapKind::Color);
   if ((!normals && !colors) || gltf.uvs.empty()) return out;
-  const MapLevel& first = maps.of(normals ? MapKind::NormalMoments : MapKind::Color)[0];
+  const std::vector<MapLevel>& pyramid = maps.of(normals ? MapKind::NormalMoments : MapKind::Color);
+  level = std::clamp(level, 0, static_cast<int>(pyramid.size()) - 1);
+  const MapLevel& first = pyramid[static_cast<size_t>(level)];
   const int width = first.width, height = first.height;
   const size_t n = static_cast<size_t>(width) * height;
   const std::vector<TexelClaim> claims = claimTexelCentres(gltf, width, height);
@@ -145,7 +147,7 @@ GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const Lo
         const TexelClaim& claim = claims[i];
         if (claim.face == UINT32_MAX) continue;
         for (const MapKind kind : kMapKinds)
-          if (maps.maps.has(kind)) moments.readChannels(kind, maps.of(kind)[0].texel(x, y));
+          if (maps.maps.has(kind)) moments.readChannels(kind, maps.of(kind)[static_cast<size_t>(level)].texel(x, y));
         if (moments.coverage < kMinCoverage) continue;
         const Footprint footprint = normalizeMoments(moments, maps.maps);
         // The frame an engine interpolates: normal and tangent, and the bitangent from each

@@ -38,9 +38,11 @@ struct GltfLodTextures {
 };
 
 // `lod` is the coarse mesh the maps were baked on, `gltf` its split (toGltfMesh(lod)),
-// `maps` its maps (readLodMaps).
+// `maps` its maps (readLodMaps); the textures are made from the maps' MIP level `level`
+// (0: the atlas's size; each level halves it, and its moments are those of 2 x 2 texels
+// pooled, so its roughness holds their spread).
 GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const LodMaps& maps, const Material& material,
-                                 IsotropicFit fit = kDefaultIsotropicFit);
+                                 IsotropicFit fit = kDefaultIsotropicFit, int level = 0);
 
 // Fills the texels whose weight is 0 by push-pull: `values` holds `channels` floats per
 // texel of a width x height image, `weight` one per texel (0: empty).

@@ -164,8 +164,8 @@ memory() {
 # lights at 64 and 16 px, with the sweep's box filter and with an engine's trilinear one.
 gltf() {
   local f=$out/gltf.csv
-  header "$f" "aplod build MESH -o A.aplod; aplod sweep A.aplod --sizes 64,16 --variants V1,V6,V3,V5 --filter F (medians over 3 views x 2 lights)"
-  echo "mesh,filter,size_px,lod,V1,V6,V3,V5,v6_share_of_v3_gain" >> "$f"
+  header "$f" "aplod build MESH -o A.aplod; aplod sweep A.aplod --sizes 64,16 --variants V1,V6,V3,V5 --filter F [--texture-level 0] (medians over 3 views x 2 lights)"
+  echo "mesh,filter,size_px,lod,V1,V6,V6_level0,V3,V5,v6_share_of_v3_gain,v6_level0_share" >> "$f"
   local meshes=() name
   "$aplod" gen bumpy-sphere --resolution 128 -o "$work/bumpy-sphere.ply" > /dev/null
   "$aplod" gen two-tone-bumps --resolution 128 -o "$work/two-tone-bumps.ply" > /dev/null
@@ -178,17 +178,22 @@ gltf() {
     for filter in box trilinear; do
       "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V1,V6,V3,V5 --filter "$filter" \
         --out "$work/$name-$filter" > /dev/null
-      python3 - "$work/$name-$filter/sweep.csv" "$name" "$filter" >> "$f" <<'PY'
+      "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V6 --filter "$filter" --texture-level 0 \
+        --out "$work/$name-$filter-0" --cache "$work/$name-$filter/reference-cache" > /dev/null
+      python3 - "$work/$name-$filter/sweep.csv" "$work/$name-$filter-0/sweep.csv" "$name" "$filter" >> "$f" <<'PY'
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
+level0 = list(csv.DictReader(open(sys.argv[2])))
+def median(table, size, variant):
+    return statistics.median(float(r["rel_rmse_interior"]) for r in table if float(r["size_px"]) == size and r["variant"] == variant)
 for size in sorted({float(r["size_px"]) for r in rows}, reverse=True):
-    m = {}
-    for v in ["V1", "V6", "V3", "V5"]:
-        m[v] = statistics.median(float(r["rel_rmse_interior"]) for r in rows if float(r["size_px"]) == size and r["variant"] == v)
+    m = {v: median(rows, size, v) for v in ["V1", "V6", "V3", "V5"]}
+    v6_0 = median(level0, size, "V6")
     lod = next(r["lod"] for r in rows if float(r["size_px"]) == size)
     gain = m["V1"] - m["V3"]
-    share = (m["V1"] - m["V6"]) / gain if gain > 0 else float("nan")
-    print(f"{sys.argv[2]},{sys.argv[3]},{size:g},{lod},{m['V1']:.4f},{m['V6']:.4f},{m['V3']:.4f},{m['V5']:.4f},{share:.2f}")
+    share = lambda v: (m["V1"] - v) / gain if gain > 0 else float("nan")
+    print(f"{sys.argv[3]},{sys.argv[4]},{size:g},{lod},{m['V1']:.4f},{m['V6']:.4f},{v6_0:.4f},{m['V3']:.4f},"
+          f"{m['V5']:.4f},{share(m['V6']):.2f},{share(v6_0):.2f}")
 PY
     done
   done

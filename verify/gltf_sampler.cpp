@@ -42,8 +42,9 @@ glm::dvec3 bilinear(const MapLevel& m, glm::dvec2 uv) {
 
 }  // namespace
 
-GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material) : mesh_(toGltfMesh(lod)) {
-  const GltfLodTextures t = bakeGltfTextures(lod, mesh_, maps, material);
+GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material, int level)
+    : mesh_(toGltfMesh(lod)) {
+  const GltfLodTextures t = bakeGltfTextures(lod, mesh_, maps, material, kDefaultIsotropicFit, level);
   base_color_ = pyramid(t.base_color, true);
   normal_ = pyramid(t.normal, false);
   orm_ = pyramid(t.orm, false);

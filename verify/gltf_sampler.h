@@ -25,8 +25,9 @@ namespace aplod {
 class GltfSampler {
  public:
   GltfSampler() = default;
-  // The export of `lod` (its maps `maps`), exactly as aplod export writes it.
-  GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material);
+  // The export of `lod` (its maps `maps`), exactly as aplod export writes it from the
+  // maps' MIP level `level` (gltf/gltf_export.h, autoTextureLevel).
+  GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material, int level);
 
   bool textured() const { return !normal_.empty() || !base_color_.empty(); }
   // What the engine shades with at barycentrics `bary` of face `face`, at uv (aplod's

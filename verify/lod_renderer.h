@@ -23,9 +23,10 @@ namespace aplod {
 class LodScene {
  public:
   // Asset lod `index`: its mesh's scene and its maps (errors name the file); with `gltf`,
-  // also the export's textures, which the `gltf` variant (V6) renders from.
+  // also the export's textures (from the maps' MIP level `gltf_level`, -1: the export's
+  // automatic choice), which the `gltf` variant (V6) renders from.
   static Result<std::unique_ptr<LodScene>> load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
-                                                bool gltf = false);
+                                                bool gltf = false, int gltf_level = -1);
 
   const Mesh& mesh() const { return *mesh_; }
   const MapSet& maps() const { return sampler_.maps(); }

@@ -272,7 +272,30 @@ TEST(GltfExport, AccessorsAreWhatGltfRequires) {
   }
 }
 
-// Coarse LODs: normal, roughness and base colour textures at their atlas's size, PNG in
+// The textures' MIP level: half the LOD's use range in MIP levels, rounded down, at most 1;
+// the last level takes the span of the one before.
+TEST(GltfExport, TextureLevelSitsAtTheMiddleOfTheUseRange) {
+  AssetManifest m;
+  auto lodAt = [](double switch_size) {
+    AssetLod l;
+    l.switch_size_px = switch_size;
+    return l;
+  };
+  for (double s : {1e9, 465.0, 133.0, 28.0}) m.lods.push_back(lodAt(s));
+  EXPECT_EQ(autoTextureLevel(m, 0), 0);  // the full mesh has no maps
+  EXPECT_EQ(autoTextureLevel(m, 1), 0);  // 465 / 133 = 3.5: 0.9 levels to the middle
+  EXPECT_EQ(autoTextureLevel(m, 2), 1);  // 133 / 28 = 4.75: 1.1 levels
+  EXPECT_EQ(autoTextureLevel(m, 3), 1);  // the last: 4.75 again
+  // Exact levels (switch size 1e9) share a size: no range; the first inexact one caps the level at 1.
+  AssetManifest exact;
+  for (double s : {1e9, 1e9, 1e9, 728.0}) exact.lods.push_back(lodAt(s));
+  EXPECT_EQ(autoTextureLevel(exact, 1), 0);
+  EXPECT_EQ(autoTextureLevel(exact, 2), 1);
+  EXPECT_EQ(autoTextureLevel(exact, 3), 1);
+}
+
+// Coarse LODs: normal, roughness and base colour textures at their atlas's size (halved at
+// level 1), PNG in
 // bufferViews (no URIs, no data URIs), on one trilinear, clamped sampler.
 TEST(GltfExport, CoarseLodsCarryTheirTexturesInTheFile) {
   const Exported& e = exported();
@@ -290,8 +313,9 @@ TEST(GltfExport, CoarseLodsCarryTheirTexturesInTheFile) {
     for (const int texture : {normal, orm}) {
       auto png = decodePng(test::imageBytes(e.glb, texture));
       ASSERT_TRUE(png) << png.error().message;
-      EXPECT_EQ(png.value().width, e.asset.manifest.lods[i].atlas->width);
-      EXPECT_EQ(png.value().height, e.asset.manifest.lods[i].atlas->height);
+      const int level = autoTextureLevel(e.asset.manifest, static_cast<int>(i));
+      EXPECT_EQ(png.value().width, e.asset.manifest.lods[i].atlas->width >> level);
+      EXPECT_EQ(png.value().height, e.asset.manifest.lods[i].atlas->height >> level);
       EXPECT_EQ(png.value().channels, 3);
     }
     EXPECT_TRUE(e.glb.json["meshes"][i]["primitives"][0]["attributes"].contains("TANGENT"));

@@ -45,7 +45,7 @@ TEST(GltfSampler, AFlatChartShowsItsFootprintsReduction) {
   const LodMaps maps = test::constantMaps(16, t);
   Material material;
   material.roughness = 0.35f;
-  const GltfSampler sampler(lod, maps, material);
+  const GltfSampler sampler(lod, maps, material, 0);
   ASSERT_TRUE(sampler.textured());
   const CoarsePoint coarse{frameAbout({0, 0, 1}, {1, 0, 0}), glm::dvec3(0.8)};
   const GltfTexel ideal = gltfTexel(normalizeMoments(t, maps.maps), material, coarse);

@@ -198,6 +198,19 @@ PY
     done
   done
   echo "figures: $f"
+  # The isotropic roughness fit's comparison, and three.js against V6 (the browser test).
+  local g=$out/isotropic_fit.csv
+  header "$g" "build/tests/prefilter_tests --gtest_filter='IsotropicFit.*' (its isotropic_fit lines)"
+  "$build/tests/prefilter_tests" --gtest_filter='IsotropicFit.*' | sed -n 's/^isotropic_fit,//p' >> "$g"
+  echo "figures: $g"
+  if [[ -d $build/js/node_modules/three ]]; then
+    local b=$out/gltf_browser.csv
+    header "$b" "build/tests/gltf_tests --gtest_filter='GltfBrowser.*' (three.js in Chromium against the sweep's V6)"
+    echo "figure,value" >> "$b"
+    "$build/tests/gltf_tests" --gtest_filter='GltfBrowser.*' |
+      sed -n 's/^browser,interior_pixels,\([0-9]*\),mean_abs_diff_over_mean,\(.*\)$/interior_pixels,\1\nmean_abs_diff_over_mean,\2/p' >> "$b"
+    echo "figures: $b"
+  fi
   # The README's screenshot: three.js in headless Chromium (the test tools of
   # scripts/setup.sh test) drawing LOD 2 of the bumpy sphere's export at 110 px, a size it
   # is used at (133 px and below), enlarged 4x by pixel repetition.

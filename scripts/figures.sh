@@ -221,7 +221,8 @@ PY
  "distance": 4.4, "eye": [0, 1.4, 4.17], "forward": [0, -0.318, -0.948], "up": [0, 0.948, -0.318], "light": [0.6, 0.8, 0.6]}
 JSON
     node "$build/js/render.mjs" "$work/scene.json" "$work/three.png" > /dev/null
-    oiiotool "$work/three.png" --resample 512x512 -o "$root/docs/images/gltf-three.png"
+    # --nosoftwareattrib: no command line (and its paths) in the file's metadata.
+    oiiotool --nosoftwareattrib "$work/three.png" --resample 512x512 -o "$root/docs/images/gltf-three.png"
     echo "figures: $root/docs/images/gltf-three.png"
   fi
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include <GL/glew.h>
 #include <gtest/gtest.h>
@@ -87,8 +88,9 @@ Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Var
       }
     const std::string name = std::to_string(int(size)) + std::to_string(int(variant)) + "_" +
                              std::to_string(int(filtering.anisotropy)) + "x.exr";
-    (void)writeImageExr("/tmp/dump_gpu_" + name, g, {});
-    (void)writeImageExr("/tmp/dump_cpu_" + name, cpu, {});
+    const std::filesystem::path dir = std::getenv("APLOD_DUMP");  // a folder for the frames
+    (void)writeImageExr((dir / ("gpu_" + name)).string(), g, {});
+    (void)writeImageExr((dir / ("cpu_" + name)).string(), cpu, {});
   }
   std::vector<double> diffs;
   double mean = 0;

@@ -128,10 +128,12 @@ int runView(const ParsedArgs& args);
 int runExport(const ParsedArgs& args);
 
 // The glTF export behind `aplod export` and `aplod build --glb` (cli/cmd_export.cpp).
-// Why `path` cannot name a glTF export (not .glb; .gltf is refused), or nothing.
-std::optional<std::string> gltfOutputProblem(const std::string& path);
-// --screen WxH into the options; the message if it is malformed.
-std::optional<std::string> parseScreen(const std::string& text, GltfExportOptions& options);
+// Whether `path` reads as glTF (.glb or .gltf).
+bool namesGltf(const std::string& path);
+// The glTF options of `aplod export` and `aplod build --glb` (gltfExportOptions() in
+// cli_table.cpp) into `options`, whose output is already set; the message where the output
+// is no .glb (.gltf is refused) or --screen is malformed.
+std::optional<std::string> gltfOptionsFrom(const ParsedArgs& args, GltfExportOptions& options);
 // --texture-level auto|0|1|2.
 int textureLevel(const std::string& choice);
 // Reads the asset folder and exports it; prints the summary or the error ("aplod COMMAND: ...").

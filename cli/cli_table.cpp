@@ -46,6 +46,16 @@ namespace {
 using K = OptionKind;
 
 // Options of every command that reads a mesh.
+// The options of the glTF export, shared by `aplod export` and `aplod build --glb`
+// (cli/cmd_export.cpp, gltfOptionsFrom, reads them).
+std::vector<OptionSpec> gltfExportOptions() {
+  return {flagOption(0, "split", "also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
+          option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of"),
+          choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
+                       "the maps' MIP level the textures are made from: auto (the middle of each LOD's use range, "
+                       "at most 1), or 0 (the atlas's size), 1, 2")};
+}
+
 std::vector<OptionSpec> meshInputOptions() {
   return {
       option("texture", K::Text, "FILE", "",
@@ -146,34 +156,34 @@ CommandSpec buildCommand() {
       "atlases and the bake of an existing asset, --stage bake the bake alone (MESH is not needed for either).",
       {"[MESH]"},
       concat(
-          {requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
-           choiceOption("simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
-                        "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
-                        "OpenMesh multiple choice"),
-           option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
-           option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
-           option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
-           option("pixel-error", K::Real, "T", "0.5", "projected geometric error (pixels) at which a level may be used",
-                  0.01, 100),
-           option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
-           option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
-           option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance",
-                  1000, 1e7),
-           choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
-                        "where to start: simplify (everything), atlas, bake"),
-           option("maps", K::Text, "auto|all|LIST", "auto",
-                  "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
-                  "color_normal, horizon"),
-           option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
-           option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
-           option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
-           option("max-memory", K::Text, "SIZE", memory_default, memory_help),
-           flagOption(0, "force", "replace an existing asset"),
-           option("glb", K::Text, "FILE.glb", "", "also export the asset as glTF 2.0 binary (as aplod export does)"),
-           flagOption(0, "split", "with --glb: also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
-           option("screen", K::Text, "WxH", "1920x1080", "with --glb: the frame MSFT_screencoverage is a share of"),
-           choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
-                        "with --glb: the maps' MIP level the textures are made from (as aplod export)")},
+          concat(
+              {requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
+               choiceOption(
+                   "simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
+                   "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
+                   "OpenMesh multiple choice"),
+               option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
+               option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
+               option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
+               option("pixel-error", K::Real, "T", "0.5",
+                      "projected geometric error (pixels) at which a level may be used", 0.01, 100),
+               option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+               option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
+               option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance",
+                      1000, 1e7),
+               choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
+                            "where to start: simplify (everything), atlas, bake"),
+               option("maps", K::Text, "auto|all|LIST", "auto",
+                      "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
+                      "color_normal, horizon"),
+               option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
+               option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
+               option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
+               option("max-memory", K::Text, "SIZE", memory_default, memory_help),
+               flagOption(0, "force", "replace an existing asset"),
+               option("glb", K::Text, "FILE.glb", "",
+                      "also export the asset as glTF 2.0 binary, as aplod export does with the three options below")},
+              gltfExportOptions()),
           meshInputOptions()),
       runBuild,
       ""};
@@ -289,12 +299,8 @@ CommandSpec exportCommand() {
           "extras hold each level's triangles, Hausdorff distance and switch size. --split also writes NAME_LOD0.glb, "
           "NAME_LOD1.glb, ... beside OUT.glb.",
           {"ASSET.aplod"},
-          {requiredOption('o', "output", "OUT.glb", "the GLB to write (its folder must exist)"),
-           flagOption(0, "split", "also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
-           option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of"),
-           choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
-                        "the maps' MIP level the textures are made from: auto (the middle of each LOD's use range, "
-                        "at most 1), or 0 (the atlas's size), 1, 2")},
+          concat({requiredOption('o', "output", "OUT.glb", "the GLB to write (its folder must exist)")},
+                 gltfExportOptions()),
           runExport,
           ""};
 }

@@ -59,17 +59,13 @@ int runBuild(const ParsedArgs& args) {
   if (!args.positional.empty()) o.mesh = args.positional[0];
   o.output = args.text("output");
   // -o names the asset folder: a name that reads as glTF would get a folder called x.glb.
-  for (const char* ext : {".glb", ".gltf"})
-    if (o.output.size() > 4 && o.output.rfind(ext) == o.output.size() - std::string(ext).size())
-      return usageError(command, "-o " + o.output + " names the asset folder (NAME.aplod); for glTF use --glb " +
-                                     o.output + " beside it, or aplod export");
+  if (namesGltf(o.output))
+    return usageError(command, "-o " + o.output + " names the asset folder (NAME.aplod); for glTF use --glb " +
+                                   o.output + " beside it, or aplod export");
   GltfExportOptions glb;
   glb.output = args.text("glb");
   if (!glb.output.empty()) {
-    if (const auto problem = gltfOutputProblem(glb.output)) return usageError(command, "--glb " + *problem);
-    if (const auto bad = parseScreen(args.text("screen"), glb)) return usageError(command, *bad);
-    glb.split = args.given("split");
-    glb.texture_level = textureLevel(args.text("texture-level"));
+    if (const auto problem = gltfOptionsFrom(args, glb)) return usageError(command, "--glb " + *problem);
   } else if (args.given("split")) {
     return usageError(command, "--split goes with --glb");
   }

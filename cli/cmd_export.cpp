@@ -14,20 +14,22 @@ bool endsWith(const std::string& s, std::string_view tail) {
 
 }  // namespace
 
-std::optional<std::string> gltfOutputProblem(const std::string& path) {
+bool namesGltf(const std::string& path) { return endsWith(path, ".glb") || endsWith(path, ".gltf"); }
+
+std::optional<std::string> gltfOptionsFrom(const ParsedArgs& args, GltfExportOptions& options) {
+  const std::string& path = options.output;
   if (endsWith(path, ".gltf"))
     return path + ": aplod writes binary glTF only (the textures inside one file): name it .glb";
   if (!endsWith(path, ".glb")) return path + ": a glTF export is a .glb file";
-  return std::nullopt;
-}
-
-std::optional<std::string> parseScreen(const std::string& text, GltfExportOptions& options) {
+  const std::string screen = args.text("screen");
   int w = 0, h = 0;
   char x = 0, rest = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 1 || h < 1 || w > 65536 ||
+  if (std::sscanf(screen.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 1 || h < 1 || w > 65536 ||
       h > 65536)
-    return "--screen: expected WIDTHxHEIGHT in pixels, got '" + text + "'";
+    return "--screen: expected WIDTHxHEIGHT in pixels, got '" + screen + "'";
   options.screen_width = w, options.screen_height = h;
+  options.split = args.given("split");
+  options.texture_level = textureLevel(args.text("texture-level"));
   return std::nullopt;
 }
 
@@ -65,10 +67,7 @@ int runExport(const ParsedArgs& args) {
   const CommandSpec* command = findCommand("export");
   GltfExportOptions o;
   o.output = args.text("output");
-  if (const auto problem = gltfOutputProblem(o.output)) return usageError(command, *problem);
-  if (const auto bad = parseScreen(args.text("screen"), o)) return usageError(command, *bad);
-  o.split = args.given("split");
-  o.texture_level = textureLevel(args.text("texture-level"));
+  if (const auto problem = gltfOptionsFrom(args, o)) return usageError(command, *problem);
   return exportAssetToGlb("export", args.positional[0], o);
 }
 

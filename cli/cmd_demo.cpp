@@ -3,7 +3,6 @@
 // bundled meshes in data/ and prints their figures; builds assets from two of them and
 // runs a short distance sweep of the scan, ending with the report's path.
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -134,7 +133,7 @@ void demoAssets(const fs::path& data, const fs::path& out_dir, const std::shared
     // And as glTF 2.0 binary, which Blender, three.js and the engines load.
     auto asset = readAsset(build.output);
     GltfExportOptions glb;
-    glb.output = (out_dir / (std::string(d.name, std::strlen(d.name) - 6) + ".glb")).string();
+    glb.output = (out_dir / fs::path(d.name).replace_extension(".glb")).string();
     glb.generator = build.generator;
     auto exported = asset ? exportGltf(asset.value(), glb) : Result<GltfExportSummary>(asset.error());
     if (!exported) {

@@ -35,10 +35,14 @@ int GlbWriter::addAccessor(int view, int component_type, size_t count, const cha
   return static_cast<int>(json_["accessors"].size()) - 1;
 }
 
+int GlbWriter::addFloats(const float* values, size_t count, int components, const char* type) {
+  CHECK_GT(count, 0u);
+  const size_t bytes = count * components * sizeof(float);
+  return addAccessor(addView(values, bytes, kGlArrayBuffer), kGlFloat, count, type);
+}
+
 int GlbWriter::addVec3(const std::vector<glm::vec3>& values, bool with_bounds) {
-  CHECK(!values.empty());
-  const int view = addView(values.data(), values.size() * sizeof(glm::vec3), kGlArrayBuffer);
-  const int accessor = addAccessor(view, kGlFloat, values.size(), "VEC3");
+  const int accessor = addFloats(&values.data()->x, values.size(), 3, "VEC3");
   if (with_bounds) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const glm::vec3& v : values) {
@@ -52,15 +56,11 @@ int GlbWriter::addVec3(const std::vector<glm::vec3>& values, bool with_bounds) {
 }
 
 int GlbWriter::addVec4(const std::vector<glm::vec4>& values) {
-  CHECK(!values.empty());
-  return addAccessor(addView(values.data(), values.size() * sizeof(glm::vec4), kGlArrayBuffer), kGlFloat, values.size(),
-                     "VEC4");
+  return addFloats(&values.data()->x, values.size(), 4, "VEC4");
 }
 
 int GlbWriter::addVec2(const std::vector<glm::vec2>& values) {
-  CHECK(!values.empty());
-  return addAccessor(addView(values.data(), values.size() * sizeof(glm::vec2), kGlArrayBuffer), kGlFloat, values.size(),
-                     "VEC2");
+  return addFloats(&values.data()->x, values.size(), 2, "VEC2");
 }
 
 int GlbWriter::addIndices(const std::vector<uint32_t>& indices, size_t vertex_count) {

@@ -43,6 +43,8 @@ class GlbWriter {
 
  private:
   int addAccessor(int view, int component_type, size_t count, const char* type);
+  // `count` elements of `components` floats in a view of their own.
+  int addFloats(const float* values, size_t count, int components, const char* type);
   nlohmann::json json_;
   std::string bin_;
   int sampler_ = -1;

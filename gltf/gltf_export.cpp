@@ -179,13 +179,7 @@ Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions
   GltfExportSummary summary;
   for (size_t i = 0; i < levels; ++i) {
     GltfExportLevel level;
-    level.vertices = contents[i].mesh.positions.size();
-    level.triangles = contents[i].mesh.indices.size() / 3;
     level.texture_width = contents[i].texture_width, level.texture_height = contents[i].texture_height;
-    level.base_color = !contents[i].base_color_png.empty();
-    level.normal = !contents[i].normal_png.empty();
-    level.roughness = !contents[i].orm_png.empty();
-    level.occlusion = contents[i].occlusion;
     // Level i draws down to where level i + 1 may be used; the last to nothing.
     level.coverage = i + 1 < levels ? screenCoverage(asset.manifest.lods[i + 1].switch_size_px, options.screen_width,
                                                      options.screen_height)

@@ -34,9 +34,7 @@ struct GltfExportOptions {
 };
 
 struct GltfExportLevel {
-  size_t vertices = 0, triangles = 0;         // as written (vertices split at UV seams)
   int texture_width = 0, texture_height = 0;  // 0 without textures
-  bool base_color = false, normal = false, roughness = false, occlusion = false;
   double coverage = 0;  // the MSFT_screencoverage value below which the next level takes over (0 for the last)
 };
 

@@ -1,7 +1,6 @@
 #include "gltf/gltf_textures.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -137,10 +136,8 @@ GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const Lo
   const std::vector<TexelClaim> claims = claimTexelCentres(gltf, width, height);
 
   std::vector<float> color(3 * n, 0.0f), normal(3 * n, 0.0f), rough(n, 0.0f), occlusion(n, 1.0f), weight(n, 0.0f);
-  std::atomic<size_t> texels{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     TexelMoments moments(maps.azimuths);
-    size_t done = 0;
     for (int y = rows.begin(); y < rows.end(); ++y)
       for (int x = 0; x < width; ++x) {
         const size_t i = static_cast<size_t>(y) * width + x;
@@ -178,11 +175,8 @@ GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const Lo
         rough[i] = static_cast<float>(texel.roughness);
         occlusion[i] = static_cast<float>(texel.occlusion);
         weight[i] = static_cast<float>(moments.coverage);
-        ++done;
       }
-    texels += done;
   });
-  out.texels = texels;
   if (colors) {
     pushPullFill(width, height, 3, color, weight);
     for (float& c : color) c = srgbEncode(c);

@@ -34,7 +34,6 @@ struct GltfLodTextures {
   // 255 (the metalness is the material's factor); empty without normal moments.
   GltfImage orm;
   bool occlusion = false;  // whether orm's R holds the horizon map's occlusion
-  size_t texels = 0;       // texels with a covered centre (or one within a texel of a triangle)
 };
 
 // `lod` is the coarse mesh the maps were baked on, `gltf` its split (toGltfMesh(lod)),

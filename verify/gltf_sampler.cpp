@@ -6,7 +6,6 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "prefilter/brdf.h"
 #include "prefilter/color.h"
 
 namespace aplod {
@@ -69,11 +68,8 @@ glm::dvec3 GltfSampler::filtered(const std::vector<MapLevel>& levels, MapFilter 
 
 GltfTexel GltfSampler::texel(MapFilter filter, uint32_t face, glm::dvec3 bary, glm::dvec2 uv, glm::dvec2 duv_dx,
                              glm::dvec2 duv_dy, const CoarsePoint& coarse, const Material& material) const {
-  GltfTexel out;
-  out.normal = coarse.frame.n;
-  out.roughness = std::sqrt(materialAlpha(material));
-  out.base_color = coarse.color;
-  const glm::dvec2 gl_uv(uv.x, 1 - uv.y);  // glTF's origin is the top left
+  GltfTexel out = gltfTexel(Footprint{}, material, coarse);  // the untextured material
+  const glm::dvec2 gl_uv(uv.x, 1 - uv.y);                    // glTF's origin is the top left
   const glm::dvec2 gl_dx(duv_dx.x, -duv_dx.y), gl_dy(duv_dy.x, -duv_dy.y);
   if (!base_color_.empty()) out.base_color = filtered(base_color_, filter, gl_uv, gl_dx, gl_dy);
   if (!orm_.empty()) out.roughness = std::clamp(filtered(orm_, filter, gl_uv, gl_dx, gl_dy).y, 0.0, 1.0);
@@ -89,8 +85,6 @@ GltfTexel GltfSampler::texel(MapFilter filter, uint32_t face, glm::dvec3 bary, g
     const glm::dvec3 local = 2.0 * filtered(normal_, filter, gl_uv, gl_dx, gl_dy) - 1.0;
     const glm::dvec3 world = local.x * glm::normalize(t) + local.y * glm::normalize(b) + local.z * glm::normalize(n);
     if (glm::length(world) > 1e-12) out.normal = glm::normalize(world);
-    // The renderer shades a back face with the flipped frame: keep the decoded normal on its side.
-    if (glm::dot(n, coarse.frame.n) < 0) out.normal = -out.normal;
   }
   return out;
 }

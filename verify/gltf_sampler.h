@@ -30,9 +30,9 @@ class GltfSampler {
   GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material, int level);
 
   bool textured() const { return !normal_.empty() || !base_color_.empty(); }
-  // What the engine shades with at barycentrics `bary` of face `face`, at uv (aplod's
-  // convention) with its pixel footprint; `coarse` gives the normal and colour where the
-  // export has no texture for them.
+  // What the engine shades with at barycentrics `bary` of face `face` (a front face), at uv
+  // (aplod's convention) with its pixel footprint; `coarse` gives the normal and colour
+  // where the export has no texture for them.
   GltfTexel texel(MapFilter filter, uint32_t face, glm::dvec3 bary, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy,
                   const CoarsePoint& coarse, const Material& material) const;
 

@@ -8,7 +8,6 @@
 #include <glm/geometric.hpp>
 
 #include "gltf/gltf_export.h"
-#include "prefilter/brdf.h"
 #include "prefilter/frame.h"
 #include "prefilter/gltf_material.h"
 #include "verify/render_common.h"
@@ -143,7 +142,7 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
     coarse.frame = frameAbout(h.g, tangents_[hit->face]);
     coarse.color = coarseColor(mesh, h);
     if (variant == Variant::Gltf) {
-      GltfTexel texel{coarse.frame.n, std::sqrt(materialAlpha(mesh.material)), coarse.color, 1};
+      GltfTexel texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
       if (!h.back && mesh.hasUvs() && gltf_.textured()) {
         glm::dvec2 uv, duv_dx, duv_dy;
         uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);

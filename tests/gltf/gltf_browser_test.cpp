@@ -1,7 +1,6 @@
 // The export in a real browser: three.js (GLTFLoader, MeshStandardMaterial) in headless
 // Chromium renders the exported GLB (tests/gltf/js/render.mjs), and the frame is compared
 // with aplod's CPU render of the `gltf` variant (V6) at the same camera and light.
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include "gltf/gltf_mesh.h"
 #include "prefilter/color.h"
 #include "tests/asset_support.h"
+#include "tests/gltf/gltf_support.h"
 #include "util/image_io.h"
 #include "verify/lod_renderer.h"
 
@@ -27,19 +27,6 @@ bool haveTools() {
                   fs::exists(fs::path(APLOD_JS_DIR) / "node_modules" / "three") && fs::exists("/usr/bin/chromium");
   if (!ok && std::getenv("APLOD_REQUIRE_JS")) ADD_FAILURE() << "no three.js, playwright-core or chromium";
   return ok;
-}
-
-std::string runCommand(const std::string& command, int& status) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string out;
-  if (!pipe) {
-    status = -1;
-    return out;
-  }
-  std::array<char, 4096> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
-  status = pclose(pipe);
-  return out;
 }
 
 std::vector<double> yUp(glm::dvec3 v) {
@@ -81,9 +68,9 @@ TEST(GltfBrowser, ThreeJsShowsWhatTheGltfVariantPredicts) {
                                       {"up", yUp(camera.up)},   {"light", yUp(light)}};
   std::ofstream(dir.file("scene.json")) << description.dump();
   int status = 0;
-  const std::string out = runCommand("node '" + (fs::path(APLOD_JS_DIR) / "render.mjs").string() + "' '" +
-                                         dir.file("scene.json") + "' '" + dir.file("three.png") + "'",
-                                     status);
+  const std::string out = test::runCommand("node '" + (fs::path(APLOD_JS_DIR) / "render.mjs").string() + "' '" +
+                                               dir.file("scene.json") + "' '" + dir.file("three.png") + "'",
+                                           status);
   ASSERT_EQ(status, 0) << out;
   EXPECT_NE(out.find("\"levels\":" + std::to_string(m.lods.size())), std::string::npos)
       << "the page resolved MSFT_lod into another number of levels: " << out;

@@ -1,7 +1,11 @@
-// Shared by the glTF tests: a footprint of two normals and the maps of one footprint.
+// Shared by the glTF tests: a footprint of two normals, the maps of one footprint, and
+// running the npm tools.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <glm/vec3.hpp>
 
@@ -36,6 +40,20 @@ inline LodMaps constantMaps(int size, const TexelMoments& t) {
     maps.maps.set(kind, true);
   }
   return maps;
+}
+
+// Runs `command` in a shell; its stdout and stderr together, and its exit status in `status`.
+inline std::string runCommand(const std::string& command, int& status) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  if (!pipe) {
+    status = -1;
+    return out;
+  }
+  std::array<char, 4096> buffer;
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+  status = pclose(pipe);
+  return out;
 }
 
 }  // namespace aplod::test

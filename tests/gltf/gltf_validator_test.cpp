@@ -2,7 +2,6 @@
 // the export writes for every `aplod gen` surface, the demo's two assets and, where
 // ../shared is present, a scan: 0 errors and 0 warnings each, and MSFT_lod, which the
 // validator passes over, checked by tests/gltf/glb_reader.h.
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include "gltf/gltf_export.h"
 #include "tests/asset_support.h"
 #include "tests/gltf/glb_reader.h"
+#include "tests/gltf/gltf_support.h"
 
 namespace aplod {
 namespace {
@@ -90,16 +90,12 @@ const Validated& validated() {
     if (!haveValidator()) return v;
     std::string command = "node " + (fs::path(APLOD_JS_DIR) / "validate.mjs").string();
     for (const std::string& f : v->files) command += " '" + f + "'";
-    FILE* pipe = popen(command.c_str(), "r");
-    EXPECT_NE(pipe, nullptr);
-    if (!pipe) return v;
-    std::string out;
-    std::array<char, 4096> buffer;
-    while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
-    EXPECT_EQ(pclose(pipe), 0) << out;
+    int status = 0;
+    const std::string out = test::runCommand(command, status);
+    EXPECT_EQ(status, 0) << out;
     for (size_t begin = 0; begin < out.size();) {
       const size_t end = std::min(out.find('\n', begin), out.size());
-      if (end > begin) {
+      if (end > begin && out[begin] == '{') {  // a report; anything else is node's own stderr
         const nlohmann::json report = nlohmann::json::parse(out.substr(begin, end - begin));
         v->reports[report["file"]] = report;
       }

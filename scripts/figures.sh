@@ -25,6 +25,16 @@ header() {
   } > "$1"
 }
 
+# test_figures FILE DESCRIPTION BINARY FILTER COLUMNS SED: the figures a test binary prints,
+# picked out of its output by the sed script, under a header and the CSV columns.
+test_figures() {
+  local f=$1
+  header "$f" "build/tests/$3 --gtest_filter='$4' ($2)"
+  echo "$5" >> "$f"
+  "$build/tests/$3" --gtest_filter="$4" | sed -n "$6" >> "$f"
+  echo "figures: $f"
+}
+
 # `aplod bench`: the simplifiers against meshoptimizer, the bake against Embree's raw
 # throughput, whole builds, the LOD renderer against the reference. Its own wall time too.
 bench() {
@@ -78,20 +88,14 @@ micro() {
 
 # Every variant against the brute-force footprint average (S4) on the oracle surfaces.
 oracle() {
-  local f=$out/variants_oracle.csv
-  header "$f" "build/tests/prefilter_tests --gtest_filter=VariantsOracle.OrderingsOfTheReadmeTable (its oracle, lines)"
-  echo "table,surface,variant,mean_relative_error,worst_relative_error" >> "$f"
-  "$build/tests/prefilter_tests" --gtest_filter='VariantsOracle.OrderingsOfTheReadmeTable' | grep '^oracle,' >> "$f"
-  echo "figures: $f"
+  test_figures "$out/variants_oracle.csv" "its oracle, lines" prefilter_tests 'VariantsOracle.OrderingsOfTheReadmeTable' \
+    "table,surface,variant,mean_relative_error,worst_relative_error" '/^oracle,/p'
 }
 
 # The GLSL port against the CPU: per case and per rendered frame.
 viewer() {
-  local f=$out/viewer.csv
-  header "$f" "build/tests/viewer_tests (its figure, lines)"
-  echo "figure,what,variant,lod_or_worst,mean,p95" >> "$f"
-  "$build/tests/viewer_tests" | grep '^figure,' >> "$f"
-  echo "figures: $f"
+  test_figures "$out/viewer.csv" "its figure, lines" viewer_tests '*' "figure,what,variant,lod_or_worst,mean,p95" \
+    '/^figure,/p'
 }
 
 # The LOD renderer's map filters on a glossy bumpy sphere: V3's error at 64 px, mean over
@@ -151,12 +155,8 @@ demo() {
 
 # --max-memory's model against the measured peak of real builds.
 memory() {
-  local f=$out/memory.csv
-  header "$f" "build/tests/cli_tests --gtest_filter=Cli.MemoryEstimateBoundsTheMeasuredPeak (its estimated/measured lines)"
-  echo "maps,estimated,measured" >> "$f"
-  "$build/tests/cli_tests" --gtest_filter='Cli.MemoryEstimateBoundsTheMeasuredPeak' |
-    sed -n 's/^--maps \([^:]*\): estimated \(.*\), measured \(.*\)$/\1,\2,\3/p' >> "$f"
-  echo "figures: $f"
+  test_figures "$out/memory.csv" "its estimated/measured lines" cli_tests 'Cli.MemoryEstimateBoundsTheMeasuredPeak' \
+    "maps,estimated,measured" 's/^--maps \([^:]*\): estimated \(.*\), measured \(.*\)$/\1,\2,\3/p'
 }
 
 # The glTF export in a stock engine (V6) against the plain normal map (V1), the moments (V3)
@@ -199,17 +199,11 @@ PY
   done
   echo "figures: $f"
   # The isotropic roughness fit's comparison, and three.js against V6 (the browser test).
-  local g=$out/isotropic_fit.csv
-  header "$g" "build/tests/prefilter_tests --gtest_filter='IsotropicFit.*' (its isotropic_fit lines)"
-  "$build/tests/prefilter_tests" --gtest_filter='IsotropicFit.*' | sed -n 's/^isotropic_fit,//p' >> "$g"
-  echo "figures: $g"
+  test_figures "$out/isotropic_fit.csv" "its isotropic_fit lines" prefilter_tests 'IsotropicFit.*' \
+    "a1,a2,angle,mean,geometric-mean,largest,best-alpha2-error" '/^isotropic_fit,a1,/d; s/^isotropic_fit,//p'
   if [[ -d $build/js/node_modules/three ]]; then
-    local b=$out/gltf_browser.csv
-    header "$b" "build/tests/gltf_tests --gtest_filter='GltfBrowser.*' (three.js in Chromium against the sweep's V6)"
-    echo "figure,value" >> "$b"
-    "$build/tests/gltf_tests" --gtest_filter='GltfBrowser.*' |
-      sed -n 's/^browser,interior_pixels,\([0-9]*\),mean_abs_diff_over_mean,\(.*\)$/interior_pixels,\1\nmean_abs_diff_over_mean,\2/p' >> "$b"
-    echo "figures: $b"
+    test_figures "$out/gltf_browser.csv" "three.js in Chromium against the sweep's V6" gltf_tests 'GltfBrowser.*' \
+      "figure,value" 's/^browser,\([a-z_]*\),\([0-9.]*\),\([a-z_]*\),\([0-9.]*\)$/\1,\2\n\3,\4/p'
   fi
   # The README's screenshot: three.js in headless Chromium (the test tools of
   # scripts/setup.sh test) drawing LOD 2 of the bumpy sphere's export at 110 px, a size it

@@ -142,11 +142,13 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
     coarse.frame = frameAbout(h.g, tangents_[hit->face]);
     coarse.color = coarseColor(mesh, h);
     if (variant == Variant::Gltf) {
-      GltfTexel texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
+      GltfTexel texel;
       if (!h.back && mesh.hasUvs() && gltf_.textured()) {
         glm::dvec2 uv, duv_dx, duv_dy;
         uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
         texel = gltf_.texel(map_filter, hit->face, {h.w0, h.w1, h.w2}, uv, duv_dx, duv_dy, coarse, mesh.material);
+      } else {
+        texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
       }
       image.rgb[i] = glm::vec3(shadeGltf(texel, mesh.material, light, -dir));
       return;

@@ -134,8 +134,8 @@ bool namesGltf(const std::string& path);
 // cli_table.cpp) into `options`, whose output is already set; the message where the output
 // is no .glb (.gltf is refused) or --screen is malformed.
 std::optional<std::string> gltfOptionsFrom(const ParsedArgs& args, GltfExportOptions& options);
-// --texture-level auto|0|1|2.
-int textureLevel(const std::string& choice);
+// --texture-level auto|0|1|2 and --anisotropy auto|on|off.
+GltfTextureChoice gltfTextureChoiceFrom(const ParsedArgs& args);
 // Reads the asset folder and exports it; prints the summary or the error ("aplod COMMAND: ...").
 int exportAssetToGlb(const std::string& command, const std::string& folder, const GltfExportOptions& options);
 

@@ -46,16 +46,6 @@ namespace {
 using K = OptionKind;
 
 // Options of every command that reads a mesh.
-// The options of the glTF export, shared by `aplod export` and `aplod build --glb`
-// (cli/cmd_export.cpp, gltfOptionsFrom, reads them).
-std::vector<OptionSpec> gltfExportOptions() {
-  return {flagOption(0, "split", "also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
-          option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of"),
-          choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
-                       "the maps' MIP level the textures are made from: auto (the middle of each LOD's use range, "
-                       "at most 1), or 0 (the atlas's size), 1, 2")};
-}
-
 std::vector<OptionSpec> meshInputOptions() {
   return {
       option("texture", K::Text, "FILE", "",
@@ -72,6 +62,29 @@ std::vector<OptionSpec> meshInputOptions() {
 std::vector<OptionSpec> concat(std::vector<OptionSpec> a, const std::vector<OptionSpec>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
+}
+
+// How the export makes its textures; `aplod sweep` takes them too, for V6.
+std::vector<OptionSpec> gltfTextureOptions() {
+  return {choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
+                       "the maps' MIP level the glTF textures are made from: auto (the middle of each LOD's use "
+                       "range, at most 1), or 0 (the atlas's size), 1, 2"),
+          choiceOption("anisotropy", "auto", {"auto", "on", "off"},
+                       "KHR_materials_anisotropy (the lobe's widest axis and strength) on coarse LODs: auto (where "
+                       "the lobe an engine builds from it is at least " +
+                           numberText(100 * (1 - kAutoAnisotropyRatio)) +
+                           "% nearer the moments' lobe than the isotropic roughness), on, or off"),
+          flagOption(0, "ktx2",
+                     "also uncompressed KTX2 textures beside the GLB whose MIP levels are made from the moments "
+                     "(the sweep's V6 then samples those levels)")};
+}
+
+// The options of the glTF export, shared by `aplod export` and `aplod build --glb`
+// (cli/cmd_export.cpp, gltfOptionsFrom, reads them).
+std::vector<OptionSpec> gltfExportOptions() {
+  return concat({flagOption(0, "split", "also one GLB per LOD, NAME_LOD0.glb, NAME_LOD1.glb, ..."),
+                 option("screen", K::Text, "WxH", "1920x1080", "the frame MSFT_screencoverage is a share of")},
+                gltfTextureOptions());
 }
 
 std::string optionLeft(const OptionSpec& o) {
@@ -155,54 +168,55 @@ CommandSpec buildCommand() {
       "and skips those below 2% (the decisions are printed and kept in the manifest). --stage atlas redoes the "
       "atlases and the bake of an existing asset, --stage bake the bake alone (MESH is not needed for either).",
       {"[MESH]"},
-      concat(
-          concat(
-              {requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
-               choiceOption(
-                   "simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
-                   "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
-                   "OpenMesh multiple choice"),
-               option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
-               option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
-               option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
-               option("pixel-error", K::Real, "T", "0.5",
-                      "projected geometric error (pixels) at which a level may be used", 0.01, 100),
-               option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
-               option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
-               option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance",
-                      1000, 1e7),
-               choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
-                            "where to start: simplify (everything), atlas, bake"),
-               option("maps", K::Text, "auto|all|LIST", "auto",
-                      "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
-                      "color_normal, horizon"),
-               option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
-               option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
-               option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
-               option("max-memory", K::Text, "SIZE", memory_default, memory_help),
-               flagOption(0, "force", "replace an existing asset"),
-               option("glb", K::Text, "FILE.glb", "",
-                      "also export the asset as glTF 2.0 binary, as aplod export does with the three options below")},
-              gltfExportOptions()),
-          meshInputOptions()),
+      concat(concat({requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
+                     choiceOption(
+                         "simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
+                         "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
+                         "OpenMesh multiple choice"),
+                     option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
+                     option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
+                     option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0,
+                            32),
+                     option("pixel-error", K::Real, "T", "0.5",
+                            "projected geometric error (pixels) at which a level may be used", 0.01, 100),
+                     option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+                     option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
+                     option("hausdorff-samples", K::Int, "N", "100000",
+                            "surface samples per mesh for the Hausdorff distance", 1000, 1e7),
+                     choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
+                                  "where to start: simplify (everything), atlas, bake"),
+                     option("maps", K::Text, "auto|all|LIST", "auto",
+                            "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
+                            "color_normal, horizon"),
+                     option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
+                     option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
+                     option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
+                     option("max-memory", K::Text, "SIZE", memory_default, memory_help),
+                     flagOption(0, "force", "replace an existing asset"),
+                     option("glb", K::Text, "FILE.glb", "",
+                            "also export the asset as glTF 2.0 binary, as aplod export does with the options below")},
+                    gltfExportOptions()),
+             meshInputOptions()),
       runBuild,
       ""};
 }
 
 CommandSpec sweepCommand() {
-  return {"sweep",
-          "ASSET.aplod",
-          "render the full mesh and each LOD over distances and report the error",
-          "Distance-sweep validation (DESIGN 7). For each size (the bounding sphere's projected diameter in pixels, "
-          "30 degree vertical field of view, a 1080-line frame), view and light: an Embree reference of the full mesh "
-          "(stratified supersampling, shadow rays against it, its noise floor from two independent halves) and, for "
-          "each variant, the LOD the manifest selects for that size at 1 ray per pixel (maps filtered over the pixel's "
-          "footprint, shadow rays against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), "
-          "DIR/index.html and its "
-          "images. References are cached in DIR/reference-cache (or --cache) by what they depend on; a second sweep "
-          "of a rebuilt asset reuses them. Angles are AZ:EL in degrees (azimuth 0 along +x, 90 along +y; elevation 90 "
-          "from above).",
-          {"ASSET.aplod"},
+  return {
+      "sweep",
+      "ASSET.aplod",
+      "render the full mesh and each LOD over distances and report the error",
+      "Distance-sweep validation (DESIGN 7). For each size (the bounding sphere's projected diameter in pixels, "
+      "30 degree vertical field of view, a 1080-line frame), view and light: an Embree reference of the full mesh "
+      "(stratified supersampling, shadow rays against it, its noise floor from two independent halves) and, for "
+      "each variant, the LOD the manifest selects for that size at 1 ray per pixel (maps filtered over the pixel's "
+      "footprint, shadow rays against the LOD). Writes DIR/sweep.csv (one row per size, view, light and variant), "
+      "DIR/index.html and its "
+      "images. References are cached in DIR/reference-cache (or --cache) by what they depend on; a second sweep "
+      "of a rebuilt asset reuses them. Angles are AZ:EL in degrees (azimuth 0 along +x, 90 along +y; elevation 90 "
+      "from above).",
+      {"ASSET.aplod"},
+      concat(
           {option("source", K::Text, "MESH", "", "full mesh to compare against (default: the asset's own lods[0])"),
            option("texture", K::Text, "FILE", "", "with --source: a texture instead of the one it names"),
            option("sizes", K::Text, "N,...", "1024,512,256,128,64,32,16,8", "projected diameters in pixels"),
@@ -216,11 +230,10 @@ CommandSpec sweepCommand() {
            option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
            choiceOption("filter", "box", {"box", "anisotropic", "trilinear"},
                         "how the LOD renderer filters the maps over a pixel"),
-           choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
-                        "V6: the maps' MIP level the export's textures are made from, as aplod export's"),
            flagOption(0, "no-images", "write sweep.csv only")},
-          runSweep,
-          ""};
+          gltfTextureOptions()),
+      runSweep,
+      ""};
 }
 
 CommandSpec viewCommand() {

@@ -66,8 +66,9 @@ int runBuild(const ParsedArgs& args) {
   glb.output = args.text("glb");
   if (!glb.output.empty()) {
     if (const auto problem = gltfOptionsFrom(args, glb)) return usageError(command, "--glb " + *problem);
-  } else if (args.given("split")) {
-    return usageError(command, "--split goes with --glb");
+  } else {
+    for (const char* option : {"split", "screen", "texture-level", "anisotropy", "ktx2"})
+      if (args.given(option)) return usageError(command, std::string("--") + option + " goes with --glb");
   }
   o.force = args.given("force");
   o.generator = "aplod " + version();

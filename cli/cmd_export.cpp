@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <iostream>
 
 #include "cli/cli.h"
@@ -29,11 +30,20 @@ std::optional<std::string> gltfOptionsFrom(const ParsedArgs& args, GltfExportOpt
     return "--screen: expected WIDTHxHEIGHT in pixels, got '" + screen + "'";
   options.screen_width = w, options.screen_height = h;
   options.split = args.given("split");
-  options.texture_level = textureLevel(args.text("texture-level"));
+  options.textures = gltfTextureChoiceFrom(args);
   return std::nullopt;
 }
 
-int textureLevel(const std::string& choice) { return choice == "auto" ? kAutoTextureLevel : std::stoi(choice); }
+GltfTextureChoice gltfTextureChoiceFrom(const ParsedArgs& args) {
+  GltfTextureChoice c;
+  const std::string level = args.text("texture-level"), anisotropy = args.text("anisotropy");
+  c.level = level == "auto" ? kAutoTextureLevel : std::stoi(level);
+  c.anisotropy = anisotropy == "on"    ? AnisotropyChoice::On
+                 : anisotropy == "off" ? AnisotropyChoice::Off
+                                       : AnisotropyChoice::Auto;
+  c.ktx2 = args.given("ktx2");
+  return c;
+}
 
 int exportAssetToGlb(const std::string& command, const std::string& folder, const GltfExportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -53,12 +63,20 @@ int exportAssetToGlb(const std::string& command, const std::string& folder, cons
   std::string textures;
   for (const GltfExportLevel& l : s.levels)
     if (l.texture_width > 0)
-      textures +=
-          (textures.empty() ? "" : ", ") + std::to_string(l.texture_width) + "x" + std::to_string(l.texture_height);
+      textures += (textures.empty() ? "" : ", ") + std::to_string(l.texture_width) + "x" +
+                  std::to_string(l.texture_height) + (l.anisotropy ? " anisotropic" : "");
   std::cout << "export: " << folder << ": " << s.levels.size() << " LODs, textures "
             << (textures.empty() ? "none" : textures) << ", " << bytesText(s.bytes) << ", "
             << secondsText(secondsSince(start)) << " -> " << s.files[0];
-  if (s.files.size() > 1) std::cout << " (and " << s.files.size() - 1 << " per-LOD files)";
+  const auto ktx2 =
+      std::count_if(s.files.begin(), s.files.end(), [](const std::string& f) { return endsWith(f, ".ktx2"); });
+  const auto glbs = static_cast<long>(s.files.size()) - 1 - ktx2;
+  if (glbs > 0 || ktx2 > 0) {
+    std::cout << " (and ";
+    if (glbs > 0) std::cout << glbs << " per-LOD files" << (ktx2 > 0 ? ", " : "");
+    if (ktx2 > 0) std::cout << ktx2 << " KTX2 textures";
+    std::cout << ")";
+  }
   std::cout << "\n";
   return kExitOk;
 }

@@ -64,7 +64,7 @@ int runSweep(const ParsedArgs& args) {
   o.out = args.text("out");
   o.cache = args.text("cache");
   o.images = !args.given("no-images");
-  o.gltf_texture_level = textureLevel(args.text("texture-level"));
+  o.gltf = gltfTextureChoiceFrom(args);
   o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear
              : args.text("filter") == "box"     ? MapFilter::Box
                                                 : MapFilter::Anisotropic;

@@ -89,6 +89,13 @@ int GlbWriter::addPngTexture(const std::string& png, const std::string& name) {
   return static_cast<int>(json_["textures"].size()) - 1;
 }
 
+void GlbWriter::useExtension(const std::string& name) {
+  nlohmann::json& used = json_["extensionsUsed"];
+  for (const auto& e : used)
+    if (e == name) return;
+  used.push_back(name);
+}
+
 std::string GlbWriter::serialize() const {
   nlohmann::json doc = json_;
   std::string bin = bin_;

@@ -38,6 +38,8 @@ class GlbWriter {
   // A PNG image stored in a bufferView, and a texture of it with the trilinear, clamped
   // sampler every texture shares; the texture's index.
   int addPngTexture(const std::string& png, const std::string& name);
+  // Lists `name` in extensionsUsed (once).
+  void useExtension(const std::string& name);
   // The JSON and the buffer as GLB bytes (the buffer's byteLength filled in).
   std::string serialize() const;
 

@@ -9,6 +9,7 @@
 #include "gltf/glb_writer.h"
 #include "gltf/gltf_mesh.h"
 #include "gltf/gltf_textures.h"
+#include "gltf/ktx2_writer.h"
 #include "util/check.h"
 #include "util/file_io.h"
 #include "util/image_io.h"
@@ -23,8 +24,10 @@ namespace {
 struct LodContent {
   int index = 0;
   GltfMesh mesh;
-  std::string base_color_png, normal_png, orm_png;
+  std::string base_color_png, normal_png, orm_png, anisotropy_png;
   bool occlusion = false;
+  double mean_strength = 0, isotropic_error = 0, anisotropic_error = 0, anisotropy_rotation = 0;
+  std::vector<std::pair<std::string, std::string>> ktx2;  // (texture name, KTX2 bytes)
   bool vertex_colors = false;
   int texture_width = 0, texture_height = 0;
 };
@@ -50,6 +53,24 @@ Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
   return {};
 }
 
+// The KTX2 files of a LOD's texture levels, by texture.
+std::vector<std::pair<std::string, std::string>> ktx2Files(const std::vector<GltfLodTextures>& levels,
+                                                           const std::string& writer) {
+  std::vector<std::pair<std::string, std::string>> files;
+  const std::pair<const char*, GltfImage GltfLodTextures::*> textures[] = {
+      {"base_color", &GltfLodTextures::base_color},
+      {"normal", &GltfLodTextures::normal},
+      {"occlusion_roughness_metallic", &GltfLodTextures::orm},
+      {"anisotropy", &GltfLodTextures::anisotropy}};
+  for (const auto& [name, member] : textures) {
+    if ((levels[0].*member).empty()) continue;
+    std::vector<GltfImage> images;
+    for (const GltfLodTextures& l : levels) images.push_back(l.*member);
+    files.emplace_back(name, encodeKtx2(images, member == &GltfLodTextures::base_color, writer));
+  }
+  return files;
+}
+
 Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOptions& options) {
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
   LodContent content;
@@ -60,13 +81,18 @@ Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOpt
   } else {
     auto maps = readLodMaps(asset, index);
     if (!maps) return maps.error();
-    const int level =
-        options.texture_level == kAutoTextureLevel ? autoTextureLevel(asset.manifest, index) : options.texture_level;
-    const GltfLodTextures t =
-        bakeGltfTextures(mesh, content.mesh, maps.value(), asset.manifest.material, options.fit, level);
+    const GltfTextureOptions texture_options = lodTextureOptions(asset.manifest, index, options.textures);
+    const std::vector<GltfLodTextures> levels =
+        options.textures.ktx2
+            ? bakeGltfTextureLevels(mesh, content.mesh, maps.value(), asset.manifest.material, texture_options)
+            : std::vector<GltfLodTextures>{
+                  bakeGltfTextures(mesh, content.mesh, maps.value(), asset.manifest.material, texture_options)};
+    const GltfLodTextures& t = levels[0];
+    if (options.textures.ktx2) content.ktx2 = ktx2Files(levels, options.generator);
     const std::string what = asset.folder + ": LOD " + std::to_string(index);
-    for (auto [image, png] : {std::pair{&t.base_color, &content.base_color_png},
-                              std::pair{&t.normal, &content.normal_png}, std::pair{&t.orm, &content.orm_png}}) {
+    for (auto [image, png] :
+         {std::pair{&t.base_color, &content.base_color_png}, std::pair{&t.normal, &content.normal_png},
+          std::pair{&t.orm, &content.orm_png}, std::pair{&t.anisotropy, &content.anisotropy_png}}) {
       if (image->empty()) continue;
       auto encoded = encode(*image, what);
       if (!encoded) return encoded.error();
@@ -74,6 +100,9 @@ Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOpt
       content.texture_width = image->width, content.texture_height = image->height;
     }
     content.occlusion = t.occlusion;
+    content.mean_strength = t.mean_strength;
+    content.anisotropy_rotation = t.anisotropy_rotation;
+    content.isotropic_error = t.isotropic_error, content.anisotropic_error = t.anisotropic_error;
   }
   content.vertex_colors = mesh.hasColors() && content.base_color_png.empty();
   return content;
@@ -106,6 +135,13 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
     pbr["roughnessFactor"] = material.roughness;
   }
   if (!c.normal_png.empty()) mat["normalTexture"] = {{"index", glb.addPngTexture(c.normal_png, name + "_normal")}};
+  if (!c.anisotropy_png.empty()) {
+    const int texture = glb.addPngTexture(c.anisotropy_png, name + "_anisotropy");
+    mat["extensions"]["KHR_materials_anisotropy"] = {{"anisotropyStrength", 1.0},
+                                                     {"anisotropyRotation", c.anisotropy_rotation},
+                                                     {"anisotropyTexture", {{"index", texture}}}};
+    glb.useExtension("KHR_materials_anisotropy");
+  }
   mat["pbrMetallicRoughness"] = pbr;
   doc["materials"].push_back(mat);
   const int material_index = static_cast<int>(doc["materials"].size()) - 1;
@@ -134,6 +170,11 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
                     {"hausdorff", entry.hausdorff},
                     {"error", entry.error},
                     {"switch_size_px", entry.switch_size_px}};
+  if (c.index > 0 && !c.normal_png.empty()) {
+    if (!c.anisotropy_png.empty()) node["extras"]["anisotropy_strength"] = c.mean_strength;
+    if (c.isotropic_error > 0)  // measured for --anisotropy auto
+      node["extras"]["lobe_error"] = {{"isotropic", c.isotropic_error}, {"anisotropic", c.anisotropic_error}};
+  }
   doc["nodes"].push_back(node);
   return static_cast<int>(doc["nodes"].size()) - 1;
 }
@@ -152,6 +193,14 @@ int autoTextureLevel(const AssetManifest& manifest, int index) {
                                           : lods[i - 1].switch_size_px / lods[i].switch_size_px;
   if (!(span > 1)) return 0;
   return std::min(1, static_cast<int>(std::floor(std::log2(span) / 2)));
+}
+
+GltfTextureOptions lodTextureOptions(const AssetManifest& manifest, int index, const GltfTextureChoice& choice) {
+  GltfTextureOptions o;
+  o.fit = choice.fit;
+  o.level = choice.level == kAutoTextureLevel ? autoTextureLevel(manifest, index) : choice.level;
+  o.anisotropy = choice.anisotropy;
+  return o;
 }
 
 double screenCoverage(double diameter_px, int width, int height) {
@@ -180,6 +229,7 @@ Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions
   for (size_t i = 0; i < levels; ++i) {
     GltfExportLevel level;
     level.texture_width = contents[i].texture_width, level.texture_height = contents[i].texture_height;
+    level.anisotropy = !contents[i].anisotropy_png.empty();
     // Level i draws down to where level i + 1 may be used; the last to nothing.
     level.coverage = i + 1 < levels ? screenCoverage(asset.manifest.lods[i + 1].switch_size_px, options.screen_width,
                                                      options.screen_height)
@@ -196,7 +246,7 @@ Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions
       nodes.push_back(emitLod(glb, contents[i], asset, name + "_LOD" + std::to_string(i)));
     nlohmann::json& doc = glb.document();
     if (levels > 1) {
-      doc["extensionsUsed"] = {"MSFT_lod"};
+      glb.useExtension("MSFT_lod");
       doc["nodes"][nodes[0]]["extensions"]["MSFT_lod"]["ids"] = std::vector<int>(nodes.begin() + 1, nodes.end());
       nlohmann::json coverage = nlohmann::json::array();
       for (const GltfExportLevel& l : summary.levels) coverage.push_back(l.coverage);
@@ -215,6 +265,10 @@ Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions
       glb.document()["scene"] = 0;
       files.emplace_back((folder / (lod_name + ".glb")).string(), glb.serialize());
     }
+  for (const LodContent& c : contents)
+    for (const auto& [texture, bytes] : c.ktx2)
+      files.emplace_back((folder / (name + "_LOD" + std::to_string(c.index) + "_" + texture + ".ktx2")).string(),
+                         bytes);
   std::vector<std::unique_ptr<AtomicFile>> pending;
   for (const auto& [path, bytes] : files) {
     pending.push_back(std::make_unique<AtomicFile>(path));

@@ -1,6 +1,7 @@
 // An asset as glTF 2.0 binary: one GLB holding every LOD, the full mesh's node carrying
 // MSFT_lod (the coarser nodes' ids, those nodes outside the scene) and the switch points as
-// extras.MSFT_screencoverage; optionally one GLB per LOD besides (NAME_LOD0.glb, ...).
+// extras.MSFT_screencoverage; optionally one GLB per LOD besides (NAME_LOD0.glb, ...) and
+// uncompressed KTX2 textures with MIP levels from the moments (gltf/ktx2_writer.h).
 // docs/gltf-export.md documents what is written and why.
 #pragma once
 
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "asset/asset_folder.h"
+#include "gltf/gltf_textures.h"
 #include "prefilter/gltf_material.h"
 #include "util/result.h"
 
@@ -24,22 +26,35 @@ namespace aplod {
 inline constexpr int kAutoTextureLevel = -1;
 int autoTextureLevel(const AssetManifest& manifest, int index);
 
+// How every coarse LOD's textures are made, as the export's options say it (what the sweep's
+// V6 renders from too).
+struct GltfTextureChoice {
+  int level = kAutoTextureLevel;  // the maps' MIP level, or auto
+  AnisotropyChoice anisotropy = AnisotropyChoice::Auto;
+  IsotropicFit fit = kDefaultIsotropicFit;
+  // Also KTX2 files of the textures with every MIP level made from the moments
+  // (bakeGltfTextureLevels), NAME_LODi_base_color.ktx2, _normal, _occlusion_roughness_metallic, _anisotropy.
+  bool ktx2 = false;
+};
+// The choice resolved for LOD `index`.
+GltfTextureOptions lodTextureOptions(const AssetManifest& manifest, int index, const GltfTextureChoice& choice);
+
 struct GltfExportOptions {
   std::string output;                             // the GLB to write; its folder must exist
   bool split = false;                             // also NAME_LOD0.glb, NAME_LOD1.glb, ... beside it
   int screen_width = 1920, screen_height = 1080;  // the frame MSFT_screencoverage is a share of
-  IsotropicFit fit = kDefaultIsotropicFit;
-  int texture_level = kAutoTextureLevel;  // the maps' MIP level the textures are made from, or auto
-  std::string generator;                  // asset.generator
+  GltfTextureChoice textures;
+  std::string generator;  // asset.generator
 };
 
 struct GltfExportLevel {
   int texture_width = 0, texture_height = 0;  // 0 without textures
+  bool anisotropy = false;                    // whether its material has KHR_materials_anisotropy
   double coverage = 0;  // the MSFT_screencoverage value below which the next level takes over (0 for the last)
 };
 
 struct GltfExportSummary {
-  std::vector<std::string> files;  // written, the combined GLB first
+  std::vector<std::string> files;  // written, the combined GLB first, then the per-LOD GLBs, then the KTX2 files
   std::vector<GltfExportLevel> levels;
   size_t bytes = 0;  // of the combined GLB
 };

@@ -123,82 +123,240 @@ void pushPullFill(int width, int height, int channels, std::vector<float>& value
       for (int c = 0; c < channels; ++c) values[i * channels + c] = static_cast<float>(base.sum[i * channels + c]);
 }
 
+namespace {
+
+// The textures' float channels per texel, before push-pull and 8-bit encoding.
+struct TexelPlanes {
+  explicit TexelPlanes(size_t n)
+      : color(3 * n, 0.0f),
+        normal(3 * n, 0.0f),
+        direction(2 * n, 0.0f),
+        rough(n, 0.0f),
+        rough_across(n, 0.0f),
+        strength(n, 0.0f),
+        occlusion(n, 1.0f),
+        weight(n, 0.0f) {}
+  std::vector<float> color, normal, direction, rough, rough_across, strength, occlusion, weight;
+};
+
+// A unit direction in the engine's frame as a texture's (x, y): the engine builds
+// T = t x + b y, so (x, y) solves that for d in the least-squares sense; x > 0 (or x = 0,
+// y > 0) picks one of the axis's two directions.
+glm::dvec2 axisInFrame(glm::dvec3 d, glm::dvec3 t, glm::dvec3 b) {
+  const double tt = glm::dot(t, t), tb = glm::dot(t, b), bb = glm::dot(b, b), det = tt * bb - tb * tb;
+  glm::dvec2 xy =
+      std::abs(det) > 1e-12
+          ? glm::dvec2(bb * glm::dot(d, t) - tb * glm::dot(d, b), tt * glm::dot(d, b) - tb * glm::dot(d, t)) / det
+          : glm::dvec2(1, 0);
+  xy = glm::length(xy) > 1e-12 ? glm::normalize(xy) : glm::dvec2(1, 0);
+  return xy.x > 0 || (xy.x == 0 && xy.y > 0) ? xy : -xy;
+}
+
+// The frame an engine interpolates at a claimed texel centre: normal, tangent, and the
+// bitangent from each vertex's cross(n, t) w (three.js's vBitangent; glTF 3.7.2.1), each
+// normalized; and the coarse point the moments are shaded on.
+struct EngineFrame {
+  glm::dvec3 n, t, b;
+  CoarsePoint coarse;
+};
+EngineFrame engineFrame(const Mesh& lod, const GltfMesh& gltf, const Material& material, const TexelClaim& claim) {
+  glm::dvec3 nrm(0.0), tan(0.0), bit(0.0), base(0.0);
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t v = gltf.indices[3 * claim.face + k];
+    const glm::dvec3 nv = gltf.normals[v], tv = glm::dvec3(gltf.tangents[v]);
+    const double b = claim.bary[k];
+    nrm += b * nv;
+    tan += b * tv;
+    bit += b * glm::cross(nv, tv) * static_cast<double>(gltf.tangents[v].w);
+    base += b * (lod.hasColors() ? glm::dvec3(lod.colors[gltf.source_vertex[v]]) : glm::dvec3(material.base_color));
+  }
+  nrm = glm::normalize(nrm), tan = glm::normalize(tan), bit = glm::normalize(bit);
+  return {nrm, tan, bit, CoarsePoint{frameAbout(nrm, tan), base}};
+}
+
+// The anisotropic texel as the engine rebuilds it from the texture: the axis as (x, y) in
+// the frame, and T = t x + b y, B = b x - t y (in the vertex frame, not orthogonal to the
+// mapped normal).
+GltfTexel engineAnisotropicTexel(const Footprint& footprint, const Material& material, const EngineFrame& f,
+                                 const GltfTextureOptions& options, glm::dvec2& xy) {
+  GltfTexel texel = gltfTexel(footprint, material, f.coarse, options.fit, GltfLobe::Anisotropic);
+  xy = axisInFrame(texel.anisotropy_t, f.t, f.b);
+  texel.anisotropy_t = f.t * xy.x + f.b * xy.y, texel.anisotropy_b = f.b * xy.x - f.t * xy.y;
+  return texel;
+}
+
+// One texel's channels.
+void bakeTexel(const Material& material, const GltfTextureOptions& options, const EngineFrame& f,
+               const Footprint& footprint, size_t i, TexelPlanes& planes) {
+  const GltfTexel texel = gltfTexel(footprint, material, f.coarse, options.fit);
+  // The engine decodes n = normalize(T x + B y + N z): invert that matrix.
+  const glm::dmat3 tbn(f.t, f.b, f.n);
+  glm::dvec3 local =
+      std::abs(glm::determinant(tbn)) > 1e-6 ? glm::inverse(tbn) * texel.normal : glm::transpose(tbn) * texel.normal;
+  local = glm::length(local) > 0 ? glm::normalize(local) : glm::dvec3(0, 0, 1);
+  for (int c = 0; c < 3; ++c) {
+    planes.normal[3 * i + c] = static_cast<float>(0.5 * local[c] + 0.5);
+    planes.color[3 * i + c] = static_cast<float>(texel.base_color[c]);
+  }
+  planes.rough[i] = static_cast<float>(texel.roughness);
+  planes.occlusion[i] = static_cast<float>(texel.occlusion);
+  if (options.anisotropy != AnisotropyChoice::Off) {
+    glm::dvec2 xy;
+    const GltfTexel wide = engineAnisotropicTexel(footprint, material, f, options, xy);
+    planes.direction[2 * i] = static_cast<float>(xy.x), planes.direction[2 * i + 1] = static_cast<float>(xy.y);
+    planes.rough_across[i] = static_cast<float>(wide.roughness);
+    planes.strength[i] = static_cast<float>(wide.anisotropy);
+  }
+}
+
+// Auto's measure: V3's lobe against the isotropic texel and against the engine's
+// anisotropic one (gltfLobeError), averaged over up to kLobeSample covered texels evenly
+// spread through the texture.
+constexpr size_t kLobeSample = 512;
+void sampleLobeErrors(const Mesh& lod, const GltfMesh& gltf, const LodMaps& maps, const Material& material,
+                      const GltfTextureOptions& options, size_t level, int width, const std::vector<TexelClaim>& claims,
+                      const std::vector<float>& weight, GltfLodTextures& out) {
+  std::vector<size_t> sample;
+  for (size_t i = 0; i < weight.size(); ++i)
+    if (weight[i] > 0) sample.push_back(i);
+  if (sample.empty()) return;
+  const size_t stride = std::max<size_t>(1, sample.size() / kLobeSample);
+  for (size_t k = 0; k * stride < sample.size(); ++k) sample[k] = sample[k * stride];
+  sample.resize((sample.size() + stride - 1) / stride);
+  std::vector<glm::dvec2> errors(sample.size());
+  tbb::parallel_for(size_t(0), sample.size(), [&](size_t k) {
+    const size_t i = sample[k];
+    TexelMoments moments(maps.azimuths);
+    for (const MapKind kind : kMapKinds)
+      if (maps.maps.has(kind))
+        moments.readChannels(kind,
+                             maps.of(kind)[level].texel(static_cast<int>(i % width), static_cast<int>(i / width)));
+    const Footprint footprint = normalizeMoments(moments, maps.maps);
+    const EngineFrame f = engineFrame(lod, gltf, material, claims[i]);
+    const AnisotropicGgx lobe = widenedLobe(footprint, material, f.coarse).ggx;
+    glm::dvec2 xy;
+    errors[k] = {gltfLobeError(lobe, gltfTexel(footprint, material, f.coarse, options.fit)),
+                 gltfLobeError(lobe, engineAnisotropicTexel(footprint, material, f, options, xy))};
+  });
+  glm::dvec2 sum(0.0);
+  for (const glm::dvec2& e : errors) sum += e;
+  out.isotropic_error = sum.x / errors.size(), out.anisotropic_error = sum.y / errors.size();
+}
+
+// The strength- and coverage-weighted mean of axes given as unit (x, y): half the angle of
+// the mean of (cos 2 theta, sin 2 theta); 0 where they cancel.
+double meanAxisAngle(const std::vector<float>& direction, const std::vector<float>& strength,
+                     const std::vector<float>& weight) {
+  glm::dvec2 sum(0.0);
+  for (size_t i = 0; i < weight.size(); ++i) {
+    const double x = direction[2 * i], y = direction[2 * i + 1], w = double(weight[i]) * strength[i];
+    sum += w * glm::dvec2(x * x - y * y, 2 * x * y);
+  }
+  return glm::length(sum) > 1e-12 ? 0.5 * std::atan2(sum.y, sum.x) : 0.0;
+}
+
+// Averaged unit vectors (n channels of `values`, stored as 0.5 d + 0.5 when `encoded`)
+// back to unit length; a zero vector becomes `fallback`.
+void renormalize(std::vector<float>& values, int n, bool encoded, glm::dvec3 fallback) {
+  for (size_t i = 0; i < values.size(); i += static_cast<size_t>(n)) {
+    glm::dvec3 d(0.0);
+    for (int c = 0; c < n; ++c) d[c] = encoded ? 2.0 * values[i + c] - 1 : values[i + c];
+    d = glm::length(d) > 1e-9 ? glm::normalize(d) : fallback;
+    for (int c = 0; c < n; ++c) values[i + c] = static_cast<float>(encoded ? 0.5 * d[c] + 0.5 : d[c]);
+  }
+}
+
+}  // namespace
+
 GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const LodMaps& maps, const Material& material,
-                                 IsotropicFit fit, int level) {
+                                 const GltfTextureOptions& options) {
   GltfLodTextures out;
   const bool normals = maps.maps.has(MapKind::NormalMoments), colors = maps.maps.has(MapKind::Color);
   if ((!normals && !colors) || gltf.uvs.empty()) return out;
   const std::vector<MapLevel>& pyramid = maps.of(normals ? MapKind::NormalMoments : MapKind::Color);
-  level = std::clamp(level, 0, static_cast<int>(pyramid.size()) - 1);
-  const MapLevel& first = pyramid[static_cast<size_t>(level)];
-  const int width = first.width, height = first.height;
+  const size_t level = static_cast<size_t>(std::clamp(options.level, 0, static_cast<int>(pyramid.size()) - 1));
+  const int width = pyramid[level].width, height = pyramid[level].height;
   const size_t n = static_cast<size_t>(width) * height;
   const std::vector<TexelClaim> claims = claimTexelCentres(gltf, width, height);
 
-  std::vector<float> color(3 * n, 0.0f), normal(3 * n, 0.0f), rough(n, 0.0f), occlusion(n, 1.0f), weight(n, 0.0f);
+  TexelPlanes planes(n);
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     TexelMoments moments(maps.azimuths);
     for (int y = rows.begin(); y < rows.end(); ++y)
       for (int x = 0; x < width; ++x) {
         const size_t i = static_cast<size_t>(y) * width + x;
-        const TexelClaim& claim = claims[i];
-        if (claim.face == UINT32_MAX) continue;
+        if (claims[i].face == UINT32_MAX) continue;
         for (const MapKind kind : kMapKinds)
-          if (maps.maps.has(kind)) moments.readChannels(kind, maps.of(kind)[static_cast<size_t>(level)].texel(x, y));
+          if (maps.maps.has(kind)) moments.readChannels(kind, maps.of(kind)[level].texel(x, y));
         if (moments.coverage < kMinCoverage) continue;
-        const Footprint footprint = normalizeMoments(moments, maps.maps);
-        // The frame an engine interpolates: normal and tangent, and the bitangent from each
-        // vertex's cross(n, t) w (three.js's vBitangent; glTF 3.7.2.1).
-        glm::dvec3 nrm(0.0), tan(0.0), bit(0.0), base(0.0);
-        for (int k = 0; k < 3; ++k) {
-          const uint32_t v = gltf.indices[3 * claim.face + k];
-          const glm::dvec3 nv = gltf.normals[v], tv = glm::dvec3(gltf.tangents[v]);
-          const double b = claim.bary[k];
-          nrm += b * nv;
-          tan += b * tv;
-          bit += b * glm::cross(nv, tv) * static_cast<double>(gltf.tangents[v].w);
-          base +=
-              b * (lod.hasColors() ? glm::dvec3(lod.colors[gltf.source_vertex[v]]) : glm::dvec3(material.base_color));
-        }
-        nrm = glm::normalize(nrm), tan = glm::normalize(tan), bit = glm::normalize(bit);
-        const CoarsePoint coarse{frameAbout(nrm, tan), base};
-        const GltfTexel texel = gltfTexel(footprint, material, coarse, fit);
-        // The engine decodes n = normalize(T x + B y + N z): invert that matrix.
-        const glm::dmat3 tbn(tan, bit, nrm);
-        glm::dvec3 local = std::abs(glm::determinant(tbn)) > 1e-6 ? glm::inverse(tbn) * texel.normal
-                                                                  : glm::transpose(tbn) * texel.normal;
-        local = glm::length(local) > 0 ? glm::normalize(local) : glm::dvec3(0, 0, 1);
-        for (int c = 0; c < 3; ++c) {
-          normal[3 * i + c] = static_cast<float>(0.5 * local[c] + 0.5);
-          color[3 * i + c] = static_cast<float>(texel.base_color[c]);
-        }
-        rough[i] = static_cast<float>(texel.roughness);
-        occlusion[i] = static_cast<float>(texel.occlusion);
-        weight[i] = static_cast<float>(moments.coverage);
+        bakeTexel(material, options, engineFrame(lod, gltf, material, claims[i]), normalizeMoments(moments, maps.maps),
+                  i, planes);
+        planes.weight[i] = static_cast<float>(moments.coverage);
       }
   });
+  const std::vector<float>& weight = planes.weight;
   if (colors) {
-    pushPullFill(width, height, 3, color, weight);
-    for (float& c : color) c = srgbEncode(c);
-    out.base_color = toImage(width, height, 3, color);
+    pushPullFill(width, height, 3, planes.color, weight);
+    for (float& c : planes.color) c = srgbEncode(c);
+    out.base_color = toImage(width, height, 3, planes.color);
   }
-  if (normals) {
-    pushPullFill(width, height, 3, normal, weight);
-    for (size_t i = 0; i < n; ++i) {  // averaged unit vectors: back to unit length
-      glm::dvec3 t(2.0 * normal[3 * i] - 1, 2.0 * normal[3 * i + 1] - 1, 2.0 * normal[3 * i + 2] - 1);
-      t = glm::length(t) > 1e-9 ? glm::normalize(t) : glm::dvec3(0, 0, 1);
-      for (int c = 0; c < 3; ++c) normal[3 * i + c] = static_cast<float>(0.5 * t[c] + 0.5);
+  if (!normals) return out;
+  pushPullFill(width, height, 3, planes.normal, weight);
+  renormalize(planes.normal, 3, true, glm::dvec3(0, 0, 1));
+  out.normal = toImage(width, height, 3, planes.normal);
+
+  double strength_sum = 0, weight_sum = 0;
+  for (size_t i = 0; i < n; ++i) strength_sum += double(weight[i]) * planes.strength[i], weight_sum += weight[i];
+  out.mean_strength = weight_sum > 0 ? strength_sum / weight_sum : 0.0;
+  if (options.anisotropy == AnisotropyChoice::Auto)
+    sampleLobeErrors(lod, gltf, maps, material, options, level, width, claims, weight, out);
+  const bool anisotropic = options.anisotropy == AnisotropyChoice::On ||
+                           (options.anisotropy == AnisotropyChoice::Auto &&
+                            out.anisotropic_error < kAutoAnisotropyRatio * out.isotropic_error);
+  std::vector<float>& rough = anisotropic ? planes.rough_across : planes.rough;
+  pushPullFill(width, height, 1, rough, weight);
+  out.occlusion = maps.maps.has(MapKind::Horizon);
+  if (out.occlusion) pushPullFill(width, height, 1, planes.occlusion, weight);
+  std::vector<float> rgb(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    rgb[3 * i] = out.occlusion ? planes.occlusion[i] : 1.0f, rgb[3 * i + 1] = rough[i], rgb[3 * i + 2] = 1.0f;
+  out.orm = toImage(width, height, 3, rgb);
+  if (anisotropic) {
+    // The material's anisotropyRotation: the strength-weighted mean axis (by doubled
+    // angles, which a direction and its opposite share), and each texel's axis relative to
+    // it with x > 0, so that the cut between the two halves lies across the usual axis.
+    out.anisotropy_rotation = options.anisotropy_rotation ? *options.anisotropy_rotation
+                                                          : meanAxisAngle(planes.direction, planes.strength, weight);
+    const double c = std::cos(out.anisotropy_rotation), sn = std::sin(out.anisotropy_rotation);
+    for (size_t i = 0; i < n; ++i) {
+      const double x = planes.direction[2 * i], y = planes.direction[2 * i + 1];
+      glm::dvec2 d(c * x + sn * y, -sn * x + c * y);
+      if (d.x < 0 || (d.x == 0 && d.y < 0)) d = -d;
+      planes.direction[2 * i] = static_cast<float>(d.x), planes.direction[2 * i + 1] = static_cast<float>(d.y);
     }
-    out.normal = toImage(width, height, 3, normal);
-    pushPullFill(width, height, 1, rough, weight);
-    out.occlusion = maps.maps.has(MapKind::Horizon);
-    if (out.occlusion) pushPullFill(width, height, 1, occlusion, weight);
-    std::vector<float> orm(3 * n);
-    for (size_t i = 0; i < n; ++i)
-      orm[3 * i] = out.occlusion ? occlusion[i] : 1.0f, orm[3 * i + 1] = rough[i], orm[3 * i + 2] = 1.0f;
-    out.orm = toImage(width, height, 3, orm);
+    pushPullFill(width, height, 2, planes.direction, weight);
+    pushPullFill(width, height, 1, planes.strength, weight);
+    renormalize(planes.direction, 2, false, glm::dvec3(1, 0, 0));
+    for (size_t i = 0; i < n; ++i) {
+      rgb[3 * i] = 0.5f * std::max(planes.direction[2 * i], 0.0f) + 0.5f;
+      rgb[3 * i + 1] = 0.5f * planes.direction[2 * i + 1] + 0.5f, rgb[3 * i + 2] = planes.strength[i];
+    }
+    out.anisotropy = toImage(width, height, 3, rgb);
   }
   return out;
+}
+
+std::vector<GltfLodTextures> bakeGltfTextureLevels(const Mesh& lod, const GltfMesh& gltf, const LodMaps& maps,
+                                                   const Material& material, const GltfTextureOptions& options) {
+  std::vector<GltfLodTextures> levels = {bakeGltfTextures(lod, gltf, maps, material, options)};
+  const MapKind kind = maps.maps.has(MapKind::NormalMoments) ? MapKind::NormalMoments : MapKind::Color;
+  if (levels[0].normal.empty() && levels[0].base_color.empty()) return levels;
+  GltfTextureOptions next = options;
+  next.anisotropy = levels[0].anisotropy.empty() ? AnisotropyChoice::Off : AnisotropyChoice::On;
+  next.anisotropy_rotation = levels[0].anisotropy_rotation;
+  for (next.level = options.level + 1; next.level < static_cast<int>(maps.of(kind).size()); ++next.level)
+    levels.push_back(bakeGltfTextures(lod, gltf, maps, material, next));
+  return levels;
 }
 
 }  // namespace aplod

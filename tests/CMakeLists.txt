@@ -81,7 +81,7 @@ aplod_test(gltf_tests
 # The npm test tools (tests/gltf/js): their manifests and scripts copied into the build folder,
 # where scripts/setup.sh test runs `npm ci`; the tests find them there.
 set(APLOD_JS_DIR ${CMAKE_BINARY_DIR}/js)
-foreach(file IN ITEMS package.json package-lock.json render.mjs validate.mjs)
+foreach(file IN ITEMS package.json package-lock.json render.mjs validate.mjs ktx2.mjs)
   configure_file(gltf/js/${file} ${APLOD_JS_DIR}/${file} COPYONLY)
 endforeach()
 target_compile_definitions(gltf_tests PRIVATE APLOD_JS_DIR="${APLOD_JS_DIR}")

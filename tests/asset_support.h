@@ -19,6 +19,7 @@ namespace aplod::test {
 struct AssetSpec {
   float roughness = 0.3f;
   size_t min_triangles = 500;
+  int max_atlas = 4096;  // the largest atlas side
   BakeOptions bake;
   std::function<void(const std::string&)> log;  // the bake's console lines
 };
@@ -34,6 +35,7 @@ inline std::optional<AssetManifest> buildMeshAsset(const TempDir& dir, const Mes
   o.load.material.roughness = spec.roughness;
   o.lod.min_triangles = spec.min_triangles;
   o.lod.hausdorff_samples = 20000;
+  o.max_atlas = spec.max_atlas;
   o.generator = "aplod test";
   o.device = embreeDevice();
   o.bake = spec.bake;

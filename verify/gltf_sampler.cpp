@@ -12,16 +12,25 @@ namespace aplod {
 
 namespace {
 
-// 8-bit texels to a float pyramid; `srgb` decodes to linear first (as a GPU's sRGB
-// texture does before filtering).
-std::vector<MapLevel> pyramid(const GltfImage& image, bool srgb) {
-  if (image.empty()) return {};
+// 8-bit texels as floats; `srgb` decodes to linear first (as a GPU's sRGB texture does
+// before filtering).
+MapLevel decoded(const GltfImage& image, bool srgb) {
   MapLevel level{image.width, image.height, image.channels, std::vector<float>(image.pixels.size())};
   for (size_t i = 0; i < image.pixels.size(); ++i) {
     const float x = image.pixels[i] / 255.0f;
     level.texels[i] = srgb ? srgbToLinear(x) : x;
   }
-  return mipChain(std::move(level));
+  return level;
+}
+
+// One texture's pyramid: its given levels, or with one level the engine's 2x2 averages.
+std::vector<MapLevel> pyramid(const std::vector<GltfLodTextures>& levels, GltfImage GltfLodTextures::*texture,
+                              bool srgb) {
+  if ((levels[0].*texture).empty()) return {};
+  if (levels.size() == 1) return mipChain(decoded(levels[0].*texture, srgb));
+  std::vector<MapLevel> out;
+  for (const GltfLodTextures& l : levels) out.push_back(decoded(l.*texture, srgb));
+  return out;
 }
 
 glm::dvec3 bilinear(const MapLevel& m, glm::dvec2 uv) {
@@ -41,12 +50,17 @@ glm::dvec3 bilinear(const MapLevel& m, glm::dvec2 uv) {
 
 }  // namespace
 
-GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material, int level)
+GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material,
+                         const GltfTextureOptions& options, bool moment_levels)
     : mesh_(toGltfMesh(lod)) {
-  const GltfLodTextures t = bakeGltfTextures(lod, mesh_, maps, material, kDefaultIsotropicFit, level);
-  base_color_ = pyramid(t.base_color, true);
-  normal_ = pyramid(t.normal, false);
-  orm_ = pyramid(t.orm, false);
+  const std::vector<GltfLodTextures> t =
+      moment_levels ? bakeGltfTextureLevels(lod, mesh_, maps, material, options)
+                    : std::vector<GltfLodTextures>{bakeGltfTextures(lod, mesh_, maps, material, options)};
+  base_color_ = pyramid(t, &GltfLodTextures::base_color, true);
+  normal_ = pyramid(t, &GltfLodTextures::normal, false);
+  orm_ = pyramid(t, &GltfLodTextures::orm, false);
+  anisotropy_ = pyramid(t, &GltfLodTextures::anisotropy, false);
+  anisotropy_rotation_ = t[0].anisotropy_rotation;
 }
 
 glm::dvec3 GltfSampler::filtered(const std::vector<MapLevel>& levels, MapFilter filter, glm::dvec2 uv,
@@ -82,9 +96,20 @@ GltfTexel GltfSampler::texel(MapFilter filter, uint32_t face, glm::dvec3 bary, g
       t += bary[k] * tv;
       b += bary[k] * glm::cross(nv, tv) * double(mesh_.tangents[v].w);
     }
+    t = glm::normalize(t), b = glm::normalize(b);
     const glm::dvec3 local = 2.0 * filtered(normal_, filter, gl_uv, gl_dx, gl_dy) - 1.0;
-    const glm::dvec3 world = local.x * glm::normalize(t) + local.y * glm::normalize(b) + local.z * glm::normalize(n);
+    const glm::dvec3 world = local.x * t + local.y * b + local.z * glm::normalize(n);
     if (glm::length(world) > 1e-12) out.normal = glm::normalize(world);
+    if (!anisotropy_.empty()) {
+      const glm::dvec3 a = filtered(anisotropy_, filter, gl_uv, gl_dx, gl_dy);
+      glm::dvec2 d(2 * a.x - 1, 2 * a.y - 1);
+      d = glm::length(d) > 0 ? glm::normalize(d) : glm::dvec2(1, 0);  // x > 0 as written: never zero
+      const double c = std::cos(anisotropy_rotation_), sn = std::sin(anisotropy_rotation_);
+      d = glm::dvec2(c * d.x - sn * d.y, sn * d.x + c * d.y);  // three.js: the anisotropyRotation matrix
+      out.anisotropic = true;
+      out.anisotropy = std::clamp(a.z, 0.0, 1.0);
+      out.anisotropy_t = t * d.x + b * d.y, out.anisotropy_b = b * d.x - t * d.y;
+    }
   }
   return out;
 }

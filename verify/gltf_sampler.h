@@ -4,7 +4,9 @@
 // levels made by 2x2 averaging as engines' generateMipmap does, clamped to the edge, with
 // no regard for chart borders (an engine's MIP levels mix neighbouring charts where the
 // gutters run out), and the normal decoded in the interpolated vertex frame (three.js:
-// normalize(T x + B y + N z), B from each vertex's cross(n, t) w). The footprint is
+// normalize(T x + B y + N z), B from each vertex's cross(n, t) w), and the anisotropy
+// texture's direction likewise (T x + B y, B x - T y after normalizing the filtered RG, its
+// strength the filtered B), as three.js does. The footprint is
 // filtered as the sweep filters every variant (MapFilter): Trilinear is OpenGL's isotropic
 // rule at the longer axis, three.js's default; Anisotropic and Box take more probes.
 #pragma once
@@ -25,11 +27,14 @@ namespace aplod {
 class GltfSampler {
  public:
   GltfSampler() = default;
-  // The export of `lod` (its maps `maps`), exactly as aplod export writes it from the
-  // maps' MIP level `level` (gltf/gltf_export.h, autoTextureLevel).
-  GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material, int level);
+  // The export of `lod` (its maps `maps`), exactly as aplod export writes it with `options`
+  // (gltf/gltf_export.h, lodTextureOptions); with `moment_levels`, the MIP levels are those
+  // of the KTX2 files (bakeGltfTextureLevels) instead of 2x2 averages.
+  GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& material, const GltfTextureOptions& options,
+              bool moment_levels = false);
 
   bool textured() const { return !normal_.empty() || !base_color_.empty(); }
+  bool anisotropic() const { return !anisotropy_.empty(); }
   // What the engine shades with at barycentrics `bary` of face `face` (a front face), at uv
   // (aplod's convention) with its pixel footprint; `coarse` gives the normal and colour
   // where the export has no texture for them.
@@ -42,7 +47,8 @@ class GltfSampler {
 
  private:
   GltfMesh mesh_;
-  std::vector<MapLevel> base_color_, normal_, orm_;  // 3 channels each; empty without that texture
+  std::vector<MapLevel> base_color_, normal_, orm_, anisotropy_;  // 3 channels each; empty without that texture
+  double anisotropy_rotation_ = 0;
 };
 
 }  // namespace aplod

@@ -92,7 +92,7 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
 }  // namespace
 
 Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
-                                                 bool gltf, int gltf_level) {
+                                                 const GltfTextureChoice* gltf) {
   if (index < 0 || static_cast<size_t>(index) >= asset.meshes.size())
     return Error{asset.folder + ": no LOD " + std::to_string(index)};
   const Mesh& mesh = asset.meshes[static_cast<size_t>(index)];
@@ -105,8 +105,8 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
   if (gltf && index > 0 && mesh.hasUvs()) {
     auto maps = readLodMaps(asset, index);
     if (!maps) return maps.error();
-    const int level = gltf_level == kAutoTextureLevel ? autoTextureLevel(asset.manifest, index) : gltf_level;
-    s->gltf_ = GltfSampler(mesh, maps.value(), asset.manifest.material, level);
+    s->gltf_ = GltfSampler(mesh, maps.value(), asset.manifest.material, lodTextureOptions(asset.manifest, index, *gltf),
+                           gltf->ktx2);
   }
   // The atlas's tangent per face (dP/du), the frame the horizon azimuths are measured in.
   s->tangents_.resize(mesh.triangleCount());

@@ -12,6 +12,7 @@
 #include "asset/asset_folder.h"
 #include "asset/camera.h"
 #include "bake/ray_scene.h"
+#include "gltf/gltf_export.h"
 #include "prefilter/variants.h"
 #include "util/image.h"
 #include "verify/gltf_sampler.h"
@@ -23,10 +24,10 @@ namespace aplod {
 class LodScene {
  public:
   // Asset lod `index`: its mesh's scene and its maps (errors name the file); with `gltf`,
-  // also the export's textures (from the maps' MIP level `gltf_level`, -1: the export's
-  // automatic choice), which the `gltf` variant (V6) renders from.
+  // also the export's textures as `aplod export` makes them with that choice, which the
+  // `gltf` variant (V6) renders from.
   static Result<std::unique_ptr<LodScene>> load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
-                                                bool gltf = false, int gltf_level = -1);
+                                                const GltfTextureChoice* gltf = nullptr);
 
   const Mesh& mesh() const { return *mesh_; }
   const MapSet& maps() const { return sampler_.maps(); }

@@ -222,7 +222,7 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
     const int lod = selectLod(manifest, size);
     if (!scene || scene->index() != lod) {
       scene.reset();  // one LOD's maps in memory at a time
-      auto loaded = LodScene::load(device, asset.value(), lod, gltf, o.gltf_texture_level);
+      auto loaded = LodScene::load(device, asset.value(), lod, gltf ? &o.gltf : nullptr);
       if (!loaded) return loaded.error();
       scene = std::move(loaded).value();
     }

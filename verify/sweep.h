@@ -34,7 +34,7 @@ struct SweepOptions {
   bool images = true;  // write the strips and index.html
   ShadingOptions shading;
   MapFilter filter = MapFilter::Box;
-  int gltf_texture_level = -1;                  // V6: the export's --texture-level (gltf/gltf_export.h; -1 auto)
+  GltfTextureChoice gltf;                       // V6: the export's --texture-level and --anisotropy
   std::function<void(const std::string&)> log;  // one line per reference and per size
   ProgressFn progress;
 };

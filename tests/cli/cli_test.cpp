@@ -140,6 +140,9 @@ INSTANTIATE_TEST_SUITE_P(
                       UsageCase{"build m.off -o lion.gltf", "for glTF use --glb lion.gltf beside it"},
                       UsageCase{"build m.off -o a.aplod --glb a.gltf", "aplod writes binary glTF only"},
                       UsageCase{"build m.off -o a.aplod --split", "--split goes with --glb"},
+                      UsageCase{"build m.off -o a.aplod --ktx2", "--ktx2 goes with --glb"},
+                      UsageCase{"build m.off -o a.aplod --anisotropy on", "--anisotropy goes with --glb"},
+                      UsageCase{"export a.aplod -o a.glb --anisotropy sometimes", "--anisotropy"},
                       UsageCase{"export a.aplod -o a.gltf", "name it .glb"},
                       UsageCase{"export a.aplod -o a.obj", "a glTF export is a .glb file"},
                       UsageCase{"export a.aplod -o a.glb --screen 1920", "--screen: expected WIDTHxHEIGHT"},
@@ -331,6 +334,12 @@ TEST(Cli, ExportWritesAGlbAndNamesBadInput) {
   EXPECT_EQ(lines(again.out), 1u);
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "t.glb"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "t_LOD0.glb"));
+  const CliRun ktx2 = aplod("export s.aplod -o k.glb --ktx2 --anisotropy on", dir);
+  ASSERT_EQ(ktx2.code, 0) << ktx2.err;
+  EXPECT_THAT(ktx2.out, HasSubstr(" anisotropic, "));
+  EXPECT_THAT(ktx2.out, HasSubstr("-> k.glb (and 6 KTX2 textures)"));  // normal, roughness, anisotropy for 2 LODs
+  for (const char* f : {"k_LOD1_normal.ktx2", "k_LOD2_occlusion_roughness_metallic.ktx2", "k_LOD2_anisotropy.ktx2"})
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
 
   const CliRun missing = aplod("export nothing.aplod -o n.glb", dir);
   EXPECT_EQ(missing.code, 1);

@@ -1,6 +1,7 @@
 // Reading a GLB back in the tests, independently of gltf/glb_writer: the container
 // (glTF 2.0 specification 4.4), accessors of floats and indices, embedded images, and the
-// checks of MSFT_lod that Khronos' validator does not make.
+// checks of MSFT_lod that Khronos' validator does not make; and a KTX2 file's header and
+// levels (KTX 2.0 specification, section 3), independently of gltf/ktx2_writer.
 #pragma once
 
 #include <cstdint>
@@ -104,6 +105,34 @@ inline void expectValidMsftLod(const Glb& g, size_t levels) {
   EXPECT_EQ(coverage.back(), 0.0);
   const std::vector<std::string> used = g.json["extensionsUsed"];
   EXPECT_NE(std::find(used.begin(), used.end(), "MSFT_lod"), used.end());
+}
+
+struct Ktx2 {
+  uint32_t vk_format = 0, width = 0, height = 0, levels = 0, supercompression = 0, transfer = 0;
+  std::vector<std::string> level_data;  // level 0 first
+  std::string error;                    // empty when it parsed
+};
+
+inline uint64_t readU64(const std::string& s, size_t at) { return readU32(s, at) | uint64_t(readU32(s, at + 4)) << 32; }
+
+inline Ktx2 parseKtx2(const std::string& bytes) {
+  Ktx2 k;
+  static const char kId[12] = {'\xAB', 'K', 'T', 'X', ' ', '2', '0', '\xBB', '\r', '\n', '\x1A', '\n'};
+  if (bytes.size() < 80 || bytes.compare(0, 12, std::string(kId, 12)) != 0) return {.error = "no KTX2 identifier"};
+  k.vk_format = readU32(bytes, 12), k.width = readU32(bytes, 20), k.height = readU32(bytes, 24);
+  k.levels = readU32(bytes, 40), k.supercompression = readU32(bytes, 44);
+  const uint32_t dfd = readU32(bytes, 48);
+  if (dfd + 16 > bytes.size()) return {.error = "the data format descriptor is outside the file"};
+  k.transfer = static_cast<unsigned char>(bytes[dfd + 4 + 10]);  // after the total size and 8 block bytes
+  size_t previous_end = bytes.size();                            // levels are stored smallest first
+  for (uint32_t l = 0; l < k.levels; ++l) {
+    const uint64_t offset = readU64(bytes, 80 + 24 * l), length = readU64(bytes, 88 + 24 * l);
+    if (offset % 4 || offset + length > bytes.size()) return {.error = "level " + std::to_string(l) + " out of place"};
+    if (l > 0 && offset + length > previous_end) return {.error = "levels not stored smallest first"};
+    previous_end = offset;
+    k.level_data.push_back(bytes.substr(offset, length));
+  }
+  return k;
 }
 
 }  // namespace aplod::test

@@ -337,6 +337,107 @@ TEST(GltfExport, SplitWritesOneGlbPerLodNamedAsEnginesGroupThem) {
   }
 }
 
+// --ktx2: every coarse LOD's textures as KTX2 (R8G8B8A8, UNORM but the sRGB base colour)
+// beside the GLB, every MIP level to 1 x 1, level 0 the GLB's PNG texel for texel, and the
+// levels below made from the moments: the roughness grows level by level as the pooled
+// normals spread, where 2 x 2 averages would keep its mean.
+TEST(GltfExport, Ktx2FilesHoldEveryLevelFromTheMoments) {
+  const Exported& e = exported();
+  test::TempDir dir;
+  GltfExportOptions o;
+  o.output = dir.file("k.glb");
+  o.generator = "aplod test";
+  o.textures.ktx2 = true;
+  o.textures.anisotropy = AnisotropyChoice::On;
+  auto summary = exportGltf(e.asset, o);
+  ASSERT_TRUE(summary) << summary.error().message;
+  const test::Glb glb = test::parseGlb(test::readAll(o.output));
+  for (size_t i = 1; i < e.asset.meshes.size(); ++i) {
+    SCOPED_TRACE("LOD " + std::to_string(i));
+    const nlohmann::json& material = glb.json["materials"][i];
+    const std::pair<std::string, int> textures[] = {
+        {"normal", material["normalTexture"]["index"]},
+        {"occlusion_roughness_metallic", material["pbrMetallicRoughness"]["metallicRoughnessTexture"]["index"]},
+        {"anisotropy", material["extensions"]["KHR_materials_anisotropy"]["anisotropyTexture"]["index"]}};
+    std::vector<double> mean_roughness;
+    for (const auto& [name, texture] : textures) {
+      const std::string path = dir.file("k_LOD" + std::to_string(i) + "_" + name + ".ktx2");
+      ASSERT_TRUE(fs::exists(path)) << path;
+      EXPECT_THAT(summary.value().files, ::testing::Contains(path));
+      const test::Ktx2 k = test::parseKtx2(test::readAll(path));
+      ASSERT_TRUE(k.error.empty()) << k.error;
+      EXPECT_EQ(k.vk_format, 37u);  // VK_FORMAT_R8G8B8A8_UNORM
+      EXPECT_EQ(k.transfer, 1u);    // KHR_DF_TRANSFER_LINEAR
+      EXPECT_EQ(k.supercompression, 0u);
+      auto png = decodePng(test::imageBytes(glb, texture));
+      ASSERT_TRUE(png);
+      ASSERT_EQ(k.width, static_cast<uint32_t>(png.value().width));
+      ASSERT_EQ(k.height, static_cast<uint32_t>(png.value().height));
+      EXPECT_EQ(k.levels, static_cast<uint32_t>(std::floor(std::log2(std::max(k.width, k.height)))) + 1);
+      for (uint32_t l = 0; l < k.levels; ++l)
+        ASSERT_EQ(k.level_data[l].size(), 4u * std::max(1u, k.width >> l) * std::max(1u, k.height >> l));
+      size_t mismatched = 0;
+      for (size_t p = 0; p < size_t(k.width) * k.height; ++p) {
+        for (int c = 0; c < 3; ++c)
+          mismatched += static_cast<unsigned char>(k.level_data[0][4 * p + c]) != png.value().pixels[3 * p + c];
+        mismatched += static_cast<unsigned char>(k.level_data[0][4 * p + 3]) != 255;
+      }
+      EXPECT_EQ(mismatched, 0u) << name << ": level 0 is not the GLB's texture";
+      if (name != "occlusion_roughness_metallic") continue;
+      for (uint32_t l = 0; l < std::min(k.levels, 4u); ++l) {
+        double sum = 0;
+        const size_t texels = k.level_data[l].size() / 4;
+        for (size_t p = 0; p < texels; ++p) sum += static_cast<unsigned char>(k.level_data[l][4 * p + 1]);
+        mean_roughness.push_back(sum / texels);
+      }
+    }
+    ASSERT_GE(mean_roughness.size(), 3u);
+    // The gutters' push-pull fill is part of each mean, so each level is held to the first.
+    for (size_t l = 1; l < mean_roughness.size(); ++l) EXPECT_GT(mean_roughness[l], mean_roughness[0]) << "level " << l;
+  }
+}
+
+// --anisotropy: `on` gives every coarse LOD's material KHR_materials_anisotropy with a
+// texture whose direction has R >= 128 everywhere (no average of texels cancels), `off`
+// none; `auto` measures (the node's extras.lobe_error) and leaves it off on the bumpy
+// sphere, whose normal map tilts the normal away from the vertex frame.
+TEST(GltfExport, AnisotropyOnlyWhereChosen) {
+  const Exported& e = exported();
+  for (const AnisotropyChoice choice : {AnisotropyChoice::On, AnisotropyChoice::Off, AnisotropyChoice::Auto}) {
+    SCOPED_TRACE(static_cast<int>(choice));
+    test::TempDir dir;
+    GltfExportOptions o;
+    o.output = dir.file("a.glb");
+    o.generator = "aplod test";
+    o.textures.anisotropy = choice;
+    auto summary = exportGltf(e.asset, o);
+    ASSERT_TRUE(summary) << summary.error().message;
+    const test::Glb glb = test::parseGlb(test::readAll(o.output));
+    const std::vector<std::string> used = glb.json["extensionsUsed"];
+    const bool listed = std::find(used.begin(), used.end(), "KHR_materials_anisotropy") != used.end();
+    EXPECT_EQ(listed, choice == AnisotropyChoice::On);
+    for (size_t i = 1; i < e.asset.meshes.size(); ++i) {
+      const nlohmann::json& material = glb.json["materials"][i];
+      const bool has = material.contains("extensions") && material["extensions"].contains("KHR_materials_anisotropy");
+      EXPECT_EQ(has, choice == AnisotropyChoice::On) << "LOD " << i;
+      EXPECT_EQ(summary.value().levels[i].anisotropy, has);
+      const nlohmann::json& extras = glb.json["nodes"][i]["extras"];
+      EXPECT_EQ(extras.contains("lobe_error"), choice == AnisotropyChoice::Auto);
+      if (choice == AnisotropyChoice::Auto)
+        EXPECT_GT(extras["lobe_error"]["anisotropic"].get<double>(), extras["lobe_error"]["isotropic"].get<double>());
+      if (!has) continue;
+      const nlohmann::json& a = material["extensions"]["KHR_materials_anisotropy"];
+      EXPECT_EQ(a["anisotropyStrength"], 1.0);
+      EXPECT_TRUE(std::isfinite(a["anisotropyRotation"].get<double>()));
+      auto png = decodePng(test::imageBytes(glb, a["anisotropyTexture"]["index"]));
+      ASSERT_TRUE(png);
+      unsigned char lowest = 255;
+      for (size_t p = 0; p < png.value().pixels.size(); p += 3) lowest = std::min(lowest, png.value().pixels[p]);
+      EXPECT_GE(lowest, 128);
+    }
+  }
+}
+
 // Errors name the file and leave nothing behind.
 TEST(GltfExport, ErrorsNameTheFileAndWriteNothing) {
   const Exported& e = exported();

@@ -1,7 +1,8 @@
 // Khronos' glTF-Validator (npm gltf-validator, through tests/gltf/js/validate.mjs) on every GLB
-// the export writes for every `aplod gen` surface, the demo's two assets and, where
-// ../shared is present, a scan: 0 errors and 0 warnings each, and MSFT_lod, which the
-// validator passes over, checked by tests/gltf/glb_reader.h.
+// the export writes for every `aplod gen` surface (also with KHR_materials_anisotropy on),
+// the demo's two assets and, where ../shared is present, a scan: 0 errors and 0 warnings
+// each, and MSFT_lod, which the validator passes over, checked by tests/gltf/glb_reader.h.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -40,7 +41,29 @@ struct Validated {
   std::vector<std::string> files;
   std::map<std::string, size_t> levels;  // of each combined GLB
   std::map<std::string, nlohmann::json> reports;
+  int anisotropic = 0;                  // surfaces whose LOD 1 got KHR_materials_anisotropy
+  std::vector<std::string> ktx2_files;  // of those exports, with --ktx2
+  std::map<std::string, nlohmann::json> ktx2_reports;
 };
+
+// One run of node on tests/gltf/js/SCRIPT with `files`: its JSON lines by their "file".
+std::map<std::string, nlohmann::json> nodeReports(const std::string& script, const std::vector<std::string>& files) {
+  std::string command = "node " + (fs::path(APLOD_JS_DIR) / script).string();
+  for (const std::string& f : files) command += " '" + f + "'";
+  int status = 0;
+  const std::string out = test::runCommand(command, status);
+  EXPECT_EQ(status, 0) << out;
+  std::map<std::string, nlohmann::json> reports;
+  for (size_t begin = 0; begin < out.size();) {
+    const size_t end = std::min(out.find('\n', begin), out.size());
+    if (end > begin && out[begin] == '{') {  // a report; anything else is node's own stderr
+      const nlohmann::json report = nlohmann::json::parse(out.substr(begin, end - begin));
+      reports[report["file"]] = report;
+    }
+    begin = end + 1;
+  }
+  return reports;
+}
 
 // Builds and exports every input (with --split), then validates every file in one run of node.
 const Validated& validated() {
@@ -86,21 +109,23 @@ const Validated& validated() {
       if (!summary) continue;
       v->levels[e.output] = summary.value().levels.size();
       for (const std::string& f : summary.value().files) v->files.push_back(f);
+      if (!in.kind) continue;
+      // The surfaces once more with KHR_materials_anisotropy on every coarse LOD.
+      e.output = v->dir.file(in.name + "-anisotropic.glb");
+      e.split = false;
+      e.textures.anisotropy = AnisotropyChoice::On;
+      e.textures.ktx2 = true;
+      summary = exportGltf(asset.value(), e);
+      EXPECT_TRUE(summary) << in.name << ": " << (summary ? "" : summary.error().message);
+      if (!summary) continue;
+      v->levels[e.output] = summary.value().levels.size();
+      for (const std::string& f : summary.value().files)
+        (fs::path(f).extension() == ".ktx2" ? v->ktx2_files : v->files).push_back(f);
+      if (summary.value().levels.size() > 1 && summary.value().levels[1].anisotropy) ++v->anisotropic;
     }
     if (!haveValidator()) return v;
-    std::string command = "node " + (fs::path(APLOD_JS_DIR) / "validate.mjs").string();
-    for (const std::string& f : v->files) command += " '" + f + "'";
-    int status = 0;
-    const std::string out = test::runCommand(command, status);
-    EXPECT_EQ(status, 0) << out;
-    for (size_t begin = 0; begin < out.size();) {
-      const size_t end = std::min(out.find('\n', begin), out.size());
-      if (end > begin && out[begin] == '{') {  // a report; anything else is node's own stderr
-        const nlohmann::json report = nlohmann::json::parse(out.substr(begin, end - begin));
-        v->reports[report["file"]] = report;
-      }
-      begin = end + 1;
-    }
+    v->reports = nodeReports("validate.mjs", v->files);
+    v->ktx2_reports = nodeReports("ktx2.mjs", v->ktx2_files);
     return v;
   }();
   return *shared;
@@ -118,7 +143,8 @@ TEST(GltfValidator, EveryExportHasNoErrorNoWarningAndAValidMsftLod) {
   }
   if (!haveValidator())
     GTEST_SKIP() << "no npm test tools in " << APLOD_JS_DIR << " (scripts/setup.sh test installs them)";
-  ASSERT_GE(v.files.size(), 2 * surfaceKinds().size());
+  ASSERT_GE(v.files.size(), 3 * surfaceKinds().size());
+  EXPECT_GE(v.anisotropic, static_cast<int>(surfaceKinds().size()) - 1) << "every surface but the plane has maps";
   for (const std::string& file : v.files) {
     SCOPED_TRACE(file);
     const auto it = v.reports.find(file);
@@ -130,6 +156,35 @@ TEST(GltfValidator, EveryExportHasNoErrorNoWarningAndAValidMsftLod) {
     // What remains are infos: MSFT_lod is unknown to the validator, and the LOD nodes no scene holds.
     for (const nlohmann::json& m : r["messages"])
       EXPECT_TRUE(m["code"] == "UNSUPPORTED_EXTENSION" || m["code"] == "UNUSED_OBJECT") << m.dump();
+  }
+}
+
+// The KTX2 files read by three.js's own parser (ktx-parse, what KTX2Loader uses):
+// R8G8B8A8 (sRGB for the base colour only), no supercompression, every level to 1 x 1,
+// each level's bytes as its size needs, and the writer named.
+TEST(GltfValidator, Ktx2FilesParseInThreeJs) {
+  const Validated& v = validated();
+  if (!haveValidator())
+    GTEST_SKIP() << "no npm test tools in " << APLOD_JS_DIR << " (scripts/setup.sh test installs them)";
+  ASSERT_GE(v.ktx2_files.size(), 3u * v.anisotropic);
+  for (const std::string& file : v.ktx2_files) {
+    SCOPED_TRACE(file);
+    const auto it = v.ktx2_reports.find(file);
+    ASSERT_NE(it, v.ktx2_reports.end()) << "no report";
+    const nlohmann::json& r = it->second;
+    ASSERT_FALSE(r.contains("error")) << r["error"];
+    const bool srgb = file.find("_base_color.ktx2") != std::string::npos;
+    EXPECT_EQ(r["vkFormat"], srgb ? 43 : 37);
+    EXPECT_EQ(r["transfer"], srgb ? 2 : 1);
+    EXPECT_EQ(r["supercompression"], 0);
+    EXPECT_EQ(r["samples"], 4);
+    EXPECT_EQ(r["writer"], "aplod test");
+    const int w = r["width"], h = r["height"];
+    const std::vector<size_t> levels = r["levels"];
+    ASSERT_EQ(levels.size(), static_cast<size_t>(std::floor(std::log2(std::max(w, h)))) + 1);
+    for (size_t l = 0; l < levels.size(); ++l)
+      EXPECT_EQ(levels[l], 4u * std::max(1, w >> l) * std::max(1, h >> l)) << "level " << l;
+    EXPECT_EQ(r["last"][3], 255);  // the smallest level's alpha: where the index says
   }
 }
 

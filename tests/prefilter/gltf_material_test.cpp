@@ -115,6 +115,61 @@ TEST(IsotropicFit, TheDefaultIsClosestToTheAnisotropicLobe) {
   for (int f = 0; f < 3; ++f) EXPECT_LE(total[chosen], total[f]) << names[chosen] << " against " << names[f];
 }
 
+// The same comparison for KHR_materials_anisotropy's lobe (anisotropicRoughness, shaded by
+// shadeGltf's three.js formulas with a metal of albedo 1: F = 1, no diffuse), against the
+// inverse-matrix anisotropic GGX of prefilter/ggx.h: exact where alpha_t fits in [0, 1],
+// and where it is clamped still closer than the isotropic default.
+double anisotropicError(const glm::dmat2& a2) {
+  const AnisotropicGgx lobe{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, a2};
+  const AnisotropicRoughness fit = anisotropicRoughness(a2);
+  GltfTexel texel;
+  texel.roughness = fit.roughness;
+  texel.anisotropic = true;
+  texel.anisotropy = fit.strength;
+  texel.anisotropy_t = {std::cos(fit.angle), std::sin(fit.angle), 0};
+  texel.anisotropy_b = glm::cross(texel.normal, texel.anisotropy_t);
+  texel.base_color = glm::dvec3(1.0);
+  Material metal;
+  metal.metallic = 1;
+  constexpr int kRings = 10, kSectors = 20;
+  double diff2 = 0, ref2 = 0;
+  for (int i = 0; i < kRings * kSectors; ++i)
+    for (int j = 0; j < kRings * kSectors; ++j) {
+      auto dir = [](int k) {
+        const double z = (k / kSectors + 0.5) / kRings, r = std::sqrt(1 - z * z),
+                     phi = (k % kSectors + 0.5) * 2 * pi / kSectors;
+        return glm::dvec3(r * std::cos(phi), r * std::sin(phi), z);
+      };
+      const glm::dvec3 l = dir(i), v = dir(j), h = glm::normalize(l + v);
+      const double fa = lobe.D(h) * lobe.visibility(l, v) * l.z, fg = shadeGltf(texel, metal, l, v).x;
+      diff2 += (fa - fg) * (fa - fg);
+      ref2 += fa * fa;
+    }
+  return std::sqrt(diff2 / ref2);
+}
+
+TEST(AnisotropicRoughness, HoldsTheAnisotropicLobe) {
+  for (double a1 : {0.02, 0.1, 0.4, 0.9})
+    for (double ratio : {1.0, 2.0, 4.0, 10.0})
+      for (double angle : {0.0, 0.7, -1.2, 1.5}) {
+        const double a2v = a1 / ratio, c = std::cos(angle), s = std::sin(angle);
+        const glm::dmat2 a2(c * c * a1 + s * s * a2v, c * s * (a1 - a2v), c * s * (a1 - a2v), s * s * a1 + c * c * a2v);
+        const AnisotropicRoughness fit = anisotropicRoughness(a2);
+        EXPECT_NEAR(std::pow(fit.roughness, 4), a2v, 1e-12);
+        EXPECT_GE(fit.strength, 0);
+        EXPECT_LE(fit.strength, 1);
+        // The formulas differ (three.js's algebra against an inverse matrix and Smith's
+        // Lambda); double rounding only.
+        EXPECT_LT(anisotropicError(a2), 1e-9) << a1 << " " << ratio << " " << angle;
+      }
+  // alpha_t would be sqrt(4) = 2: clamped to 1, yet nearer than the isotropic fit.
+  const glm::dmat2 wide(4.0, 0.0, 0.0, 0.04);
+  const double clamped = anisotropicError(wide), iso = isotropicError(wide, isotropicAlpha2(wide));
+  std::printf("anisotropic_fit,clamped,%.4f,isotropic,%.4f\n", clamped, iso);
+  EXPECT_GT(clamped, 1e-3);
+  EXPECT_LT(clamped, iso);
+}
+
 TEST(GltfTexel, AFlatFootprintKeepsTheMaterial) {
   Footprint flat;
   flat.coverage = 1;

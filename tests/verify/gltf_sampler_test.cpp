@@ -45,7 +45,7 @@ TEST(GltfSampler, AFlatChartShowsItsFootprintsReduction) {
   const LodMaps maps = test::constantMaps(16, t);
   Material material;
   material.roughness = 0.35f;
-  const GltfSampler sampler(lod, maps, material, 0);
+  const GltfSampler sampler(lod, maps, material, GltfTextureOptions{});
   ASSERT_TRUE(sampler.textured());
   const CoarsePoint coarse{frameAbout({0, 0, 1}, {1, 0, 0}), glm::dvec3(0.8)};
   const GltfTexel ideal = gltfTexel(normalizeMoments(t, maps.maps), material, coarse);
@@ -61,6 +61,27 @@ TEST(GltfSampler, AFlatChartShowsItsFootprintsReduction) {
     for (int c = 0; c < 3; ++c)
       EXPECT_NEAR(linearToSrgb(float(e.base_color[c])), linearToSrgb(float(ideal.base_color[c])), 1.0 / 255);
   }
+
+  // With KHR_materials_anisotropy: the strength and the roughness across within a step, and
+  // the direction the engine builds (in the chart's plane, z = 0) along the ideal's widest
+  // axis (in the plane of the tilted mean normal) projected onto the chart, either sign.
+  GltfTextureOptions options;
+  options.anisotropy = AnisotropyChoice::On;
+  const GltfSampler wide(lod, maps, material, options);
+  ASSERT_TRUE(wide.anisotropic());
+  const GltfTexel ideal_wide =
+      gltfTexel(normalizeMoments(t, maps.maps), material, coarse, kDefaultIsotropicFit, GltfLobe::Anisotropic);
+  ASSERT_GT(ideal_wide.anisotropy, 0.3) << "the two-normal footprint is strongly anisotropic";
+  const glm::dvec3 axis_on_chart =
+      glm::normalize(glm::dvec3(ideal_wide.anisotropy_t.x, ideal_wide.anisotropy_t.y, 0.0));
+  const GltfTexel e =
+      wide.texel(MapFilter::Box, 0, {0.5, 0.3, 0.2}, {0.5, 0.2}, {0.02, 0}, {0, 0.02}, coarse, material);
+  EXPECT_TRUE(e.anisotropic);
+  EXPECT_NEAR(e.anisotropy, ideal_wide.anisotropy, 1.0 / 255);
+  EXPECT_NEAR(e.roughness, ideal_wide.roughness, 1.0 / 255);
+  // 8-bit direction components: within a degree.
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(glm::dot(e.anisotropy_t, axis_on_chart)))), std::numbers::pi / 180);
+  EXPECT_NEAR(glm::dot(e.anisotropy_b, e.anisotropy_t), 0, 1e-9);  // the chart's frame is orthonormal
 }
 
 }  // namespace

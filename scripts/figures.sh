@@ -159,13 +159,36 @@ memory() {
     "maps,estimated,measured" 's/^--maps \([^:]*\): estimated \(.*\), measured \(.*\)$/\1,\2,\3/p'
 }
 
+# sweep_medians NAME FILTER MAIN.csv [LABEL=EXTRA.csv]...: per size, the median relative
+# RMSE of V1, V6, V3, V5 from the main sweep and of V6 from each extra one, and the share of
+# V3's gain over V1 (V1 - V3) that each V6 gets.
+sweep_medians() {
+  python3 - "$@" <<'PY'
+import csv, statistics, sys
+name, filt, main = sys.argv[1:4]
+rows = list(csv.DictReader(open(main)))
+extra = [(a.split("=", 1)[0], list(csv.DictReader(open(a.split("=", 1)[1])))) for a in sys.argv[4:]]
+def median(table, size, variant):
+    return statistics.median(float(r["rel_rmse_interior"]) for r in table if float(r["size_px"]) == size and r["variant"] == variant)
+for size in sorted({float(r["size_px"]) for r in rows}, reverse=True):
+    m = {v: median(rows, size, v) for v in ["V1", "V6", "V3", "V5"]}
+    x = [median(t, size, "V6") for _, t in extra]
+    lod = next(r["lod"] for r in rows if float(r["size_px"]) == size)
+    gain = m["V1"] - m["V3"]
+    share = lambda v: f"{(m['V1'] - v) / gain:.2f}" if gain > 0 else "nan"
+    cells = [f"{m['V1']:.4f}", f"{m['V6']:.4f}"] + [f"{v:.4f}" for v in x] + [f"{m['V3']:.4f}", f"{m['V5']:.4f}"]
+    print(",".join([name, filt, f"{size:g}", lod] + cells + [share(m["V6"])] + [share(v) for v in x]))
+PY
+}
+
 # The glTF export in a stock engine (V6) against the plain normal map (V1), the moments (V3)
 # and the full model (V5): the sweep's median relative RMSE over its default views and
-# lights at 64 and 16 px, with the sweep's box filter and with an engine's trilinear one.
+# lights at 64 and 16 px, with the sweep's box filter and with an engine's trilinear one;
+# V6 also with the textures from the maps' level 0 and with the KTX2 files' MIP levels.
 gltf() {
   local f=$out/gltf.csv
-  header "$f" "aplod build MESH -o A.aplod; aplod sweep A.aplod --sizes 64,16 --variants V1,V6,V3,V5 --filter F [--texture-level 0] (medians over 3 views x 2 lights)"
-  echo "mesh,filter,size_px,lod,V1,V6,V6_level0,V3,V5,v6_share_of_v3_gain,v6_level0_share" >> "$f"
+  header "$f" "aplod build MESH -o A.aplod; aplod sweep A.aplod --sizes 64,16 --variants V1,V6,V3,V5 --filter F [--texture-level 0 | --ktx2] (medians over 3 views x 2 lights)"
+  echo "mesh,filter,size_px,lod,V1,V6,V6_level0,V6_ktx2,V3,V5,v6_share_of_v3_gain,v6_level0_share,v6_ktx2_share" >> "$f"
   local meshes=() name
   "$aplod" gen bumpy-sphere --resolution 128 -o "$work/bumpy-sphere.ply" > /dev/null
   "$aplod" gen two-tone-bumps --resolution 128 -o "$work/two-tone-bumps.ply" > /dev/null
@@ -178,32 +201,64 @@ gltf() {
     for filter in box trilinear; do
       "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V1,V6,V3,V5 --filter "$filter" \
         --out "$work/$name-$filter" > /dev/null
-      "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V6 --filter "$filter" --texture-level 0 \
-        --out "$work/$name-$filter-0" --cache "$work/$name-$filter/reference-cache" > /dev/null
-      python3 - "$work/$name-$filter/sweep.csv" "$work/$name-$filter-0/sweep.csv" "$name" "$filter" >> "$f" <<'PY'
-import csv, statistics, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-level0 = list(csv.DictReader(open(sys.argv[2])))
-def median(table, size, variant):
-    return statistics.median(float(r["rel_rmse_interior"]) for r in table if float(r["size_px"]) == size and r["variant"] == variant)
-for size in sorted({float(r["size_px"]) for r in rows}, reverse=True):
-    m = {v: median(rows, size, v) for v in ["V1", "V6", "V3", "V5"]}
-    v6_0 = median(level0, size, "V6")
-    lod = next(r["lod"] for r in rows if float(r["size_px"]) == size)
-    gain = m["V1"] - m["V3"]
-    share = lambda v: (m["V1"] - v) / gain if gain > 0 else float("nan")
-    print(f"{sys.argv[3]},{sys.argv[4]},{size:g},{lod},{m['V1']:.4f},{m['V6']:.4f},{v6_0:.4f},{m['V3']:.4f},"
-          f"{m['V5']:.4f},{share(m['V6']):.2f},{share(v6_0):.2f}")
-PY
+      for extra in "0:--texture-level 0" "ktx2:--ktx2"; do
+        # shellcheck disable=SC2086 # the options are words
+        "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V6 --filter "$filter" ${extra#*:} \
+          --out "$work/$name-$filter-${extra%%:*}" --cache "$work/$name-$filter/reference-cache" > /dev/null
+      done
+      sweep_medians "$name" "$filter" "$work/$name-$filter/sweep.csv" "level0=$work/$name-$filter-0/sweep.csv" \
+        "ktx2=$work/$name-$filter-ktx2/sweep.csv" >> "$f"
     done
+  done
+  echo "figures: $f"
+  # KHR_materials_anisotropy: V6 with --anisotropy off, on and auto on the surfaces whose
+  # normals spread along one axis (the v-grooves' coarse LOD pools grooves of both slopes;
+  # the brushed cylinders' texels each see part of one cylinder).
+  f=$out/gltf_anisotropy.csv
+  header "$f" "aplod sweep A.aplod --sizes 64,16 --variants V1,V6,V3,V5 --filter trilinear --anisotropy off|on|auto (medians over 3 views x 2 lights)"
+  echo "mesh,filter,size_px,lod,V1,V6_off,V6_on,V6_auto,V3,V5,v6_off_share,v6_on_share,v6_auto_share" >> "$f"
+  "$aplod" gen v-grooves --resolution 32 -o "$work/v-grooves.ply" > /dev/null
+  "$aplod" gen brushed --resolution 128 -o "$work/brushed.ply" > /dev/null
+  for name in v-grooves brushed; do
+    "$aplod" build "$work/$name.ply" -o "$work/$name.aplod" --force --max-atlas 1024 > /dev/null
+    for a in off on auto; do
+      "$aplod" sweep "$work/$name.aplod" --sizes 64,16 --variants V1,V6,V3,V5 --filter trilinear --anisotropy "$a" \
+        --out "$work/$name-$a" --cache "$work/$name-cache" > /dev/null
+    done
+    sweep_medians "$name" trilinear "$work/$name-off/sweep.csv" "on=$work/$name-on/sweep.csv" \
+      "auto=$work/$name-auto/sweep.csv" >> "$f"
+  done
+  echo "figures: $f"
+  # What --anisotropy auto measured on every asset above (the nodes' extras.lobe_error).
+  f=$out/gltf_lobe_error.csv
+  header "$f" "aplod export A.aplod -o A.glb (--anisotropy auto: extras.lobe_error and the choice per coarse LOD)"
+  echo "mesh,lod,triangles,isotropic,anisotropic,extension" >> "$f"
+  for asset in "$work"/*.aplod; do
+    name=$(basename "${asset%.aplod}")
+    "$aplod" export "$asset" -o "$work/$name-auto.glb" > /dev/null
+    python3 - "$work/$name-auto.glb" "$name" >> "$f" <<'PY'
+import json, struct, sys
+data = open(sys.argv[1], "rb").read()
+doc = json.loads(data[20:20 + struct.unpack("<I", data[12:16])[0]])
+for i, node in enumerate(doc["nodes"]):
+    e = node["extras"]
+    if "lobe_error" not in e:
+        continue
+    material = doc["materials"][doc["meshes"][node["mesh"]]["primitives"][0]["material"]]
+    on = "KHR_materials_anisotropy" in material.get("extensions", {})
+    print(f"{sys.argv[2]},{e['lod']},{e['triangles']},{e['lobe_error']['isotropic']:.4f},"
+          f"{e['lobe_error']['anisotropic']:.4f},{'on' if on else 'off'}")
+PY
   done
   echo "figures: $f"
   # The isotropic roughness fit's comparison, and three.js against V6 (the browser test).
   test_figures "$out/isotropic_fit.csv" "its isotropic_fit lines" prefilter_tests 'IsotropicFit.*' \
     "a1,a2,angle,mean,geometric-mean,largest,best-alpha2-error" '/^isotropic_fit,a1,/d; s/^isotropic_fit,//p'
+  test_figures "$out/anisotropic_fit.csv" "its anisotropic_fit line: a lobe whose alpha_t would be 2" prefilter_tests \
+    'AnisotropicRoughness.*' "case,anisotropic,isotropic" 's/^anisotropic_fit,\([a-z]*\),\([0-9.]*\),isotropic,\([0-9.]*\)$/\1,\2,\3/p'
   if [[ -d $build/js/node_modules/three ]]; then
     test_figures "$out/gltf_browser.csv" "three.js in Chromium against the sweep's V6" gltf_tests 'GltfBrowser.*' \
-      "figure,value" 's/^browser,\([a-z_]*\),\([0-9.]*\),\([a-z_]*\),\([0-9.]*\)$/\1,\2\n\3,\4/p'
+      "case,figure,value" 's/^browser,\([a-z0-9-]*\),\([a-z_]*\),\([0-9.]*\)$/\1,\2,\3/p'
   fi
   # The README's screenshot: three.js in headless Chromium (the test tools of
   # scripts/setup.sh test) drawing LOD 2 of the bumpy sphere's export at 110 px, a size it

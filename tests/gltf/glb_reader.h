@@ -115,20 +115,26 @@ struct Ktx2 {
 
 inline uint64_t readU64(const std::string& s, size_t at) { return readU32(s, at) | uint64_t(readU32(s, at + 4)) << 32; }
 
+inline Ktx2 ktx2Error(std::string message) {
+  Ktx2 k;
+  k.error = std::move(message);
+  return k;
+}
+
 inline Ktx2 parseKtx2(const std::string& bytes) {
   Ktx2 k;
   static const char kId[12] = {'\xAB', 'K', 'T', 'X', ' ', '2', '0', '\xBB', '\r', '\n', '\x1A', '\n'};
-  if (bytes.size() < 80 || bytes.compare(0, 12, std::string(kId, 12)) != 0) return {.error = "no KTX2 identifier"};
+  if (bytes.size() < 80 || bytes.compare(0, 12, std::string(kId, 12)) != 0) return ktx2Error("no KTX2 identifier");
   k.vk_format = readU32(bytes, 12), k.width = readU32(bytes, 20), k.height = readU32(bytes, 24);
   k.levels = readU32(bytes, 40), k.supercompression = readU32(bytes, 44);
   const uint32_t dfd = readU32(bytes, 48);
-  if (dfd + 16 > bytes.size()) return {.error = "the data format descriptor is outside the file"};
+  if (dfd + 16 > bytes.size()) return ktx2Error("the data format descriptor is outside the file");
   k.transfer = static_cast<unsigned char>(bytes[dfd + 4 + 10]);  // after the total size and 8 block bytes
   size_t previous_end = bytes.size();                            // levels are stored smallest first
   for (uint32_t l = 0; l < k.levels; ++l) {
     const uint64_t offset = readU64(bytes, 80 + 24 * l), length = readU64(bytes, 88 + 24 * l);
-    if (offset % 4 || offset + length > bytes.size()) return {.error = "level " + std::to_string(l) + " out of place"};
-    if (l > 0 && offset + length > previous_end) return {.error = "levels not stored smallest first"};
+    if (offset % 4 || offset + length > bytes.size()) return ktx2Error("level " + std::to_string(l) + " out of place");
+    if (l > 0 && offset + length > previous_end) return ktx2Error("levels not stored smallest first");
     previous_end = offset;
     k.level_data.push_back(bytes.substr(offset, length));
   }

@@ -36,14 +36,14 @@ std::vector<double> yUp(glm::dvec3 v) {
 
 // A surface's asset, its LOD, and what the export must show of it.
 struct BrowserCase {
-  SurfaceKind kind;
-  int resolution;
+  SurfaceKind kind = SurfaceKind::BumpySphere;
+  int resolution = 48;
   int lod = 1;  // -1: the last
   int max_atlas = 4096;
   GltfTextureChoice textures;
-  bool anisotropic = false;  // whether that LOD's material has KHR_materials_anisotropy
-  glm::dvec2 view, light;    // AZ:EL
-  const char* label;
+  bool anisotropic = false;                // whether that LOD's material has KHR_materials_anisotropy
+  glm::dvec2 view{30, 40}, light{50, 55};  // AZ:EL
+  const char* label = "";
   // Without three.js's screen-space specular anti-aliasing (the roughness it adds from the
   // derivatives of the vertex normal, which V6 does not model).
   bool no_geometry_roughness = false;
@@ -159,15 +159,16 @@ BrowserResult browserDifference(const BrowserCase& c) {
   }
   EXPECT_NE(out.find(std::string("\"anisotropyMap\":") + (c.anisotropic ? "true" : "false")), std::string::npos)
       << "three.js's material: " << out;
-  if (c.textures.ktx2)
+  if (c.textures.ktx2) {
     EXPECT_NE(out.find("\"ktx2\":[\"normalMap\",\"roughnessMap\""), std::string::npos)
         << "the KTX2 textures did not replace the GLB's: " << out;
+  }
   if (const char* keep = std::getenv("APLOD_DUMP")) {
     fs::copy_file(dir.file("three.png"), fs::path(keep) / (std::string(c.label) + "-three.png"),
                   fs::copy_options::overwrite_existing);
     std::vector<float> rgb;
     for (const glm::vec3& p : cpu.rgb)
-      for (int c = 0; c < 3; ++c) rgb.push_back(linearToSrgb(std::clamp(p[c], 0.0f, 1.0f)));
+      for (int k = 0; k < 3; ++k) rgb.push_back(linearToSrgb(std::clamp(p[k], 0.0f, 1.0f)));
     (void)writePng((fs::path(keep) / (std::string(c.label) + "-aplod.png")).string(), cpu.width, cpu.height, rgb);
   }
 
@@ -194,8 +195,8 @@ BrowserResult browserDifference(const BrowserCase& c) {
 // bitangent of the wrong sign in aplod's decoding gives 0.18.
 TEST(GltfBrowser, ThreeJsShowsWhatTheGltfVariantPredicts) {
   if (!haveTools()) GTEST_SKIP() << "no npm test tools in " << APLOD_JS_DIR << " (scripts/setup.sh test installs them)";
-  BrowserCase c{SurfaceKind::BumpySphere, 48};
-  c.view = {30, 40}, c.light = {50, 55}, c.label = "bumpy-sphere";
+  BrowserCase c;
+  c.label = "bumpy-sphere";
   const BrowserResult r = browserDifference(c);
   EXPECT_GE(r.difference, 0);
   EXPECT_LT(r.difference, 0.04);
@@ -211,7 +212,8 @@ TEST(GltfBrowser, ThreeJsShowsWhatTheGltfVariantPredicts) {
 // the README gives: an engine's specular AA adds to baked roughness).
 TEST(GltfBrowser, ThreeJsShowsTheAnisotropicLobe) {
   if (!haveTools()) GTEST_SKIP() << "no npm test tools in " << APLOD_JS_DIR << " (scripts/setup.sh test installs them)";
-  BrowserCase c{SurfaceKind::VGrooves, 32, -1, 512};
+  BrowserCase c;
+  c.kind = SurfaceKind::VGrooves, c.resolution = 32, c.lod = -1, c.max_atlas = 512;
   c.anisotropic = true;
   c.view = {90, 30}, c.light = {270, 30}, c.label = "v-grooves";
   c.no_geometry_roughness = true;
@@ -231,10 +233,10 @@ TEST(GltfBrowser, ThreeJsShowsTheAnisotropicLobe) {
 // engine's own averages (0.037).
 TEST(GltfBrowser, ThreeJsSamplesTheKtx2Levels) {
   if (!haveTools()) GTEST_SKIP() << "no npm test tools in " << APLOD_JS_DIR << " (scripts/setup.sh test installs them)";
-  BrowserCase c{SurfaceKind::BumpySphere, 48};
+  BrowserCase c;
   c.textures.ktx2 = true;
   c.far = true;
-  c.view = {30, 40}, c.light = {50, 55}, c.label = "bumpy-sphere-ktx2";
+  c.label = "bumpy-sphere-ktx2";
   c.contrast = GltfTextureChoice{};
   const BrowserResult r = browserDifference(c);
   EXPECT_GE(r.difference, 0);

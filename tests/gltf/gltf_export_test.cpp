@@ -423,8 +423,9 @@ TEST(GltfExport, AnisotropyOnlyWhereChosen) {
       EXPECT_EQ(summary.value().levels[i].anisotropy, has);
       const nlohmann::json& extras = glb.json["nodes"][i]["extras"];
       EXPECT_EQ(extras.contains("lobe_error"), choice == AnisotropyChoice::Auto);
-      if (choice == AnisotropyChoice::Auto)
+      if (choice == AnisotropyChoice::Auto) {
         EXPECT_GT(extras["lobe_error"]["anisotropic"].get<double>(), extras["lobe_error"]["isotropic"].get<double>());
+      }
       if (!has) continue;
       const nlohmann::json& a = material["extensions"]["KHR_materials_anisotropy"];
       EXPECT_EQ(a["anisotropyStrength"], 1.0);

@@ -230,6 +230,14 @@ CommandSpec sweepCommand() {
            option("cache", K::Text, "DIR", "", "reference cache folder (default DIR/reference-cache)"),
            choiceOption("filter", "box", {"box", "anisotropic", "trilinear"},
                         "how the LOD renderer filters the maps over a pixel"),
+           option("floor-samples", K::Int, "N", "16",
+                  "the floor's N x N footprint samples per pixel projected onto the full mesh (fewer where a window "
+                  "would take more than 16M)",
+                  1, 64),
+           option("converged", K::Int, "N", "8",
+                  "N x N rays per pixel for the converged columns (each filtering over its own sub-footprint); 0: "
+                  "none",
+                  0, 16),
            flagOption(0, "no-images", "write sweep.csv only")},
           gltfTextureOptions()),
       runSweep,

@@ -155,6 +155,8 @@ std::string demoSweep(const fs::path& out_dir, const std::shared_ptr<EmbreeDevic
   sweep.views = {{30, 20}, {200, 10}};
   sweep.lights = {{60, 45}};
   sweep.max_res = 256;
+  sweep.floor_samples = 8;  // a quick demo: the floor and the converged columns at 8 x 8 and 4 x 4
+  sweep.converged = 4;
   std::cout << "\ndistance sweep of " << sweep.asset << " (relative RMSE over the interior pixels):\n";
   sweep.log = [](const std::string& line) { std::cout << "  " << line << "\n"; };
   auto swept = runSweep(device, sweep);
@@ -165,20 +167,22 @@ std::string demoSweep(const fs::path& out_dir, const std::shared_ptr<EmbreeDevic
   }
   std::cout << "  size   lod";
   for (Variant v : kSweepVariants) std::cout << "  " << variantId(v) << "    ";
-  std::cout << "noise floor\n";
+  std::cout << "floor   noise floor\n";
   for (double size : sweep.sizes) {
     std::map<Variant, double> error;
-    double floor = 0;
+    double noise = 0, floor = 0;
     int lod = 0, count = 0;
     for (const SweepRow& r : swept.value().rows)
       if (r.size_px == size) {
         error[r.variant] += r.rel_rmse_interior / (sweep.views.size() * sweep.lights.size());
-        floor += r.noise_floor, lod = r.lod, ++count;
+        noise += r.noise_floor, floor += r.floor_rmse, lod = r.lod, ++count;
       }
     std::printf("  %4.0f %5d", size, lod);
     for (Variant v : kSweepVariants) std::printf("  %.4f", error[v]);
-    std::printf("  %.4f\n", count ? floor / count : 0.0);
+    std::printf("  %.4f  %.4f\n", count ? floor / count : 0.0, count ? noise / count : 0.0);
   }
+  std::cout << "  (floor: the best a pre-filtered LOD could score at 1 ray per pixel, the same pixels shaded by "
+               "exact pre-filtering of the full mesh)\n";
   return swept.value().html;
 }
 

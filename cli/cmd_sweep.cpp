@@ -65,6 +65,8 @@ int runSweep(const ParsedArgs& args) {
   o.cache = args.text("cache");
   o.images = !args.given("no-images");
   o.gltf = gltfTextureChoiceFrom(args);
+  o.floor_samples = static_cast<int>(args.integer("floor-samples"));
+  o.converged = static_cast<int>(args.integer("converged"));
   o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear
              : args.text("filter") == "box"     ? MapFilter::Box
                                                 : MapFilter::Anisotropic;

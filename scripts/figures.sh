@@ -3,7 +3,7 @@
 # comment lines (#) naming the command that made it, the date and the machine's cores, then
 # a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
 # so timings are compared as ratios measured in one run.
-#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf]...
+#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor]...
 # bench (aplod bench: simplify, bake, render) takes about 10 minutes on 2 cores, the rest
 # about 8 together.
 set -euo pipefail
@@ -276,12 +276,45 @@ JSON
   fi
 }
 
+# The sweep against its floor (verify/sweep.h): per mesh, size and variant the median over
+# the default views and lights of the 1-ray error, the floor's, their ratio, the converged
+# errors and the tone-mapped one; the baseline the accuracy work is measured against.
+floor() {
+  local f=$out/floor.csv name
+  header "$f" "aplod build MESH -o A.aplod; aplod sweep A.aplod --sizes 64,32,16 (medians over 3 views x 2 lights)"
+  echo "mesh,size_px,lod,variant,rmse,floor_rmse,ratio,converged_rmse,floor_converged_rmse,tonemapped_rmse,few_pixel_rows" >> "$f"
+  "$aplod" gen bumpy-sphere -o "$work/bumpy-sphere.ply" > /dev/null
+  "$aplod" gen two-tone-bumps -o "$work/two-tone-bumps.ply" > /dev/null
+  "$aplod" gen v-grooves --resolution 32 -o "$work/v-grooves.ply" > /dev/null
+  local meshes=("$work/bumpy-sphere.ply" "$work/two-tone-bumps.ply" "$work/v-grooves.ply" "$root/data/cgal/armadillo-52k.off")
+  local shared=${APLOD_SHARED_DATA:-$root/../shared/data}
+  [[ -f $shared/meshes/scans/igea.ply ]] && meshes+=("$shared/meshes/scans/igea.ply")
+  for mesh in "${meshes[@]}"; do
+    name=$(basename "${mesh%.*}")
+    "$aplod" build "$mesh" -o "$work/$name-floor.aplod" --force --max-atlas 2048 > /dev/null
+    "$aplod" sweep "$work/$name-floor.aplod" --sizes 64,32,16 --out "$work/$name-floor" --no-images > /dev/null
+    python3 - "$work/$name-floor/sweep.csv" "$name" >> "$f" <<'PY'
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for size in sorted({float(r["size_px"]) for r in rows}, reverse=True):
+    for variant in sorted({r["variant"] for r in rows}):
+        cell = [r for r in rows if float(r["size_px"]) == size and r["variant"] == variant]
+        med = lambda key: statistics.median(float(r[key]) for r in cell)
+        ratio = statistics.median(float(r["rel_rmse_interior"]) / float(r["floor_rmse"]) for r in cell if float(r["floor_rmse"]) > 0)
+        few = sum(r["few_pixels"] == "1" for r in cell)
+        print(f"{sys.argv[2]},{size:g},{cell[0]['lod']},{variant},{med('rel_rmse_interior'):.4f},{med('floor_rmse'):.4f},"
+              f"{ratio:.2f},{med('converged_rmse'):.4f},{med('floor_converged_rmse'):.4f},{med('tonemapped_rmse'):.4f},{few}")
+PY
+  done
+  echo "figures: $f"
+}
+
 what=("$@")
 ((${#what[@]})) || what=(all)
 for w in "${what[@]}"; do
   case "$w" in
-    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf ;;
-    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf) "$w" ;;
-    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf]..." >&2; exit 2 ;;
+    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor ;;
+    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor) "$w" ;;
+    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor]..." >&2; exit 2 ;;
   esac
 done

@@ -8,8 +8,10 @@
 #include <glm/geometric.hpp>
 
 #include "gltf/gltf_export.h"
+#include "prefilter/brdf.h"
 #include "prefilter/frame.h"
 #include "prefilter/gltf_material.h"
+#include "util/random.h"
 #include "verify/render_common.h"
 
 namespace aplod {
@@ -89,6 +91,38 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
   }
 }
 
+// fn(x, y, i, hit, h, dir, lit) for every pixel whose primary ray hits the LOD (its
+// coverage set), lit where the face turns towards the light and the shadow ray reaches it:
+// what render() and renderFloor() share.
+template <class Fn>
+void forEachHitPixel(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light, Image& image,
+                     Fn&& fn) {
+  const double radius = computeBounds(mesh.positions).diagonal() / 2;
+  const glm::vec3 eye(camera.eye);
+  forEachPixel(camera, [&](int x, int y) {
+    const glm::dvec3 dir = glm::normalize(camera.rawDirection(x + 0.5, y + 0.5));
+    const std::optional<RayHit> hit =
+        scene.intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
+    if (!hit) return;
+    const size_t i = static_cast<size_t>(y) * camera.width + x;
+    image.coverage[i] = 1.0f;
+    const LodHit h = describeHit(mesh, *hit, dir);
+    const bool lit = glm::dot(h.ng, light) > 0 &&  // the face turns towards the light
+                     !scene.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f,
+                                     std::numeric_limits<float>::infinity());
+    fn(x, y, i, *hit, h, dir, lit);
+  });
+}
+
+// The full mesh under a point q of the coarse surface, as the bake projects its samples:
+// along -g, then along +g no farther than the first hit, within the cage; the nearer wins.
+std::optional<RayHit> projectOntoFine(const FineSurface& fine, glm::dvec3 q, glm::dvec3 g, double cage) {
+  const glm::vec3 origin(q), down(-g);
+  std::optional<RayHit> hit = fine.scene().intersect(origin, down, 0.0f, static_cast<float>(cage));
+  std::optional<RayHit> up = fine.scene().intersect(origin, -down, 0.0f, hit ? hit->t : static_cast<float>(cage));
+  return up ? up : hit;
+}
+
 }  // namespace
 
 Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
@@ -118,56 +152,98 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
                        MapFilter map_filter, ShadingStats* stats) const {
   Image image(camera.width, camera.height);
   const Mesh& mesh = *mesh_;
-  const double radius = computeBounds(mesh.positions).diagonal() / 2;
-  const glm::vec3 eye(camera.eye);
   const MapSet used = mapsUsedBy(variant);
   MapSet present = MapSet::none();
   for (MapKind k : kMapKinds) present.set(k, sampler_.maps().has(k) && used.has(k));
   const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) ||
                        present.has(MapKind::ColorNormal) || present.has(MapKind::Horizon);
   std::atomic<size_t> clamped{0};
-  forEachPixel(camera, [&](int x, int y) {
-    const glm::dvec3 d = camera.rawDirection(x + 0.5, y + 0.5), dir = glm::normalize(d);
-    const std::optional<RayHit> hit =
-        scene_.intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
-    if (!hit) return;
-    const size_t i = static_cast<size_t>(y) * camera.width + x;
-    image.coverage[i] = 1.0f;
-    const LodHit h = describeHit(mesh, *hit, dir);
-    if (glm::dot(h.ng, light) <= 0) return;  // the face turns away from the light
-    if (scene_.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f,
-                        std::numeric_limits<float>::infinity()))
-      return;
-    CoarsePoint coarse;
-    coarse.frame = frameAbout(h.g, tangents_[hit->face]);
-    coarse.color = coarseColor(mesh, h);
-    if (variant == Variant::Gltf) {
-      GltfTexel texel;
-      if (!h.back && mesh.hasUvs() && gltf_.textured()) {
-        glm::dvec2 uv, duv_dx, duv_dy;
-        uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
-        texel = gltf_.texel(map_filter, hit->face, {h.w0, h.w1, h.w2}, uv, duv_dx, duv_dy, coarse, mesh.material);
-      } else {
-        texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
-      }
-      image.rgb[i] = glm::vec3(shadeGltf(texel, mesh.material, light, -dir));
-      return;
-    }
-    Footprint footprint;
-    thread_local std::vector<float> scratch;
-    thread_local TexelMoments moments;
-    if (!h.back && mesh.hasUvs() && any_map) {
-      glm::dvec2 uv, duv_dx, duv_dy;
-      uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
-      sampler_.filter(map_filter, uv, duv_dx, duv_dy, moments, scratch);
-      footprint = normalizeMoments(moments, present);
-    }
-    ShadingStats pixel_stats;
-    image.rgb[i] =
-        glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options, &pixel_stats));
-    if (pixel_stats.clamped_covariances > 0) ++clamped;
-  });
+  forEachHitPixel(
+      mesh, scene_, camera, light, image,
+      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, bool lit) {
+        if (!lit) return;
+        CoarsePoint coarse;
+        coarse.frame = frameAbout(h.g, tangents_[hit.face]);
+        coarse.color = coarseColor(mesh, h);
+        if (variant == Variant::Gltf) {
+          GltfTexel texel;
+          if (!h.back && mesh.hasUvs() && gltf_.textured()) {
+            glm::dvec2 uv, duv_dx, duv_dy;
+            uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
+            texel = gltf_.texel(map_filter, hit.face, {h.w0, h.w1, h.w2}, uv, duv_dx, duv_dy, coarse, mesh.material);
+          } else {
+            texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
+          }
+          image.rgb[i] = glm::vec3(shadeGltf(texel, mesh.material, light, -dir));
+          return;
+        }
+        Footprint footprint;
+        thread_local std::vector<float> scratch;
+        thread_local TexelMoments moments;
+        if (!h.back && mesh.hasUvs() && any_map) {
+          glm::dvec2 uv, duv_dx, duv_dy;
+          uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
+          sampler_.filter(map_filter, uv, duv_dx, duv_dy, moments, scratch);
+          footprint = normalizeMoments(moments, present);
+        }
+        ShadingStats pixel_stats;
+        image.rgb[i] =
+            glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options, &pixel_stats));
+        if (pixel_stats.clamped_covariances > 0) ++clamped;
+      });
   if (stats) stats->clamped_covariances += clamped;
+  return image;
+}
+
+Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSurface& fine,
+                            const FloorOptions& o) const {
+  Image image(camera.width, camera.height);
+  const Mesh& mesh = *mesh_;
+  const Material& material = mesh.material;
+  const int s = std::max(1, o.samples);
+  const double object_radius = computeBounds(fine.mesh().positions).diagonal() / 2;
+  const float reach = static_cast<float>(o.radius);
+  forEachHitPixel(
+      mesh, scene_, camera, light, image,
+      [&](int x, int y, size_t i, const RayHit&, const LodHit& h, glm::dvec3 dir, bool lit) {
+        if (!lit) return;
+        const glm::dvec3 v = -dir;
+        glm::dvec3 weighted(0.0);
+        double weight = 0;
+        int found = 0;
+        const uint64_t pixel_key =
+            splitmix(splitmix((static_cast<uint64_t>(y + camera.y0) << 32) ^ static_cast<uint32_t>(x + camera.x0)));
+        for (int sy = 0; sy < s; ++sy)
+          for (int sx = 0; sx < s; ++sx) {
+            // A jittered stratum's ray on the plane of the hit's face (the pixel's footprint
+            // there); a single stratum is the pixel's centre unless jitter_single.
+            const uint64_t r = splitmix(pixel_key + static_cast<uint64_t>(sy * s + sx));
+            const bool jitter = s > 1 || o.jitter_single;
+            const double jx = jitter ? unitInterval(r) : 0.5, jy = jitter ? unitInterval(splitmix(r)) : 0.5;
+            const glm::dvec3 ray = camera.rawDirection(x + (sx + jx) / s, y + (sy + jy) / s);
+            const double along = glm::dot(ray, h.ng);
+            const glm::dvec3 q =
+                std::abs(along) > 1e-12 ? camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / along) : h.p;
+            const std::optional<RayHit> f = projectOntoFine(fine, q, h.g, o.cage);
+            if (!f) continue;
+            ++found;
+            glm::dvec3 n = fine.shadingNormal(f->face, f->uv), side = fine.faceNormal(f->face);
+            if (glm::dot(side, h.g) < 0) n = -n, side = -side;  // facing the coarse side, as the bake
+            const glm::dvec3 p = fine.point(f->face, f->uv);
+            const glm::vec3 origin(p + rayOffset(p, object_radius) * side);
+            if (fine.scene().occluded(origin, glm::vec3(v), 0.0f, reach)) continue;  // masked
+            glm::dvec3 radiance = shadeBaseMaterial(n, light, v, fine.albedo(f->face, f->uv), material);
+            if (glm::dot(radiance, radiance) > 0 && fine.scene().occluded(origin, glm::vec3(light), 0.0f, reach))
+              radiance = glm::dvec3(0.0);  // shadowed by the fine surface nearby
+            const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, h.g), 1e-3);
+            weighted += jacobian * radiance, weight += jacobian;
+          }
+        // No point on the full mesh: the coarse surface; every point masked or turned away: dark.
+        const glm::dvec3 rgb = found == 0   ? shadeBaseMaterial(h.g, light, v, coarseColor(mesh, h), material)
+                               : weight > 0 ? weighted / weight
+                                            : glm::dvec3(0.0);
+        image.rgb[i] = glm::vec3(rgb);
+      });
   return image;
 }
 

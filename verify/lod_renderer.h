@@ -11,6 +11,7 @@
 
 #include "asset/asset_folder.h"
 #include "asset/camera.h"
+#include "bake/fine_surface.h"
 #include "bake/ray_scene.h"
 #include "gltf/gltf_export.h"
 #include "prefilter/variants.h"
@@ -47,6 +48,27 @@ class LodScene {
   // `stats` (may be null) counts the pixels whose shading clamped something.
   Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
                MapFilter filter = MapFilter::Box, ShadingStats* stats = nullptr) const;
+
+  // The floor: the best a pre-filtered LOD of this geometry could do at 1 ray per pixel.
+  // The same primary rays and shadow test as render(); each lit pixel shaded by exact
+  // pre-filtering over its footprint (the survey's equation 4): `samples` x `samples`
+  // jittered strata of the pixel (seeded per pixel; one sample is the pixel's centre unless
+  // jitter_single) on the
+  // plane of the hit's face, projected onto the full mesh `fine`
+  // as the bake projects its samples (along -g, then +g, within `cage`; the nearer hit),
+  // shaded with the base material at the fine normal and albedo, with the fine surface's
+  // own masking and shadowing within `radius` (what maps can hold: the bake's horizon
+  // radius; beyond it the LOD's shadow ray stands, as in render()), and averaged with the
+  // parallax Jacobian: sum J V(v) f V(l) / sum J V(v), J = (n.v)+ / (n.g). A pixel none
+  // of whose points finds the full mesh shades as the coarse surface (V0).
+  struct FloorOptions {
+    double cage = 0, radius = 0;
+    int samples = 4;
+    bool jitter_single = false;  // one sample per pixel jittered too (sub-pixels of a converged render)
+  };
+  // A converged floor (renders of parts of a pixel, downsampled) averages the parts' ratios
+  // with equal weights, as each part covers as much of the screen.
+  Image renderFloor(const Camera& camera, glm::dvec3 light, const FineSurface& fine, const FloorOptions& o) const;
 
  private:
   LodScene(const Mesh& mesh, RayScene scene, MapSampler sampler)

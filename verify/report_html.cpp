@@ -25,9 +25,11 @@ std::string variantColor(Variant v) { return kColors[static_cast<int>(v) % 7 + 1
 // grazing pair, whose mean reference is small, would dominate a mean), the worst, and
 // the means of the rest.
 struct Cell {
-  std::vector<double> errors;
+  std::vector<double> errors, ratios, floors, converged, floors_converged;
   double error = 0, worst = 0, floor = 0, ms = 0, ref_ms = 0;
-  int below = 0, count = 0;
+  // Medians: error / floor_rmse per row, floor_rmse, the converged errors (0 where not rendered).
+  double ratio = 0, floor_rmse = 0, converged_rmse = 0, floor_converged_rmse = 0;
+  int below = 0, count = 0, converged_rays = 0;
 };
 
 double median(std::vector<double> v) {
@@ -51,6 +53,11 @@ SweepTable summarize(const std::vector<SweepRow>& rows) {
     c.errors.push_back(r.rel_rmse_interior), c.floor += r.noise_floor, c.ms += r.frame_ms, c.ref_ms += r.ref_ms;
     c.below += r.rel_rmse_interior <= r.noise_floor ? 1 : 0;
     ++c.count;
+    if (r.floor_rmse > 0) c.ratios.push_back(r.rel_rmse_interior / r.floor_rmse), c.floors.push_back(r.floor_rmse);
+    if (r.converged_rays > 0) {
+      c.converged.push_back(r.converged_rmse), c.floors_converged.push_back(r.floor_converged_rmse);
+      c.converged_rays = std::max(c.converged_rays, r.converged_rays);
+    }
     t.sizes.insert(r.size_px);
     t.variants.insert(static_cast<int>(r.variant));
   }
@@ -58,6 +65,8 @@ SweepTable summarize(const std::vector<SweepRow>& rows) {
     c.error = median(c.errors);
     c.worst = *std::max_element(c.errors.begin(), c.errors.end());
     c.floor /= c.count, c.ms /= c.count, c.ref_ms /= c.count;
+    c.ratio = median(c.ratios), c.floor_rmse = median(c.floors);
+    c.converged_rmse = median(c.converged), c.floor_converged_rmse = median(c.floors_converged);
   }
   return t;
 }
@@ -177,6 +186,71 @@ void writeErrorTables(std::ostringstream& h, SweepTable& t) {
   }
 }
 
+// A table with a row per size and a column per variant, `cell(variant, size)`, then a last
+// column `last_name` of `last(size)`.
+template <class CellFn, class LastFn>
+void sizeTable(std::ostringstream& h, const SweepTable& t, const char* last_name, CellFn&& cell, LastFn&& last) {
+  h << "<table class=\"errors\"><tr><th>size (px)</th>";
+  for (int v : t.variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
+  h << "<th>" << last_name << "</th></tr>\n";
+  for (double size : t.sizes) {
+    h << "<tr><td>" << num(size, "%g") << "</td>";
+    for (int v : t.variants) h << "<td>" << cell(v, size) << "</td>";
+    h << "<td>" << last(size) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
+// Each variant against the floor, the best a pre-filtered LOD of this geometry could do at
+// 1 ray per pixel (sweep.h, floor_rmse): the median of error / floor per size, with the
+// floor itself; then the same at n x n rays per pixel; then in words, per size.
+void writeFloorTables(std::ostringstream& h, SweepTable& t) {
+  if (t.variants.empty() || t.cells[{*t.variants.begin(), *t.sizes.begin()}].ratios.empty()) return;
+  h << "<h2 id=\"floor\">Against the floor</h2>\n<p>The floor is the same LOD pixels (the same primary rays and "
+       "shadow rays) shaded by exact pre-filtering: the pixel's footprint projected onto the full mesh as the bake "
+       "projects it, shaded with the base material and averaged. It is the best any pre-filtered LOD of this "
+       "geometry could score at one ray per pixel. Each cell: the median over the views and lights of the variant's "
+       "error divided by the floor's (1.0x: as good as pre-filtering can be).</p>\n";
+  const int first_variant = *t.variants.begin();
+  sizeTable(
+      h, t, "floor",
+      [&](int v, double size) {
+        return num(t.cells[{v, size}].ratio, "%.2f") + "x";
+      },
+      [&](double size) {
+        return num(t.cells[{first_variant, size}].floor_rmse, "%.4f");
+      });
+  const Cell& first = t.cells[{first_variant, *t.sizes.begin()}];
+  if (first.converged_rays > 0) {
+    h << "<h3 id=\"converged\">Converged: up to " << first.converged_rays
+      << " rays per pixel, each filtering over its own part of the pixel</h3>\n<p>The appearance error without "
+         "one-ray aliasing (median relative RMSE; sweep.csv's converged_rays gives each row's count).</p>\n";
+    sizeTable(
+        h, t, "floor",
+        [&](int v, double size) {
+          return num(t.cells[{v, size}].converged_rmse, "%.4f");
+        },
+        [&](double size) {
+          return num(t.cells[{first_variant, size}].floor_converged_rmse, "%.4f");
+        });
+  }
+  h << "<ul class=\"verdicts\">";
+  for (double size : t.sizes) {
+    int best = *t.variants.begin();
+    for (int v : t.variants)
+      if (t.cells[{v, size}].ratio < t.cells[{best, size}].ratio) best = v;
+    const Cell& b = t.cells[{best, size}];
+    h << "<li>At " << num(size, "%g") << " px the best a pre-filtered LOD could score is " << num(b.floor_rmse, "%.4f")
+      << "; " << variantId(Variant(best)) << " " << variantName(Variant(best)) << " is the closest, "
+      << num(b.ratio, "%.2f") << "x that";
+    if (t.variants.count(static_cast<int>(Variant::NormalMap)) && best != static_cast<int>(Variant::NormalMap))
+      h << ", the plain normal map (V1) " << num(t.cells[{static_cast<int>(Variant::NormalMap), size}].ratio, "%.2f")
+        << "x";
+    h << ".</li>";
+  }
+  h << "</ul>\n";
+}
+
 void writeStrips(std::ostringstream& h, const std::vector<ReportStrip>& strips) {
   h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: "
        "black 0, "
@@ -287,6 +361,7 @@ std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, c
   writeLevels(h, manifest);
   writePlots(h, table);
   writeErrorTables(h, table);
+  writeFloorTables(h, table);
   writeStrips(h, strips);
   h << "</body></html>\n";
   return h.str();

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "asset/lod_selection.h"
+#include "bake/bake_maps.h"
 #include "bake/fine_surface.h"
 #include "mesh/mesh_io.h"
 #include "util/file_io.h"
@@ -32,7 +33,9 @@ std::string csvRow(const SweepRow& r) {
     << ',' << floatText(r.rel_rmse_silhouette) << ',' << floatText(r.max_abs) << ',' << floatText(r.bias) << ','
     << floatText(r.noise_floor) << ',' << floatText(r.frame_ms) << ',' << floatText(r.ref_ms) << ','
     << variantName(r.variant) << ',' << r.spp << ',' << r.silhouette_pixels << ',' << (r.reference_cached ? 1 : 0)
-    << ',' << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances << '\n';
+    << ',' << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances << ','
+    << floatText(r.floor_rmse) << ',' << floatText(r.converged_rmse) << ',' << floatText(r.floor_converged_rmse) << ','
+    << floatText(r.tonemapped_rmse) << ',' << r.converged_rays << ',' << (r.few_pixels ? 1 : 0) << '\n';
   return s.str();
 }
 
@@ -117,11 +120,60 @@ SweepRow rowOf(const ImageMetrics& m, const ReferenceRender& ref, bool cached) {
   return row;
 }
 
-// Where one row set renders: size, view and light.
+// Where one row set renders: size, view and light; and the floor's errors there.
 struct Shot {
   double size = 0;
   Angles view, light;
+  double floor_rmse = 0, floor_converged_rmse = 0, exposure = 1;
+  int converged = 0;  // n of the converged renders' n x n rays per pixel (0: none)
 };
+
+// The camera's window at n x n rays per pixel: the same frame and window, n times finer.
+Camera supersampled(Camera c, int n) {
+  c.pixel /= n, c.frame *= n, c.x0 *= n, c.y0 *= n, c.width *= n, c.height *= n;
+  return c;
+}
+
+// The floor of LOD `lod`: the cage the bake projected its samples within and the radius it
+// searched horizons in (bake/bake_maps.h), and the sweep's footprint samples.
+LodScene::FloorOptions floorOptions(const SweepOptions& o, const AssetManifest& manifest, const Mesh& lod_mesh,
+                                    int lod) {
+  const BakeOptions defaults;
+  const double diagonal = computeBounds(lod_mesh.positions).diagonal();
+  const double e = std::max(manifest.lods[static_cast<size_t>(lod)].error, 1e-5 * std::max(diagonal, 1e-30));
+  LodScene::FloorOptions f;
+  f.cage = (manifest.bake ? manifest.bake->cage : defaults.cage) * e;
+  f.radius = (manifest.bake ? manifest.bake->horizon_radius : defaults.horizon_radius) * e;
+  f.samples = o.floor_samples;
+  return f;
+}
+
+// The floor's errors at one shot, at 1 ray per pixel and converged.
+void measureFloor(const SweepOptions& o, const LodScene& scene, const FineSurface& fine,
+                  const LodScene::FloorOptions& floor_options, const Camera& camera, const ReferenceRender& ref,
+                  Shot& shot) {
+  const glm::dvec3 l = directionFromAngles(shot.light.azimuth, shot.light.elevation);
+  shot.exposure = referenceExposure(ref.image);
+  LodScene::FloorOptions budgeted = floor_options;
+  while (budgeted.samples > 1 &&
+         double(camera.width) * camera.height * budgeted.samples * budgeted.samples > kFloorSampleBudget)
+    --budgeted.samples;
+  shot.floor_rmse = compareImages(ref.image, scene.renderFloor(camera, l, fine, budgeted)).rel_rmse_interior;
+  shot.converged = o.converged;
+  while (shot.converged > 1 &&
+         double(camera.width) * camera.height * shot.converged * shot.converged > kConvergedRayBudget)
+    --shot.converged;
+  if (shot.converged > 0) {
+    // Each sub-pixel its own footprint: up to kConvergedFloorSamples^2 samples each (a ratio
+    // of few samples is biased where the fine surface masks itself), within the budget.
+    LodScene::FloorOptions sub = floor_options;
+    sub.samples = kConvergedFloorSamples, sub.jitter_single = true;
+    const double sub_pixels = double(camera.width) * camera.height * shot.converged * shot.converged;
+    while (sub.samples > 1 && sub_pixels * sub.samples * sub.samples > kFloorSampleBudget) --sub.samples;
+    const Image floor = scene.renderFloor(supersampled(camera, shot.converged), l, fine, sub);
+    shot.floor_converged_rmse = compareImages(ref.image, downsample(floor, shot.converged)).rel_rmse_interior;
+  }
+}
 
 // The LOD rendered with every variant against one reference: a row each (into `report`),
 // and the images the strip shows (V1 and the last variant).
@@ -137,6 +189,14 @@ std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, con
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     SweepRow row = rowOf(compareImages(ref.image, image), ref, cached);
     row.frame_ms = ms;
+    row.floor_rmse = shot.floor_rmse, row.floor_converged_rmse = shot.floor_converged_rmse;
+    row.tonemapped_rmse = toneMappedRmse(ref.image, image, shot.exposure);
+    row.few_pixels = row.interior_pixels < kFewPixels;
+    if (shot.converged > 0) {
+      const Image fine_image = scene.render(supersampled(camera, shot.converged), l, variant, o.shading, o.filter);
+      row.converged_rmse = compareImages(ref.image, downsample(fine_image, shot.converged)).rel_rmse_interior;
+      row.converged_rays = shot.converged * shot.converged;
+    }
     row.size_px = shot.size;
     row.view = shot.view;
     row.light = shot.light;
@@ -186,7 +246,13 @@ const std::vector<std::string>& sweepColumns() {
                                                    "silhouette_pixels",
                                                    "reference_cached",
                                                    "below_noise_floor",
-                                                   "clamped_covariances"};
+                                                   "clamped_covariances",
+                                                   "floor_rmse",
+                                                   "converged_rmse",
+                                                   "floor_converged_rmse",
+                                                   "tonemapped_rmse",
+                                                   "converged_rays",
+                                                   "few_pixels"};
   return columns;
 }
 
@@ -241,8 +307,10 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
             (cached ? "cache hit" : floatText(std::round(ref.value().ms)) + " ms") + ", noise floor " +
             floatText(ref.value().noise_floor));
 
+        Shot shot{size, view, light};
+        measureFloor(o, *scene, fine.value(), floorOptions(o, manifest, scene->mesh(), lod), camera, ref.value(), shot);
         const std::vector<std::pair<Variant, Image>> kept =
-            renderVariants(o, variants, *scene, camera, {size, view, light}, ref.value(), cached, report);
+            renderVariants(o, variants, *scene, camera, shot, ref.value(), cached, report);
         if (o.images) {
           auto strip = writeReportStrip(o.out, size, view, light, ref.value().image, kept);
           if (!strip) return strip.error();

@@ -34,7 +34,11 @@ struct SweepOptions {
   bool images = true;  // write the strips and index.html
   ShadingOptions shading;
   MapFilter filter = MapFilter::Box;
-  GltfTextureChoice gltf;                       // V6: the export's --texture-level and --anisotropy
+  GltfTextureChoice gltf;  // V6: the export's --texture-level, --anisotropy and --ktx2
+  // The floor's footprint samples per pixel: n x n (LodScene::renderFloor), fewer where the
+  // window would take more than kFloorSampleBudget samples.
+  int floor_samples = 16;
+  int converged = 8;                            // the converged columns' rays per pixel: n x n; 0: not rendered
   std::function<void(const std::string&)> log;  // one line per reference and per size
   ProgressFn progress;
 };
@@ -55,7 +59,20 @@ struct SweepRow {
   // Pixels whose slope covariance had a negative eigenvalue beyond rounding (half-float
   // storage or filtering rounding) and was clamped to positive semi-definite.
   size_t clamped_covariances = 0;
+  // Against the floor (the same for every variant of a size, view and light):
+  // floor_rmse, the best a pre-filtered LOD of this geometry could do at 1 ray per pixel
+  // (LodScene::renderFloor); the variant and the floor at converged x converged rays per
+  // pixel, each ray filtering over its own sub-footprint (no 1-ray aliasing; 0 where not
+  // rendered); the variant's error tone-mapped (toneMappedRmse at referenceExposure); and
+  // whether the row has too few interior pixels (< kFewPixels) to weigh much.
+  double floor_rmse = 0, converged_rmse = 0, floor_converged_rmse = 0, tonemapped_rmse = 0;
+  int converged_rays = 0;  // n x n rays per pixel of the converged columns
+  bool few_pixels = false;
 };
+inline constexpr size_t kFewPixels = 200;
+inline constexpr double kConvergedRayBudget = 1 << 22;
+inline constexpr double kFloorSampleBudget = 1 << 24;
+inline constexpr int kConvergedFloorSamples = 4;  // n x n per sub-pixel of the converged floor
 
 struct SweepReport {
   std::vector<SweepRow> rows;

@@ -70,5 +70,45 @@ TEST(ImageMetrics, NoiseFloorOfIndependentHalves) {
   EXPECT_NEAR(noiseFloor(a, b), sigma / mu, 0.01 * sigma / mu);
 }
 
+// The exposure is 1 / the 99th percentile of the largest channel over covered pixels: of
+// values 1/1000 .. 1000/1000, the 991st (index 990); uncovered pixels do not count.
+TEST(ToneMapping, ExposureFromTheReferencesNinetyNinthPercentile) {
+  Image ref(1000, 2);
+  for (int i = 0; i < 1000; ++i) {
+    ref.rgb[i] = glm::vec3(0.0f, float(i + 1) / 1000, 0.0f), ref.coverage[i] = 1;
+    ref.rgb[1000 + i] = glm::vec3(50.0f), ref.coverage[1000 + i] = 0;  // outside the object
+  }
+  EXPECT_NEAR(referenceExposure(ref), 1000.0 / 991, 1e-6);
+  EXPECT_EQ(referenceExposure(Image(4, 4)), 1.0);  // nothing covered
+}
+
+// Closed form: a reference of 0.5 at exposure 2 displays as 1, a test of 0.25 as
+// sRGB(0.5) = 0.7354; and a 100x brighter rim in the test counts as a white pixel, where
+// the linear error would be dominated by it.
+TEST(ToneMapping, ErrorOfDisplayedValues) {
+  const Image ref = constant(10, 10, 0.5f), test = constant(10, 10, 0.25f);
+  EXPECT_NEAR(toneMappedRmse(ref, test, 2.0), 1.0 - 0.735357, 1e-5);  // float sRGB
+  EXPECT_EQ(toneMappedRmse(ref, ref, 2.0), 0.0);
+  Image rim = ref;
+  rim.rgb[0] = glm::vec3(50.0f);
+  EXPECT_NEAR(toneMappedRmse(ref, rim, 1.0), std::sqrt((1 - 0.735357) * (1 - 0.735357) / 100) / 0.735357, 1e-5);
+  EXPECT_GT(compareImages(ref, rim).rel_rmse_interior, 9.0);
+}
+
+// n x n blocks averaged, colours weighted by coverage, coverage the block's mean.
+TEST(Downsample, AveragesBlocksWeightedByCoverage) {
+  Image img(4, 2);
+  for (int x = 0; x < 4; ++x)
+    for (int y = 0; y < 2; ++y) img.rgb[y * 4 + x] = glm::vec3(float(x)), img.coverage[y * 4 + x] = 1;
+  img.coverage[3] = 0, img.rgb[3] = glm::vec3(100.0f);  // an uncovered pixel's colour does not count
+  const Image d = downsample(img, 2);
+  ASSERT_EQ(d.width, 2);
+  ASSERT_EQ(d.height, 1);
+  EXPECT_FLOAT_EQ(d.rgb[0].x, 0.5f);
+  EXPECT_FLOAT_EQ(d.coverage[0], 1.0f);
+  EXPECT_FLOAT_EQ(d.rgb[1].x, (2 + 2 + 3) / 3.0f);
+  EXPECT_FLOAT_EQ(d.coverage[1], 0.75f);
+}
+
 }  // namespace
 }  // namespace aplod

@@ -81,6 +81,51 @@ TEST(Sweep, FlatPlaneLodEqualsTheReferenceForEveryVariant) {
     }
     EXPECT_LE(r.rel_rmse_interior, r.noise_floor + 1e-5)
         << r.size_px << " px, view " << r.view.azimuth << ":" << r.view.elevation << ", " << variantId(r.variant);
+    // The floor and the converged renders of a plane are the plane too.
+    EXPECT_LE(r.floor_rmse, r.noise_floor + 1e-5) << r.size_px;
+    EXPECT_LE(r.converged_rmse, r.noise_floor + 1e-5) << r.size_px;
+    EXPECT_LE(r.floor_converged_rmse, r.noise_floor + 1e-5) << r.size_px;
+    EXPECT_EQ(r.few_pixels, r.interior_pixels < kFewPixels);
+  }
+}
+
+// The floor (exact pre-filtering of the same LOD pixels) on the bumpy sphere: below every
+// variant's median error at 1 ray per pixel (no map can do better than the footprint's
+// exact average), and so at n x n rays per pixel; the converged renders below the 1-ray
+// ones (no aliasing left); the converged rays within their budget. (docs/figures/floor.csv
+// holds these orderings on five meshes at 64, 32 and 16 px.)
+TEST(Sweep, FloorIsBelowTheVariantsAndConvergedBelowOneRay) {
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::BumpySphere, 64);
+  o.out = dir.file("sweep");
+  o.sizes = {64, 16};
+  o.max_res = 64;
+  o.images = false;
+  o.variants = {Variant::NormalMap, Variant::Moments, Variant::Full};
+  auto report = runSweep(device(), o);
+  ASSERT_TRUE(report) << report.error().message;
+  std::map<std::pair<double, Variant>, std::vector<const SweepRow*>> cells;
+  for (const SweepRow& r : report.value().rows) {
+    cells[{r.size_px, r.variant}].push_back(&r);
+    EXPECT_GT(r.converged_rays, 0);
+    EXPECT_LE(double(r.converged_rays) * r.interior_pixels, kConvergedRayBudget);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  for (const auto& [key, rows] : cells) {
+    std::vector<double> one, floor, converged, floor_converged;
+    for (const SweepRow* r : rows) {
+      one.push_back(r->rel_rmse_interior), floor.push_back(r->floor_rmse);
+      converged.push_back(r->converged_rmse), floor_converged.push_back(r->floor_converged_rmse);
+    }
+    SCOPED_TRACE(std::to_string(key.first) + " px, " + std::string(variantId(key.second)));
+    EXPECT_LT(median(floor), median(one));
+    EXPECT_LT(median(converged), median(one));
+    EXPECT_LT(median(floor_converged), median(floor));
+    EXPECT_LT(median(floor_converged), median(converged));
   }
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "gltf/glb_writer.h"
 #include "gltf/gltf_mesh.h"
@@ -26,7 +27,8 @@ struct LodContent {
   GltfMesh mesh;
   std::string base_color_png, normal_png, orm_png, anisotropy_png;
   bool occlusion = false;
-  double mean_strength = 0, isotropic_error = 0, anisotropic_error = 0, anisotropy_rotation = 0;
+  double mean_strength = 0, anisotropy_rotation = 0;
+  std::optional<std::pair<double, double>> lobe_error;    // (isotropic, anisotropic), measured for auto
   std::vector<std::pair<std::string, std::string>> ktx2;  // (texture name, KTX2 bytes)
   bool vertex_colors = false;
   int texture_width = 0, texture_height = 0;
@@ -102,7 +104,7 @@ Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOpt
     content.occlusion = t.occlusion;
     content.mean_strength = t.mean_strength;
     content.anisotropy_rotation = t.anisotropy_rotation;
-    content.isotropic_error = t.isotropic_error, content.anisotropic_error = t.anisotropic_error;
+    if (t.lobe_measured) content.lobe_error = std::pair{t.isotropic_error, t.anisotropic_error};
   }
   content.vertex_colors = mesh.hasColors() && content.base_color_png.empty();
   return content;
@@ -172,8 +174,8 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
                     {"switch_size_px", entry.switch_size_px}};
   if (c.index > 0 && !c.normal_png.empty()) {
     if (!c.anisotropy_png.empty()) node["extras"]["anisotropy_strength"] = c.mean_strength;
-    if (c.isotropic_error > 0)  // measured for --anisotropy auto
-      node["extras"]["lobe_error"] = {{"isotropic", c.isotropic_error}, {"anisotropic", c.anisotropic_error}};
+    if (c.lobe_error)
+      node["extras"]["lobe_error"] = {{"isotropic", c.lobe_error->first}, {"anisotropic", c.lobe_error->second}};
   }
   doc["nodes"].push_back(node);
   return static_cast<int>(doc["nodes"].size()) - 1;

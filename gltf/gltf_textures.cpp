@@ -240,6 +240,7 @@ void sampleLobeErrors(const Mesh& lod, const GltfMesh& gltf, const LodMaps& maps
   });
   glm::dvec2 sum(0.0);
   for (const glm::dvec2& e : errors) sum += e;
+  out.lobe_measured = true;
   out.isotropic_error = sum.x / errors.size(), out.anisotropic_error = sum.y / errors.size();
 }
 

@@ -62,6 +62,7 @@ struct GltfLodTextures {
   double anisotropy_rotation = 0;  // radians, the material's anisotropyRotation
   double mean_strength = 0;        // the coverage-weighted mean anisotropy strength (0 with Off)
   // With Auto: the mean gltfLobeError of the isotropic and of the engine's anisotropic texel.
+  bool lobe_measured = false;
   double isotropic_error = 0, anisotropic_error = 0;
 };
 

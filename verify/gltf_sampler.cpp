@@ -60,7 +60,7 @@ GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& m
   normal_ = pyramid(t, &GltfLodTextures::normal, false);
   orm_ = pyramid(t, &GltfLodTextures::orm, false);
   anisotropy_ = pyramid(t, &GltfLodTextures::anisotropy, false);
-  anisotropy_rotation_ = t[0].anisotropy_rotation;
+  anisotropy_rotation_ = {std::cos(t[0].anisotropy_rotation), std::sin(t[0].anisotropy_rotation)};
 }
 
 glm::dvec3 GltfSampler::filtered(const std::vector<MapLevel>& levels, MapFilter filter, glm::dvec2 uv,
@@ -104,7 +104,7 @@ GltfTexel GltfSampler::texel(MapFilter filter, uint32_t face, glm::dvec3 bary, g
       const glm::dvec3 a = filtered(anisotropy_, filter, gl_uv, gl_dx, gl_dy);
       glm::dvec2 d(2 * a.x - 1, 2 * a.y - 1);
       d = glm::length(d) > 0 ? glm::normalize(d) : glm::dvec2(1, 0);  // x > 0 as written: never zero
-      const double c = std::cos(anisotropy_rotation_), sn = std::sin(anisotropy_rotation_);
+      const double c = anisotropy_rotation_.x, sn = anisotropy_rotation_.y;
       d = glm::dvec2(c * d.x - sn * d.y, sn * d.x + c * d.y);  // three.js: the anisotropyRotation matrix
       out.anisotropic = true;
       out.anisotropy = std::clamp(a.z, 0.0, 1.0);

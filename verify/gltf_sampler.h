@@ -48,7 +48,7 @@ class GltfSampler {
  private:
   GltfMesh mesh_;
   std::vector<MapLevel> base_color_, normal_, orm_, anisotropy_;  // 3 channels each; empty without that texture
-  double anisotropy_rotation_ = 0;
+  glm::dvec2 anisotropy_rotation_{1, 0};                          // cos and sin of the material's anisotropyRotation
 };
 
 }  // namespace aplod

@@ -91,11 +91,11 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
   }
 }
 
-// fn(x, y, i, hit, h, dir, lit) for every pixel whose primary ray hits the LOD (its
-// coverage set), lit where the face turns towards the light and the shadow ray reaches it:
-// what render() and renderFloor() share.
+// fn(x, y, i, hit, h, dir) for every pixel whose primary ray hits the LOD on a face that
+// turns towards the light and whose shadow ray reaches it (the coverage is set for every
+// hit; the rest stay dark): what render() and renderFloor() share.
 template <class Fn>
-void forEachHitPixel(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light, Image& image,
+void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light, Image& image,
                      Fn&& fn) {
   const double radius = computeBounds(mesh.positions).diagonal() / 2;
   const glm::vec3 eye(camera.eye);
@@ -107,10 +107,11 @@ void forEachHitPixel(const Mesh& mesh, const RayScene& scene, const Camera& came
     const size_t i = static_cast<size_t>(y) * camera.width + x;
     image.coverage[i] = 1.0f;
     const LodHit h = describeHit(mesh, *hit, dir);
-    const bool lit = glm::dot(h.ng, light) > 0 &&  // the face turns towards the light
-                     !scene.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f,
-                                     std::numeric_limits<float>::infinity());
-    fn(x, y, i, *hit, h, dir, lit);
+    if (glm::dot(h.ng, light) <= 0) return;  // the face turns away from the light
+    if (scene.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f,
+                       std::numeric_limits<float>::infinity()))
+      return;
+    fn(x, y, i, *hit, h, dir);
   });
 }
 
@@ -158,10 +159,9 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) ||
                        present.has(MapKind::ColorNormal) || present.has(MapKind::Horizon);
   std::atomic<size_t> clamped{0};
-  forEachHitPixel(
+  forEachLitPixel(
       mesh, scene_, camera, light, image,
-      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, bool lit) {
-        if (!lit) return;
+      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir) {
         CoarsePoint coarse;
         coarse.frame = frameAbout(h.g, tangents_[hit.face]);
         coarse.color = coarseColor(mesh, h);
@@ -203,10 +203,8 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
   const int s = std::max(1, o.samples);
   const double object_radius = computeBounds(fine.mesh().positions).diagonal() / 2;
   const float reach = static_cast<float>(o.radius);
-  forEachHitPixel(
-      mesh, scene_, camera, light, image,
-      [&](int x, int y, size_t i, const RayHit&, const LodHit& h, glm::dvec3 dir, bool lit) {
-        if (!lit) return;
+  forEachLitPixel(
+      mesh, scene_, camera, light, image, [&](int x, int y, size_t i, const RayHit&, const LodHit& h, glm::dvec3 dir) {
         const glm::dvec3 v = -dir;
         glm::dvec3 weighted(0.0);
         double weight = 0;

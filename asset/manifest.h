@@ -49,6 +49,13 @@ struct BakeParameters {
   double threshold = 0;                 // of --maps auto
 };
 
+// The length an LOD's bake scales its cage and horizon radius by: the LOD's error, at least
+// 1e-5 of its diagonal (an LOD whose error is near zero still needs a cage wider than the
+// float rounding of its coordinates).
+inline double lodErrorScale(double error, double diagonal) {
+  return error > 1e-5 * diagonal ? error : 1e-5 * (diagonal > 1e-30 ? diagonal : 1e-30);
+}
+
 struct AssetLod {
   int index = 0;
   std::string mesh;  // file name, relative to the asset folder

@@ -39,7 +39,9 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
   l.maps.clear();
   l.skipped.clear();
   const AtlasStats& atlas = *l.atlas;
-  BakedLod baked = bakeLod(fine, coarse, atlas.width, atlas.height, l.error, o);
+  BakeOptions with_gutter = o;
+  with_gutter.gutter = o.empty_gutters ? 0 : l.gutter;  // the atlas's: the gutters hold the surface continued
+  BakedLod baked = bakeLod(fine, coarse, atlas.width, atlas.height, l.error, with_gutter);
   if (baked.refused_bytes > 0) {
     MapSet kept = MapSet::none();
     for (const MapDecision& d : baked.decisions) kept.set(d.kind, d.keep);

@@ -13,6 +13,7 @@
 #include <tbb/parallel_for.h>
 #include <glm/geometric.hpp>
 
+#include "asset/manifest.h"
 #include "bake/horizon_search.h"
 #include "bake/map_memory.h"
 #include "bake/texel_raster.h"
@@ -43,12 +44,16 @@ struct Pass {
   bool color = false;          // the fine albedo
   bool horizon = false;        // the fine horizons of horizon_samples samples per texel
   bool keep_horizons = false;  // map selection's records of them (horizonRecordSize())
+  // Whether gutters are baked (the maps' pass); map selection measures the charts alone: a
+  // gutter's continued points lie off the coarse mesh, whose own horizons it compares.
+  bool gutter = false;
 };
 
 // A sample on the coarse surface: the point x, the unit interpolated normal g (the face's
 // where the normals cancel) and the coarse surface's own colour there.
 struct CoarseSample {
   uint32_t face = 0;
+  uint32_t chart_face = 0;  // whose atlas tangent orients the horizons (the chart's, in a gutter)
   glm::dvec3 x{0.0}, g{0, 0, 1}, color{0.0};
 };
 
@@ -62,12 +67,10 @@ class Baker {
         coarse_(coarse),
         coarse_scene_(coarse_scene),
         o_(options),
-        raster_(coarse, width, height, options.samples),
+        raster_(coarse, width, height, options.samples, options.gutter),
         horizons_(std::max(1, options.horizon_azimuths), options.horizon_steps) {
     const double diagonal = computeBounds(coarse.positions).diagonal();
-    // An LOD whose error is (near) zero still needs a cage wider than the float rounding of
-    // its coordinates: at least 1e-5 of its size.
-    const double e = std::max(error, 1e-5 * std::max(diagonal, 1e-30));
+    const double e = lodErrorScale(error, diagonal);
     cage_ = o_.cage * e;
     radius_ = o_.horizon_radius * e;
     // The horizon samples of a texel: a diagonal walk through the s x s strata (stride
@@ -104,7 +107,7 @@ class Baker {
   Counters bakeTile(size_t tile, const Pass& pass, std::vector<SampleClaim>& claims, Sink& sink) const {
     Counters counters;
     if (raster_.tileEmpty(tile)) return counters;
-    raster_.claimSamples(tile, pass.mask, claims);
+    raster_.claimSamples(tile, pass.mask, claims, pass.gutter);
     int x0, y0, x1, y1;
     raster_.tileBounds(tile, x0, y0, x1, y1);
     const int count = raster_.samplesPerTexel();
@@ -134,15 +137,17 @@ class Baker {
         acc.addUncovered();
         continue;
       }
-      ++counters.samples;
+      // The counters are the charts' (a gutter's miss is no hole in the LOD's coverage).
+      const bool on_chart = claim.chart_face == kNoFace;
+      counters.samples += on_chart ? 1 : 0;
       const CoarseSample c = coarseSample(claim);
       const std::optional<RayHit> hit = project(c, counters);
       if (!hit) {
-        ++counters.misses;
+        counters.misses += on_chart ? 1 : 0;
         acc.addUncovered();
         continue;
       }
-      ++counters.covered;
+      counters.covered += on_chart ? 1 : 0;
       // The fine surface as seen from the coarse surface's side: a mesh wound (and
       // normalled) inside out, or a fold hit from behind, keeps its normals facing g,
       // as the reference renderer turns them to face the viewer.
@@ -168,6 +173,7 @@ class Baker {
     DCHECK_LT(claim.face, coarse_.triangleCount());
     CoarseSample c;
     c.face = claim.face;
+    c.chart_face = claim.chart_face != kNoFace ? claim.chart_face : claim.face;
     const glm::uvec3 tri = coarse_.triangles[claim.face];
     const double w1 = claim.bary.x, w2 = claim.bary.y, w0 = 1 - w1 - w2;
     c.x = w0 * glm::dvec3(coarse_.positions[tri.x]) + w1 * glm::dvec3(coarse_.positions[tri.y]) +
@@ -204,7 +210,7 @@ class Baker {
     glm::dvec3 side = fine_.faceNormal(hit.face);
     if (glm::dot(side, c.g) < 0) side = -side;
     const glm::vec3 h_origin(p + offFacet(p, radius_) * side);
-    const Frame frame = frameAbout(c.g, raster_.triangle(c.face).tangent);
+    const Frame frame = frameAbout(c.g, raster_.triangle(c.chart_face).tangent);
     for (int i = 0; i < n; ++i)
       angles[i] = horizons_.angle(fine_.scene(), static_cast<float>(radius_), h_origin, side, frame, i, rays);
     if (!record) return;
@@ -238,7 +244,7 @@ std::array<MapDecision, 4> decideMaps(const Baker& baker, const Mesh& coarse, in
   std::array<MapDecision, 4> decisions;
   if (options.selection == BakeOptions::Selection::Auto) {
     SelectionBlocks blocks(width, height, std::max(1, options.horizon_azimuths));
-    const Counters c = baker.run({blocks.mask(), true, true, true}, {}, [&](int x, int y, const TexelResult& r) {
+    const Counters c = baker.run({blocks.mask(), true, true, true, false}, {}, [&](int x, int y, const TexelResult& r) {
       SelectionTexel& t = blocks.at(x, y);
       t.moments = r.moments;
       t.g_sum = r.g_sum;
@@ -305,7 +311,7 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
       if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal);
     const Counters c =
-        baker.run({{}, color, baked.kept.has(MapKind::Horizon), false}, options.progress,
+        baker.run({{}, color, baked.kept.has(MapKind::Horizon), false, true}, options.progress,
                   [&](int x, int y, const TexelResult& r) {
                     const size_t texel = static_cast<size_t>(y) * width + x;
                     for (size_t i = 0; i < kMapKinds.size(); ++i)

@@ -27,6 +27,11 @@ struct BakeOptions {
   int horizon_steps = 6;        // bisections of the elevation range: +-90 deg / 2^steps (1.4 deg for 6)
   double cage = 2.0;            // D = cage x the LOD's error: how far from the coarse surface a hit may be
   double horizon_radius = 4.0;  // R = horizon_radius x the LOD's error: the horizon search radius
+  // Texels around each chart baked from the surface continued across the chart's border
+  // (bake/texel_raster.h): the atlas's gutter; 0: gutters stay empty. bakeAsset sets it
+  // from each LOD's atlas unless `empty_gutters`.
+  int gutter = 0;
+  bool empty_gutters = false;
   enum class Selection { Auto, All, List } selection = Selection::Auto;
   MapSet list;  // the maps for Selection::List
   // The build's --max-memory in bytes (0: no limit), for messages; the build

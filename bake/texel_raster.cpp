@@ -2,20 +2,178 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <tuple>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 
 #include "util/check.h"
 #include "util/random.h"
 
 namespace aplod {
 
-TexelRaster::TexelRaster(const Mesh& coarse, int width, int height, int samples)
-    : coarse_(coarse), width_(width), height_(height), s_(std::max(1, samples)) {
+namespace {
+
+// The distance from `q` to the triangle `t` (0 inside), in texels.
+double distanceToTriangle(const RasterTriangle& t, glm::dvec2 q) {
+  const glm::dvec2 d = q - t.texel[0];
+  const double b1 = (d.x * t.e2.y - d.y * t.e2.x) * t.inv_det, b2 = (t.e1.x * d.y - t.e1.y * d.x) * t.inv_det;
+  if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) return 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const glm::dvec2 a = t.texel[k], e = t.texel[(k + 1) % 3] - a;
+    const double len2 = glm::dot(e, e);
+    const double s = len2 > 0 ? std::clamp(glm::dot(q - a, e) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, glm::length(q - (a + s * e)));
+  }
+  return best;
+}
+
+// Barycentric weights of `q` in the triangle (a, b, c), unbounded; zeros if it has no area.
+glm::dvec3 barycentric(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 q) {
+  const glm::dvec2 e1 = b - a, e2 = c - a, d = q - a;
+  const double det = e1.x * e2.y - e1.y * e2.x;
+  if (!(std::abs(det) > 1e-12)) return glm::dvec3(0.0);
+  const double w1 = (d.x * e2.y - d.y * e2.x) / det, w2 = (e1.x * d.y - e1.y * d.x) / det;
+  return glm::dvec3(1 - w1 - w2, w1, w2);
+}
+
+}  // namespace
+
+TexelRaster::TexelRaster(const Mesh& coarse, int width, int height, int samples, int gutter)
+    : coarse_(coarse), width_(width), height_(height), s_(std::max(1, samples)), gutter_(std::max(0, gutter)) {
   CHECK_GT(width, 0);
   CHECK_GT(height, 0);
   setUpTriangles();
   binTriangles();
+  if (gutter_ > 0) findNeighbours();
+}
+
+void TexelRaster::findNeighbours() {
+  const size_t nf = coarse_.triangleCount();
+  across_.assign(3 * nf, kNoFace);
+  // Edges sorted by their vertex pair; a pair with exactly two faces is a manifold edge.
+  struct EdgeSide {
+    uint32_t lo, hi, face;
+    int edge;
+  };
+  std::vector<EdgeSide> sides;
+  sides.reserve(3 * nf);
+  for (uint32_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = coarse_.triangles[f][k], b = coarse_.triangles[f][(k + 1) % 3];
+      sides.push_back({std::min(a, b), std::max(a, b), f, k});
+    }
+  std::sort(sides.begin(), sides.end(), [](const EdgeSide& x, const EdgeSide& y) {
+    return std::tie(x.lo, x.hi, x.face) < std::tie(y.lo, y.hi, y.face);
+  });
+  for (size_t i = 0; i < sides.size();) {
+    size_t j = i;
+    while (j < sides.size() && sides[j].lo == sides[i].lo && sides[j].hi == sides[i].hi) ++j;
+    if (j - i == 2) {
+      across_[3 * sides[i].face + sides[i].edge] = sides[i + 1].face;
+      across_[3 * sides[i + 1].face + sides[i + 1].edge] = sides[i].face;
+    }
+    i = j;
+  }
+}
+
+SampleClaim TexelRaster::continueAcross(uint32_t face, glm::dvec2 q) const {
+  const RasterTriangle& t = triangles_[face];
+  const glm::dvec3 w = barycentric(t.texel[0], t.texel[1], t.texel[2], q);
+  // The edge q lies beyond the most: the one opposite its most negative weight.
+  const int opposite = w.x <= w.y && w.x <= w.z ? 0 : w.y <= w.z ? 1 : 2;
+  const int edge = (opposite + 1) % 3;  // from corner `edge` to corner `edge` + 1
+  const uint32_t other = across_.empty() ? kNoFace : across_[3 * face + edge];
+  SampleClaim claim;
+  claim.chart_face = face;
+  if (other == kNoFace) {  // the mesh's border: this triangle's own plane, continued
+    claim.face = face, claim.bary = glm::dvec2(w.y, w.z);
+    return claim;
+  }
+  // The other triangle unfolded about the shared edge A B: its third corner C at the same
+  // place along the edge and the same distance from it as in 3D, on the far side.
+  const glm::uvec3 mine = coarse_.triangles[face], theirs = coarse_.triangles[other];
+  const uint32_t va = mine[edge], vb = mine[(edge + 1) % 3];
+  int ia = -1, ib = -1, ic = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (theirs[k] == va)
+      ia = k;
+    else if (theirs[k] == vb)
+      ib = k;
+    else
+      ic = k;
+  }
+  if (ia < 0 || ib < 0 || ic < 0) {
+    claim.face = face, claim.bary = glm::dvec2(w.y, w.z);
+    return claim;
+  }
+  const glm::dvec3 pa(coarse_.positions[va]), pb(coarse_.positions[vb]), pc(coarse_.positions[theirs[ic]]);
+  const glm::dvec3 e = pb - pa;
+  const double e2 = glm::dot(e, e);
+  const glm::dvec2 ta = t.texel[edge], tb = t.texel[(edge + 1) % 3], et = tb - ta;
+  const double et_len = glm::length(et);
+  if (!(e2 > 0) || !(et_len > 0)) {
+    claim.face = face, claim.bary = glm::dvec2(w.y, w.z);
+    return claim;
+  }
+  const double along = glm::dot(pc - pa, e) / e2;
+  const double away = glm::length(pc - pa - along * e) / std::sqrt(e2) * et_len;  // in texels
+  glm::dvec2 normal(-et.y / et_len, et.x / et_len);
+  if (glm::dot(t.texel[(edge + 2) % 3] - ta, normal) > 0) normal = -normal;
+  const glm::dvec2 tc = ta + along * et + away * normal;
+  const glm::dvec3 u = barycentric(ta, tb, tc, q);  // weights of A, B, C
+  glm::dvec3 corner(0.0);
+  corner[ia] = u.x, corner[ib] = u.y, corner[ic] = u.z;
+  claim.face = other, claim.bary = glm::dvec2(corner.y, corner.z);
+  return claim;
+}
+
+void TexelRaster::claimGutter(int x0, int y0, int x1, int y1, const TexelMask& mask,
+                              std::vector<SampleClaim>& claims) const {
+  const int count = s_ * s_, g = gutter_;
+  // The triangles that may be within the gutter of this tile's texels.
+  std::vector<uint32_t> near;
+  for (int ty = std::max(0, (y0 - g - 1) / kTile); ty <= std::min(tiles_y_ - 1, (y1 + g) / kTile); ++ty)
+    for (int tx = std::max(0, (x0 - g - 1) / kTile); tx <= std::min(tiles_x_ - 1, (x1 + g) / kTile); ++tx) {
+      const size_t t = static_cast<size_t>(ty) * tiles_x_ + tx;
+      near.insert(near.end(), tile_triangles_.begin() + tile_start_[t], tile_triangles_.begin() + tile_start_[t + 1]);
+    }
+  if (near.empty()) return;
+  std::sort(near.begin(), near.end());
+  near.erase(std::unique(near.begin(), near.end()), near.end());
+  std::vector<uint32_t> candidates;
+  for (int y = y0; y < y1; ++y) {
+    if (!mask.covers(y)) continue;
+    for (int x = x0; x < x1; ++x) {
+      if (!mask.covers(x)) continue;
+      SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
+      if (std::all_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; }))
+        continue;
+      // Triangles within reach of any of the texel's samples (its centre is at most
+      // sqrt(2) / 2 from them).
+      const glm::dvec2 centre(x + 0.5, y + 0.5);
+      candidates.clear();
+      for (uint32_t f : near) {
+        const RasterTriangle& t = triangles_[f];
+        if (centre.x < t.lo.x - g - 1 || centre.x > t.hi.x + g + 2 || centre.y < t.lo.y - g - 1 ||
+            centre.y > t.hi.y + g + 2)
+          continue;  // its bounding box is out of reach
+        if (distanceToTriangle(t, centre) <= g + 0.75) candidates.push_back(f);
+      }
+      if (candidates.empty()) continue;
+      for (int j = 0; j < count; ++j) {
+        if (texel_claims[j].face != kNoFace) continue;
+        const glm::dvec2 q = samplePosition(x, y, j);
+        uint32_t best = kNoFace;
+        double best_d = g;  // within the gutter
+        for (uint32_t f : candidates)
+          if (const double d = distanceToTriangle(triangles_[f], q); d <= best_d) best = f, best_d = d;
+        if (best != kNoFace) texel_claims[j] = continueAcross(best, q);
+      }
+    }
+  }
 }
 
 void TexelRaster::setUpTriangles() {
@@ -73,7 +231,8 @@ glm::dvec2 TexelRaster::samplePosition(int x, int y, int j) const {
   return glm::dvec2(x + ((j % s_) + jx) / s_, y + ((j / s_) + jy) / s_);
 }
 
-void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims) const {
+void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims,
+                               bool gutter) const {
   const int count = s_ * s_;
   claims.assign(static_cast<size_t>(kTile) * kTile * count, SampleClaim{});
   int x0, y0, x1, y1;
@@ -90,11 +249,12 @@ void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<S
           if (texel_claims[j].face != kNoFace) continue;
           const glm::dvec2 d = samplePosition(x, y, j) - t.texel[0];
           const double b1 = (d.x * t.e2.y - d.y * t.e2.x) * t.inv_det, b2 = (t.e1.x * d.y - t.e1.y * d.x) * t.inv_det;
-          if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) texel_claims[j] = {face, {b1, b2}};
+          if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) texel_claims[j] = {face, {b1, b2}, kNoFace};
         }
       }
     }
   }
+  if (gutter && gutter_ > 0) claimGutter(x0, y0, x1, y1, mask, claims);
 }
 
 }  // namespace aplod

@@ -2,6 +2,15 @@
 // the triangles binned into square tiles, and per texel s x s jittered stratified samples
 // (seeded by the texel, so a texel gets the same samples whichever tile, thread or pass
 // bakes it), each claimed by the first triangle in index order that covers it.
+//
+// Seam-aware gutters: a sample no triangle covers but within `gutter` texels of one is
+// claimed by the surface continued across that triangle's nearest edge: the triangle on the
+// other side of the edge in 3D, unfolded into this chart's texels about the shared edge
+// (its third corner placed by the 3D triangle's shape, at the chart's scale along that
+// edge), its barycentrics extended past its own edges where the sample lies beyond them.
+// An edge with no neighbour (the mesh's border) continues the triangle's own plane. A
+// filter whose footprint crosses the chart's border so reads the surface there, not an
+// empty gutter, at level 0 and at every MIP level whose texels stay within the gutter.
 #pragma once
 
 #include <cstdint>
@@ -41,13 +50,16 @@ struct TexelMask {
 // b1 t1 + b2 t2; face kNoFace where no triangle covers it.
 struct SampleClaim {
   uint32_t face = kNoFace;
-  glm::dvec2 bary{0.0};
+  glm::dvec2 bary{0.0};  // may be outside [0, 1] in a gutter
+  // In a gutter: the chart's triangle the sample continues, whose atlas tangent orients its
+  // horizon azimuths (the chart's frame); kNoFace: `face` itself.
+  uint32_t chart_face = kNoFace;
 };
 
 class TexelRaster {
  public:
-  // `coarse` must outlive the raster; `samples` per side (s).
-  TexelRaster(const Mesh& coarse, int width, int height, int samples);
+  // `coarse` must outlive the raster; `samples` per side (s); `gutter` in level-0 texels.
+  TexelRaster(const Mesh& coarse, int width, int height, int samples, int gutter = 0);
 
   int samplesPerTexel() const { return s_ * s_; }
   size_t tileCount() const { return static_cast<size_t>(tiles_x_) * tiles_y_; }
@@ -59,15 +71,22 @@ class TexelRaster {
   // Sample j (of s^2, row by row through the strata) of texel (x, y), in texels.
   glm::dvec2 samplePosition(int x, int y, int j) const;
   // The claims of every sample of the tile's texels that `mask` covers: claims[((y - y0)
-  // kTile + (x - x0)) s^2 + j] (kTile^2 s^2 entries; the others stay unclaimed).
-  void claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims) const;
+  // kTile + (x - x0)) s^2 + j] (kTile^2 s^2 entries; the others stay unclaimed), with the
+  // gutter's where `gutter`.
+  void claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims, bool gutter = true) const;
 
  private:
   void setUpTriangles();
   void binTriangles();
+  void findNeighbours();
+  // The claims of the unclaimed samples of the tile's texels within the gutter.
+  void claimGutter(int x0, int y0, int x1, int y1, const TexelMask& mask, std::vector<SampleClaim>& claims) const;
+  // The claim of the sample at `q` (texels) continuing triangle `face` across its edge nearest `q`.
+  SampleClaim continueAcross(uint32_t face, glm::dvec2 q) const;
 
   const Mesh& coarse_;
-  int width_, height_, s_;
+  int width_, height_, s_, gutter_;
+  std::vector<uint32_t> across_;  // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
   std::vector<RasterTriangle> triangles_;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<uint32_t> tile_start_, tile_triangles_;  // CSR: the triangles touching each tile

@@ -66,14 +66,16 @@ std::vector<OptionSpec> concat(std::vector<OptionSpec> a, const std::vector<Opti
 
 // How the export makes its textures; `aplod sweep` takes them too, for V6.
 std::vector<OptionSpec> gltfTextureOptions() {
+  // An option's help is a view: the text it views lives as long as the table.
+  static const std::string anisotropy_help =
+      "KHR_materials_anisotropy (the lobe's widest axis and strength) on coarse LODs: auto (where the lobe an engine "
+      "builds from it is at least " +
+      numberText(100 * (1 - kAutoAnisotropyRatio)) +
+      "% nearer the moments' lobe than the isotropic roughness), on, or off";
   return {choiceOption("texture-level", "auto", {"auto", "0", "1", "2"},
                        "the maps' MIP level the glTF textures are made from: auto (the middle of each LOD's use "
                        "range, at most 1), or 0 (the atlas's size), 1, 2"),
-          choiceOption("anisotropy", "auto", {"auto", "on", "off"},
-                       "KHR_materials_anisotropy (the lobe's widest axis and strength) on coarse LODs: auto (where "
-                       "the lobe an engine builds from it is at least " +
-                           numberText(100 * (1 - kAutoAnisotropyRatio)) +
-                           "% nearer the moments' lobe than the isotropic roughness), on, or off"),
+          choiceOption("anisotropy", "auto", {"auto", "on", "off"}, anisotropy_help),
           flagOption(0, "ktx2",
                      "also uncompressed KTX2 textures beside the GLB whose MIP levels are made from the moments "
                      "(the sweep's V6 then samples those levels)")};
@@ -168,35 +170,38 @@ CommandSpec buildCommand() {
       "and skips those below 2% (the decisions are printed and kept in the manifest). --stage atlas redoes the "
       "atlases and the bake of an existing asset, --stage bake the bake alone (MESH is not needed for either).",
       {"[MESH]"},
-      concat(concat({requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
-                     choiceOption(
-                         "simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
-                         "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
-                         "OpenMesh multiple choice"),
-                     option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
-                     option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
-                     option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0,
-                            32),
-                     option("pixel-error", K::Real, "T", "0.5",
-                            "projected geometric error (pixels) at which a level may be used", 0.01, 100),
-                     option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
-                     option("gutter", K::Int, "N", "4", "empty texels around each chart", 1, 64),
-                     option("hausdorff-samples", K::Int, "N", "100000",
-                            "surface samples per mesh for the Hausdorff distance", 1000, 1e7),
-                     choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
-                                  "where to start: simplify (everything), atlas, bake"),
-                     option("maps", K::Text, "auto|all|LIST", "auto",
-                            "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
-                            "color_normal, horizon"),
-                     option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
-                     option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
-                     option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
-                     option("max-memory", K::Text, "SIZE", memory_default, memory_help),
-                     flagOption(0, "force", "replace an existing asset"),
-                     option("glb", K::Text, "FILE.glb", "",
-                            "also export the asset as glTF 2.0 binary, as aplod export does with the options below")},
-                    gltfExportOptions()),
-             meshInputOptions()),
+      concat(
+          concat(
+              {requiredOption('o', "output", "ASSET.aplod", "the asset folder to write"),
+               choiceOption(
+                   "simplifier", "aplod", {"aplod", "cgal", "openmesh", "openmesh-mc"},
+                   "engine: aplod's quadric collapse, CGAL edge collapse (Garland-Heckbert), OpenMesh Decimater, "
+                   "OpenMesh multiple choice"),
+               option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
+               option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
+               option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
+               option("pixel-error", K::Real, "T", "0.5",
+                      "projected geometric error (pixels) at which a level may be used", 0.01, 100),
+               option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+               option("gutter", K::Int, "N", "4",
+                      "texels around each chart, baked from the surface continued across the chart's border", 1, 64),
+               flagOption(0, "empty-gutters", "leave the gutters empty (the maps of aplod 0.1, for comparison)"),
+               option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance",
+                      1000, 1e7),
+               choiceOption("stage", "simplify", {"simplify", "atlas", "bake"},
+                            "where to start: simplify (everything), atlas, bake"),
+               option("maps", K::Text, "auto|all|LIST", "auto",
+                      "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
+                      "color_normal, horizon"),
+               option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
+               option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
+               option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
+               option("max-memory", K::Text, "SIZE", memory_default, memory_help),
+               flagOption(0, "force", "replace an existing asset"),
+               option("glb", K::Text, "FILE.glb", "",
+                      "also export the asset as glTF 2.0 binary, as aplod export does with the options below")},
+              gltfExportOptions()),
+          meshInputOptions()),
       runBuild,
       ""};
 }
@@ -238,6 +243,10 @@ CommandSpec sweepCommand() {
                   "N x N rays per pixel for the converged columns (each filtering over its own sub-footprint); 0: "
                   "none",
                   0, 16),
+           option("shadow-samples", K::Int, "N", "4",
+                  "the LOD's cast shadow over a pixel: N x N sub-pixel shadow rays where a first 2 x 2 disagree; 1: "
+                  "one binary shadow ray",
+                  1, 16),
            flagOption(0, "no-images", "write sweep.csv only")},
           gltfTextureOptions()),
       runSweep,

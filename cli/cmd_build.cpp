@@ -95,6 +95,7 @@ int runBuild(const ParsedArgs& args) {
   bake.samples = static_cast<int>(args.integer("samples"));
   bake.horizon_azimuths = static_cast<int>(args.integer("horizon-azimuths"));
   bake.horizon_samples = static_cast<int>(args.integer("horizon-samples"));
+  bake.empty_gutters = args.given("empty-gutters");
   if (const auto bad = parseMaps(args.text("maps"), bake))
     return usageError(command, "--maps: unknown map '" + *bad +
                                    "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");

@@ -67,6 +67,7 @@ int runSweep(const ParsedArgs& args) {
   o.gltf = gltfTextureChoiceFrom(args);
   o.floor_samples = static_cast<int>(args.integer("floor-samples"));
   o.converged = static_cast<int>(args.integer("converged"));
+  o.shadow_samples = static_cast<int>(args.integer("shadow-samples"));
   o.filter = args.text("filter") == "trilinear" ? MapFilter::Trilinear
              : args.text("filter") == "box"     ? MapFilter::Box
                                                 : MapFilter::Anisotropic;

@@ -91,12 +91,62 @@ void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x,
   }
 }
 
-// fn(x, y, i, hit, h, dir) for every pixel whose primary ray hits the LOD on a face that
-// turns towards the light and whose shadow ray reaches it (the coverage is set for every
-// hit; the rest stay dark): what render() and renderFloor() share.
+// A seed per pixel of the camera's frame (not of its window), for the jittered samples.
+uint64_t pixelKey(const Camera& camera, int x, int y) {
+  return splitmix(splitmix((static_cast<uint64_t>(y + camera.y0) << 32) ^ static_cast<uint32_t>(x + camera.x0)));
+}
+
+// How render() and renderFloor() cast a pixel's shadow (CastShadowOptions): the shadow
+// rays per pixel, whether the centre's face must turn towards the light, and the distance
+// within which the LOD casts no shadow (the horizon maps' or the full mesh's near field).
+struct ShadowRule {
+  int samples = 1;
+  bool facet_test = true;
+  double skip = 0;
+};
+
+// Whether the light reaches the LOD's point `h` past the LOD.
+bool seesLight(const RayScene& scene, const LodHit& h, glm::dvec3 light, double object_radius, const ShadowRule& o) {
+  const double offset = rayOffset(h.p, object_radius);
+  return !scene.occluded(glm::vec3(h.p + offset * h.ng), glm::vec3(light), static_cast<float>(o.skip),
+                         std::numeric_limits<float>::infinity());
+}
+
+// The fraction of pixel (x, y)'s footprint on the LOD that sees the light, `centre` its
+// centre ray's hit (LodScene::ShadowOptions).
+double castShadow(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light, double object_radius,
+                  const ShadowRule& o, int x, int y, const LodHit& centre) {
+  if (o.facet_test && glm::dot(centre.ng, light) <= 0) return 0;  // the face turns away from the light
+  if (o.samples <= 1) return seesLight(scene, centre, light, object_radius, o) ? 1.0 : 0.0;
+  const glm::vec3 eye(camera.eye);
+  const uint64_t key = pixelKey(camera, x, y);
+  int lit = 0, hits = 0;
+  auto strata = [&](int n, uint64_t salt) {
+    for (int sy = 0; sy < n; ++sy)
+      for (int sx = 0; sx < n; ++sx) {
+        const uint64_t r = splitmix(key + salt + static_cast<uint64_t>(sy * n + sx));
+        const glm::dvec3 dir = glm::normalize(
+            camera.rawDirection(x + (sx + unitInterval(r)) / n, y + (sy + unitInterval(splitmix(r))) / n));
+        const std::optional<RayHit> hit =
+            scene.intersect(eye, glm::vec3(dir), 0.0f, std::numeric_limits<float>::infinity());
+        if (!hit) continue;  // this part of the pixel is not the LOD's
+        ++hits;
+        lit += seesLight(scene, describeHit(mesh, *hit, dir), light, object_radius, o) ? 1 : 0;
+      }
+  };
+  strata(2, 0x5eed);
+  if (hits == 4 && (lit == 0 || lit == 4)) return lit / 4.0;
+  strata(o.samples, 0xfee1);
+  if (hits == 0) return seesLight(scene, centre, light, object_radius, o) ? 1.0 : 0.0;
+  return static_cast<double>(lit) / hits;
+}
+
+// fn(x, y, i, hit, h, dir, shadow) for every pixel whose primary ray hits the LOD and some
+// of whose footprint sees the light, `shadow` that part (the coverage is set for every hit;
+// the rest stay dark): what render() and renderFloor() share.
 template <class Fn>
-void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light, Image& image,
-                     Fn&& fn) {
+void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light,
+                     const ShadowRule& shadows, Image& image, Fn&& fn) {
   const double radius = computeBounds(mesh.positions).diagonal() / 2;
   const glm::vec3 eye(camera.eye);
   forEachPixel(camera, [&](int x, int y) {
@@ -107,11 +157,8 @@ void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& came
     const size_t i = static_cast<size_t>(y) * camera.width + x;
     image.coverage[i] = 1.0f;
     const LodHit h = describeHit(mesh, *hit, dir);
-    if (glm::dot(h.ng, light) <= 0) return;  // the face turns away from the light
-    if (scene.occluded(glm::vec3(h.p + rayOffset(h.p, radius) * h.ng), glm::vec3(light), 0.0f,
-                       std::numeric_limits<float>::infinity()))
-      return;
-    fn(x, y, i, *hit, h, dir);
+    const double shadow = castShadow(mesh, scene, camera, light, radius, shadows, x, y, h);
+    if (shadow > 0) fn(x, y, i, *hit, h, dir, shadow);
   });
 }
 
@@ -144,13 +191,17 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
                            gltf->ktx2);
   }
   // The atlas's tangent per face (dP/du), the frame the horizon azimuths are measured in.
+  if (asset.manifest.bake && static_cast<size_t>(index) < asset.manifest.lods.size())
+    s->horizon_radius_ =
+        asset.manifest.bake->horizon_radius *
+        lodErrorScale(asset.manifest.lods[static_cast<size_t>(index)].error, computeBounds(mesh.positions).diagonal());
   s->tangents_.resize(mesh.triangleCount());
   for (size_t f = 0; f < mesh.triangleCount(); ++f) s->tangents_[f] = faceUvTangent(mesh, f);
   return s;
 }
 
 Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options,
-                       MapFilter map_filter, ShadingStats* stats) const {
+                       MapFilter map_filter, ShadingStats* stats, const ShadowOptions& shadows) const {
   Image image(camera.width, camera.height);
   const Mesh& mesh = *mesh_;
   const MapSet used = mapsUsedBy(variant);
@@ -159,9 +210,13 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) ||
                        present.has(MapKind::ColorNormal) || present.has(MapKind::Horizon);
   std::atomic<size_t> clamped{0};
+  ShadowRule rule{shadows.samples, true, 0.0};
+  if (shadows.horizon_near && variant >= Variant::MomentsHorizon && variant != Variant::Gltf &&
+      present.has(MapKind::Horizon) && horizon_radius_ > 0)
+    rule.facet_test = false, rule.skip = horizon_radius_;
   forEachLitPixel(
-      mesh, scene_, camera, light, image,
-      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir) {
+      mesh, scene_, camera, light, rule, image,
+      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, double shadow) {
         CoarsePoint coarse;
         coarse.frame = frameAbout(h.g, tangents_[hit.face]);
         coarse.color = coarseColor(mesh, h);
@@ -174,7 +229,7 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
           } else {
             texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
           }
-          image.rgb[i] = glm::vec3(shadeGltf(texel, mesh.material, light, -dir));
+          image.rgb[i] = glm::vec3(shadow * shadeGltf(texel, mesh.material, light, -dir));
           return;
         }
         Footprint footprint;
@@ -187,8 +242,8 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
           footprint = normalizeMoments(moments, present);
         }
         ShadingStats pixel_stats;
-        image.rgb[i] =
-            glm::vec3(shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options, &pixel_stats));
+        image.rgb[i] = glm::vec3(
+            shadow * shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options, &pixel_stats));
         if (pixel_stats.clamped_covariances > 0) ++clamped;
       });
   if (stats) stats->clamped_covariances += clamped;
@@ -203,14 +258,16 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
   const int s = std::max(1, o.samples);
   const double object_radius = computeBounds(fine.mesh().positions).diagonal() / 2;
   const float reach = static_cast<float>(o.radius);
+  // The full mesh's own shadows within the horizon radius, the LOD's beyond it.
+  const ShadowRule rule{o.shadows.samples, !o.shadows.horizon_near, o.shadows.horizon_near ? o.radius : 0.0};
   forEachLitPixel(
-      mesh, scene_, camera, light, image, [&](int x, int y, size_t i, const RayHit&, const LodHit& h, glm::dvec3 dir) {
+      mesh, scene_, camera, light, rule, image,
+      [&](int x, int y, size_t i, const RayHit&, const LodHit& h, glm::dvec3 dir, double shadow) {
         const glm::dvec3 v = -dir;
         glm::dvec3 weighted(0.0);
         double weight = 0;
         int found = 0;
-        const uint64_t pixel_key =
-            splitmix(splitmix((static_cast<uint64_t>(y + camera.y0) << 32) ^ static_cast<uint32_t>(x + camera.x0)));
+        const uint64_t pixel_key = pixelKey(camera, x, y);
         for (int sy = 0; sy < s; ++sy)
           for (int sx = 0; sx < s; ++sx) {
             // A jittered stratum's ray on the plane of the hit's face (the pixel's footprint
@@ -240,7 +297,7 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
         const glm::dvec3 rgb = found == 0   ? shadeBaseMaterial(h.g, light, v, coarseColor(mesh, h), material)
                                : weight > 0 ? weighted / weight
                                             : glm::dvec3(0.0);
-        image.rgb[i] = glm::vec3(rgb);
+        image.rgb[i] = glm::vec3(shadow * rgb);
       });
   return image;
 }

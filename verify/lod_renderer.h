@@ -21,9 +21,29 @@
 
 namespace aplod {
 
+// The cast shadow of a pixel: the fraction of the pixel's footprint on the LOD that sees
+// the light. `samples` x `samples` jittered sub-pixel rays (seeded per pixel) each find
+// their own point on the LOD and cast a shadow ray from it, after a first 2 x 2 pass
+// that decides alone where its four rays agree (the pixel fully lit or fully dark);
+// `samples` 1 is the pixel centre's ray alone, a binary shadow. A pixel whose centre is on
+// a face turned away from the light is dark (the viewer's fragment tests its face so; a
+// sub-pixel point on such a face is shadowed by its own face's ray, as the shadow map
+// shadows it), except, with `horizon_near`, where the variant shades with horizon maps:
+// they hold the shadows within the bake's horizon radius, so there the face test is
+// dropped and the shadow rays ignore the LOD within that radius (the floor's near shadows
+// are the full mesh's own within it, always). Measured on the default views and lights at
+// 64 and 32 px: V5's median -1 to -13% on igea, the armadillo and the bumpy sphere, the
+// floor's -8 to -20%.
+struct CastShadowOptions {
+  int samples = 4;
+  bool horizon_near = true;
+};
+
 // One coarse LOD, ready to render: its scene, its maps' pyramids, its faces' tangents.
 class LodScene {
  public:
+  using ShadowOptions = CastShadowOptions;
+
   // Asset lod `index`: its mesh's scene and its maps (errors name the file); with `gltf`,
   // also the export's textures as `aplod export` makes them with that choice, which the
   // `gltf` variant (V6) renders from.
@@ -44,13 +64,15 @@ class LodScene {
     return m;
   }
 
-  // Renders with `variant` (which shades with the maps this LOD has of those it uses);
-  // `stats` (may be null) counts the pixels whose shading clamped something.
+  // Renders with `variant` (which shades with the maps this LOD has of those it uses), the
+  // shading multiplied by the pixel's cast shadow; `stats` (may be null) counts the pixels
+  // whose shading clamped something.
   Image render(const Camera& camera, glm::dvec3 light, Variant variant, const ShadingOptions& options = {},
-               MapFilter filter = MapFilter::Box, ShadingStats* stats = nullptr) const;
+               MapFilter filter = MapFilter::Box, ShadingStats* stats = nullptr,
+               const ShadowOptions& shadows = {}) const;
 
   // The floor: the best a pre-filtered LOD of this geometry could do at 1 ray per pixel.
-  // The same primary rays and shadow test as render(); each lit pixel shaded by exact
+  // The same primary rays and cast shadow as render(); each lit pixel shaded by exact
   // pre-filtering over its footprint (the survey's equation 4): `samples` x `samples`
   // jittered strata of the pixel (seeded per pixel; one sample is the pixel's centre unless
   // jitter_single) on the
@@ -65,6 +87,7 @@ class LodScene {
     double cage = 0, radius = 0;
     int samples = 4;
     bool jitter_single = false;  // one sample per pixel jittered too (sub-pixels of a converged render)
+    ShadowOptions shadows;       // the LOD's cast shadow, as render() takes it
   };
   // A converged floor (renders of parts of a pixel, downsampled) averages the parts' ratios
   // with equal weights, as each part covers as much of the screen.
@@ -80,6 +103,7 @@ class LodScene {
   GltfSampler gltf_;
   int index_ = 0;
   std::vector<glm::dvec3> tangents_;  // per face: unit dP/du (zero where undefined)
+  double horizon_radius_ = 0;         // the bake's horizon search radius for this LOD (0: none)
 };
 
 }  // namespace aplod

@@ -24,13 +24,17 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   s.levels_ = std::move(maps.value().levels);
   for (const std::vector<MapLevel>& levels : s.levels_)
     if (!levels.empty()) {
-      if (mesh.hasUvs()) s.labelCharts(mesh, levels[0].width, levels[0].height, static_cast<int>(levels.size()));
+      if (mesh.hasUvs())
+        s.labelCharts(mesh, levels[0].width, levels[0].height, static_cast<int>(levels.size()),
+                      static_cast<size_t>(index) < asset.manifest.lods.size()
+                          ? asset.manifest.lods[static_cast<size_t>(index)].gutter
+                          : 0);
       break;
     }
   return s;
 }
 
-void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels) {
+void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels, int gutter) {
   const size_t nf = mesh.triangleCount();
   // Charts: faces joined across edges whose two corners have the same UVs on both sides.
   std::vector<uint32_t> parent(nf);
@@ -88,6 +92,26 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
         if (!overlap) continue;
         int32_t& id = base.id[static_cast<size_t>(y) * width + x];
         id = id == -1 || id == chart ? chart : -2;
+      }
+  }
+  // The gutter (bake/texel_raster.h) holds each chart's surface continued: its texels
+  // within `gutter` + 1 of the chart's (a sample within `gutter` of a triangle is at most
+  // one texel farther) are the chart's too, so that a level mixing two charts' gutters is
+  // seen as mixing charts. The packer keeps 2 `gutter` + 1 texels between two charts.
+  for (int pass = 0; pass <= gutter && gutter > 0; ++pass) {
+    const std::vector<int32_t> before = base.id;
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) {
+        int32_t& id = base.id[static_cast<size_t>(y) * width + x];
+        if (before[static_cast<size_t>(y) * width + x] != -1) continue;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+            const int32_t c = before[static_cast<size_t>(ny) * width + nx];
+            if (c == -1) continue;
+            id = id == -1 || id == c ? c : -2;
+          }
       }
   }
   charts_.clear();

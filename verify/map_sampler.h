@@ -62,8 +62,9 @@ class MapSampler {
   // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
   bool oneChart(int level, glm::dvec2 uv) const;
   // Labels every texel of every MIP level of the atlas with the chart whose triangles
-  // cover it: -1 none, -2 more than one.
-  void labelCharts(const Mesh& mesh, int width, int height, int levels);
+  // cover it or whose gutter (`gutter` texels wide at level 0) it is in: -1 none, -2 more
+  // than one.
+  void labelCharts(const Mesh& mesh, int width, int height, int levels, int gutter);
 
   MapSet maps_ = MapSet::none();
   std::array<std::vector<MapLevel>, 4> levels_;  // per MapKind, level 0 first; empty if absent

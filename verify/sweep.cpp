@@ -125,7 +125,8 @@ struct Shot {
   double size = 0;
   Angles view, light;
   double floor_rmse = 0, floor_converged_rmse = 0, exposure = 1;
-  int converged = 0;  // n of the converged renders' n x n rays per pixel (0: none)
+  int converged = 0;                                   // n of the converged renders' n x n rays per pixel (0: none)
+  LodScene::ShadowOptions shadows, converged_shadows;  // the cast shadows of both
 };
 
 // The camera's window at n x n rays per pixel: the same frame and window, n times finer.
@@ -134,17 +135,26 @@ Camera supersampled(Camera c, int n) {
   return c;
 }
 
+// The LOD renderer's cast shadow at `rays` x `rays` rays per pixel (one shadow ray per
+// sub-pixel of a converged render; SweepOptions::shadow_samples at one ray per pixel).
+LodScene::ShadowOptions shadowOptions(const SweepOptions& o, int rays) {
+  LodScene::ShadowOptions s;
+  s.samples = rays > 1 ? 1 : o.shadow_samples;
+  return s;
+}
+
 // The floor of LOD `lod`: the cage the bake projected its samples within and the radius it
 // searched horizons in (bake/bake_maps.h), and the sweep's footprint samples.
 LodScene::FloorOptions floorOptions(const SweepOptions& o, const AssetManifest& manifest, const Mesh& lod_mesh,
                                     int lod) {
   const BakeOptions defaults;
   const double diagonal = computeBounds(lod_mesh.positions).diagonal();
-  const double e = std::max(manifest.lods[static_cast<size_t>(lod)].error, 1e-5 * std::max(diagonal, 1e-30));
+  const double e = lodErrorScale(manifest.lods[static_cast<size_t>(lod)].error, diagonal);
   LodScene::FloorOptions f;
   f.cage = (manifest.bake ? manifest.bake->cage : defaults.cage) * e;
   f.radius = (manifest.bake ? manifest.bake->horizon_radius : defaults.horizon_radius) * e;
   f.samples = o.floor_samples;
+  f.shadows = shadowOptions(o, 1);
   return f;
 }
 
@@ -158,6 +168,7 @@ void measureFloor(const SweepOptions& o, const LodScene& scene, const FineSurfac
   while (budgeted.samples > 1 &&
          double(camera.width) * camera.height * budgeted.samples * budgeted.samples > kFloorSampleBudget)
     --budgeted.samples;
+  shot.shadows = budgeted.shadows;
   shot.floor_rmse = compareImages(ref.image, scene.renderFloor(camera, l, fine, budgeted)).rel_rmse_interior;
   shot.converged = o.converged;
   while (shot.converged > 1 &&
@@ -167,9 +178,10 @@ void measureFloor(const SweepOptions& o, const LodScene& scene, const FineSurfac
     // Each sub-pixel its own footprint: up to kConvergedFloorSamples^2 samples each (a ratio
     // of few samples is biased where the fine surface masks itself), within the budget.
     LodScene::FloorOptions sub = floor_options;
-    sub.samples = kConvergedFloorSamples, sub.jitter_single = true;
+    sub.samples = kConvergedFloorSamples, sub.jitter_single = true, sub.shadows = shadowOptions(o, shot.converged);
     const double sub_pixels = double(camera.width) * camera.height * shot.converged * shot.converged;
     while (sub.samples > 1 && sub_pixels * sub.samples * sub.samples > kFloorSampleBudget) --sub.samples;
+    shot.converged_shadows = sub.shadows;
     const Image floor = scene.renderFloor(supersampled(camera, shot.converged), l, fine, sub);
     shot.floor_converged_rmse = compareImages(ref.image, downsample(floor, shot.converged)).rel_rmse_interior;
   }
@@ -185,7 +197,7 @@ std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, con
   for (Variant variant : variants) {
     const auto start = std::chrono::steady_clock::now();
     ShadingStats stats;
-    Image image = scene.render(camera, l, variant, o.shading, o.filter, &stats);
+    Image image = scene.render(camera, l, variant, o.shading, o.filter, &stats, shot.shadows);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     SweepRow row = rowOf(compareImages(ref.image, image), ref, cached);
     row.frame_ms = ms;
@@ -193,7 +205,8 @@ std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, con
     row.tonemapped_rmse = toneMappedRmse(ref.image, image, shot.exposure);
     row.few_pixels = row.interior_pixels < kFewPixels;
     if (shot.converged > 0) {
-      const Image fine_image = scene.render(supersampled(camera, shot.converged), l, variant, o.shading, o.filter);
+      const Image fine_image = scene.render(supersampled(camera, shot.converged), l, variant, o.shading, o.filter,
+                                            nullptr, shot.converged_shadows);
       row.converged_rmse = compareImages(ref.image, downsample(fine_image, shot.converged)).rel_rmse_interior;
       row.converged_rays = shot.converged * shot.converged;
     }
@@ -307,7 +320,8 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
             (cached ? "cache hit" : floatText(std::round(ref.value().ms)) + " ms") + ", noise floor " +
             floatText(ref.value().noise_floor));
 
-        Shot shot{size, view, light};
+        Shot shot;
+        shot.size = size, shot.view = view, shot.light = light;
         measureFloor(o, *scene, fine.value(), floorOptions(o, manifest, scene->mesh(), lod), camera, ref.value(), shot);
         const std::vector<std::pair<Variant, Image>> kept =
             renderVariants(o, variants, *scene, camera, shot, ref.value(), cached, report);

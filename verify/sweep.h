@@ -38,7 +38,11 @@ struct SweepOptions {
   // The floor's footprint samples per pixel: n x n (LodScene::renderFloor), fewer where the
   // window would take more than kFloorSampleBudget samples.
   int floor_samples = 16;
-  int converged = 8;                            // the converged columns' rays per pixel: n x n; 0: not rendered
+  int converged = 8;  // the converged columns' rays per pixel: n x n; 0: not rendered
+  // The LOD's cast shadow at 1 ray per pixel, the floor's too: `shadow_samples` x
+  // `shadow_samples` sub-pixel shadow rays (LodScene::ShadowOptions; 1: binary). Converged
+  // renders take one per sub-pixel, as their sub-pixels filter it.
+  int shadow_samples = 4;
   std::function<void(const std::string&)> log;  // one line per reference and per size
   ProgressFn progress;
 };

@@ -1,6 +1,7 @@
 #include "viewer/view_renderer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 
@@ -18,6 +19,22 @@ namespace aplod {
 namespace {
 
 constexpr int kFloatsPerCorner = 17;  // position, normal, colour, uv, tangent, face normal
+// How far the LOD under a pixel may rise towards the light, per footprint width, before it
+// shadows itself in the shadow map (lod.frag, castShadow): measured on the viewer tests'
+// two-tone bumps lit along the view, where 1 still left acne on LOD 1 (95th percentile
+// 3.6% against none at 2) and 3 loses more of the terrain's shadows (mean difference from
+// the CPU's shadow rays 3.9% against 3.2% at 2).
+constexpr float kShadowSlope = 2.0f;
+constexpr float kShadowMargin = 1.01f;  // the shadow map's half-width over the LOD's bounding radius
+
+// The bound texture's minification filter (magnification: linear) and its clamp to `border`.
+void setFilterAndBorder(GLint min_filter, const float border[4]) {
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min_filter);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, border);
+}
 
 // Uploads `levels` (channels c0 .. c0 + 3 of each texel) as one RGBA32F texture with every
 // MIP level, trilinear, anisotropic up to `anisotropy`, black outside.
@@ -40,12 +57,8 @@ unsigned uploadTexture(const std::vector<MapLevel>& levels, int c0, float anisot
   }
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, static_cast<int>(levels.size()) - 1);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
   const float black[4] = {0, 0, 0, 0};
-  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, black);
+  setFilterAndBorder(GL_LINEAR_MIPMAP_LINEAR, black);
   if (anisotropy > 1 && GLEW_EXT_texture_filter_anisotropic)
     glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, anisotropy);
   return texture;
@@ -122,6 +135,15 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   if (lod->azimuths_ > 8) return Error{asset.folder + ": the viewer shades at most 8 horizon azimuths"};
 
   uploadCorners(cornerAttributes(mesh), lod->vao_, lod->vbo_);
+  const Bounds bounds = computeBounds(mesh.positions);
+  lod->centre_ = bounds.center();
+  lod->radius_ = std::max(bounds.diagonal() / 2, 1e-30f);
+  if (asset.manifest.bake && static_cast<size_t>(index) < asset.manifest.lods.size())
+    lod->horizon_radius_ =
+        static_cast<float>(asset.manifest.bake->horizon_radius *
+                           lodErrorScale(asset.manifest.lods[static_cast<size_t>(index)].error, bounds.diagonal()));
+  static std::atomic<uint64_t> serials{0};
+  lod->serial_ = ++serials;
 
   auto maps = readLodMaps(asset, index);
   if (!maps) return maps.error();
@@ -157,11 +179,79 @@ Result<std::unique_ptr<ViewRenderer>> ViewRenderer::create() {
   auto program = linkProgram(kLodVert, shaderSource(kLodFrag));
   if (!program) return program.error();
   r->program_ = program.value();
+  auto shadow = linkProgram(kShadowVert, kShadowFrag);
+  if (!shadow) return shadow.error();
+  r->shadow_program_ = shadow.value();
+
+  // The shadow map: a depth texture compared in the sampler (sampler2DShadow) with linear
+  // filtering, the hardware's 2 x 2 percentage-closer filter; lit outside the map.
+  GLint previous = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
+  glGenTextures(1, &r->shadow_depth_);
+  glBindTexture(GL_TEXTURE_2D, r->shadow_depth_);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, kShadowMapSize, kShadowMapSize, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+               nullptr);
+  const float far_depth[4] = {1, 1, 1, 1};
+  setFilterAndBorder(GL_LINEAR, far_depth);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  glGenFramebuffers(1, &r->shadow_framebuffer_);
+  glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_framebuffer_);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->shadow_depth_, 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  const bool complete = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+  if (!complete) return Error{"OpenGL: the shadow map's framebuffer is incomplete"};
   return r;
 }
 
 ViewRenderer::~ViewRenderer() {
   if (program_) glDeleteProgram(program_);
+  if (shadow_program_) glDeleteProgram(shadow_program_);
+  if (shadow_framebuffer_) glDeleteFramebuffers(1, &shadow_framebuffer_);
+  if (shadow_depth_) glDeleteTextures(1, &shadow_depth_);
+}
+
+glm::mat4 ViewRenderer::shadowPass(const GpuLod& lod, glm::vec3 light) const {
+  if (shadow_serial_ == lod.serial_ && shadow_light_ == light) return shadow_projection_;
+  // An orthographic view along -light that holds the LOD's bounding sphere, depth 0 at the
+  // sphere's light side.
+  const glm::vec3 forward = -glm::normalize(light);
+  const glm::vec3 helper = std::abs(forward.z) < 0.9f ? glm::vec3(0, 0, 1) : glm::vec3(1, 0, 0);
+  const glm::vec3 right = glm::normalize(glm::cross(helper, forward)), up = glm::cross(forward, right);
+  const float r = lod.radius_ * kShadowMargin;
+  glm::mat4 m(1.0f);  // column-major: m[column][row]
+  for (int i = 0; i < 3; ++i) {
+    m[i][0] = right[i] / r;
+    m[i][1] = up[i] / r;
+    m[i][2] = forward[i] / r;  // depth -1 .. 1 over the sphere
+  }
+  m[3] = glm::vec4(-glm::dot(right, lod.centre_) / r, -glm::dot(up, lod.centre_) / r,
+                   -glm::dot(forward, lod.centre_) / r, 1.0f);
+
+  GLint previous = 0, viewport[4] = {};
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
+  glGetIntegerv(GL_VIEWPORT, viewport);
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_framebuffer_);
+  glViewport(0, 0, kShadowMapSize, kShadowMapSize);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  // The depth slope's offset keeps a surface tilted from the light off its own texels
+  // (the 2 x 2 filter compares a texel's neighbours too).
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(2.0f, 4.0f);
+  glUseProgram(shadow_program_);
+  glUniformMatrix4fv(glGetUniformLocation(shadow_program_, "light_projection"), 1, GL_FALSE, glm::value_ptr(m));
+  glBindVertexArray(lod.vao_);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<int>(3 * lod.triangles_));
+  glBindVertexArray(0);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+  glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+  shadow_serial_ = lod.serial_, shadow_light_ = light, shadow_projection_ = m;
+  return m;
 }
 
 void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
@@ -187,6 +277,7 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   projection[3][2] = -2 * far * near / (far - near);
   projection[2][3] = 1;
   const glm::mat4 vp(projection * view);
+  const glm::mat4 light_projection = frame.shadows ? shadowPass(lod, glm::vec3(frame.light)) : glm::mat4(1.0f);
 
   glUseProgram(program_);
   auto loc = [&](const char* name) { return glGetUniformLocation(program_, name); };
@@ -221,6 +312,14 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   glBindTexture(GL_TEXTURE_2D, lod.base_texture_);
   glUniform1i(loc("base_texture"), unit);
   glUniform1i(loc("has_base_texture"), lod.base_texture_ ? 1 : 0);
+  glActiveTexture(GL_TEXTURE0 + ++unit);
+  glBindTexture(GL_TEXTURE_2D, shadow_depth_);
+  glUniform1i(loc("shadow_map"), unit);
+  glUniform1i(loc("has_shadows"), frame.shadows ? 1 : 0);
+  glUniformMatrix4fv(loc("light_projection"), 1, GL_FALSE, glm::value_ptr(light_projection));
+  glUniform1f(loc("shadow_bias"), 1.0f / kShadowMapSize);  // depth 0..1 over the sphere's diameter
+  glUniform1f(loc("shadow_slope"), kShadowSlope);
+  glUniform1f(loc("horizon_skip"), lod.horizon_radius_ / (2 * lod.radius_ * kShadowMargin));
   // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute
   // holds the base colour otherwise, so the shader may always read it.
   glUniform1i(loc("has_colors"), lod.base_texture_ ? 0 : 1);

@@ -2,15 +2,18 @@
 // the GLSL port of prefilter/ (viewer/shaders/variants.glsl) with the maps as float
 // textures, every MIP level from the files, hardware trilinear and anisotropic filtering.
 // It draws with the sweep's camera (asset/camera.h), so that a frame matches the CPU LOD
-// renderer's pixel for pixel (up to the filtering and the shadows, which the GPU does not
-// trace: see tests/viewer).
+// renderer's pixel for pixel (up to the filtering, and the cast shadows, which the GPU takes
+// from a shadow map of the LOD filtered over the pixel's footprint where the CPU traces
+// sub-pixel shadow rays: see tests/viewer).
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "asset/asset_folder.h"
@@ -44,6 +47,10 @@ class GpuLod {
   std::array<std::vector<unsigned>, 4> textures_;  // per MapKind
   unsigned base_texture_ = 0;                      // the full mesh's diffuse texture, if any
   int azimuths_ = 8;
+  glm::vec3 centre_{0.0f};  // the LOD's bounding sphere, which the shadow map covers
+  float radius_ = 0;
+  uint64_t serial_ = 0;       // unique to this upload (what the renderer's shadow map holds)
+  float horizon_radius_ = 0;  // the bake's horizon search radius for this LOD (0: none)
 };
 
 class ViewRenderer {
@@ -61,13 +68,25 @@ class ViewRenderer {
     bool wireframe = false;
     bool tone_map = false;  // false: linear radiance (float targets); true: display sRGB
     float exposure = 1;
+    bool shadows = true;  // the LOD's cast shadows (a shadow map filtered over each pixel)
   };
   // Draws `lod` into the bound framebuffer (viewport = the camera window's size).
   void draw(const GpuLod& lod, const Frame& frame) const;
 
+  static constexpr int kShadowMapSize = 2048;
+
  private:
   ViewRenderer() = default;
-  unsigned program_ = 0;
+  // Renders `lod`'s depth from `light` into the shadow map unless it holds that already;
+  // returns the map's world-to-clip matrix.
+  glm::mat4 shadowPass(const GpuLod& lod, glm::vec3 light) const;
+
+  unsigned program_ = 0, shadow_program_ = 0;
+  unsigned shadow_framebuffer_ = 0, shadow_depth_ = 0;
+  // What the shadow map holds: the LOD (its upload's serial) and the light.
+  mutable uint64_t shadow_serial_ = 0;
+  mutable glm::vec3 shadow_light_{0.0f};
+  mutable glm::mat4 shadow_projection_{1.0f};
 };
 
 // The camera the viewer uses for an object `size_px` across in a width x height window:

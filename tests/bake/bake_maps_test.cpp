@@ -239,6 +239,65 @@ TEST(BakeMaps, CoverageIsOneInsideTheChartAndZeroOutside) {
     }
 }
 
+// A hinge: face A (z = 0, x in [-0.5, 0]) and face B folded up by 40 degrees about their
+// shared edge x = 0, each its own chart of a 64 x 32 atlas. The fine surface is the hinge
+// itself with flat faces (and A's plane a little past A's far border), so a sample's normal
+// says which face it found: A's gutter beyond
+// the shared edge holds B's surface continued (B's normal, fully covered), its gutter at
+// its other borders A's own plane continued, and texels beyond the gutter stay empty.
+TEST(BakeMaps, GuttersHoldTheSurfaceContinuedAcrossTheSeam) {
+  const double fold = 40 * pi / 180;
+  Mesh coarse;
+  coarse.positions = {{-0.5f, -0.5f, 0.0f},
+                      {0.0f, -0.5f, 0.0f},
+                      {0.0f, 0.5f, 0.0f},
+                      {-0.5f, 0.5f, 0.0f},
+                      {float(0.5 * std::cos(fold)), -0.5f, float(0.5 * std::sin(fold))},
+                      {float(0.5 * std::cos(fold)), 0.5f, float(0.5 * std::sin(fold))}};
+  coarse.triangles = {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}};
+  // A on u in [0.1, 0.4], B on u in [0.6, 0.9], both on v in [0.1, 0.9]: 19.2 x 25.6 texels.
+  const glm::vec2 uv[6] = {{0.1f, 0.1f}, {0.4f, 0.1f}, {0.4f, 0.9f}, {0.1f, 0.9f}, {0.9f, 0.1f}, {0.9f, 0.9f}};
+  const glm::vec2 uv_b[6] = {{0, 0}, {0.6f, 0.1f}, {0.6f, 0.9f}, {0, 0}, {0.9f, 0.1f}, {0.9f, 0.9f}};
+  for (size_t f = 0; f < coarse.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) coarse.corner_uvs.push_back((f < 2 ? uv : uv_b)[coarse.triangles[f][k]]);
+  coarse.material.roughness = 0.3f;
+  Mesh fine = coarse;  // flat faces: no vertex normals; A's plane goes on past its border
+  fine.corner_uvs.clear();
+  fine.positions.insert(fine.positions.end(), {{-0.7f, -0.5f, 0.0f}, {-0.7f, 0.5f, 0.0f}});
+  fine.triangles.insert(fine.triangles.end(), {{6, 0, 3}, {6, 3, 7}});
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface) << surface.error().message;
+  BakeOptions o = allMaps();
+  o.gutter = 4;
+  const int W = 64, H = 32;
+  const BakedLod baked = bakeLod(surface.value(), coarse, W, H, 0.02, o);
+  const MapLevel m{W, H, channelCount(MapKind::NormalMoments), baked.level0[0]};
+  const glm::dvec3 n_a(0, 0, 1), n_b(-std::sin(fold), 0, std::cos(fold));
+  auto normalAt = [&](int i, int j) {
+    const float* t = m.texel(i, j);
+    return glm::dvec3(t[1], t[2], t[3]) / double(t[0]);
+  };
+  // Row 16 is inside both charts' v range. A's chart ends at u = 0.4 (texel 25.6): texels
+  // 26-29 are its gutter across the seam, 30 and on lie beyond it; A's left border at 6.4:
+  // texels 2-5 are the gutter of its own plane.
+  for (int i = 26; i <= 28; ++i) {
+    EXPECT_EQ(m.texel(i, 16)[0], 1.0f) << i;
+    EXPECT_GT(glm::dot(normalAt(i, 16), n_b), 0.999) << i << ": B's surface across the seam";
+  }
+  for (int i = 3; i <= 5; ++i) {
+    EXPECT_EQ(m.texel(i, 16)[0], 1.0f) << i;
+    EXPECT_GT(glm::dot(normalAt(i, 16), n_a), 0.999) << i << ": A's own plane at the mesh's border";
+  }
+  for (int i = 31; i <= 33; ++i) EXPECT_EQ(m.texel(i, 16)[0], 0.0f) << i << ": beyond the gutter";
+  // B's gutter left of u = 0.6 (texel 38.4) across the seam holds A's surface.
+  for (int i = 35; i <= 37; ++i) EXPECT_GT(glm::dot(normalAt(i, 16), n_a), 0.999) << i;
+  // Without a gutter the same texels are empty, as before.
+  o.gutter = 0;
+  const BakedLod bare = bakeLod(surface.value(), coarse, W, H, 0.02, o);
+  EXPECT_EQ(MapLevel(W, H, m.channels, bare.level0[0]).texel(27, 16)[0], 0.0f);
+  EXPECT_EQ(bare.samples, baked.samples) << "gutter samples are not counted as the charts'";
+}
+
 TEST(BakeMaps, BorderTexelsAtCoarseLevelsHoldTheCoveredPartOnly) {
   // Chart edges on level-0 texel edges (every level-0 texel wholly in or out, so coverage
   // is exact) but inside the texels of levels 1 to 3 (21 / 2, 21 / 4, 21 / 8 texels):
@@ -360,8 +419,10 @@ TEST(BakeMaps, SelectionKeepsOnlyWhatChangesTheShading) {
 }
 
 TEST(BakeMaps, TheSameInputGivesTheSameBitsWhateverTheTileOrder) {
-  const WaveBake a = bakeWaves(Chart{0.1, 0.9, 0.2, 0.6}, allMaps());
-  const WaveBake b = bakeWaves(Chart{0.1, 0.9, 0.2, 0.6}, allMaps());
+  BakeOptions o = allMaps();
+  o.gutter = 4;  // the gutters' claims too
+  const WaveBake a = bakeWaves(Chart{0.1, 0.9, 0.2, 0.6}, o);
+  const WaveBake b = bakeWaves(Chart{0.1, 0.9, 0.2, 0.6}, o);
   for (size_t k = 0; k < 4; ++k) EXPECT_EQ(a.baked.level0[k], b.baked.level0[k]) << k;
   EXPECT_EQ(a.baked.rays, b.baked.rays);
 }

@@ -92,6 +92,21 @@ TEST(Cli, CommandHelpGivesDefaultsAndRanges) {
   EXPECT_THAT(info.out, HasSubstr("default 0.3; 0.01-1"));
 }
 
+// Every command's help is whole text: an option whose help is computed (the anisotropy
+// threshold) once viewed a temporary and printed whatever memory held.
+TEST(Cli, EveryCommandsHelpIsPrintableText) {
+  test::TempDir dir;
+  for (const char* command : {"build", "export", "sweep", "view", "bench", "info", "gen", "demo"}) {
+    const CliRun r = aplod("help " + std::string(command), dir);
+    EXPECT_EQ(r.code, 0) << command;
+    for (char c : r.out) {
+      const auto byte = static_cast<unsigned char>(c);
+      ASSERT_TRUE(byte == '\n' || (byte >= 0x20 && byte < 0x7f)) << command << ": byte " << int(byte);
+    }
+  }
+  EXPECT_THAT(aplod("help export", dir).out, HasSubstr("at least 20% nearer the moments' lobe"));
+}
+
 TEST(Cli, VersionPrintsTheVersion) {
   test::TempDir dir;
   const CliRun r = aplod("--version", dir);

@@ -52,13 +52,14 @@ struct Filtering {
 
 // The GPU frame against the CPU LOD renderer's, same camera, light and variant.
 Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Variant variant, Angles view,
-                          Filtering filtering, int side = 96) {
+                          Filtering filtering, int side = 96, const CastShadowOptions& cpu_shadows = {},
+                          bool gpu_shadows = true) {
   const int lod = selectLod(asset.manifest, size);
   const Camera camera =
       viewerCamera(asset.manifest.sphere, asset.meshes[0], view.azimuth, view.elevation, size, side, side);
   auto scene = LodScene::load(test::embreeDevice(), asset, lod);
   EXPECT_TRUE(scene);
-  const Image cpu = scene.value()->render(camera, light, variant, {}, filtering.cpu);
+  const Image cpu = scene.value()->render(camera, light, variant, {}, filtering.cpu, nullptr, cpu_shadows);
 
   auto gl = OffscreenGl::create(side, side);
   EXPECT_TRUE(gl) << (gl ? "" : gl.error().message);
@@ -75,6 +76,7 @@ Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Var
   frame.light = light;
   frame.variant = variant;
   frame.material = asset.manifest.material;
+  frame.shadows = gpu_shadows;
   renderer.value()->draw(*gpu_lod.value(), frame);
   const std::vector<glm::vec4> pixels = gl.value()->readPixels();
 
@@ -133,12 +135,19 @@ constexpr Filtering kViewerFiltering{16.0f, MapFilter::Anisotropic};
 constexpr double kViewerMean = 0.12;  // measured at most 0.092: llvmpipe's single-level filter; margin 1.3
 constexpr double kViewerP95 = 0.32;   // measured at most 0.25; margin 1.3
 constexpr Filtering kTrilinear{1.0f, MapFilter::Trilinear};
-constexpr double kTrilinearMean = 0.018;  // measured at most 0.012: derivatives and MIP level rounding; margin 1.5
-constexpr double kTrilinearP95 = 0.034;   // measured at most 0.022; margin 1.5
+// Measured at most 0.015 (0.012 before the gutters held the surface: the CPU lowers the
+// level where taps mix two charts' gutters, the GPU does not): derivatives, MIP level
+// rounding; margin 1.45.
+constexpr double kTrilinearMean = 0.022;
+constexpr double kTrilinearP95 = 0.034;           // measured at most 0.024; margin 1.4
+constexpr CastShadowOptions kCentreRay{1, true};  // the CPU's binary shadow: one ray per pixel
+constexpr double kShadowMean =
+    0.045;  // measured 0.032: the map's texels and its slope allowance against rays; margin 1.4
 
 // Every variant on every coarse LOD (each seen just inside its switch size): the GLSL port
-// and prefilter/ agree. The light is along the view, so no cast shadow is visible (the GPU
-// traces none); what differs is the filtering (the hardware's derivatives and MIP level
+// and prefilter/ agree. The light is along the view, so no cast shadow is visible: the
+// CPU's pixel-centre ray alone sees that, and the GPU's shadow map must not shadow the
+// surface itself (acne); what differs is the filtering (the hardware's derivatives and MIP level
 // against the CPU's ray differentials), float against double, and the few pixels whose
 // centre lies on an edge between a dark bump and bright ground, which one renderer gives
 // to each side. The shading itself is compared to float precision in
@@ -156,8 +165,8 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
       const glm::dvec3 light = directionFromAngles(view.azimuth, view.elevation);
       const std::string where =
           std::string(variantId(variant)) + " at " + std::to_string(size) + " px (LOD " + std::to_string(lod) + ")";
-      const Difference d = compareWithCpu(b->asset, size, light, variant, view, kViewerFiltering);
-      const Difference t = compareWithCpu(b->asset, size, light, variant, view, kTrilinear);
+      const Difference d = compareWithCpu(b->asset, size, light, variant, view, kViewerFiltering, 96, kCentreRay);
+      const Difference t = compareWithCpu(b->asset, size, light, variant, view, kTrilinear, 96, kCentreRay);
       std::printf("figure,viewer_cpu,%s,%zu,%.4f,%.4f\n", std::string(variantId(variant)).c_str(), lod, d.mean, d.p95);
       std::printf("figure,viewer_cpu_trilinear,%s,%zu,%.4f,%.4f\n", std::string(variantId(variant)).c_str(), lod,
                   t.mean, t.p95);
@@ -170,6 +179,29 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
     }
   }
   EXPECT_GE(compared, 12);
+}
+
+// Cast shadows: the terrain's hills under a low light. The GPU's shadow map, filtered over
+// each pixel's footprint, against the CPU's sub-pixel shadow rays (both against the LOD):
+// they agree where the GPU without its shadow map is far off (without cast shadows the two
+// agree to kTrilinearMean: the test above).
+TEST(ViewRenderer, CastShadowsMatchTheCpuLodRenderersFilteredShadowRays) {
+  const auto b = build(SurfaceKind::Terrain, 64, 0.5f);
+  const Angles view{30, 50};
+  const glm::dvec3 light = directionFromAngles(200, 14);
+  const int lod = 1;
+  const double size = 0.9 * b->asset.manifest.lods[lod].switch_size_px;
+  ASSERT_EQ(selectLod(b->asset.manifest, size), lod);
+  CastShadowOptions filtered;  // the sweep's: 4 x 4 sub-pixel rays where a first 2 x 2 disagree
+  const Difference shadowed = compareWithCpu(b->asset, size, light, Variant::Coarse, view, kTrilinear, 128, filtered);
+  const Difference unshadowed =
+      compareWithCpu(b->asset, size, light, Variant::Coarse, view, kTrilinear, 128, filtered, false);
+  std::printf("figure,viewer_shadows,%.4f,%.4f,%.4f,%.4f\n", shadowed.mean, shadowed.p95, unshadowed.mean,
+              unshadowed.p95);
+  EXPECT_GT(shadowed.pixels, 2000u);
+  EXPECT_GT(unshadowed.mean, 0.1) << "the scene must have cast shadows to compare";
+  EXPECT_LT(shadowed.mean, kShadowMean);
+  EXPECT_LT(shadowed.mean, 0.35 * unshadowed.mean);  // measured 0.24
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // (prepended: #version 330 core and variants.glsl)
-// The CPU LOD renderer's pixel (verify/lod_renderer.cpp, LodScene::render) without its shadow
-// ray: two-sided, black where the face turns from the light, the maps at the corner's UV
-// (row 0 of a map is its top: v is flipped), then shadeVariant.
+// The CPU LOD renderer's pixel (verify/lod_renderer.cpp, LodScene::render): two-sided, black
+// where the face turns from the light (unless horizon maps shade it), the maps at the corner's UV (row 0 of a map is its
+// top: v is flipped), then shadeVariant, times the cast shadow: the fraction of the pixel's
+// footprint the LOD's shadow map sees lit (castShadow), as the CPU's sub-pixel shadow rays.
 in vec3 v_world;
 in vec3 v_normal;
 in vec3 v_color;
@@ -26,6 +27,12 @@ uniform sampler2D nm0, nm1, nm2, col0, cn0, cn1, cn2, hz0, hz1, hz2, hz3, hz4;
 uniform bool tone_map;
 uniform float exposure;
 uniform bool wireframe_tint;
+uniform bool has_shadows;
+uniform sampler2DShadow shadow_map;  // depth from the light, compared with hardware 2 x 2 filtering
+uniform mat4 light_projection;       // world to the shadow map's clip space (orthographic)
+uniform float shadow_bias;           // in the map's depth units
+uniform float shadow_slope;          // the rise allowed within a footprint, per its width
+uniform float horizon_skip;          // the bake's horizon radius in the map's depth units
 layout(location = 0) out vec4 out_color;
 // 1 where the shading clamped a slope covariance to PSD (a negative eigenvalue beyond
 // rounding), else 0: the screenshot counts these pixels (DESIGN 4.5).
@@ -36,7 +43,28 @@ float srgb(float x) {
   return x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1.0 / 2.4) - 0.055;
 }
 
+// The lit fraction of the pixel's footprint: 4 x 4 strata of the pixel (its derivatives
+// in the shadow map's coordinates), each compared at its own depth on the surface's plane
+// there (receiver-plane depth), so that a footprint many texels wide is filtered whole.
+// The LOD under a pixel is not one plane: the comparison also allows the surface to rise
+// towards the light by as much as the footprint is wide (a 45 degree slope within the
+// pixel), which the horizon maps' near shadows hold instead.
+float castShadow(vec3 s, vec3 ds_dx, vec3 ds_dy, float skip) {
+  float bias = shadow_bias + skip + shadow_slope * (length(ds_dx.xy) + length(ds_dy.xy));
+  float lit = 0.0;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      vec2 o = (vec2(i, j) + 0.5) / 4.0 - 0.5;
+      vec3 p = s + o.x * ds_dx + o.y * ds_dy;
+      lit += texture(shadow_map, vec3(p.xy, p.z - bias));
+    }
+  return lit / 16.0;
+}
+
 void main() {
+  // Derivatives in uniform control flow, before any branch.
+  vec3 s = (light_projection * vec4(v_world, 1.0)).xyz * 0.5 + 0.5;
+  vec3 ds_dx = dFdx(s), ds_dy = dFdy(s);
   vec3 v = normalize(eye - v_world);
   vec3 ng = normalize(v_face_normal);
   vec3 g = length(v_normal) > 1e-6 ? normalize(v_normal) : ng;
@@ -44,7 +72,10 @@ void main() {
   if (back) { ng = -ng; g = -g; }
   vec3 radiance = vec3(0.0);
   int clamped = 0;
-  if (dot(ng, light) > 0.0) {
+  // Where the horizon maps shade, they hold the near shadows (CastShadowOptions): no face
+  // test, and the LOD shadows only from beyond the horizon radius.
+  bool maps_near = variant >= 4 && has_horizon && horizon_skip > 0.0;
+  if (maps_near || dot(ng, light) > 0.0) {
     vec3 coarse_color = has_colors ? v_color : has_base_texture ? texture(base_texture, vec2(v_uv.x, 1.0 - v_uv.y)).rgb : base_color;
     Material material = Material(base_color, roughness, metallic);
     Footprint f;
@@ -98,6 +129,7 @@ void main() {
       }
     }
     radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, light, v, clamped);
+    if (has_shadows) radiance *= castShadow(s, ds_dx, ds_dy, maps_near ? horizon_skip : 0.0);
   }
   if (wireframe_tint) {  // a line shows the tint, not the shading
     radiance = vec3(0.9, 0.9, 0.2) / max(exposure, 1e-6);

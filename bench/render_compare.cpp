@@ -60,7 +60,12 @@ Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, c
   }
   Image lod_image;
   RenderBenchPoint lod{"lod", 1, 0, 0, 0};
-  lod.ms = bestMilliseconds(runs, [&] { lod_image = scene.value()->render(camera, light, r.variant); });
+  // One binary shadow ray per pixel and the coarse facet's light test (the renderer as
+  // docs/figures/bench.csv measured it): the filtered shadows are the performance issue's
+  // to time as their own part.
+  const CastShadowOptions binary{1, false};
+  lod.ms = bestMilliseconds(
+      runs, [&] { lod_image = scene.value()->render(camera, light, r.variant, {}, MapFilter::Box, nullptr, binary); });
   const ImageMetrics m = compareImages(truth.image, lod_image);
   lod.rel_rmse = m.rel_rmse_interior;
   lod.rel_rmse_silhouette = m.rel_rmse_silhouette;

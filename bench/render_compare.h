@@ -1,9 +1,9 @@
 // `aplod bench render`: run time against error. For one view of an asset, a converged
 // reference (the truth), then the reference renderer at 1, 4, 16, 64 and 256 samples per
-// pixel and the LOD renderer (one ray per pixel, the asset's best variant), each timed
-// and compared with the truth; the equal-error speedup is how many times faster the LOD
-// is than the reference at the samples it needs to reach the LOD's error over the interior
-// pixels (the silhouette's error is reported beside it: at 1 ray per pixel the LOD's
+// pixel and the LOD renderer (one ray and one binary shadow ray per pixel, the asset's
+// best variant), each timed and compared with the truth; the equal-error speedup is how
+// many times faster the LOD is than the reference at the samples it needs to reach the
+// LOD's error over the interior pixels (the silhouette's error is reported beside it: at 1 ray per pixel the LOD's
 // silhouette is aliased, and its coarse outline differs, where the reference's is
 // box-filtered).
 #pragma once

@@ -302,7 +302,8 @@ CommandSpec benchCommand() {
       "wall time and peak memory "
       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own. render: "
       "igea at 64 and 256 px (where present) and a glossy 256-cell bumpy sphere at 64 px, the reference at 1, 4, 16, "
-      "64 and 256 spp and the LOD at 1 ray per pixel, timed (best of --runs) and compared with a 4096-spp reference "
+      "64 and 256 spp and the LOD at 1 ray and 1 binary shadow ray per pixel, timed (best of --runs) and compared with "
+      "a 4096-spp reference "
       "over the interior pixels (both images cover them fully), the silhouette's error beside it; the equal-error "
       "speedup is the reference's time at the samples it needs for the LOD's interior error over the LOD's time.",
       {"[NAME]"},

@@ -185,9 +185,9 @@ bool benchRender(const ParsedArgs& args, const fs::path& out, BenchCsv& csv, std
     std::cerr << "aplod bench: " << device.error().message << "\n";
     return false;
   }
-  std::cout << "render: the reference at 1-256 spp and the LOD at 1 ray per pixel (" << variantId(Variant::Full)
-            << "), against a 4096-spp reference; view 30:45, light 60:50, " << args.threads << " threads, best of "
-            << args.integer("runs") << " runs\n";
+  std::cout << "render: the reference at 1-256 spp and the LOD at 1 ray and 1 binary shadow ray per pixel ("
+            << variantId(Variant::Full) << "), against a 4096-spp reference; view 30:45, light 60:50, " << args.threads
+            << " threads, best of " << args.integer("runs") << " runs\n";
   std::cout << "input                          renderer      spp    time ms   rel RMSE   silhouette\n"
             << "(rel RMSE over the interior pixels, which both images cover fully; silhouette: over the rest)\n";
   bool headline = false;

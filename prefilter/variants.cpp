@@ -118,9 +118,51 @@ WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const 
                glm::dot(lobe.b, sigma * lobe.b));
   s = clampToPsd(s, stats);
   if (options.slopes == ShadingOptions::Slopes::ProjectedOverR2) s /= std::max(out.r * out.r, 1e-12);
+  out.slopes = s;
   out.ggx = AnisotropicGgx{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
   return out;
 }
+
+namespace {
+
+// ShadingOptions::Lobe::Quadrature: D Vis (n.l) averaged over the slope Gaussian, a share of
+// its covariance by a 3 x 3 Gauss-Hermite rule, the rest widening each node's lobe,
+// weighted by the parallax Jacobian J = (n.v)+ / (n.g). The widened lobe where the
+// footprint is no height field over g (mu.g < 0.1, as viewWeightedShift) or the viewer
+// sees none of the nodes.
+double quadratureLobe(const WidenedLobe& widened, double alpha, glm::dvec3 g, glm::dvec3 l, glm::dvec3 v,
+                      glm::dvec3 h) {
+  const AnisotropicGgx& wide = widened.ggx;
+  const double widened_value = wide.D(h) * wide.visibility(l, v) * std::max(glm::dot(wide.m, l), 0.0);
+  if (!(glm::dot(widened.mu, g) >= 0.1)) return widened_value;
+  const glm::dmat2& s = widened.slopes;
+  // Its axes: eigenvectors of the symmetric 2 x 2.
+  const double a = s[0][0], b = s[1][0], d = s[1][1];
+  const double mean = 0.5 * (a + d), half = std::sqrt(std::max(0.25 * (a - d) * (a - d) + b * b, 0.0));
+  const double l1 = std::max(mean + half, 0.0), l2 = std::max(mean - half, 0.0);
+  const double angle = 0.5 * std::atan2(2 * b, a - d);
+  const glm::dvec2 e1(std::cos(angle), std::sin(angle)), e2(-e1.y, e1.x);
+  constexpr double kShare = kQuadratureShare;
+  const glm::dmat2 node_a2 = alpha * alpha * glm::dmat2(1.0) + 2 * (1 - kShare) * s;
+  const double nodes[3] = {-std::sqrt(3.0), 0.0, std::sqrt(3.0)}, weights[3] = {1 / 6.0, 2 / 3.0, 1 / 6.0};
+  double sum = 0, total = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const glm::dvec2 slope = nodes[i] * std::sqrt(kShare * l1) * e1 + nodes[j] * std::sqrt(kShare * l2) * e2;
+      const glm::dvec3 n = glm::normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
+      const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, g), 1e-3);
+      const double w = weights[i] * weights[j] * jacobian;
+      if (!(w > 0)) continue;
+      total += w;
+      const Frame f = frameAbout(n, wide.t);
+      // The node's lobe in its own frame: the same slope covariance, carried over.
+      const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
+      sum += w * lobe.D(h) * lobe.visibility(l, v) * std::max(glm::dot(n, l), 0.0);
+    }
+  return total > 0 ? sum / total : widened_value;
+}
+
+}  // namespace
 
 glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material& material, const CoarsePoint& coarse,
                         glm::dvec3 l, glm::dvec3 v, const ShadingOptions& options, ShadingStats* stats) {
@@ -159,7 +201,9 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     if (m_dot_v > 0 && m_dot_l > 0)
       lobe_value = wide.D(h) * visibility / (4 * m_dot_v * (1 + wide.lambda(v) + micro.lambda(l)));
   } else {
-    lobe_value = wide.D(h) * wide.visibility(l, v) * m_dot_l * visibility;
+    lobe_value = options.lobe == ShadingOptions::Lobe::Quadrature
+                     ? quadratureLobe(widened, alpha, g, l, v, h) * visibility
+                     : wide.D(h) * wide.visibility(l, v) * m_dot_l * visibility;
   }
   const BrdfWeights w = brdfWeights(l, v, glm::dvec3(1.0), material);  // diffuse per unit albedo
   const BrdfWeights w_albedo = brdfWeights(l, v, albedo, material);    // metals: F0 = albedo

@@ -57,6 +57,8 @@ struct CoarsePoint {
 // (tests/prefilter/variants_oracle_test.cpp prints the comparison). The reference they
 // approximate is the pre-filtering equation (S4) over the fine samples under the texel:
 //   tau = E[J f (n.l)+ V(l) V(v)] / E[J V(v)],  J = (n.v)+ / (n.g)  (the parallax Jacobian).
+inline constexpr double kQuadratureShare = 0.2;  // of the slope covariance, by the quadrature's nodes
+
 struct ShadingOptions {
   // Slope covariance from the covariance of normals: the DESIGN's projection of
   // Sigma = E[n n^T] - mu mu^T onto the plane of the mean normal m, or that divided by
@@ -98,6 +100,23 @@ struct ShadingOptions {
   // against 2.843 for the plain product (better on every oracle surface but the
   // v-grooves, 0.607 against 0.521, whose bimodal horizons a Gaussian fits badly).
   enum class HorizonLobe { WidenedG2, Normalized } horizon_lobe = HorizonLobe::WidenedG2;
+
+  // The specular lobe of V3 and up (with HorizonLobe::WidenedG2): one anisotropic GGX
+  // about the mean normal m, its alpha^2 widened by twice the slope covariance S, masked
+  // by its own Smith G2 (Widened); or the lobe integrated over the slopes (Quadrature):
+  // half of S by a 3 x 3 Gauss-Hermite rule along S's axes, the other half widening each
+  // node's GGX, every node (normal n_i) masked by its own G2 and weighted by what the
+  // viewer sees of it, J_i = (n_i.v)+ / (n_i.g), as the footprint average (S4) weights its
+  // facets; so masking, the facets' own n.l and the parallax weighting follow the normals
+  // at grazing angles instead of being taken at the mean.
+  // Measured on the oracle surfaces (summed mean relative error), with the share of S the
+  // nodes take (kQuadratureShare): Widened 7.178 for V3, 2.721 for V4, 2.775 for V5;
+  // Quadrature at 0.2: 5.737, 2.635, 2.690 (at 0.05, 0.25, 0.5, 0.75: V3 6.103, 5.750,
+  // 6.277, 8.335; the nodes of a narrow lobe and a wide spread leave gaps between them).
+  // On the sweep's medians over the default views and lights, V5 0.5-3% lower on igea, the
+  // armadillo and the bumpy sphere at 64-16 px; igea seen from 150:35 and lit from 0:12 at
+  // 64 px 1.288 against 1.207.
+  enum class Lobe { Widened, Quadrature } lobe = Lobe::Quadrature;
 };
 
 struct ShadingStats {
@@ -114,6 +133,7 @@ struct WidenedLobe {
   glm::dvec3 mu{0.0};
   double r = 1;
   glm::dmat3 sigma{0.0};
+  glm::dmat2 slopes{0.0};  // the slope covariance S in (ggx.t, ggx.b): ggx.a2 = alpha^2 I + 2 S
   AnisotropicGgx ggx;
 };
 WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,

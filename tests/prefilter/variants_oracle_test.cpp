@@ -178,7 +178,9 @@ TEST(VariantsOracle, DefaultsAreTheBetterAlternatives) {
     std::vector<Variant> affected;
   };
   const ShadingOptions defaults;
-  ShadingOptions slopes = defaults, diffuse = defaults, lobe = defaults;
+  ShadingOptions slopes = defaults, diffuse = defaults, lobe = defaults, specular = defaults;
+  specular.lobe =
+      defaults.lobe == ShadingOptions::Lobe::Widened ? ShadingOptions::Lobe::Quadrature : ShadingOptions::Lobe::Widened;
   slopes.slopes = defaults.slopes == ShadingOptions::Slopes::Projected ? ShadingOptions::Slopes::ProjectedOverR2
                                                                        : ShadingOptions::Slopes::Projected;
   diffuse.diffuse = defaults.diffuse == ShadingOptions::Diffuse::Uniform ? ShadingOptions::Diffuse::ViewWeighted
@@ -188,7 +190,8 @@ TEST(VariantsOracle, DefaultsAreTheBetterAlternatives) {
                           : ShadingOptions::HorizonLobe::WidenedG2;
   const Choice choices[] = {{"slopes", slopes, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}},
                             {"diffuse", diffuse, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}},
-                            {"horizon lobe", lobe, {Variant::MomentsHorizon, Variant::Full}}};
+                            {"horizon lobe", lobe, {Variant::MomentsHorizon, Variant::Full}},
+                            {"lobe", specular, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}}};
   std::printf("\nsum over the surfaces of the mean relative error: default against the alternative\n");
   for (const Choice& c : choices)
     for (Variant v : c.affected) {

@@ -219,6 +219,38 @@ float diffuseCosine(float mean, float spread, bool horizon, float visibility) {
   return facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
 }
 
+// ShadingOptions::Lobe::Quadrature: quadratureLobe in prefilter/variants.cpp, the slope
+// covariance s given (the CPU's WidenedLobe::slopes). float: the axes' angle is 0 where s
+// is isotropic (GLSL's atan(0, 0) is undefined).
+const float kQuadratureShare = 0.2;
+float quadratureLobe(AnisotropicGgx wide, mat2 s, vec3 mu, float alpha, vec3 g, vec3 l, vec3 v, vec3 h) {
+  float widened_value = anisoD(wide, h) * anisoVisibility(wide, l, v) * max(dot(wide.m, l), 0.0);
+  if (!(dot(mu, g) >= 0.1)) return widened_value;
+  float a = s[0][0], b = s[1][0], d = s[1][1];
+  float mean = 0.5 * (a + d), half_spread = sqrt(max(0.25 * (a - d) * (a - d) + b * b, 0.0));
+  float l1 = max(mean + half_spread, 0.0), l2 = max(mean - half_spread, 0.0);
+  float angle = abs(b) + abs(a - d) > 0.0 ? 0.5 * atan(2.0 * b, a - d) : 0.0;
+  vec2 e1 = vec2(cos(angle), sin(angle)), e2 = vec2(-e1.y, e1.x);
+  mat2 node_a2 = alpha * alpha * mat2(1.0) + 2.0 * (1.0 - kQuadratureShare) * s;
+  float nodes[3] = float[3](-sqrt(3.0), 0.0, sqrt(3.0));
+  float weights[3] = float[3](1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0);
+  float sum = 0.0, total = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      vec2 slope = nodes[i] * sqrt(kQuadratureShare * l1) * e1 + nodes[j] * sqrt(kQuadratureShare * l2) * e2;
+      vec3 n = normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
+      float jacobian = max(dot(n, v), 0.0) / max(dot(n, g), 1e-3);
+      float w = weights[i] * weights[j] * jacobian;
+      if (!(w > 0.0)) continue;
+      total += w;
+      vec3 nt, nb;
+      frameAbout(n, wide.t, nt, nb);
+      AnisotropicGgx lobe = AnisotropicGgx(nt, nb, n, node_a2);
+      sum += w * anisoD(lobe, h) * anisoVisibility(lobe, l, v) * max(dot(n, l), 0.0);
+    }
+  return total > 0.0 ? sum / total : widened_value;
+}
+
 // shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
 // clamped_covariances: ShadingStats::clamped_covariances, counted up.
 vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l, vec3 v,
@@ -247,8 +279,8 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
                                                        visibleFraction(f.horizon, f.azimuths, ft, fb, g, v), dot(l, v))
                              : 1.0;
   vec3 h = halfVector(l, v);
-  float m_dot_l = max(dot(m, l), 0.0);
-  float lobe_value = anisoD(wide, h) * anisoVisibility(wide, l, v) * m_dot_l * visibility;  // HorizonLobe::WidenedG2
+  // HorizonLobe::WidenedG2, Lobe::Quadrature
+  float lobe_value = quadratureLobe(wide, s, mu, alpha, g, l, v, h) * visibility;
   vec3 w_diffuse, w_specular, a_diffuse, a_specular;
   brdfWeights(l, v, vec3(1.0), material, w_diffuse, w_specular);
   brdfWeights(l, v, albedo, material, a_diffuse, a_specular);

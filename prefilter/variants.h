@@ -113,9 +113,9 @@ struct ShadingOptions {
   // nodes take (kQuadratureShare): Widened 7.178 for V3, 2.721 for V4, 2.775 for V5;
   // Quadrature at 0.2: 5.737, 2.635, 2.690 (at 0.05, 0.25, 0.5, 0.75: V3 6.103, 5.750,
   // 6.277, 8.335; the nodes of a narrow lobe and a wide spread leave gaps between them).
-  // On the sweep's medians over the default views and lights, V5 0.5-3% lower on igea, the
+  // On the sweep's medians over the default views and lights, V5 0.1-3% lower on igea, the
   // armadillo and the bumpy sphere at 64-16 px; igea seen from 150:35 and lit from 0:12 at
-  // 64 px 1.288 against 1.207.
+  // 64 px 1.288 against 1.217.
   enum class Lobe { Widened, Quadrature } lobe = Lobe::Quadrature;
 };
 

@@ -260,4 +260,10 @@ size_t AssetLod::bytesPerTexel() const {
   return bytes;
 }
 
+LodBakeReach lodBakeReach(const AssetManifest& manifest, size_t lod, double diagonal) {
+  if (!manifest.bake || lod >= manifest.lods.size()) return {};
+  const double e = lodErrorScale(manifest.lods[lod].error, diagonal);
+  return {manifest.bake->cage * e, manifest.bake->horizon_radius * e};
+}
+
 }  // namespace aplod

@@ -56,6 +56,15 @@ inline double lodErrorScale(double error, double diagonal) {
   return error > 1e-5 * diagonal ? error : 1e-5 * (diagonal > 1e-30 ? diagonal : 1e-30);
 }
 
+struct AssetManifest;
+// The cage and the horizon radius the bake of LOD `lod` used (BakeParameters' multiples
+// times lodErrorScale of its error; `diagonal` the LOD's bounding-box diagonal); zeros
+// where the manifest has no bake record.
+struct LodBakeReach {
+  double cage = 0, horizon_radius = 0;
+};
+LodBakeReach lodBakeReach(const AssetManifest& manifest, size_t lod, double diagonal);
+
 struct AssetLod {
   int index = 0;
   std::string mesh;  // file name, relative to the asset folder

@@ -191,14 +191,10 @@ class Baker {
     return c;
   }
 
-  // The fine surface under a coarse sample: along -g, then along +g no farther than the
-  // first hit, within the cage; the nearer wins.
+  // The fine surface under a coarse sample (FineSurface::projectFrom, two rays).
   std::optional<RayHit> project(const CoarseSample& c, Counters& counters) const {
-    const glm::vec3 origin(c.x), down(-c.g);
-    std::optional<RayHit> hit = fine_.scene().intersect(origin, down, 0.0f, static_cast<float>(cage_));
-    std::optional<RayHit> up = fine_.scene().intersect(origin, -down, 0.0f, hit ? hit->t : static_cast<float>(cage_));
     counters.rays += 2;
-    return up ? up : hit;
+    return fine_.projectFrom(c.x, c.g, cage_);
   }
 
   // The fine horizons at the hit, in the coarse frame, into `angles`; with `record`, map

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -29,6 +30,10 @@ class FineSurface {
   // UVs, else the material's base colour.
   glm::dvec3 albedo(uint32_t face, glm::vec2 uv) const;
   glm::dvec3 point(uint32_t face, glm::vec2 uv) const;
+  // The surface under a point x of a coarse surface with unit normal g, as the bake projects
+  // its samples: along -g, then along +g no farther than the first hit, within `cage`; the
+  // nearer wins (two rays).
+  std::optional<RayHit> projectFrom(glm::dvec3 x, glm::dvec3 g, double cage) const;
 
  private:
   FineSurface(const Mesh& mesh, RayScene scene) : mesh_(&mesh), scene_(std::move(scene)) {}

@@ -88,10 +88,12 @@ SampleClaim TexelRaster::continueAcross(uint32_t face, glm::dvec2 q) const {
   const uint32_t other = across_.empty() ? kNoFace : across_[3 * face + edge];
   SampleClaim claim;
   claim.chart_face = face;
-  if (other == kNoFace) {  // the mesh's border: this triangle's own plane, continued
+  // The mesh's border (or an edge that cannot be unfolded): this triangle's own plane, continued.
+  auto ownPlane = [&] {
     claim.face = face, claim.bary = glm::dvec2(w.y, w.z);
     return claim;
-  }
+  };
+  if (other == kNoFace) return ownPlane();
   // The other triangle unfolded about the shared edge A B: its third corner C at the same
   // place along the edge and the same distance from it as in 3D, on the far side.
   const glm::uvec3 mine = coarse_.triangles[face], theirs = coarse_.triangles[other];
@@ -105,19 +107,13 @@ SampleClaim TexelRaster::continueAcross(uint32_t face, glm::dvec2 q) const {
     else
       ic = k;
   }
-  if (ia < 0 || ib < 0 || ic < 0) {
-    claim.face = face, claim.bary = glm::dvec2(w.y, w.z);
-    return claim;
-  }
+  if (ia < 0 || ib < 0 || ic < 0) return ownPlane();
   const glm::dvec3 pa(coarse_.positions[va]), pb(coarse_.positions[vb]), pc(coarse_.positions[theirs[ic]]);
   const glm::dvec3 e = pb - pa;
   const double e2 = glm::dot(e, e);
   const glm::dvec2 ta = t.texel[edge], tb = t.texel[(edge + 1) % 3], et = tb - ta;
   const double et_len = glm::length(et);
-  if (!(e2 > 0) || !(et_len > 0)) {
-    claim.face = face, claim.bary = glm::dvec2(w.y, w.z);
-    return claim;
-  }
+  if (!(e2 > 0) || !(et_len > 0)) return ownPlane();
   const double along = glm::dot(pc - pa, e) / e2;
   const double away = glm::length(pc - pa - along * e) / std::sqrt(e2) * et_len;  // in texels
   glm::dvec2 normal(-et.y / et_len, et.x / et_len);

@@ -133,8 +133,8 @@ namespace {
 double quadratureLobe(const WidenedLobe& widened, double alpha, glm::dvec3 g, glm::dvec3 l, glm::dvec3 v,
                       glm::dvec3 h) {
   const AnisotropicGgx& wide = widened.ggx;
-  const double widened_value = wide.D(h) * wide.visibility(l, v) * std::max(glm::dot(wide.m, l), 0.0);
-  if (!(glm::dot(widened.mu, g) >= 0.1)) return widened_value;
+  auto widenedValue = [&] { return wide.D(h) * wide.visibility(l, v) * std::max(glm::dot(wide.m, l), 0.0); };
+  if (!(glm::dot(widened.mu, g) >= 0.1)) return widenedValue();
   const glm::dmat2& s = widened.slopes;
   // Its axes: eigenvectors of the symmetric 2 x 2.
   const double a = s[0][0], b = s[1][0], d = s[1][1];
@@ -159,7 +159,7 @@ double quadratureLobe(const WidenedLobe& widened, double alpha, glm::dvec3 g, gl
       const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
       sum += w * lobe.D(h) * lobe.visibility(l, v) * std::max(glm::dot(n, l), 0.0);
     }
-  return total > 0 ? sum / total : widened_value;
+  return total > 0 ? sum / total : widenedValue();
 }
 
 }  // namespace

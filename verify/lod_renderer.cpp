@@ -162,15 +162,6 @@ void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& came
   });
 }
 
-// The full mesh under a point q of the coarse surface, as the bake projects its samples:
-// along -g, then along +g no farther than the first hit, within the cage; the nearer wins.
-std::optional<RayHit> projectOntoFine(const FineSurface& fine, glm::dvec3 q, glm::dvec3 g, double cage) {
-  const glm::vec3 origin(q), down(-g);
-  std::optional<RayHit> hit = fine.scene().intersect(origin, down, 0.0f, static_cast<float>(cage));
-  std::optional<RayHit> up = fine.scene().intersect(origin, -down, 0.0f, hit ? hit->t : static_cast<float>(cage));
-  return up ? up : hit;
-}
-
 }  // namespace
 
 Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> device, const Asset& asset, int index,
@@ -191,10 +182,8 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
                            gltf->ktx2);
   }
   // The atlas's tangent per face (dP/du), the frame the horizon azimuths are measured in.
-  if (asset.manifest.bake && static_cast<size_t>(index) < asset.manifest.lods.size())
-    s->horizon_radius_ =
-        asset.manifest.bake->horizon_radius *
-        lodErrorScale(asset.manifest.lods[static_cast<size_t>(index)].error, computeBounds(mesh.positions).diagonal());
+  s->horizon_radius_ =
+      lodBakeReach(asset.manifest, static_cast<size_t>(index), computeBounds(mesh.positions).diagonal()).horizon_radius;
   s->tangents_.resize(mesh.triangleCount());
   for (size_t f = 0; f < mesh.triangleCount(); ++f) s->tangents_[f] = faceUvTangent(mesh, f);
   return s;
@@ -279,7 +268,7 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
             const double along = glm::dot(ray, h.ng);
             const glm::dvec3 q =
                 std::abs(along) > 1e-12 ? camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / along) : h.p;
-            const std::optional<RayHit> f = projectOntoFine(fine, q, h.g, o.cage);
+            const std::optional<RayHit> f = fine.projectFrom(q, h.g, o.cage);
             if (!f) continue;
             ++found;
             glm::dvec3 n = fine.shadingNormal(f->face, f->uv), side = fine.faceNormal(f->face);

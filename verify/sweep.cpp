@@ -125,8 +125,7 @@ struct Shot {
   double size = 0;
   Angles view, light;
   double floor_rmse = 0, floor_converged_rmse = 0, exposure = 1;
-  int converged = 0;                                   // n of the converged renders' n x n rays per pixel (0: none)
-  LodScene::ShadowOptions shadows, converged_shadows;  // the cast shadows of both
+  int converged = 0;  // n of the converged renders' n x n rays per pixel (0: none)
 };
 
 // The camera's window at n x n rays per pixel: the same frame and window, n times finer.
@@ -147,12 +146,16 @@ LodScene::ShadowOptions shadowOptions(const SweepOptions& o, int rays) {
 // searched horizons in (bake/bake_maps.h), and the sweep's footprint samples.
 LodScene::FloorOptions floorOptions(const SweepOptions& o, const AssetManifest& manifest, const Mesh& lod_mesh,
                                     int lod) {
-  const BakeOptions defaults;
   const double diagonal = computeBounds(lod_mesh.positions).diagonal();
-  const double e = lodErrorScale(manifest.lods[static_cast<size_t>(lod)].error, diagonal);
   LodScene::FloorOptions f;
-  f.cage = (manifest.bake ? manifest.bake->cage : defaults.cage) * e;
-  f.radius = (manifest.bake ? manifest.bake->horizon_radius : defaults.horizon_radius) * e;
+  if (manifest.bake) {
+    const LodBakeReach reach = lodBakeReach(manifest, static_cast<size_t>(lod), diagonal);
+    f.cage = reach.cage, f.radius = reach.horizon_radius;
+  } else {  // an asset without a bake record: the bake's defaults
+    const BakeOptions defaults;
+    const double e = lodErrorScale(manifest.lods[static_cast<size_t>(lod)].error, diagonal);
+    f.cage = defaults.cage * e, f.radius = defaults.horizon_radius * e;
+  }
   f.samples = o.floor_samples;
   f.shadows = shadowOptions(o, 1);
   return f;
@@ -168,7 +171,6 @@ void measureFloor(const SweepOptions& o, const LodScene& scene, const FineSurfac
   while (budgeted.samples > 1 &&
          double(camera.width) * camera.height * budgeted.samples * budgeted.samples > kFloorSampleBudget)
     --budgeted.samples;
-  shot.shadows = budgeted.shadows;
   shot.floor_rmse = compareImages(ref.image, scene.renderFloor(camera, l, fine, budgeted)).rel_rmse_interior;
   shot.converged = o.converged;
   while (shot.converged > 1 &&
@@ -181,7 +183,6 @@ void measureFloor(const SweepOptions& o, const LodScene& scene, const FineSurfac
     sub.samples = kConvergedFloorSamples, sub.jitter_single = true, sub.shadows = shadowOptions(o, shot.converged);
     const double sub_pixels = double(camera.width) * camera.height * shot.converged * shot.converged;
     while (sub.samples > 1 && sub_pixels * sub.samples * sub.samples > kFloorSampleBudget) --sub.samples;
-    shot.converged_shadows = sub.shadows;
     const Image floor = scene.renderFloor(supersampled(camera, shot.converged), l, fine, sub);
     shot.floor_converged_rmse = compareImages(ref.image, downsample(floor, shot.converged)).rel_rmse_interior;
   }
@@ -197,7 +198,7 @@ std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, con
   for (Variant variant : variants) {
     const auto start = std::chrono::steady_clock::now();
     ShadingStats stats;
-    Image image = scene.render(camera, l, variant, o.shading, o.filter, &stats, shot.shadows);
+    Image image = scene.render(camera, l, variant, o.shading, o.filter, &stats, shadowOptions(o, 1));
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     SweepRow row = rowOf(compareImages(ref.image, image), ref, cached);
     row.frame_ms = ms;
@@ -206,7 +207,7 @@ std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, con
     row.few_pixels = row.interior_pixels < kFewPixels;
     if (shot.converged > 0) {
       const Image fine_image = scene.render(supersampled(camera, shot.converged), l, variant, o.shading, o.filter,
-                                            nullptr, shot.converged_shadows);
+                                            nullptr, shadowOptions(o, shot.converged));
       row.converged_rmse = compareImages(ref.image, downsample(fine_image, shot.converged)).rel_rmse_interior;
       row.converged_rays = shot.converged * shot.converged;
     }

@@ -138,10 +138,8 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   const Bounds bounds = computeBounds(mesh.positions);
   lod->centre_ = bounds.center();
   lod->radius_ = std::max(bounds.diagonal() / 2, 1e-30f);
-  if (asset.manifest.bake && static_cast<size_t>(index) < asset.manifest.lods.size())
-    lod->horizon_radius_ =
-        static_cast<float>(asset.manifest.bake->horizon_radius *
-                           lodErrorScale(asset.manifest.lods[static_cast<size_t>(index)].error, bounds.diagonal()));
+  lod->horizon_radius_ =
+      static_cast<float>(lodBakeReach(asset.manifest, static_cast<size_t>(index), bounds.diagonal()).horizon_radius);
   static std::atomic<uint64_t> serials{0};
   lod->serial_ = ++serials;
 

@@ -223,9 +223,11 @@ float diffuseCosine(float mean, float spread, bool horizon, float visibility) {
 // covariance s given (the CPU's WidenedLobe::slopes). float: the axes' angle is 0 where s
 // is isotropic (GLSL's atan(0, 0) is undefined).
 const float kQuadratureShare = 0.2;
+float widenedLobeValue(AnisotropicGgx wide, vec3 l, vec3 v, vec3 h) {
+  return anisoD(wide, h) * anisoVisibility(wide, l, v) * max(dot(wide.m, l), 0.0);
+}
 float quadratureLobe(AnisotropicGgx wide, mat2 s, vec3 mu, float alpha, vec3 g, vec3 l, vec3 v, vec3 h) {
-  float widened_value = anisoD(wide, h) * anisoVisibility(wide, l, v) * max(dot(wide.m, l), 0.0);
-  if (!(dot(mu, g) >= 0.1)) return widened_value;
+  if (!(dot(mu, g) >= 0.1)) return widenedLobeValue(wide, l, v, h);
   float a = s[0][0], b = s[1][0], d = s[1][1];
   float mean = 0.5 * (a + d), half_spread = sqrt(max(0.25 * (a - d) * (a - d) + b * b, 0.0));
   float l1 = max(mean + half_spread, 0.0), l2 = max(mean - half_spread, 0.0);
@@ -248,7 +250,7 @@ float quadratureLobe(AnisotropicGgx wide, mat2 s, vec3 mu, float alpha, vec3 g, 
       AnisotropicGgx lobe = AnisotropicGgx(nt, nb, n, node_a2);
       sum += w * anisoD(lobe, h) * anisoVisibility(lobe, l, v) * max(dot(n, l), 0.0);
     }
-  return total > 0.0 ? sum / total : widened_value;
+  return total > 0.0 ? sum / total : widenedLobeValue(wide, l, v, h);
 }
 
 // shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.

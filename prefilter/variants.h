@@ -90,15 +90,17 @@ struct ShadingOptions {
   // projected-area normalization, takes the macro shadowing from the horizons and keeps
   // the micro lobe's own shadowing (so that a flat patch gets exactly G2 back).
   // Measured (with the diffuse's cast-shadow visibility below): Normalized is worse
-  // summed over the oracle surfaces (2.821 against 2.721 mean relative error): the
-  // DESIGN's WidenedG2 stays the default.
+  // summed over the oracle surfaces (2.821 against 2.635 mean relative error with the
+  // quadrature lobe below, docs/figures/shading_alternatives.csv; 2.721 with one widened
+  // lobe): the DESIGN's WidenedG2 stays the default.
   //
   // The diffuse with horizons (V4, V5) is not the DESIGN's clamp times V_A(l, v): the
   // horizons are traced from each point's own facet, so V_A already holds the attached
   // shadow that the clamp's P(n.l > 0) holds too. The clamped mean is multiplied by
   // min(1, V_A / P(n.l > 0)) instead, the cast-shadow part: summed V4 error 2.721
-  // against 2.843 for the plain product (better on every oracle surface but the
-  // v-grooves, 0.607 against 0.521, whose bimodal horizons a Gaussian fits badly).
+  // against 2.843 for the plain product (measured with one widened lobe; better on every
+  // oracle surface but the v-grooves, 0.607 against 0.521, whose bimodal horizons a
+  // Gaussian fits badly).
   enum class HorizonLobe { WidenedG2, Normalized } horizon_lobe = HorizonLobe::WidenedG2;
 
   // The specular lobe of V3 and up (with HorizonLobe::WidenedG2): one anisotropic GGX

@@ -90,6 +90,9 @@ micro() {
 oracle() {
   test_figures "$out/variants_oracle.csv" "its oracle, lines" prefilter_tests 'VariantsOracle.OrderingsOfTheReadmeTable' \
     "table,surface,variant,mean_relative_error,worst_relative_error" '/^oracle,/p'
+  test_figures "$out/shading_alternatives.csv" "its default-against-alternative lines" prefilter_tests \
+    'VariantsOracle.DefaultsAreTheBetterAlternatives' "choice,variant,default_total_error,alternative_total_error" \
+    's/^  \([a-z][a-z ]*[a-z]\) *\(V[0-9]\): default *\([0-9.]*\), alternative *\([0-9.]*\)$/\1,\2,\3,\4/p'
 }
 
 # The GLSL port against the CPU: per case and per rendered frame.

@@ -58,18 +58,47 @@ glm::dmat2 clampToPsd(glm::dmat2 s, ShadingStats* stats) {
   return l1 * glm::outerProduct(e, e);
 }
 
-// ShadingOptions::Diffuse::ViewWeighted: how far weighting the facets by what the viewer
-// sees moves the mean of X = n.l, Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+] with Y the
-// foreshortening n.v over n.g; 0 where the mean normal leans too far from g (mu.g < 0.1).
-double viewWeightedShift(glm::dvec3 mu, const glm::dmat3& sigma, glm::dvec3 g, glm::dvec3 l, glm::dvec3 v) {
+// ShadingOptions::Diffuse: how far weighting the facets by what the viewer sees moves the
+// mean of X = n.l, Cov(X, Y) Phi(mu_Y / sigma_Y) / E[Y+] with Y the foreshortening n.v over
+// n.g, for the normals' covariance `weighted` (the part of Sigma so weighted) and `spread`
+// (the covariance that gives Y its spread); 0 where the mean normal leans too far from g
+// (mu.g < 0.1).
+double viewWeightedShift(glm::dvec3 mu, const glm::dmat3& weighted, const glm::dmat3& spread, glm::dvec3 g,
+                         glm::dvec3 l, glm::dvec3 v) {
   const double mu_g = glm::dot(mu, g);
   if (!(mu_g >= 0.1)) return 0.0;  // NaN included
   const glm::dvec3 v_t = v - glm::dot(v, g) * g;
   const double mean_y = glm::dot(v, g) + glm::dot(mu, v_t) / mu_g;
-  const double sigma_y = std::sqrt(std::max(glm::dot(v_t, sigma * v_t), 0.0)) / mu_g;
+  const double sigma_y = std::sqrt(std::max(glm::dot(v_t, spread * v_t), 0.0)) / mu_g;
   const double seen = clampedGaussianMean(mean_y, sigma_y);
   if (!(seen > 1e-9 && sigma_y > 1e-12)) return 0.0;
-  return glm::dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+  return glm::dot(l, weighted * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+}
+
+double diffuseShift(const ShadingOptions& options, glm::dvec3 mu, const glm::dmat3& sigma, const CoarsePoint& coarse,
+                    glm::dvec3 l, glm::dvec3 v) {
+  const glm::dvec3 g = coarse.frame.n;
+  switch (options.diffuse) {
+    case ShadingOptions::Diffuse::Uniform:
+      return 0.0;
+    case ShadingOptions::Diffuse::ViewWeighted:
+      return viewWeightedShift(mu, sigma, sigma, g, l, v);
+    case ShadingOptions::Diffuse::ReliefWeighted:
+    case ShadingOptions::Diffuse::CurvatureCorrected: {
+      // The relief's part of Sigma, taken in Sigma's shape (Sigma minus the coarse spread
+      // can be indefinite, where the shift's ratio turns on rounding): the share of its
+      // trace that the coarse normal's spread does not explain.
+      const double total = sigma[0][0] + sigma[1][1] + sigma[2][2];
+      const double curved = coarse.normal_spread[0][0] + coarse.normal_spread[1][1] + coarse.normal_spread[2][2];
+      const double share = total > 0 ? std::clamp(1 - curved / total, 0.0, 1.0) : 0.0;
+      const glm::dmat3 relief = share * sigma;
+      double shift = viewWeightedShift(mu, relief, relief, g, l, v);
+      if (options.diffuse == ShadingOptions::Diffuse::CurvatureCorrected)
+        shift -= 0.5 * viewWeightedShift(mu, coarse.normal_spread, sigma, g, l, v);
+      return shift;
+    }
+  }
+  return 0.0;
 }
 
 }  // namespace
@@ -99,6 +128,14 @@ MapSet mapsUsedBy(Variant variant) {
   if (variant >= Variant::MomentsHorizon) maps.set(MapKind::Horizon, true);  // V6: its occlusion
   if (variant == Variant::Full) maps.set(MapKind::ColorNormal, true);
   return maps;
+}
+
+glm::dmat3 coarseNormalSpread(glm::dvec3 dg_dx, glm::dvec3 dg_dy) {
+  const glm::dmat3 spread = (glm::outerProduct(dg_dx, dg_dx) + glm::outerProduct(dg_dy, dg_dy)) / 12.0;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (!std::isfinite(spread[c][r])) return glm::dmat3(0.0);
+  return spread;
 }
 
 WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
@@ -222,8 +259,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     return facing > 0 ? clamped * std::min(1.0, visibility / facing) : 0.0;
   };
   const double sigma_l = std::sqrt(std::max(glm::dot(l, sigma * l), 0.0));
-  const double view_shift =
-      options.diffuse == ShadingOptions::Diffuse::ViewWeighted ? viewWeightedShift(mu, sigma, g, l, v) : 0.0;
+  const double view_shift = diffuseShift(options, mu, sigma, coarse, l, v);
   if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal) && texel.maps.has(MapKind::Color)) {
     // (S8.1.2) per channel: W_c E_c[max(n.l, 0)] with W_c = E[k_c] and the colour-weighted
     // mean normal mu_c = E[k_c n] / W_c (the variance is the unweighted one: the maps hold

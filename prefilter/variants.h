@@ -22,6 +22,7 @@
 #include <optional>
 #include <string_view>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include "prefilter/frame.h"
@@ -51,7 +52,16 @@ MapSet mapsUsedBy(Variant variant);
 struct CoarsePoint {
   Frame frame;            // n: interpolated coarse normal g; t, b: from the atlas UV derivatives
   glm::dvec3 color{0.8};  // the coarse surface's own linear colour (what V0 shades with)
+  // The covariance of g itself over the footprint: the part of the footprint's normal
+  // spread that is curvature the coarse surface resolves, not relief under it
+  // (coarseNormalSpread). Zero where unknown: all of the spread is taken as relief.
+  glm::dmat3 normal_spread{0.0};
 };
+
+// The covariance of the interpolated coarse normal over a pixel's footprint, a uniform
+// parallelogram spanned by the normal's change to the next pixels, dg_dx and dg_dy:
+// (dg_dx dg_dx^T + dg_dy dg_dy^T) / 12.
+glm::dmat3 coarseNormalSpread(glm::dvec3 dg_dx, glm::dvec3 dg_dy);
 
 // Approximations with an alternative; the defaults are those the oracle tests chose
 // (tests/prefilter/variants_oracle_test.cpp prints the comparison). The reference they
@@ -77,7 +87,32 @@ struct ShadingOptions {
   // the mean of n.l over what the viewer sees (no change for a vertical view); the clamp is
   // then applied to a Gaussian of that mean and X's variance. Footprints that are no height
   // field over g (mu_g < 0.1) keep the unweighted mean.
-  enum class Diffuse { Uniform, ViewWeighted } diffuse = Diffuse::ViewWeighted;
+  // That weighting is right for relief under the coarse surface, whose facets the viewer
+  // sees through the footprint in proportion to J; it is wrong for curvature the coarse
+  // surface resolves, which the footprint (the linearized preimage of the pixel on the
+  // coarse surface) has already mapped to screen area: weighting it by J again biases the
+  // mean of n.l three times as far from the pixel's as the uniform average does (to second
+  // order in the footprint on a cylinder, whose exact correction is -1/2 of J's shift).
+  // ReliefWeighted weights only the relief: Sigma times the share of its trace that
+  // CoarsePoint::normal_spread does not explain (Sigma minus the spread itself can be
+  // indefinite, where the shift's ratio turns on rounding); CurvatureCorrected adds -1/2 of
+  // the shift of the resolved curvature.
+  // Measured (VariantsOracle.DiffuseWeightingSeparatesCurvatureFromRelief: V3's mean
+  // relative error summed over the relief surfaces and over pixels of a cylinder with and
+  // without relief): Uniform 7.188, ViewWeighted 6.012, ReliefWeighted 5.997,
+  // CurvatureCorrected 5.989. On the sweep (V5, medians over the default views and lights
+  // of igea, the armadillo and the bumpy sphere at 64-16 px, 8 rows) both are below
+  // ViewWeighted in every row at 1 ray per pixel (igea at 16 px 0.156 and 0.151 against
+  // 0.163, the armadillo at 16 px 0.347 and 0.353 against 0.381) and equal or below it
+  // converged; between the two, 4 rows each way (summed 1.3663 against 1.3669). The
+  // correction leans on g's derivatives, which the viewer's hardware takes per 2 x 2 quad:
+  // the viewer and the LOD renderer differ twice as much with it (95th percentile 0.052
+  // against 0.035, ViewRenderer.MatchesTheCpuLodRendererForEveryVariant), so for a 0.1%
+  // oracle gain ReliefWeighted is the default. Uniform is about as low at 1 ray per pixel but up to 1.5x higher
+  // converged (igea at 16 px 0.067 against 0.043): there the appearance without aliasing decides. (At a whole pixel's
+  // footprint the parallax weighting is worth less even in the exact footprint average: the sweep's floor_rmse, which
+  // weights by J, is 3-30% lower at 1 ray without it, and higher converged.)
+  enum class Diffuse { Uniform, ViewWeighted, ReliefWeighted, CurvatureCorrected } diffuse = Diffuse::ReliefWeighted;
 
   // The specular lobe with horizon visibility (V4, V5). The DESIGN multiplies V3's lobe,
   // masked by Smith's G2 of the widened lobe, by V_A(l, v): the macro-bumps' masking then

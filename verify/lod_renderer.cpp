@@ -64,31 +64,47 @@ glm::dvec3 coarseColor(const Mesh& mesh, const LodHit& h) {
 }
 
 // The UV at the hit and the pixel's footprint there: the next pixels' rays (ray
-// differentials) meet the triangle's plane at p + dp, whose UVs give the derivatives (zero
-// where they cannot be taken).
-void uvFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y, glm::dvec2& uv,
-                 glm::dvec2& duv_dx, glm::dvec2& duv_dy) {
+// differentials) meet the triangle's plane at p + dp, whose UVs give the derivatives, and
+// whose interpolated normals the coarse normal's change across the pixel (zero where they
+// cannot be taken).
+struct PixelFootprint {
+  glm::dvec2 uv{0.0}, duv_dx{0.0}, duv_dy{0.0};
+  glm::dvec3 dg_dx{0.0}, dg_dy{0.0};
+};
+
+PixelFootprint pixelFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y) {
   auto onPlane = [&](glm::dvec3 ray) {
     return camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / glm::dot(ray, h.ng));
   };
   const glm::dvec3 e1 = h.b - h.a, e2 = h.c - h.a;
   const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2), det = d11 * d22 - d12 * d12;
+  const glm::uvec3 tri = mesh.triangles[h.face];
   const glm::dvec2 uv0(mesh.corner_uvs[3 * h.face]), uv1(mesh.corner_uvs[3 * h.face + 1]),
       uv2(mesh.corner_uvs[3 * h.face + 2]);
-  auto uvAt = [&](glm::dvec3 q) {
+  auto barycentric = [&](glm::dvec3 q) {
     const glm::dvec3 r = q - h.a;
     const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
     const double s = (d22 * r1 - d12 * r2) / det, t = (d11 * r2 - d12 * r1) / det;
-    return (1 - s - t) * uv0 + s * uv1 + t * uv2;
+    return glm::dvec3(1 - s - t, s, t);
   };
-  uv = h.w0 * uv0 + h.w1 * uv1 + h.w2 * uv2;
-  duv_dx = duv_dy = glm::dvec2(0.0);
-  if (std::abs(det) > 0) {
-    const glm::dvec3 px = onPlane(camera.rawDirection(x + 1.5, y + 0.5)),
-                     py = onPlane(camera.rawDirection(x + 0.5, y + 1.5));
-    duv_dx = uvAt(px) - uv, duv_dy = uvAt(py) - uv;
-    if (!std::isfinite(duv_dx.x + duv_dx.y + duv_dy.x + duv_dy.y)) duv_dx = duv_dy = glm::dvec2(0.0);
+  auto uvAt = [&](glm::dvec3 w) { return w.x * uv0 + w.y * uv1 + w.z * uv2; };
+  auto normalAt = [&](glm::dvec3 w) {
+    const glm::dvec3 n = w.x * glm::dvec3(mesh.normals[tri.x]) + w.y * glm::dvec3(mesh.normals[tri.y]) +
+                         w.z * glm::dvec3(mesh.normals[tri.z]);
+    return glm::normalize(h.back ? -n : n);
+  };
+  PixelFootprint f;
+  f.uv = h.w0 * uv0 + h.w1 * uv1 + h.w2 * uv2;
+  if (!(std::abs(det) > 0)) return f;
+  const glm::dvec3 wx = barycentric(onPlane(camera.rawDirection(x + 1.5, y + 0.5))),
+                   wy = barycentric(onPlane(camera.rawDirection(x + 0.5, y + 1.5)));
+  f.duv_dx = uvAt(wx) - f.uv, f.duv_dy = uvAt(wy) - f.uv;
+  if (!std::isfinite(f.duv_dx.x + f.duv_dx.y + f.duv_dy.x + f.duv_dy.y)) f.duv_dx = f.duv_dy = glm::dvec2(0.0);
+  if (mesh.hasNormals()) {
+    f.dg_dx = normalAt(wx) - h.g, f.dg_dy = normalAt(wy) - h.g;
+    if (!std::isfinite(glm::dot(f.dg_dx, f.dg_dx) + glm::dot(f.dg_dy, f.dg_dy))) f.dg_dx = f.dg_dy = glm::dvec3(0.0);
   }
+  return f;
 }
 
 // A seed per pixel of the camera's frame (not of its window), for the jittered samples.
@@ -203,38 +219,37 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   if (shadows.horizon_near && variant >= Variant::MomentsHorizon && variant != Variant::Gltf &&
       present.has(MapKind::Horizon) && horizon_radius_ > 0)
     rule.facet_test = false, rule.skip = horizon_radius_;
-  forEachLitPixel(
-      mesh, scene_, camera, light, rule, image,
-      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, double shadow) {
-        CoarsePoint coarse;
-        coarse.frame = frameAbout(h.g, tangents_[hit.face]);
-        coarse.color = coarseColor(mesh, h);
-        if (variant == Variant::Gltf) {
-          GltfTexel texel;
-          if (!h.back && mesh.hasUvs() && gltf_.textured()) {
-            glm::dvec2 uv, duv_dx, duv_dy;
-            uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
-            texel = gltf_.texel(map_filter, hit.face, {h.w0, h.w1, h.w2}, uv, duv_dx, duv_dy, coarse, mesh.material);
-          } else {
-            texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
-          }
-          image.rgb[i] = glm::vec3(shadow * shadeGltf(texel, mesh.material, light, -dir));
-          return;
-        }
-        Footprint footprint;
-        thread_local std::vector<float> scratch;
-        thread_local TexelMoments moments;
-        if (!h.back && mesh.hasUvs() && any_map) {
-          glm::dvec2 uv, duv_dx, duv_dy;
-          uvFootprint(camera, mesh, h, x, y, uv, duv_dx, duv_dy);
-          sampler_.filter(map_filter, uv, duv_dx, duv_dy, moments, scratch);
-          footprint = normalizeMoments(moments, present);
-        }
-        ShadingStats pixel_stats;
-        image.rgb[i] = glm::vec3(
-            shadow * shadeVariant(variant, footprint, mesh.material, coarse, light, -dir, options, &pixel_stats));
-        if (pixel_stats.clamped_covariances > 0) ++clamped;
-      });
+  forEachLitPixel(mesh, scene_, camera, light, rule, image,
+                  [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, double shadow) {
+                    CoarsePoint coarse;
+                    coarse.frame = frameAbout(h.g, tangents_[hit.face]);
+                    coarse.color = coarseColor(mesh, h);
+                    if (variant == Variant::Gltf) {
+                      GltfTexel texel;
+                      if (!h.back && mesh.hasUvs() && gltf_.textured()) {
+                        const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y);
+                        texel = gltf_.texel(map_filter, hit.face, {h.w0, h.w1, h.w2}, f.uv, f.duv_dx, f.duv_dy, coarse,
+                                            mesh.material);
+                      } else {
+                        texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
+                      }
+                      image.rgb[i] = glm::vec3(shadow * shadeGltf(texel, mesh.material, light, -dir));
+                      return;
+                    }
+                    Footprint footprint;
+                    thread_local std::vector<float> scratch;
+                    thread_local TexelMoments moments;
+                    if (!h.back && mesh.hasUvs() && any_map) {
+                      const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y);
+                      sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments, scratch);
+                      footprint = normalizeMoments(moments, present);
+                      coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
+                    }
+                    ShadingStats pixel_stats;
+                    image.rgb[i] = glm::vec3(shadow * shadeVariant(variant, footprint, mesh.material, coarse, light,
+                                                                   -dir, options, &pixel_stats));
+                    if (pixel_stats.clamped_covariances > 0) ++clamped;
+                  });
   if (stats) stats->clamped_covariances += clamped;
   return image;
 }

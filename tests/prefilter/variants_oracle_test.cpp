@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <set>
 #include <string>
 
@@ -200,6 +201,137 @@ TEST(VariantsOracle, DefaultsAreTheBetterAlternatives) {
                   other);
       EXPECT_LE(chosen, other) << c.name << " " << variantId(v);
     }
+}
+
+// The diffuse weighting where the coarse surface resolves curvature. Pixels of an
+// orthographic view of a unit cylinder (axis y), seen at `alpha` from the normal at the
+// pixel's centre, the pixel spanning `span` radians of arc there: the LOD is the cylinder
+// itself (its normal g and its change to the next pixel known), its maps the moments over
+// the pixel's linearized footprint (uniform in arc length, as the box filter takes the ray
+// differentials' parallelogram), and the reference the pixel's own average, uniform in
+// screen position over its exact preimage, of the footprint average (S4) of the relief at
+// each point of the arc (J-weighted; no relief: the cylinder's own normal). The relief
+// ignores masking on both sides (slopes of 10 degrees, the pixel kept 10 degrees from the
+// silhouette): only the weighting differs between the options.
+struct CurvedCase {
+  std::string name;
+  Material material;
+  std::vector<test::OracleSample> relief;  // normals in the frame (t, y, g) of each point of the arc
+};
+
+std::vector<CurvedCase> curvedCases() {
+  const test::OracleCase bumps = test::bumpsCase("bumps-10", 10, 1, 0.15);
+  CurvedCase plain{"cylinder", bumps.material, {}};
+  test::OracleSample flat;
+  flat.n = glm::dvec3(0, 0, 1), flat.k = glm::dvec3(0.5, 0.4, 0.3);
+  plain.relief.push_back(flat);
+  CurvedCase bumpy{"cylinder+bumps-10", bumps.material, {}};
+  for (size_t i = 0; i < bumps.samples.size(); i += 16) bumpy.relief.push_back(bumps.samples[i]);
+  return {plain, bumpy};
+}
+
+// The summed (over lights, pixels and spans) mean relative error of `variant` on a case.
+double curvedError(const CurvedCase& c, Variant variant, const ShadingOptions& options) {
+  constexpr int kSteps = 200;  // quadrature points across the pixel, for the reference and the maps
+  const std::vector<glm::dvec3> lights = test::oracleDirections();
+  auto normalAt = [](glm::dvec3 n, double theta) {
+    const glm::dvec3 t(std::cos(theta), 0, -std::sin(theta)), g(std::sin(theta), 0, std::cos(theta));
+    return n.x * t + n.y * glm::dvec3(0, 1, 0) + n.z * g;
+  };
+  double total = 0;
+  int pixels = 0;
+  for (double alpha_deg : {-60.0, -30.0, 0.0, 30.0, 50.0, 65.0})
+    for (double span_deg : {10.0, 25.0, 40.0}) {
+      const double alpha = alpha_deg * std::numbers::pi / 180, span = span_deg * std::numbers::pi / 180;
+      const glm::dvec3 v(-std::sin(alpha), 0, std::cos(alpha));
+      // Screen position s = sin(theta + alpha); the pixel's width there is its span times
+      // ds/dtheta at the centre (theta = 0).
+      const double s0 = std::sin(alpha), width = std::cos(alpha) * span;
+      const double limit = std::sin(80 * std::numbers::pi / 180);
+      if (std::abs(s0) + width / 2 >= limit) continue;
+      // The maps: moments of the relief over the linearized footprint, uniform in arc length.
+      MomentAccumulator acc(0);
+      for (int j = 0; j < kSteps; ++j) {
+        const double theta = ((j + 0.5) / kSteps - 0.5) * span;
+        for (const test::OracleSample& r : c.relief) acc.addCovered(normalAt(r.n, theta), r.k, nullptr);
+      }
+      MapSet maps = MapSet::none();
+      maps.set(MapKind::NormalMoments, true), maps.set(MapKind::Color, true);
+      const Footprint footprint = normalizeMoments(acc.result(), maps);
+      const CoarsePoint coarse{Frame{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, footprint.color,
+                               coarseNormalSpread(glm::dvec3(span, 0, 0), glm::dvec3(0.0))};
+      std::vector<double> reference(lights.size(), 0.0);
+      for (int i = 0; i < kSteps; ++i) {
+        const double theta = std::asin(s0 + ((i + 0.5) / kSteps - 0.5) * width) - alpha;
+        const glm::dvec3 g = normalAt({0, 0, 1}, theta);
+        std::vector<double> num(lights.size(), 0.0);
+        double den = 0;
+        for (const test::OracleSample& r : c.relief) {
+          const glm::dvec3 n = normalAt(r.n, theta);
+          const double jacobian = std::max(glm::dot(n, v), 0.0) / glm::dot(n, g);
+          den += jacobian;
+          for (size_t li = 0; li < lights.size(); ++li)
+            num[li] += jacobian * luminance(shadeBaseMaterial(n, lights[li], v, r.k, c.material));
+        }
+        for (size_t li = 0; li < lights.size(); ++li) reference[li] += num[li] / den / kSteps;
+      }
+      double mean_reference = 0;
+      for (double r : reference) mean_reference += r / double(reference.size());
+      double error = 0;
+      for (size_t li = 0; li < lights.size(); ++li) {
+        const double got = luminance(shadeVariant(variant, footprint, c.material, coarse, lights[li], v, options));
+        error += std::abs(got - reference[li]) / std::max(reference[li], 0.1 * mean_reference);
+      }
+      total += error / double(lights.size());
+      ++pixels;
+    }
+  return total / pixels;
+}
+
+// The oracle for the diffuse weighting of ShadingOptions: summed over the relief surfaces
+// above (g fixed: all spread is relief) and the curved cases (spread that the LOD
+// resolves, with relief and without), the default does at least as well as the uniform
+// mean and as J's weighting of all of the spread (the curvature correction, 0.1% lower
+// here, ties on the sweep and follows the viewer's derivatives less well:
+// ShadingOptions::Diffuse); and on the cylinder alone, as the second-order analysis says, J's weighting is
+// worse than none, weighting the relief only is none, and the corrected one is better
+// than none.
+TEST(VariantsOracle, DiffuseWeightingSeparatesCurvatureFromRelief) {
+  using Diffuse = ShadingOptions::Diffuse;
+  const std::vector<CurvedCase> curved = curvedCases();
+  auto with = [](Diffuse d) {
+    ShadingOptions o;
+    o.diffuse = d;
+    return o;
+  };
+  const Diffuse choices[] = {Diffuse::Uniform, Diffuse::ViewWeighted, Diffuse::ReliefWeighted,
+                             Diffuse::CurvatureCorrected};
+  const char* names[] = {"uniform", "view-weighted", "relief-weighted", "curvature-corrected"};
+  std::map<Diffuse, double> summed;
+  std::map<Diffuse, double> cylinder;
+  std::printf("\ndiffuse weighting, V3 mean relative error: relief surfaces (summed), then each curved case\n");
+  for (size_t i = 0; i < std::size(choices); ++i) {
+    const ShadingOptions o = with(choices[i]);
+    const double relief = totalError(Variant::Moments, o);
+    std::printf("  %-20s relief %7.4f", names[i], relief);
+    summed[choices[i]] = relief;
+    for (const CurvedCase& c : curved) {
+      const double e = curvedError(c, Variant::Moments, o);
+      std::printf("  %s %7.4f", c.name.c_str(), e);
+      summed[choices[i]] += e;
+      if (c.name == "cylinder") cylinder[choices[i]] = e;
+    }
+    std::printf("  sum %7.4f\n", summed[choices[i]]);
+    std::printf("oracle-diffuse,%s,%.6g,%.6g\n", names[i], summed[choices[i]], cylinder[choices[i]]);
+  }
+  const Diffuse chosen = ShadingOptions{}.diffuse;
+  EXPECT_EQ(chosen, Diffuse::ReliefWeighted);
+  for (Diffuse d : {Diffuse::Uniform, Diffuse::ViewWeighted})
+    EXPECT_LE(summed[chosen], summed[d]) << names[static_cast<int>(d)];
+  EXPECT_GT(cylinder[Diffuse::ViewWeighted], cylinder[Diffuse::Uniform]);
+  // No relief: the relief's part of the spread is rounding, and so is its shift.
+  EXPECT_NEAR(cylinder[Diffuse::ReliefWeighted], cylinder[Diffuse::Uniform], 1e-3 * cylinder[Diffuse::Uniform]);
+  EXPECT_LT(cylinder[Diffuse::CurvatureCorrected], cylinder[Diffuse::Uniform]);
 }
 
 }  // namespace

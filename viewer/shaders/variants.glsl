@@ -198,15 +198,22 @@ void frameAbout(vec3 n, vec3 hint, out vec3 t, out vec3 b) {
 }
 
 // viewWeightedShift in prefilter/variants.cpp.
-float viewWeightedShift(vec3 mu, mat3 sigma, vec3 g, vec3 l, vec3 v) {
+float viewWeightedShift(vec3 mu, mat3 weighted, mat3 spread, vec3 g, vec3 l, vec3 v) {
   float mu_g = dot(mu, g);
   if (!(mu_g >= 0.1)) return 0.0;
   vec3 v_t = v - dot(v, g) * g;
   float mean_y = dot(v, g) + dot(mu, v_t) / mu_g;
-  float sigma_y = sqrt(max(dot(v_t, sigma * v_t), 0.0)) / mu_g;
+  float sigma_y = sqrt(max(dot(v_t, spread * v_t), 0.0)) / mu_g;
   float seen = clampedGaussianMean(mean_y, sigma_y);
   if (!(seen > 1e-9 && sigma_y > 1e-12)) return 0.0;
-  return dot(l, sigma * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+  return dot(l, weighted * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
+}
+
+// coarseNormalSpread in prefilter/variants.cpp (0 where a derivative is not finite).
+mat3 coarseNormalSpread(vec3 dg_dx, vec3 dg_dy) {
+  mat3 spread = (outerProduct(dg_dx, dg_dx) + outerProduct(dg_dy, dg_dy)) / 12.0;
+  float sum = dot(dg_dx, dg_dx) + dot(dg_dy, dg_dy);
+  return isinf(sum) || isnan(sum) ? mat3(0.0) : spread;
 }
 
 // shadeVariant's diffuseCosine in prefilter/variants.cpp: the clamped Gaussian mean of n.l,
@@ -253,10 +260,11 @@ float quadratureLobe(AnisotropicGgx wide, mat2 s, vec3 mu, float alpha, vec3 g, 
   return total > 0.0 ? sum / total : widenedLobeValue(wide, l, v, h);
 }
 
-// shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
-// clamped_covariances: ShadingStats::clamped_covariances, counted up.
-vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l, vec3 v,
-                  inout int clamped_covariances) {
+// shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour;
+// normal_spread: CoarsePoint::normal_spread. clamped_covariances:
+// ShadingStats::clamped_covariances, counted up.
+vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color,
+                  mat3 normal_spread, vec3 l, vec3 v, inout int clamped_covariances) {
   vec3 ft, fb;
   frameAbout(g, tangent_hint, ft, fb);
   float alpha = materialAlpha(material);
@@ -289,7 +297,11 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
   vec3 radiance = a_specular * lobe_value;
 
   float sigma_l = sqrt(max(dot(l, sigma * l), 0.0));
-  float view_shift = viewWeightedShift(mu, sigma, g, l, v);  // ShadingOptions::Diffuse::ViewWeighted
+  // ShadingOptions::Diffuse::ReliefWeighted: the share of Sigma's trace that is relief.
+  float total = sigma[0][0] + sigma[1][1] + sigma[2][2];
+  float curved = normal_spread[0][0] + normal_spread[1][1] + normal_spread[2][2];
+  mat3 relief = (total > 0.0 ? clamp(1.0 - curved / total, 0.0, 1.0) : 0.0) * sigma;
+  float view_shift = viewWeightedShift(mu, relief, relief, g, l, v);
   if (variant == 5 && f.has_color_normal && f.has_color) {
     for (int c = 0; c < 3; ++c) {
       float weight = f.color[c];

@@ -156,22 +156,63 @@ WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const 
   s = clampToPsd(s, stats);
   if (options.slopes == ShadingOptions::Slopes::ProjectedOverR2) s /= std::max(out.r * out.r, 1e-12);
   out.slopes = s;
+  out.kurtosis_nodes = options.kurtosis_nodes;
   out.ggx = AnisotropicGgx{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
   return out;
 }
 
 namespace {
 
-// ShadingOptions::Lobe::Quadrature: D Vis (n.l) averaged over the slope Gaussian, a share of
-// its covariance by a 3 x 3 Gauss-Hermite rule, the rest widening each node's lobe,
-// weighted by the parallax Jacobian J = (n.v)+ / (n.g). The widened lobe where the
-// footprint is no height field over g (mu.g < 0.1, as viewWeightedShift) or the viewer
-// sees none of the nodes.
-double quadratureLobe(const WidenedLobe& widened, double alpha, glm::dvec3 g, glm::dvec3 l, glm::dvec3 v,
-                      glm::dvec3 h) {
+// The nodes of quadratureLobe along each axis of the slope covariance: 0 and +-c (in units
+// of the axis' deviation) with weights 1 - 1/k and 1/(2k), the symmetric three-point rule
+// whose variance is 1 and kurtosis k (k = 3: Gauss-Hermite; k = 1: two lobes, no centre),
+// taking a share p of the covariance, the rest widening each node's lobe. The kurtosis of
+// the slopes is what the normal moments hold of it: for unit normals the variance of n.m
+// is (k - 1)(lambda_1^2 + lambda_2^2) / 4 to leading order in the angles (lambda_i: the
+// second moments about m along its plane's axes; one k for both), 0 for normals at one
+// angle from m (v-grooves, exactly) and lambda^2 / 2 per axis for Gaussian slopes. Where it
+// is below 3 the nodes take the share p = max(kQuadratureShare, sqrt((3 - k) / 2)) with the
+// rule's kurtosis k_p = 3 - (3 - k) / p^2, so that nodes plus widening have kurtosis k
+// (a Gaussian added to the rule: 3 + p^2 (k_p - 3)); above 3, and where the spread is too
+// small to measure it in float moments (lambda_1^2 + lambda_2^2 < 1e-3: rounding of 1e-7 in
+// Var(n.m) then moves k by 4e-4 at most), the Gaussian rule.
+struct SlopeNodes {
+  bool gaussian = true;  // the Gauss-Hermite rule at kQuadratureShare
+  double share = kQuadratureShare;
+  double nodes[3] = {-std::sqrt(3.0), 0.0, std::sqrt(3.0)};
+  double weights[3] = {1 / 6.0, 2 / 3.0, 1 / 6.0};
+};
+
+SlopeNodes slopeNodes(const WidenedLobe& widened) {
+  SlopeNodes q;
+  if (!widened.kurtosis_nodes) return q;
+  const AnisotropicGgx& lobe = widened.ggx;
+  const glm::dmat3& sigma = widened.sigma;
+  const double a = glm::dot(lobe.t, sigma * lobe.t), b = glm::dot(lobe.t, sigma * lobe.b),
+               d = glm::dot(lobe.b, sigma * lobe.b);
+  const double squares = a * a + 2 * b * b + d * d;  // lambda_1^2 + lambda_2^2
+  if (!(squares >= 1e-3)) return q;
+  const double along_m = std::max(glm::dot(lobe.m, sigma * lobe.m), 0.0);  // Var(n.m)
+  const double k = std::clamp(1 + 4 * along_m / squares, 1.0, 3.0);
+  if (k >= 3) return q;
+  q.gaussian = false;
+  q.share = std::max(kQuadratureShare, std::sqrt((3 - k) / 2));
+  const double k_p = std::max(3 - (3 - k) / (q.share * q.share), 1.0);
+  q.nodes[0] = -std::sqrt(k_p), q.nodes[2] = std::sqrt(k_p);
+  q.weights[0] = q.weights[2] = 1 / (2 * k_p), q.weights[1] = 1 - 1 / k_p;
+  return q;
+}
+
+// The 3 x 3 nodes' normals and weights (summing to 1) along the axes of the slope
+// covariance S.
+struct NodeNormals {
+  SlopeNodes rule;
+  glm::dvec3 n[9];
+  double w[9];
+};
+
+NodeNormals nodeNormals(const WidenedLobe& widened) {
   const AnisotropicGgx& wide = widened.ggx;
-  auto widenedValue = [&] { return wide.D(h) * wide.visibility(l, v) * std::max(glm::dot(wide.m, l), 0.0); };
-  if (!(glm::dot(widened.mu, g) >= 0.1)) return widenedValue();
   const glm::dmat2& s = widened.slopes;
   // Its axes: eigenvectors of the symmetric 2 x 2.
   const double a = s[0][0], b = s[1][0], d = s[1][1];
@@ -179,23 +220,41 @@ double quadratureLobe(const WidenedLobe& widened, double alpha, glm::dvec3 g, gl
   const double l1 = std::max(mean + half, 0.0), l2 = std::max(mean - half, 0.0);
   const double angle = 0.5 * std::atan2(2 * b, a - d);
   const glm::dvec2 e1(std::cos(angle), std::sin(angle)), e2(-e1.y, e1.x);
-  constexpr double kShare = kQuadratureShare;
-  const glm::dmat2 node_a2 = alpha * alpha * glm::dmat2(1.0) + 2 * (1 - kShare) * s;
-  const double nodes[3] = {-std::sqrt(3.0), 0.0, std::sqrt(3.0)}, weights[3] = {1 / 6.0, 2 / 3.0, 1 / 6.0};
-  double sum = 0, total = 0;
+  NodeNormals out;
+  out.rule = slopeNodes(widened);
+  const SlopeNodes& q = out.rule;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      const glm::dvec2 slope = nodes[i] * std::sqrt(kShare * l1) * e1 + nodes[j] * std::sqrt(kShare * l2) * e2;
-      const glm::dvec3 n = glm::normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
-      const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, g), 1e-3);
-      const double w = weights[i] * weights[j] * jacobian;
-      if (!(w > 0)) continue;
-      total += w;
-      const Frame f = frameAbout(n, wide.t);
-      // The node's lobe in its own frame: the same slope covariance, carried over.
-      const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
-      sum += w * lobe.D(h) * lobe.visibility(l, v) * std::max(glm::dot(n, l), 0.0);
+      const glm::dvec2 slope = q.nodes[i] * std::sqrt(q.share * l1) * e1 + q.nodes[j] * std::sqrt(q.share * l2) * e2;
+      out.n[3 * i + j] = glm::normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
+      out.w[3 * i + j] = q.weights[i] * q.weights[j];
     }
+  return out;
+}
+
+// ShadingOptions::Lobe::Quadrature: D Vis (n.l) averaged over the slope Gaussian, a share of
+// its covariance by a 3 x 3 Gauss-Hermite rule, the rest widening each node's lobe,
+// weighted by the parallax Jacobian J = (n.v)+ / (n.g). The widened lobe where the
+// footprint is no height field over g (mu.g < 0.1, as viewWeightedShift) or the viewer
+// sees none of the nodes.
+double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, double alpha, glm::dvec3 g, glm::dvec3 l,
+                      glm::dvec3 v, glm::dvec3 h) {
+  const AnisotropicGgx& wide = widened.ggx;
+  auto widenedValue = [&] { return wide.D(h) * wide.visibility(l, v) * std::max(glm::dot(wide.m, l), 0.0); };
+  if (!(glm::dot(widened.mu, g) >= 0.1)) return widenedValue();
+  const glm::dmat2 node_a2 = alpha * alpha * glm::dmat2(1.0) + 2 * (1 - nodes.rule.share) * widened.slopes;
+  double sum = 0, total = 0;
+  for (int k = 0; k < 9; ++k) {
+    const glm::dvec3 n = nodes.n[k];
+    const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, g), 1e-3);
+    const double w = nodes.w[k] * jacobian;
+    if (!(w > 0)) continue;
+    total += w;
+    const Frame f = frameAbout(n, wide.t);
+    // The node's lobe in its own frame: the same slope covariance, carried over.
+    const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
+    sum += w * lobe.D(h) * lobe.visibility(l, v) * std::max(glm::dot(n, l), 0.0);
+  }
   return total > 0 ? sum / total : widenedValue();
 }
 
@@ -232,6 +291,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
               : 1.0;
   const glm::dvec3 h = halfVector(l, v);
   const double m_dot_l = std::max(glm::dot(m, l), 0.0), m_dot_v = glm::dot(m, v);
+  const NodeNormals nodes = nodeNormals(widened);
   double lobe_value = 0;  // D Vis (m.l), the specular lobe without Fresnel
   if (horizon && options.horizon_lobe == ShadingOptions::HorizonLobe::Normalized) {
     const AnisotropicGgx micro{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0)};
@@ -239,7 +299,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
       lobe_value = wide.D(h) * visibility / (4 * m_dot_v * (1 + wide.lambda(v) + micro.lambda(l)));
   } else {
     lobe_value = options.lobe == ShadingOptions::Lobe::Quadrature
-                     ? quadratureLobe(widened, alpha, g, l, v, h) * visibility
+                     ? quadratureLobe(widened, nodes, alpha, g, l, v, h) * visibility
                      : wide.D(h) * wide.visibility(l, v) * m_dot_l * visibility;
   }
   const BrdfWeights w = brdfWeights(l, v, glm::dvec3(1.0), material);  // diffuse per unit albedo
@@ -252,13 +312,48 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   // which the clamp counts as well, as P(n.l > 0): the clamped mean is multiplied by the
   // cast-shadow part only, V / P(n.l > 0), at most 1 (where the Gaussian's tail says some
   // facets turn away but the horizons see every point lit, the clamp stands).
-  auto diffuseCosine = [&](double mean, double spread) {
-    const double clamped = clampedGaussianMean(mean, spread);
+  auto gaussianFacing = [](double mean, double spread) {
+    return spread > 1e-12 * (1 + std::abs(mean)) ? normalCdf(mean / spread) : (mean > 0 ? 1.0 : 0.0);
+  };
+  // With horizons, where the slopes' kurtosis is below a Gaussian's
+  // (ShadingOptions::kurtosis_nodes), n.l is the nodes' mixture: each node's offset from
+  // their mean along l, plus a Gaussian of the variance they leave, so that the mean and
+  // the variance of n.l stay the moments'. On v-grooves lit across the ridges the Gaussian
+  // puts 58% of the facets in the light where half are, and clamps to 0.85 of the mean.
+  // Without horizons (V3) the clamp's shortfall stands in for the cast shadows V3 lacks:
+  // the mixture makes it worse (oracle 3.937 against 3.832; the v-grooves' sweep 1.27
+  // against 1.22 lit at 12 degrees), and is not used.
+  const double sigma_l2 = std::max(glm::dot(l, sigma * l), 0.0);
+  const double sigma_l = std::sqrt(sigma_l2);
+  double offsets[9] = {}, residual = sigma_l;
+  const bool mixture = horizon && options.kurtosis_nodes && !nodes.rule.gaussian && widened.r > kMinMeanLength;
+  if (mixture) {
+    double centre = 0, spread = 0;
+    for (int k = 0; k < 9; ++k) centre += nodes.w[k] * glm::dot(nodes.n[k], l);
+    for (int k = 0; k < 9; ++k) {
+      offsets[k] = glm::dot(nodes.n[k], l) - centre;
+      spread += nodes.w[k] * offsets[k] * offsets[k];
+    }
+    // The nodes are unit normals, the moments' spread is of normals shorter on average:
+    // their offsets are scaled to the moments' variance where they exceed it.
+    if (spread > sigma_l2 && spread > 0)
+      for (double& o : offsets) o *= std::sqrt(sigma_l2 / spread);
+    residual = std::sqrt(std::max(sigma_l2 - std::min(spread, sigma_l2), 0.0));
+  }
+  auto diffuseCosine = [&](double mean, double) {
+    double clamped = 0, facing = 0;
+    if (mixture) {
+      for (int k = 0; k < 9; ++k) {
+        clamped += nodes.w[k] * clampedGaussianMean(mean + offsets[k], residual);
+        facing += nodes.w[k] * gaussianFacing(mean + offsets[k], residual);
+      }
+    } else {
+      clamped = clampedGaussianMean(mean, sigma_l);
+      facing = gaussianFacing(mean, sigma_l);
+    }
     if (!horizon) return clamped;
-    const double facing = spread > 1e-12 * (1 + std::abs(mean)) ? normalCdf(mean / spread) : (mean > 0 ? 1.0 : 0.0);
     return facing > 0 ? clamped * std::min(1.0, visibility / facing) : 0.0;
   };
-  const double sigma_l = std::sqrt(std::max(glm::dot(l, sigma * l), 0.0));
   const double view_shift = diffuseShift(options, mu, sigma, coarse, l, v);
   if (variant == Variant::Full && texel.maps.has(MapKind::ColorNormal) && texel.maps.has(MapKind::Color)) {
     // (S8.1.2) per channel: W_c E_c[max(n.l, 0)] with W_c = E[k_c] and the colour-weighted

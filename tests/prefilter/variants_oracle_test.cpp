@@ -179,7 +179,8 @@ TEST(VariantsOracle, DefaultsAreTheBetterAlternatives) {
     std::vector<Variant> affected;
   };
   const ShadingOptions defaults;
-  ShadingOptions slopes = defaults, diffuse = defaults, lobe = defaults, specular = defaults;
+  ShadingOptions slopes = defaults, diffuse = defaults, lobe = defaults, specular = defaults, kurtosis = defaults;
+  kurtosis.kurtosis_nodes = !defaults.kurtosis_nodes;
   specular.lobe =
       defaults.lobe == ShadingOptions::Lobe::Widened ? ShadingOptions::Lobe::Quadrature : ShadingOptions::Lobe::Widened;
   slopes.slopes = defaults.slopes == ShadingOptions::Slopes::Projected ? ShadingOptions::Slopes::ProjectedOverR2
@@ -192,12 +193,13 @@ TEST(VariantsOracle, DefaultsAreTheBetterAlternatives) {
   const Choice choices[] = {{"slopes", slopes, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}},
                             {"diffuse", diffuse, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}},
                             {"horizon lobe", lobe, {Variant::MomentsHorizon, Variant::Full}},
-                            {"lobe", specular, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}}};
+                            {"lobe", specular, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}},
+                            {"kurtosis nodes", kurtosis, {Variant::Moments, Variant::MomentsHorizon, Variant::Full}}};
   std::printf("\nsum over the surfaces of the mean relative error: default against the alternative\n");
   for (const Choice& c : choices)
     for (Variant v : c.affected) {
       const double chosen = totalError(v, defaults), other = totalError(v, c.alternative);
-      std::printf("  %-13s %s: default %7.3f, alternative %7.3f\n", c.name, std::string(variantId(v)).c_str(), chosen,
+      std::printf("  %-15s %s: default %7.3f, alternative %7.3f\n", c.name, std::string(variantId(v)).c_str(), chosen,
                   other);
       EXPECT_LE(chosen, other) << c.name << " " << variantId(v);
     }

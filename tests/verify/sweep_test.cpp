@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -378,12 +379,37 @@ TEST(Sweep, TwoToneBumpsCorrelatedColourBeatsMoments) {
 
 // 45-degree grooves lit at 12 degrees across the ridges: most of each lit facet lies in the
 // next ridge's shadow, which the coarsest LOD (flat) loses and the horizon map restores.
+// And the grooves' normals keep one angle from their mean (kurtosis 1, which one lobe
+// cannot hold): the quadrature's two lobes and the diffuse's mixture over them
+// (ShadingOptions::kurtosis_nodes) bring V5 nearer the reference than the Gaussian's nodes
+// at every size (the same asset and references, swept again with the Gaussian's; measured
+// 0.86, 0.78, 0.75 and 0.72 of its mean error at 64, 32, 16 and 8 px).
 TEST(Sweep, VGroovesHorizonBeatsMomentsAtGrazingLight) {
-  const auto e = sweepErrors(SurfaceKind::VGrooves, 16, 0.3f, {{0, 90}, {90, 40}}, {{0, 12}},
-                             {Variant::Moments, Variant::MomentsHorizon});
-  ASSERT_FALSE(e.empty());
-  for (double size : kComparedSizes)
+  test::TempDir dir;
+  SweepOptions o;
+  o.asset = buildAsset(dir, SurfaceKind::VGrooves, 16, 0.3f);
+  o.cache = dir.file("references");
+  o.sizes = {64, 32, 16, 8};
+  o.views = {{0, 90}, {90, 40}};
+  o.lights = {{0, 12}};
+  o.max_res = 64;
+  o.images = false;
+  o.variants = {Variant::Moments, Variant::MomentsHorizon, Variant::Full};
+  o.out = dir.file("sweep");
+  auto chosen = runSweep(device(), o);
+  ASSERT_TRUE(chosen) << chosen.error().message;
+  o.variants = {Variant::Full};
+  o.shading.kurtosis_nodes = false;
+  o.out = dir.file("gaussian-nodes");
+  auto gaussian = runSweep(device(), o);
+  ASSERT_TRUE(gaussian) << gaussian.error().message;
+  const auto e = meanErrors(chosen.value()), g = meanErrors(gaussian.value());
+  for (double size : kComparedSizes) {
     EXPECT_LT(e.at({size, Variant::MomentsHorizon}), 0.8 * e.at({size, Variant::Moments})) << size;
+    std::printf("v-grooves %g px V5: kurtosis nodes %.4f, Gaussian nodes %.4f\n", size, e.at({size, Variant::Full}),
+                g.at({size, Variant::Full}));
+    EXPECT_LT(e.at({size, Variant::Full}), 0.92 * g.at({size, Variant::Full})) << size;
+  }
 }
 
 // A mesh wound and normalled inside out (as some scans are): the reference turns its

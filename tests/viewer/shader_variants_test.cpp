@@ -274,6 +274,20 @@ std::vector<NamedFootprint> footprints() {
   // which V3 and up clamp (clampToPsd).
   indefinite.second_moment[0][0] -= 0.15;
   out.push_back({"all maps, indefinite covariance", indefinite});
+  {
+    // Two facets at +-40 degrees along t (v-grooves): kurtosis 1, the quadrature's two
+    // lobes and, with the horizons, the diffuse's mixture (ShadingOptions::kurtosis_nodes).
+    MomentAccumulator acc(8);
+    std::vector<double> horizon(8);
+    for (int i = 0; i < 64; ++i) {
+      const double side = i % 2 ? 1.0 : -1.0, slope = std::tan(40 * pi / 180);
+      const glm::dvec3 n = glm::normalize(kFrame.toWorld({-side * slope, 0, 1}));
+      for (int j = 0; j < 8; ++j)
+        horizon[static_cast<size_t>(j)] = 0.35 * std::max(0.0, side * std::cos(2 * pi * j / 8)) + 0.01 * (i % 7);
+      acc.addCovered(n, glm::dvec3(0.6, 0.5, 0.4) + 0.2 * side, horizon.data());
+    }
+    out.push_back({"all maps, two facets (kurtosis 1)", normalizeMoments(acc.result(), all)});
+  }
   Footprint empty = sampledFootprint(bumps, all, 9);
   empty.coverage = 5e-7;  // below kMinCoverage: the coarse surface
   out.push_back({"coverage below kMinCoverage", empty});
@@ -341,10 +355,13 @@ Grid caseGrid(const std::vector<NamedFootprint>& named) {
 }
 
 // Float against double: exp, erfc, sqrt and the dot products round to about 1e-7, and the
-// near-mirror GGX peak at grazing angles amplifies that the most. Measured (llvmpipe, Mesa
-// 22.3): 9.1e-5 there (roughness 0.05, l and v 3-4 degrees above the plane), at most 6e-5
-// elsewhere; the tolerance leaves a margin of 2.
-constexpr double kTolerance = 2e-4;
+// near-mirror GGX peak at grazing angles amplifies that: measured (llvmpipe, Mesa 22.3)
+// 9.1e-5 there (roughness 0.05, l and v 3-4 degrees above the plane). The most, 3.0e-4, is
+// where the quadrature's nodes follow the slopes' kurtosis (ShadingOptions::kurtosis_nodes),
+// a difference of two moments near 1 (Var(n.m) = m^T E[n n^T] m - r^2) that float rounds
+// to 1e-7, on a light 10 degrees below the coarse plane, whose little radiance comes from
+// the nodes' tails. The tolerance leaves a margin of 2.
+constexpr double kTolerance = 6e-4;
 
 // A term of the shading, and how to take it out of a footprint (false: it has none).
 struct Ablation {

@@ -233,31 +233,108 @@ const float kQuadratureShare = 0.2;
 float widenedLobeValue(AnisotropicGgx wide, vec3 l, vec3 v, vec3 h) {
   return anisoD(wide, h) * anisoVisibility(wide, l, v) * max(dot(wide.m, l), 0.0);
 }
-float quadratureLobe(AnisotropicGgx wide, mat2 s, vec3 mu, float alpha, vec3 g, vec3 l, vec3 v, vec3 h) {
-  if (!(dot(mu, g) >= 0.1)) return widenedLobeValue(wide, l, v, h);
+// slopeNodes in prefilter/variants.cpp: the share and the three-point rule matched to the
+// slopes' kurtosis from the normal moments (ShadingOptions::kurtosis_nodes).
+struct NodeNormals {
+  bool gaussian;
+  float share;
+  vec3 n[9];
+  float w[9];
+};
+
+// nodeNormals in prefilter/variants.cpp, the slope covariance s given.
+NodeNormals nodeNormals(AnisotropicGgx wide, mat2 s, mat3 sigma) {
+  NodeNormals result;
+  result.gaussian = true;
+  result.share = kQuadratureShare;
+  float k_p = 3.0;
+  float sa = dot(wide.t, sigma * wide.t), sb = dot(wide.t, sigma * wide.b), sd = dot(wide.b, sigma * wide.b);
+  float squares = sa * sa + 2.0 * sb * sb + sd * sd;
+  if (squares >= 1e-3) {
+    float along_m = max(dot(wide.m, sigma * wide.m), 0.0);
+    float k = clamp(1.0 + 4.0 * along_m / squares, 1.0, 3.0);
+    if (k < 3.0) {
+      result.gaussian = false;
+      result.share = max(kQuadratureShare, sqrt((3.0 - k) / 2.0));
+      k_p = max(3.0 - (3.0 - k) / (result.share * result.share), 1.0);
+    }
+  }
+  float nodes[3] = float[3](-sqrt(k_p), 0.0, sqrt(k_p));
+  float weights[3] = float[3](0.5 / k_p, 1.0 - 1.0 / k_p, 0.5 / k_p);
   float a = s[0][0], b = s[1][0], d = s[1][1];
   float mean = 0.5 * (a + d), half_spread = sqrt(max(0.25 * (a - d) * (a - d) + b * b, 0.0));
   float l1 = max(mean + half_spread, 0.0), l2 = max(mean - half_spread, 0.0);
   float angle = abs(b) + abs(a - d) > 0.0 ? 0.5 * atan(2.0 * b, a - d) : 0.0;
   vec2 e1 = vec2(cos(angle), sin(angle)), e2 = vec2(-e1.y, e1.x);
-  mat2 node_a2 = alpha * alpha * mat2(1.0) + 2.0 * (1.0 - kQuadratureShare) * s;
-  float nodes[3] = float[3](-sqrt(3.0), 0.0, sqrt(3.0));
-  float weights[3] = float[3](1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0);
-  float sum = 0.0, total = 0.0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      vec2 slope = nodes[i] * sqrt(kQuadratureShare * l1) * e1 + nodes[j] * sqrt(kQuadratureShare * l2) * e2;
-      vec3 n = normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
-      float jacobian = max(dot(n, v), 0.0) / max(dot(n, g), 1e-3);
-      float w = weights[i] * weights[j] * jacobian;
-      if (!(w > 0.0)) continue;
-      total += w;
-      vec3 nt, nb;
-      frameAbout(n, wide.t, nt, nb);
-      AnisotropicGgx lobe = AnisotropicGgx(nt, nb, n, node_a2);
-      sum += w * anisoD(lobe, h) * anisoVisibility(lobe, l, v) * max(dot(n, l), 0.0);
+      vec2 slope = nodes[i] * sqrt(result.share * l1) * e1 + nodes[j] * sqrt(result.share * l2) * e2;
+      result.n[3 * i + j] = normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
+      result.w[3 * i + j] = weights[i] * weights[j];
     }
+  return result;
+}
+
+float quadratureLobe(AnisotropicGgx wide, mat2 s, NodeNormals nodes, vec3 mu, float alpha, vec3 g, vec3 l, vec3 v,
+                     vec3 h) {
+  if (!(dot(mu, g) >= 0.1)) return widenedLobeValue(wide, l, v, h);
+  mat2 node_a2 = alpha * alpha * mat2(1.0) + 2.0 * (1.0 - nodes.share) * s;
+  float sum = 0.0, total = 0.0;
+  for (int k = 0; k < 9; ++k) {
+    vec3 n = nodes.n[k];
+    float jacobian = max(dot(n, v), 0.0) / max(dot(n, g), 1e-3);
+    float w = nodes.w[k] * jacobian;
+    if (!(w > 0.0)) continue;
+    total += w;
+    vec3 nt, nb;
+    frameAbout(n, wide.t, nt, nb);
+    AnisotropicGgx lobe = AnisotropicGgx(nt, nb, n, node_a2);
+    sum += w * anisoD(lobe, h) * anisoVisibility(lobe, l, v) * max(dot(n, l), 0.0);
+  }
   return total > 0.0 ? sum / total : widenedLobeValue(wide, l, v, h);
+}
+
+// shadeVariant's diffuse mixture in prefilter/variants.cpp: with horizons, where the
+// slopes' kurtosis is below a Gaussian's, n.l as the nodes' offsets along l plus a Gaussian
+// of the variance they leave.
+struct DiffuseMixture {
+  bool on;
+  float offsets[9];
+  float residual;
+};
+
+DiffuseMixture diffuseMixture(bool on, NodeNormals nodes, vec3 l, float sigma_l2) {
+  DiffuseMixture m;
+  m.on = on;
+  m.residual = sqrt(sigma_l2);
+  for (int k = 0; k < 9; ++k) m.offsets[k] = 0.0;
+  if (!on) return m;
+  float centre = 0.0, spread = 0.0;
+  for (int k = 0; k < 9; ++k) centre += nodes.w[k] * dot(nodes.n[k], l);
+  for (int k = 0; k < 9; ++k) {
+    m.offsets[k] = dot(nodes.n[k], l) - centre;
+    spread += nodes.w[k] * m.offsets[k] * m.offsets[k];
+  }
+  if (spread > sigma_l2 && spread > 0.0)
+    for (int k = 0; k < 9; ++k) m.offsets[k] *= sqrt(sigma_l2 / spread);
+  m.residual = sqrt(max(sigma_l2 - min(spread, sigma_l2), 0.0));
+  return m;
+}
+
+float gaussianFacing(float mean, float spread) {
+  return spread > 1e-6 * (1.0 + abs(mean)) ? normalCdf(mean / spread) : (mean > 0.0 ? 1.0 : 0.0);
+}
+
+// diffuseCosine with the mixture (the Gaussian of spread sigma_l where it is off).
+float mixtureCosine(DiffuseMixture m, NodeNormals nodes, float mean, float sigma_l, bool horizon, float visibility) {
+  if (!m.on) return diffuseCosine(mean, sigma_l, horizon, visibility);
+  float clamped = 0.0, facing = 0.0;
+  for (int k = 0; k < 9; ++k) {
+    clamped += nodes.w[k] * clampedGaussianMean(mean + m.offsets[k], m.residual);
+    facing += nodes.w[k] * gaussianFacing(mean + m.offsets[k], m.residual);
+  }
+  if (!horizon) return clamped;
+  return facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
 }
 
 // shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour;
@@ -289,14 +366,16 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
                                                        visibleFraction(f.horizon, f.azimuths, ft, fb, g, v), dot(l, v))
                              : 1.0;
   vec3 h = halfVector(l, v);
+  NodeNormals nodes = nodeNormals(wide, s, sigma);
   // HorizonLobe::WidenedG2, Lobe::Quadrature
-  float lobe_value = quadratureLobe(wide, s, mu, alpha, g, l, v, h) * visibility;
+  float lobe_value = quadratureLobe(wide, s, nodes, mu, alpha, g, l, v, h) * visibility;
   vec3 w_diffuse, w_specular, a_diffuse, a_specular;
   brdfWeights(l, v, vec3(1.0), material, w_diffuse, w_specular);
   brdfWeights(l, v, albedo, material, a_diffuse, a_specular);
   vec3 radiance = a_specular * lobe_value;
 
-  float sigma_l = sqrt(max(dot(l, sigma * l), 0.0));
+  float sigma_l2 = max(dot(l, sigma * l), 0.0), sigma_l = sqrt(sigma_l2);
+  DiffuseMixture mixture = diffuseMixture(horizon && !nodes.gaussian && r > kMinMeanLength, nodes, l, sigma_l2);
   // ShadingOptions::Diffuse::ReliefWeighted: the share of Sigma's trace that is relief.
   float total = sigma[0][0] + sigma[1][1] + sigma[2][2];
   float curved = normal_spread[0][0] + normal_spread[1][1] + normal_spread[2][2];
@@ -306,10 +385,10 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
     for (int c = 0; c < 3; ++c) {
       float weight = f.color[c];
       float mean_c = weight > 1e-9 ? dot(f.color_normal[c], l) / weight : dot(mu, l);
-      radiance[c] += w_diffuse[c] * weight * diffuseCosine(mean_c + view_shift, sigma_l, horizon, visibility);
+      radiance[c] += w_diffuse[c] * weight * mixtureCosine(mixture, nodes, mean_c + view_shift, sigma_l, horizon, visibility);
     }
   } else {
-    radiance += w_diffuse * albedo * diffuseCosine(dot(mu, l) + view_shift, sigma_l, horizon, visibility);
+    radiance += w_diffuse * albedo * mixtureCosine(mixture, nodes, dot(mu, l) + view_shift, sigma_l, horizon, visibility);
   }
   return max(radiance, vec3(0.0));
 }

@@ -100,19 +100,23 @@ struct ShadingOptions {
   // Measured (VariantsOracle.DiffuseWeightingSeparatesCurvatureFromRelief: V3's mean
   // relative error summed over the relief surfaces and over pixels of a cylinder with and
   // without relief): Uniform 7.188, ViewWeighted 6.012, ReliefWeighted 5.997,
-  // CurvatureCorrected 5.989. On the sweep (V5, medians over the default views and lights
-  // of igea, the armadillo and the bumpy sphere at 64-16 px, 8 rows) both are below
-  // ViewWeighted in every row at 1 ray per pixel (igea at 16 px 0.156 and 0.151 against
-  // 0.163, the armadillo at 16 px 0.347 and 0.353 against 0.381) and equal or below it
-  // converged; between the two, 4 rows each way (summed 1.3663 against 1.3669). The
-  // correction leans on g's derivatives, which the viewer's hardware takes per 2 x 2 quad:
-  // the viewer and the LOD renderer differ twice as much with it (95th percentile 0.052
-  // against 0.035, ViewRenderer.MatchesTheCpuLodRendererForEveryVariant), so for a 0.1%
-  // oracle gain ReliefWeighted is the default. Uniform is about as low at 1 ray per pixel but up to 1.5x higher
-  // converged (igea at 16 px 0.067 against 0.043): there the appearance without aliasing decides. (At a whole pixel's
-  // footprint the parallax weighting is worth less even in the exact footprint average: the sweep's floor_rmse, which
-  // weights by J, is 3-30% lower at 1 ray without it, and higher converged.)
-  enum class Diffuse { Uniform, ViewWeighted, ReliefWeighted, CurvatureCorrected } diffuse = Diffuse::ReliefWeighted;
+  // CurvatureCorrected 5.989; on the cylinder alone 0.206, 0.213, 0.206, 0.202, as the
+  // analysis says. So the weighting is kept for the relief, which is where nearly all of
+  // its gain is. On the sweep (V5, medians over the default views and lights of igea, the
+  // armadillo and the bumpy sphere at 64-16 px, 8 rows) ReliefWeighted is 0.1-0.8% below
+  // ViewWeighted, with the coarse normal's change taken within the hit triangle (the
+  // LOD's triangles are mostly larger than a pixel there, so little of a pixel's spread is
+  // curvature they resolve; the v-grooves unchanged). Not worth the viewer's per-triangle
+  // data that it would need to match (its derivatives extrapolate the vertex normals
+  // beyond triangles smaller than a pixel): ViewWeighted stays the default, within 0.4% of
+  // the best on the oracle. Uniform is lower at 1 ray per pixel on the real meshes (igea at
+  // 64 px 0.118 against 0.124, the armadillo at 16 px 0.307 against 0.381) but up to 1.5x
+  // higher converged (igea at 16 px 0.067 against 0.044), where aliasing does not hide
+  // what the shading gets wrong; and the exact footprint average itself (the sweep's
+  // floor_rmse, which weights by J) is 3-30% lower at 1 ray without J and higher
+  // converged: at a whole pixel's footprint the parallax weighting is worth less to a
+  // single ray even when exact, so the converged columns decide.
+  enum class Diffuse { Uniform, ViewWeighted, ReliefWeighted, CurvatureCorrected } diffuse = Diffuse::ViewWeighted;
 
   // The specular lobe with horizon visibility (V4, V5). The DESIGN multiplies V3's lobe,
   // masked by Smith's G2 of the widened lobe, by V_A(l, v): the macro-bumps' masking then

@@ -101,7 +101,19 @@ PixelFootprint pixelFootprint(const Camera& camera, const Mesh& mesh, const LodH
   f.duv_dx = uvAt(wx) - f.uv, f.duv_dy = uvAt(wy) - f.uv;
   if (!std::isfinite(f.duv_dx.x + f.duv_dx.y + f.duv_dy.x + f.duv_dy.y)) f.duv_dx = f.duv_dy = glm::dvec2(0.0);
   if (mesh.hasNormals()) {
-    f.dg_dx = normalAt(wx) - h.g, f.dg_dy = normalAt(wy) - h.g;
+    // The normal at the next pixel's point, or where the way there leaves the triangle: an
+    // LOD's triangles can be smaller than a pixel, and the vertex normals extrapolated
+    // beyond them say nothing of the surface there (on v-grooves they turned a flat LOD's
+    // constant normal into a change of 60 degrees a pixel).
+    auto inside = [&](glm::dvec3 w) {
+      if (w.x >= 0 && w.y >= 0 && w.z >= 0) return w;
+      const glm::dvec3 c(h.w0, h.w1, h.w2);
+      double t = 1;
+      for (int i = 0; i < 3; ++i)
+        if (w[i] < 0) t = std::min(t, c[i] / (c[i] - w[i]));
+      return c + t * (w - c);
+    };
+    f.dg_dx = normalAt(inside(wx)) - h.g, f.dg_dy = normalAt(inside(wy)) - h.g;
     if (!std::isfinite(glm::dot(f.dg_dx, f.dg_dx) + glm::dot(f.dg_dy, f.dg_dy))) f.dg_dx = f.dg_dy = glm::dvec3(0.0);
   }
   return f;
@@ -243,7 +255,9 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
                       const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y);
                       sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments, scratch);
                       footprint = normalizeMoments(moments, present);
-                      coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
+                      if (options.diffuse == ShadingOptions::Diffuse::ReliefWeighted ||
+                          options.diffuse == ShadingOptions::Diffuse::CurvatureCorrected)
+                        coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
                     }
                     ShadingStats pixel_stats;
                     image.rgb[i] = glm::vec3(shadow * shadeVariant(variant, footprint, mesh.material, coarse, light,

@@ -36,7 +36,7 @@ struct Case {
 };
 
 // One case in kFloatsPerCase floats; the GLSL below reads them at the same offsets.
-constexpr int kFloatsPerCase = 72;
+constexpr int kFloatsPerCase = 64;
 constexpr int kTexelsPerCase = kFloatsPerCase / 4;
 constexpr int kMaxAzimuths = 8;  // variants.glsl's kMaxAzimuths
 
@@ -66,9 +66,6 @@ std::vector<float> pack(const Case& c) {
   CHECK_LE(f.horizon.size(), static_cast<size_t>(kMaxAzimuths));
   for (size_t i = 0; i < f.horizon.size(); ++i)
     p[48 + 2 * i] = static_cast<float>(f.horizon[i].x), p[49 + 2 * i] = static_cast<float>(f.horizon[i].y);
-  const glm::dmat3& d = c.coarse.normal_spread;
-  put3(64, {d[0][0], d[1][1], d[2][2]});
-  put3(67, {d[0][1], d[0][2], d[1][2]});
   return p;
 }
 
@@ -77,9 +74,9 @@ uniform sampler2D cases;  // kTexelsPerCase RGBA32F texels per pixel, side by si
 out vec4 radiance;  // rgb: the radiance; a: the covariances clamped
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
-  float p[72];
-  for (int i = 0; i < 18; ++i) {
-    vec4 t = texelFetch(cases, ivec2(18 * pixel.x + i, pixel.y), 0);
+  float p[64];
+  for (int i = 0; i < 16; ++i) {
+    vec4 t = texelFetch(cases, ivec2(16 * pixel.x + i, pixel.y), 0);
     p[4 * i] = t.x; p[4 * i + 1] = t.y; p[4 * i + 2] = t.z; p[4 * i + 3] = t.w;
   }
   Footprint f;
@@ -94,9 +91,8 @@ void main() {
   Material material = Material(vec3(0.8), p[7], p[8]);
   vec3 g = vec3(p[30], p[31], p[32]), hint = vec3(p[33], p[34], p[35]), coarse_color = vec3(p[36], p[37], p[38]);
   vec3 l = vec3(p[39], p[40], p[41]), v = vec3(p[42], p[43], p[44]);
-  mat3 spread = mat3(p[64], p[67], p[68], p[67], p[65], p[69], p[68], p[69], p[66]);
   int clamped = 0;
-  radiance = vec4(shadeVariant(int(p[0]), f, material, g, hint, coarse_color, spread, l, v, clamped), float(clamped));
+  radiance = vec4(shadeVariant(int(p[0]), f, material, g, hint, coarse_color, l, v, clamped), float(clamped));
 }
 )";
 
@@ -153,7 +149,6 @@ void roundToFloat(Case& c) {
   c.tangent_hint = toFloat(c.tangent_hint);
   c.coarse.frame = frameAbout(toFloatUnit(c.coarse.frame.n), c.tangent_hint);
   c.coarse.color = toFloat(c.coarse.color);
-  for (int j = 0; j < 3; ++j) c.coarse.normal_spread[j] = toFloat(c.coarse.normal_spread[j]);
   c.l = toFloatUnit(c.l), c.v = toFloatUnit(c.v);
 }
 
@@ -340,11 +335,6 @@ Grid caseGrid(const std::vector<NamedFootprint>& named) {
           c.material = material;
           c.coarse.frame = kFrame;
           c.coarse.color = glm::dvec3(0.6, 0.5, 0.3);
-          // Every other footprint on a coarse surface that curves across the pixel
-          // (ShadingOptions::Diffuse::ReliefWeighted takes that part out of the relief).
-          if (f % 2 == 1)
-            c.coarse.normal_spread =
-                coarseNormalSpread(0.3 * kFrame.t + 0.05 * kFrame.b, -0.1 * kFrame.t + 0.2 * kFrame.b);
           c.tangent_hint = kHint;
           c.l = l, c.v = v;
           roundToFloat(c);

@@ -135,14 +135,11 @@ constexpr Filtering kViewerFiltering{16.0f, MapFilter::Anisotropic};
 constexpr double kViewerMean = 0.12;  // measured at most 0.092: llvmpipe's single-level filter; margin 1.3
 constexpr double kViewerP95 = 0.32;   // measured at most 0.25; margin 1.3
 constexpr Filtering kTrilinear{1.0f, MapFilter::Trilinear};
-// Measured at most 0.018 (0.012 before the gutters held the surface: the CPU lowers the
-// level where taps mix two charts' gutters, the GPU does not; 0.015 before the diffuse
-// weighted the relief only: the coarse normal's spread across the pixel comes from the
-// hardware's derivatives, shared by each 2 x 2 quad, against the CPU's ray differentials
-// of every pixel, and LOD 1 keeps bumps a few pixels wide): derivatives, MIP level
-// rounding; margin 1.2.
+// Measured at most 0.015 (0.012 before the gutters held the surface: the CPU lowers the
+// level where taps mix two charts' gutters, the GPU does not): derivatives, MIP level
+// rounding; margin 1.45.
 constexpr double kTrilinearMean = 0.022;
-constexpr double kTrilinearP95 = 0.048;  // measured at most 0.035 (0.024 before the relief weighting); margin 1.4
+constexpr double kTrilinearP95 = 0.034;           // measured at most 0.024; margin 1.4
 constexpr CastShadowOptions kCentreRay{1, true};  // the CPU's binary shadow: one ray per pixel
 constexpr double kShadowMean =
     0.045;  // measured 0.032: the map's texels and its slope allowance against rays; margin 1.4

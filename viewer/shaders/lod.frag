@@ -70,8 +70,6 @@ void main() {
   vec3 g = length(v_normal) > 1e-6 ? normalize(v_normal) : ng;
   bool back = dot(ng, v) < 0.0;
   if (back) { ng = -ng; g = -g; }
-  // CoarsePoint::normal_spread: g's own change across the pixel.
-  mat3 normal_spread = coarseNormalSpread(dFdx(g), dFdy(g));
   vec3 radiance = vec3(0.0);
   int clamped = 0;
   // Where the horizon maps shade, they hold the near shadows (CastShadowOptions): no face
@@ -130,7 +128,7 @@ void main() {
         for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] *= inv;
       }
     }
-    radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, normal_spread, light, v, clamped);
+    radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, light, v, clamped);
     if (has_shadows) radiance *= castShadow(s, ds_dx, ds_dy, maps_near ? horizon_skip : 0.0);
   }
   if (wireframe_tint) {  // a line shows the tint, not the shading

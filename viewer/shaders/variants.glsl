@@ -209,12 +209,6 @@ float viewWeightedShift(vec3 mu, mat3 weighted, mat3 spread, vec3 g, vec3 l, vec
   return dot(l, weighted * v_t) / mu_g * normalCdf(mean_y / sigma_y) / seen;
 }
 
-// coarseNormalSpread in prefilter/variants.cpp (0 where a derivative is not finite).
-mat3 coarseNormalSpread(vec3 dg_dx, vec3 dg_dy) {
-  mat3 spread = (outerProduct(dg_dx, dg_dx) + outerProduct(dg_dy, dg_dy)) / 12.0;
-  float sum = dot(dg_dx, dg_dx) + dot(dg_dy, dg_dy);
-  return isinf(sum) || isnan(sum) ? mat3(0.0) : spread;
-}
 
 // shadeVariant's diffuseCosine in prefilter/variants.cpp: the clamped Gaussian mean of n.l,
 // with horizons times the cast-shadow part V / P(n.l > 0) only. float: the point-mass test
@@ -337,11 +331,10 @@ float mixtureCosine(DiffuseMixture m, NodeNormals nodes, float mean, float sigma
   return facing > 0.0 ? clamped * min(1.0, visibility / facing) : 0.0;
 }
 
-// shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour;
-// normal_spread: CoarsePoint::normal_spread. clamped_covariances:
-// ShadingStats::clamped_covariances, counted up.
-vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color,
-                  mat3 normal_spread, vec3 l, vec3 v, inout int clamped_covariances) {
+// shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
+// clamped_covariances: ShadingStats::clamped_covariances, counted up.
+vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l,
+                  vec3 v, inout int clamped_covariances) {
   vec3 ft, fb;
   frameAbout(g, tangent_hint, ft, fb);
   float alpha = materialAlpha(material);
@@ -376,11 +369,7 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
 
   float sigma_l2 = max(dot(l, sigma * l), 0.0), sigma_l = sqrt(sigma_l2);
   DiffuseMixture mixture = diffuseMixture(horizon && !nodes.gaussian && r > kMinMeanLength, nodes, l, sigma_l2);
-  // ShadingOptions::Diffuse::ReliefWeighted: the share of Sigma's trace that is relief.
-  float total = sigma[0][0] + sigma[1][1] + sigma[2][2];
-  float curved = normal_spread[0][0] + normal_spread[1][1] + normal_spread[2][2];
-  mat3 relief = (total > 0.0 ? clamp(1.0 - curved / total, 0.0, 1.0) : 0.0) * sigma;
-  float view_shift = viewWeightedShift(mu, relief, relief, g, l, v);
+  float view_shift = viewWeightedShift(mu, sigma, sigma, g, l, v);  // ShadingOptions::Diffuse::ViewWeighted
   if (variant == 5 && f.has_color_normal && f.has_color) {
     for (int c = 0; c < 3; ++c) {
       float weight = f.color[c];

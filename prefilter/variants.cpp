@@ -193,7 +193,13 @@ SlopeNodes slopeNodes(const WidenedLobe& widened) {
   const double squares = a * a + 2 * b * b + d * d;  // lambda_1^2 + lambda_2^2
   if (!(squares >= 1e-3)) return q;
   const double along_m = std::max(glm::dot(lobe.m, sigma * lobe.m), 0.0);  // Var(n.m)
-  const double k = std::clamp(1 + 4 * along_m / squares, 1.0, 3.0);
+  // Within kKurtosisMargin of a Gaussian's 3 the estimate is not trusted: the rounding of
+  // the stored moments moves it (half storage by about 0.05 on 30-degree bumps), and just
+  // below 3 the rule's kurtosis turns fast (k_p = 3 - (3 - k) / 0.04). Below the margin the
+  // deficit is stretched back over [0, 2].
+  constexpr double kKurtosisMargin = 0.5;
+  const double measured = std::clamp(1 + 4 * along_m / squares, 1.0, 3.0);
+  const double k = 3 - 2 * std::clamp((3 - measured - kKurtosisMargin) / (2 - kKurtosisMargin), 0.0, 1.0);
   if (k >= 3) return q;
   q.gaussian = false;
   q.share = std::max(kQuadratureShare, std::sqrt((3 - k) / 2));
@@ -321,7 +327,8 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   // the variance of n.l stay the moments'. On v-grooves lit across the ridges the Gaussian
   // puts 58% of the facets in the light where half are, and clamps to 0.85 of the mean.
   // Without horizons (V3) the clamp's shortfall stands in for the cast shadows V3 lacks:
-  // the mixture makes it worse (oracle 3.937 against 3.832; the v-grooves' sweep 1.27
+  // the mixture makes it worse (oracle 3.937 against 3.832, measured before the margin of
+  // slopeNodes; the v-grooves' sweep 1.27
   // against 1.22 lit at 12 degrees), and is not used.
   const double sigma_l2 = std::max(glm::dot(l, sigma * l), 0.0);
   const double sigma_l = std::sqrt(sigma_l2);

@@ -157,20 +157,23 @@ struct ShadingOptions {
   // On the sweep's medians over the default views and lights, V5 0.1-3% lower on igea, the
   // armadillo and the bumpy sphere at 64-16 px; igea seen from 150:35 and lit from 0:12 at
   // 64 px 1.288 against 1.217. (Those figures are with the Gaussian's nodes everywhere;
-  // with kurtosis_nodes below the quadrature sums to 3.832, 2.343 and 2.397.)
+  // with kurtosis_nodes below the quadrature sums to 3.822, 2.337 and 2.392.)
   enum class Lobe { Widened, Quadrature } lobe = Lobe::Quadrature;
   // The quadrature's nodes matched to the slopes' kurtosis as the normal moments give it
   // (two lobes where the normals keep one angle from the mean, as on v-grooves: a two-lobe
   // fit where one lobe cannot hold the distribution), and with horizons the diffuse clamp
   // over the same nodes; or the Gaussian's nodes at every footprint. Measured (summed mean
-  // relative error on the oracle surfaces): V3 3.832 against 5.737, V4 2.343 against
-  // 2.635, V5 2.397 against 2.690; the v-grooves V3 0.739 against 2.420, V4 0.312 against
-  // 0.544; worse on the near-Gaussian bumps-10 and the sphere cap by at most 6% of their
-  // small errors. On the sweep, the v-grooves' V5 lit at 12 degrees across the ridges (two
-  // views) at 64 px 0.634 and 0.577 against 0.730 and 0.649 (the two lobes alone, without
-  // the diffuse's mixture: 0.718 and 0.648; at 32 px 0.557 and 0.487 against 0.690 and
-  // 0.606); the medians of igea, the armadillo and the bumpy sphere within 1%, but the
-  // bumpy sphere and the armadillo at 16 px, 0.133 and 0.345 against 0.140 and 0.353.
+  // relative error on the oracle surfaces): V3 3.822 against 5.737, V4 2.337 against
+  // 2.635, V5 2.392 against 2.690; the v-grooves V3 0.739 against 2.420, V4 0.312 against
+  // 0.544; better or equal on every surface but the cylinders' V3 (0.275 against 0.264). An
+  // estimate within 0.5 of 3 counts as Gaussian (slopeNodes: the moments' rounding moves
+  // it). On the sweep, the v-grooves' V5 lit at 12 degrees across the ridges (two views) at
+  // 64 px 0.634 and 0.577 against 0.730 and 0.649 (the two lobes alone, without the
+  // diffuse's mixture: 0.718 and 0.648); the medians over the default views and lights
+  // (docs/figures/floor.csv) of the v-grooves at 64, 32 and 16 px 0.069, 0.064 and 0.065
+  // against 0.080, 0.076 and 0.078; of igea, the armadillo and the bumpy sphere within 1%,
+  // but at 16 px the bumpy sphere's 0.136 against 0.142 and the armadillo's 0.366 against
+  // 0.381.
   bool kurtosis_nodes = true;
 };
 

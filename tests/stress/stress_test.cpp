@@ -317,8 +317,10 @@ void copyWithMapPrecision(const std::string& from, const std::string& to, bool h
 // alpha. (prefilter/storage.h measures the opposite case, 2-degree bumps under a
 // near-mirror, where half changes the shading by 21%: that is why normal_moments are stored
 // as float.) The errors agree within 0.005 + 2%: that lobe change times a near-mirror's
-// sensitivity to it (measured: at most 2e-4 at 0.3, 6e-3 at 0.05, 1% of the error), with
-// room; nothing is non-finite.
+// sensitivity to it, and the quadrature's kurtosis estimate (ShadingOptions::kurtosis_nodes),
+// a difference of moments near 1 that half rounds too (measured: at most 7e-3 at 0.3, 4e-3
+// at 0.05, 3% of the error; 2e-4 and 6e-3 with Gaussian nodes), with room; nothing is
+// non-finite.
 TEST(Stress, MapsStoredHalfAgainstFloat) {
   for (float roughness : {0.3f, 0.05f}) {
     test::TempDir dir;

@@ -346,12 +346,13 @@ Grid caseGrid(const std::vector<NamedFootprint>& named) {
 
 // Float against double: exp, erfc, sqrt and the dot products round to about 1e-7, and the
 // near-mirror GGX peak at grazing angles amplifies that: measured (llvmpipe, Mesa 22.3)
-// 9.1e-5 there (roughness 0.05, l and v 3-4 degrees above the plane). The most, 3.0e-4, is
-// where the quadrature's nodes follow the slopes' kurtosis (ShadingOptions::kurtosis_nodes),
-// a difference of two moments near 1 (Var(n.m) = m^T E[n n^T] m - r^2) that float rounds
-// to 1e-7, on a light 10 degrees below the coarse plane, whose little radiance comes from
-// the nodes' tails. The tolerance leaves a margin of 2.
-constexpr double kTolerance = 6e-4;
+// 9.1e-5 there (roughness 0.05, l and v 3-4 degrees above the plane). The most, 8.9e-4, is
+// where the quadrature's nodes follow the slopes' kurtosis (ShadingOptions::kurtosis_nodes):
+// its estimate is a difference of two moments near 1 (Var(n.m) = m^T E[n n^T] m - r^2),
+// which float rounds to 1e-7, and just below the trusted margin the rule's kurtosis turns
+// 33 times as fast as the estimate; at a near-mirror lit and seen at 3-4 degrees that moves
+// the radiance by 9e-4 of itself. The tolerance leaves a margin of 2.
+constexpr double kTolerance = 2e-3;
 
 // A term of the shading, and how to take it out of a footprint (false: it has none).
 struct Ablation {

@@ -246,7 +246,8 @@ NodeNormals nodeNormals(AnisotropicGgx wide, mat2 s, mat3 sigma) {
   float squares = sa * sa + 2.0 * sb * sb + sd * sd;
   if (squares >= 1e-3) {
     float along_m = max(dot(wide.m, sigma * wide.m), 0.0);
-    float k = clamp(1.0 + 4.0 * along_m / squares, 1.0, 3.0);
+    float measured = clamp(1.0 + 4.0 * along_m / squares, 1.0, 3.0);
+    float k = 3.0 - 2.0 * clamp((3.0 - measured - 0.5) / 1.5, 0.0, 1.0);  // kKurtosisMargin 0.5
     if (k < 3.0) {
       result.gaussian = false;
       result.share = max(kQuadratureShare, sqrt((3.0 - k) / 2.0));

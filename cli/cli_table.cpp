@@ -340,7 +340,8 @@ CommandSpec infoCommand() {
   return {"info",
           "FILE",
           "print a mesh's or an asset's figures",
-          "For a mesh (OBJ with MTL and texture, PLY, OFF or STL): loads it the way every aplod command does, "
+          "For a mesh (OBJ with MTL and texture, PLY, OFF, STL, or glTF 2.0 .gltf or .glb): loads it the way every "
+          "aplod command does, "
           "validates and cleans it, and prints what it found: counts in the file and after cleaning, bounds, "
           "attributes, boundary edges and loops, components, manifoldness, orientation, genus where defined, every "
           "repair, the material. For an asset folder: its source, material and LODs with their errors, switch "

@@ -3,6 +3,7 @@ find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(TinyGLTF 2.7 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(embree 3.13 REQUIRED)
 # OpenMesh ships no version file: no version argument.

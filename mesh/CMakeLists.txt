@@ -10,7 +10,8 @@ aplod_library(mesh
     io/read_obj.cpp
     io/read_off.cpp
     io/read_ply.cpp
+    io/read_gltf.cpp
     io/read_stl.cpp
     io/write_ply.cpp
   DEPS aplod::util aplod::prefilter glm::glm
-  PRIVATE_DEPS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)

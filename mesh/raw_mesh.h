@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include <glm/vec3.hpp>
 
 namespace aplod {
+
+struct Texture;
 
 struct RawMesh {
   std::string format;  // "OBJ", "PLY binary little-endian", "OFF", "STL ascii", ...
@@ -28,9 +31,11 @@ struct RawMesh {
   std::vector<uint32_t> corner_normals;  // empty or #corners: index into normal_values
   std::vector<glm::vec3> normal_values;  // OBJ vn
 
-  std::string texture_path;           // diffuse texture the file names (resolved path), or empty
-  std::optional<glm::vec3> diffuse;   // linear diffuse colour the file names (OBJ Kd)
-  std::vector<std::string> warnings;  // things read but not used, or repaired
+  std::string texture_path;                  // diffuse texture the file names (resolved path), or empty
+  std::shared_ptr<const Texture> texture;    // or the texture the file holds, decoded (glTF)
+  std::optional<glm::vec3> diffuse;          // linear diffuse colour the file names (OBJ Kd, glTF's factor)
+  std::optional<float> roughness, metallic;  // the file's material (glTF), which build flags override
+  std::vector<std::string> warnings;         // things read but not used, or repaired
 
   size_t polygonCount() const { return face_starts.size() - 1; }
   void addPolygon(const uint32_t* indices, size_t count) {

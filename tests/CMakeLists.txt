@@ -40,6 +40,7 @@ aplod_test(prefilter_tests
 aplod_test(mesh_tests
   SOURCES
     mesh/material_file_test.cpp
+    mesh/gltf_input_test.cpp
     mesh/mesh_clean_test.cpp
     mesh/mesh_io_test.cpp
     mesh/shared_meshes_test.cpp

@@ -6,6 +6,16 @@
 
 namespace aplod {
 
+// What a text file's first bytes say of its encoding. A UTF-8 byte-order mark is skipped
+// (returned as `bom_bytes`); UTF-16 and UTF-32, with a byte-order mark or recognized by the
+// zero bytes between ASCII characters, are named in `unsupported` ("UTF-16
+// little-endian", ...): the readers take ASCII and UTF-8 only.
+struct TextEncoding {
+  size_t bom_bytes = 0;
+  std::string_view unsupported;  // empty: ASCII or UTF-8
+};
+TextEncoding detectTextEncoding(std::string_view bytes);
+
 // Splits a buffer into lines ('\n', '\r\n' or '\r'), counting from line 1.
 class LineReader {
  public:

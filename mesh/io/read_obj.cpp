@@ -45,12 +45,27 @@ std::string_view mapFileName(std::string_view rest) {
   }
 }
 
-Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path) {
+// What aplod does with the MTL statements it does not read, said once per keyword.
+std::string mtlUnusedReason(std::string_view keyword) {
+  if (keyword == "d" || keyword == "Tr" || keyword == "map_d") return "transparency is not supported";
+  if (keyword == "norm" || keyword == "map_Bump" || keyword == "bump" || keyword == "map_bump")
+    return "normal and bump maps are not read yet";
+  if (keyword == "Pr" || keyword == "Pm" || keyword == "map_Pr" || keyword == "map_Pm")
+    return "the material's roughness and metalness are the build's --roughness and --metallic";
+  return "not used";
+}
+
+Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path, std::vector<std::string>& warnings) {
   auto bytes = readFileBytes(path);
   if (!bytes) return bytes.error();
+  const TextEncoding encoding = detectTextEncoding(bytes.value());
+  if (!encoding.unsupported.empty())
+    return fileError(path, "the file is " + std::string(encoding.unsupported) +
+                               " text; aplod reads ASCII or UTF-8 (save it as UTF-8)");
   std::map<std::string, MtlMaterial> materials;
+  std::map<std::string, size_t> unused;  // keyword -> lines
   MtlMaterial* current = nullptr;
-  LineReader lines(bytes.value());
+  LineReader lines(std::string_view(bytes.value()).substr(encoding.bom_bytes));
   std::string_view line;
   while (lines.next(line)) {
     std::string_view rest = stripComment(line), keyword;
@@ -75,8 +90,18 @@ Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path) {
       for (char& c : file)
         if (c == '\\') c = '/';
       current->texture = (fs::path(path).parent_path() / file).string();
+    } else {
+      ++unused[std::string(keyword)];
     }
   }
+  // One warning per reason, naming each keyword once with its line count.
+  std::map<std::string, std::string> by_reason;
+  for (const auto& [keyword, count] : unused) {
+    std::string& list = by_reason[mtlUnusedReason(keyword)];
+    list += (list.empty() ? "'" : ", '") + keyword + "' (" + std::to_string(count) + ")";
+  }
+  for (const auto& [reason, list] : by_reason)
+    warnings.push_back(fs::path(path).filename().string() + ": ignored " + list + ": " + reason);
   return materials;
 }
 
@@ -238,7 +263,7 @@ class ObjParser {
     std::map<std::string, MtlMaterial> materials;
     for (const std::string& lib : mtllibs_) {
       const std::string mtl_path = (fs::path(path_).parent_path() / lib).string();
-      auto read = readMtl(mtl_path);
+      auto read = readMtl(mtl_path, mesh_.warnings);
       if (!read) return fileError(path_, "mtllib: " + read.error().message);
       materials.merge(read.value());
     }

@@ -197,7 +197,8 @@ struct Header {
   Format format = Format::Ascii;
   std::vector<Element> elements;
   std::string texture_file;
-  std::string_view body;  // the bytes after end_header
+  std::string_view body;              // the bytes after end_header
+  std::vector<std::string> warnings;  // lines outside the standard, tolerated
 };
 
 // A "property TYPE NAME" or "property list COUNT_TYPE ITEM_TYPE NAME" line, after its keyword.
@@ -256,7 +257,9 @@ Result<bool> parseHeaderLine(const std::string& path, const std::string& where, 
   } else if (keyword == "end_header") {
     return false;
   } else {
-    return fileError(path, where + "unknown header keyword '" + std::string(keyword) + "'");
+    // Outside the standard, as Blender's "Created by Blender ..." line: said, not fatal (the
+    // format line, the elements and end_header are still required).
+    h.warnings.push_back(where + "unknown header keyword '" + std::string(keyword) + "' ignored");
   }
   return true;
 }
@@ -491,6 +494,7 @@ Result<RawMesh> readPly(const std::string& path, std::string_view bytes, const P
                                                : "PLY binary big-endian";
   if (!h.texture_file.empty())
     mesh.texture_path = (std::filesystem::path(path).parent_path() / h.texture_file).string();
+  mesh.warnings = h.warnings;
   auto vertices = assignRoles(path, h.elements, mesh.warnings);
   if (!vertices) return vertices.error();
   PlyBody body(path, h, *vertices.value(), mesh);

@@ -4,6 +4,8 @@
 // reader (tests/gltf/glb_reader.h): MSFT_lod, the accessors, the images, the errors.
 #include "gltf/gltf_export.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -15,6 +17,7 @@
 #include "gltf/glb_writer.h"
 #include "gltf/gltf_mesh.h"
 #include "gltf/gltf_textures.h"
+#include "mesh/mesh_io.h"
 #include "tests/asset_support.h"
 #include "tests/gltf/glb_reader.h"
 #include "tests/gltf/gltf_support.h"
@@ -440,6 +443,50 @@ TEST(GltfExport, AnisotropyOnlyWhereChosen) {
 }
 
 // Errors name the file and leave nothing behind.
+// The export reads back as input (mesh/io/read_gltf.cpp): the combined GLB gives its finest
+// level, the full mesh, in place (the export's +Y up turned back to aplod's +Z), with its
+// normals; and each per-LOD GLB gives that LOD with its atlas UVs, its normal texture
+// named as not read yet (input normal maps are the input issue's next item). Positions
+// agree to float rounding (the GLB stores floats, as the asset does).
+TEST(GltfExport, TheGlbReadsBackAsInput) {
+  const Exported& e = exported();
+  LoadReport report;
+  auto full = loadMesh(e.summary.files[0], {}, &report);
+  ASSERT_TRUE(full) << full.error().message;
+  EXPECT_EQ(report.format, "glTF binary");
+  const Mesh& lod0 = e.asset.meshes[0];
+  ASSERT_EQ(full.value().triangleCount(), lod0.triangleCount());
+  ASSERT_TRUE(full.value().hasNormals());
+  // The same triangles: compare the sorted corner positions of both.
+  auto corners = [](const Mesh& m) {
+    std::vector<std::array<float, 3>> out;
+    for (const glm::uvec3& t : m.triangles)
+      for (int k = 0; k < 3; ++k) out.push_back({m.positions[t[k]].x, m.positions[t[k]].y, m.positions[t[k]].z});
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const auto a = corners(full.value()), b = corners(lod0);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) worst = std::max(worst, double(std::abs(a[i][k] - b[i][k])));
+  EXPECT_LT(worst, 1e-6);
+  bool msft_lod_said = false;
+  for (const std::string& w : report.warnings) msft_lod_said = msft_lod_said || w.find("MSFT_lod") != std::string::npos;
+  EXPECT_TRUE(msft_lod_said);
+  // LOD 1 alone, from its own GLB: its triangles, its UVs, its normal texture named.
+  ASSERT_GE(e.summary.files.size(), 3u);
+  LoadReport lod1_report;
+  auto lod1 = loadMesh(e.summary.files[2], {}, &lod1_report);
+  ASSERT_TRUE(lod1) << lod1.error().message;
+  EXPECT_EQ(lod1.value().triangleCount(), e.asset.meshes[1].triangleCount());
+  EXPECT_TRUE(lod1.value().hasUvs());
+  bool normal_texture_said = false;
+  for (const std::string& w : lod1_report.warnings)
+    normal_texture_said = normal_texture_said || w.find("the normal texture is not read yet") != std::string::npos;
+  EXPECT_TRUE(normal_texture_said);
+}
+
 TEST(GltfExport, ErrorsNameTheFileAndWriteNothing) {
   const Exported& e = exported();
   test::TempDir dir;

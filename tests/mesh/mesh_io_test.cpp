@@ -55,6 +55,111 @@ TEST(ReadObj, ReferencesColoursAndMaterial) {
   EXPECT_EQ(m.material.base_color, glm::vec3(0.5f, 0.25f, 0.125f));  // Kd: untextured OBJ
 }
 
+// ---- Text encodings and headers outside the standard ---------------------------------
+
+const std::string kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+// The ASCII text in UTF-16 or UTF-32 code units, in either byte order.
+std::string wide(const std::string& ascii, int width, bool big_endian) {
+  std::string out;
+  for (char c : ascii)
+    for (int b = 0; b < width; ++b) out.push_back(b == (big_endian ? width - 1 : 0) ? c : '\0');
+  return out;
+}
+
+// A UTF-8 byte-order mark is skipped in OBJ, MTL, PLY and ASCII STL: the first line keeps
+// its vertex (it used to become an unknown keyword, and every index shifted by one).
+TEST(TextEncoding, Utf8ByteOrderMarkIsSkipped) {
+  test::TempDir dir;
+  const std::string bom = "\xEF\xBB\xBF";
+  dir.write("m.mtl", bom + "newmtl a\nKd 0.5 0.25 0.125\n");
+  const Mesh obj = load(dir.write("m.obj", bom + "mtllib m.mtl\nusemtl a\n" + kTriangleObj));
+  ASSERT_EQ(obj.vertexCount(), 3u);
+  EXPECT_EQ(obj.positions[0], glm::vec3(0, 0, 0));
+  EXPECT_EQ(obj.positions[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(obj.material.base_color, glm::vec3(0.5f, 0.25f, 0.125f));
+  const Mesh plain = load(dir.write("plain.obj", kTriangleObj));
+  EXPECT_EQ(obj.positions, plain.positions);
+  EXPECT_EQ(obj.triangles, plain.triangles);
+  const Mesh ply = load(dir.write("m.ply", bom + "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                                 "property float y\nproperty float z\nelement face 1\n"
+                                                 "property list uchar int vertex_indices\nend_header\n"
+                                                 "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  EXPECT_EQ(ply.positions, plain.positions);
+  const Mesh stl = load(dir.write("m.stl", bom + "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                                 "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"));
+  EXPECT_EQ(stl.triangleCount(), 1u);
+}
+
+// UTF-16 and UTF-32 text, with a byte-order mark or without, is refused naming its encoding
+// (it used to read as "no faces ... a point cloud?").
+TEST(TextEncoding, Utf16AndUtf32AreNamed) {
+  test::TempDir dir;
+  struct Case {
+    const char* name;
+    std::string bytes;
+    const char* encoding;
+  };
+  const Case cases[] = {
+      {"le-bom.obj", "\xFF\xFE" + wide(kTriangleObj, 2, false), "UTF-16 little-endian"},
+      {"be-bom.obj", "\xFE\xFF" + wide(kTriangleObj, 2, true), "UTF-16 big-endian"},
+      {"le.obj", wide(kTriangleObj, 2, false), "UTF-16 little-endian"},
+      {"be.off", wide("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 2, true), "UTF-16 big-endian"},
+      {"le32-bom.obj", std::string("\xFF\xFE\0\0", 4) + wide(kTriangleObj, 4, false), "UTF-32 little-endian"},
+      {"be32.obj", wide(kTriangleObj, 4, true), "UTF-32 big-endian"},
+      {"le.ply", wide("ply\nformat ascii 1.0\nelement vertex 0\nend_header\n", 2, false), "UTF-16 little-endian"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = dir.write(c.name, c.bytes);
+    const auto result = loadMesh(path);
+    ASSERT_FALSE(result) << c.name;
+    EXPECT_THAT(result.error().message, StartsWith(path + ": the file is " + std::string(c.encoding) + " text"))
+        << c.name;
+    EXPECT_THAT(result.error().message, HasSubstr("save it as UTF-8"));
+  }
+  // An MTL in UTF-16 is named too, through the OBJ that uses it.
+  dir.write("wide.mtl", "\xFF\xFE" + wide("newmtl a\nKd 1 0 0\n", 2, false));
+  const auto obj = loadMesh(dir.write("uses-wide.obj", "mtllib wide.mtl\nusemtl a\n" + kTriangleObj));
+  ASSERT_FALSE(obj);
+  EXPECT_THAT(obj.error().message, HasSubstr("wide.mtl: the file is UTF-16 little-endian text"));
+}
+
+// MTL statements aplod does not read are said once per reason, each keyword named once with
+// its line count; transparency and normal maps get their own reason.
+TEST(ReadObj, UnusedMtlStatementsAreNamed) {
+  test::TempDir dir;
+  dir.write("m.mtl",
+            "newmtl a\nKa 1 1 1\nKd 0.5 0.5 0.5\nKs 0.5 0.5 0.5\nNs 10\nd 0.5\nmap_Bump n.png\n"
+            "newmtl b\nKs 0 0 0\nd 1\nillum 2\n");
+  LoadReport report;
+  (void)load(dir.write("m.obj", "mtllib m.mtl\nusemtl a\n" + kTriangleObj), {}, &report);
+  std::string all;
+  for (const std::string& w : report.warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'Ka' (1), 'Ks' (2), 'Ns' (1), 'illum' (1): not used"));
+  EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'd' (2): transparency is not supported"));
+  EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'map_Bump' (1): normal and bump maps are not read yet"));
+}
+
+// Header keywords outside the PLY standard (Blender writes "Created by Blender ...") are
+// tolerated with a warning that names the keyword and the line; a header without its
+// format line or end_header is still refused.
+TEST(ReadPly, UnknownHeaderKeywordsAreWarnedNotFatal) {
+  test::TempDir dir;
+  LoadReport report;
+  const Mesh m = load(dir.write("blender.ply",
+                                "ply\nformat ascii 1.0\nCreated by Blender 2.79 - www.blender.org\n"
+                                "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                      {}, &report);
+  EXPECT_EQ(m.triangleCount(), 1u);
+  ASSERT_FALSE(report.warnings.empty());
+  EXPECT_THAT(report.warnings.front(), HasSubstr("header line 3: unknown header keyword 'Created' ignored"));
+  const auto no_end = loadMesh(dir.write("no-end.ply", "ply\nformat ascii 1.0\nCreated by hand\nelement vertex 0\n"));
+  ASSERT_FALSE(no_end);
+  EXPECT_THAT(no_end.error().message, HasSubstr("no end_header"));
+}
+
 // A 2x2 binary PPM with the given sRGB bytes, row 0 on top.
 std::string ppm(const unsigned char (&rgb)[12]) {
   return std::string("P6\n2 2\n255\n") + std::string(reinterpret_cast<const char*>(rgb), 12);

@@ -1,0 +1,237 @@
+// glTF 2.0 input (mesh/io/read_gltf.cpp) on files written here byte by byte: node
+// transforms (a mirror included), the turn from +Y up, the attributes, the material and its
+// base colour texture under KHR_texture_transform; the errors name the file and the
+// problem. And where Debian's assimp-testmodels is installed, every glTF 2.0 model it ships
+// either loads or fails with one line.
+#include <cstring>
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "mesh/mesh_io.h"
+#include "prefilter/color.h"
+#include "tests/test_support.h"
+
+namespace aplod {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+
+// Little-endian bytes of a value.
+template <typename T>
+void put(std::string& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+// One triangle: positions, normals, UVs, RGBA8 colours (normalized) and uint16 indices.
+std::string triangleBuffer(uint16_t last_index = 2) {
+  std::string b;
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(b, v);  // 0: positions
+  for (int i = 0; i < 3; ++i)
+    for (float v : {0.f, 0.f, 1.f}) put(b, v);                                   // 36: normals
+  for (float v : {0.f, 0.f, 1.f, 0.f, 0.f, 1.f}) put(b, v);                      // 72: UVs
+  for (uint8_t v : {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255}) put(b, v);  // 96: colours
+  for (uint16_t v : {uint16_t(0), uint16_t(1), last_index}) put(b, v);           // 108: indices
+  b.append(2, '\0');
+  return b;
+}
+
+// A 2 x 1 24-bit BMP (which TinyGLTF's stb_image decodes): left texel `a`, right `b` (sRGB).
+std::string bmp(glm::ivec3 a, glm::ivec3 b) {
+  std::string out = "BM";
+  const uint32_t row = 8;  // 2 texels of 3 bytes, padded to 4
+  put(out, uint32_t(54 + row));
+  put(out, uint32_t(0));
+  put(out, uint32_t(54));
+  put(out, uint32_t(40));
+  put(out, int32_t(2));
+  put(out, int32_t(1));
+  put(out, uint16_t(1));
+  put(out, uint16_t(24));
+  for (int i = 0; i < 6; ++i) put(out, uint32_t(0));
+  for (glm::ivec3 c : {a, b})
+    for (int k : {2, 1, 0}) put(out, uint8_t(c[k]));  // BGR
+  out.append(2, '\0');
+  return out;
+}
+
+// The glTF of the triangle under node 0 (translation 1, 2, 3) and its child node 1
+// (scale -1, 1, 1: a mirror), with `extra` members spliced into the material's
+// pbrMetallicRoughness and `top` into the root object.
+std::string triangleGltf(const std::string& pbr_extra = "", const std::string& top = "", const std::string& mode = "",
+                         int position_count = 3) {
+  return R"({"asset":{"version":"2.0"},)" + top + R"(
+ "scene":0,"scenes":[{"nodes":[0]}],
+ "nodes":[{"translation":[1,2,3],"children":[1]},{"scale":[-1,1,1],"mesh":0}],
+ "meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2,"COLOR_0":3},)" +
+         mode + R"("indices":4,"material":0}]}],
+ "materials":[{"name":"m","pbrMetallicRoughness":{"baseColorFactor":[0.5,1,1,1],"metallicFactor":0.25,"roughnessFactor":0.6)" +
+         pbr_extra + R"(}}],
+ "buffers":[{"uri":"t.bin","byteLength":116}],
+ "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":108},{"buffer":0,"byteOffset":108,"byteLength":6}],
+ "accessors":[
+  {"bufferView":0,"byteOffset":0,"componentType":5126,"count":)" +
+         std::to_string(position_count) + R"(,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+  {"bufferView":0,"byteOffset":36,"componentType":5126,"count":3,"type":"VEC3"},
+  {"bufferView":0,"byteOffset":72,"componentType":5126,"count":3,"type":"VEC2"},
+  {"bufferView":0,"byteOffset":96,"componentType":5121,"normalized":true,"count":3,"type":"VEC4"},
+  {"bufferView":1,"byteOffset":0,"componentType":5123,"count":3,"type":"SCALAR"}]})";
+}
+
+const std::string kTexture =
+    R"(,"baseColorTexture":{"index":0,"extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[0.5,1]}}})";
+const std::string kTextureTop =
+    R"("textures":[{"source":0}],"images":[{"uri":"t.bmp"}],"extensionsUsed":["KHR_texture_transform","KHR_materials_clearcoat"],)";
+
+bool hasPosition(const Mesh& m, glm::vec3 p) {
+  for (const glm::vec3& q : m.positions)
+    if (glm::length(q - p) < 1e-6f) return true;
+  return false;
+}
+
+// Node transforms compose (child after parent), +Y up becomes +Z up as the export's turn
+// undone, a mirroring transform flips the winding so that faces keep facing along their
+// normals, glTF's vertex colours are linear, and the material's factors become the mesh's.
+TEST(ReadGltf, TransformsAttributesAndMaterial) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  LoadReport report;
+  auto loaded = loadMesh(dir.write("t.gltf", triangleGltf()), {}, &report);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& m = loaded.value();
+  EXPECT_EQ(report.format, "glTF");
+  ASSERT_EQ(m.triangleCount(), 1u);
+  // glTF (1,0,0) -> mirrored (-1,0,0) -> moved (0,2,3) -> +Z up (0,-3,2).
+  EXPECT_TRUE(hasPosition(m, {1, -3, 2}));
+  EXPECT_TRUE(hasPosition(m, {0, -3, 2}));
+  EXPECT_TRUE(hasPosition(m, {1, -3, 3}));
+  ASSERT_TRUE(m.hasNormals());
+  const glm::uvec3 t = m.triangles[0];
+  const glm::vec3 face =
+      glm::normalize(glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]));
+  EXPECT_NEAR(glm::dot(face, glm::vec3(0, -1, 0)), 1.0f, 1e-6f);  // glTF +z under the mirror, turned
+  EXPECT_NEAR(glm::dot(face, m.normals[t.x]), 1.0f, 1e-6f);
+  // Without normals the cleaning has nothing to orient by: the winding alone, flipped
+  // under the mirror as glTF requires, must face the same way.
+  std::string bare = triangleGltf();
+  bare.replace(bare.find(R"("NORMAL":1,)"), std::strlen(R"("NORMAL":1,)"), "");
+  auto unnormalled = loadMesh(dir.write("bare.gltf", bare));
+  ASSERT_TRUE(unnormalled) << unnormalled.error().message;
+  const Mesh& u = unnormalled.value();
+  ASSERT_FALSE(u.hasNormals());
+  const glm::uvec3 ut = u.triangles[0];
+  EXPECT_NEAR(
+      glm::dot(glm::normalize(glm::cross(u.positions[ut.y] - u.positions[ut.x], u.positions[ut.z] - u.positions[ut.x])),
+               glm::vec3(0, -1, 0)),
+      1.0f, 1e-6f);
+  ASSERT_TRUE(m.hasColors());
+  std::vector<glm::vec3> colors(m.colors.begin(), m.colors.end());
+  EXPECT_THAT(colors, ::testing::UnorderedElementsAre(glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)));
+  EXPECT_FLOAT_EQ(m.material.roughness, 0.6f);
+  EXPECT_FLOAT_EQ(m.material.metallic, 0.25f);
+}
+
+// The base colour texture, decoded by TinyGLTF from its file: sRGB to linear, tinted by the
+// base colour factor; the UVs through KHR_texture_transform (scale, then offset) and glTF's
+// downward v; an extension aplod does not read is named once.
+TEST(ReadGltf, BaseColourTextureUnderTextureTransform) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  dir.write("t.bmp", bmp({255, 255, 255}, {128, 64, 0}));
+  LoadReport report;
+  auto loaded = loadMesh(dir.write("t.gltf", triangleGltf(kTexture, kTextureTop)), {}, &report);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& m = loaded.value();
+  ASSERT_TRUE(m.texture);
+  ASSERT_EQ(m.texture->width, 2);
+  EXPECT_NEAR(m.texture->texels[0].x, 0.5f, 1e-6f);  // white times the factor's 0.5
+  EXPECT_NEAR(m.texture->texels[1].x, 0.5f * srgbToLinear(128 / 255.0f), 1e-6f);
+  EXPECT_NEAR(m.texture->texels[1].y, srgbToLinear(64 / 255.0f), 1e-6f);
+  ASSERT_TRUE(m.hasUvs());
+  std::vector<glm::vec2> uvs(m.corner_uvs.begin(), m.corner_uvs.end());
+  // glTF UVs (0,0), (1,0), (0,1) -> scaled (0.5, 1) and moved by (0.5, 0) -> v flipped.
+  EXPECT_THAT(uvs,
+              ::testing::UnorderedElementsAre(glm::vec2(0.5f, 1.0f), glm::vec2(1.0f, 1.0f), glm::vec2(0.5f, 0.0f)));
+  std::string all;
+  for (const std::string& w : report.warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr("extension 'KHR_materials_clearcoat' is not supported; ignored"));
+  EXPECT_THAT(all, Not(HasSubstr("KHR_texture_transform")));
+}
+
+TEST(ReadGltf, BadFilesNameTheProblem) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  dir.write("oob.bin", triangleBuffer(7));
+  struct Case {
+    const char* name;
+    std::string contents;
+    const char* message;
+  };
+  std::string cycle = triangleGltf();
+  cycle.replace(cycle.find(R"({"scale":[-1,1,1],"mesh":0})"), std::strlen(R"({"scale":[-1,1,1],"mesh":0})"),
+                R"({"scale":[-1,1,1],"mesh":0,"children":[0]})");
+  std::string out_of_range = triangleGltf();
+  out_of_range.replace(out_of_range.find("t.bin"), 5, "oob.bin");
+  const Case cases[] = {
+      {"cycle.gltf", cycle, "node 0 is its own ancestor"},
+      {"index.gltf", out_of_range, "mesh 'tri' primitive 0: index 7 is out of range (3 vertices)"},
+      {"past.gltf", triangleGltf("", "", "", 50), "reaches past its buffer"},
+      {"points.gltf", triangleGltf("", "", R"("mode":0,)"), "only point or line primitives (1), no triangles"},
+      {"draco.gltf",
+       triangleGltf(
+           "",
+           R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],)"),
+       "Draco-compressed meshes (KHR_draco_mesh_compression) are not supported"},
+      {"junk.glb", "glTF\x02\0\0\0 this is not a binary glTF", "not a glTF 2.0 file"},
+      {"truncated.gltf", triangleGltf().substr(0, 200), "not a glTF 2.0 file"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = dir.write(c.name, c.contents);
+    const auto result = loadMesh(path);
+    ASSERT_FALSE(result) << c.name << " loaded";
+    EXPECT_THAT(result.error().message, StartsWith(path + ": ")) << c.name;
+    EXPECT_THAT(result.error().message, HasSubstr(c.message)) << c.name;
+    EXPECT_THAT(result.error().message, Not(HasSubstr("\n"))) << c.name;
+  }
+}
+
+// Debian's assimp-testmodels, where installed: every glTF 2.0 model loads or fails with one
+// line that names it (the invalid ones are there on purpose); the valid boxes load with their
+// 12 triangles and, where textured, their texture.
+TEST(ReadGltf, AssimpTestModels) {
+  const std::filesystem::path root = "/usr/share/assimp/models/glTF2";
+  if (!std::filesystem::is_directory(root)) GTEST_SKIP() << root << " is absent (Debian's assimp-testmodels)";
+  size_t loaded = 0, refused = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".gltf" && ext != ".glb") continue;
+    const std::string path = entry.path().string();
+    auto result = loadMesh(path);
+    if (result) {
+      ++loaded;
+      EXPECT_GT(result.value().triangleCount(), 0u) << path;
+    } else {
+      ++refused;
+      EXPECT_THAT(result.error().message, StartsWith(path + ": "));
+      EXPECT_THAT(result.error().message, Not(HasSubstr("\n"))) << path;
+    }
+  }
+  EXPECT_GT(loaded, 20u);
+  for (const char* box : {"BoxTextured-glTF/BoxTextured.gltf", "BoxTextured-glTF-Binary/BoxTextured.glb",
+                          "BoxTextured-glTF-Embedded/BoxTextured.gltf"}) {
+    auto m = loadMesh((root / box).string());
+    ASSERT_TRUE(m) << box << ": " << m.error().message;
+    EXPECT_EQ(m.value().triangleCount(), 12u) << box;
+    EXPECT_TRUE(m.value().texture) << box;
+  }
+  std::printf("assimp-testmodels glTF 2.0: %zu loaded, %zu refused\n", loaded, refused);
+}
+
+}  // namespace
+}  // namespace aplod

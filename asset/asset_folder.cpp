@@ -12,8 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "mesh/mesh_io.h"
+#include "prefilter/color.h"
 #include "util/check.h"
 #include "util/file_io.h"
+#include "util/image_io.h"
 
 namespace aplod {
 
@@ -114,7 +116,20 @@ Result<void> AssetTransaction::writeMeshes(const AssetManifest& manifest, const 
   std::error_code ec;
   for (size_t i = 0; i < meshes.size(); ++i) {
     Mesh mesh = meshes[i];
-    if (mesh.texture && !mesh.texture->path.empty()) {
+    if (mesh.texture && !mesh.texture->file_holds_texels) {
+      // Texels no file holds (embedded in a glTF, or tinted): written as an 8-bit sRGB PNG.
+      const std::string name = "lod_" + std::to_string(i) + "_texture.png";
+      const Texture& t = *mesh.texture;
+      std::vector<float> rgb;
+      rgb.reserve(t.texels.size() * 3);
+      for (const glm::vec3& c : t.texels)
+        for (int k = 0; k < 3; ++k) rgb.push_back(linearToSrgb(c[k]));
+      if (auto ok = writePng((temp / name).string(), t.width, t.height, rgb); !ok) return ok.error();
+      auto copy = std::make_shared<Texture>(t);
+      copy->path = (temp / name).string();
+      copy->file_holds_texels = true;
+      mesh.texture = copy;
+    } else if (mesh.texture && !mesh.texture->path.empty()) {
       // Self-contained: the texture travels with the asset.
       const std::string name =
           "lod_" + std::to_string(i) + "_texture" + fs::path(mesh.texture->path).extension().string();

@@ -23,6 +23,9 @@ namespace aplod {
 // (float) encoding. Row 0 is the top of the image, so UV (0, 0) is the bottom-left texel.
 struct Texture {
   std::string path;
+  // Whether the file at `path` decodes to `texels`; false where they came from inside
+  // another file or were tinted (glTF's base colour factor): the asset then writes them out.
+  bool file_holds_texels = true;
   int width = 0;
   int height = 0;
   std::vector<glm::vec3> texels;  // width * height, row-major

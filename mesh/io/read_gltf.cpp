@@ -421,6 +421,7 @@ class GltfReader {
       return fileError(path_, image_name + ": the decoded image is short");
     auto decoded = std::make_shared<Texture>();
     decoded->path = image.uri.empty() ? path_ + "#" + image_name : (fs::path(path_).parent_path() / image.uri).string();
+    decoded->file_holds_texels = false;  // tinted by the factor, or inside the glTF
     decoded->width = image.width, decoded->height = image.height;
     decoded->texels.resize(static_cast<size_t>(image.width) * image.height);
     for (size_t i = 0; i < decoded->texels.size(); ++i) {

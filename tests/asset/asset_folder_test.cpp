@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/build.h"
+#include "tests/mesh/gltf_files.h"
 #include "tests/test_support.h"
 #include "util/sha256.h"
 
@@ -63,6 +64,30 @@ TEST(Asset, BuildWritesAReadableAsset) {
     EXPECT_TRUE(j["lods"][1]["skipped"][0].contains(key)) << key;
   // Nothing but the asset in the folder: no temporaries left.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), {}), 1);
+}
+
+// A texture no file holds as it is (a glTF's, tinted by its base colour factor, or embedded)
+// travels with the asset as an 8-bit sRGB PNG of its texels: the asset reads back the tinted
+// texels (to 8-bit rounding, half a step of 1/255 in sRGB), not the file's.
+TEST(Asset, HeldTexturesAreWrittenOut) {
+  test::TempDir dir;
+  dir.write("t.bin", test::triangleBuffer());
+  dir.write("t.bmp", test::bmp({255, 255, 255}, {128, 64, 0}));
+  BuildOptions o;
+  o.mesh = dir.write("t.gltf", test::triangleGltf(test::kTexture, test::kTextureTop));
+  o.output = dir.file("t.aplod");
+  o.lod.min_triangles = 100;  // one level: the triangle itself
+  o.generator = "aplod test";
+  auto report = buildAsset(o);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_TRUE(fs::exists(fs::path(o.output) / "lod_0_texture.png"));
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  ASSERT_TRUE(asset.value().meshes[0].texture);
+  const Texture& t = *asset.value().meshes[0].texture;
+  ASSERT_EQ(t.width, 2);
+  EXPECT_NEAR(t.texels[0].x, 0.5f, 0.003f);  // white times the factor's 0.5
+  EXPECT_NEAR(t.texels[0].y, 1.0f, 1e-6f);
 }
 
 TEST(Asset, ReplacesOnlyWithForceAndOnlyAnAsset) {

@@ -156,7 +156,6 @@ WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const 
   s = clampToPsd(s, stats);
   if (options.slopes == ShadingOptions::Slopes::ProjectedOverR2) s /= std::max(out.r * out.r, 1e-12);
   out.slopes = s;
-  out.kurtosis_nodes = options.kurtosis_nodes;
   out.ggx = AnisotropicGgx{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0) + 2.0 * s};
   return out;
 }
@@ -183,9 +182,9 @@ struct SlopeNodes {
   double weights[3] = {1 / 6.0, 2 / 3.0, 1 / 6.0};
 };
 
-SlopeNodes slopeNodes(const WidenedLobe& widened) {
+SlopeNodes slopeNodes(const WidenedLobe& widened, bool kurtosis_nodes) {
   SlopeNodes q;
-  if (!widened.kurtosis_nodes) return q;
+  if (!kurtosis_nodes) return q;
   const AnisotropicGgx& lobe = widened.ggx;
   const glm::dmat3& sigma = widened.sigma;
   const double a = glm::dot(lobe.t, sigma * lobe.t), b = glm::dot(lobe.t, sigma * lobe.b),
@@ -217,7 +216,7 @@ struct NodeNormals {
   double w[9];
 };
 
-NodeNormals nodeNormals(const WidenedLobe& widened) {
+NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
   const AnisotropicGgx& wide = widened.ggx;
   const glm::dmat2& s = widened.slopes;
   // Its axes: eigenvectors of the symmetric 2 x 2.
@@ -227,7 +226,7 @@ NodeNormals nodeNormals(const WidenedLobe& widened) {
   const double angle = 0.5 * std::atan2(2 * b, a - d);
   const glm::dvec2 e1(std::cos(angle), std::sin(angle)), e2(-e1.y, e1.x);
   NodeNormals out;
-  out.rule = slopeNodes(widened);
+  out.rule = slopeNodes(widened, kurtosis_nodes);
   const SlopeNodes& q = out.rule;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
@@ -297,7 +296,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
               : 1.0;
   const glm::dvec3 h = halfVector(l, v);
   const double m_dot_l = std::max(glm::dot(m, l), 0.0), m_dot_v = glm::dot(m, v);
-  const NodeNormals nodes = nodeNormals(widened);
+  const NodeNormals nodes = nodeNormals(widened, options.kurtosis_nodes);
   double lobe_value = 0;  // D Vis (m.l), the specular lobe without Fresnel
   if (horizon && options.horizon_lobe == ShadingOptions::HorizonLobe::Normalized) {
     const AnisotropicGgx micro{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0)};
@@ -333,7 +332,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   const double sigma_l2 = std::max(glm::dot(l, sigma * l), 0.0);
   const double sigma_l = std::sqrt(sigma_l2);
   double offsets[9] = {}, residual = sigma_l;
-  const bool mixture = horizon && options.kurtosis_nodes && !nodes.rule.gaussian && widened.r > kMinMeanLength;
+  const bool mixture = horizon && !nodes.rule.gaussian && widened.r > kMinMeanLength;
   if (mixture) {
     double centre = 0, spread = 0;
     for (int k = 0; k < 9; ++k) centre += nodes.w[k] * glm::dot(nodes.n[k], l);

@@ -193,7 +193,6 @@ struct WidenedLobe {
   glm::dmat3 sigma{0.0};
   glm::dmat2 slopes{0.0};  // the slope covariance S in (ggx.t, ggx.b): ggx.a2 = alpha^2 I + 2 S
   AnisotropicGgx ggx;
-  bool kurtosis_nodes = true;  // ShadingOptions::kurtosis_nodes, for the quadrature
 };
 WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
                         const ShadingOptions& options = {}, ShadingStats* stats = nullptr);

@@ -72,7 +72,8 @@ struct PixelFootprint {
   glm::dvec3 dg_dx{0.0}, dg_dy{0.0};
 };
 
-PixelFootprint pixelFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y) {
+PixelFootprint pixelFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y,
+                              bool normal_change = false) {
   auto onPlane = [&](glm::dvec3 ray) {
     return camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / glm::dot(ray, h.ng));
   };
@@ -100,7 +101,7 @@ PixelFootprint pixelFootprint(const Camera& camera, const Mesh& mesh, const LodH
                    wy = barycentric(onPlane(camera.rawDirection(x + 0.5, y + 1.5)));
   f.duv_dx = uvAt(wx) - f.uv, f.duv_dy = uvAt(wy) - f.uv;
   if (!std::isfinite(f.duv_dx.x + f.duv_dx.y + f.duv_dy.x + f.duv_dy.y)) f.duv_dx = f.duv_dy = glm::dvec2(0.0);
-  if (mesh.hasNormals()) {
+  if (normal_change && mesh.hasNormals()) {
     // The normal at the next pixel's point, or where the way there leaves the triangle: an
     // LOD's triangles can be smaller than a pixel, and the vertex normals extrapolated
     // beyond them say nothing of the surface there (on v-grooves they turned a flat LOD's
@@ -226,6 +227,9 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   for (MapKind k : kMapKinds) present.set(k, sampler_.maps().has(k) && used.has(k));
   const bool any_map = present.has(MapKind::NormalMoments) || present.has(MapKind::Color) ||
                        present.has(MapKind::ColorNormal) || present.has(MapKind::Horizon);
+  // The coarse normal's change across each pixel, for the diffuse weightings that use it.
+  const bool wants_spread = options.diffuse == ShadingOptions::Diffuse::ReliefWeighted ||
+                            options.diffuse == ShadingOptions::Diffuse::CurvatureCorrected;
   std::atomic<size_t> clamped{0};
   ShadowRule rule{shadows.samples, true, 0.0};
   if (shadows.horizon_near && variant >= Variant::MomentsHorizon && variant != Variant::Gltf &&
@@ -252,12 +256,10 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
                     thread_local std::vector<float> scratch;
                     thread_local TexelMoments moments;
                     if (!h.back && mesh.hasUvs() && any_map) {
-                      const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y);
+                      const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y, wants_spread);
                       sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments, scratch);
                       footprint = normalizeMoments(moments, present);
-                      if (options.diffuse == ShadingOptions::Diffuse::ReliefWeighted ||
-                          options.diffuse == ShadingOptions::Diffuse::CurvatureCorrected)
-                        coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
+                      if (wants_spread) coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
                     }
                     ShadingStats pixel_stats;
                     image.rgb[i] = glm::vec3(shadow * shadeVariant(variant, footprint, mesh.material, coarse, light,

@@ -33,8 +33,7 @@ glm::dvec3 yUpToZUp(glm::dvec3 p) { return {p.x, -p.z, p.y}; }
 
 // Extensions read (or harmless to ignore: MSFT_lod's coarser levels are not the full mesh),
 // and those whose data cannot be read without them.
-const std::set<std::string> kReadExtensions = {"KHR_texture_transform", "KHR_mesh_quantization", "MSFT_lod",
-                                               "KHR_materials_emissive_strength"};
+const std::set<std::string> kReadExtensions = {"KHR_texture_transform", "KHR_mesh_quantization", "MSFT_lod"};
 const std::map<std::string, std::string> kRefusedExtensions = {
     {"KHR_draco_mesh_compression", "Draco-compressed meshes"},
     {"EXT_meshopt_compression", "meshoptimizer-compressed buffers"}};
@@ -269,7 +268,7 @@ class GltfReader {
     }
     // Vertex attributes every primitive must have for the mesh to keep them.
     Prim info;
-    info.first_vertex = base, info.vertices = count, info.material = prim.material;
+    info.first_vertex = base, info.material = prim.material;
     if (attribute("NORMAL") >= 0) {
       auto normals = readAccessor(attribute("NORMAL"), 3, what + " NORMAL");
       if (!normals) return normals.error();
@@ -439,7 +438,7 @@ class GltfReader {
   }
 
   struct Prim {
-    size_t first_vertex = 0, vertices = 0;
+    size_t first_vertex = 0;
     int material = -1;
     std::vector<glm::vec3> normals, colors;
     std::vector<glm::vec2> uvs;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -72,6 +73,14 @@ Result<Asset> readAsset(const std::string& folder) {
     auto mesh = loadMesh((fs::path(folder) / l.mesh).string());
     if (!mesh) return mesh.error();
     mesh.value().material = asset.manifest.material;  // PLY has no material; the manifest does
+    const std::vector<AssetManifest::FaceMaterial>& listed = asset.manifest.materials;
+    if (l.index == 0 && mesh.value().materials.size() != listed.size() && !listed.empty())
+      return fileError((fs::path(folder) / l.mesh).string(),
+                       "has " + std::to_string(std::max<size_t>(1, mesh.value().materials.size())) +
+                           " materials, the manifest says " + std::to_string(listed.size()));
+    if (l.index == 0)
+      for (size_t k = 0; k < listed.size(); ++k)
+        mesh.value().materials[k].name = listed[k].name, mesh.value().materials[k].material = listed[k].material;
     if (mesh.value().triangleCount() != l.triangles)
       return fileError((fs::path(folder) / l.mesh).string(), "has " + std::to_string(mesh.value().triangleCount()) +
                                                                  " triangles, the manifest says " +
@@ -110,35 +119,57 @@ AssetTransaction::~AssetTransaction() {
   fs::remove_all(temp_, ec);
 }
 
+namespace {
+
+// A copy of `texture` inside the asset's folder `temp`, named stem + its extension: the
+// file copied, or texels no file holds (embedded in a glTF, or tinted) as an 8-bit sRGB PNG.
+Result<std::shared_ptr<const Texture>> placeTexture(const Texture& texture, const fs::path& temp,
+                                                    const std::string& stem) {
+  auto copy = std::make_shared<Texture>(texture);
+  if (!texture.file_holds_texels) {
+    const std::string name = stem + ".png";
+    std::vector<float> rgb;
+    rgb.reserve(texture.texels.size() * 3);
+    for (const glm::vec3& c : texture.texels)
+      for (int k = 0; k < 3; ++k) rgb.push_back(linearToSrgb(c[k]));
+    if (auto ok = writePng((temp / name).string(), texture.width, texture.height, rgb); !ok) return ok.error();
+    copy->path = (temp / name).string();
+    copy->file_holds_texels = true;
+  } else if (!texture.path.empty()) {
+    const std::string name = stem + fs::path(texture.path).extension().string();
+    std::error_code ec;
+    fs::copy_file(texture.path, temp / name, fs::copy_options::overwrite_existing, ec);
+    if (ec) return fileError(texture.path, "cannot copy the texture into the asset: " + ec.message());
+    copy->path = (temp / name).string();
+  }
+  return std::shared_ptr<const Texture>(std::move(copy));
+}
+
+}  // namespace
+
 Result<void> AssetTransaction::writeMeshes(const AssetManifest& manifest, const std::vector<Mesh>& meshes) {
   CHECK_EQ(meshes.size(), manifest.lods.size());
   const fs::path temp(temp_);
   std::error_code ec;
   for (size_t i = 0; i < meshes.size(); ++i) {
     Mesh mesh = meshes[i];
-    if (mesh.texture && !mesh.texture->file_holds_texels) {
-      // Texels no file holds (embedded in a glTF, or tinted): written as an 8-bit sRGB PNG.
-      const std::string name = "lod_" + std::to_string(i) + "_texture.png";
-      const Texture& t = *mesh.texture;
-      std::vector<float> rgb;
-      rgb.reserve(t.texels.size() * 3);
-      for (const glm::vec3& c : t.texels)
-        for (int k = 0; k < 3; ++k) rgb.push_back(linearToSrgb(c[k]));
-      if (auto ok = writePng((temp / name).string(), t.width, t.height, rgb); !ok) return ok.error();
-      auto copy = std::make_shared<Texture>(t);
-      copy->path = (temp / name).string();
-      copy->file_holds_texels = true;
-      mesh.texture = copy;
-    } else if (mesh.texture && !mesh.texture->path.empty()) {
-      // Self-contained: the texture travels with the asset.
-      const std::string name =
-          "lod_" + std::to_string(i) + "_texture" + fs::path(mesh.texture->path).extension().string();
-      fs::copy_file(mesh.texture->path, temp / name, fs::copy_options::overwrite_existing, ec);
-      if (ec) return fileError(mesh.texture->path, "cannot copy the texture into the asset: " + ec.message());
-      auto copy = std::make_shared<Texture>(*mesh.texture);
-      copy->path = (temp / name).string();
-      mesh.texture = copy;
+    // Self-contained: every texture travels with the asset, as lod_I_texture.EXT (or
+    // lod_I_texture_K.EXT for material K of several).
+    std::map<const Texture*, std::shared_ptr<const Texture>> placed;  // materials sharing a texture share its copy
+    for (size_t k = 0; k < std::max<size_t>(1, mesh.materials.size()); ++k) {
+      const bool several = !mesh.materials.empty();
+      std::shared_ptr<const Texture>& texture = several ? mesh.materials[k].texture : mesh.texture;
+      if (!texture) continue;
+      std::shared_ptr<const Texture>& copy = placed[texture.get()];
+      if (!copy) {
+        const std::string stem = "lod_" + std::to_string(i) + "_texture" + (several ? "_" + std::to_string(k) : "");
+        auto made = placeTexture(*texture, temp, stem);
+        if (!made) return made.error();
+        copy = std::move(made).value();
+      }
+      texture = copy;
     }
+    if (mesh.texture && placed.count(mesh.texture.get())) mesh.texture = placed[mesh.texture.get()];
     if (auto ok = writePly(mesh, (temp / manifest.lods[i].mesh).string()); !ok) return ok.error();
   }
   return {};

@@ -142,6 +142,16 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
   return l;
 }
 
+Material readMaterial(Reader& r, const json& material, const std::string& where) {
+  Material m;
+  const auto color = r.get<std::vector<float>>(material, "base_color", where);
+  if (r.problem.empty() && color.size() != 3) r.problem = where + "base_color needs three numbers";
+  if (color.size() == 3) m.base_color = glm::vec3(color[0], color[1], color[2]);
+  m.roughness = r.get<float>(material, "roughness", where);
+  m.metallic = r.get<float>(material, "metallic", where);
+  return m;
+}
+
 }  // namespace
 
 std::string manifestToJson(const AssetManifest& m) {
@@ -149,13 +159,22 @@ std::string manifestToJson(const AssetManifest& m) {
   j["format"] = "aplod";
   j["version"] = m.version;
   j["generator"] = m.generator;
-  j["source"] = {{"path", m.source.path},
-                 {"sha256", m.source.sha256},
-                 {"triangles", m.source.triangles},
-                 {"vertices", m.source.vertices}};
-  j["material"] = {{"base_color", {m.material.base_color.x, m.material.base_color.y, m.material.base_color.z}},
-                   {"roughness", m.material.roughness},
-                   {"metallic", m.material.metallic}};
+  j["source"] = {{"path", m.source.path},         {"sha256", m.source.sha256},     {"triangles", m.source.triangles},
+                 {"vertices", m.source.vertices}, {"up", upAxisName(m.source.up)}, {"scale", m.source.scale}};
+  auto materialJson = [](const Material& material) {
+    return json{{"base_color", {material.base_color.x, material.base_color.y, material.base_color.z}},
+                {"roughness", material.roughness},
+                {"metallic", material.metallic}};
+  };
+  j["material"] = materialJson(m.material);
+  if (!m.materials.empty()) {
+    j["materials"] = json::array();
+    for (const AssetManifest::FaceMaterial& f : m.materials) {
+      json one = materialJson(f.material);
+      one["name"] = f.name;
+      j["materials"].push_back(std::move(one));
+    }
+  }
   j["bounding_sphere"] = {{"center", {m.sphere.center.x, m.sphere.center.y, m.sphere.center.z}},
                           {"radius", m.sphere.radius}};
   j["pixel_error"] = m.pixel_error;
@@ -225,12 +244,25 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   m.source.sha256 = r.get<std::string>(source, "sha256", "source.");
   m.source.triangles = r.get<size_t>(source, "triangles", "source.");
   m.source.vertices = r.get<size_t>(source, "vertices", "source.");
-  const json material = r.get<json>(j, "material", "");
-  const auto color = r.get<std::vector<float>>(material, "base_color", "material.");
-  if (r.problem.empty() && color.size() != 3) r.problem = "material.base_color needs three numbers";
-  if (color.size() == 3) m.material.base_color = glm::vec3(color[0], color[1], color[2]);
-  m.material.roughness = r.get<float>(material, "roughness", "material.");
-  m.material.metallic = r.get<float>(material, "metallic", "material.");
+  // Absent in the assets of aplod before the up axis (which read every file +Z up).
+  if (source.is_object() && source.contains("up")) {
+    const std::string up = r.get<std::string>(source, "up", "source.");
+    if (up != "y" && up != "z" && r.problem.empty()) r.problem = "source.up must be \"y\" or \"z\"";
+    m.source.up = up == "y" ? UpAxis::Y : UpAxis::Z;
+  }
+  if (source.is_object() && source.contains("scale")) {
+    m.source.scale = r.get<double>(source, "scale", "source.");
+    if (!(m.source.scale > 0) && r.problem.empty()) r.problem = "source.scale must be positive";
+  }
+  m.material = readMaterial(r, r.get<json>(j, "material", ""), "material.");
+  if (j.contains("materials")) {
+    const json& list = j["materials"];
+    if (!list.is_array() && r.problem.empty()) r.problem = "materials is not an array";
+    for (size_t i = 0; r.problem.empty() && i < list.size(); ++i) {
+      const std::string where = "materials[" + std::to_string(i) + "].";
+      m.materials.push_back({r.get<std::string>(list[i], "name", where), readMaterial(r, list[i], where)});
+    }
+  }
   const json sphere = r.get<json>(j, "bounding_sphere", "");
   const auto center = r.get<std::vector<double>>(sphere, "center", "bounding_sphere.");
   if (center.size() == 3) m.sphere.center = glm::dvec3(center[0], center[1], center[2]);

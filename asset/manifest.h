@@ -11,6 +11,7 @@
 #include "asset/lod_selection.h"
 #include "atlas/atlas.h"
 #include "mesh/mesh.h"
+#include "mesh/mesh_io.h"
 #include "util/result.h"
 
 namespace aplod {
@@ -87,8 +88,19 @@ struct AssetManifest {
     std::string path;  // absolute
     std::string sha256;
     size_t triangles = 0, vertices = 0;
+    // How it was read (LoadOptions): its up axis, turned to aplod's +Z, and the scale
+    // applied; the sweep reads a --source with the same.
+    UpAxis up = UpAxis::Z;
+    double scale = 1.0;
   } source;
-  Material material;
+  Material material;  // the main one (Mesh::material): every LOD's, and the full mesh's where it has one
+  // The full mesh's materials where its faces have several, in the order of lod_0.ply's
+  // face property texnumber (and its TextureFile comments); empty where it has one.
+  struct FaceMaterial {
+    std::string name;
+    Material material;
+  };
+  std::vector<FaceMaterial> materials;
   BoundingSphere sphere;
   double pixel_error = 0.5;
   std::string simplifier;

@@ -31,12 +31,12 @@ glm::dvec3 FineSurface::albedo(uint32_t face, glm::vec2 uv) const {
     const glm::uvec3 t = mesh_->triangles[face];
     return glm::dvec3(w * mesh_->colors[t.x] + uv.x * mesh_->colors[t.y] + uv.y * mesh_->colors[t.z]);
   }
-  if (mesh_->texture && mesh_->hasUvs()) {
+  if (const Texture* texture = mesh_->faceTexture(face); texture && mesh_->hasUvs()) {
     const glm::vec2 texcoord = w * mesh_->corner_uvs[3 * face] + uv.x * mesh_->corner_uvs[3 * face + 1] +
                                uv.y * mesh_->corner_uvs[3 * face + 2];
-    return glm::dvec3(mesh_->texture->sample(texcoord));
+    return glm::dvec3(texture->sample(texcoord));
   }
-  return glm::dvec3(mesh_->material.base_color);
+  return glm::dvec3(mesh_->faceMaterial(face).base_color);
 }
 
 glm::dvec3 FineSurface::point(uint32_t face, glm::vec2 uv) const {

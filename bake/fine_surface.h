@@ -26,9 +26,14 @@ class FineSurface {
   glm::dvec3 shadingNormal(uint32_t face, glm::vec2 uv) const;
   // Unit geometric normal of a face (its winding's).
   glm::dvec3 faceNormal(uint32_t face) const;
-  // Linear albedo: interpolated vertex colours, else the texture at the interpolated corner
-  // UVs, else the material's base colour.
+  // Linear albedo: interpolated vertex colours, else the face's texture at the interpolated
+  // corner UVs, else its material's base colour (Mesh::faceMaterial, faceTexture).
   glm::dvec3 albedo(uint32_t face, glm::vec2 uv) const;
+  // The material a face is shaded with: its own where the mesh's faces have several, else
+  // `base` (the caller's, which may override the mesh's own).
+  const Material& material(uint32_t face, const Material& base) const {
+    return mesh_->hasFaceMaterials() ? mesh_->faceMaterial(face) : base;
+  }
   glm::dvec3 point(uint32_t face, glm::vec2 uv) const;
   // The surface under a point x of a coarse surface with unit normal g, as the bake projects
   // its samples: along -g, then along +g no farther than the first hit, within `cage`; the

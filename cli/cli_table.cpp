@@ -56,6 +56,9 @@ std::vector<OptionSpec> meshInputOptions() {
              1),
       option("roughness", K::Real, "R", "0.3", "GGX perceptual roughness (alpha = R^2)", 0.01, 1),
       option("metallic", K::Real, "M", "0", "metalness: 0 dielectric (F0 0.04), 1 metal (F0 = base colour)", 0, 1),
+      choiceOption("up", "", {"y", "z"},
+                   "the file's up axis, turned to aplod's +Z up (default: y for glTF and OBJ, z for PLY, OFF and STL)"),
+      option("scale", K::Real, "S", "1", "multiplies the file's positions (0.01: centimetres to metres)", 1e-12, 1e12),
   };
 }
 

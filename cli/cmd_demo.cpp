@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
@@ -109,11 +110,15 @@ void demoAssets(const fs::path& data, const fs::path& out_dir, const std::shared
     const char* texture;
     const char* name;
     size_t min_triangles;
+    std::optional<UpAxis> up;  // none: the format's default
   };
-  for (const DemoAsset& d : {DemoAsset{"spot/spot_triangulated.obj", "spot/spot_texture.png", "spot.aplod", 300},
-                             DemoAsset{"cgal/armadillo-52k.off", nullptr, "armadillo.aplod", 500}}) {
+  // The armadillo, a Stanford scan, is +Y up in an OFF file (whose default is +Z).
+  for (const DemoAsset& d :
+       {DemoAsset{"spot/spot_triangulated.obj", "spot/spot_texture.png", "spot.aplod", 300, std::nullopt},
+        DemoAsset{"cgal/armadillo-52k.off", nullptr, "armadillo.aplod", 500, UpAxis::Y}}) {
     BuildOptions build;
     build.mesh = (data / d.mesh).string();
+    build.load.up = d.up;
     if (d.texture) build.load.texture = (data / d.texture).string();
     build.output = (out_dir / d.name).string();
     build.force = true;

@@ -22,6 +22,8 @@ Result<LoadOptions> meshLoadOptions(const ParsedArgs& args) {
     file = read.value();
   }
   options.material = flags.over(file);
+  if (args.given("up")) options.up = args.text("up") == "y" ? UpAxis::Y : UpAxis::Z;
+  options.scale = args.real("scale");
   return options;
 }
 
@@ -64,7 +66,7 @@ std::string attributesText(const Mesh& mesh) {
   if (mesh.hasNormals()) text += ", vertex normals";
   if (mesh.hasColors()) text += ", vertex colours";
   if (mesh.hasUvs()) text += ", corner UVs";
-  if (mesh.texture)
+  if (mesh.texture && !mesh.hasFaceMaterials())
     text += ", texture " + mesh.texture->path + " (" + std::to_string(mesh.texture->width) + "x" +
             std::to_string(mesh.texture->height) + ")";
   return text;
@@ -83,6 +85,9 @@ void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport
   row("vertices", withCommas(mesh.vertexCount()) + " (file: " + withCommas(c.file_vertices) + ")");
   row("triangles", withCommas(mesh.triangleCount()) + " (file: " + withCommas(c.file_polygons) + " polygons, " +
                        withCommas(c.file_triangles) + " triangles)");
+  row("up",
+      std::string(r.up == UpAxis::Y ? "+Y, turned to aplod's +Z" : "+Z, as aplod") +
+          (r.up_given ? " (--up)" : " (the default for " + r.format.substr(0, r.format.find(' ')) + "; --up sets it)"));
   row("bounds", "min " + vec3Text(b.min, 4) + " max " + vec3Text(b.max, 4) + ", diagonal " + fixed(b.diagonal(), 4));
   row("attributes", attributesText(mesh));
   row("topology", withCommas(t.components) + (t.components == 1 ? " component" : " components") + " (" +
@@ -95,10 +100,28 @@ void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport
   if (t.nonmanifold_vertices) row("", withCommas(t.nonmanifold_vertices) + " non-manifold vertices");
   row("seams", withCommas(t.seam_vertices) + " vertices share their position with another");
   row("cleaning", cleaningText(c));
-  const Material& m = mesh.material;
-  row("material", "base colour " + vec3Text(m.base_color) +
-                      (mesh.hasColors() || mesh.texture ? " (unused: the mesh is coloured)" : "") + ", roughness " +
-                      fixed(m.roughness, 3) + ", metallic " + fixed(m.metallic, 3));
+  auto materialText = [](const Material& m, bool coloured) {
+    return "base colour " + vec3Text(m.base_color) + (coloured ? " (unused: the mesh is coloured)" : "") +
+           ", roughness " + fixed(m.roughness, 3) + ", metallic " + fixed(m.metallic, 3);
+  };
+  if (!mesh.hasFaceMaterials()) {
+    row("material", materialText(mesh.material, mesh.hasColors() || mesh.texture));
+  } else {
+    std::vector<size_t> faces(mesh.materials.size(), 0);
+    for (uint32_t f : mesh.face_materials) ++faces[f];
+    row("materials", std::to_string(mesh.materials.size()) + ", each face its own; the coarse LODs' maps merge them");
+    constexpr size_t kListed = 8;  // the rest are in --json
+    for (size_t k = 0; k < std::min(kListed, mesh.materials.size()); ++k) {
+      const SurfaceMaterial& s = mesh.materials[k];
+      row("", "'" + s.name + "': " + withCommas(faces[k]) + " faces, " +
+                  (s.texture ? "texture " + s.texture->path + " (" + std::to_string(s.texture->width) + "x" +
+                                   std::to_string(s.texture->height) + "), roughness " +
+                                   fixed(s.material.roughness, 3) + ", metallic " + fixed(s.material.metallic, 3)
+                             : materialText(s.material, mesh.hasColors())));
+    }
+    if (mesh.materials.size() > kListed)
+      row("", "and " + std::to_string(mesh.materials.size() - kListed) + " more (--json lists them all)");
+  }
   for (const std::string& w : r.warnings) row("warning", w);
 }
 
@@ -114,6 +137,7 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
   j["file_vertices"] = c.file_vertices;
   j["file_polygons"] = c.file_polygons;
   j["file_triangles"] = c.file_triangles;
+  j["up"] = upAxisName(r.up);
   j["bounds"] = {
       {"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}, {"diagonal", b.diagonal()}};
   j["attributes"] = {{"normals", mesh.hasNormals()},
@@ -150,6 +174,17 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
   j["material"] = {{"base_color", {m.base_color.x, m.base_color.y, m.base_color.z}},
                    {"roughness", m.roughness},
                    {"metallic", m.metallic}};
+  j["materials"] = nlohmann::json::array();  // empty where every face has the main material
+  for (size_t k = 0; k < mesh.materials.size(); ++k) {
+    const SurfaceMaterial& s = mesh.materials[k];
+    j["materials"].push_back(
+        {{"name", s.name},
+         {"faces", std::count(mesh.face_materials.begin(), mesh.face_materials.end(), uint32_t(k))},
+         {"texture", s.texture ? nlohmann::json(s.texture->path) : nlohmann::json(nullptr)},
+         {"base_color", {s.material.base_color.x, s.material.base_color.y, s.material.base_color.z}},
+         {"roughness", s.material.roughness},
+         {"metallic", s.material.metallic}});
+  }
   j["warnings"] = r.warnings;
   return j;
 }
@@ -157,7 +192,13 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
 void printAssetReport(const std::string& folder, const AssetManifest& m, std::ostream& out) {
   out << folder << ": aplod asset, version " << m.version << ", written by " << m.generator << "\n";
   out << "  source      " << m.source.path << " (" << withCommas(m.source.triangles) << " triangles, sha256 "
-      << m.source.sha256.substr(0, 16) << "...)\n";
+      << m.source.sha256.substr(0, 16) << "...), read +" << (m.source.up == UpAxis::Y ? "Y" : "Z") << " up"
+      << (m.source.scale != 1 ? ", scaled by " + std::to_string(m.source.scale) : std::string()) << "\n";
+  if (!m.materials.empty()) {
+    out << "  materials   " << m.materials.size() << " on the full mesh:";
+    for (const AssetManifest::FaceMaterial& f : m.materials) out << " '" << f.name << "'";
+    out << " (the main one below is every coarse LOD's)\n";
+  }
   out << "  material    base colour " << vec3Text(m.material.base_color) << ", roughness "
       << fixed(m.material.roughness, 3) << ", metallic " << fixed(m.material.metallic, 3) << "\n";
   out << "  sphere      centre " << vec3Text(glm::vec3(m.sphere.center), 4) << ", radius " << m.sphere.radius << "\n";

@@ -65,7 +65,7 @@ void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine
   coarse.normals = computeVertexNormals(coarse.positions, coarse.triangles);
   coarse.colors.clear();
   coarse.material = fine.material;
-  if (!fine.hasColors() && !(fine.texture && fine.hasUvs())) return;
+  if (!fine.hasColors() && !(fine.texture && fine.hasUvs()) && !fine.hasFaceMaterials()) return;
   coarse.colors.resize(coarse.positions.size());
   for (size_t v = 0; v < coarse.positions.size(); ++v) {
     const SurfaceQuery::Closest c = fine_query.closest(glm::dvec3(coarse.positions[v]));
@@ -74,11 +74,13 @@ void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine
       coarse.colors[v] =
           glm::vec3(c.barycentric.x * glm::dvec3(fine.colors[t.x]) + c.barycentric.y * glm::dvec3(fine.colors[t.y]) +
                     c.barycentric.z * glm::dvec3(fine.colors[t.z]));
-    } else {
+    } else if (const Texture* texture = fine.faceTexture(c.face); texture && fine.hasUvs()) {
       const glm::vec2 uv = float(c.barycentric.x) * fine.corner_uvs[3 * c.face] +
                            float(c.barycentric.y) * fine.corner_uvs[3 * c.face + 1] +
                            float(c.barycentric.z) * fine.corner_uvs[3 * c.face + 2];
-      coarse.colors[v] = fine.texture->sample(uv);
+      coarse.colors[v] = texture->sample(uv);
+    } else {
+      coarse.colors[v] = fine.faceMaterial(c.face).base_color;
     }
   }
 }

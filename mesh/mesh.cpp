@@ -41,6 +41,13 @@ void checkMesh(const Mesh& mesh) {
   if (mesh.hasColors()) CHECK_EQ(mesh.colors.size(), nv);
   if (mesh.hasUvs()) CHECK_EQ(mesh.corner_uvs.size(), 3 * mesh.triangleCount());
   if (mesh.texture) CHECK(mesh.hasUvs());
+  CHECK_EQ(mesh.materials.empty(), mesh.face_materials.empty());
+  if (mesh.hasFaceMaterials()) {
+    CHECK_EQ(mesh.face_materials.size(), mesh.triangleCount());
+    for (uint32_t m : mesh.face_materials) CHECK_LT(m, mesh.materials.size());
+    for (const SurfaceMaterial& m : mesh.materials)
+      if (m.texture) CHECK(mesh.hasUvs());
+  }
 }
 
 float Bounds::diagonal() const { return glm::length(max - min); }

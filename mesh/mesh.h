@@ -34,21 +34,43 @@ struct Texture {
   glm::vec3 sample(glm::vec2 uv) const;
 };
 
+// One of the materials of a mesh whose faces have several (a multi-material OBJ or glTF).
+struct SurfaceMaterial {
+  std::string name;
+  Material material;                       // base_color is used where there is no texture
+  std::shared_ptr<const Texture> texture;  // base colour texture, or null
+};
+
 struct Mesh {
-  std::vector<glm::vec3> positions;        // #V
-  std::vector<glm::uvec3> triangles;       // #F, counter-clockwise seen from the front
-  std::vector<glm::vec3> normals;          // empty or #V, unit length
-  std::vector<glm::vec3> colors;           // empty or #V, linear RGB in [0, 1]
-  std::vector<glm::vec2> corner_uvs;       // empty or 3 * #F: corner k of triangle f is 3 f + k
+  std::vector<glm::vec3> positions;   // #V
+  std::vector<glm::uvec3> triangles;  // #F, counter-clockwise seen from the front
+  std::vector<glm::vec3> normals;     // empty or #V, unit length
+  std::vector<glm::vec3> colors;      // empty or #V, linear RGB in [0, 1]
+  std::vector<glm::vec2> corner_uvs;  // empty or 3 * #F: corner k of triangle f is 3 f + k
+  // The main material: the one most faces have, what single-material consumers (a coarse
+  // LOD's own shading, the viewer's and the glTF export's full mesh) shade with.
   std::shared_ptr<const Texture> texture;  // null, or sampled at corner_uvs
   Material material;
-  std::string source;  // the file it came from, for messages; may be empty
+  // Faces with their own materials: face f has materials[face_materials[f]]; both empty when
+  // every face has the main material. The main one is among them, equal to the fields above.
+  // Only full meshes have them: a coarse LOD's maps merge them (the bake samples each hit's).
+  std::vector<SurfaceMaterial> materials;
+  std::vector<uint32_t> face_materials;  // empty or #F, each < #materials
+  std::string source;                    // the file it came from, for messages; may be empty
 
   size_t vertexCount() const { return positions.size(); }
   size_t triangleCount() const { return triangles.size(); }
   bool hasNormals() const { return !normals.empty(); }
   bool hasColors() const { return !colors.empty(); }
   bool hasUvs() const { return !corner_uvs.empty(); }
+  bool hasFaceMaterials() const { return !face_materials.empty(); }
+  // Face f's material and base colour texture (null without one, or without UVs).
+  const Material& faceMaterial(size_t f) const {
+    return face_materials.empty() ? material : materials[face_materials[f]].material;
+  }
+  const Texture* faceTexture(size_t f) const {
+    return face_materials.empty() ? texture.get() : materials[face_materials[f]].texture.get();
+  }
 };
 
 // The invariants every stage relies on, as CHECKs (util/check.h): triangle indices below

@@ -33,7 +33,8 @@ double orient2d(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
 struct Work {
   std::vector<glm::vec3> positions, normals, colors;
   std::vector<glm::uvec3> tris;
-  std::vector<glm::vec2> uvs;  // empty or 3 per triangle
+  std::vector<glm::vec2> uvs;       // empty or 3 per triangle
+  std::vector<uint32_t> materials;  // empty or 1 per triangle
 
   uint32_t copyVertex(uint32_t v) {
     positions.push_back(positions[v]);
@@ -50,10 +51,12 @@ struct Work {
       tris[out] = tris[t];
       if (!uvs.empty())
         for (int k = 0; k < 3; ++k) uvs[3 * out + k] = uvs[3 * t + k];
+      if (!materials.empty()) materials[out] = materials[t];
       ++out;
     }
     tris.resize(out);
     if (!uvs.empty()) uvs.resize(3 * out);
+    if (!materials.empty()) materials.resize(out);
   }
 };
 
@@ -308,6 +311,14 @@ Work workMesh(RawMesh& raw, const std::vector<uint32_t>& tri_corners) {
     w.uvs.resize(tri_corners.size());
     for (size_t c = 0; c < tri_corners.size(); ++c) w.uvs[c] = raw.vertex_uvs[w.tris[c / 3][c % 3]];
   }
+  if (!raw.face_materials.empty()) {
+    // A triangle's polygon is the one whose corners hold its first corner.
+    w.materials.resize(w.tris.size());
+    for (size_t t = 0; t < w.tris.size(); ++t) {
+      const auto next = std::upper_bound(raw.face_starts.begin(), raw.face_starts.end(), tri_corners[3 * t]);
+      w.materials[t] = raw.face_materials[static_cast<size_t>(next - raw.face_starts.begin()) - 1];
+    }
+  }
   return w;
 }
 
@@ -444,6 +455,7 @@ Result<Mesh> cleanMesh(RawMesh raw, const std::string& path, CleanStats* stats) 
   mesh.normals = std::move(w.normals);
   mesh.colors = std::move(w.colors);
   mesh.corner_uvs = std::move(w.uvs);
+  mesh.face_materials = std::move(w.materials);
   mesh.source = path;
   if (stats) *stats = st;
   return mesh;
@@ -467,11 +479,13 @@ size_t removeDegenerateFaces(Mesh& mesh) {
     mesh.triangles[out] = mesh.triangles[t];
     if (mesh.hasUvs())
       for (int k = 0; k < 3; ++k) mesh.corner_uvs[3 * out + k] = mesh.corner_uvs[3 * t + k];
+    if (mesh.hasFaceMaterials()) mesh.face_materials[out] = mesh.face_materials[t];
     ++out;
   }
   const size_t removed = mesh.triangles.size() - out;
   mesh.triangles.resize(out);
   if (mesh.hasUvs()) mesh.corner_uvs.resize(3 * out);
+  if (mesh.hasFaceMaterials()) mesh.face_materials.resize(out);
   return removed;
 }
 

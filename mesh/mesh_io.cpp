@@ -1,12 +1,15 @@
 #include "mesh/mesh_io.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 
 #include "mesh/io/readers.h"
 #include "mesh/texture.h"
 #include "prefilter/color.h"
+#include "util/check.h"
 #include "util/file_io.h"
 #include "util/sha256.h"
 #include "util/text_scan.h"
@@ -35,7 +38,110 @@ Format detectFormat(const std::string& path, std::string_view bytes) {
   return Format::Unknown;
 }
 
+// The cleaned mesh's materials from the file's (mesh.face_materials index `raws`): unused
+// ones dropped, textures loaded once each, the user's fields over the file's, the main
+// material (the most faces') in mesh.material and mesh.texture.
+Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const LoadOptions& options,
+                            const std::string& path, std::vector<std::string>& warnings) {
+  if (!options.texture.empty()) {
+    // --texture: one material for the whole mesh, with that texture.
+    if (raws.size() > 1)
+      warnings.push_back("--texture replaces the file's " + std::to_string(raws.size()) + " materials with one");
+    RawMaterial one = raws.empty() ? RawMaterial{} : raws[0];
+    one.texture.reset();
+    one.texture_path = options.texture;
+    raws = {one};
+    mesh.face_materials.clear();
+    if (!mesh.hasUvs()) return fileError(path, "--texture given, but the mesh has no texture coordinates");
+  }
+  if (raws.empty()) raws.emplace_back();
+  std::vector<size_t> faces(raws.size(), 0);
+  if (mesh.hasFaceMaterials())
+    for (uint32_t m : mesh.face_materials) ++faces[m];
+  else
+    faces[0] = mesh.triangleCount();
+
+  std::map<std::string, std::shared_ptr<const Texture>> loaded;  // by path: each file read once
+  std::vector<uint32_t> remap(raws.size(), 0);
+  std::vector<SurfaceMaterial> used;
+  size_t main = 0;
+  for (size_t i = 0; i < raws.size(); ++i) {
+    if (faces[i] == 0) continue;
+    RawMaterial& raw = raws[i];
+    SurfaceMaterial m;
+    m.name = raw.name;
+    const std::string texture_name = raw.texture ? raw.texture->path : raw.texture_path;
+    if (!texture_name.empty() && !mesh.hasUvs()) {
+      warnings.push_back("texture " + texture_name + " ignored: the mesh has no texture coordinates");
+    } else if (raw.texture) {
+      m.texture = std::move(raw.texture);
+    } else if (!raw.texture_path.empty()) {
+      std::shared_ptr<const Texture>& texture = loaded[raw.texture_path];
+      if (!texture) {
+        auto read = loadTexture(raw.texture_path);
+        if (!read) return fileError(path, "texture: " + read.error().message);
+        texture = std::make_shared<const Texture>(std::move(read.value()));
+      }
+      m.texture = texture;
+    }
+    // An MTL's Kd is the base colour of an untextured material (with a texture it is a tint
+    // aplod ignores; glTF's factor is already in its texels).
+    if (raw.diffuse && !m.texture) m.material.base_color = *raw.diffuse;
+    if (raw.roughness) m.material.roughness = std::clamp(*raw.roughness, Material::kMinRoughness, 1.0f);
+    if (raw.metallic) m.material.metallic = *raw.metallic;
+    options.material.applyTo(m.material);
+    remap[i] = static_cast<uint32_t>(used.size());
+    if (faces[i] > faces[main] || faces[main] == 0) main = i;
+    used.push_back(std::move(m));
+  }
+  const SurfaceMaterial& chosen = used[remap[main]];
+  mesh.material = chosen.material;
+  mesh.texture = chosen.texture;
+  const bool textured = std::any_of(used.begin(), used.end(), [](const SurfaceMaterial& m) { return m.texture; });
+  if (used.size() > 1) {
+    for (uint32_t& m : mesh.face_materials) m = remap[m];
+    auto differ = [&](auto field) {
+      return std::any_of(used.begin(), used.end(),
+                         [&](const SurfaceMaterial& m) { return field(m) != field(used[0]); });
+    };
+    if (differ([](const SurfaceMaterial& m) { return m.material.roughness; }) ||
+        differ([](const SurfaceMaterial& m) { return m.material.metallic; }))
+      warnings.push_back(std::to_string(used.size()) +
+                         " materials differ in roughness or metalness: the full mesh keeps each, but the coarse "
+                         "LODs shade with the main material's ('" +
+                         chosen.name + "'); their maps merge the colours only");
+    mesh.materials = std::move(used);
+  } else {
+    mesh.face_materials.clear();
+  }
+  if (mesh.hasColors() && textured) {
+    warnings.push_back("the mesh has both vertex colours and a texture; the texture is used");
+    mesh.colors.clear();
+  }
+  return {};
+}
+
+// The file's coordinates in aplod's frame: +Y up turned to +Z up, then scaled.
+void toAplodFrame(RawMesh& raw, UpAxis up, double scale) {
+  auto turn = [](glm::vec3 v) { return glm::vec3(v.x, 0.0f - v.z, v.y); };  // 0 - 0 is +0
+  if (up == UpAxis::Y) {
+    for (glm::vec3& p : raw.positions) p = turn(p);
+    for (glm::vec3& n : raw.normals) n = turn(n);
+    for (glm::vec3& n : raw.normal_values) n = turn(n);
+  }
+  if (scale != 1.0)
+    for (glm::vec3& p : raw.positions) p = glm::vec3(glm::dvec3(p) * scale);
+}
+
 }  // namespace
+
+std::string_view upAxisName(UpAxis up) { return up == UpAxis::Y ? "y" : "z"; }
+
+UpAxis defaultUpAxis(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".obj" || ext == ".gltf" || ext == ".glb" ? UpAxis::Y : UpAxis::Z;
+}
 
 Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadReport* report) {
   auto bytes = readFileBytes(path);
@@ -86,39 +192,16 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
   rep.file_bytes = file_bytes.size();
   if (options.hash) rep.sha256 = sha256Hex(file_bytes);
   rep.warnings = file.warnings;
-  const std::optional<glm::vec3> diffuse = file.diffuse;
-  const std::optional<float> roughness = file.roughness, metallic = file.metallic;
-  std::shared_ptr<const Texture> held_texture = options.texture.empty() ? file.texture : nullptr;
-  std::string texture_path = options.texture.empty() ? file.texture_path : options.texture;
+  std::vector<RawMaterial> materials = std::move(file.materials);
+  rep.up_given = options.up.has_value();
+  rep.up = options.up ? *options.up : format == Format::Gltf ? UpAxis::Y : defaultUpAxis(path);
+  CHECK(std::isfinite(options.scale) && options.scale > 0);  // the CLI checks its range
+  toAplodFrame(file, rep.up, options.scale);
 
   auto cleaned = cleanMesh(std::move(file), path, &rep.clean);
   if (!cleaned) return cleaned.error();
   Mesh mesh = std::move(cleaned.value());
-
-  if (held_texture) {
-    if (mesh.hasUvs())
-      mesh.texture = std::move(held_texture);
-    else
-      rep.warnings.push_back("texture " + held_texture->path + " ignored: the mesh has no texture coordinates");
-  } else if (!texture_path.empty()) {
-    if (!mesh.hasUvs()) {
-      if (!options.texture.empty()) return fileError(path, "--texture given, but the mesh has no texture coordinates");
-      rep.warnings.push_back("texture " + texture_path + " ignored: the mesh has no texture coordinates");
-    } else {
-      auto texture = loadTexture(texture_path);
-      if (!texture) return fileError(path, "texture: " + texture.error().message);
-      mesh.texture = std::make_shared<const Texture>(std::move(texture.value()));
-    }
-  }
-  if (mesh.hasColors() && mesh.texture) {
-    rep.warnings.push_back("the mesh has both vertex colours and a texture; the texture is used");
-    mesh.colors.clear();
-  }
-  // An MTL's Kd is the base colour of an untextured OBJ (with a texture it is a tint aplod ignores).
-  if (diffuse && !mesh.texture) mesh.material.base_color = *diffuse;
-  if (roughness) mesh.material.roughness = std::clamp(*roughness, Material::kMinRoughness, 1.0f);
-  if (metallic) mesh.material.metallic = *metallic;
-  options.material.applyTo(mesh.material);
+  if (auto ok = applyMaterials(mesh, std::move(materials), options, path, rep.warnings); !ok) return ok.error();
   reportProgress(options.progress, 1.0);
   return mesh;
 }

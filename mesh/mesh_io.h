@@ -8,7 +8,9 @@
 // file and line of every problem. OpenMesh is the independent oracle in the tests.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mesh/material_file.h"
@@ -18,11 +20,23 @@
 
 namespace aplod {
 
+// The axis a file's models stand on. aplod works +Z up: a +Y-up file is turned as it loads,
+// (x, y, z) -> (x, -z, y), the inverse of the glTF export's turn (gltf/gltf_mesh.h).
+enum class UpAxis { Y, Z };
+std::string_view upAxisName(UpAxis up);  // "y", "z"
+// The convention of the format: +Y for glTF (its specification) and OBJ (most tools write
+// it so: Blender, Maya, 3ds Max's exporters); +Z for PLY, OFF and STL (scanners, CAD).
+UpAxis defaultUpAxis(const std::string& path);
+
 struct LoadOptions {
   // A texture to use instead of the one the file names (e.g. for an OBJ without an MTL).
   std::string texture;
   // Material fields given by the user; they replace what the file says (an OBJ's Kd).
   MaterialOverrides material;
+  // The file's up axis (none: the format's, defaultUpAxis) and a uniform scale applied to
+  // its positions (units to the user's: 0.01 for centimetres to metres).
+  std::optional<UpAxis> up;
+  double scale = 1.0;
   // Whether to take the SHA-256 of the file's bytes as they are read (LoadReport::sha256).
   bool hash = false;
   ProgressFn progress;
@@ -31,7 +45,9 @@ struct LoadOptions {
 struct LoadReport {
   std::string format;  // e.g. "PLY binary little-endian"
   size_t file_bytes = 0;
-  std::string sha256;  // of the file, with LoadOptions::hash
+  std::string sha256;     // of the file, with LoadOptions::hash
+  UpAxis up = UpAxis::Z;  // the file's, as given or by its format
+  bool up_given = false;  // whether LoadOptions::up set it
   CleanStats clean;
   std::vector<std::string> warnings;  // each a sentence; the path is not repeated in them
 };

@@ -16,6 +16,15 @@ namespace aplod {
 
 struct Texture;
 
+// A material as a file gives it, as far as aplod reads it; every field optional.
+struct RawMaterial {
+  std::string name;
+  std::string texture_path;                  // base colour texture the file names (resolved path), or empty
+  std::shared_ptr<const Texture> texture;    // or the texture the file holds, decoded (glTF)
+  std::optional<glm::vec3> diffuse;          // linear base colour (OBJ Kd, glTF's factor)
+  std::optional<float> roughness, metallic;  // OBJ Pr and Pm, glTF's factors; build flags override them
+};
+
 struct RawMesh {
   std::string format;  // "OBJ", "PLY binary little-endian", "OFF", "STL ascii", ...
 
@@ -31,11 +40,17 @@ struct RawMesh {
   std::vector<uint32_t> corner_normals;  // empty or #corners: index into normal_values
   std::vector<glm::vec3> normal_values;  // OBJ vn
 
-  std::string texture_path;                  // diffuse texture the file names (resolved path), or empty
-  std::shared_ptr<const Texture> texture;    // or the texture the file holds, decoded (glTF)
-  std::optional<glm::vec3> diffuse;          // linear diffuse colour the file names (OBJ Kd, glTF's factor)
-  std::optional<float> roughness, metallic;  // the file's material (glTF), which build flags override
-  std::vector<std::string> warnings;         // things read but not used, or repaired
+  // The materials the faces use: polygon p has materials[face_materials[p]]. Empty: no
+  // material; face_materials empty: every polygon has materials[0].
+  std::vector<RawMaterial> materials;
+  std::vector<uint32_t> face_materials;  // empty or #polygons, each < #materials
+  std::vector<std::string> warnings;     // things read but not used, or repaired
+
+  // The material every polygon has when the file names only one (made if absent).
+  RawMaterial& onlyMaterial() {
+    if (materials.empty()) materials.emplace_back();
+    return materials[0];
+  }
 
   size_t polygonCount() const { return face_starts.size() - 1; }
   void addPolygon(const uint32_t* indices, size_t count) {

@@ -155,9 +155,14 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
 
   AssetManifest& m = report.manifest;
   m.generator = o.generator;
-  m.source = {fs::absolute(o.mesh).lexically_normal().string(), report.load.sha256, mesh.value().triangleCount(),
-              mesh.value().vertexCount()};
+  m.source = {fs::absolute(o.mesh).lexically_normal().string(),
+              report.load.sha256,
+              mesh.value().triangleCount(),
+              mesh.value().vertexCount(),
+              report.load.up,
+              o.load.scale};
   m.material = mesh.value().material;
+  for (const SurfaceMaterial& f : mesh.value().materials) m.materials.push_back({f.name, f.material});
   m.sphere = chain.sphere;
   m.pixel_error = o.pixel_error;
   m.simplifier = std::string(simplifierName(o.lod.engine));

@@ -56,11 +56,11 @@ glm::dvec3 coarseColor(const Mesh& mesh, const LodHit& h) {
   if (mesh.hasColors())
     return h.w0 * glm::dvec3(mesh.colors[tri.x]) + h.w1 * glm::dvec3(mesh.colors[tri.y]) +
            h.w2 * glm::dvec3(mesh.colors[tri.z]);
-  if (mesh.texture && mesh.hasUvs())
-    return glm::dvec3(mesh.texture->sample(glm::vec2(h.w0 * glm::dvec2(mesh.corner_uvs[3 * h.face]) +
-                                                     h.w1 * glm::dvec2(mesh.corner_uvs[3 * h.face + 1]) +
-                                                     h.w2 * glm::dvec2(mesh.corner_uvs[3 * h.face + 2]))));
-  return glm::dvec3(mesh.material.base_color);
+  if (const Texture* texture = mesh.faceTexture(h.face); texture && mesh.hasUvs())
+    return glm::dvec3(texture->sample(glm::vec2(h.w0 * glm::dvec2(mesh.corner_uvs[3 * h.face]) +
+                                                h.w1 * glm::dvec2(mesh.corner_uvs[3 * h.face + 1]) +
+                                                h.w2 * glm::dvec2(mesh.corner_uvs[3 * h.face + 2]))));
+  return glm::dvec3(mesh.faceMaterial(h.face).base_color);
 }
 
 // The UV at the hit and the pixel's footprint there: the next pixels' rays (ray
@@ -262,8 +262,8 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
                       if (wants_spread) coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
                     }
                     ShadingStats pixel_stats;
-                    image.rgb[i] = glm::vec3(shadow * shadeVariant(variant, footprint, mesh.material, coarse, light,
-                                                                   -dir, options, &pixel_stats));
+                    image.rgb[i] = glm::vec3(shadow * shadeVariant(variant, footprint, mesh.faceMaterial(h.face),
+                                                                   coarse, light, -dir, options, &pixel_stats));
                     if (pixel_stats.clamped_covariances > 0) ++clamped;
                   });
   if (stats) stats->clamped_covariances += clamped;
@@ -307,14 +307,16 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
             const glm::dvec3 p = fine.point(f->face, f->uv);
             const glm::vec3 origin(p + rayOffset(p, object_radius) * side);
             if (fine.scene().occluded(origin, glm::vec3(v), 0.0f, reach)) continue;  // masked
-            glm::dvec3 radiance = shadeBaseMaterial(n, light, v, fine.albedo(f->face, f->uv), material);
+            glm::dvec3 radiance =
+                shadeBaseMaterial(n, light, v, fine.albedo(f->face, f->uv), fine.material(f->face, material));
             if (glm::dot(radiance, radiance) > 0 && fine.scene().occluded(origin, glm::vec3(light), 0.0f, reach))
               radiance = glm::dvec3(0.0);  // shadowed by the fine surface nearby
             const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, h.g), 1e-3);
             weighted += jacobian * radiance, weight += jacobian;
           }
         // No point on the full mesh: the coarse surface; every point masked or turned away: dark.
-        const glm::dvec3 rgb = found == 0   ? shadeBaseMaterial(h.g, light, v, coarseColor(mesh, h), material)
+        const glm::dvec3 rgb = found == 0
+                                   ? shadeBaseMaterial(h.g, light, v, coarseColor(mesh, h), mesh.faceMaterial(h.face))
                                : weight > 0 ? weighted / weight
                                             : glm::dvec3(0.0);
         image.rgb[i] = glm::vec3(shadow * rgb);

@@ -54,6 +54,8 @@ Result<FullMesh> fullMesh(const SweepOptions& o, const Asset& asset) {
     LoadOptions load;
     load.texture = o.texture;
     load.hash = true;
+    load.up = asset.manifest.source.up;  // in the asset's frame, as the build read its source
+    load.scale = asset.manifest.source.scale;
     LoadReport report;
     auto mesh = loadMesh(o.source, load, &report);
     if (!mesh) return mesh.error();

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <GL/glew.h>
 #include <glm/geometric.hpp>
@@ -68,9 +69,11 @@ std::string shaderSource(const char* body) { return std::string("#version 330 co
 
 // Three corners per triangle (UVs live on the corners): position, normal, colour, UV, the
 // face's tangent (dP/du, as LodScene and the bake use it) and its unnormalized normal.
-std::vector<float> cornerAttributes(const Mesh& mesh) {
+// Faces in `order`; an untextured face's colour attribute is its material's base colour.
+std::vector<float> cornerAttributes(const Mesh& mesh, const std::vector<uint32_t>& order) {
   std::vector<float> corners(mesh.triangleCount() * 3 * kFloatsPerCorner, 0.0f);
-  for (size_t f = 0; f < mesh.triangleCount(); ++f) {
+  for (size_t slot = 0; slot < order.size(); ++slot) {
+    const size_t f = order[slot];
     const glm::uvec3 tri = mesh.triangles[f];
     const glm::dvec3 p0(mesh.positions[tri.x]), dp1 = glm::dvec3(mesh.positions[tri.y]) - p0,
                                                 dp2 = glm::dvec3(mesh.positions[tri.z]) - p0;
@@ -78,9 +81,9 @@ std::vector<float> cornerAttributes(const Mesh& mesh) {
     const glm::dvec3 tangent = faceUvTangent(mesh, f);  // as LodScene and the bake use it
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = tri[k];
-      float* c = &corners[(3 * f + k) * kFloatsPerCorner];
+      float* c = &corners[(3 * slot + k) * kFloatsPerCorner];
       const glm::vec3 n = mesh.hasNormals() ? mesh.normals[v] : glm::vec3(0.0f);
-      const glm::vec3 col = mesh.hasColors() ? mesh.colors[v] : mesh.material.base_color;
+      const glm::vec3 col = mesh.hasColors() ? mesh.colors[v] : mesh.faceMaterial(f).base_color;
       const glm::vec2 uv = mesh.hasUvs() ? mesh.corner_uvs[3 * f + k] : glm::vec2(0.0f);
       const float values[kFloatsPerCorner] = {mesh.positions[v].x,
                                               mesh.positions[v].y,
@@ -134,7 +137,13 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   if (asset.manifest.bake) lod->azimuths_ = std::max(1, asset.manifest.bake->horizon_azimuths);
   if (lod->azimuths_ > 8) return Error{asset.folder + ": the viewer shades at most 8 horizon azimuths"};
 
-  uploadCorners(cornerAttributes(mesh), lod->vao_, lod->vbo_);
+  // Faces grouped by material (stable), one part each.
+  std::vector<uint32_t> order(mesh.triangleCount());
+  for (uint32_t f = 0; f < order.size(); ++f) order[f] = f;
+  if (mesh.hasFaceMaterials())
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return mesh.face_materials[a] < mesh.face_materials[b]; });
+  uploadCorners(cornerAttributes(mesh, order), lod->vao_, lod->vbo_);
   const Bounds bounds = computeBounds(mesh.positions);
   lod->centre_ = bounds.center();
   lod->radius_ = std::max(bounds.diagonal() / 2, 1e-30f);
@@ -152,12 +161,28 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
       lod->textures_[static_cast<size_t>(kind)].push_back(uploadTexture(levels, c0, max_anisotropy));
     lod->maps_.set(kind, true);
   }
-  if (mesh.texture && mesh.hasUvs() && !mesh.hasColors()) {
+  std::map<const Texture*, unsigned> uploaded;
+  auto baseTexture = [&](const Texture* texture) -> unsigned {
+    if (!texture || !mesh.hasUvs() || mesh.hasColors()) return 0;
+    unsigned& id = uploaded[texture];
+    if (id) return id;
     MapLevel level;
-    level.width = mesh.texture->width, level.height = mesh.texture->height, level.channels = 3;
-    for (const glm::vec3& t : mesh.texture->texels) level.texels.insert(level.texels.end(), {t.r, t.g, t.b});
+    level.width = texture->width, level.height = texture->height, level.channels = 3;
+    for (const glm::vec3& t : texture->texels) level.texels.insert(level.texels.end(), {t.r, t.g, t.b});
     // Texture rows are top first like map rows, so both sample at (u, 1 - v).
-    lod->base_texture_ = uploadTexture(mipChain(std::move(level)), 0, max_anisotropy);
+    id = uploadTexture(mipChain(std::move(level)), 0, max_anisotropy);
+    lod->base_textures_.push_back(id);
+    return id;
+  };
+  if (!mesh.hasFaceMaterials()) {
+    lod->parts_.push_back({0, mesh.triangleCount(), baseTexture(mesh.texture.get()), std::nullopt});
+  } else {
+    for (size_t slot = 0; slot < order.size(); ++slot) {
+      const uint32_t m = mesh.face_materials[order[slot]];
+      if (slot == 0 || m != mesh.face_materials[order[slot - 1]])
+        lod->parts_.push_back({slot, 0, baseTexture(mesh.materials[m].texture.get()), mesh.materials[m].material});
+      ++lod->parts_.back().triangles;
+    }
   }
   if (glGetError() != GL_NO_ERROR)
     return Error{asset.folder + ": LOD " + std::to_string(index) + ": OpenGL refused the upload"};
@@ -167,7 +192,7 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
 GpuLod::~GpuLod() {
   for (const std::vector<unsigned>& t : textures_)
     if (!t.empty()) glDeleteTextures(static_cast<int>(t.size()), t.data());
-  if (base_texture_) glDeleteTextures(1, &base_texture_);
+  if (!base_textures_.empty()) glDeleteTextures(static_cast<int>(base_textures_.size()), base_textures_.data());
   if (vbo_) glDeleteBuffers(1, &vbo_);
   if (vao_) glDeleteVertexArrays(1, &vao_);
 }
@@ -306,10 +331,8 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
       glUniform1i(loc(names[k][i]), unit++);
     }
   }
-  glActiveTexture(GL_TEXTURE0 + unit);
-  glBindTexture(GL_TEXTURE_2D, lod.base_texture_);
-  glUniform1i(loc("base_texture"), unit);
-  glUniform1i(loc("has_base_texture"), lod.base_texture_ ? 1 : 0);
+  const int base_unit = unit;
+  glUniform1i(loc("base_texture"), base_unit);
   glActiveTexture(GL_TEXTURE0 + ++unit);
   glBindTexture(GL_TEXTURE_2D, shadow_depth_);
   glUniform1i(loc("shadow_map"), unit);
@@ -318,14 +341,24 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   glUniform1f(loc("shadow_bias"), 1.0f / kShadowMapSize);  // depth 0..1 over the sphere's diameter
   glUniform1f(loc("shadow_slope"), kShadowSlope);
   glUniform1f(loc("horizon_skip"), lod.horizon_radius_ / (2 * lod.radius_ * kShadowMargin));
-  // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute
-  // holds the base colour otherwise, so the shader may always read it.
-  glUniform1i(loc("has_colors"), lod.base_texture_ ? 0 : 1);
 
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glBindVertexArray(lod.vao_);
-  glDrawArrays(GL_TRIANGLES, 0, static_cast<int>(3 * lod.triangles_));
+  for (const GpuLod::Part& part : lod.parts_) {
+    glActiveTexture(GL_TEXTURE0 + base_unit);
+    glBindTexture(GL_TEXTURE_2D, part.base_texture);
+    glUniform1i(loc("has_base_texture"), part.base_texture ? 1 : 0);
+    // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute
+    // holds the face's base colour otherwise, so the shader may always read it.
+    glUniform1i(loc("has_colors"), part.base_texture ? 0 : 1);
+    if (part.material) {
+      glUniform1f(loc("roughness"),
+                  std::clamp(part.material->roughness * frame.roughness_scale, Material::kMinRoughness, 1.0f));
+      glUniform1f(loc("metallic"), part.material->metallic);
+    }
+    glDrawArrays(GL_TRIANGLES, static_cast<int>(3 * part.first), static_cast<int>(3 * part.triangles));
+  }
   if (frame.wireframe) {
     glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
     glEnable(GL_POLYGON_OFFSET_LINE);

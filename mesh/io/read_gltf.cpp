@@ -1,7 +1,7 @@
 // glTF 2.0 input (.gltf with its buffers and images, .glb), read with TinyGLTF: every
-// triangle primitive of the default scene under its nodes' transforms, turned from glTF's
-// +Y up into aplod's +Z up (the inverse of the export's turn, so an export reads back in
-// place).
+// triangle primitive of the default scene under its nodes' transforms, in glTF's +Y-up
+// frame (loadMesh turns it to aplod's +Z up, the inverse of the export's turn, so that an
+// export reads back in place).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -27,9 +27,6 @@ namespace aplod {
 namespace {
 
 namespace fs = std::filesystem;
-
-// glTF's +Y up to aplod's +Z up: the inverse of gltf/gltf_mesh.h's zUpToYUp.
-glm::dvec3 yUpToZUp(glm::dvec3 p) { return {p.x, -p.z, p.y}; }
 
 // Extensions read (or harmless to ignore: MSFT_lod's coarser levels are not the full mesh),
 // and those whose data cannot be read without them.
@@ -264,7 +261,7 @@ class GltfReader {
     for (size_t i = 0; i < count; ++i) {
       const double* v = &positions.value()[3 * i];
       const glm::dvec3 w = glm::dvec3(world * glm::dvec4(v[0], v[1], v[2], 1.0));
-      mesh_.positions.push_back(glm::vec3(yUpToZUp(w)));
+      mesh_.positions.push_back(glm::vec3(w));  // as the file has them: loadMesh turns +Y up
     }
     // Vertex attributes every primitive must have for the mesh to keep them.
     Prim info;
@@ -276,7 +273,7 @@ class GltfReader {
         const double* n = &normals.value()[3 * i];
         const glm::dvec3 w = normal_matrix * glm::dvec3(n[0], n[1], n[2]);
         const double len = glm::length(w);
-        info.normals.push_back(glm::vec3(yUpToZUp(len > 0 ? w / len : w)));
+        info.normals.push_back(glm::vec3(len > 0 ? w / len : w));
       }
     }
     if (attribute("COLOR_0") >= 0) {
@@ -335,16 +332,14 @@ class GltfReader {
     return {};
   }
 
-  // The polygons and the attributes every primitive has; the material that covers the most
-  // triangles, its base colour factor and texture.
+  // The polygons and the attributes every primitive has; each primitive's material, with
+  // its base colour factor and texture.
   Result<void> finish() {
     bool normals = true, colors = true, uvs = true;
-    std::map<int, size_t> material_triangles;
     for (const Prim& p : prims_) {
       normals = normals && !p.normals.empty();
       colors = colors && !p.colors.empty();
       uvs = uvs && !p.uvs.empty();
-      material_triangles[p.material] += p.triangles.size();
     }
     auto partial = [&](bool all, const char* name, auto member) {
       if (all) return;
@@ -358,7 +353,18 @@ class GltfReader {
     partial(normals, "NORMAL", &Prim::normals);
     partial(colors, "COLOR_0", &Prim::colors);
     partial(uvs, "texture coordinates", &Prim::uvs);
+    if (prims_.empty())
+      return fileError(path_, skipped_primitives_ > 0 ? "only point or line primitives (" +
+                                                            std::to_string(skipped_primitives_) + "), no triangles"
+                                                      : "the scene holds no triangle mesh");
+    std::map<int, uint32_t> material_ids;  // glTF material (-1: none) -> RawMesh material
     for (const Prim& p : prims_) {
+      auto [it, added] = material_ids.try_emplace(p.material, static_cast<uint32_t>(mesh_.materials.size()));
+      if (added) {
+        auto material = readMaterial(p.material);
+        if (!material) return material.error();
+        mesh_.materials.push_back(std::move(material).value());
+      }
       if (normals) mesh_.normals.insert(mesh_.normals.end(), p.normals.begin(), p.normals.end());
       if (colors) mesh_.colors.insert(mesh_.colors.end(), p.colors.begin(), p.colors.end());
       for (const glm::uvec3& t : p.triangles) {
@@ -366,42 +372,40 @@ class GltfReader {
                                      static_cast<uint32_t>(p.first_vertex + t.y),
                                      static_cast<uint32_t>(p.first_vertex + t.z)};
         mesh_.addPolygon(corners, 3);
+        mesh_.face_materials.push_back(it->second);
         if (uvs)
           for (uint32_t k : {t.x, t.y, t.z}) mesh_.corner_uvs.push_back(p.uvs[k]);
       }
     }
-    if (prims_.empty())
-      return fileError(path_, skipped_primitives_ > 0 ? "only point or line primitives (" +
-                                                            std::to_string(skipped_primitives_) + "), no triangles"
-                                                      : "the scene holds no triangle mesh");
+    if (mesh_.materials.size() == 1) mesh_.face_materials.clear();
     if (skipped_primitives_ > 0)
       mesh_.warnings.push_back(std::to_string(skipped_primitives_) + " point or line primitive(s) ignored");
     if (skinned_ || morphed_) mesh_.warnings.push_back("skins and morph targets are ignored: the mesh is read at rest");
-    int chosen = -1;
-    size_t most = 0;
-    for (const auto& [material, triangles] : material_triangles)
-      if (triangles > most) chosen = material, most = triangles;
-    if (chosen < 0 || chosen >= static_cast<int>(model_.materials.size())) return {};
-    const tinygltf::Material& material = model_.materials[static_cast<size_t>(chosen)];
-    const std::string name = material.name.empty() ? "material " + std::to_string(chosen) : "'" + material.name + "'";
-    if (material_triangles.size() > 1)
-      mesh_.warnings.push_back(std::to_string(material_triangles.size()) + " materials are used; aplod applies only " +
-                               name + " to the whole mesh");
+    return {};
+  }
+
+  // glTF material `index` (-1: the default material, which has no fields).
+  Result<RawMaterial> readMaterial(int index) {
+    RawMaterial raw;
+    if (index < 0 || index >= static_cast<int>(model_.materials.size())) return raw;
+    const tinygltf::Material& material = model_.materials[static_cast<size_t>(index)];
+    raw.name = material.name.empty() ? "material " + std::to_string(index) : material.name;
+    const std::string name = material.name.empty() ? raw.name : "'" + material.name + "'";
     const tinygltf::PbrMetallicRoughness& pbr = material.pbrMetallicRoughness;
     glm::vec3 factor(1.0f);
     if (pbr.baseColorFactor.size() >= 3)
       factor =
           glm::clamp(glm::vec3(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]), 0.0f, 1.0f);
-    mesh_.diffuse = factor;
-    mesh_.roughness = static_cast<float>(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
-    mesh_.metallic = static_cast<float>(std::clamp(pbr.metallicFactor, 0.0, 1.0));
+    raw.diffuse = factor;
+    raw.roughness = static_cast<float>(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
+    raw.metallic = static_cast<float>(std::clamp(pbr.metallicFactor, 0.0, 1.0));
     if (pbr.metallicRoughnessTexture.index >= 0)
       mesh_.warnings.push_back(name + ": the metallic-roughness texture is not read yet (its factors are)");
     if (material.normalTexture.index >= 0) mesh_.warnings.push_back(name + ": the normal texture is not read yet");
     if (material.alphaMode == "BLEND" || material.alphaMode == "MASK")
       mesh_.warnings.push_back(name + ": alphaMode " + material.alphaMode + " ignored: transparency is not supported");
     const int texture = pbr.baseColorTexture.index;
-    if (texture < 0) return {};
+    if (texture < 0) return raw;
     if (texture >= static_cast<int>(model_.textures.size()))
       return fileError(path_, name + ": texture " + std::to_string(texture) + " does not exist");
     const int source = model_.textures[static_cast<size_t>(texture)].source;
@@ -433,8 +437,8 @@ class GltfReader {
       }
       decoded->texels[i] = srgbToLinear(c) * factor;  // sRGB-encoded, tinted by the factor
     }
-    mesh_.texture = std::move(decoded);
-    return {};
+    raw.texture = std::move(decoded);
+    return raw;
   }
 
   struct Prim {

@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 
 struct MtlMaterial {
   std::optional<glm::vec3> diffuse;
-  std::string texture;  // resolved against the MTL's folder
+  std::optional<float> roughness, metallic;  // Pr, Pm (the PBR extension of MTL)
+  std::string texture;                       // resolved against the MTL's folder
 };
 
 std::string lineError(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
@@ -50,8 +51,10 @@ std::string mtlUnusedReason(std::string_view keyword) {
   if (keyword == "d" || keyword == "Tr" || keyword == "map_d") return "transparency is not supported";
   if (keyword == "norm" || keyword == "map_Bump" || keyword == "bump" || keyword == "map_bump")
     return "normal and bump maps are not read yet";
-  if (keyword == "Pr" || keyword == "Pm" || keyword == "map_Pr" || keyword == "map_Pm")
-    return "the material's roughness and metalness are the build's --roughness and --metallic";
+  if (keyword == "map_Pr" || keyword == "map_Pm")
+    return "roughness and metalness textures are not read yet (Pr and Pm are)";
+  if (keyword == "Ns" || keyword == "Ks" || keyword == "Ka" || keyword == "illum")
+    return "Phong terms have no metallic-roughness equivalent (Pr and Pm, or --roughness and --metallic, set it)";
   return "not used";
 }
 
@@ -83,6 +86,12 @@ Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path, std:
       if (!(kd.x >= 0 && kd.x <= 1 && kd.y >= 0 && kd.y <= 1 && kd.z >= 0 && kd.z <= 1))
         return fileError(path, lineError(lines.lineNumber(), "Kd must be three numbers in [0, 1]"));
       current->diffuse = kd;
+    } else if (current && (keyword == "Pr" || keyword == "Pm")) {
+      float x;
+      std::string_view token;
+      if (!nextToken(rest, token) || !parseNumber(token, x) || !(x >= 0 && x <= 1))
+        return fileError(path, lineError(lines.lineNumber(), std::string(keyword) + " must be a number in [0, 1]"));
+      (keyword == "Pr" ? current->roughness : current->metallic) = x;
     } else if (current && keyword == "map_Kd") {
       const std::string_view name = mapFileName(rest);
       if (name.empty()) return fileError(path, lineError(lines.lineNumber(), "map_Kd names no file"));
@@ -140,8 +149,7 @@ class ObjParser {
     if (keyword == "mtllib") {
       mtllibs_.emplace_back(trim(rest));
     } else if (keyword == "usemtl") {
-      const std::string name(trim(rest));
-      if (used_materials_.empty() || used_materials_.back() != name) used_materials_.push_back(name);
+      current_material_ = std::string(trim(rest));
     } else if (keyword == "o" || keyword == "g" || keyword == "s" || keyword == "mg") {
       // grouping and smoothing groups carry nothing aplod uses
     } else {
@@ -157,7 +165,7 @@ class ObjParser {
       mesh_.warnings.push_back("ignored " + std::to_string(count) + " '" + keyword + "' line(s)");
     finishColors();
     finishCorners();
-    if (auto ok = applyMaterial(); !ok) return ok.error();
+    if (auto ok = applyMaterials(); !ok) return ok.error();
     return std::move(mesh_);
   }
 
@@ -222,6 +230,9 @@ class ObjParser {
     if (polygon_.size() < 3) return fileError(path_, lineError(n, "a face needs at least 3 vertices"));
     if (mesh_.corners.size() + polygon_.size() > kMaxElements) return fileError(path_, "too many face corners");
     mesh_.addPolygon(polygon_.data(), polygon_.size());
+    const auto [it, added] = material_ids_.try_emplace(current_material_, uint32_t(material_ids_.size()));
+    if (added) used_materials_.push_back(current_material_);
+    mesh_.face_materials.push_back(it->second);
     return {};
   }
 
@@ -258,35 +269,34 @@ class ObjParser {
     }
   }
 
-  // Materials: aplod shades one material per mesh; the first one the faces use wins.
-  Result<void> applyMaterial() {
-    std::map<std::string, MtlMaterial> materials;
+  // Materials: every one the faces use, in the order of first use; faces before any
+  // usemtl have a default material (no fields), as do faces whose material the MTL lacks.
+  Result<void> applyMaterials() {
+    std::map<std::string, MtlMaterial> defined;
     for (const std::string& lib : mtllibs_) {
       const std::string mtl_path = (fs::path(path_).parent_path() / lib).string();
       auto read = readMtl(mtl_path, mesh_.warnings);
       if (!read) return fileError(path_, "mtllib: " + read.error().message);
-      materials.merge(read.value());
+      defined.merge(read.value());
     }
-    std::string chosen;
+    // An OBJ with no usemtl but a library of one material uses it.
+    if (used_materials_.size() == 1 && used_materials_[0].empty() && defined.size() == 1)
+      used_materials_[0] = defined.begin()->first;
     for (const std::string& name : used_materials_) {
-      if (materials.count(name)) {
-        chosen = name;
-        break;
+      RawMaterial& m = mesh_.materials.emplace_back();
+      m.name = name;
+      const auto it = defined.find(name);
+      if (it == defined.end()) {
+        if (!name.empty() && !mtllibs_.empty())
+          mesh_.warnings.push_back("material '" + name + "' is used but not defined in the MTL");
+        continue;
       }
+      m.diffuse = it->second.diffuse;
+      m.roughness = it->second.roughness;
+      m.metallic = it->second.metallic;
+      m.texture_path = it->second.texture;
     }
-    if (chosen.empty() && materials.size() == 1) chosen = materials.begin()->first;
-    std::set<std::string> distinct(used_materials_.begin(), used_materials_.end());
-    for (const std::string& name : distinct)
-      if (!materials.count(name) && !mtllibs_.empty())
-        mesh_.warnings.push_back("material '" + name + "' is used but not defined in the MTL");
-    if (distinct.size() > 1)
-      mesh_.warnings.push_back(std::to_string(distinct.size()) + " materials are used; aplod applies only '" + chosen +
-                               "' to the whole mesh");
-    if (!chosen.empty()) {
-      const MtlMaterial& m = materials[chosen];
-      mesh_.diffuse = m.diffuse;
-      mesh_.texture_path = m.texture;
-    }
+    if (mesh_.materials.size() <= 1) mesh_.face_materials.clear();
     return {};
   }
 
@@ -295,7 +305,9 @@ class ObjParser {
   std::vector<glm::vec2> uv_values_;
   std::vector<glm::vec3> colors_;
   size_t vertices_with_color_ = 0, corners_with_uv_ = 0, corners_with_normal_ = 0;
-  std::vector<std::string> mtllibs_, used_materials_;
+  std::vector<std::string> mtllibs_, used_materials_;  // in the order of first use
+  std::string current_material_;                       // usemtl's name; empty before the first
+  std::map<std::string, uint32_t> material_ids_;
   std::map<std::string, size_t> ignored_;
   std::vector<uint32_t> polygon_;
   std::vector<long long> uv_refs_, normal_refs_;

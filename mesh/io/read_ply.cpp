@@ -67,7 +67,7 @@ double colorScale(Type t) {
 }
 
 // What aplod does with a property.
-enum class Role { None, X, Y, Z, NX, NY, NZ, R, G, B, U, V, VertexIndices, TexCoords };
+enum class Role { None, X, Y, Z, NX, NY, NZ, R, G, B, U, V, VertexIndices, TexCoords, TexNumber };
 
 struct Property {
   std::string name;
@@ -196,9 +196,9 @@ bool isIndex(double v, size_t vertex_count) {
 struct Header {
   Format format = Format::Ascii;
   std::vector<Element> elements;
-  std::string texture_file;
-  std::string_view body;              // the bytes after end_header
-  std::vector<std::string> warnings;  // lines outside the standard, tolerated
+  std::vector<std::string> texture_files;  // the TextureFile comments, in order
+  std::string_view body;                   // the bytes after end_header
+  std::vector<std::string> warnings;       // lines outside the standard, tolerated
 };
 
 // A "property TYPE NAME" or "property list COUNT_TYPE ITEM_TYPE NAME" line, after its keyword.
@@ -240,7 +240,7 @@ Result<bool> parseHeaderLine(const std::string& path, const std::string& where, 
     have_format = true;
   } else if (keyword == "comment") {
     std::string_view key;
-    if (nextToken(rest, key) && key == "TextureFile") h.texture_file = std::string(trim(rest));
+    if (nextToken(rest, key) && key == "TextureFile") h.texture_files.emplace_back(trim(rest));
   } else if (keyword == "obj_info") {
   } else if (keyword == "element") {
     std::string_view name, count;
@@ -296,6 +296,8 @@ Result<const Element*> assignRoles(const std::string& path, std::vector<Element>
       if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
         p.role = Role::VertexIndices;
       if (e.name == "face" && p.is_list && p.name == "texcoord") p.role = Role::TexCoords;
+      // MeshLab's index into the TextureFile comments: the face's material.
+      if (e.name == "face" && !p.is_list && p.name == "texnumber") p.role = Role::TexNumber;
       if (p.role == Role::None && (is_vertex || is_face)) unused.push_back(p.name);
     }
     if (!is_vertex && !is_face && e.count > 0)
@@ -323,6 +325,11 @@ class PlyBody {
     has_normals_ = hasRole(Role::NX) && hasRole(Role::NY) && hasRole(Role::NZ);
     has_colors_ = hasRole(Role::R) && hasRole(Role::G) && hasRole(Role::B);
     has_uvs_ = hasRole(Role::U) && hasRole(Role::V);
+    for (const Element& e : header.elements)
+      if (e.name == "face")
+        for (const Property& p : e.properties) has_texnumber_ = has_texnumber_ || p.role == Role::TexNumber;
+    // A texnumber is a material only where there are textures to choose from.
+    has_texnumber_ = has_texnumber_ && header.texture_files.size() > 1;
   }
 
   Result<void> read(const ProgressFn& progress) {
@@ -442,6 +449,15 @@ class PlyBody {
       return fileError(path_, "face " + std::to_string(i) + " has no texcoords but earlier faces do");
     }
     mesh_.addPolygon(polygon_.data(), polygon_.size());
+    if (has_texnumber_) {
+      const double t = v_[int(Role::TexNumber)];
+      if (!isIndex(t, header_.texture_files.size()))
+        return fileError(path_, "face " + std::to_string(i) + ": texnumber " +
+                                    std::to_string(static_cast<long long>(t)) +
+                                    " names no TextureFile comment (the header has " +
+                                    std::to_string(header_.texture_files.size()) + ")");
+      mesh_.face_materials.push_back(static_cast<uint32_t>(t));
+    }
     return {};
   }
 
@@ -464,6 +480,7 @@ class PlyBody {
           continue;
         }
         mesh_.addPolygon(tri, 3);
+        if (has_texnumber_) mesh_.face_materials.push_back(0);  // strips name no material
       }
       strip_.clear();
     }
@@ -474,7 +491,7 @@ class PlyBody {
   const Element& vertices_;
   RawMesh& mesh_;
   BodyReader body_;
-  bool has_xyz_ = false, has_normals_ = false, has_colors_ = false, has_uvs_ = false;
+  bool has_xyz_ = false, has_normals_ = false, has_colors_ = false, has_uvs_ = false, has_texnumber_ = false;
   double v_[16] = {};  // the current item's scalars, by Role
   glm::dvec3 color_scale_{1.0};
   std::vector<uint32_t> polygon_, strip_;
@@ -492,8 +509,13 @@ Result<RawMesh> readPly(const std::string& path, std::string_view bytes, const P
   mesh.format = h.format == Format::Ascii      ? "PLY ascii"
                 : h.format == Format::BinaryLE ? "PLY binary little-endian"
                                                : "PLY binary big-endian";
-  if (!h.texture_file.empty())
-    mesh.texture_path = (std::filesystem::path(path).parent_path() / h.texture_file).string();
+  // One material per TextureFile comment (an empty one: a material without a texture, as
+  // aplod writes it); the faces' texnumber picks theirs.
+  for (const std::string& file : h.texture_files) {
+    RawMaterial& m = mesh.materials.emplace_back();
+    m.name = std::filesystem::path(file).stem().string();
+    if (!file.empty()) m.texture_path = (std::filesystem::path(path).parent_path() / file).string();
+  }
   mesh.warnings = h.warnings;
   auto vertices = assignRoles(path, h.elements, mesh.warnings);
   if (!vertices) return vertices.error();

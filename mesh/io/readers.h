@@ -17,7 +17,7 @@ Result<RawMesh> readPly(const std::string& path, std::string_view bytes, const P
 Result<RawMesh> readOff(const std::string& path, std::string_view bytes, const ProgressFn& progress);
 Result<RawMesh> readStl(const std::string& path, std::string_view bytes, const ProgressFn& progress);
 // .gltf (buffers and images resolved against its folder) or .glb: the default scene's
-// triangles under their nodes' transforms, turned from +Y up to aplod's +Z up.
+// triangles under their nodes' transforms, in the file's frame (+Y up; loadMesh turns it).
 Result<RawMesh> readGltf(const std::string& path, std::string_view bytes, const ProgressFn& progress);
 
 // Vertex indices are 32-bit; a file that declares more vertices or corners is refused.

@@ -9,6 +9,8 @@
 #include "pipeline/build.h"
 #include "tests/mesh/gltf_files.h"
 #include "tests/test_support.h"
+#include "util/file_io.h"
+#include "util/image_io.h"
 #include "util/sha256.h"
 
 namespace aplod {
@@ -39,6 +41,8 @@ TEST(Asset, BuildWritesAReadableAsset) {
   EXPECT_EQ(manifestToJson(m), manifestToJson(report.value().manifest));  // round trip through the file
   ASSERT_GE(m.lods.size(), 3u);
   EXPECT_EQ(m.source.triangles, 5856u);
+  EXPECT_EQ(m.source.up, UpAxis::Y);  // an OBJ's default, recorded for the sweep's --source
+  EXPECT_EQ(m.source.scale, 1.0);
   EXPECT_EQ(m.source.sha256, sha256File(o.mesh).value());
   EXPECT_TRUE(fs::path(m.source.path).is_absolute());
   EXPECT_FALSE(m.lods[0].atlas);
@@ -69,25 +73,82 @@ TEST(Asset, BuildWritesAReadableAsset) {
 // A texture no file holds as it is (a glTF's, tinted by its base colour factor, or embedded)
 // travels with the asset as an 8-bit sRGB PNG of its texels: the asset reads back the tinted
 // texels (to 8-bit rounding, half a step of 1/255 in sRGB), not the file's.
+// The asset of `mesh` with the full mesh alone (a level needs 100 triangles), read back.
+Result<Asset> buildFullMeshOnly(const std::string& mesh, const std::string& output) {
+  BuildOptions o;
+  o.mesh = mesh;
+  o.output = output;
+  o.lod.min_triangles = 100;
+  o.generator = "aplod test";
+  auto report = buildAsset(o);
+  if (!report) return report.error();
+  return readAsset(output);
+}
+
 TEST(Asset, HeldTexturesAreWrittenOut) {
   test::TempDir dir;
   dir.write("t.bin", test::triangleBuffer());
   dir.write("t.bmp", test::bmp({255, 255, 255}, {128, 64, 0}));
-  BuildOptions o;
-  o.mesh = dir.write("t.gltf", test::triangleGltf(test::kTexture, test::kTextureTop));
-  o.output = dir.file("t.aplod");
-  o.lod.min_triangles = 100;  // one level: the triangle itself
-  o.generator = "aplod test";
-  auto report = buildAsset(o);
-  ASSERT_TRUE(report) << report.error().message;
-  EXPECT_TRUE(fs::exists(fs::path(o.output) / "lod_0_texture.png"));
-  auto asset = readAsset(o.output);
+  const std::string output = dir.file("t.aplod");
+  auto asset = buildFullMeshOnly(dir.write("t.gltf", test::triangleGltf(test::kTexture, test::kTextureTop)), output);
   ASSERT_TRUE(asset) << asset.error().message;
+  EXPECT_TRUE(fs::exists(fs::path(output) / "lod_0_texture.png"));
   ASSERT_TRUE(asset.value().meshes[0].texture);
   const Texture& t = *asset.value().meshes[0].texture;
   ASSERT_EQ(t.width, 2);
   EXPECT_NEAR(t.texels[0].x, 0.5f, 0.003f);  // white times the factor's 0.5
   EXPECT_NEAR(t.texels[0].y, 1.0f, 1e-6f);
+}
+
+// The full mesh keeps its materials through the asset: lod_0.ply's texnumber and
+// TextureFile comments (the textures copied in), the manifest's factors and names.
+TEST(Asset, TheFullMeshKeepsItsMaterials) {
+  test::TempDir dir;
+  dir.write("m.mtl", "newmtl metal\nKd 0.9 0.6 0.2\nPr 0.7\nPm 1\nnewmtl paint\nmap_Kd p.png\nPr 0.2\n");
+  ASSERT_TRUE(writePng((dir.path() / "p.png").string(), 2, 1, {1, 0, 0, 0, 0, 1}));
+  const std::string output = dir.file("m.aplod");
+  auto asset =
+      buildFullMeshOnly(dir.write("m.obj",
+                                  "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                                  "usemtl metal\nf 1/1 2/2 3/3\nusemtl paint\nf 1/1 3/3 4/4\n"),
+                        output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  EXPECT_TRUE(fs::exists(fs::path(output) / "lod_0_texture_1.png"));
+  const Mesh& full = asset.value().meshes[0];
+  checkMesh(full);
+  ASSERT_EQ(full.materials.size(), 2u);
+  EXPECT_EQ(full.face_materials, (std::vector<uint32_t>{0, 1}));
+  EXPECT_EQ(full.materials[0].name, "metal");
+  EXPECT_EQ(full.materials[0].material.base_color, glm::vec3(0.9f, 0.6f, 0.2f));
+  EXPECT_FLOAT_EQ(full.materials[0].material.roughness, 0.7f);
+  EXPECT_FLOAT_EQ(full.materials[0].material.metallic, 1.0f);
+  EXPECT_FALSE(full.materials[0].texture);
+  EXPECT_EQ(full.materials[1].name, "paint");
+  EXPECT_FLOAT_EQ(full.materials[1].material.roughness, 0.2f);
+  ASSERT_TRUE(full.materials[1].texture);
+  EXPECT_EQ(full.materials[1].texture->width, 2);
+  // A manifest that lists another number of materials than lod_0.ply holds is refused.
+  const std::string manifest = (fs::path(output) / "manifest.json").string();
+  auto text = readFileBytes(manifest);
+  ASSERT_TRUE(text);
+  nlohmann::json j = nlohmann::json::parse(text.value());
+  j["materials"].erase(1);
+  dir.write("m.aplod/manifest.json", j.dump());
+  auto refused = readAsset(output);
+  ASSERT_FALSE(refused);
+  EXPECT_THAT(refused.error().message, HasSubstr("lod_0.ply: has 2 materials, the manifest says 1"));
+  // The source's up axis: absent (an older asset) reads +Z; anything but "y" or "z" is refused.
+  j = nlohmann::json::parse(text.value());
+  j["source"].erase("up");
+  dir.write("m.aplod/manifest.json", j.dump());
+  auto older = readAsset(output);
+  ASSERT_TRUE(older) << older.error().message;
+  EXPECT_EQ(older.value().manifest.source.up, UpAxis::Z);
+  j["source"]["up"] = "x";
+  dir.write("m.aplod/manifest.json", j.dump());
+  auto bad_up = readAsset(output);
+  ASSERT_FALSE(bad_up);
+  EXPECT_THAT(bad_up.error().message, HasSubstr("source.up must be \"y\" or \"z\""));
 }
 
 TEST(Asset, ReplacesOnlyWithForceAndOnlyAnAsset) {

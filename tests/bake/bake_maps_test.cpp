@@ -6,6 +6,7 @@
 // the analytic normal, horizon angles by marching the analytic height.
 #include "bake/bake_maps.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -363,6 +364,53 @@ TEST(BakeMaps, ColorAndColorNormalAreTheAlbedoMoments) {
       sum_sq += glm::dot(f.color - k, f.color - k);
     }
   EXPECT_LT(std::sqrt(sum_sq / (64 * 64)), 0.25 * lipschitz_stratum);
+}
+
+// A mesh whose faces have two materials: the colour map holds each hit's own albedo, so a
+// texel's E[k] is the area-weighted mix of the two (Simplygon's material merging). Faces
+// left of x = 6/512 have an untextured red; the others a one-texel blue texture, which is
+// also the main material's: the red faces must not sample it.
+TEST(BakeMaps, ColorMergesEveryFacesOwnMaterial) {
+  Waves w;
+  Mesh fine = fineWaves(w, 512);
+  auto blue = std::make_shared<Texture>();
+  blue->width = blue->height = 1;
+  blue->texels = {glm::vec3(0.1f, 0.2f, 0.9f)};
+  const glm::vec3 red(0.9f, 0.1f, 0.1f);
+  const double split = 6.0 / 512;  // a grid line of the fine mesh, 3/4 of the way into texel 32
+  fine.materials.resize(2);
+  fine.materials[0].material.base_color = red;
+  fine.materials[1].texture = blue;
+  fine.texture = blue;
+  for (size_t f = 0; f < fine.triangleCount(); ++f) {
+    const glm::uvec3 t = fine.triangles[f];
+    const double x = (fine.positions[t.x].x + fine.positions[t.y].x + fine.positions[t.z].x) / 3.0;
+    fine.face_materials.push_back(x < split ? 0 : 1);
+    for (uint32_t v : {t.x, t.y, t.z})
+      fine.corner_uvs.emplace_back((fine.positions[v].x + 0.75f) / 1.5f, (fine.positions[v].y + 0.75f) / 1.5f);
+  }
+  checkMesh(fine);
+  const Chart chart;
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface);
+  const BakedLod baked = bakeLod(surface.value(), coarseQuad(chart), 64, 64, 2 * w.a, allMaps());
+  const MapLevel color{64, 64, 4, baked.level0[1]};
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      glm::dvec2 lo, hi;
+      ASSERT_TRUE(chart.texelRect(i, j, 64, 64, lo, hi));
+      // The closed form: the share of the texel left of the split.
+      const double red_share = std::clamp((split - lo.x) / (hi.x - lo.x), 0.0, 1.0);
+      const glm::dvec3 expected = red_share * glm::dvec3(red) + (1 - red_share) * glm::dvec3(blue->texels[0]);
+      TexelMoments t;
+      t.readChannels(MapKind::Color, color.texel(i, j));
+      const glm::dvec3 k = normalizeMoments(t, MapSet{}).color;
+      // Whole texels are exact to float storage; the split texel's 4 x 4 strata put 3 of 4
+      // columns on the red side, within one column (1/4) of its share.
+      const double tolerance =
+          red_share > 0 && red_share < 1 ? 0.25 * glm::length(glm::dvec3(red - blue->texels[0])) : 1e-6;
+      EXPECT_LT(glm::length(k - expected), tolerance) << i << " " << j;
+    }
 }
 
 TEST(BakeMaps, MissesAreCountedAndLeaveCoverageHoles) {

@@ -103,6 +103,39 @@ TEST(ReadGltf, BaseColourTextureUnderTextureTransform) {
   EXPECT_THAT(all, Not(HasSubstr("KHR_texture_transform")));
 }
 
+// Each primitive keeps its material: two nodes, each with a mesh of its own material.
+TEST(ReadGltf, EachPrimitiveKeepsItsMaterial) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  std::string gltf = triangleGltf();
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const size_t at = gltf.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    gltf.replace(at, from.size(), to);
+  };
+  replace(R"("scenes":[{"nodes":[0]}])", R"("scenes":[{"nodes":[0,2]}])");
+  replace(R"({"scale":[-1,1,1],"mesh":0}])", R"({"scale":[-1,1,1],"mesh":0},{"translation":[5,0,0],"mesh":1}])");
+  replace(R"("material":0}]}],)",
+          R"("material":0}]},{"primitives":[{"attributes":{"POSITION":0},"indices":4,"material":1}]}],)");
+  replace(R"("materials":[)", R"("materials":[{"name":"second","pbrMetallicRoughness":{"roughnessFactor":0.9}},)");
+  // The first primitive's material is now 1 (the tinted one), the second's 0.
+  replace(R"("indices":4,"material":0})", R"("indices":4,"material":1})");
+  replace(R"("indices":4,"material":1}]}],)", R"("indices":4,"material":0}]}],)");
+  LoadReport report;
+  auto loaded = loadMesh(dir.write("two.gltf", gltf), {}, &report);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& m = loaded.value();
+  checkMesh(m);
+  ASSERT_EQ(m.triangleCount(), 2u);
+  ASSERT_EQ(m.materials.size(), 2u);
+  EXPECT_EQ(m.materials[0].name, "m");
+  EXPECT_FLOAT_EQ(m.materials[0].material.roughness, 0.6f);
+  EXPECT_EQ(m.materials[1].name, "second");
+  EXPECT_FLOAT_EQ(m.materials[1].material.roughness, 0.9f);
+  // The translated triangle (x >= 5) has the second material.
+  for (size_t f = 0; f < 2; ++f) EXPECT_EQ(m.face_materials[f], m.positions[m.triangles[f].x].x >= 4.5f ? 1u : 0u) << f;
+}
+
 TEST(ReadGltf, BadFilesNameTheProblem) {
   test::TempDir dir;
   dir.write("t.bin", triangleBuffer());

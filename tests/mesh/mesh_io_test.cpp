@@ -10,6 +10,7 @@
 #include "mesh/topology.h"
 #include "prefilter/color.h"
 #include "tests/test_support.h"
+#include "util/image_io.h"
 
 namespace aplod {
 namespace {
@@ -17,6 +18,13 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
+
+// The file's own coordinates, where a test compares them with what it wrote.
+const LoadOptions kFileFrame = [] {
+  LoadOptions o;
+  o.up = UpAxis::Z;
+  return o;
+}();
 
 Mesh load(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr) {
   auto result = loadMesh(path, options, report);
@@ -38,7 +46,7 @@ TEST(ReadObj, ReferencesColoursAndMaterial) {
                                      "f 1/1/1 2/2/1 3/3/1 4/4/1\n"
                                      "v 2 0 0 1 1 1\nf -4/-3/-1 -1/-2/-1 -3/-1/-1\n");
   LoadReport report;
-  const Mesh m = load(path, {}, &report);
+  const Mesh m = load(path, kFileFrame, &report);
   EXPECT_EQ(report.format, "OBJ");
   EXPECT_EQ(m.vertexCount(), 5u);
   EXPECT_EQ(m.triangleCount(), 3u);
@@ -85,7 +93,7 @@ TEST(TextEncoding, Utf8ByteOrderMarkIsSkipped) {
                                                  "property float y\nproperty float z\nelement face 1\n"
                                                  "property list uchar int vertex_indices\nend_header\n"
                                                  "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
-  EXPECT_EQ(ply.positions, plain.positions);
+  EXPECT_EQ(ply.positions, load(dir.path().string() + "/plain.obj", kFileFrame).positions);
   const Mesh stl = load(dir.write("m.stl", bom + "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
                                                  "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"));
   EXPECT_EQ(stl.triangleCount(), 1u);
@@ -135,9 +143,145 @@ TEST(ReadObj, UnusedMtlStatementsAreNamed) {
   (void)load(dir.write("m.obj", "mtllib m.mtl\nusemtl a\n" + kTriangleObj), {}, &report);
   std::string all;
   for (const std::string& w : report.warnings) all += w + "\n";
-  EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'Ka' (1), 'Ks' (2), 'Ns' (1), 'illum' (1): not used"));
+  EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'Ka' (1), 'Ks' (2), 'Ns' (1), 'illum' (1): Phong terms have no "
+                             "metallic-roughness equivalent"));
   EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'd' (2): transparency is not supported"));
   EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'map_Bump' (1): normal and bump maps are not read yet"));
+}
+
+// The up axis: OBJ (and glTF) files are +Y up by default, PLY, OFF and STL +Z up; a +Y-up
+// file is turned to aplod's +Z up, (x, y, z) -> (x, -z, y), normals too; --scale scales.
+TEST(LoadMesh, UpAxisAndScale) {
+  test::TempDir dir;
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 2\nvn 0 1 0\nf 1//1 2//1 3//1\n";
+  const std::string obj = dir.write("m.obj", tri);
+  LoadReport report;
+  const Mesh turned = load(obj, {}, &report);
+  EXPECT_EQ(report.up, UpAxis::Y);
+  EXPECT_FALSE(report.up_given);
+  EXPECT_EQ(turned.positions[2], glm::vec3(0, -2, 1));
+  EXPECT_EQ(turned.normals[0], glm::vec3(0, 0, 1));  // the file's +Y is +Z
+  LoadOptions z;
+  z.up = UpAxis::Z;
+  z.scale = 0.5;
+  const Mesh kept = load(obj, z, &report);
+  EXPECT_TRUE(report.up_given);
+  EXPECT_EQ(kept.positions[2], glm::vec3(0, 0.5f, 1));
+  const std::string ply = dir.write("m.ply",
+                                    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                    "end_header\n0 0 0\n1 0 0\n0 1 2\n3 0 1 2\n");
+  EXPECT_EQ(load(ply, {}, &report).positions[2], glm::vec3(0, 1, 2));
+  EXPECT_EQ(report.up, UpAxis::Z);
+  LoadOptions y;
+  y.up = UpAxis::Y;
+  EXPECT_EQ(load(ply, y).positions[2], glm::vec3(0, -2, 1));
+  EXPECT_EQ(defaultUpAxis("a.GLB"), UpAxis::Y);
+  EXPECT_EQ(defaultUpAxis("a.off"), UpAxis::Z);
+  EXPECT_EQ(defaultUpAxis("a.stl"), UpAxis::Z);
+}
+
+// ---- Materials ---------------------------------------------------------------------------
+
+// Six triangles along a strip of 8 vertices with UVs; the faces before any usemtl have the
+// default material, then red (Pr, Pm), green (3 faces, the main one) and a textured one.
+std::string materialsObj() {
+  std::string obj = "mtllib m.mtl\n";
+  for (int i = 0; i < 4; ++i)
+    obj += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nvt " + std::to_string(i * 0.25) +
+           " 0\nvt " + std::to_string(i * 0.25) + " 1\n";
+  auto face = [](int a, int b, int c) {
+    return "f " + std::to_string(a) + "/" + std::to_string(a) + " " + std::to_string(b) + "/" + std::to_string(b) +
+           " " + std::to_string(c) + "/" + std::to_string(c) + "\n";
+  };
+  obj += face(1, 3, 2);
+  obj += "usemtl red\n" + face(2, 3, 4);
+  obj += "usemtl green\n" + face(3, 5, 4) + face(4, 5, 6) + face(5, 7, 6);
+  obj += "usemtl tex\n" + face(6, 7, 8);
+  return obj;
+}
+
+void writeMaterialsMtl(test::TempDir& dir) {
+  dir.write("m.mtl",
+            "newmtl red\nKd 1 0 0\nPr 0.6\nPm 1\n"
+            "newmtl green\nKd 0 1 0\n"
+            "newmtl tex\nKd 0.5 0.5 0.5\nmap_Kd t.png\n");
+  ASSERT_TRUE(writePng((dir.path() / "t.png").string(), 2, 1, {1, 1, 1, 0, 0, 1}));
+}
+
+// Each face keeps its own material; the one most faces have is the main material.
+TEST(ReadObj, EachFaceKeepsItsMaterial) {
+  test::TempDir dir;
+  writeMaterialsMtl(dir);
+  const Mesh mesh = load(dir.write("m.obj", materialsObj()));
+  checkMesh(mesh);
+  ASSERT_EQ(mesh.materials.size(), 4u);
+  EXPECT_EQ(mesh.face_materials, (std::vector<uint32_t>{0, 1, 2, 2, 2, 3}));
+  EXPECT_EQ(mesh.materials[0].name, "");
+  EXPECT_EQ(mesh.materials[0].material.base_color, Material{}.base_color);  // the defaults
+  EXPECT_EQ(mesh.materials[1].name, "red");
+  EXPECT_EQ(mesh.materials[1].material.base_color, glm::vec3(1, 0, 0));
+  EXPECT_FLOAT_EQ(mesh.materials[1].material.roughness, 0.6f);
+  EXPECT_FLOAT_EQ(mesh.materials[1].material.metallic, 1.0f);
+  EXPECT_EQ(mesh.materials[2].material.base_color, glm::vec3(0, 1, 0));
+  EXPECT_FLOAT_EQ(mesh.materials[2].material.roughness, Material{}.roughness);
+  ASSERT_TRUE(mesh.materials[3].texture);
+  EXPECT_EQ(mesh.materials[3].texture->width, 2);
+  EXPECT_EQ(mesh.faceTexture(5), mesh.materials[3].texture.get());
+  EXPECT_EQ(mesh.faceTexture(1), nullptr);
+  // The main material is green's, in the fields single-material consumers read.
+  EXPECT_EQ(mesh.material.base_color, glm::vec3(0, 1, 0));
+  EXPECT_EQ(mesh.texture, nullptr);
+  // Build flags override every material's fields.
+  LoadOptions options;
+  options.material.roughness = 0.9f;
+  const Mesh flagged = load((dir.path() / "m.obj").string(), options);
+  for (const SurfaceMaterial& m : flagged.materials) EXPECT_FLOAT_EQ(m.material.roughness, 0.9f);
+  // --texture gives the whole mesh one material.
+  options.texture = (dir.path() / "t.png").string();
+  LoadReport report;
+  const Mesh one = load((dir.path() / "m.obj").string(), options, &report);
+  EXPECT_FALSE(one.hasFaceMaterials());
+  EXPECT_TRUE(one.texture);
+  EXPECT_THAT(report.warnings, testing::Contains(HasSubstr("--texture replaces the file's 4 materials with one")));
+}
+
+TEST(ReadObj, MaterialValuesOutOfRangeAreRefused) {
+  test::TempDir dir;
+  dir.write("m.mtl", "newmtl a\nPr 1.5\n");
+  const std::string path = dir.write("m.obj", "mtllib m.mtl\nusemtl a\n" + kTriangleObj);
+  const auto result = loadMesh(path);
+  ASSERT_FALSE(result);
+  EXPECT_THAT(result.error().message, HasSubstr("m.mtl: line 2: Pr must be a number in [0, 1]"));
+}
+
+// The materials survive writePly and loadMesh (MeshLab's TextureFile comments and face
+// texnumber): the same face ids and textures; an untextured material's comment is empty.
+TEST(WritePly, FaceMaterialsRoundTrip) {
+  test::TempDir dir;
+  writeMaterialsMtl(dir);
+  const Mesh mesh = load(dir.write("m.obj", materialsObj()));
+  const std::string out = (dir.path() / "out.ply").string();
+  ASSERT_TRUE(writePly(mesh, out));
+  const Mesh back = load(out);
+  checkMesh(back);
+  EXPECT_EQ(back.face_materials, mesh.face_materials);
+  ASSERT_EQ(back.materials.size(), mesh.materials.size());
+  for (size_t k = 0; k < mesh.materials.size(); ++k) {
+    ASSERT_EQ(bool(back.materials[k].texture), bool(mesh.materials[k].texture)) << k;
+    if (mesh.materials[k].texture) {
+      EXPECT_EQ(back.materials[k].texture->texels, mesh.materials[k].texture->texels);
+    }
+  }
+  // A texnumber beyond the comments is an error naming the face.
+  std::string ply =
+      "ply\nformat ascii 1.0\ncomment TextureFile a.png\ncomment TextureFile\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nproperty int texnumber\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 2\n";
+  const auto bad = loadMesh(dir.write("bad.ply", ply));
+  ASSERT_FALSE(bad);
+  EXPECT_THAT(bad.error().message, HasSubstr("face 0: texnumber 2 names no TextureFile comment (the header has 2)"));
 }
 
 // Header keywords outside the PLY standard (Blender writes "Created by Blender ...") are

@@ -97,7 +97,9 @@ TEST_P(SharedMeshes, AgreeWithOpenMesh) {
   OpenMesh::TriMesh_ArrayKernelT<> reference;
   OpenMesh::IO::Options opt;
   ASSERT_TRUE(OpenMesh::IO::read_mesh(reference, (shared / "meshes" / s.path).string(), opt));
-  auto mesh = loadMesh((shared / "meshes" / s.path).string());
+  LoadOptions file_frame;  // OpenMesh reads the file's coordinates as they are
+  file_frame.up = UpAxis::Z;
+  auto mesh = loadMesh((shared / "meshes" / s.path).string(), file_frame);
   ASSERT_TRUE(mesh);
   // OpenMesh triangulates polygons as we do and keeps unreferenced vertices; cleaning
   // removes those, so compare the faces and the referenced vertices.

@@ -66,8 +66,12 @@ Result<FullMesh> fullMesh(const SweepOptions& o, const Asset& asset) {
     full.mesh = asset.meshes[0];
     full.hash = "asset-lod0 " + asset.manifest.source.sha256;
   }
-  if (full.mesh.texture && !full.mesh.texture->path.empty()) {
-    auto hash = sha256File(full.mesh.texture->path);
+  // Every texture the reference samples: the main material's, or each face material's.
+  std::vector<const Texture*> textures{full.mesh.texture.get()};
+  for (const SurfaceMaterial& m : full.mesh.materials) textures.push_back(m.texture.get());
+  for (const Texture* texture : textures) {
+    if (!texture || texture->path.empty()) continue;
+    auto hash = sha256File(texture->path);
     if (hash) full.hash += " texture " + hash.value();
   }
   if (full.mesh.triangles.empty())

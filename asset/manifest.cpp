@@ -178,6 +178,7 @@ std::string manifestToJson(const AssetManifest& m) {
   j["bounding_sphere"] = {{"center", {m.sphere.center.x, m.sphere.center.y, m.sphere.center.z}},
                           {"radius", m.sphere.radius}};
   j["pixel_error"] = m.pixel_error;
+  j["switch_sizes"] = m.switch_sizes_given ? "given" : "measured";
   j["simplifier"] = m.simplifier;
   j["hausdorff_samples"] = m.hausdorff_samples;
   j["chain_stopped"] = m.chain_stopped;
@@ -268,6 +269,12 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   if (center.size() == 3) m.sphere.center = glm::dvec3(center[0], center[1], center[2]);
   m.sphere.radius = r.get<double>(sphere, "radius", "bounding_sphere.");
   m.pixel_error = r.get<double>(j, "pixel_error", "");
+  if (j.contains("switch_sizes")) {  // absent before --switch-sizes: measured
+    const std::string how = r.get<std::string>(j, "switch_sizes", "");
+    if (how != "given" && how != "measured" && r.problem.empty())
+      r.problem = "switch_sizes must be \"given\" or \"measured\"";
+    m.switch_sizes_given = how == "given";
+  }
   m.simplifier = r.get<std::string>(j, "simplifier", "");
   m.hausdorff_samples = r.get<size_t>(j, "hausdorff_samples", "");
   m.chain_stopped = r.get<std::string>(j, "chain_stopped", "");

@@ -103,6 +103,7 @@ struct AssetManifest {
   std::vector<FaceMaterial> materials;
   BoundingSphere sphere;
   double pixel_error = 0.5;
+  bool switch_sizes_given = false;  // the levels' switch sizes were given (--switch-sizes), not measured
   std::string simplifier;
   size_t hausdorff_samples = 0;
   std::string chain_stopped;

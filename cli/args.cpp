@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <thread>
 
 #include "cli/cli.h"
@@ -90,6 +91,30 @@ glm::vec3 ParsedArgs::vec3(std::string_view name) const {
   glm::vec3 v(0.0f);
   parseVec3(text(name), v);
   return v;
+}
+
+std::vector<std::string> splitCommas(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t begin = 0; begin <= text.size();) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    out.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+std::optional<std::vector<double>> parseNumberList(const std::string& text, double min, double max, std::string& bad) {
+  std::vector<double> values;
+  for (const std::string& item : splitCommas(text)) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !(v >= min && v <= max)) {
+      bad = item;
+      return std::nullopt;
+    }
+    values.push_back(v);
+  }
+  return values;
 }
 
 std::optional<glm::dvec2> parseAzimuthElevation(const std::string& text) {

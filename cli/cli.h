@@ -115,6 +115,11 @@ class ProgressLine {
 std::string flagName(std::string_view name);
 // "AZ:EL" in degrees (finite; elevation in [-90, 90]) as (azimuth, elevation).
 std::optional<glm::dvec2> parseAzimuthElevation(const std::string& text);
+// "a,b,c" -> {"a", "b", "c"} (an empty text is one empty item).
+std::vector<std::string> splitCommas(const std::string& text);
+// A comma-separated list of numbers, each in [min, max]; none (with the first bad item in
+// `bad`) where one is not.
+std::optional<std::vector<double>> parseNumberList(const std::string& text, double min, double max, std::string& bad);
 
 std::string vec3Text(glm::vec3 v, int digits = 3);
 

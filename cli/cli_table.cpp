@@ -183,6 +183,15 @@ CommandSpec buildCommand() {
                option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
                option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
                option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
+               option("ratios", K::Text, "R,...", "",
+                      "each coarse level's share of the full mesh's triangles, decreasing (gltfpack -si, Simplygon's "
+                      "reduction ratio; instead of --ratio, --levels and --min-triangles)"),
+               option("triangles", K::Text, "N,...", "",
+                      "each coarse level's triangle count, decreasing (meshoptimizer's target index count / 3, "
+                      "Simplygon's triangle count)"),
+               option("switch-sizes", K::Text, "PX,...", "",
+                      "each coarse level's switch size in pixels, decreasing, instead of the one its error gives (the "
+                      "chain makes that many levels; Simplygon's screen size)"),
                option("pixel-error", K::Real, "T", "0.5",
                       "projected geometric error (pixels) at which a level may be used", 0.01, 100),
                option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
@@ -196,6 +205,11 @@ CommandSpec buildCommand() {
                option("maps", K::Text, "auto|all|LIST", "auto",
                       "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
                       "color_normal, horizon"),
+               option(
+                   "cage", K::Real, "D", "2",
+                   "how far from the coarse surface the bake looks for the full mesh, in multiples of each LOD's error "
+                   "(the cage distance)",
+                   0.1, 100),
                option("samples", K::Int, "S", "4", "S x S stratified samples per texel", 1, 16),
                option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
                option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <iostream>
 #include <optional>
 
@@ -77,6 +78,43 @@ int runBuild(const ParsedArgs& args) {
   o.lod.min_triangles = static_cast<size_t>(args.integer("min-triangles"));
   o.lod.levels = static_cast<int>(args.integer("levels"));
   o.pixel_error = args.real("pixel-error");
+  // Explicit levels: a decreasing list each, one of --ratios and --triangles.
+  auto decreasing = [&](const char* name, double min, double max, const char* what,
+                        std::vector<double>& out) -> std::optional<std::string> {
+    if (!args.given(name)) return std::nullopt;
+    std::string bad;
+    const auto values = parseNumberList(args.text(name), min, max, bad);
+    if (!values) return "--" + std::string(name) + ": '" + bad + "' is not " + what;
+    for (size_t i = 1; i < values->size(); ++i)
+      if (!((*values)[i] < (*values)[i - 1])) return "--" + std::string(name) + " must decrease from level to level";
+    if (values->size() > 32) return "--" + std::string(name) + ": at most 32 levels";
+    out = *values;
+    return std::nullopt;
+  };
+  std::vector<double> ratios, triangles;
+  if (auto problem = decreasing("ratios", 1e-9, 1 - 1e-9, "a share of the triangles between 0 and 1", ratios))
+    return usageError(command, *problem);
+  if (auto problem = decreasing("triangles", 4, 1e12, "a triangle count (4 or more)", triangles))
+    return usageError(command, *problem);
+  if (auto problem = decreasing("switch-sizes", 0.01, 1e8, "a size in pixels", o.switch_sizes))
+    return usageError(command, *problem);
+  if (!ratios.empty() && !triangles.empty()) return usageError(command, "--ratios and --triangles exclude each other");
+  const bool explicit_levels = !ratios.empty() || !triangles.empty();
+  if (explicit_levels)
+    for (const char* option : {"ratio", "levels", "min-triangles"})
+      if (args.given(option))
+        return usageError(command, std::string("--") + option + " goes without --ratios and --triangles");
+  o.lod.ratios = ratios;
+  for (double t : triangles) o.lod.triangles.push_back(static_cast<size_t>(std::llround(t)));
+  if (!o.switch_sizes.empty()) {
+    const size_t levels = explicit_levels        ? ratios.size() + triangles.size()
+                          : args.given("levels") ? static_cast<size_t>(o.lod.levels)
+                                                 : o.switch_sizes.size();
+    if (levels != o.switch_sizes.size())
+      return usageError(command, "--switch-sizes gives " + std::to_string(o.switch_sizes.size()) + " sizes for " +
+                                     std::to_string(levels) + " levels");
+    if (!explicit_levels) o.lod.levels = static_cast<int>(levels);
+  }
   o.lod.hausdorff_samples = static_cast<size_t>(args.integer("hausdorff-samples"));
   o.max_atlas = static_cast<int>(args.integer("max-atlas"));
   if ((o.max_atlas & (o.max_atlas - 1)) != 0) return usageError(command, "--max-atlas must be a power of two");
@@ -95,6 +133,7 @@ int runBuild(const ParsedArgs& args) {
   bake.samples = static_cast<int>(args.integer("samples"));
   bake.horizon_azimuths = static_cast<int>(args.integer("horizon-azimuths"));
   bake.horizon_samples = static_cast<int>(args.integer("horizon-samples"));
+  bake.cage = args.real("cage");
   bake.empty_gutters = args.given("empty-gutters");
   if (const auto bad = parseMaps(args.text("maps"), bake))
     return usageError(command, "--maps: unknown map '" + *bad +

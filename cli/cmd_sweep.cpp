@@ -6,20 +6,6 @@
 
 namespace aplod::cli {
 
-namespace {
-
-std::vector<std::string> splitCommas(const std::string& text) {
-  std::vector<std::string> out;
-  for (size_t begin = 0; begin <= text.size();) {
-    const size_t end = std::min(text.find(',', begin), text.size());
-    out.push_back(text.substr(begin, end - begin));
-    begin = end + 1;
-  }
-  return out;
-}
-
-}  // namespace
-
 int runSweep(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const CommandSpec* command = findCommand("sweep");
@@ -29,14 +15,10 @@ int runSweep(const ParsedArgs& args) {
   o.texture = args.text("texture");
   if (!o.texture.empty() && o.source.empty()) return usageError(command, "--texture needs --source");
   if (args.given("sizes")) {
-    o.sizes.clear();
-    for (const std::string& s : splitCommas(args.text("sizes"))) {
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || *end != '\0' || !(v >= 1 && v <= 1e6))
-        return usageError(command, "--sizes: '" + s + "' is not a size in pixels (1 to 1e6)");
-      o.sizes.push_back(v);
-    }
+    std::string bad;
+    const auto sizes = parseNumberList(args.text("sizes"), 1, 1e6, bad);
+    if (!sizes) return usageError(command, "--sizes: '" + bad + "' is not a size in pixels (1 to 1e6)");
+    o.sizes = *sizes;
   }
   for (const char* name : {"view", "light"}) {
     if (!args.given(name)) continue;

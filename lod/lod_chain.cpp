@@ -16,14 +16,32 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   chain.levels.push_back(LodLevel{full, 0, 0, 0});
 
   std::vector<size_t> targets;
-  for (double t = full.triangleCount() * o.ratio;; t *= o.ratio) {
-    const size_t target = static_cast<size_t>(std::llround(t));
-    if (o.levels > 0 ? static_cast<int>(targets.size()) >= o.levels : target < o.min_triangles) break;
-    if (target < 4) break;  // a closed surface needs four
-    targets.push_back(target);
+  size_t left_out = 0;  // explicit levels not below the full mesh
+  if (!o.triangles.empty() || !o.ratios.empty()) {
+    std::vector<size_t> asked = o.triangles;
+    for (double r : o.ratios) asked.push_back(static_cast<size_t>(std::llround(r * full.triangleCount())));
+    for (size_t target : asked) {
+      // Decreasing as asked (the CLI checks), but rounding may make two ratios one count.
+      if (target >= full.triangleCount() || target < 4 || (!targets.empty() && target >= targets.back()))
+        ++left_out;
+      else
+        targets.push_back(target);
+    }
+  } else {
+    for (double t = full.triangleCount() * o.ratio;; t *= o.ratio) {
+      const size_t target = static_cast<size_t>(std::llround(t));
+      if (o.levels > 0 ? static_cast<int>(targets.size()) >= o.levels : target < o.min_triangles) break;
+      if (target < 4) break;  // a closed surface needs four
+      targets.push_back(target);
+    }
   }
+  const std::string left_out_text =
+      left_out == 0
+          ? ""
+          : "; " + std::to_string(left_out) + " level(s) asked for left out: not between 4 and the " +
+                std::to_string(full.triangleCount()) + " triangles of the full mesh, or not below the level before";
   if (targets.empty()) {
-    chain.stopped = "the mesh has too few triangles for a coarser level";
+    chain.stopped = "the mesh has too few triangles for a coarser level" + left_out_text;
     return chain;
   }
   const Mesh welded = positionWelded(full);
@@ -54,10 +72,13 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
     chain.stopped = "level " + std::to_string(chain.levels.size() - (meshes.empty() ? 0 : 1)) + " could not reach " +
                     std::to_string(targets[std::min(meshes.size(), targets.size() - 1)]) + " triangles (the " +
                     std::string(simplifierName(o.engine)) + " simplifier found no more legal collapses)";
+  else if (!o.triangles.empty() || !o.ratios.empty())
+    chain.stopped = "made the " + std::to_string(targets.size()) + " levels asked for";
   else
     chain.stopped = o.levels > 0
                         ? "made the " + std::to_string(o.levels) + " levels asked for"
                         : "the next level would have fewer than " + std::to_string(o.min_triangles) + " triangles";
+  chain.stopped += left_out_text;
   return chain;
 }
 

@@ -16,9 +16,14 @@ namespace aplod {
 
 struct LodOptions {
   Simplifier engine = Simplifier::Aplod;
-  double ratio = 0.25;                // triangles kept per level, in (0, 1)
-  size_t min_triangles = 500;         // no level below this (when levels == 0)
-  int levels = 0;                     // coarse levels to make; 0: down to min_triangles
+  double ratio = 0.25;         // triangles kept per level, in (0, 1)
+  size_t min_triangles = 500;  // no level below this (when levels == 0)
+  int levels = 0;              // coarse levels to make; 0: down to min_triangles
+  // Explicit levels instead of ratio, min_triangles and levels: each level's triangle count
+  // (--triangles), or its share of the full mesh's (--ratios); decreasing. Levels not below
+  // the full mesh's count are left out (the chain's `stopped` says so).
+  std::vector<size_t> triangles;
+  std::vector<double> ratios;
   size_t hausdorff_samples = 100000;  // area-uniform samples per surface, besides the vertices
   ProgressFn progress;
 };

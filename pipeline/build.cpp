@@ -83,11 +83,14 @@ Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, const std::v
   return transaction.value().commit(m);
 }
 
-void makeAtlas(AssetLod& l, Mesh& mesh, const BuildOptions& o, double pixel_error, double full_mean_edge) {
+// The atlas's texels are as fine as a pixel where the level is first used: at its measured
+// switch size that is its error over tau; at a given one, the sphere's diameter over it.
+void makeAtlas(AssetLod& l, Mesh& mesh, const BuildOptions& o, const AssetManifest& m, double full_mean_edge) {
   AtlasOptions a;
   a.max_size = o.max_atlas;
   a.gutter = o.gutter;
-  a.texel_size = atlasTexelSize(l.error, pixel_error, full_mean_edge);
+  const double texel_error = m.switch_sizes_given ? 2 * m.sphere.radius * m.pixel_error / l.switch_size_px : l.error;
+  a.texel_size = atlasTexelSize(texel_error, m.pixel_error, full_mean_edge);
   l.atlas = buildAtlas(mesh, a);
   l.gutter = o.gutter;
 }
@@ -101,7 +104,7 @@ Result<BuildReport> rebuildFromAsset(const BuildOptions& o) {
   std::vector<Mesh>& meshes = asset.value().meshes;
   if (o.stage == BuildOptions::Stage::Atlas) {
     for (size_t i = 1; i < report.manifest.lods.size(); ++i) {
-      makeAtlas(report.manifest.lods[i], meshes[i], o, report.manifest.pixel_error, meanEdgeLength(meshes[0]));
+      makeAtlas(report.manifest.lods[i], meshes[i], o, report.manifest, meanEdgeLength(meshes[0]));
       reportProgress(o.progress, 0.2 * double(i) / report.manifest.lods.size());
     }
   } else {
@@ -165,15 +168,20 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
   for (const SurfaceMaterial& f : mesh.value().materials) m.materials.push_back({f.name, f.material});
   m.sphere = chain.sphere;
   m.pixel_error = o.pixel_error;
+  m.switch_sizes_given = !o.switch_sizes.empty();
   m.simplifier = std::string(simplifierName(o.lod.engine));
   m.hausdorff_samples = chain.hausdorff_samples;
   m.chain_stopped = chain.stopped;
+  if (chain.levels.size() - 1 < o.switch_sizes.size())
+    m.chain_stopped += "; " + std::to_string(o.switch_sizes.size() - (chain.levels.size() - 1)) +
+                       " of the switch sizes given had no level";
   std::vector<Mesh> meshes;
   const double full_mean_edge = meanEdgeLength(chain.levels[0].mesh);
   for (size_t i = 0; i < chain.levels.size(); ++i) {
     AssetLod l = describe(chain.levels[i], static_cast<int>(i), chain.sphere, m.pixel_error);
+    if (i > 0 && i <= o.switch_sizes.size()) l.switch_size_px = o.switch_sizes[i - 1];
     Mesh& level_mesh = chain.levels[i].mesh;
-    if (i > 0) makeAtlas(l, level_mesh, o, m.pixel_error, full_mean_edge);
+    if (i > 0) makeAtlas(l, level_mesh, o, m, full_mean_edge);
     m.lods.push_back(std::move(l));
     meshes.push_back(std::move(level_mesh));
   }

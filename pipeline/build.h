@@ -25,6 +25,9 @@ struct BuildOptions {
   LoadOptions load;
   LodOptions lod;
   double pixel_error = 0.5;  // tau: the projected error at which a level may be used
+  // The coarse levels' switch sizes in pixels (--switch-sizes), decreasing, instead of
+  // those their errors give; a level's atlas is then as fine as a pixel at its size.
+  std::vector<double> switch_sizes;
   int max_atlas = 4096;
   int gutter = 4;
   // The memory the build may use, in bytes (0: no limit): a mesh whose estimated needs

@@ -138,6 +138,16 @@ INSTANTIATE_TEST_SUITE_P(
                       UsageCase{"build m.off -o a.aplod --max-atlas 1000", "--max-atlas must be a power of two"},
                       UsageCase{"build m.off -o a.aplod --simplifier meshlab", "--simplifier: unknown value 'meshlab'"},
                       UsageCase{"build m.off -o a.aplod --ratio 1", "--ratio 1 is outside 0.05 to 0.95"},
+                      UsageCase{"build m.off -o a.aplod --ratios 0.5,0.6", "--ratios must decrease"},
+                      UsageCase{"build m.off -o a.aplod --ratios 0.5,1.5", "--ratios: '1.5' is not a share"},
+                      UsageCase{"build m.off -o a.aplod --triangles 100,x", "--triangles: 'x' is not a triangle count"},
+                      UsageCase{"build m.off -o a.aplod --ratios 0.5 --triangles 100", "exclude each other"},
+                      UsageCase{"build m.off -o a.aplod --ratios 0.5 --levels 2", "--levels goes without --ratios"},
+                      UsageCase{"build m.off -o a.aplod --triangles 100,10 --switch-sizes 50",
+                                "--switch-sizes gives 1 sizes for 2 levels"},
+                      UsageCase{"build m.off -o a.aplod --switch-sizes 50,80", "--switch-sizes must decrease"},
+                      UsageCase{"build m.off -o a.aplod --cage 0", "--cage 0 is outside 0.1 to 100"},
+                      UsageCase{"info m.off --up x", "--up: unknown value 'x'"},
                       UsageCase{"", "no command given"}, UsageCase{"frobnicate", "unknown command 'frobnicate'"},
                       UsageCase{"help frobnicate", "unknown command 'frobnicate'"},
                       UsageCase{"gen plane -o p.ply --frob 3", "unknown option '--frob'"},
@@ -449,6 +459,50 @@ namespace {
 
 // The same mesh and flags give the same bytes in every mesh and map file, whatever the
 // thread count: texels are baked in tiles, each from its own seeded samples alone.
+// The controls per level: triangle counts, switch sizes given (the atlas as fine as a pixel
+// there), the cage, and the file's up axis and scale, all recorded in the manifest.
+TEST(Cli, BuildTakesTargetsAndSwitchSizesPerLevel) {
+  test::TempDir dir;
+  const std::string mesh = "'" + (test::dataDir() / "cgal/mushroom.off").string() + "'";
+  const CliRun build = aplod("build " + mesh +
+                                 " -o m.aplod --triangles 1000,250 --switch-sizes 100,25 --cage 3 --up y --scale 2"
+                                 " --hausdorff-samples 5000 --samples 2",
+                             dir);
+  ASSERT_EQ(build.code, 0) << build.err;
+  const nlohmann::json m = nlohmann::json::parse(test::readAll(dir.file("m.aplod/manifest.json")));
+  EXPECT_EQ(m["switch_sizes"], "given");
+  EXPECT_EQ(m["source"]["up"], "y");
+  EXPECT_EQ(m["source"]["scale"], 2.0);
+  EXPECT_EQ(m["bake"]["cage"], 3.0);
+  ASSERT_EQ(m["lods"].size(), 3u);
+  const double diameter = 2 * m["bounding_sphere"]["radius"].get<double>();
+  const double sizes[] = {100, 25};
+  for (int i = 1; i <= 2; ++i) {
+    const nlohmann::json& l = m["lods"][i];
+    EXPECT_EQ(l["target_triangles"], i == 1 ? 1000 : 250);
+    EXPECT_EQ(l["switch_size_px"], sizes[i - 1]);
+    // A texel is asked to be a pixel at the switch size (above the floor of a quarter of
+    // the full mesh's mean edge at these sizes); rounding the atlas up to powers of two
+    // makes it finer by less than 2.
+    const double texel = l["atlas"]["texel_size"].get<double>(), pixel = diameter / sizes[i - 1];
+    EXPECT_LE(texel, pixel * (1 + 1e-9)) << i;
+    EXPECT_GT(texel, pixel / 2) << i;
+  }
+  // The atlas stage again: the same texel sizes, from the given sizes.
+  const CliRun atlas = aplod("build --stage atlas -o m.aplod --samples 2", dir);
+  ASSERT_EQ(atlas.code, 0) << atlas.err;
+  const nlohmann::json again = nlohmann::json::parse(test::readAll(dir.file("m.aplod/manifest.json")));
+  for (int i = 1; i <= 2; ++i)
+    EXPECT_EQ(again["lods"][i]["atlas"]["texel_size"], m["lods"][i]["atlas"]["texel_size"]) << i;
+  // info reads the mesh the same way and says so.
+  const CliRun info = aplod("info " + mesh + " --up y --scale 2 --json i.json", dir);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_THAT(info.out, HasSubstr("+Y, turned to aplod's +Z (--up)"));
+  const nlohmann::json i = nlohmann::json::parse(test::readAll(dir.file("i.json")));
+  EXPECT_EQ(i["up"], "y");
+  EXPECT_NEAR(i["bounds"]["diagonal"].get<double>(), diameter, 0.5 * diameter);  // scaled by 2 like the asset
+}
+
 TEST(Cli, BuildIsBitIdenticalAcrossThreadCounts) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen two-tone-bumps -o t.ply --resolution 96", dir).code, 0);

@@ -207,6 +207,28 @@ TEST(LodChain, LevelsOptionMakesThatMany) {
   EXPECT_NE(chain.stopped.find("2 levels"), std::string::npos) << chain.stopped;
 }
 
+// --triangles and --ratios: one level per entry, each at its count (within the 5% a level
+// may stall short of it); entries not below the full mesh, or rounding to the level
+// before's count, are left out and said.
+TEST(LodChain, ExplicitTargetsPerLevel) {
+  const Mesh full = loadData("spot/spot_triangulated.obj");  // 5,856 triangles
+  LodOptions o = options(Simplifier::Aplod);
+  o.triangles = {9000, 2000, 500};
+  const LodChain counts = buildLodChain(full, o);
+  ASSERT_EQ(counts.levels.size(), 3u);
+  EXPECT_EQ(counts.levels[1].target, 2000u);
+  EXPECT_EQ(counts.levels[2].target, 500u);
+  for (size_t i = 1; i < 3; ++i) EXPECT_LE(counts.levels[i].mesh.triangleCount(), counts.levels[i].target) << i;
+  EXPECT_NE(counts.stopped.find("1 level(s) asked for left out"), std::string::npos) << counts.stopped;
+  o.triangles.clear();
+  o.ratios = {0.5, 0.1};
+  const LodChain ratios = buildLodChain(full, o);
+  ASSERT_EQ(ratios.levels.size(), 3u);
+  EXPECT_EQ(ratios.levels[1].target, 2928u);  // of the full mesh, not of the level before
+  EXPECT_EQ(ratios.levels[2].target, 586u);
+  EXPECT_NE(ratios.stopped.find("made the 2 levels asked for"), std::string::npos) << ratios.stopped;
+}
+
 TEST(LodChain, TinyMeshStopsWithAReason) {
   const Mesh full = loadData("cgal/tetrahedron.off");
   const LodChain chain = buildLodChain(full, options(Simplifier::Aplod));

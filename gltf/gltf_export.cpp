@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -32,6 +33,15 @@ struct LodContent {
   std::vector<std::pair<std::string, std::string>> ktx2;  // (texture name, KTX2 bytes)
   bool vertex_colors = false;
   int texture_width = 0, texture_height = 0;
+  // The full mesh's faces by material, where it has several: one primitive each.
+  struct Part {
+    std::string name;
+    Material material;
+    int texture = -1;  // into textures_png, or none
+    std::vector<uint32_t> indices;
+  };
+  std::vector<Part> parts;
+  std::vector<std::string> part_pngs;  // the parts' base colour textures, each once
 };
 
 Result<std::string> encode(const GltfImage& image, const std::string& what) {
@@ -40,18 +50,44 @@ Result<std::string> encode(const GltfImage& image, const std::string& what) {
   return png.value();
 }
 
-// The full mesh's own texture as sRGB PNG (colours win over it, as in the viewer).
-Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
-  if (!mesh.texture || !mesh.hasUvs() || mesh.hasColors()) return {};
-  const Texture& t = *mesh.texture;
+// A texture as an 8-bit sRGB PNG.
+Result<std::string> texturePng(const Texture& t) {
   GltfImage image{t.width, t.height, 3, std::vector<unsigned char>(t.texels.size() * 3)};
   for (size_t i = 0; i < t.texels.size(); ++i)
     for (int c = 0; c < 3; ++c)
       image.pixels[3 * i + c] = static_cast<unsigned char>(std::lround(srgbEncode(t.texels[i][c]) * 255));
-  auto png = encode(image, t.path);
+  return encode(image, t.path);
+}
+
+// The full mesh's own texture (colours win over it, as in the viewer); where its faces
+// have several materials, a part per material with its texture.
+Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
+  const bool textures = mesh.hasUvs() && !mesh.hasColors();
+  if (mesh.hasFaceMaterials()) {
+    std::map<const Texture*, int> encoded;
+    for (const SurfaceMaterial& m : mesh.materials) {
+      LodContent::Part part{m.name, m.material, -1, {}};
+      if (m.texture && textures) {
+        auto [it, added] = encoded.try_emplace(m.texture.get(), static_cast<int>(content.part_pngs.size()));
+        if (added) {
+          auto png = texturePng(*m.texture);
+          if (!png) return png.error();
+          content.part_pngs.push_back(std::move(png.value()));
+        }
+        part.texture = it->second;
+      }
+      content.parts.push_back(std::move(part));
+    }
+    for (size_t f = 0; f < mesh.triangleCount(); ++f)
+      for (int k = 0; k < 3; ++k)
+        content.parts[mesh.face_materials[f]].indices.push_back(content.mesh.indices[3 * f + k]);
+    return {};
+  }
+  if (!mesh.texture || !textures) return {};
+  auto png = texturePng(*mesh.texture);
   if (!png) return png.error();
   content.base_color_png = std::move(png.value());
-  content.texture_width = t.width, content.texture_height = t.height;
+  content.texture_width = mesh.texture->width, content.texture_height = mesh.texture->height;
   return {};
 }
 
@@ -121,37 +157,42 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
   const Material& material = asset.manifest.material;
   const AssetLod& entry = asset.manifest.lods[static_cast<size_t>(c.index)];
   nlohmann::json& doc = glb.document();
-  nlohmann::json pbr = {{"metallicFactor", material.metallic}};
-  nlohmann::json mat = {{"name", name}};
-  if (!c.base_color_png.empty()) {
-    pbr["baseColorTexture"] = {{"index", glb.addPngTexture(c.base_color_png, name + "_base_color")}};
-  } else if (!c.vertex_colors) {
-    pbr["baseColorFactor"] = {material.base_color.r, material.base_color.g, material.base_color.b, 1.0};
+  // The LOD's material; the full mesh's materials, where it has several, are the parts' below.
+  int material_index = -1;
+  if (c.parts.empty()) {
+    nlohmann::json pbr = {{"metallicFactor", material.metallic}};
+    nlohmann::json mat = {{"name", name}};
+    if (!c.base_color_png.empty()) {
+      pbr["baseColorTexture"] = {{"index", glb.addPngTexture(c.base_color_png, name + "_base_color")}};
+    } else if (!c.vertex_colors) {
+      pbr["baseColorFactor"] = {material.base_color.r, material.base_color.g, material.base_color.b, 1.0};
+    }
+    if (!c.orm_png.empty()) {
+      const int orm = glb.addPngTexture(c.orm_png, name + "_occlusion_roughness_metallic");
+      pbr["metallicRoughnessTexture"] = {{"index", orm}};
+      pbr["roughnessFactor"] = 1.0;
+      if (c.occlusion) mat["occlusionTexture"] = {{"index", orm}};
+    } else {
+      pbr["roughnessFactor"] = material.roughness;
+    }
+    if (!c.normal_png.empty()) mat["normalTexture"] = {{"index", glb.addPngTexture(c.normal_png, name + "_normal")}};
+    if (!c.anisotropy_png.empty()) {
+      const int texture = glb.addPngTexture(c.anisotropy_png, name + "_anisotropy");
+      mat["extensions"]["KHR_materials_anisotropy"] = {{"anisotropyStrength", 1.0},
+                                                       {"anisotropyRotation", c.anisotropy_rotation},
+                                                       {"anisotropyTexture", {{"index", texture}}}};
+      glb.useExtension("KHR_materials_anisotropy");
+    }
+    mat["pbrMetallicRoughness"] = pbr;
+    doc["materials"].push_back(mat);
+    material_index = static_cast<int>(doc["materials"].size()) - 1;
   }
-  if (!c.orm_png.empty()) {
-    const int orm = glb.addPngTexture(c.orm_png, name + "_occlusion_roughness_metallic");
-    pbr["metallicRoughnessTexture"] = {{"index", orm}};
-    pbr["roughnessFactor"] = 1.0;
-    if (c.occlusion) mat["occlusionTexture"] = {{"index", orm}};
-  } else {
-    pbr["roughnessFactor"] = material.roughness;
-  }
-  if (!c.normal_png.empty()) mat["normalTexture"] = {{"index", glb.addPngTexture(c.normal_png, name + "_normal")}};
-  if (!c.anisotropy_png.empty()) {
-    const int texture = glb.addPngTexture(c.anisotropy_png, name + "_anisotropy");
-    mat["extensions"]["KHR_materials_anisotropy"] = {{"anisotropyStrength", 1.0},
-                                                     {"anisotropyRotation", c.anisotropy_rotation},
-                                                     {"anisotropyTexture", {{"index", texture}}}};
-    glb.useExtension("KHR_materials_anisotropy");
-  }
-  mat["pbrMetallicRoughness"] = pbr;
-  doc["materials"].push_back(mat);
-  const int material_index = static_cast<int>(doc["materials"].size()) - 1;
 
   const GltfMesh& m = c.mesh;
   nlohmann::json attributes = {{"POSITION", glb.addVec3(yUp(m.positions), true)},
                                {"NORMAL", glb.addVec3(yUp(m.normals), false)}};
-  const bool textured = !c.base_color_png.empty() || !c.normal_png.empty() || !c.orm_png.empty();
+  const bool textured =
+      !c.base_color_png.empty() || !c.normal_png.empty() || !c.orm_png.empty() || !c.part_pngs.empty();
   if (textured) attributes["TEXCOORD_0"] = glb.addVec2(m.uvs);
   if (!c.normal_png.empty()) {
     std::vector<glm::vec4> tangents(m.tangents.size());
@@ -160,12 +201,34 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
     attributes["TANGENT"] = glb.addVec4(tangents);
   }
   if (c.vertex_colors) attributes["COLOR_0"] = glb.addVec3(m.colors, false);
-  const int indices = glb.addIndices(m.indices, m.positions.size());
-  doc["meshes"].push_back(
-      {{"name", name},
-       {"primitives",
-        nlohmann::json::array(
-            {{{"attributes", attributes}, {"indices", indices}, {"material", material_index}, {"mode", 4}}})}});
+  nlohmann::json primitives = nlohmann::json::array();
+  if (c.parts.empty()) {
+    primitives.push_back({{"attributes", attributes},
+                          {"indices", glb.addIndices(m.indices, m.positions.size())},
+                          {"material", material_index},
+                          {"mode", 4}});
+  } else {
+    // The full mesh's materials: one primitive each over the shared vertices.
+    std::vector<int> textures;
+    for (size_t k = 0; k < c.part_pngs.size(); ++k)
+      textures.push_back(glb.addPngTexture(c.part_pngs[k], name + "_base_color_" + std::to_string(k)));
+    for (const LodContent::Part& part : c.parts) {
+      if (part.indices.empty()) continue;
+      nlohmann::json part_pbr = {{"metallicFactor", part.material.metallic},
+                                 {"roughnessFactor", part.material.roughness}};
+      if (part.texture >= 0)
+        part_pbr["baseColorTexture"] = {{"index", textures[static_cast<size_t>(part.texture)]}};
+      else if (!c.vertex_colors)
+        part_pbr["baseColorFactor"] = {part.material.base_color.r, part.material.base_color.g,
+                                       part.material.base_color.b, 1.0};
+      doc["materials"].push_back({{"name", part.name.empty() ? name : part.name}, {"pbrMetallicRoughness", part_pbr}});
+      primitives.push_back({{"attributes", attributes},
+                            {"indices", glb.addIndices(part.indices, m.positions.size())},
+                            {"material", static_cast<int>(doc["materials"].size()) - 1},
+                            {"mode", 4}});
+    }
+  }
+  doc["meshes"].push_back({{"name", name}, {"primitives", primitives}});
   nlohmann::json node = {{"name", name}, {"mesh", static_cast<int>(doc["meshes"].size()) - 1}};
   node["extras"] = {{"lod", c.index},
                     {"triangles", entry.triangles},

@@ -14,10 +14,12 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "gen/surfaces.h"
 #include "gltf/glb_writer.h"
 #include "gltf/gltf_mesh.h"
 #include "gltf/gltf_textures.h"
 #include "mesh/mesh_io.h"
+#include "pipeline/build.h"
 #include "tests/asset_support.h"
 #include "tests/gltf/glb_reader.h"
 #include "tests/gltf/gltf_support.h"
@@ -485,6 +487,50 @@ TEST(GltfExport, TheGlbReadsBackAsInput) {
   for (const std::string& w : lod1_report.warnings)
     normal_texture_said = normal_texture_said || w.find("the normal texture is not read yet") != std::string::npos;
   EXPECT_TRUE(normal_texture_said);
+}
+
+// The full mesh's materials: one primitive each in LOD 0, with its own factors and texture,
+// so that the GLB reads back with each face's material.
+TEST(GltfExport, TheFullMeshKeepsEachMaterialAsAPrimitive) {
+  test::TempDir dir;
+  GenOptions g;
+  g.resolution = 16;
+  BuildOptions o;
+  o.mesh = test::writeTwoMaterialObj(generateSurface(SurfaceKind::Plane, g), dir.path().string(), "two");
+  o.output = dir.file("two.aplod");
+  o.lod.min_triangles = 1000000;  // the full mesh alone
+  o.generator = "aplod test";
+  ASSERT_TRUE(buildAsset(o));
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  GltfExportOptions e;
+  e.output = dir.file("two.glb");
+  e.generator = "aplod test";
+  ASSERT_TRUE(exportGltf(asset.value(), e));
+  const test::Glb glb = test::parseGlb(test::readAll(e.output));
+  ASSERT_TRUE(glb.error.empty()) << glb.error;
+  ASSERT_EQ(glb.json["meshes"][0]["primitives"].size(), 2u);
+  auto back = loadMesh(e.output);
+  ASSERT_TRUE(back) << back.error().message;
+  const Mesh& m = back.value();
+  const Mesh& full = asset.value().meshes[0];
+  ASSERT_EQ(m.materials.size(), 2u);
+  EXPECT_EQ(m.materials[0].name, "metal");
+  EXPECT_FLOAT_EQ(m.materials[0].material.roughness, 0.7f);
+  EXPECT_FLOAT_EQ(m.materials[0].material.metallic, 1.0f);
+  EXPECT_NEAR(m.materials[0].material.base_color.r, 0.9f, 1e-6f);
+  EXPECT_FALSE(m.materials[0].texture);
+  EXPECT_EQ(m.materials[1].name, "paint");
+  EXPECT_FLOAT_EQ(m.materials[1].material.roughness, 0.2f);
+  ASSERT_TRUE(m.materials[1].texture);
+  EXPECT_EQ(m.materials[1].texture->width, 2);
+  // Each face's material by where it lies: x < 0 is the metal.
+  ASSERT_EQ(m.triangleCount(), full.triangleCount());
+  for (size_t f = 0; f < m.triangleCount(); ++f) {
+    const glm::uvec3 t = m.triangles[f];
+    const float x = m.positions[t.x].x + m.positions[t.y].x + m.positions[t.z].x;
+    EXPECT_EQ(m.face_materials[f], x < 0 ? 0u : 1u) << f;
+  }
 }
 
 TEST(GltfExport, ErrorsNameTheFileAndWriteNothing) {

@@ -75,6 +75,13 @@ const Validated& validated() {
     inputs.push_back({"spot", (data / "spot/spot_triangulated.obj").string(), (data / "spot/spot_texture.png").string(),
                       std::nullopt, 300});
     inputs.push_back({"armadillo", (data / "cgal/armadillo-52k.off").string(), "", std::nullopt, 500});
+    // Two materials on the full mesh: one primitive each in LOD 0.
+    GenOptions two;
+    two.resolution = 32;
+    inputs.push_back({"two-materials",
+                      test::writeTwoMaterialObj(generateSurface(SurfaceKind::TwoToneBumps, two), v->dir.path().string(),
+                                                "two-materials"),
+                      "", std::nullopt, 100});
     if (const auto shared_data = test::sharedDataDir())
       inputs.push_back({"lucy", (*shared_data / "meshes/scans/lucy-15k.ply").string(), "", std::nullopt, 500});
     for (const Input& in : inputs) {

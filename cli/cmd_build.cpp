@@ -105,6 +105,9 @@ int runBuild(const ParsedArgs& args) {
       if (args.given(option))
         return usageError(command, std::string("--") + option + " goes without --ratios and --triangles");
   o.lod.ratios = ratios;
+  o.lod.lock_border = args.given("lock-border");
+  if (o.lod.lock_border && o.lod.engine != Simplifier::Aplod)
+    return usageError(command, "--lock-border works with --simplifier aplod");
   for (double t : triangles) o.lod.triangles.push_back(static_cast<size_t>(std::llround(t)));
   if (!o.switch_sizes.empty()) {
     const size_t levels = explicit_levels        ? ratios.size() + triangles.size()

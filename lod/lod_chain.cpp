@@ -46,7 +46,7 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   }
   const Mesh welded = positionWelded(full);
   auto progress = [&](double f) { reportProgress(o.progress, 0.7 * f); };
-  std::vector<Mesh> meshes = simplifyChain(welded, targets, o.engine, progress);
+  std::vector<Mesh> meshes = simplifyChain(welded, targets, o.engine, progress, o.lock_border);
 
   const SurfaceQuery full_query(welded), attribute_query(full);
   double error = 0;

@@ -24,6 +24,7 @@ struct LodOptions {
   // the full mesh's count are left out (the chain's `stopped` says so).
   std::vector<size_t> triangles;
   std::vector<double> ratios;
+  bool lock_border = false;           // border vertices neither move nor go (Simplifier::Aplod only)
   size_t hausdorff_samples = 100000;  // area-uniform samples per surface, besides the vertices
   ProgressFn progress;
 };

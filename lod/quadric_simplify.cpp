@@ -73,8 +73,8 @@ struct Candidate {
 
 class QuadricCollapse {
  public:
-  explicit QuadricCollapse(const Mesh& mesh)
-      : p_(mesh.positions.begin(), mesh.positions.end()), t_(mesh.triangles), q_(p_.size()) {
+  QuadricCollapse(const Mesh& mesh, bool lock_border)
+      : p_(mesh.positions.begin(), mesh.positions.end()), t_(mesh.triangles), q_(p_.size()), lock_border_(lock_border) {
     live_ = t_.size();
     touched_.assign(p_.size(), false);
     survivor_.assign(p_.size(), false);
@@ -233,6 +233,7 @@ class QuadricCollapse {
   bool best(uint32_t a, uint32_t b, Candidate& c) const {
     const bool ba = boundary_[a], bb = boundary_[b];
     if (ba && bb && sharedTriangles(a, b) != 1) return false;  // would pinch the surface between two boundaries
+    if (ba && bb && lock_border_) return false;                // would move or remove a border vertex
     Quadric q = q_[a];
     q += q_[b];
     if (ba != bb) {  // an interior vertex may only slide onto a boundary one
@@ -355,6 +356,7 @@ class QuadricCollapse {
   std::vector<Quadric> q_;
   size_t live_ = 0;
   std::vector<uint32_t> start_, around_;
+  bool lock_border_ = false;
   std::vector<bool> boundary_, touched_, survivor_;
   std::vector<Candidate> candidates_;
   std::vector<uint32_t> survivors_;
@@ -366,10 +368,10 @@ class QuadricCollapse {
 }  // namespace
 
 std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets,
-                                       const ProgressFn& progress) {
+                                       const ProgressFn& progress, bool lock_border) {
   checkMesh(welded);
   std::vector<Mesh> levels;
-  QuadricCollapse s(welded);
+  QuadricCollapse s(welded, lock_border);
   size_t before = s.live();
   for (size_t i = 0; i < targets.size(); ++i) {
     const bool reached = s.simplifyTo(targets[i]);

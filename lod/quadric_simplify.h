@@ -13,8 +13,10 @@ namespace aplod {
 // A whole chain in one run: `welded` (a positionWelded mesh, lod/simplify.h) collapsed to at
 // most each of the decreasing `targets` triangle counts in turn, each level continuing from
 // the one before. Returns as many levels as it reached (it stops where no legal collapse is
-// left); positions and triangles only.
+// left); positions and triangles only. With `lock_border` no border vertex (of an edge with
+// one face) moves or goes: interior vertices still collapse onto them (meshoptimizer's
+// meshopt_SimplifyLockBorder).
 std::vector<Mesh> simplifyQuadricChain(const Mesh& welded, const std::vector<size_t>& targets,
-                                       const ProgressFn& progress = {});
+                                       const ProgressFn& progress = {}, bool lock_border = false);
 
 }  // namespace aplod

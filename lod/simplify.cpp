@@ -40,13 +40,14 @@ Mesh positionWelded(const Mesh& mesh) {
 }
 
 std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& targets, Simplifier engine,
-                                const ProgressFn& progress) {
+                                const ProgressFn& progress, bool lock_border) {
   checkMesh(welded);
+  CHECK(!lock_border || engine == Simplifier::Aplod);                                // the CLI refuses the others
   for (size_t i = 1; i < targets.size(); ++i) CHECK_LT(targets[i], targets[i - 1]);  // each level coarser
   if (welded.triangles.empty()) return {};
   switch (engine) {
     case Simplifier::Aplod:
-      return simplifyQuadricChain(welded, targets, progress);
+      return simplifyQuadricChain(welded, targets, progress, lock_border);
     case Simplifier::OpenMesh:
       return simplifyOpenMeshChain(welded, targets, false, progress);
     case Simplifier::OpenMeshMultipleChoice:

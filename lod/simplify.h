@@ -32,7 +32,8 @@ Mesh positionWelded(const Mesh& mesh);
 // Returns as many levels as the engine reached: a level that cannot get within 5% of its
 // target ends the chain there (the last returned level is the one that stalled, if it
 // removed anything). Positions and triangles only.
+// `lock_border` (aplod's engine only): border vertices neither move nor go.
 std::vector<Mesh> simplifyChain(const Mesh& welded, const std::vector<size_t>& targets, Simplifier engine,
-                                const ProgressFn& progress = {});
+                                const ProgressFn& progress = {}, bool lock_border = false);
 
 }  // namespace aplod

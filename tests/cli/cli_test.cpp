@@ -147,6 +147,8 @@ INSTANTIATE_TEST_SUITE_P(
                                 "--switch-sizes gives 1 sizes for 2 levels"},
                       UsageCase{"build m.off -o a.aplod --switch-sizes 50,80", "--switch-sizes must decrease"},
                       UsageCase{"build m.off -o a.aplod --cage 0", "--cage 0 is outside 0.1 to 100"},
+                      UsageCase{"build m.off -o a.aplod --lock-border --simplifier cgal",
+                                "--lock-border works with --simplifier aplod"},
                       UsageCase{"info m.off --up x", "--up: unknown value 'x'"},
                       UsageCase{"", "no command given"}, UsageCase{"frobnicate", "unknown command 'frobnicate'"},
                       UsageCase{"help frobnicate", "unknown command 'frobnicate'"},

@@ -101,6 +101,44 @@ TEST(QuadricSimplify, SquareOfFourCellsBecomesItsTwoHalves) {
 // midpoint or to one of its ends would turn a neighbouring triangle over). Down to 1/16 of the
 // triangles, the fold-over guard keeps every triangle facing +z, and the boundary
 // constraints keep the square's outline: its corners, its sides straight, its area.
+// --lock-border: on a square grid (a bumpy height field, so that the border's straight runs
+// are no cheaper than the inside) every one of the 4 n border vertices stays, where the
+// unlocked collapse removes most of them; the level still gets near its target.
+TEST(QuadricSimplify, LockBorderKeepsEveryBorderVertex) {
+  constexpr int n = 16;
+  std::vector<glm::vec3> p;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x)
+      p.emplace_back(float(x) / n, float(y) / n, 0.05f * std::sin(0.9f * x) * std::cos(0.7f * y));
+  std::vector<glm::uvec3> t;
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x) {
+      const uint32_t a = (n + 1) * y + x;
+      t.push_back({a, a + 1, a + n + 2});
+      t.push_back({a, a + n + 2, a + n + 1});
+    }
+  const Mesh grid = meshOf(p, t);
+  std::vector<glm::vec3> border;
+  for (const glm::vec3& q : p)
+    if (q.x == 0 || q.y == 0 || q.x == 1 || q.y == 1) border.push_back(q);
+  ASSERT_EQ(border.size(), 4u * n);
+  auto kept = [&](const Mesh& m) {
+    size_t count = 0;
+    for (const glm::vec3& q : border)
+      count += std::any_of(m.positions.begin(), m.positions.end(), [&](const glm::vec3& r) { return r == q; });
+    return count;
+  };
+  const size_t target = 2 * n * n / 8;
+  const std::vector<Mesh> locked = simplifyQuadricChain(grid, {target}, {}, true);
+  const std::vector<Mesh> free = simplifyQuadricChain(grid, {target});
+  ASSERT_EQ(locked.size(), 1u);
+  ASSERT_EQ(free.size(), 1u);
+  EXPECT_EQ(kept(locked[0]), border.size());
+  EXPECT_LT(kept(free[0]), border.size() / 2);
+  // 64 border vertices need at least 62 triangles along the border alone; the target is 64.
+  EXPECT_LE(locked[0].triangleCount(), target + target / 20);
+}
+
 TEST(QuadricSimplify, FoldOverGuardAndBoundaryOnAJitteredSquareGrid) {
   constexpr int n = 24;
   std::mt19937 rng(7);

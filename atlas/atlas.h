@@ -43,7 +43,8 @@ struct AtlasStats {
 // simplified without error, such as a piecewise planar surface).
 double atlasTexelSize(double error, double pixel_error, double full_mean_edge);
 
-// Fills mesh.corner_uvs (in [0, 1], v up) for a manifold, position-welded mesh; the
+// Fills mesh.corner_uvs (in [0, 1], v up) for a manifold mesh (position-welded, or with
+// its hard edges split by splitCreaseNormals: those are chart borders then); the
 // chart of each face in `chart_of_face` when given.
 AtlasStats buildAtlas(Mesh& mesh, const AtlasOptions& options, std::vector<uint32_t>* chart_of_face = nullptr);
 

@@ -183,6 +183,10 @@ CommandSpec buildCommand() {
                option("ratio", K::Real, "R", "0.25", "triangles kept per level", 0.05, 0.95),
                option("min-triangles", K::Int, "N", "500", "no level below this many triangles", 4, 1e9),
                option("levels", K::Int, "N", "0", "make exactly N coarse levels (0: down to --min-triangles)", 0, 32),
+               option("keep-creases", K::Real, "DEG", "0",
+                      "coarse levels keep hard edges: normals split where faces meet at more than DEG degrees (0: "
+                      "smooth; Simplygon's hard edge angle)",
+                      0, 180),
                flagOption(0, "lock-border",
                           "border vertices (of edges with one face) neither move nor go; interior ones may collapse "
                           "onto them (meshoptimizer's LockBorder; --simplifier aplod)"),

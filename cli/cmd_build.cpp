@@ -106,6 +106,7 @@ int runBuild(const ParsedArgs& args) {
         return usageError(command, std::string("--") + option + " goes without --ratios and --triangles");
   o.lod.ratios = ratios;
   o.lod.lock_border = args.given("lock-border");
+  o.lod.keep_creases_deg = args.real("keep-creases");
   if (o.lod.lock_border && o.lod.engine != Simplifier::Aplod)
     return usageError(command, "--lock-border works with --simplifier aplod");
   for (double t : triangles) o.lod.triangles.push_back(static_cast<size_t>(std::llround(t)));

@@ -62,7 +62,7 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
     level.hausdorff = h.value();
     error = std::max(error, level.hausdorff);
     level.error = error;
-    transferAttributes(level.mesh, full, attribute_query);
+    transferAttributes(level.mesh, full, attribute_query, o.keep_creases_deg);
     chain.levels.push_back(std::move(level));
     reportProgress(o.progress, 0.7 + 0.3 * double(i + 1) / meshes.size());
   }
@@ -82,8 +82,9 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   return chain;
 }
 
-void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query) {
+void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query, double crease_deg) {
   coarse.normals = computeVertexNormals(coarse.positions, coarse.triangles);
+  if (crease_deg > 0) splitCreaseNormals(coarse, crease_deg);
   coarse.colors.clear();
   coarse.material = fine.material;
   if (!fine.hasColors() && !(fine.texture && fine.hasUvs()) && !fine.hasFaceMaterials()) return;

@@ -24,7 +24,10 @@ struct LodOptions {
   // the full mesh's count are left out (the chain's `stopped` says so).
   std::vector<size_t> triangles;
   std::vector<double> ratios;
-  bool lock_border = false;           // border vertices neither move nor go (Simplifier::Aplod only)
+  bool lock_border = false;  // border vertices neither move nor go (Simplifier::Aplod only)
+  // Coarse levels' normals split where faces meet at more than this angle (degrees;
+  // 0: smooth everywhere), so that hard edges stay hard (splitCreaseNormals).
+  double keep_creases_deg = 0;
   size_t hausdorff_samples = 100000;  // area-uniform samples per surface, besides the vertices
   ProgressFn progress;
 };
@@ -46,8 +49,9 @@ struct LodChain {
 LodChain buildLodChain(const Mesh& full, const LodOptions& options);
 
 // Vertex colours for `coarse` from the closest points of `fine` (its vertex colours
-// interpolated, or its texture at its corner UVs; none when fine has neither), and smooth
-// area-weighted vertex normals of the coarse faces.
-void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query);
+// interpolated, or each face's texture at its corner UVs, or its material's base colour;
+// none when fine has one material and neither), and area-weighted vertex normals of the
+// coarse faces: smooth, or split at creases sharper than `crease_deg` (when above 0).
+void transferAttributes(Mesh& coarse, const Mesh& fine, const SurfaceQuery& fine_query, double crease_deg = 0);
 
 }  // namespace aplod

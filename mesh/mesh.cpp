@@ -6,6 +6,7 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "mesh/mesh_graph.h"
 #include "util/check.h"
 
 namespace aplod {
@@ -97,6 +98,59 @@ double meanEdgeLength(const Mesh& mesh) {
     sum += glm::length(b - a) + glm::length(c - b) + glm::length(a - c);
   }
   return mesh.triangles.empty() ? 0.0 : sum / (3.0 * mesh.triangles.size());
+}
+
+size_t splitCreaseNormals(Mesh& mesh, double crease_deg) {
+  checkMesh(mesh);
+  const size_t nf = mesh.triangleCount(), nv = mesh.vertexCount();
+  std::vector<glm::dvec3> area_normal(nf);
+  for (size_t f = 0; f < nf; ++f) area_normal[f] = faceNormalTimes2Area(mesh, f);
+  const double cos_crease = std::cos(crease_deg * 3.14159265358979323846 / 180.0);
+  // Corners of one vertex joined across smooth edges share a set.
+  DisjointSets fans(3 * nf);
+  const EdgeGraph graph = buildEdgeGraph(mesh.triangles);
+  auto cornerOf = [&](uint32_t f, uint32_t v) {
+    const glm::uvec3 t = mesh.triangles[f];
+    return 3 * f + (t.x == v ? 0 : t.y == v ? 1 : 2);
+  };
+  for (uint32_t e = 0; e < graph.edgeCount(); ++e) {
+    if (graph.faceCount(e) != 2) continue;
+    const uint32_t f0 = graph.edge_corners[graph.edge_start[e]] / 3,
+                   f1 = graph.edge_corners[graph.edge_start[e] + 1] / 3;
+    const double l0 = glm::length(area_normal[f0]), l1 = glm::length(area_normal[f1]);
+    // A face without area has no direction to crease against.
+    if (l0 > 0 && l1 > 0 && glm::dot(area_normal[f0], area_normal[f1]) < cos_crease * l0 * l1) continue;
+    for (uint32_t v : {graph.edge_vertices[e].x, graph.edge_vertices[e].y})
+      fans.unite(cornerOf(f0, v), cornerOf(f1, v));
+  }
+  // Each vertex's first fan keeps it; every other fan gets a copy.
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> roots(nv);  // per vertex: (fan root, vertex)
+  size_t copies = 0;
+  for (size_t c = 0; c < 3 * nf; ++c) {
+    const uint32_t v = mesh.triangles[c / 3][c % 3], root = fans.find(static_cast<uint32_t>(c));
+    auto& list = roots[v];
+    auto it = std::find_if(list.begin(), list.end(), [&](const auto& r) { return r.first == root; });
+    uint32_t target = v;
+    if (it != list.end()) {
+      target = it->second;
+    } else if (!list.empty()) {
+      target = static_cast<uint32_t>(mesh.positions.size());
+      mesh.positions.push_back(mesh.positions[v]);
+      if (mesh.hasColors()) mesh.colors.push_back(mesh.colors[v]);
+      ++copies;
+    }
+    if (it == list.end()) list.emplace_back(root, target);
+    mesh.triangles[c / 3][c % 3] = target;
+  }
+  std::vector<glm::dvec3> sum(mesh.positions.size(), glm::dvec3(0.0));
+  for (size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) sum[mesh.triangles[f][k]] += area_normal[f];
+  mesh.normals.resize(mesh.positions.size());
+  for (size_t v = 0; v < sum.size(); ++v) {
+    const double len = glm::length(sum[v]);
+    mesh.normals[v] = len > 0 ? glm::vec3(sum[v] / len) : glm::vec3(0, 0, 1);
+  }
+  return copies;
 }
 
 std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,

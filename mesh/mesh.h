@@ -105,6 +105,11 @@ glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face);
 // The mean length of a mesh's triangle edges (each interior edge counted twice); 0 without
 // triangles.
 double meanEdgeLength(const Mesh& mesh);
+// Vertex normals that keep hard edges: across an edge whose two faces' normals differ by
+// more than `crease_deg`, its vertices are split, one copy per fan of faces joined by
+// smoother edges (copies share the position, colour and every other vertex attribute), and
+// each vertex's normal is the area-weighted normal of its fan. Returns the copies made.
+size_t splitCreaseNormals(Mesh& mesh, double crease_deg);
 // Area-weighted vertex normals from the faces; vertices without faces get +z.
 std::vector<glm::vec3> computeVertexNormals(const std::vector<glm::vec3>& positions,
                                             const std::vector<glm::uvec3>& triangles);

@@ -229,6 +229,26 @@ TEST(LodChain, ExplicitTargetsPerLevel) {
   EXPECT_NE(ratios.stopped.find("made the 2 levels asked for"), std::string::npos) << ratios.stopped;
 }
 
+// --keep-creases: the same levels (the simplifier does not see normals), with the v-grooves'
+// sharp edges split into two vertices each on the coarse levels.
+TEST(LodChain, KeepCreasesSplitsTheCoarseNormalsOnly) {
+  GenOptions g;
+  g.resolution = 32;
+  const Mesh full = generateSurface(SurfaceKind::VGrooves, g);
+  LodOptions o = options(Simplifier::Aplod);
+  o.levels = 1;
+  const LodChain smooth = buildLodChain(full, o);
+  o.keep_creases_deg = 30;
+  const LodChain hard = buildLodChain(full, o);
+  ASSERT_EQ(smooth.levels.size(), 2u);
+  ASSERT_EQ(hard.levels.size(), 2u);
+  EXPECT_EQ(hard.levels[0].mesh.vertexCount(), full.vertexCount());  // the full mesh untouched
+  EXPECT_EQ(hard.levels[1].mesh.triangleCount(), smooth.levels[1].mesh.triangleCount());
+  EXPECT_EQ(hard.levels[1].hausdorff, smooth.levels[1].hausdorff);
+  EXPECT_GT(hard.levels[1].mesh.vertexCount(), smooth.levels[1].mesh.vertexCount());
+  checkMesh(hard.levels[1].mesh);
+}
+
 TEST(LodChain, TinyMeshStopsWithAReason) {
   const Mesh full = loadData("cgal/tetrahedron.off");
   const LodChain chain = buildLodChain(full, options(Simplifier::Aplod));

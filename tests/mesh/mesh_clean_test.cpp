@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "mesh/mesh.h"
 #include "mesh/mesh_graph.h"
 #include "mesh/topology.h"
 
@@ -272,6 +273,31 @@ TEST(Triangulate, ClockwiseAndTiltedPolygonsKeepTheirWinding) {
     const glm::vec3 n = glm::cross(sq[tris[t + 1]] - sq[tris[t]], sq[tris[t + 2]] - sq[tris[t]]);
     EXPECT_GT(glm::dot(n, polygon_normal), 0);
   }
+}
+
+// Hard edges kept: a cube's corners split into one copy per face they touch (its 90 degree
+// edges are sharper than 30), each normal its face's; at 100 degrees nothing is split and
+// the normals are the smooth area-weighted ones.
+TEST(SplitCreaseNormals, ACubeKeepsItsEdgesOnlyBelowTheirAngle) {
+  Mesh cube;
+  for (int i = 0; i < 8; ++i) cube.positions.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+  cube.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                    {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  cube.colors.assign(8, glm::vec3(0.5f));
+  Mesh hard = cube;
+  EXPECT_EQ(splitCreaseNormals(hard, 30), 16u);  // 8 corners x 3 faces = 24 vertices
+  checkMesh(hard);
+  EXPECT_EQ(hard.vertexCount(), 24u);
+  EXPECT_EQ(hard.colors.size(), 24u);  // copies carry the other attributes
+  for (size_t f = 0; f < hard.triangleCount(); ++f) {
+    const glm::dvec3 face = glm::normalize(faceNormalTimes2Area(hard, f));
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(glm::dot(glm::dvec3(hard.normals[hard.triangles[f][k]]), face), 1.0, 1e-6) << f << " " << k;
+  }
+  Mesh soft = cube;
+  EXPECT_EQ(splitCreaseNormals(soft, 100), 0u);
+  const std::vector<glm::vec3> smooth = computeVertexNormals(cube.positions, cube.triangles);
+  for (size_t v = 0; v < 8; ++v) EXPECT_NEAR(glm::dot(soft.normals[v], smooth[v]), 1.0f, 1e-6f) << v;
 }
 
 }  // namespace

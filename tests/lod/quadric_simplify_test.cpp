@@ -22,6 +22,18 @@ Mesh meshOf(std::vector<glm::vec3> positions, std::vector<glm::uvec3> triangles)
   return m;
 }
 
+// The two triangles of each cell of an n x n grid of (n + 1)^2 vertices, row by row.
+std::vector<glm::uvec3> gridTriangles(uint32_t n) {
+  std::vector<glm::uvec3> t;
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x) {
+      const uint32_t a = (n + 1) * y + x;
+      t.push_back({a, a + 1, a + n + 2});
+      t.push_back({a, a + n + 2, a + n + 1});
+    }
+  return t;
+}
+
 // Whether some vertex of m is within 1e-6 of p (the placement solves a 3 x 3 system:
 // corners come out within rounding of where they were).
 bool hasVertexNear(const Mesh& m, glm::vec3 p) {
@@ -110,13 +122,7 @@ TEST(QuadricSimplify, LockBorderKeepsEveryBorderVertex) {
   for (int y = 0; y <= n; ++y)
     for (int x = 0; x <= n; ++x)
       p.emplace_back(float(x) / n, float(y) / n, 0.05f * std::sin(0.9f * x) * std::cos(0.7f * y));
-  std::vector<glm::uvec3> t;
-  for (uint32_t y = 0; y < n; ++y)
-    for (uint32_t x = 0; x < n; ++x) {
-      const uint32_t a = (n + 1) * y + x;
-      t.push_back({a, a + 1, a + n + 2});
-      t.push_back({a, a + n + 2, a + n + 1});
-    }
+  const std::vector<glm::uvec3> t = gridTriangles(n);
   const Mesh grid = meshOf(p, t);
   std::vector<glm::vec3> border;
   for (const glm::vec3& q : p)
@@ -149,13 +155,7 @@ TEST(QuadricSimplify, FoldOverGuardAndBoundaryOnAJitteredSquareGrid) {
       const bool inside = x > 0 && x < n && y > 0 && y < n;
       p.emplace_back((x + (inside ? jitter(rng) : 0.0f)) / n, (y + (inside ? jitter(rng) : 0.0f)) / n, 0.0f);
     }
-  std::vector<glm::uvec3> t;
-  for (uint32_t y = 0; y < n; ++y)
-    for (uint32_t x = 0; x < n; ++x) {
-      const uint32_t a = (n + 1) * y + x;
-      t.push_back({a, a + 1, a + n + 2});
-      t.push_back({a, a + n + 2, a + n + 1});
-    }
+  const std::vector<glm::uvec3> t = gridTriangles(n);
   const Mesh grid = meshOf(p, t);
   for (size_t f = 0; f < grid.triangleCount(); ++f) ASSERT_GT(faceNormalTimes2Area(grid, f).z, 0) << "input face " << f;
   const std::vector<Mesh> levels = simplifyQuadricChain(grid, {2 * n * n / 4, 2 * n * n / 16});

@@ -1,5 +1,7 @@
 #include "asset/manifest.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "util/json_number.h"
@@ -218,6 +220,8 @@ std::string manifestToJson(const AssetManifest& m) {
                                 {"measured", optionalNumber(s.measured)},
                                 {"threshold", optionalNumber(s.threshold)}});
     lod["bytes_per_texel"] = l.bytesPerTexel();
+    lod["map_gpu_bytes"] = l.mapGpuBytes();  // derived, for readers: not read back
+    lod["mesh_gpu_bytes"] = l.meshGpuBytes();
     lod["bake"] = l.bake ? json{{"samples", l.bake->samples},
                                 {"misses", l.bake->misses},
                                 {"rays", l.bake->rays},
@@ -291,6 +295,17 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
     m.lods.push_back(readLod(r, lods[i], "lods[" + std::to_string(i) + "]."));
   if (!r.problem.empty()) return fileError(path, r.problem);
   return m;
+}
+
+uint64_t AssetLod::mapGpuBytes() const {
+  if (!atlas) return 0;
+  uint64_t bytes = 0;
+  for (const MapEntry& e : maps) {
+    const uint64_t texel = e.channels.size() * (e.precision == "half" ? 2 : 4);
+    for (int i = 0; i < e.levels; ++i)
+      bytes += texel * uint64_t(std::max(1, atlas->width >> i)) * uint64_t(std::max(1, atlas->height >> i));
+  }
+  return bytes;
 }
 
 size_t AssetLod::bytesPerTexel() const {

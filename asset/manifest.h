@@ -79,6 +79,11 @@ struct AssetLod {
 
   // Bytes per level-0 texel of all this LOD's maps together (4 per float channel, 2 per half).
   size_t bytesPerTexel() const;
+  // What a GPU holds for this LOD: its maps with every MIP level they store, at their
+  // precision; its mesh as vertex and index buffers of 32-bit floats (position, normal and
+  // UV: 32 bytes a vertex) and 32-bit indices (12 bytes a triangle).
+  uint64_t mapGpuBytes() const;
+  uint64_t meshGpuBytes() const { return 32 * uint64_t(vertices) + 12 * uint64_t(triangles); }
 };
 
 struct AssetManifest {

@@ -220,7 +220,11 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
       for (const MapEntry& e : l.maps) maps += (maps.empty() ? "" : ", ") + e.name;
       for (const SkippedMap& s : l.skipped) skipped += (skipped.empty() ? "" : ", ") + s.map;
       out << "; maps: " << (maps.empty() ? "none" : maps);
-      if (!maps.empty()) out << " (" << l.bytesPerTexel() << " bytes per texel)";
+      if (!maps.empty())
+        out << " (" << l.bytesPerTexel() << " bytes per texel; " << bytesText(l.mapGpuBytes())
+            << " with their MIP levels, "
+            << fixed(double(l.mapGpuBytes()) / double(std::max<uint64_t>(1, m.lods[0].meshGpuBytes())), 2)
+            << "x the full mesh's " << bytesText(m.lods[0].meshGpuBytes()) << " of vertex and index buffers)";
       if (!skipped.empty()) {
         // One reason for all when they share it (an unbaked asset), else see the manifest.
         const bool same = std::all_of(l.skipped.begin(), l.skipped.end(),

@@ -490,6 +490,24 @@ TEST(Cli, BuildTakesTargetsAndSwitchSizesPerLevel) {
     EXPECT_LE(texel, pixel * (1 + 1e-9)) << i;
     EXPECT_GT(texel, pixel / 2) << i;
   }
+  // What a GPU holds: the maps with their MIP levels, the mesh as float vertex buffers and
+  // 32-bit indices; info gives their ratio.
+  for (int i = 1; i <= 2; ++i) {
+    const nlohmann::json& l = m["lods"][i];
+    uint64_t bytes = 0;
+    for (const auto& map : l["maps"])
+      for (int level = 0; level < map["levels"].get<int>(); ++level)
+        bytes += map["channels"].size() * (map["precision"] == "half" ? 2 : 4) *
+                 uint64_t(std::max(1, l["atlas"]["width"].get<int>() >> level)) *
+                 uint64_t(std::max(1, l["atlas"]["height"].get<int>() >> level));
+    EXPECT_EQ(l["map_gpu_bytes"].get<uint64_t>(), bytes) << i;
+    EXPECT_EQ(l["mesh_gpu_bytes"].get<uint64_t>(),
+              32 * l["vertices"].get<uint64_t>() + 12 * l["triangles"].get<uint64_t>())
+        << i;
+  }
+  const CliRun described = aplod("info m.aplod", dir);
+  ASSERT_EQ(described.code, 0) << described.err;
+  EXPECT_THAT(described.out, HasSubstr("x the full mesh's"));
   // The atlas stage again: the same texel sizes, from the given sizes.
   const CliRun atlas = aplod("build --stage atlas -o m.aplod --samples 2", dir);
   ASSERT_EQ(atlas.code, 0) << atlas.err;

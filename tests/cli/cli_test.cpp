@@ -520,7 +520,12 @@ TEST(Cli, BuildTakesTargetsAndSwitchSizesPerLevel) {
   EXPECT_THAT(info.out, HasSubstr("+Y, turned to aplod's +Z (--up)"));
   const nlohmann::json i = nlohmann::json::parse(test::readAll(dir.file("i.json")));
   EXPECT_EQ(i["up"], "y");
-  EXPECT_NEAR(i["bounds"]["diagonal"].get<double>(), diameter, 0.5 * diameter);  // scaled by 2 like the asset
+  const CliRun plain = aplod("info " + mesh + " --json p.json", dir);
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const nlohmann::json p = nlohmann::json::parse(test::readAll(dir.file("p.json")));
+  // --scale 2 doubles the diagonal; float positions round it by a few ulps.
+  EXPECT_NEAR(i["bounds"]["diagonal"].get<double>(), 2 * p["bounds"]["diagonal"].get<double>(),
+              1e-6 * p["bounds"]["diagonal"].get<double>());
 }
 
 TEST(Cli, BuildIsBitIdenticalAcrossThreadCounts) {

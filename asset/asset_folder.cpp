@@ -14,6 +14,7 @@
 
 #include "mesh/mesh_io.h"
 #include "prefilter/color.h"
+#include "prefilter/storage.h"
 #include "util/check.h"
 #include "util/file_io.h"
 #include "util/image_io.h"
@@ -224,7 +225,16 @@ Result<LodMaps> readLodMaps(const Asset& asset, int index) {
                    std::to_string(channelCount(*kind, out.azimuths))};
     MapFile& f = file.value();
     if (f.levels.empty()) return Error{path + ": no MIP level"};
-    out.bytes += static_cast<size_t>(f.levels[0].width) * f.levels[0].height * f.channels.size() * (f.half ? 2 : 4);
+    if (*kind == MapKind::NormalMoments && isStoredNormalMoments(entry.channels))
+      for (MapLevel& level : f.levels)  // decoded before anything filters them (prefilter/storage.h)
+        for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels)) {
+          float linear[10];
+          decodeNormalMoments(&level.texels[t], linear);
+          std::copy(linear, linear + 10, &level.texels[t]);
+        }
+    size_t per_texel = 0;
+    for (bool h : f.half) per_texel += h ? 2 : 4;
+    out.bytes += static_cast<size_t>(f.levels[0].width) * f.levels[0].height * per_texel;
     out.levels[static_cast<size_t>(*kind)] = std::move(f.levels);
     out.maps.set(*kind, true);
   }

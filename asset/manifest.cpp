@@ -1,6 +1,7 @@
 #include "asset/manifest.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +18,16 @@ json optionalNumber(const std::optional<double>& x) { return x ? json(*x) : json
 std::optional<double> optionalField(const json& j, const char* key) {
   if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
   return std::nullopt;
+}
+
+// "half" or "float" where every channel is so, else one per channel.
+json precisionJson(const std::vector<bool>& half) {
+  const auto name = [](bool h) { return h ? "half" : "float"; };
+  if (!half.empty() && std::all_of(half.begin(), half.end(), [&](bool h) { return h == half.front(); }))
+    return name(half.front());
+  json out = json::array();
+  for (bool h : half) out.push_back(name(h));
+  return out;
 }
 
 json atlasJson(const AtlasStats& a, int gutter) {
@@ -111,7 +122,7 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     MapEntry entry{r.get<std::string>(e, "name", where + "maps[]."),
                    r.get<std::string>(e, "file", where + "maps[]."),
                    r.get<std::vector<std::string>>(e, "channels", where + "maps[]."),
-                   r.get<std::string>(e, "precision", where + "maps[]."),
+                   {},
                    r.get<int>(e, "levels", where + "maps[]."),
                    {},
                    {}};
@@ -120,8 +131,17 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     if (r.problem.empty() &&
         (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
       r.problem = where + "maps[].file must be a file name inside the asset";
-    if (r.problem.empty() && entry.precision != "half" && entry.precision != "float")
-      r.problem = where + "maps[].precision must be \"half\" or \"float\"";
+    // precision: "half" or "float" for every channel, or one of them per channel.
+    const json precision = r.get<json>(e, "precision", where + "maps[].");
+    const auto isPrecision = [](const json& p) { return p.is_string() && (p == "half" || p == "float"); };
+    if (isPrecision(precision)) {
+      entry.half.assign(entry.channels.size(), precision == "half");
+    } else if (precision.is_array() && precision.size() == entry.channels.size() &&
+               std::all_of(precision.begin(), precision.end(), isPrecision)) {
+      for (const json& p : precision) entry.half.push_back(p == "half");
+    } else if (r.problem.empty()) {
+      r.problem = where + "maps[].precision must be \"half\", \"float\" or one of them per channel";
+    }
     l.maps.push_back(std::move(entry));
   }
   for (const json& s : r.get<json>(lj, "skipped", where)) {
@@ -133,6 +153,11 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     k.threshold = optionalField(s, "threshold");
     l.skipped.push_back(std::move(k));
   }
+  // Since the map budget (absent from older manifests: no limit).
+  if (const auto budget = optionalField(lj, "max_map_bytes"); budget && *budget >= 1 && *budget < 0x1p63)
+    l.max_map_bytes = static_cast<uint64_t>(*budget);
+  if (const auto scale = optionalField(lj, "budget_texel_scale"); scale && *scale >= 1 && std::isfinite(*scale))
+    l.budget_texel_scale = *scale;
   if (lj.contains("bake") && lj["bake"].is_object()) {
     const json& b = lj["bake"];
     l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
@@ -210,7 +235,7 @@ std::string manifestToJson(const AssetManifest& m) {
       lod["maps"].push_back({{"name", e.name},
                              {"file", e.file},
                              {"channels", e.channels},
-                             {"precision", e.precision},
+                             {"precision", precisionJson(e.half)},
                              {"levels", e.levels},
                              {"measured", optionalNumber(e.measured)},
                              {"threshold", optionalNumber(e.threshold)}});
@@ -219,6 +244,8 @@ std::string manifestToJson(const AssetManifest& m) {
                                 {"reason", s.reason},
                                 {"measured", optionalNumber(s.measured)},
                                 {"threshold", optionalNumber(s.threshold)}});
+    lod["max_map_bytes"] = l.max_map_bytes > 0 ? json(l.max_map_bytes) : json(nullptr);
+    lod["budget_texel_scale"] = l.budget_texel_scale;
     lod["bytes_per_texel"] = l.bytesPerTexel();
     lod["map_gpu_bytes"] = l.mapGpuBytes();  // derived, for readers: not read back
     lod["mesh_gpu_bytes"] = l.meshGpuBytes();
@@ -301,7 +328,8 @@ uint64_t AssetLod::mapGpuBytes() const {
   if (!atlas) return 0;
   uint64_t bytes = 0;
   for (const MapEntry& e : maps) {
-    const uint64_t texel = e.channels.size() * (e.precision == "half" ? 2 : 4);
+    uint64_t texel = 0;
+    for (bool h : e.half) texel += h ? 2 : 4;
     for (int i = 0; i < e.levels; ++i)
       bytes += texel * uint64_t(std::max(1, atlas->width >> i)) * uint64_t(std::max(1, atlas->height >> i));
   }
@@ -310,7 +338,8 @@ uint64_t AssetLod::mapGpuBytes() const {
 
 size_t AssetLod::bytesPerTexel() const {
   size_t bytes = 0;
-  for (const MapEntry& e : maps) bytes += e.channels.size() * (e.precision == "half" ? 2 : 4);
+  for (const MapEntry& e : maps)
+    for (bool h : e.half) bytes += h ? 2 : 4;
   return bytes;
 }
 

@@ -22,7 +22,7 @@ struct MapEntry {
   std::string name;                           // normal_moments, color, color_normal, horizon
   std::string file;                           // relative to the asset folder
   std::vector<std::string> channels;          // in file order
-  std::string precision;                      // "half" or "float"
+  std::vector<bool> half;                     // per channel: stored as half (else float)
   int levels = 0;                             // MIP levels in the file, level 0 first, down to 1 x 1
   std::optional<double> measured, threshold;  // what map selection measured, when it ran
 };
@@ -76,6 +76,10 @@ struct AssetLod {
   std::vector<MapEntry> maps;
   std::vector<SkippedMap> skipped;
   std::optional<BakeStats> bake;  // none for the full mesh, and where no bake ran
+  // The bytes its maps were held to on a GPU (mapGpuBytes; 0: no limit), and how much coarser
+  // than first packed that made its atlas's texels (1: not at all).
+  uint64_t max_map_bytes = 0;
+  double budget_texel_scale = 1;
 
   // Bytes per level-0 texel of all this LOD's maps together (4 per float channel, 2 per half).
   size_t bytesPerTexel() const;

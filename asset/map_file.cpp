@@ -11,27 +11,63 @@
 
 namespace aplod {
 
+namespace {
+
+// The weights of the texels of a side n in each texel of the side m = max(1, n / 2):
+// (first texel, its weights), the overlaps of [x n / m, (x + 1) n / m] with each texel.
+struct BoxTaps {
+  int first = 0;
+  std::vector<double> weights;
+};
+
+std::vector<BoxTaps> boxTaps(int n, int m) {
+  std::vector<BoxTaps> taps(static_cast<size_t>(m));
+  const double span = double(n) / m;
+  for (int x = 0; x < m; ++x) {
+    const double lo = x * span, hi = (x + 1) * span;
+    BoxTaps& t = taps[static_cast<size_t>(x)];
+    t.first = static_cast<int>(std::floor(lo));
+    for (int i = t.first; i < n && i < hi; ++i) {
+      const double overlap = std::min(hi, i + 1.0) - std::max(lo, double(i));
+      if (overlap > 0) t.weights.push_back(overlap / span);
+    }
+  }
+  return taps;
+}
+
+}  // namespace
+
 MapLevel reduceLevel(const MapLevel& in) {
   MapLevel out;
   out.width = std::max(1, in.width / 2);
   out.height = std::max(1, in.height / 2);
   out.channels = in.channels;
   out.texels.resize(static_cast<size_t>(out.width) * out.height * out.channels);
-  const int fx = in.width > 1 ? 2 : 1, fy = in.height > 1 ? 2 : 1;
-  const double scale = 1.0 / (fx * fy);
+  const std::vector<BoxTaps> tx = boxTaps(in.width, out.width), ty = boxTaps(in.height, out.height);
   std::vector<double> sum(static_cast<size_t>(in.channels));
   for (int y = 0; y < out.height; ++y)
     for (int x = 0; x < out.width; ++x) {
       std::fill(sum.begin(), sum.end(), 0.0);
-      for (int dy = 0; dy < fy; ++dy)
-        for (int dx = 0; dx < fx; ++dx) {
-          const float* t = in.texel(fx * x + dx, fy * y + dy);
-          for (int c = 0; c < in.channels; ++c) sum[c] += t[c];
+      const BoxTaps &bx = tx[static_cast<size_t>(x)], &by = ty[static_cast<size_t>(y)];
+      for (size_t j = 0; j < by.weights.size(); ++j)
+        for (size_t i = 0; i < bx.weights.size(); ++i) {
+          const float* t = in.texel(bx.first + static_cast<int>(i), by.first + static_cast<int>(j));
+          const double w = bx.weights[i] * by.weights[j];
+          for (int c = 0; c < in.channels; ++c) sum[c] += w * t[c];
         }
       float* o = out.texels.data() + (static_cast<size_t>(y) * out.width + x) * out.channels;
-      for (int c = 0; c < in.channels; ++c) o[c] = static_cast<float>(sum[c] * scale);
+      for (int c = 0; c < in.channels; ++c) o[c] = static_cast<float>(sum[c]);
     }
   return out;
+}
+
+uint64_t mipChainTexels(int width, int height) {
+  uint64_t texels = 0;
+  for (int w = std::max(1, width), h = std::max(1, height);; w = std::max(1, w / 2), h = std::max(1, h / 2)) {
+    texels += uint64_t(w) * uint64_t(h);
+    if (w == 1 && h == 1) break;
+  }
+  return texels;
 }
 
 std::vector<MapLevel> mipChain(MapLevel level0) {
@@ -43,8 +79,13 @@ std::vector<MapLevel> mipChain(MapLevel level0) {
 
 namespace {
 
-OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>& names, bool half) {
-  OIIO::ImageSpec spec(level.width, level.height, level.channels, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>& names, const std::vector<bool>& half) {
+  const bool all_half = std::all_of(half.begin(), half.end(), [](bool h) { return h; });
+  const bool any_half = std::any_of(half.begin(), half.end(), [](bool h) { return h; });
+  OIIO::ImageSpec spec(level.width, level.height, level.channels,
+                       all_half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  if (any_half && !all_half)
+    for (bool h : half) spec.channelformats.push_back(h ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
   spec.alpha_channel = -1;                  // coverage is not an alpha to unpremultiply by
   spec.tile_width = spec.tile_height = 64;  // the same on every level, as OpenEXR requires
@@ -61,9 +102,10 @@ OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>&
 }  // namespace
 
 Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels,
-                          const std::vector<std::string>& names, bool half) {
+                          const std::vector<std::string>& names, const std::vector<bool>& half) {
   CHECK(!levels.empty());
   CHECK_EQ(static_cast<int>(names.size()), levels.front().channels);
+  CHECK_EQ(half.size(), names.size());
   // The bake's sums are finite (their inputs are: the readers refuse anything else), so a
   // non-finite texel here is a bug, never written into a file.
   for (const MapLevel& level : levels)
@@ -106,7 +148,12 @@ Result<MapFile> readMapFile(const std::string& path, const std::vector<std::stri
         path, "has " + std::to_string(stored.size()) + " channels, " + std::to_string(channels.size()) + " expected");
   MapFile file;
   file.channels = channels;
-  file.half = in->spec().format == OIIO::TypeDesc::HALF;
+  for (size_t c = 0; c < channels.size(); ++c) {
+    const OIIO::ImageSpec& spec = in->spec();
+    const OIIO::TypeDesc type =
+        spec.channelformats.empty() ? spec.format : spec.channelformats[static_cast<size_t>(where[c])];
+    file.half.push_back(type == OIIO::TypeDesc::HALF);
+  }
   std::vector<float> raw;
   for (int level = 0; in->seek_subimage(0, level); ++level) {
     const OIIO::ImageSpec& spec = in->spec();

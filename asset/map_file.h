@@ -20,21 +20,32 @@ struct MapLevel {
   const float* texel(int x, int y) const { return texels.data() + (static_cast<size_t>(y) * width + x) * channels; }
 };
 
-// The next level: (width / 2) x (height / 2), at least 1 x 1, each texel the average of the
-// (up to) 2 x 2 texels above it, summed in double.
+// The next level: (width / 2) x (height / 2) rounded down, at least 1 x 1, as OpenGL and
+// OpenEXR size them; each texel the area average of the level above over the part of it
+// that the texel covers (texel x of a side n reduced to m covers [x n / m, (x + 1) n / m]):
+// the 2 x 2 texels above it where n is even, parts of 3 where it is odd, so that every level
+// keeps level 0's mean. Summed in double.
 MapLevel reduceLevel(const MapLevel& level);
+// The texels of the whole pyramid of a width x height level 0 (sides halved, rounded down,
+// to 1 x 1).
+uint64_t mipChainTexels(int width, int height);
 // The whole pyramid down to 1 x 1, level 0 first.
 std::vector<MapLevel> mipChain(MapLevel level0);
 
 // Writes every level (level 0 first) as `path`: tiled 64 x 64 (levels smaller than a tile in one tile), zip-compressed,
-// `half` or float channels named `names`. Through a temporary file and a rename, like every output.
+// channels named `names`, each half where `half` says so (one per channel), else float. Through a temporary file and
+// a rename, like every output.
 Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels,
-                          const std::vector<std::string>& names, bool half);
+                          const std::vector<std::string>& names, const std::vector<bool>& half);
+inline Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& levels,
+                                 const std::vector<std::string>& names, bool half) {
+  return writeMapFile(path, levels, names, std::vector<bool>(names.size(), half));
+}
 
 struct MapFile {
   std::vector<std::string> channels;
   std::vector<MapLevel> levels;  // every MIP level in the file, as floats
-  bool half = false;
+  std::vector<bool> half;        // per channel, in `channels` order: stored as half (else float)
 };
 // Reads a map file with its channels in the order of `channels` (OpenEXR keeps channels
 // sorted by name, whatever order they were written in); the file must hold exactly

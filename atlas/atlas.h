@@ -1,8 +1,8 @@
 // The UV atlas of a coarse LOD (DESIGN 5): charts grown under a normal-cone bound
 // (atlas/charts.h), each a topological disk, parameterized by LSCM (CGAL) and scaled to one
-// uniform texel density (atlas/parameterize.h), and packed with gutters into a
-// power-of-two rectangle (w x w or w x w/2) whose texel size is what the LOD needs at the
-// nearest distance it serves (atlas/pack.h).
+// uniform texel density (atlas/parameterize.h), and packed with gutters into the smallest
+// rectangle (sides multiples of 4) whose texel size is what the LOD needs at the nearest
+// distance it serves (atlas/pack.h).
 //
 // Based on: Sander et al. Texture mapping progressive meshes. 2001 (charts, L2 stretch).
 //           Levy et al. Least squares conformal maps for automatic texture atlas generation. 2002.
@@ -26,8 +26,8 @@ struct AtlasOptions {
 
 struct AtlasStats {
   int width = 0, height = 0;
-  double texel_size = 0;  // as used: up to 2x finer than asked where the power-of-two
-                          // size leaves room, coarser when the atlas was capped
+  double texel_size = 0;  // as used: finer than asked where rounding the sides up to
+                          // multiples of 4 leaves room, coarser when the atlas was capped
   bool capped = false;    // max_size forced a coarser texel than asked
   size_t charts = 0;
   size_t charts_split = 0;        // charts cut in two because they were not disks

@@ -63,64 +63,111 @@ glm::dvec2 orient(Chart& c) {
   return turn ? glm::dvec2(hi.y - lo.y, hi.x - lo.x) : hi - lo;
 }
 
-// The charts' boxes packed at a texel size into a power-of-two rectangle.
+// Atlas sides are multiples of this: block-compressed formats (BC, ASTC 4x4) need it, and
+// the first two MIP levels then reduce by exact 2 x 2 boxes.
+constexpr int kSideMultiple = 4;
+
+int roundUpSide(double x) { return kSideMultiple * static_cast<int>(std::ceil(x / kSideMultiple)); }
+
+// The charts' boxes packed at a texel size into a rectangle.
 class Packer {
  public:
   Packer(const std::vector<glm::dvec2>& sizes, int gutter) : sizes_(sizes), gutter_(gutter), rects_(sizes.size()) {}
 
   // Packs every chart at `t` world units per texel into w x h; true when all fit.
   bool pack(double t, int w, int h) {
-    for (size_t i = 0; i < sizes_.size(); ++i) {
-      const double rw = std::ceil(sizes_[i].x / t) + 1 + 2 * gutter_, rh = std::ceil(sizes_[i].y / t) + 1 + 2 * gutter_;
-      if (!(rw <= w && rh <= h)) return false;  // also keeps stb from rects it cannot take
-      rects_[i].id = static_cast<int>(i);
-      rects_[i].w = static_cast<int>(rw);
-      rects_[i].h = static_cast<int>(rh);
-    }
+    if (!setRects(t, w, h)) return false;
     std::vector<stbrp_node> nodes(static_cast<size_t>(w));
     stbrp_context context;
     stbrp_init_target(&context, w, h, nodes.data(), w);
     return stbrp_pack_rects(&context, rects_.data(), static_cast<int>(rects_.size())) == 1;
   }
 
+  // The height (a multiple of kSideMultiple) that every chart at `t` needs in width w,
+  // packed bottom-left by stb's skyline; 0 when more than max_h.
+  int heightFor(double t, int w, int max_h) {
+    if (!pack(t, w, max_h)) return 0;
+    int top = 0;
+    for (const stbrp_rect& r : rects_) top = std::max(top, r.y + r.h);
+    const int h = roundUpSide(top);
+    return h <= max_h ? h : 0;
+  }
+
   // The texels of every box at `t`, gutters included.
   double rectArea(double t) const {
     double a = 0;
-    for (const glm::dvec2& size : sizes_)
-      a += (std::ceil(size.x / t) + 1 + 2 * gutter_) * (std::ceil(size.y / t) + 1 + 2 * gutter_);
+    for (const glm::dvec2& size : sizes_) a += boxWidth(size.x, t) * boxWidth(size.y, t);
     return a;
+  }
+
+  // The widest box at `t`, in texels.
+  double widestBox(double t) const {
+    double w = 0;
+    for (const glm::dvec2& size : sizes_) w = std::max(w, boxWidth(size.x, t));
+    return w;
   }
 
   // Where chart i went, in texels (its box's corner).
   const stbrp_rect& rect(size_t i) const { return rects_[i]; }
 
  private:
+  double boxWidth(double extent, double t) const { return std::ceil(extent / t) + 1 + 2 * gutter_; }
+
+  bool setRects(double t, int w, int h) {
+    for (size_t i = 0; i < sizes_.size(); ++i) {
+      const double rw = boxWidth(sizes_[i].x, t), rh = boxWidth(sizes_[i].y, t);
+      if (!(rw <= w && rh <= h)) return false;  // also keeps stb from rects it cannot take
+      rects_[i].id = static_cast<int>(i);
+      rects_[i].w = static_cast<int>(rw);
+      rects_[i].h = static_cast<int>(rh);
+    }
+    return true;
+  }
+
   const std::vector<glm::dvec2>& sizes_;
   int gutter_;
   std::vector<stbrp_rect> rects_;
 };
 
-// The smallest power-of-two rectangle that holds every box at `texel`, coarsening the texel
-// by 10% at a time where even max_size x max_size does not; then the finest texel (up to 2x
-// finer) that still fits that rectangle. Leaves the packing of the final texel in `packer`.
+// The smallest rectangle (sides multiples of kSideMultiple, at most max_size) that holds
+// every box at `texel`: widths from a third to three times the square side the boxes' area
+// needs, each with the height the packer needs there. Zero sides where none fits.
+void smallestRectangle(Packer& packer, double texel, int max_size, int& width, int& height) {
+  width = height = 0;
+  const double side = std::sqrt(packer.rectArea(texel));
+  const int lo = roundUpSide(std::max(packer.widestBox(texel), side / 3));
+  const int hi = std::min(max_size, roundUpSide(3 * side));
+  double best = INFINITY;
+  int last = 0;
+  for (int step = 0; step <= 32; ++step) {
+    const int w = std::min(hi, roundUpSide(lo * std::pow(double(hi) / lo, step / 32.0)));
+    if (w == last || w < lo) continue;
+    last = w;
+    const int h = packer.heightFor(texel, w, max_size);
+    if (h == 0 || !packer.pack(texel, w, h)) continue;
+    const double area = double(w) * h;
+    // The smaller area; of equal ones the squarer.
+    if (area < best || (area == best && std::abs(w - h) < std::abs(width - height))) {
+      best = area;
+      width = w, height = h;
+    }
+  }
+}
+
+// The smallest rectangle that holds every box at `texel`, coarsening the texel by 10% at a
+// time where even max_size x max_size does not; then the finest texel (up to 2x finer) that
+// still fits that rectangle. Leaves the packing of the final texel in `packer`.
 void choosePacking(Packer& packer, const AtlasOptions& o, double& texel, AtlasStats& stats) {
   int width = 0, height = 0;
   for (int attempt = 0; attempt < 200 && width == 0; ++attempt) {
-    // Power-of-two sizes in order of area: s x s/2, then s x s, then 2s x s/2 ... up to max.
-    int w = 1, h = 1;
-    while (double(w) * h < packer.rectArea(texel) && w < o.max_size) (w == h ? w : h) *= 2;
-    for (; w <= o.max_size && h <= o.max_size; (w == h ? w : h) *= 2)
-      if (packer.pack(texel, w, h)) {
-        width = w, height = h;
-        break;
-      }
+    smallestRectangle(packer, texel, o.max_size, width, height);
     if (width == 0) {
       texel *= 1.1;
       stats.capped = true;
     }
   }
-  // The power-of-two size leaves room: use it for finer texels (the largest refinement,
-  // up to 2x, that still fits), at no cost in memory.
+  // Rounding the sides up leaves room: use it for finer texels (the largest refinement, up
+  // to 2x, that still fits), at no cost in memory.
   if (width > 0) {
     double lo = texel / 2, hi = texel;
     for (int i = 0; i < 10; ++i) {
@@ -140,8 +187,8 @@ void choosePacking(Packer& packer, const AtlasOptions& o, double& texel, AtlasSt
 void packCharts(std::vector<Chart>& charts, const std::vector<double>& area, const AtlasOptions& o, Mesh& mesh,
                 AtlasStats& stats, std::vector<uint32_t>* chart_of_face) {
   const size_t nf = mesh.triangles.size();
-  // Pack at the asked texel size in the smallest power-of-two square; if even max_size is
-  // too small, coarsen the texel until it fits.
+  // Pack at the asked texel size in the smallest rectangle; if even max_size is too small,
+  // coarsen the texel until it fits.
   std::vector<glm::dvec2> sizes;
   double total_area = 0;
   for (Chart& c : charts) {

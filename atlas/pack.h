@@ -1,7 +1,7 @@
 // Packing an atlas (DESIGN 5): every chart turned to its smallest bounding box, then packed
-// with gutters by stb_rect_pack into the smallest power-of-two rectangle (w x w or w x w/2)
-// at the texel size the LOD needs, coarser only where even the largest atlas is too small,
-// and finer where the power-of-two size leaves room.
+// with gutters by stb_rect_pack into the smallest rectangle (sides multiples of 4, of any
+// aspect from 1:9 to 9:1) at the texel size the LOD needs, coarser only where even the
+// largest atlas is too small, and finer where rounding the sides up leaves room.
 #pragma once
 
 #include <cstdint>

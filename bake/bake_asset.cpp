@@ -1,12 +1,16 @@
 #include "bake/bake_asset.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "asset/map_file.h"
+#include "atlas/atlas.h"
 #include "bake/map_memory.h"
 #include "prefilter/storage.h"
 #include "util/check.h"
+#include "util/memory.h"
 
 namespace aplod {
 
@@ -33,15 +37,58 @@ std::string selectionText(const BakeOptions& o) {
   return list;
 }
 
+// Bakes LOD i with its maps held to `budget` bytes on a GPU (0: no limit). Where the kept
+// maps at its atlas take more, its atlas is packed again at texels coarser by the square
+// root of the excess (and 5% more at each further try) and baked with the decisions map
+// selection made at the first; where the charts and their gutters alone fill more than the
+// budget allows, no map is baked and each says why. Updates `coarse`'s UVs and l.atlas.
+BakedLod bakeWithinBudget(const FineSurface& fine, Mesh& coarse, AssetLod& l, BakeOptions o, uint64_t budget,
+                          int max_atlas) {
+  o.max_map_bytes = budget;
+  l.max_map_bytes = budget;
+  l.budget_texel_scale = 1;
+  const double first_texel = l.atlas->texel_size;
+  size_t selection_rays = 0;
+  for (int attempt = 0;; ++attempt) {
+    BakedLod baked = bakeLod(fine, coarse, l.atlas->width, l.atlas->height, l.error, o);
+    baked.rays += selection_rays;
+    if (baked.over_budget_bytes == 0) return baked;
+    selection_rays = baked.rays;
+    o.decided = baked.decisions;
+    AtlasOptions a;
+    a.max_size = max_atlas;
+    a.gutter = l.gutter;
+    a.texel_size =
+        l.atlas->texel_size * std::sqrt(double(baked.over_budget_bytes) / double(budget)) * std::pow(1.05, attempt);
+    Mesh trial = coarse;
+    const AtlasStats packed = buildAtlas(trial, a);
+    const bool smaller = uint64_t(packed.width) * packed.height < uint64_t(l.atlas->width) * l.atlas->height;
+    if (!smaller || attempt == 16) {
+      // No smaller atlas holds the charts: bake nothing, and say what the maps would take.
+      const std::string why = "over --max-map-bytes: the kept maps of the smallest atlas the charts pack into (" +
+                              std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) + ") take " +
+                              memoryText(baked.over_budget_bytes) + " on a GPU, the budget is " + memoryText(budget);
+      for (MapDecision& d : baked.decisions)
+        if (d.keep) d.keep = false, d.over_budget = true, d.what = why;
+      baked.kept = MapSet::none();
+      baked.over_budget_bytes = 0;
+      return baked;
+    }
+    coarse = std::move(trial);
+    l.atlas = packed;
+    l.budget_texel_scale = packed.texel_size / first_texel;
+  }
+}
+
 // Bakes LOD i into `temp` and records it in `l`; returns the console line.
-Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, const Mesh& coarse, int i, AssetLod& l,
-                            const BakeOptions& o, const std::filesystem::path& temp) {
+Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, Mesh& coarse, int i, AssetLod& l,
+                            const BakeOptions& o, uint64_t budget, int max_atlas, const std::filesystem::path& temp) {
   l.maps.clear();
   l.skipped.clear();
-  const AtlasStats& atlas = *l.atlas;
   BakeOptions with_gutter = o;
   with_gutter.gutter = o.empty_gutters ? 0 : l.gutter;  // the atlas's: the gutters hold the surface continued
-  BakedLod baked = bakeLod(fine, coarse, atlas.width, atlas.height, l.error, with_gutter);
+  BakedLod baked = bakeWithinBudget(fine, coarse, l, with_gutter, budget, max_atlas);
+  const AtlasStats& atlas = *l.atlas;
   if (baked.refused_bytes > 0) {
     MapSet kept = MapSet::none();
     for (const MapDecision& d : baked.decisions) kept.set(d.kind, d.keep);
@@ -51,11 +98,15 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
   std::string kept, skipped;
   for (const MapDecision& d : baked.decisions) {
     const std::string name(mapName(d.kind));
-    const std::string why =
-        measured ? " (" + figure(d.measured) + (d.keep ? " >= " : " < ") + figure(d.threshold) + ")" : "";
+    const std::string why = d.over_budget ? " (over --max-map-bytes)"
+                            : measured
+                                ? " (" + figure(d.measured) + (d.keep ? " >= " : " < ") + figure(d.threshold) + ")"
+                                : "";
     if (!d.keep) {
       SkippedMap s{name,
-                   measured ? "below the threshold: " + d.what : "not asked for (--maps " + selectionText(o) + ")",
+                   d.over_budget ? d.what
+                   : measured    ? "below the threshold: " + d.what
+                                 : "not asked for (--maps " + selectionText(o) + ")",
                    {},
                    {}};
       if (measured) s.measured = d.measured, s.threshold = d.threshold;
@@ -67,23 +118,32 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
     const int azimuths = o.horizon_azimuths;
     MapLevel level0{atlas.width, atlas.height, channelCount(d.kind, azimuths), std::move(baked.level0[k])};
     baked.level0[k] = {};
-    const std::vector<MapLevel> levels = mipChain(std::move(level0));
+    std::vector<MapLevel> levels = mipChain(std::move(level0));
+    const bool encoded = d.kind == MapKind::NormalMoments;  // prefilter/storage.h: the covariance about E[n]
+    if (encoded)
+      for (MapLevel& level : levels)
+        for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels)) {
+          float stored[10];
+          encodeNormalMoments(&level.texels[t], stored);
+          std::copy(stored, stored + 10, &level.texels[t]);
+        }
     MapEntry e{name,
                mapFileName(i, d.kind),
-               channelNames(d.kind, azimuths),
-               storedAsHalf(d.kind) ? "half" : "float",
+               storedChannelNames(d.kind, azimuths),
+               storedHalf(d.kind, azimuths),
                static_cast<int>(levels.size()),
                {},
                {}};
     if (measured) e.measured = d.measured, e.threshold = d.threshold;
-    if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, storedAsHalf(d.kind)); !ok)
-      return ok.error();
+    if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, e.half); !ok) return ok.error();
     l.maps.push_back(std::move(e));
     kept += (kept.empty() ? "" : ", ") + name + why;
   }
   l.bake = BakeStats{baked.samples, baked.misses, baked.rays, baked.seconds};
   std::string line =
       "lod " + std::to_string(i) + ": " + std::to_string(atlas.width) + "x" + std::to_string(atlas.height) + ", ";
+  if (l.budget_texel_scale > 1)
+    line += "texels " + figure(l.budget_texel_scale) + "x coarser to keep the maps within " + memoryText(budget) + ", ";
   if (baked.samples > 0) {
     line += std::to_string(baked.samples) + " samples";
     if (baked.misses > 0) line += " (" + std::to_string(baked.misses) + " missed the full mesh: coverage holes)";
@@ -105,9 +165,9 @@ std::string mapFileName(int lod, MapKind kind) {
   return "lod_" + std::to_string(lod) + "_" + std::string(mapName(kind)) + ".exr";
 }
 
-Result<void> bakeAssetMaps(const std::shared_ptr<EmbreeDevice>& device, const std::vector<Mesh>& meshes,
+Result<void> bakeAssetMaps(const std::shared_ptr<EmbreeDevice>& device, std::vector<Mesh>& meshes,
                            const BakeOptions& options, const std::string& folder, AssetManifest& manifest,
-                           const BakeLogFn& log) {
+                           const MapBudget& budget, const BakeLogFn& log) {
   CHECK(!meshes.empty());
   CHECK_EQ(meshes.size(), manifest.lods.size());
   auto fine = FineSurface::build(device, meshes[0]);
@@ -117,14 +177,42 @@ Result<void> bakeAssetMaps(const std::shared_ptr<EmbreeDevice>& device, const st
   double total = 0, done = 0;
   for (size_t i = 1; i < manifest.lods.size(); ++i)
     if (manifest.lods[i].atlas) total += double(manifest.lods[i].atlas->width) * manifest.lods[i].atlas->height;
-  for (size_t i = 1; i < manifest.lods.size(); ++i) {
+  // With a whole-asset budget, the coarsest first: what it leaves goes to the finer ones.
+  const size_t n = manifest.lods.size();
+  int64_t left = 0;
+  if (budget.max_asset_bytes > 0) {
+    left = static_cast<int64_t>(budget.max_asset_bytes);
+    for (const AssetLod& l : manifest.lods) left -= static_cast<int64_t>(l.meshGpuBytes());
+  }
+  for (size_t step = 1; step < n; ++step) {
+    const size_t i = budget.max_asset_bytes > 0 ? n - step : step;
     AssetLod& l = manifest.lods[i];
     CHECK(l.atlas && meshes[i].hasUvs());  // every coarse LOD has its atlas before the bake
     const double texels = double(l.atlas->width) * l.atlas->height;
     BakeOptions o = options;
     o.progress = [&](double f) { reportProgress(options.progress, (done + f * texels) / std::max(total, 1.0)); };
-    auto line = bakeOne(meshes[0].source, fine.value(), meshes[i], static_cast<int>(i), l, o, folder);
+    uint64_t cap = i < budget.max_map_bytes.size() ? budget.max_map_bytes[i] : 0;
+    if (budget.max_asset_bytes > 0) {
+      // An equal share of what is left (at least a byte: a budget spent already keeps no map).
+      const uint64_t share = static_cast<uint64_t>(std::max<int64_t>(1, left / static_cast<int64_t>(n - step)));
+      cap = cap > 0 ? std::min(cap, share) : share;
+    }
+    if (l.switch_size_px < budget.no_maps_below_px) {
+      l.maps.clear();
+      l.skipped.clear();
+      l.bake.reset();
+      const std::string why = "used only below " + figure(budget.no_maps_below_px) + " px (--no-maps-below)";
+      for (MapKind kind : kMapKinds) l.skipped.push_back({std::string(mapName(kind)), why, {}, {}});
+      if (log)
+        log("lod " + std::to_string(i) + ": no maps: used at " + figure(l.switch_size_px) +
+            " px and below, under --no-maps-below " + figure(budget.no_maps_below_px));
+      done += texels;
+      continue;
+    }
+    auto line =
+        bakeOne(meshes[0].source, fine.value(), meshes[i], static_cast<int>(i), l, o, cap, budget.max_atlas, folder);
     if (!line) return line.error();
+    left -= static_cast<int64_t>(l.mapGpuBytes());
     if (log) log(line.value());
     done += texels;
   }

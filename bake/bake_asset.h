@@ -23,12 +23,29 @@ BakeParameters bakeParameters(const BakeOptions& options);
 // The map file of LOD `lod`: "lod_<lod>_<map>.exr".
 std::string mapFileName(int lod, MapKind kind);
 
+// What the maps may take on a GPU (bake/map_memory.h's mapGpuBytes: every MIP level at its
+// stored precision).
+struct MapBudget {
+  // Per LOD, indexed as lods[] ([0] unused): the most bytes of its maps; 0, or past the end:
+  // no limit.
+  std::vector<uint64_t> max_map_bytes;
+  // Every level's mesh (AssetLod::meshGpuBytes) and maps together at most this (0: no
+  // limit): the coarsest LOD is baked first, each within an equal share of what is left,
+  // so that what a small LOD does not use goes to the finer ones.
+  uint64_t max_asset_bytes = 0;
+  int max_atlas = 4096;  // the largest side of an atlas packed again to fit
+  // A level used only below this size (its switch_size_px below it) gets no maps: 0, none.
+  double no_maps_below_px = 0;
+};
+
 // Bakes the maps of every coarse LOD of `meshes` (lods[0] is the full mesh, one mesh per
 // lods[] entry, each coarse one with its atlas) into `folder` (an asset transaction's
 // temporary folder) and records them, and the skipped ones, in `manifest`. A LOD whose kept
-// maps need more than options.map_memory is an error with the figures.
-Result<void> bakeAssetMaps(const std::shared_ptr<EmbreeDevice>& device, const std::vector<Mesh>& meshes,
+// maps need more than options.map_memory is an error with the figures. A LOD whose maps
+// exceed its `budget` gets a coarser atlas (its mesh's UVs and its manifest entry change),
+// or no maps where none fits.
+Result<void> bakeAssetMaps(const std::shared_ptr<EmbreeDevice>& device, std::vector<Mesh>& meshes,
                            const BakeOptions& options, const std::string& folder, AssetManifest& manifest,
-                           const BakeLogFn& log = {});
+                           const MapBudget& budget = {}, const BakeLogFn& log = {});
 
 }  // namespace aplod

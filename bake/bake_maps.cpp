@@ -282,19 +282,30 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   const int azimuths = std::max(1, options.horizon_azimuths);
   // The coarse mesh's own shadows, for map selection's horizon figure.
   std::optional<RayScene> coarse_scene;
-  if (options.selection == BakeOptions::Selection::Auto) {
+  if (options.selection == BakeOptions::Selection::Auto && options.decided.empty()) {
     Result<RayScene> scene = RayScene::build(fine.scene().device(), coarse);
     if (scene) coarse_scene.emplace(std::move(scene).value());
   }
   const Baker baker(fine, coarse, coarse_scene ? &*coarse_scene : nullptr, width, height, error, options);
 
-  const std::array<MapDecision, 4> decisions = decideMaps(baker, coarse, width, height, options, baked);
+  std::vector<MapDecision> decisions = options.decided;
+  if (decisions.empty()) {
+    const std::array<MapDecision, 4> made = decideMaps(baker, coarse, width, height, options, baked);
+    decisions.assign(made.begin(), made.end());
+  }
+  CHECK_EQ(decisions.size(), kMapKinds.size());
   for (const MapDecision& d : decisions) {
     baked.kept.set(d.kind, d.keep);
     baked.decisions.push_back(d);
   }
 
   const std::array<int, 4> channels = keptChannels(baked.kept, azimuths);
+  if (const uint64_t bytes = mapGpuBytes(width, height, channels);
+      options.max_map_bytes > 0 && bytes > options.max_map_bytes) {
+    baked.over_budget_bytes = bytes;
+    baked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return baked;
+  }
   if (const uint64_t bytes = estimateMapMemory(width, height, channels);
       options.map_memory > 0 && bytes > options.map_memory) {
     baked.refused_bytes = bytes;

@@ -41,6 +41,13 @@ struct BakeOptions {
   // estimateMapMemory); 0: no limit. Over it, bakeLod bakes no map and says so in
   // BakedLod::refused_bytes.
   uint64_t map_memory = 0;
+  // The most bytes one LOD's kept maps may take on a GPU (bake/map_memory.h's mapGpuBytes);
+  // 0: no limit. Over it, bakeLod bakes no map and says so in BakedLod::over_budget_bytes:
+  // bakeAssetMaps then packs the LOD's atlas at coarser texels and bakes it again.
+  uint64_t max_map_bytes = 0;
+  // The maps decided already (by map selection at a finer atlas of the same LOD): kept as
+  // they are instead of selecting again. Empty: bakeLod decides.
+  std::vector<MapDecision> decided;
   ProgressFn progress;
 };
 
@@ -59,6 +66,9 @@ struct BakedLod {
   // Non-zero when the kept maps would have needed more than BakeOptions::map_memory: their
   // estimate (nothing was allocated for them; `decisions` says which they were).
   uint64_t refused_bytes = 0;
+  // Non-zero when the kept maps would have taken more than BakeOptions::max_map_bytes on a
+  // GPU: their mapGpuBytes (nothing was baked beyond map selection).
+  uint64_t over_budget_bytes = 0;
 };
 
 // Bakes one coarse LOD (with atlas UVs) of `fine`. `error` is the LOD's geometric error

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "asset/map_file.h"
+#include "prefilter/storage.h"
 #include "util/memory.h"
 
 namespace aplod {
@@ -18,6 +20,21 @@ uint64_t estimateMapMemory(int width, int height, const std::array<int, 4>& chan
   for (int c : channels) sum += c, largest = std::max(largest, c);
   const uint64_t texels = uint64_t(std::max(width, 0)) * uint64_t(std::max(height, 0));
   return kBytesPerChannelTexel * texels * (3 * uint64_t(sum) + uint64_t(largest)) / 3;
+}
+
+namespace {
+
+// The azimuth count a horizon map of `channels` channels has (1 + 2 N); 1 for other maps.
+int azimuthsOf(MapKind kind, int channels) { return kind == MapKind::Horizon ? std::max(1, (channels - 1) / 2) : 1; }
+
+}  // namespace
+
+uint64_t mapGpuBytes(int width, int height, const std::array<int, 4>& channels) {
+  uint64_t per_texel = 0;
+  for (size_t i = 0; i < kMapKinds.size(); ++i)
+    if (channels[i] > 0)
+      per_texel += uint64_t(storedBytesPerTexel(kMapKinds[i], azimuthsOf(kMapKinds[i], channels[i])));
+  return per_texel * mipChainTexels(width, height);
 }
 
 Error mapMemoryError(const std::string& source, int lod, const AtlasStats& atlas, const MapSet& kept, uint64_t bytes,

@@ -22,6 +22,9 @@ struct MapDecision {
   bool keep = false;
   double measured = 0, threshold = 0;
   std::string what;  // what `measured` is, for the manifest and the console
+  // Kept by selection, then dropped because no atlas of the LOD holds it within
+  // BakeOptions::max_map_bytes: `what` says so then.
+  bool over_budget = false;
 };
 
 // Thresholds of Selection::Auto (each the figure below which a map changes the shading by

@@ -196,12 +196,32 @@ CommandSpec buildCommand() {
                option("triangles", K::Text, "N,...", "",
                       "each coarse level's triangle count, decreasing (meshoptimizer's target index count / 3, "
                       "Simplygon's triangle count)"),
+               option("target-error", K::Text, "E,...", "",
+                      "each coarse level's largest error, increasing: the fewest triangles whose measured Hausdorff "
+                      "distance to the full mesh is at most E (world units) or E% of the bounding sphere's diameter "
+                      "(meshoptimizer's target_error, Simplygon's max deviation)"),
                option("switch-sizes", K::Text, "PX,...", "",
                       "each coarse level's switch size in pixels, decreasing, instead of the one its error gives (the "
                       "chain makes that many levels; Simplygon's screen size)"),
                option("pixel-error", K::Real, "T", "0.5",
                       "projected geometric error (pixels) at which a level may be used", 0.01, 100),
                option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+               option("texel-density", K::Text, "T,...", "",
+                      "each coarse level's texels per world unit (after --scale), instead of a pixel at its switch "
+                      "size: one for every level, or one per level (the last for those after it); Simplygon's and "
+                      "InstaLOD's texel density"),
+               option("max-map-bytes", K::Text, "SIZE,...", "none",
+                      "each coarse level's maps on a GPU (every MIP level, at the stored precision) at most SIZE "
+                      "(512K, 4M), P% of the full mesh's vertex and index buffers, or none; one for every level, or "
+                      "one per level (the last for those after it). Over it the atlas gets coarser texels (Simplygon's "
+                      "texture size per LOD, gltfpack -ts)"),
+               option("no-maps-below", K::Real, "PX", "0",
+                      "a level used only below PX pixels gets no maps (0: every level gets them; the sweep measures "
+                      "them worth it down to 8 px)",
+                      0, 1e8),
+               option("max-asset-bytes", K::Text, "SIZE", "none",
+                      "every level's mesh and maps together at most SIZE on a GPU: the coarsest level is baked first "
+                      "and what it leaves goes to the finer ones"),
                option("gutter", K::Int, "N", "4",
                       "texels around each chart, baked from the surface continued across the chart's border", 1, 64),
                flagOption(0, "empty-gutters", "leave the gutters empty (the maps of aplod 0.1, for comparison)"),

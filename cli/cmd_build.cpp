@@ -98,12 +98,31 @@ int runBuild(const ParsedArgs& args) {
     return usageError(command, *problem);
   if (auto problem = decreasing("switch-sizes", 0.01, 1e8, "a size in pixels", o.switch_sizes))
     return usageError(command, *problem);
-  if (!ratios.empty() && !triangles.empty()) return usageError(command, "--ratios and --triangles exclude each other");
-  const bool explicit_levels = !ratios.empty() || !triangles.empty();
+  // --target-error: increasing errors, each in world units or a share of the diameter (1%).
+  if (args.given("target-error")) {
+    for (const std::string& item : splitCommas(args.text("target-error"))) {
+      const bool share = !item.empty() && item.back() == '%';
+      std::string bad;
+      const auto value = parseNumberList(share ? item.substr(0, item.size() - 1) : item, 1e-30, 1e30, bad);
+      if (!value || value->size() != 1)
+        return usageError(command,
+                          "--target-error: '" + item + "' is not an error (world units, or N% of the diameter)");
+      const double e = share ? value->front() / 100 : value->front();
+      if (!o.lod.target_errors.empty() &&
+          (share != o.lod.target_errors.back().of_diameter || !(e > o.lod.target_errors.back().value)))
+        return usageError(command, "--target-error must increase from level to level, all in one unit");
+      o.lod.target_errors.push_back({e, share});
+    }
+    if (o.lod.target_errors.size() > 32) return usageError(command, "--target-error: at most 32 levels");
+  }
+  const int explicit_kinds = !ratios.empty() + !triangles.empty() + !o.lod.target_errors.empty();
+  if (explicit_kinds > 1) return usageError(command, "--ratios, --triangles and --target-error exclude each other");
+  const bool explicit_levels = explicit_kinds > 0;
   if (explicit_levels)
     for (const char* option : {"ratio", "levels", "min-triangles"})
       if (args.given(option))
-        return usageError(command, std::string("--") + option + " goes without --ratios and --triangles");
+        return usageError(command,
+                          std::string("--") + option + " goes without --ratios, --triangles and --target-error");
   o.lod.ratios = ratios;
   o.lod.lock_border = args.given("lock-border");
   o.lod.keep_creases_deg = args.real("keep-creases");
@@ -111,7 +130,7 @@ int runBuild(const ParsedArgs& args) {
     return usageError(command, "--lock-border works with --simplifier aplod");
   for (double t : triangles) o.lod.triangles.push_back(static_cast<size_t>(std::llround(t)));
   if (!o.switch_sizes.empty()) {
-    const size_t levels = explicit_levels        ? ratios.size() + triangles.size()
+    const size_t levels = explicit_levels        ? ratios.size() + triangles.size() + o.lod.target_errors.size()
                           : args.given("levels") ? static_cast<size_t>(o.lod.levels)
                                                  : o.switch_sizes.size();
     if (levels != o.switch_sizes.size())
@@ -123,6 +142,35 @@ int runBuild(const ParsedArgs& args) {
   o.max_atlas = static_cast<int>(args.integer("max-atlas"));
   if ((o.max_atlas & (o.max_atlas - 1)) != 0) return usageError(command, "--max-atlas must be a power of two");
   o.gutter = static_cast<int>(args.integer("gutter"));
+  if (args.given("texel-density")) {
+    std::string bad;
+    const auto density = parseNumberList(args.text("texel-density"), 1e-30, 1e30, bad);
+    if (!density) return usageError(command, "--texel-density: '" + bad + "' is not a number of texels per unit");
+    o.texel_density = *density;
+  }
+  o.max_map_bytes.clear();
+  for (const std::string& item : splitCommas(args.text("max-map-bytes"))) {
+    BuildOptions::MapBytes b;
+    if (!item.empty() && item.back() == '%') {
+      std::string bad;
+      const auto share = parseNumberList(item.substr(0, item.size() - 1), 1e-6, 1e8, bad);
+      if (!share || share->size() != 1)
+        return usageError(command, "--max-map-bytes: '" + item + "' is not a share of the full mesh's bytes");
+      b.of_full_mesh = share->front() / 100;
+    } else {
+      auto bytes = parseMemorySize(item);
+      if (!bytes) return usageError(command, "--max-map-bytes: " + bytes.error().message);
+      b.bytes = bytes.value();
+    }
+    o.max_map_bytes.push_back(b);
+  }
+  auto max_asset = parseMemorySize(args.text("max-asset-bytes"));
+  if (!max_asset || args.text("max-asset-bytes").find('%') != std::string::npos)
+    return usageError(command, "--max-asset-bytes: " + (max_asset ? "'" + args.text("max-asset-bytes") +
+                                                                        "' is not a size (e.g. 4M, 512K, none)"
+                                                                  : max_asset.error().message));
+  o.max_asset_bytes = max_asset.value();
+  o.no_maps_below_px = args.real("no-maps-below");
   auto max_memory = parseMemorySize(args.text("max-memory"));
   if (!max_memory) return usageError(command, "--max-memory: " + max_memory.error().message);
   o.max_memory = max_memory.value();

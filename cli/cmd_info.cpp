@@ -225,6 +225,10 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
             << " with their MIP levels, "
             << fixed(double(l.mapGpuBytes()) / double(std::max<uint64_t>(1, m.lods[0].meshGpuBytes())), 2)
             << "x the full mesh's " << bytesText(m.lods[0].meshGpuBytes()) << " of vertex and index buffers)";
+      if (l.max_map_bytes > 0) {
+        out << "; maps held to " << bytesText(l.max_map_bytes);
+        if (l.budget_texel_scale > 1) out << " (texels " << fixed(l.budget_texel_scale, 2) << "x coarser for it)";
+      }
       if (!skipped.empty()) {
         // One reason for all when they share it (an unbaked asset), else see the manifest.
         const bool same = std::all_of(l.skipped.begin(), l.skipped.end(),

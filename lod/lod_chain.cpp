@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -10,10 +12,119 @@
 
 namespace aplod {
 
+namespace {
+
+// The measured error of a candidate level, as buildLodChain measures its levels.
+double levelError(const Mesh& welded, const SurfaceQuery& welded_query, Mesh& candidate, size_t samples) {
+  removeDegenerateFaces(candidate);
+  const SurfaceQuery query(candidate);
+  return hausdorffDistance(welded, welded_query, candidate, query, samples).value();
+}
+
+// The coarsest simplification of `from` (a level with `from_error`) whose error is at most
+// `target`: a search over triangle counts below from's, each candidate simplified from
+// `from` and measured. The error of a simplification falls roughly as 1 / triangles, so each
+// guess scales the last by error / target (kept inside the bracket of counts known to meet
+// the target and counts known not to), until the bracket is within 5% or after 10 tries.
+// Empty where not even the count just below from's meets it.
+struct Searched {
+  Mesh mesh;  // positions and triangles, cleaned of degenerate faces
+  size_t target = 0;
+};
+std::optional<Searched> searchErrorTarget(const Mesh& welded, const SurfaceQuery& welded_query, const Mesh& from,
+                                          double target, const LodOptions& o) {
+  std::optional<Searched> best;
+  size_t meets = 0, fails = 4;  // counts known to meet the target (0: none yet) and not to
+  const size_t top = from.triangleCount() > 1 ? from.triangleCount() - 1 : 0;
+  if (top < 4) return best;
+  size_t guess = std::max<size_t>(4, top / 4);
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    std::vector<Mesh> made = simplifyChain(from, {guess}, o.engine, {}, o.lock_border);
+    if (made.empty()) break;
+    const double e = levelError(welded, welded_query, made.back(), o.hausdorff_samples);
+    const size_t got = made.back().triangleCount();
+    if (e <= target) {
+      if (!best || got < best->mesh.triangleCount()) best = Searched{std::move(made.back()), guess};
+      meets = meets == 0 ? guess : std::min(meets, guess);
+    } else {
+      fails = std::max(fails, guess);
+    }
+    const size_t hi = meets == 0 ? top : meets;
+    if (hi <= fails + std::max<size_t>(1, fails / 20)) break;  // the bracket is within 5%
+    // The error's scaling law, safeguarded: where it would not land in the middle half of
+    // the bracket (in log: near an end, or outside; an error that plateaus over a range of
+    // counts, as a scan's worst spot can), the bracket's midpoint instead.
+    const double lo = std::log(double(fails)), up = std::log(double(hi)), quarter = 0.25 * (up - lo);
+    double x = std::log(double(guess) * std::max(e, 1e-300) / target);
+    if (!(x >= lo + quarter && x <= up - quarter)) x = 0.5 * (lo + up);
+    const size_t next = std::clamp(static_cast<size_t>(std::llround(std::exp(x))), fails + 1, hi);
+    if (next == guess) break;
+    guess = next;
+  }
+  return best;
+}
+
+// Measures each of `meshes` (simplified from `welded`, target counts `targets`) against the
+// full mesh and appends it to the chain as a level: degenerate faces dropped, Hausdorff
+// distance, the chain's non-decreasing error, attributes transferred.
+void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, std::vector<Mesh>& meshes,
+                  const std::vector<size_t>& targets, const LodOptions& o) {
+  const SurfaceQuery full_query(welded), attribute_query(full);
+  double error = 0;
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    LodLevel level;
+    level.mesh = std::move(meshes[i]);
+    level.mesh.source = full.source;
+    removeDegenerateFaces(level.mesh);  // collapses can leave exact slivers; readers drop them
+    level.target = targets[i];
+    const SurfaceQuery query(level.mesh);
+    const HausdorffResult h = hausdorffDistance(welded, full_query, level.mesh, query, o.hausdorff_samples);
+    chain.hausdorff_samples = std::max(h.samples_a, h.samples_b);
+    level.hausdorff = h.value();
+    error = std::max(error, level.hausdorff);
+    level.error = error;
+    transferAttributes(level.mesh, full, attribute_query, o.keep_creases_deg);
+    chain.levels.push_back(std::move(level));
+    reportProgress(o.progress, 0.7 + 0.3 * double(i + 1) / meshes.size());
+  }
+}
+
+// --target-error: one level per error, each the coarsest that meets it.
+LodChain buildErrorTargetChain(const Mesh& full, const LodOptions& o, LodChain chain) {
+  const Mesh welded = positionWelded(full);
+  const SurfaceQuery welded_query(welded);
+  std::vector<Mesh> meshes;
+  std::vector<size_t> targets;
+  std::string missed;
+  for (size_t i = 0; i < o.target_errors.size(); ++i) {
+    const LodOptions::TargetError& t = o.target_errors[i];
+    const double target = t.of_diameter ? t.value * 2 * chain.sphere.radius : t.value;
+    const Mesh& from = meshes.empty() ? welded : meshes.back();
+    std::optional<Searched> found = searchErrorTarget(welded, welded_query, from, target, o);
+    reportProgress(o.progress, 0.7 * double(i + 1) / o.target_errors.size());
+    if (!found) {
+      missed += (missed.empty() ? "" : ", ") + std::to_string(target);
+      continue;
+    }
+    targets.push_back(found->target);
+    meshes.push_back(std::move(found->mesh));
+  }
+  appendLevels(chain, full, welded, meshes, targets, o);
+  chain.stopped = "made " + std::to_string(meshes.size()) + " of the " + std::to_string(o.target_errors.size()) +
+                  " levels asked for by their error";
+  if (!missed.empty())
+    chain.stopped += "; no coarser level meets the error " + missed + " (the level before has more already, or the " +
+                     std::string(simplifierName(o.engine)) + " simplifier cannot remove a triangle within it)";
+  return chain;
+}
+
+}  // namespace
+
 LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   LodChain chain;
   chain.sphere = boundingSphere(full);
   chain.levels.push_back(LodLevel{full, 0, 0, 0});
+  if (!o.target_errors.empty()) return buildErrorTargetChain(full, o, std::move(chain));
 
   std::vector<size_t> targets;
   size_t left_out = 0;  // explicit levels not below the full mesh
@@ -47,30 +158,12 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   const Mesh welded = positionWelded(full);
   auto progress = [&](double f) { reportProgress(o.progress, 0.7 * f); };
   std::vector<Mesh> meshes = simplifyChain(welded, targets, o.engine, progress, o.lock_border);
-
-  const SurfaceQuery full_query(welded), attribute_query(full);
-  double error = 0;
-  for (size_t i = 0; i < meshes.size(); ++i) {
-    LodLevel level;
-    level.mesh = std::move(meshes[i]);
-    level.mesh.source = full.source;
-    removeDegenerateFaces(level.mesh);  // collapses can leave exact slivers; readers drop them
-    level.target = targets[i];
-    const SurfaceQuery query(level.mesh);
-    const HausdorffResult h = hausdorffDistance(welded, full_query, level.mesh, query, o.hausdorff_samples);
-    chain.hausdorff_samples = std::max(h.samples_a, h.samples_b);
-    level.hausdorff = h.value();
-    error = std::max(error, level.hausdorff);
-    level.error = error;
-    transferAttributes(level.mesh, full, attribute_query, o.keep_creases_deg);
-    chain.levels.push_back(std::move(level));
-    reportProgress(o.progress, 0.7 + 0.3 * double(i + 1) / meshes.size());
-  }
+  const size_t made = meshes.size();
+  appendLevels(chain, full, welded, meshes, targets, o);
   const size_t last = chain.levels.back().mesh.triangleCount();
-  if (meshes.size() < targets.size() ||
-      (!meshes.empty() && last > targets[meshes.size() - 1] + targets[meshes.size() - 1] / 20))
-    chain.stopped = "level " + std::to_string(chain.levels.size() - (meshes.empty() ? 0 : 1)) + " could not reach " +
-                    std::to_string(targets[std::min(meshes.size(), targets.size() - 1)]) + " triangles (the " +
+  if (made < targets.size() || (made > 0 && last > targets[made - 1] + targets[made - 1] / 20))
+    chain.stopped = "level " + std::to_string(chain.levels.size() - (made == 0 ? 0 : 1)) + " could not reach " +
+                    std::to_string(targets[std::min(made, targets.size() - 1)]) + " triangles (the " +
                     std::string(simplifierName(o.engine)) + " simplifier found no more legal collapses)";
   else if (!o.triangles.empty() || !o.ratios.empty())
     chain.stopped = "made the " + std::to_string(targets.size()) + " levels asked for";

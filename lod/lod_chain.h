@@ -24,6 +24,15 @@ struct LodOptions {
   // the full mesh's count are left out (the chain's `stopped` says so).
   std::vector<size_t> triangles;
   std::vector<double> ratios;
+  // Or each level's largest error (--target-error): the fewest triangles whose measured
+  // symmetric Hausdorff distance to the full mesh is at most this, in world units or as a
+  // share of the bounding sphere's diameter; increasing. Found by a search over triangle
+  // counts, each candidate simplified from the level before and measured.
+  struct TargetError {
+    double value = 0;
+    bool of_diameter = false;  // value is a share of the diameter (--target-error 1%)
+  };
+  std::vector<TargetError> target_errors;
   bool lock_border = false;  // border vertices neither move nor go (Simplifier::Aplod only)
   // Coarse levels' normals split where faces meet at more than this angle (degrees;
   // 0: smooth everywhere), so that hard edges stay hard (splitCreaseNormals).

@@ -64,33 +64,56 @@ Result<BakeOptions> budgetedBake(const BuildOptions& o, const AssetManifest& m, 
 
 // Writes the asset, baking its maps on the way when there is a bake; progress from `from`
 // to 1.
-Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, const std::vector<Mesh>& meshes, bool replace,
+// The bytes each level's maps may take (BuildOptions::max_map_bytes for each LOD).
+MapBudget mapBudget(const BuildOptions& o, const AssetManifest& m) {
+  MapBudget budget;
+  budget.max_atlas = o.max_atlas;
+  budget.max_asset_bytes = o.max_asset_bytes;
+  budget.no_maps_below_px = o.no_maps_below_px;
+  budget.max_map_bytes.assign(m.lods.size(), 0);
+  for (size_t i = 1; i < m.lods.size() && !o.max_map_bytes.empty(); ++i) {
+    const BuildOptions::MapBytes& b = o.max_map_bytes[std::min(i - 1, o.max_map_bytes.size() - 1)];
+    budget.max_map_bytes[i] =
+        b.bytes > 0 ? b.bytes
+                    : static_cast<uint64_t>(std::ceil(b.of_full_mesh * static_cast<double>(m.lods[0].meshGpuBytes())));
+  }
+  return budget;
+}
+
+// Writes the asset, baking its maps on the way when there is a bake (which may pack a
+// level's atlas again to fit its budget: the meshes are written after it); progress from
+// `from` to 1.
+Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, std::vector<Mesh>& meshes, bool replace,
                            double from) {
   auto transaction = AssetTransaction::begin(o.output, replace);
   if (!transaction) return transaction.error();
-  if (auto ok = transaction.value().writeMeshes(m, meshes); !ok) return ok;
   if (o.device) {
     auto bake = budgetedBake(o, m, meshes[0]);
     if (!bake) return bake.error();
     bake.value().progress = [&](double f) { reportProgress(o.progress, from + (1 - from) * f); };
-    if (auto ok = bakeAssetMaps(o.device, meshes, bake.value(), transaction.value().temporaryFolder(), m, o.bake_log);
+    if (auto ok = bakeAssetMaps(o.device, meshes, bake.value(), transaction.value().temporaryFolder(), m,
+                                mapBudget(o, m), o.bake_log);
         !ok)
       return ok;
   } else {
     m.bake.reset();
     for (size_t i = 1; i < m.lods.size(); ++i) skipAllMaps(m.lods[i]);
   }
+  if (auto ok = transaction.value().writeMeshes(m, meshes); !ok) return ok;
   return transaction.value().commit(m);
 }
 
 // The atlas's texels are as fine as a pixel where the level is first used: at its measured
-// switch size that is its error over tau; at a given one, the sphere's diameter over it.
+// switch size that is its error over tau; at a given one, the sphere's diameter over it;
+// or as --texel-density says.
 void makeAtlas(AssetLod& l, Mesh& mesh, const BuildOptions& o, const AssetManifest& m, double full_mean_edge) {
   AtlasOptions a;
   a.max_size = o.max_atlas;
   a.gutter = o.gutter;
   const double texel_error = m.switch_sizes_given ? 2 * m.sphere.radius * m.pixel_error / l.switch_size_px : l.error;
   a.texel_size = atlasTexelSize(texel_error, m.pixel_error, full_mean_edge);
+  if (!o.texel_density.empty())
+    a.texel_size = 1 / o.texel_density[std::min(static_cast<size_t>(l.index) - 1, o.texel_density.size() - 1)];
   l.atlas = buildAtlas(mesh, a);
   l.gutter = o.gutter;
 }

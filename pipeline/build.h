@@ -30,6 +30,20 @@ struct BuildOptions {
   std::vector<double> switch_sizes;
   int max_atlas = 4096;
   int gutter = 4;
+  // Each coarse level's texels per world unit at level 0 (--texel-density), instead of a
+  // pixel at its switch size: one value for every level, or one per level (the last for
+  // the levels after it). Empty: from the switch sizes.
+  std::vector<double> texel_density;
+  // Each coarse level's maps on a GPU at most (--max-map-bytes): a size, or a share of the
+  // full mesh's vertex and index buffers; one for every level, or one per level (the last
+  // for the levels after it). Both zero, or none given: no limit.
+  struct MapBytes {
+    uint64_t bytes = 0;
+    double of_full_mesh = 0;
+  };
+  std::vector<MapBytes> max_map_bytes;
+  uint64_t max_asset_bytes = 0;  // every level's mesh and maps together (--max-asset-bytes); 0: no limit
+  double no_maps_below_px = 0;   // a level used only below this size gets no maps (--no-maps-below); 0: none
   // The memory the build may use, in bytes (0: no limit): a mesh whose estimated needs
   // exceed it is refused before it is loaded, simplified or baked.
   uint64_t max_memory = 0;

@@ -1,33 +1,66 @@
-// Which maps may be stored in half floats. Measured by tests/prefilter/variants_test.cpp
-// (VariantsStorage.HalfPrecisionErrorPerMap): the worst relative change of the shading
-// over the oracle direction grid when one map alone is stored in half floats, on glossy
-// and near-mirror patches, with the coarse surface axis-aligned and tilted by 40 degrees.
+// How the maps are stored: which channels in half floats, and the normal moments' form.
+// Measured by tests/prefilter/variants_test.cpp (VariantsStorage.HalfPrecisionErrorPerMap):
+// the change of the shading over the oracle direction grid when a map's channels are stored
+// as below instead of in float, as the RMS of the change over the RMS of the shading (what
+// the sweep's relative RMSE measures over a frame), on glossy and near-mirror patches, with
+// the coarse surface axis-aligned and tilted by 40 degrees.
 //
-//   map              worst change   stored as
-//   normal_moments   2.1e-1         float: E[n n^T] - E[n] E[n]^T cancels. World-frame
-//                                   normals of a tilted texel put O(1) values in every
-//                                   entry, and half's 2^-11 relative rounding of them is
-//                                   the size of a near-mirror lobe's alpha^2 (the 21% is a
-//                                   40-degree tilted patch of 2-degree bumps, roughness 0.03;
-//                                   axis-aligned, the same patch changes by 1.6e-4)
-//   color            9.4e-5         half
-//   color_normal     9.8e-4         float: within the tolerance, but not within half of
-//                                   it (tilted near-mirror patch again)
-//   horizon          2.5e-2         float: sigma^2 = E[t^2] - E[t]^2 cancels the same way
+//   map              stored as                                      worst RMS change
+//   normal_moments   coverage, E[n] and the covariance's parts      1.2e-4 (every channel in
+//                    along the mean normal in half; its tangential   half: 4.4e-3, 25-degree
+//                    part (s.tt, s.bb, s.tb) in float: 26 bytes      bumps at roughness 0.15)
+//                    a texel instead of 40
+//   color            half                                           2.4e-5
+//   color_normal     half                                           1.6e-4
+//   horizon          half                                           5.2e-4
 //
-// Half is chosen only where the worst change is at most half of kHalfTolerance, so that
-// the decision does not flip on a slightly different surface. The test fails if a
-// decision here disagrees with its measurements.
+// E[n n^T] itself in half changed the shading by 8.3% (2-degree bumps under a near-mirror,
+// tilted 40 degrees: world-frame normals put O(1) values in every entry, whose rounding is
+// the size of the lobe's alpha^2, and E[n n^T] - E[n] E[n]^T cancels) and by 2.7% on
+// v-grooves (whose 45-degree facets cancel along the mean normal): hence the covariance form
+// below. Half is chosen only where the worst change is at most half of kHalfTolerance, so
+// that the decision does not flip on a slightly different surface; the test fails if a
+// decision here disagrees with its measurements, or if a channel kept in float did not need
+// it. (The worst change of a single direction pair, which the test prints beside, is up to
+// 2.5% for the horizon: pairs whose shading is near black, which a frame's RMSE does not see.)
 #pragma once
+
+#include <string>
+#include <vector>
 
 #include "prefilter/texel_moments.h"
 
 namespace aplod {
 
-// The largest shading change half storage may cause: 0.1%, well below the noise floor of
-// a reference render (the sweep's references reach 0.5% at best).
-inline constexpr double kHalfTolerance = 1e-3;
+// The largest shading change half storage may cause, as a frame's relative RMSE: 0.5%, the
+// noise floor of the sweep's best references. Added in quadrature to the sweep's errors at
+// a LOD's sizes (5-60%), it moves them by at most 0.5% of themselves.
+inline constexpr double kHalfTolerance = 5e-3;
 
-inline bool storedAsHalf(MapKind kind) { return kind == MapKind::Color; }
+// The channel names of `kind` as its file stores them: channelNames, but for the normal
+// moments storedNormalMomentNames (below).
+std::vector<std::string> storedChannelNames(MapKind kind, int azimuths = kDefaultHorizonAzimuths);
+// Per stored channel: half (true) or float.
+std::vector<bool> storedHalf(MapKind kind, int azimuths = kDefaultHorizonAzimuths);
+// Bytes per texel of `kind` as stored.
+int storedBytesPerTexel(MapKind kind, int azimuths = kDefaultHorizonAzimuths);
+
+// The normal moments as a file stores them: what the bake writes, what readLodMaps decodes.
+// E[n n^T] stored as it is cancels (above); stored instead is its covariance about E[n],
+//   Sigma = E[n n^T] - E[n] E[n]^T,
+// in the frame (t, b, d) about d = E[n] / |E[n]| (frameAbout(d, +x); the world axes where
+// E[n] is below 1e-12), where a smooth surface's Sigma is small and needs no cancelling:
+//   coverage n.x n.y n.z s.tt s.bb s.dd s.tb s.td s.bd                            (10)
+// with coverage and c E[n] rounded to half before the frame and Sigma are computed from them,
+// so that a decoder rebuilds the same frame and c E[n n^T] = F s F^T + (c E[n]) (c E[n])^T / c
+// from the stored values alone (s = c Sigma in the frame F, premultiplied like every channel).
+// Every MIP level is encoded from its own linear moments (the 2 x 2 reduction runs on those),
+// and every reader decodes before it filters, so filtering stays exact on the moments; only
+// the rounding is new. The older form (channelNames: c E[n n^T] itself) still reads.
+std::vector<std::string> storedNormalMomentNames();
+bool isStoredNormalMoments(const std::vector<std::string>& channels);
+// linear: 10 channels in channelNames order; stored: 10 in storedNormalMomentNames order.
+void encodeNormalMoments(const float* linear, float* stored);
+void decodeNormalMoments(const float* stored, float* linear);
 
 }  // namespace aplod

@@ -56,18 +56,46 @@ TEST(MapFile, ChainGoesDownToOneTexelAndKeepsTheMean) {
     }
 }
 
+// Odd sides (atlases are multiples of 4, so their third level on may be odd): a coarse
+// texel is the area average of the texels above over the part of the atlas it covers.
+// 3 x 5 reduces to 1 x 2: across, the mean of 0, 1, 2; down, texels 0, 1 and half of 2 for
+// the first row ((0 + 1 + 0.5 * 2) / 2.5 = 0.8), the other half of 2, 3 and 4 for the
+// second ((1 + 3 + 4) / 2.5 = 3.2).
+TEST(MapFile, OddSidesReduceByAreaAverages) {
+  const MapLevel r = reduceLevel(ramp(3, 5, 1));
+  ASSERT_EQ(r.width, 1);
+  ASSERT_EQ(r.height, 2);
+  EXPECT_NEAR(r.texel(0, 0)[0], 1 + 10 * 0.8, 1e-5);  // float texels
+  EXPECT_NEAR(r.texel(0, 1)[0], 1 + 10 * 3.2, 1e-5);
+  // Down a whole chain with odd sides, every level's mean is level 0's.
+  const std::vector<MapLevel> levels = mipChain(ramp(12, 20, 2));
+  ASSERT_EQ(levels.size(), 5u);  // 12x20, 6x10, 3x5, 1x2, 1x1
+  for (const MapLevel& l : levels)
+    for (int c = 0; c < 2; ++c) {
+      double mean = 0;
+      for (int y = 0; y < l.height; ++y)
+        for (int x = 0; x < l.width; ++x) mean += l.texel(x, y)[c];
+      EXPECT_NEAR(mean / (l.width * l.height), 5.5 + 95 + 100 * c, 1e-4) << l.width << "x" << l.height;
+    }
+}
+
 TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
   test::TempDir dir;
   const std::vector<MapLevel> levels = mipChain(ramp(128, 64, 4));
   // Not in name order: OpenEXR sorts the channels, the reader puts them back.
   const std::vector<std::string> names = {"coverage", "k.r", "k.g", "k.b"};
-  for (bool half : {false, true}) {
-    const std::string path = dir.file(half ? "half.exr" : "float.exr");
-    ASSERT_TRUE(writeMapFile(path, levels, names, half));
+  // Every channel float, every one half, and a mix (per channel, as the normal moments are).
+  const std::vector<std::pair<const char*, std::vector<bool>>> precisions = {
+      {"float.exr", {false, false, false, false}},
+      {"half.exr", {true, true, true, true}},
+      {"mixed.exr", {true, false, true, false}}};
+  for (const auto& [name, halves] : precisions) {
+    const std::string path = dir.file(name);
+    ASSERT_TRUE(writeMapFile(path, levels, names, halves));
     auto file = readMapFile(path, names);
     ASSERT_TRUE(file) << file.error().message;
     EXPECT_EQ(file.value().channels, names);
-    EXPECT_EQ(file.value().half, half);
+    EXPECT_EQ(file.value().half, halves) << name;
     ASSERT_EQ(file.value().levels.size(), levels.size());
     for (size_t l = 0; l < levels.size(); ++l) {
       ASSERT_EQ(file.value().levels[l].width, levels[l].width);
@@ -75,7 +103,7 @@ TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
       for (size_t i = 0; i < levels[l].texels.size(); ++i) {
         const float expected = levels[l].texels[i];
         // Half keeps 11 significant bits: relative rounding 2^-11.
-        if (half)
+        if (halves[i % names.size()])
           ASSERT_NEAR(file.value().levels[l].texels[i], expected, std::abs(expected) * 0x1p-11f) << l << " " << i;
         else
           ASSERT_EQ(file.value().levels[l].texels[i], expected) << l << " " << i;
@@ -85,8 +113,8 @@ TEST(MapFile, WritesTiledMipMappedExrThatReadsBack) {
   auto other = readMapFile(dir.file("float.exr"), {"coverage", "k.r", "k.g", "k.x"});
   ASSERT_FALSE(other);
   EXPECT_THAT(other.error().message, HasSubstr("has no channel \"k.x\""));
-  // Nothing but the two files: no temporaries left.
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2);
+  // Nothing but the three files: no temporaries left.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 3);
 }
 
 // A non-finite texel can only come from a bug (the bake's inputs are finite): it is an

@@ -20,14 +20,14 @@ bool inside(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 p, double eps) 
   return (w0 >= -eps && w1 >= -eps && w2 >= -eps) || (w0 <= eps && w1 <= eps && w2 <= eps);
 }
 
-bool isPowerOfTwo(int x) { return x > 0 && (x & (x - 1)) == 0; }
+bool isMultipleOf4(int x) { return x > 0 && x % 4 == 0; }
 
 // Checks one atlas: UVs in range, every face mapped without a flip, charts apart by the
 // gutter, no chart overlapping itself, one texel density.
 void checkAtlas(const Mesh& m, const AtlasStats& s, const std::vector<uint32_t>& chart, int gutter,
                 const std::string& what) {
   SCOPED_TRACE(what);
-  ASSERT_TRUE(isPowerOfTwo(s.width) && isPowerOfTwo(s.height)) << s.width << "x" << s.height;
+  ASSERT_TRUE(isMultipleOf4(s.width) && isMultipleOf4(s.height)) << s.width << "x" << s.height;
   ASSERT_EQ(chart.size(), m.triangleCount());
   const glm::dvec2 size(s.width, s.height);
   std::vector<double> chart_uv_area(s.charts, 0), chart_area(s.charts, 0);
@@ -162,7 +162,7 @@ TEST(Atlas, CapsTheSizeAndSaysSo) {
   checkAtlas(mesh, s, chart, a.gutter, "capped spot");
 }
 
-TEST(Atlas, FinerTexelsFillThePowerOfTwo) {
+TEST(Atlas, FinerTexelsFillTheRoundedUpSides) {
   auto m = loadMesh((test::dataDir() / "cgal/eight.off").string());
   ASSERT_TRUE(m);
   Mesh mesh = m.value();

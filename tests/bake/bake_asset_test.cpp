@@ -73,9 +73,10 @@ void expectConsistent(const Built& b) {
       EXPECT_TRUE(*e->measured >= *e->threshold || kind == MapKind::Color);  // color also comes with color_normal
       auto file = readMapFile(b.dir.file("mesh.aplod/" + e->file), e->channels);
       ASSERT_TRUE(file) << file.error().message;
-      EXPECT_EQ(file.value().channels, channelNames(kind));
+      EXPECT_EQ(file.value().channels, storedChannelNames(kind));
       EXPECT_EQ(file.value().channels, e->channels);
-      EXPECT_EQ(file.value().half, storedAsHalf(kind));
+      EXPECT_EQ(file.value().half, storedHalf(kind));
+      EXPECT_EQ(e->half, storedHalf(kind));
       EXPECT_EQ(static_cast<int>(file.value().levels.size()), e->levels);
       EXPECT_EQ(file.value().levels[0].width, l.atlas->width);
       EXPECT_EQ(file.value().levels[0].height, l.atlas->height);

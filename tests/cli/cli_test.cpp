@@ -134,46 +134,57 @@ TEST_P(UsageErrors, ExitTwoWithTheUsageOnStderr) {
 
 INSTANTIATE_TEST_SUITE_P(
     All, UsageErrors,
-    ::testing::Values(UsageCase{"build -o a.aplod", "missing MESH"},
-                      UsageCase{"build m.off -o a.aplod --max-atlas 1000", "--max-atlas must be a power of two"},
-                      UsageCase{"build m.off -o a.aplod --simplifier meshlab", "--simplifier: unknown value 'meshlab'"},
-                      UsageCase{"build m.off -o a.aplod --ratio 1", "--ratio 1 is outside 0.05 to 0.95"},
-                      UsageCase{"build m.off -o a.aplod --ratios 0.5,0.6", "--ratios must decrease"},
-                      UsageCase{"build m.off -o a.aplod --ratios 0.5,1.5", "--ratios: '1.5' is not a share"},
-                      UsageCase{"build m.off -o a.aplod --triangles 100,x", "--triangles: 'x' is not a triangle count"},
-                      UsageCase{"build m.off -o a.aplod --ratios 0.5 --triangles 100", "exclude each other"},
-                      UsageCase{"build m.off -o a.aplod --ratios 0.5 --levels 2", "--levels goes without --ratios"},
-                      UsageCase{"build m.off -o a.aplod --triangles 100,10 --switch-sizes 50",
-                                "--switch-sizes gives 1 sizes for 2 levels"},
-                      UsageCase{"build m.off -o a.aplod --switch-sizes 50,80", "--switch-sizes must decrease"},
-                      UsageCase{"build m.off -o a.aplod --cage 0", "--cage 0 is outside 0.1 to 100"},
-                      UsageCase{"build m.off -o a.aplod --lock-border --simplifier cgal",
-                                "--lock-border works with --simplifier aplod"},
-                      UsageCase{"info m.off --up x", "--up: unknown value 'x'"}, UsageCase{"", "no command given"},
-                      UsageCase{"frobnicate", "unknown command 'frobnicate'"},
-                      UsageCase{"help frobnicate", "unknown command 'frobnicate'"},
-                      UsageCase{"gen plane -o p.ply --frob 3", "unknown option '--frob'"},
-                      UsageCase{"gen plane -o p.ply --resolution", "--resolution needs a value"},
-                      UsageCase{"gen plane -o p.ply --resolution 8", "--resolution 8 is outside 16 to 4096"},
-                      UsageCase{"gen plane -o p.ply --resolution=ten", "--resolution expects an integer"},
-                      UsageCase{"gen plane", "--output is required"}, UsageCase{"gen -o p.ply", "missing KIND"},
-                      UsageCase{"gen cube -o p.ply", "unknown kind 'cube'"},
-                      UsageCase{"gen plane extra -o p.ply", "unexpected argument 'extra'"},
-                      UsageCase{"info m.ply --roughness 2", "--roughness 2 is outside 0.01 to 1"},
-                      UsageCase{"info m.ply --base-color 1,2", "three comma-separated numbers"},
-                      UsageCase{"info m.ply --threads 0", "--threads 0 is outside 1 to 4096"},
-                      UsageCase{"info m.ply --help=yes", "--help takes no value"},
-                      UsageCase{"build m.off -o lion.glb", "-o lion.glb names the asset folder (NAME.aplod)"},
-                      UsageCase{"build m.off -o lion.gltf", "for glTF use --glb lion.gltf beside it"},
-                      UsageCase{"build m.off -o a.aplod --glb a.gltf", "aplod writes binary glTF only"},
-                      UsageCase{"build m.off -o a.aplod --split", "--split goes with --glb"},
-                      UsageCase{"build m.off -o a.aplod --ktx2", "--ktx2 goes with --glb"},
-                      UsageCase{"build m.off -o a.aplod --anisotropy on", "--anisotropy goes with --glb"},
-                      UsageCase{"export a.aplod -o a.glb --anisotropy sometimes", "--anisotropy"},
-                      UsageCase{"export a.aplod -o a.gltf", "name it .glb"},
-                      UsageCase{"export a.aplod -o a.obj", "a glTF export is a .glb file"},
-                      UsageCase{"export a.aplod -o a.glb --screen 1920", "--screen: expected WIDTHxHEIGHT"},
-                      UsageCase{"export -o a.glb", "missing ASSET.aplod"}));
+    ::testing::Values(
+        UsageCase{"build -o a.aplod", "missing MESH"},
+        UsageCase{"build m.off -o a.aplod --max-atlas 1000", "--max-atlas must be a power of two"},
+        UsageCase{"build m.off -o a.aplod --simplifier meshlab", "--simplifier: unknown value 'meshlab'"},
+        UsageCase{"build m.off -o a.aplod --ratio 1", "--ratio 1 is outside 0.05 to 0.95"},
+        UsageCase{"build m.off -o a.aplod --ratios 0.5,0.6", "--ratios must decrease"},
+        UsageCase{"build m.off -o a.aplod --ratios 0.5,1.5", "--ratios: '1.5' is not a share"},
+        UsageCase{"build m.off -o a.aplod --triangles 100,x", "--triangles: 'x' is not a triangle count"},
+        UsageCase{"build m.off -o a.aplod --ratios 0.5 --triangles 100", "exclude each other"},
+        UsageCase{"build m.off -o a.aplod --ratios 0.5 --levels 2", "--levels goes without --ratios"},
+        UsageCase{"build m.off -o a.aplod --triangles 100,10 --switch-sizes 50",
+                  "--switch-sizes gives 1 sizes for 2 levels"},
+        UsageCase{"build m.off -o a.aplod --switch-sizes 50,80", "--switch-sizes must decrease"},
+        UsageCase{"build m.off -o a.aplod --cage 0", "--cage 0 is outside 0.1 to 100"},
+        UsageCase{"build m.off -o a.aplod --max-map-bytes 1M,lots", "--max-map-bytes: 'lots' is not a size"},
+        UsageCase{"build m.off -o a.aplod --target-error 1%,0.5%", "--target-error must increase"},
+        UsageCase{"build m.off -o a.aplod --target-error 0.1,2%", "all in one unit"},
+        UsageCase{"build m.off -o a.aplod --target-error far", "'far' is not an error"},
+        UsageCase{"build m.off -o a.aplod --target-error 1% --ratios 0.5", "exclude each other"},
+        UsageCase{"build m.off -o a.aplod --target-error 1%,2% --switch-sizes 50",
+                  "--switch-sizes gives 1 sizes for 2 levels"},
+        UsageCase{"build m.off -o a.aplod --max-map-bytes x%", "'x%' is not a share of the full mesh's"},
+        UsageCase{"build m.off -o a.aplod --max-asset-bytes 50%", "--max-asset-bytes: '50%' is not a size"},
+        UsageCase{"build m.off -o a.aplod --texel-density 0", "--texel-density: '0' is not a number"},
+        UsageCase{"build m.off -o a.aplod --lock-border --simplifier cgal",
+                  "--lock-border works with --simplifier aplod"},
+        UsageCase{"info m.off --up x", "--up: unknown value 'x'"}, UsageCase{"", "no command given"},
+        UsageCase{"frobnicate", "unknown command 'frobnicate'"},
+        UsageCase{"help frobnicate", "unknown command 'frobnicate'"},
+        UsageCase{"gen plane -o p.ply --frob 3", "unknown option '--frob'"},
+        UsageCase{"gen plane -o p.ply --resolution", "--resolution needs a value"},
+        UsageCase{"gen plane -o p.ply --resolution 8", "--resolution 8 is outside 16 to 4096"},
+        UsageCase{"gen plane -o p.ply --resolution=ten", "--resolution expects an integer"},
+        UsageCase{"gen plane", "--output is required"}, UsageCase{"gen -o p.ply", "missing KIND"},
+        UsageCase{"gen cube -o p.ply", "unknown kind 'cube'"},
+        UsageCase{"gen plane extra -o p.ply", "unexpected argument 'extra'"},
+        UsageCase{"info m.ply --roughness 2", "--roughness 2 is outside 0.01 to 1"},
+        UsageCase{"info m.ply --base-color 1,2", "three comma-separated numbers"},
+        UsageCase{"info m.ply --threads 0", "--threads 0 is outside 1 to 4096"},
+        UsageCase{"info m.ply --help=yes", "--help takes no value"},
+        UsageCase{"build m.off -o lion.glb", "-o lion.glb names the asset folder (NAME.aplod)"},
+        UsageCase{"build m.off -o lion.gltf", "for glTF use --glb lion.gltf beside it"},
+        UsageCase{"build m.off -o a.aplod --glb a.gltf", "aplod writes binary glTF only"},
+        UsageCase{"build m.off -o a.aplod --split", "--split goes with --glb"},
+        UsageCase{"build m.off -o a.aplod --ktx2", "--ktx2 goes with --glb"},
+        UsageCase{"build m.off -o a.aplod --anisotropy on", "--anisotropy goes with --glb"},
+        UsageCase{"export a.aplod -o a.glb --anisotropy sometimes", "--anisotropy"},
+        UsageCase{"export a.aplod -o a.gltf", "name it .glb"},
+        UsageCase{"export a.aplod -o a.obj", "a glTF export is a .glb file"},
+        UsageCase{"export a.aplod -o a.glb --screen 1920", "--screen: expected WIDTHxHEIGHT"},
+        UsageCase{"export -o a.glb", "missing ASSET.aplod"}));
 
 TEST(Cli, FlagValuesAcceptBothSpellings) {
   test::TempDir dir;
@@ -463,6 +474,111 @@ namespace {
 // thread count: texels are baked in tiles, each from its own seeded samples alone.
 // The controls per level: triangle counts, switch sizes given (the atlas as fine as a pixel
 // there), the cage, and the file's up axis and scale, all recorded in the manifest.
+// What a GPU holds of a level's maps, from the manifest's atlas and map entries: each map's
+// channels at its precision over every MIP level it stores (sides halved, rounded down).
+// Bytes per texel of one map entry: 2 a half channel, 4 a float one ("precision" one name
+// for every channel, or one per channel).
+uint64_t channelBytes(const nlohmann::json& map) {
+  const nlohmann::json& p = map["precision"];
+  if (p.is_string()) return map["channels"].size() * (p == "half" ? 2 : 4);
+  uint64_t bytes = 0;
+  for (const auto& c : p) bytes += c == "half" ? 2 : 4;
+  return bytes;
+}
+
+uint64_t mapBytesOf(const nlohmann::json& l) {
+  uint64_t bytes = 0;
+  for (const auto& map : l["maps"])
+    for (int level = 0; level < map["levels"].get<int>(); ++level)
+      bytes += channelBytes(map) * uint64_t(std::max(1, l["atlas"]["width"].get<int>() >> level)) *
+               uint64_t(std::max(1, l["atlas"]["height"].get<int>() >> level));
+  return bytes;
+}
+
+// --max-map-bytes holds each level's maps to a share of the full mesh's bytes or to a size,
+// by coarser texels where needed (and says how much coarser); where no atlas of a level is
+// small enough, it has no maps and says why. --max-asset-bytes holds the whole asset;
+// --no-maps-below leaves the levels used only below a size without maps; --texel-density
+// sets the texel.
+TEST(Cli, BuildHoldsTheMapsToTheirBudget) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 48", dir).code, 0);
+  const std::string common = " --levels 2 --hausdorff-samples 5000 --samples 1";
+  auto manifest = [&](const std::string& name) {
+    return nlohmann::json::parse(test::readAll(dir.file(name + "/manifest.json")));
+  };
+  ASSERT_EQ(aplod("build s.ply -o free.aplod" + common, dir).code, 0);
+  const nlohmann::json free = manifest("free.aplod");
+  const uint64_t mesh = free["lods"][0]["mesh_gpu_bytes"].get<uint64_t>();
+  ASSERT_GT(mapBytesOf(free["lods"][1]), mesh / 2) << "the test needs maps that a budget of half the mesh cuts";
+
+  const CliRun half = aplod("build s.ply -o half.aplod --max-map-bytes 50%" + common, dir);
+  ASSERT_EQ(half.code, 0) << half.err;
+  EXPECT_THAT(half.out, HasSubstr("x coarser to keep the maps within"));
+  const CliRun described = aplod("info half.aplod", dir);
+  ASSERT_EQ(described.code, 0) << described.err;
+  EXPECT_THAT(described.out, HasSubstr("x coarser for it)"));
+  EXPECT_THAT(described.out, HasSubstr("; maps held to "));
+  const nlohmann::json h = manifest("half.aplod");
+  for (int i = 1; i <= 2; ++i) {
+    const nlohmann::json& l = h["lods"][i];
+    EXPECT_EQ(l["max_map_bytes"].get<uint64_t>(), (mesh + 1) / 2) << i;  // ceil of half the mesh
+    EXPECT_LE(mapBytesOf(l), l["max_map_bytes"].get<uint64_t>()) << i;
+    EXPECT_EQ(l["map_gpu_bytes"].get<uint64_t>(), mapBytesOf(l)) << i;
+    EXPECT_FALSE(l["maps"].empty()) << i;
+    // Coarser texels, as much as the manifest says, than the same level without a budget.
+    const double scale = l["budget_texel_scale"].get<double>();
+    const double before = free["lods"][i]["atlas"]["texel_size"].get<double>();
+    if (mapBytesOf(free["lods"][i]) > l["max_map_bytes"].get<uint64_t>()) {
+      EXPECT_GT(scale, 1) << i;
+      EXPECT_NEAR(l["atlas"]["texel_size"].get<double>(), before * scale, 1e-9 * before) << i;
+    } else {
+      EXPECT_EQ(scale, 1) << i;
+    }
+  }
+  // Sizes per level; too small a budget for any atlas: no maps, and why.
+  const CliRun sized = aplod("build s.ply -o sized.aplod --max-map-bytes 100K,1K" + common, dir);
+  ASSERT_EQ(sized.code, 0) << sized.err;
+  const nlohmann::json z = manifest("sized.aplod");
+  EXPECT_LE(mapBytesOf(z["lods"][1]), 100u * 1024);
+  EXPECT_FALSE(z["lods"][1]["maps"].empty());
+  EXPECT_TRUE(z["lods"][2]["maps"].empty());
+  bool said = false;
+  for (const auto& skipped : z["lods"][2]["skipped"])
+    said = said || skipped["reason"].get<std::string>().find(
+                       "over --max-map-bytes: the kept maps of the smallest "
+                       "atlas") == 0;
+  EXPECT_TRUE(said) << z["lods"][2]["skipped"].dump();
+  // The whole asset: every mesh and map together.
+  const uint64_t meshes =
+      mesh + free["lods"][1]["mesh_gpu_bytes"].get<uint64_t>() + free["lods"][2]["mesh_gpu_bytes"].get<uint64_t>();
+  const uint64_t total = meshes + mapBytesOf(free["lods"][1]) / 4;
+  const CliRun whole = aplod("build s.ply -o whole.aplod --max-asset-bytes " + std::to_string(total) + common, dir);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const nlohmann::json w = manifest("whole.aplod");
+  EXPECT_LE(meshes + mapBytesOf(w["lods"][1]) + mapBytesOf(w["lods"][2]), total);
+  EXPECT_FALSE(w["lods"][1]["maps"].empty());
+  // --no-maps-below: between the two levels' switch sizes, only the coarser goes without.
+  const double between =
+      0.5 * (free["lods"][1]["switch_size_px"].get<double>() + free["lods"][2]["switch_size_px"].get<double>());
+  const CliRun small = aplod("build s.ply -o small.aplod --no-maps-below " + std::to_string(between) + common, dir);
+  ASSERT_EQ(small.code, 0) << small.err;
+  const nlohmann::json b = manifest("small.aplod");
+  EXPECT_FALSE(b["lods"][1]["maps"].empty());
+  EXPECT_TRUE(b["lods"][2]["maps"].empty());
+  ASSERT_EQ(b["lods"][2]["skipped"].size(), 4u);
+  EXPECT_THAT(b["lods"][2]["skipped"][0]["reason"].get<std::string>(), HasSubstr("(--no-maps-below)"));
+  // --texel-density: texels per unit, one for both levels (finer by less than 2 where the
+  // rounded-up sides leave room).
+  ASSERT_EQ(aplod("build s.ply -o dense.aplod --texel-density 20" + common, dir).code, 0);
+  const nlohmann::json d = manifest("dense.aplod");
+  for (int i = 1; i <= 2; ++i) {
+    const double texel = d["lods"][i]["atlas"]["texel_size"].get<double>();
+    EXPECT_LE(texel, 1 / 20.0 * (1 + 1e-9)) << i;
+    EXPECT_GT(texel, 1 / 40.0) << i;
+  }
+}
+
 TEST(Cli, BuildTakesTargetsAndSwitchSizesPerLevel) {
   test::TempDir dir;
   const std::string mesh = "'" + (test::dataDir() / "cgal/mushroom.off").string() + "'";
@@ -484,8 +600,8 @@ TEST(Cli, BuildTakesTargetsAndSwitchSizesPerLevel) {
     EXPECT_EQ(l["target_triangles"], i == 1 ? 1000 : 250);
     EXPECT_EQ(l["switch_size_px"], sizes[i - 1]);
     // A texel is asked to be a pixel at the switch size (above the floor of a quarter of
-    // the full mesh's mean edge at these sizes); rounding the atlas up to powers of two
-    // makes it finer by less than 2.
+    // the full mesh's mean edge at these sizes); rounding the atlas's sides up makes it
+    // finer by less than 2.
     const double texel = l["atlas"]["texel_size"].get<double>(), pixel = diameter / sizes[i - 1];
     EXPECT_LE(texel, pixel * (1 + 1e-9)) << i;
     EXPECT_GT(texel, pixel / 2) << i;
@@ -494,13 +610,7 @@ TEST(Cli, BuildTakesTargetsAndSwitchSizesPerLevel) {
   // 32-bit indices; info gives their ratio.
   for (int i = 1; i <= 2; ++i) {
     const nlohmann::json& l = m["lods"][i];
-    uint64_t bytes = 0;
-    for (const auto& map : l["maps"])
-      for (int level = 0; level < map["levels"].get<int>(); ++level)
-        bytes += map["channels"].size() * (map["precision"] == "half" ? 2 : 4) *
-                 uint64_t(std::max(1, l["atlas"]["width"].get<int>() >> level)) *
-                 uint64_t(std::max(1, l["atlas"]["height"].get<int>() >> level));
-    EXPECT_EQ(l["map_gpu_bytes"].get<uint64_t>(), bytes) << i;
+    EXPECT_EQ(l["map_gpu_bytes"].get<uint64_t>(), mapBytesOf(l)) << i;
     EXPECT_EQ(l["mesh_gpu_bytes"].get<uint64_t>(),
               32 * l["vertices"].get<uint64_t>() + 12 * l["triangles"].get<uint64_t>())
         << i;
@@ -647,10 +757,8 @@ TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
       {{}, held - 10 * kMiB, "s.ply: 110592 triangles need an estimated"},
       {{"--maps", "all", "--max-atlas", "2048"},
        held + 100 * kMiB,
-       "s.ply: lod 1: its maps (normal_moments, color, color_normal, horizon, 2048x1024 texels) need an estimated"},
-      {{"--max-atlas", "2048"},
-       held + 30 * kMiB,
-       "s.ply: lod 1: its maps (normal_moments, 2048x1024 texels) need an estimated"},
+       "s.ply: lod 1: its maps (normal_moments, color, color_normal, horizon, "},
+      {{"--max-atlas", "2048"}, held + 30 * kMiB, "s.ply: lod 1: its maps (normal_moments, "},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"build", mesh, "-o", out, "--force", "--max-memory", std::to_string(c.limit)};
@@ -658,6 +766,7 @@ TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
     const MeasuredRun run = measuredAplod(args, dir);
     EXPECT_EQ(run.code, 1) << c.message;
     EXPECT_THAT(run.err, HasSubstr(c.message));
+    EXPECT_THAT(run.err, HasSubstr(c.flags.empty() ? "need an estimated" : " texels) need an estimated"));
     EXPECT_THAT(run.err, HasSubstr("over --max-memory " + memoryText(c.limit)));
     if (!kSanitized) {
       EXPECT_LT(run.peak_bytes, c.limit) << c.message;

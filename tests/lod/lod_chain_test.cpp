@@ -8,6 +8,8 @@
 
 #include "gen/surfaces.h"
 #include "lod/hausdorff.h"
+#include "lod/simplify.h"
+#include "lod/surface_query.h"
 #include "mesh/mesh_io.h"
 #include "mesh/topology.h"
 #include "tests/test_support.h"
@@ -227,6 +229,43 @@ TEST(LodChain, ExplicitTargetsPerLevel) {
   EXPECT_EQ(ratios.levels[1].target, 2928u);  // of the full mesh, not of the level before
   EXPECT_EQ(ratios.levels[2].target, 586u);
   EXPECT_NE(ratios.stopped.find("made the 2 levels asked for"), std::string::npos) << ratios.stopped;
+}
+
+// --target-error: each level's measured error is at most its target, in world units or as
+// a share of the diameter, and it is the coarsest the search found: the same simplifier
+// taken from the level before to 20% fewer triangles exceeds the target (error falls about
+// as 1 / triangles: 20% fewer adds some 25%, well past the search's 5% bracket).
+TEST(LodChain, TargetErrorPerLevel) {
+  const Mesh full = loadData("spot/spot_triangulated.obj");
+  const double diameter = 2 * boundingSphere(full).radius;
+  LodOptions o = options(Simplifier::Aplod);
+  o.target_errors = {{0.002, true}, {0.008, true}};
+  const LodChain chain = buildLodChain(full, o);
+  ASSERT_EQ(chain.levels.size(), 3u) << chain.stopped;
+  EXPECT_NE(chain.stopped.find("made 2 of the 2 levels asked for by their error"), std::string::npos) << chain.stopped;
+  const Mesh welded = positionWelded(full);
+  const SurfaceQuery welded_query(welded);
+  for (size_t i = 1; i < 3; ++i) {
+    const double target = o.target_errors[i - 1].value * diameter;
+    const LodLevel& l = chain.levels[i];
+    EXPECT_LE(l.hausdorff, target) << i;
+    EXPECT_LT(l.mesh.triangleCount(), chain.levels[i - 1].mesh.triangleCount()) << i;
+    const Mesh& from = i == 1 ? welded : positionWelded(chain.levels[i - 1].mesh);
+    std::vector<Mesh> fewer = simplifyChain(from, {l.mesh.triangleCount() * 4 / 5}, o.engine);
+    ASSERT_FALSE(fewer.empty());
+    const SurfaceQuery query(fewer.back());
+    EXPECT_GT(hausdorffDistance(welded, welded_query, fewer.back(), query, o.hausdorff_samples).value(), target) << i;
+  }
+  // In world units, the same figures give the same levels.
+  o.target_errors = {{0.002 * diameter, false}, {0.008 * diameter, false}};
+  const LodChain units = buildLodChain(full, o);
+  ASSERT_EQ(units.levels.size(), 3u);
+  for (size_t i = 1; i < 3; ++i) EXPECT_EQ(units.levels[i].mesh.triangleCount(), chain.levels[i].mesh.triangleCount());
+  // An error no coarser level can meet (below the first level's): left out, and said.
+  o.target_errors = {{0.002, true}, {0.001, true}};
+  const LodChain missed = buildLodChain(full, o);
+  EXPECT_EQ(missed.levels.size(), 2u);
+  EXPECT_NE(missed.stopped.find("no coarser level meets the error"), std::string::npos) << missed.stopped;
 }
 
 // --keep-creases: the same levels (the simplifier does not see normals), with the v-grooves'

@@ -273,11 +273,20 @@ TEST(VariantsFuzz, MillionTexelsNeverNaNNorNegative) {
 
 // ---- Half against float storage ---------------------------------------------------------
 
-// The map channels stored as half floats (what an EXR "half" channel keeps) instead of
-// floats: the worst relative change of the shading over the direction grid, per map.
-// The samples may be turned by `tilt` radians about y, coarse frame and directions with
-// them: world-frame normals of a coarse surface that is not axis-aligned.
-double halfError(const test::OracleCase& c, MapKind kind, Variant variant, double tilt = 0) {
+// Some of a map's stored channels (prefilter/storage.h: the normal moments as their
+// covariance about E[n]) in half floats, what an EXR "half" channel keeps, instead of float:
+// the change of the shading over the direction grid, as the RMS of the change over the RMS
+// of the shading (the sweep's relative RMSE over a frame) and as the worst relative change
+// of one direction pair (for the record: it is dominated by pairs near black). The baseline
+// is the same map stored in float. The samples may be turned by `tilt` radians about y,
+// coarse frame and directions with them: world-frame normals of a coarse surface that is
+// not axis-aligned.
+struct HalfChange {
+  double rms = 0, worst = 0;
+};
+
+HalfChange halfChange(const test::OracleCase& c, MapKind kind, const std::vector<bool>& half, Variant variant,
+                      double tilt = 0) {
   const glm::dmat3 r(std::cos(tilt), 0, -std::sin(tilt), 0, 1, 0, std::sin(tilt), 0, std::cos(tilt));
   MomentAccumulator acc(8);
   for (const test::OracleSample& s : c.samples) acc.addCovered(r * s.n, s.k, s.horizon.data());
@@ -286,51 +295,73 @@ double halfError(const test::OracleCase& c, MapKind kind, Variant variant, doubl
   for (MapKind k : kMapKinds) {
     std::vector<float> channels(channelCount(k, 8));
     exact.writeChannels(k, channels.data());
-    as_float.readChannels(k, channels.data());  // every map in float, as the baseline
-    if (k == kind)
-      for (float& x : channels) x = glm::unpackHalf1x16(glm::packHalf1x16(x));
-    as_half.readChannels(k, channels.data());
+    // As the file holds it, in float (the baseline) and with `half`'s channels in half.
+    const bool encoded = k == MapKind::NormalMoments;
+    std::vector<float> stored = channels, linear = channels;
+    if (encoded) encodeNormalMoments(channels.data(), stored.data());
+    if (encoded) decodeNormalMoments(stored.data(), linear.data());
+    as_float.readChannels(k, linear.data());
+    if (k == kind) {
+      for (size_t i = 0; i < stored.size(); ++i)
+        if (half[i]) stored[i] = glm::unpackHalf1x16(glm::packHalf1x16(stored[i]));
+      if (encoded) {
+        decodeNormalMoments(stored.data(), linear.data());
+      } else {
+        linear = stored;
+      }
+    }
+    as_half.readChannels(k, linear.data());
   }
   const Footprint ff = normalizeMoments(as_float, MapSet{}), fh = normalizeMoments(as_half, MapSet{});
   const CoarsePoint coarse{Frame{r * kCoarse.frame.t, r * kCoarse.frame.b, r * kCoarse.frame.n}, ff.color};
-  double worst = 0;
+  HalfChange change;
+  double d2 = 0, a2 = 0;
   const auto dirs = test::oracleDirections();
   for (const glm::dvec3& l : dirs)
     for (const glm::dvec3& v : dirs) {
       const double a = shadeVariant(variant, ff, c.material, coarse, r * l, r * v).x;
       const double b = shadeVariant(variant, fh, c.material, coarse, r * l, r * v).x;
-      worst = std::max(worst, std::abs(a - b) / std::max(a, 1e-3));
+      change.worst = std::max(change.worst, std::abs(a - b) / std::max(a, 1e-3));
+      d2 += (a - b) * (a - b), a2 += a * a;
     }
-  return worst;
+  change.rms = a2 > 0 ? std::sqrt(d2 / a2) : 0;
+  return change;
 }
 
-// Decides, per map, whether half floats are enough (prefilter/storage.h): half may change
-// the shading by at most half of kHalfTolerance anywhere on the direction grid, on glossy
-// and near-mirror patches, axis-aligned or tilted.
+// Decides, per map and channel, whether half floats are enough (prefilter/storage.h): the
+// channels it stores as half may change the shading by at most half of kHalfTolerance (RMS
+// over the direction grid) on glossy and near-mirror patches, axis-aligned or tilted; and
+// each float channel is needed: with the normal moments' float channels in half too, the
+// change exceeds that.
 TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
   const test::OracleCase cases[] = {test::bumpsCase("bumps-2-mirror", 2, 1, 0.03),
                                     test::bumpsCase("bumps-10", 10, 1, 0.15), test::bumpsCase("bumps-25", 25, 1, 0.15),
                                     test::vGrooveCase(0.3), test::twoToneBumpsCase(0.5)};
-  std::printf("\nworst relative shading change with one map in half floats (V5; V3 for normal_moments)\n");
-  std::printf("%-16s %5s %14s %10s %13s %10s\n", "surface", "tilt", "normal_moments", "color", "color_normal",
-              "horizon");
+  std::printf(
+      "\nshading change, RMS / worst pair, with the channels storage.h keeps in half in half (V5; V3 for\n"
+      "normal_moments; the last column: every channel of normal_moments in half)\n");
+  std::printf("%-16s %5s %19s %19s %19s %19s %19s\n", "surface", "tilt", "normal_moments", "color", "color_normal",
+              "horizon", "normal_moments all");
   std::array<double, 4> worst{};
+  double worst_all_half = 0;
   for (const test::OracleCase& c : cases)
     for (double tilt_deg : {0.0, 40.0}) {
       std::printf("%-16s %5.0f", c.name.c_str(), tilt_deg);
+      const auto variant = [](MapKind kind) {
+        return kind == MapKind::NormalMoments ? Variant::Moments : Variant::Full;
+      };
       for (MapKind kind : kMapKinds) {
-        const double e =
-            halfError(c, kind, kind == MapKind::NormalMoments ? Variant::Moments : Variant::Full, tilt_deg * pi / 180);
-        worst[static_cast<size_t>(kind)] = std::max(worst[static_cast<size_t>(kind)], e);
-        std::printf(" %12.2e", e);
+        const HalfChange e = halfChange(c, kind, storedHalf(kind, 8), variant(kind), tilt_deg * pi / 180);
+        worst[static_cast<size_t>(kind)] = std::max(worst[static_cast<size_t>(kind)], e.rms);
+        std::printf("  %8.2e/%8.2e", e.rms, e.worst);
       }
-      std::printf("\n");
+      const HalfChange all = halfChange(c, MapKind::NormalMoments, std::vector<bool>(10, true),
+                                        variant(MapKind::NormalMoments), tilt_deg * pi / 180);
+      worst_all_half = std::max(worst_all_half, all.rms);
+      std::printf("  %8.2e/%8.2e\n", all.rms, all.worst);
     }
-  for (MapKind kind : kMapKinds) {
-    const bool half_suffices = worst[static_cast<size_t>(kind)] <= 0.5 * kHalfTolerance;
-    EXPECT_EQ(storedAsHalf(kind), half_suffices)
-        << mapName(kind) << ": worst change " << worst[static_cast<size_t>(kind)];
-  }
+  for (MapKind kind : kMapKinds) EXPECT_LE(worst[static_cast<size_t>(kind)], 0.5 * kHalfTolerance) << mapName(kind);
+  EXPECT_GT(worst_all_half, 0.5 * kHalfTolerance) << "normal_moments need none of their float channels";
 }
 
 }  // namespace

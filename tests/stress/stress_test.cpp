@@ -300,23 +300,22 @@ void copyWithMapPrecision(const std::string& from, const std::string& to, bool h
       ASSERT_TRUE(file) << file.error().message;
       const std::string path = (fs::path(transaction.value().temporaryFolder()) / e.file).string();
       ASSERT_TRUE(writeMapFile(path, file.value().levels, e.channels, half));
-      e.precision = half ? "half" : "float";
+      e.half.assign(e.channels.size(), half);
     }
   auto ok = transaction.value().commit(manifest);
   ASSERT_TRUE(ok) << ok.error().message;
 }
 
 // Maps stored in half against float: every map of a glossy and of a near-mirror bumpy
-// sphere rewritten both ways and swept. Half keeps 11 significant bits: a value v is
-// rounded by up to 2^-12 |v|. The normal moments are stored in the world frame (DESIGN
-// 4.1), so a tilted texel's E[n n^T] holds entries near 0.5, whose rounding (about 1e-4)
-// passes unreduced into the covariance E[n n^T] - E[n] E[n]^T. On this surface that is far
-// below the spread of the normals themselves (bumps with 30-degree flanks: slope variances
-// near 0.1 in every texel): the lobe's width moves by about 0.1%, even at roughness 0.05,
-// whose alpha^2 (6e-6) is below the rounding, because there the bumps set the width, not
-// alpha. (prefilter/storage.h measures the opposite case, 2-degree bumps under a
-// near-mirror, where half changes the shading by 21%: that is why normal_moments are stored
-// as float.) The errors agree within 0.005 + 2%: that lobe change times a near-mirror's
+// sphere rewritten both ways and swept, every channel of each (the normal moments as their
+// covariance about E[n], prefilter/storage.h, whose tangential part the bake keeps in
+// float). Half keeps 11 significant bits: a value v is rounded by up to 2^-12 |v|. On this
+// surface that moves the covariance by far less than the spread of the normals themselves
+// (bumps with 30-degree flanks: slope variances near 0.1 in every texel): the lobe's width
+// moves by about 0.1%, even at roughness 0.05, whose alpha^2 (6e-6) is below the rounding,
+// because there the bumps set the width, not alpha. (prefilter/storage.h measures the cases
+// where the tangential covariance in half changes the shading by 0.4% RMS: 25-degree bumps
+// at roughness 0.15.) The errors agree within 0.005 + 2%: that lobe change times a near-mirror's
 // sensitivity to it, and the quadrature's kurtosis estimate (ShadingOptions::kurtosis_nodes),
 // a difference of moments near 1 that half rounds too (measured: at most 7e-3 at 0.3, 4e-3
 // at 0.05, 3% of the error; 2e-4 and 6e-3 with Gaussian nodes), with room; nothing is

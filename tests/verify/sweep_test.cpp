@@ -482,8 +482,9 @@ TEST(Sweep, ClampedCovariancesAreCountedAndWarnedOnce) {
   const int lod = clean.value().rows.front().lod;
   ASSERT_GT(lod, 0);
 
-  // Every texel's E[n_x^2] lowered by 0.2 of its coverage: below E[n_x]^2 wherever the
-  // normals' x spread is under 0.2 (everywhere on these bumps).
+  // Every texel's covariance along its stored frame's tangent (prefilter/storage.h) lowered
+  // by 0.2: negative wherever the normals' spread there is under 0.2 (everywhere on these
+  // bumps).
   auto asset = readAsset(o.asset);
   ASSERT_TRUE(asset);
   const AssetLod& l = asset.value().manifest.lods[static_cast<size_t>(lod)];
@@ -493,9 +494,10 @@ TEST(Sweep, ClampedCovariancesAreCountedAndWarnedOnce) {
   const std::string path = (std::filesystem::path(o.asset) / entry->file).string();
   auto file = readMapFile(path, entry->channels);
   ASSERT_TRUE(file) << file.error().message;
+  ASSERT_EQ(entry->channels[4], "s.tt");
   for (MapLevel& level : file.value().levels)
     for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels))
-      level.texels[t + 4] -= 0.2f * level.texels[t];  // channel 4: nn.xx; 0: coverage
+      level.texels[t + 4] -= 0.2f * level.texels[t];  // channel 4: s.tt; 0: coverage
   ASSERT_TRUE(writeMapFile(path, file.value().levels, entry->channels, file.value().half));
 
   lines.clear();

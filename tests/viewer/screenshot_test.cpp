@@ -16,9 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Lowers E[n_x^2] of every normal_moments texel of LOD `index` to E[n_x]^2 - 0.3: the
-// covariance of the normals becomes indefinite (variance -0.3 along x, more than filtering
-// neighbouring texels gives back), as a bad bake or an edited map would leave it.
+// Sets the covariance of the normals along the stored frame's tangent (prefilter/storage.h)
+// of every normal_moments texel of LOD `index` to -0.3: it becomes indefinite (more than
+// filtering neighbouring texels gives back), as a bad bake or an edited map would leave it.
 void makeNormalMomentsIndefinite(const Asset& asset, int index) {
   for (const MapEntry& e : asset.manifest.lods[static_cast<size_t>(index)].maps) {
     if (e.name != mapName(MapKind::NormalMoments)) continue;
@@ -28,13 +28,12 @@ void makeNormalMomentsIndefinite(const Asset& asset, int index) {
     const auto at = [&](const char* name) {
       return std::find(e.channels.begin(), e.channels.end(), name) - e.channels.begin();
     };
-    const long coverage = at("coverage"), n_x = at("n.x"), nn_xx = at("nn.xx");
-    ASSERT_LT(nn_xx, static_cast<long>(e.channels.size()));
+    const long coverage = at("coverage"), s_tt = at("s.tt");
+    ASSERT_LT(s_tt, static_cast<long>(e.channels.size()));
     for (MapLevel& level : file.value().levels)
       for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels)) {
         float* texel = &level.texels[t];
-        const float c = texel[coverage];  // premultiplied: c E[n_x^2] = (c E[n_x])^2 / c - 0.3 c
-        if (c > 0) texel[nn_xx] = texel[n_x] * texel[n_x] / c - 0.3f * c;
+        texel[s_tt] = -0.3f * texel[coverage];  // premultiplied, like every channel
       }
     ASSERT_TRUE(writeMapFile(path, file.value().levels, e.channels, file.value().half));
   }

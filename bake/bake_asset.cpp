@@ -63,11 +63,17 @@ BakedLod bakeWithinBudget(const FineSurface& fine, Mesh& coarse, AssetLod& l, Ba
     Mesh trial = coarse;
     const AtlasStats packed = buildAtlas(trial, a);
     const bool smaller = uint64_t(packed.width) * packed.height < uint64_t(l.atlas->width) * l.atlas->height;
-    if (!smaller || attempt == 16) {
-      // No smaller atlas holds the charts: bake nothing, and say what the maps would take.
-      const std::string why = "over --max-map-bytes: the kept maps of the smallest atlas the charts pack into (" +
-                              std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) + ") take " +
-                              memoryText(baked.over_budget_bytes) + " on a GPU, the budget is " + memoryText(budget);
+    const double scale = packed.texel_size / first_texel;
+    if (!smaller || attempt == 16 || scale > kMaxBudgetTexelScale) {
+      // No atlas within reach holds the charts: bake nothing, and say what the maps would take.
+      const std::string why =
+          scale > kMaxBudgetTexelScale && smaller
+              ? "over --max-map-bytes: the maps would need texels " + figure(scale) +
+                    "x coarser than the level needs (" + memoryText(budget) + " on a GPU), and beyond " +
+                    figure(kMaxBudgetTexelScale) + "x coarser maps shade worse than none"
+              : "over --max-map-bytes: the kept maps of the smallest atlas the charts pack into (" +
+                    std::to_string(l.atlas->width) + "x" + std::to_string(l.atlas->height) + ") take " +
+                    memoryText(baked.over_budget_bytes) + " on a GPU, the budget is " + memoryText(budget);
       for (MapDecision& d : baked.decisions)
         if (d.keep) d.keep = false, d.over_budget = true, d.what = why;
       baked.kept = MapSet::none();
@@ -76,7 +82,7 @@ BakedLod bakeWithinBudget(const FineSurface& fine, Mesh& coarse, AssetLod& l, Ba
     }
     coarse = std::move(trial);
     l.atlas = packed;
-    l.budget_texel_scale = packed.texel_size / first_texel;
+    l.budget_texel_scale = scale;
   }
 }
 
@@ -142,7 +148,7 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
   l.bake = BakeStats{baked.samples, baked.misses, baked.rays, baked.seconds};
   std::string line =
       "lod " + std::to_string(i) + ": " + std::to_string(atlas.width) + "x" + std::to_string(atlas.height) + ", ";
-  if (l.budget_texel_scale > 1)
+  if (l.budget_texel_scale > 1 && !kept.empty())
     line += "texels " + figure(l.budget_texel_scale) + "x coarser to keep the maps within " + memoryText(budget) + ", ";
   if (baked.samples > 0) {
     line += std::to_string(baked.samples) + " samples";

@@ -23,6 +23,15 @@ BakeParameters bakeParameters(const BakeOptions& options);
 // The map file of LOD `lod`: "lod_<lod>_<map>.exr".
 std::string mapFileName(int lod, MapKind kind);
 
+// The coarsest a budget may make a level's texels, against the texel it needs (a pixel at its
+// switch size); beyond, the level gets no maps. Measured on the Spot's LOD 1 (1,464
+// triangles, used at 97.7 px and below), V5's mean relative RMSE over the sweep's default
+// views and lights at 64, 32 and 16 px: 0.30, 0.25, 0.31 at its own texels; 0.42, 0.26, 0.31
+// 2.4x coarser; 0.64, 0.45, 0.33 4.2x coarser; 0.75, 0.63, 0.39 6.8x coarser; 1.06, 1.00,
+// 0.70 18.7x coarser; and 0.47, 0.47, 0.45 without maps (V0). Between 2.4x and 4.2x the maps
+// stop beating none at the sizes just below the switch: 3x.
+inline constexpr double kMaxBudgetTexelScale = 3;
+
 // What the maps may take on a GPU (bake/map_memory.h's mapGpuBytes: every MIP level at its
 // stored precision).
 struct MapBudget {

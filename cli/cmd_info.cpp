@@ -227,7 +227,8 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
             << "x the full mesh's " << bytesText(m.lods[0].meshGpuBytes()) << " of vertex and index buffers)";
       if (l.max_map_bytes > 0) {
         out << "; maps held to " << bytesText(l.max_map_bytes);
-        if (l.budget_texel_scale > 1) out << " (texels " << fixed(l.budget_texel_scale, 2) << "x coarser for it)";
+        if (l.budget_texel_scale > 1 && !l.maps.empty())
+          out << " (texels " << fixed(l.budget_texel_scale, 2) << "x coarser for it)";
       }
       if (!skipped.empty()) {
         // One reason for all when they share it (an unbaked asset), else see the manifest.

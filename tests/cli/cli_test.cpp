@@ -496,8 +496,9 @@ uint64_t mapBytesOf(const nlohmann::json& l) {
 }
 
 // --max-map-bytes holds each level's maps to a share of the full mesh's bytes or to a size,
-// by coarser texels where needed (and says how much coarser); where no atlas of a level is
-// small enough, it has no maps and says why. --max-asset-bytes holds the whole asset;
+// by coarser texels where needed (and says how much coarser); where that would take texels
+// more than 3x coarser, or no atlas of a level is small enough, it has no maps and says why. --max-asset-bytes holds
+// the whole asset;
 // --no-maps-below leaves the levels used only below a size without maps; --texel-density
 // sets the texel.
 TEST(Cli, BuildHoldsTheMapsToTheirBudget) {
@@ -510,19 +511,22 @@ TEST(Cli, BuildHoldsTheMapsToTheirBudget) {
   ASSERT_EQ(aplod("build s.ply -o free.aplod" + common, dir).code, 0);
   const nlohmann::json free = manifest("free.aplod");
   const uint64_t mesh = free["lods"][0]["mesh_gpu_bytes"].get<uint64_t>();
-  ASSERT_GT(mapBytesOf(free["lods"][1]), mesh / 2) << "the test needs maps that a budget of half the mesh cuts";
-
-  const CliRun half = aplod("build s.ply -o half.aplod --max-map-bytes 50%" + common, dir);
-  ASSERT_EQ(half.code, 0) << half.err;
-  EXPECT_THAT(half.out, HasSubstr("x coarser to keep the maps within"));
-  const CliRun described = aplod("info half.aplod", dir);
+  // A third of level 1's maps, as a share of the full mesh: texels about 1.7x coarser,
+  // within the 3x a budget may coarsen them (kMaxBudgetTexelScale).
+  const uint64_t free_bytes = mapBytesOf(free["lods"][1]);
+  ASSERT_FALSE(free["lods"][1]["maps"].empty());
+  const double percent = 100.0 * double(free_bytes) / 3 / double(mesh);
+  const CliRun cut = aplod("build s.ply -o cut.aplod --max-map-bytes " + std::to_string(percent) + "%" + common, dir);
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_THAT(cut.out, HasSubstr("x coarser to keep the maps within"));
+  const CliRun described = aplod("info cut.aplod", dir);
   ASSERT_EQ(described.code, 0) << described.err;
   EXPECT_THAT(described.out, HasSubstr("x coarser for it)"));
   EXPECT_THAT(described.out, HasSubstr("; maps held to "));
-  const nlohmann::json h = manifest("half.aplod");
+  const nlohmann::json h = manifest("cut.aplod");
   for (int i = 1; i <= 2; ++i) {
     const nlohmann::json& l = h["lods"][i];
-    EXPECT_EQ(l["max_map_bytes"].get<uint64_t>(), (mesh + 1) / 2) << i;  // ceil of half the mesh
+    EXPECT_NEAR(double(l["max_map_bytes"].get<uint64_t>()), percent / 100 * double(mesh), 1.0) << i;  // rounded up
     EXPECT_LE(mapBytesOf(l), l["max_map_bytes"].get<uint64_t>()) << i;
     EXPECT_EQ(l["map_gpu_bytes"].get<uint64_t>(), mapBytesOf(l)) << i;
     EXPECT_FALSE(l["maps"].empty()) << i;
@@ -531,28 +535,29 @@ TEST(Cli, BuildHoldsTheMapsToTheirBudget) {
     const double before = free["lods"][i]["atlas"]["texel_size"].get<double>();
     if (mapBytesOf(free["lods"][i]) > l["max_map_bytes"].get<uint64_t>()) {
       EXPECT_GT(scale, 1) << i;
+      EXPECT_LE(scale, 3) << i;
       EXPECT_NEAR(l["atlas"]["texel_size"].get<double>(), before * scale, 1e-9 * before) << i;
     } else {
       EXPECT_EQ(scale, 1) << i;
     }
   }
-  // Sizes per level; too small a budget for any atlas: no maps, and why.
-  const CliRun sized = aplod("build s.ply -o sized.aplod --max-map-bytes 100K,1K" + common, dir);
+  EXPECT_GT(h["lods"][1]["budget_texel_scale"].get<double>(), 1);
+  // Sizes per level; a budget that would need texels more than 3x coarser: no maps, and why.
+  const CliRun sized =
+      aplod("build s.ply -o sized.aplod --max-map-bytes " + std::to_string(free_bytes / 3) + ",1K" + common, dir);
   ASSERT_EQ(sized.code, 0) << sized.err;
   const nlohmann::json z = manifest("sized.aplod");
-  EXPECT_LE(mapBytesOf(z["lods"][1]), 100u * 1024);
+  EXPECT_LE(mapBytesOf(z["lods"][1]), free_bytes / 3);
   EXPECT_FALSE(z["lods"][1]["maps"].empty());
   EXPECT_TRUE(z["lods"][2]["maps"].empty());
   bool said = false;
   for (const auto& skipped : z["lods"][2]["skipped"])
-    said = said || skipped["reason"].get<std::string>().find(
-                       "over --max-map-bytes: the kept maps of the smallest "
-                       "atlas") == 0;
+    said = said || skipped["reason"].get<std::string>().find("over --max-map-bytes: ") == 0;
   EXPECT_TRUE(said) << z["lods"][2]["skipped"].dump();
   // The whole asset: every mesh and map together.
   const uint64_t meshes =
       mesh + free["lods"][1]["mesh_gpu_bytes"].get<uint64_t>() + free["lods"][2]["mesh_gpu_bytes"].get<uint64_t>();
-  const uint64_t total = meshes + mapBytesOf(free["lods"][1]) / 4;
+  const uint64_t total = meshes + free_bytes / 3;
   const CliRun whole = aplod("build s.ply -o whole.aplod --max-asset-bytes " + std::to_string(total) + common, dir);
   ASSERT_EQ(whole.code, 0) << whole.err;
   const nlohmann::json w = manifest("whole.aplod");

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "asset/asset_folder.h"
 #include "asset/map_file.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
@@ -12,6 +13,7 @@
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "util/file_io.h"
 
 namespace aplod {
 namespace {
@@ -104,6 +106,41 @@ TEST(BakeAsset, BumpySphereKeepsNormalMomentsAndSkipsColorNormal) {
     EXPECT_TRUE(findSkipped(l, MapKind::ColorNormal)) << i;
     EXPECT_TRUE(findSkipped(l, MapKind::Color)) << i << ": constant colour";
   }
+}
+
+// Assets of the older form still read: the same asset with its normal_moments file
+// rewritten as the linear moments the reader decoded (c E[n n^T] itself, under its linear
+// channel names, in float) gives the reader exactly the same moments, decoded from the
+// stored form in one case and taken as they are in the other.
+TEST(BakeAsset, StoredNormalMomentsReadAsTheOlderLinearForm) {
+  const auto b = build(SurfaceKind::BumpySphere, 48);
+  ASSERT_GE(b->manifest.lods.size(), 2u);
+  const std::string folder = b->dir.file("mesh.aplod");
+  auto asset = readAsset(folder);
+  ASSERT_TRUE(asset) << asset.error().message;
+  const MapEntry* e = findMap(asset.value().manifest.lods[1], MapKind::NormalMoments);
+  ASSERT_TRUE(e);
+  ASSERT_EQ(e->channels, storedNormalMomentNames());
+  auto decoded = readLodMaps(asset.value(), 1);
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  // The older form: the decoded linear moments under their linear names, every channel float.
+  AssetManifest old = asset.value().manifest;
+  for (MapEntry& m : old.lods[1].maps)
+    if (m.name == "normal_moments") {
+      m.channels = channelNames(MapKind::NormalMoments);
+      m.half.assign(m.channels.size(), false);
+      ASSERT_TRUE(writeMapFile(folder + "/" + m.file, decoded.value().of(MapKind::NormalMoments), m.channels, false));
+    }
+  ASSERT_TRUE(writeFileAtomic(folder + "/manifest.json", manifestToJson(old)));
+  auto older = readAsset(folder);
+  ASSERT_TRUE(older) << older.error().message;
+  auto linear = readLodMaps(older.value(), 1);
+  ASSERT_TRUE(linear) << linear.error().message;
+  const std::vector<MapLevel>& a = decoded.value().of(MapKind::NormalMoments);
+  const std::vector<MapLevel>& c = linear.value().of(MapKind::NormalMoments);
+  ASSERT_EQ(a.size(), c.size());
+  for (size_t l = 0; l < a.size(); ++l)
+    for (size_t i = 0; i < a[l].texels.size(); ++i) ASSERT_EQ(a[l].texels[i], c[l].texels[i]) << l << " " << i;
 }
 
 TEST(BakeAsset, TwoToneBumpsKeepColorNormal) {

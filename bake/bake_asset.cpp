@@ -41,13 +41,17 @@ std::string selectionText(const BakeOptions& o) {
 // maps at its atlas take more, its atlas is packed again at texels coarser by the square
 // root of the excess (and 5% more at each further try) and baked with the decisions map
 // selection made at the first; where the charts and their gutters alone fill more than the
-// budget allows, no map is baked and each says why. Updates `coarse`'s UVs and l.atlas.
+// budget allows, or it would take texels more than kMaxBudgetTexelScale coarser, no map is
+// baked, each says why, and the level keeps its first atlas. Updates `coarse`'s UVs and
+// l.atlas.
 BakedLod bakeWithinBudget(const FineSurface& fine, Mesh& coarse, AssetLod& l, BakeOptions o, uint64_t budget,
                           int max_atlas) {
   o.max_map_bytes = budget;
   l.max_map_bytes = budget;
   l.budget_texel_scale = 1;
   const double first_texel = l.atlas->texel_size;
+  const AtlasStats first_atlas = *l.atlas;
+  const std::vector<glm::vec2> first_uvs = coarse.corner_uvs;
   size_t selection_rays = 0;
   for (int attempt = 0;; ++attempt) {
     BakedLod baked = bakeLod(fine, coarse, l.atlas->width, l.atlas->height, l.error, o);
@@ -78,6 +82,9 @@ BakedLod bakeWithinBudget(const FineSurface& fine, Mesh& coarse, AssetLod& l, Ba
         if (d.keep) d.keep = false, d.over_budget = true, d.what = why;
       baked.kept = MapSet::none();
       baked.over_budget_bytes = 0;
+      coarse.corner_uvs = first_uvs;
+      l.atlas = first_atlas;
+      l.budget_texel_scale = 1;
       return baked;
     }
     coarse = std::move(trial);

@@ -160,9 +160,14 @@ TEST(GltfValidator, EveryExportHasNoErrorNoWarningAndAValidMsftLod) {
     ASSERT_FALSE(r.contains("error")) << r["error"];
     EXPECT_EQ(r["errors"], 0) << r["messages"].dump(1);
     EXPECT_EQ(r["warnings"], 0) << r["messages"].dump(1);
-    // What remains are infos: MSFT_lod is unknown to the validator, and the LOD nodes no scene holds.
+    // What remains are infos: MSFT_lod is unknown to the validator, the LOD nodes no scene
+    // holds, and textures whose sides are not powers of two (the atlases are as small as
+    // their charts allow: glTF 2.0, WebGL 2 and every engine take them; the validator's
+    // hint is for WebGL 1, for which gltfpack -tp resizes them).
     for (const nlohmann::json& m : r["messages"])
-      EXPECT_TRUE(m["code"] == "UNSUPPORTED_EXTENSION" || m["code"] == "UNUSED_OBJECT") << m.dump();
+      EXPECT_TRUE(m["code"] == "UNSUPPORTED_EXTENSION" || m["code"] == "UNUSED_OBJECT" ||
+                  m["code"] == "IMAGE_NPOT_DIMENSIONS")
+          << m.dump();
   }
 }
 

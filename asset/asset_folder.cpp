@@ -226,15 +226,9 @@ Result<LodMaps> readLodMaps(const Asset& asset, int index) {
     MapFile& f = file.value();
     if (f.levels.empty()) return Error{path + ": no MIP level"};
     if (*kind == MapKind::NormalMoments && isStoredNormalMoments(entry.channels))
-      for (MapLevel& level : f.levels)  // decoded before anything filters them (prefilter/storage.h)
-        for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels)) {
-          float linear[10];
-          decodeNormalMoments(&level.texels[t], linear);
-          std::copy(linear, linear + 10, &level.texels[t]);
-        }
-    size_t per_texel = 0;
-    for (bool h : f.half) per_texel += h ? 2 : 4;
-    out.bytes += static_cast<size_t>(f.levels[0].width) * f.levels[0].height * per_texel;
+      convertTexels(f.levels, 10, decodeNormalMoments);  // before anything filters them (prefilter/storage.h)
+    out.bytes +=
+        static_cast<size_t>(f.levels[0].width) * f.levels[0].height * static_cast<size_t>(bytesPerTexel(f.half));
     out.levels[static_cast<size_t>(*kind)] = std::move(f.levels);
     out.maps.set(*kind, true);
   }

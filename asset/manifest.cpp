@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "prefilter/storage.h"
 #include "util/json_number.h"
 
 namespace aplod {
@@ -328,8 +329,7 @@ uint64_t AssetLod::mapGpuBytes() const {
   if (!atlas) return 0;
   uint64_t bytes = 0;
   for (const MapEntry& e : maps) {
-    uint64_t texel = 0;
-    for (bool h : e.half) texel += h ? 2 : 4;
+    const uint64_t texel = static_cast<uint64_t>(aplod::bytesPerTexel(e.half));
     for (int i = 0; i < e.levels; ++i)
       bytes += texel * uint64_t(std::max(1, atlas->width >> i)) * uint64_t(std::max(1, atlas->height >> i));
   }
@@ -338,8 +338,7 @@ uint64_t AssetLod::mapGpuBytes() const {
 
 size_t AssetLod::bytesPerTexel() const {
   size_t bytes = 0;
-  for (const MapEntry& e : maps)
-    for (bool h : e.half) bytes += h ? 2 : 4;
+  for (const MapEntry& e : maps) bytes += static_cast<size_t>(aplod::bytesPerTexel(e.half));
   return bytes;
 }
 

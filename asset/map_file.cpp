@@ -77,6 +77,17 @@ std::vector<MapLevel> mipChain(MapLevel level0) {
   return levels;
 }
 
+void convertTexels(std::vector<MapLevel>& levels, int channels, TexelConversion convert) {
+  std::vector<float> out(static_cast<size_t>(channels));
+  for (MapLevel& level : levels) {
+    CHECK_EQ(level.channels, channels);
+    for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(channels)) {
+      convert(&level.texels[t], out.data());
+      std::copy(out.begin(), out.end(), level.texels.begin() + static_cast<std::ptrdiff_t>(t));
+    }
+  }
+}
+
 namespace {
 
 OIIO::ImageSpec levelSpec(const MapLevel& level, const std::vector<std::string>& names, const std::vector<bool>& half) {

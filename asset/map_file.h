@@ -31,6 +31,10 @@ MapLevel reduceLevel(const MapLevel& level);
 uint64_t mipChainTexels(int width, int height);
 // The whole pyramid down to 1 x 1, level 0 first.
 std::vector<MapLevel> mipChain(MapLevel level0);
+// Replaces every texel of every level by `convert` of it (in and out: `channels` floats
+// each, the levels' channel count), as the normal moments' storage encodes and decodes them.
+using TexelConversion = void (*)(const float* in, float* out);
+void convertTexels(std::vector<MapLevel>& levels, int channels, TexelConversion convert);
 
 // Writes every level (level 0 first) as `path`: tiled 64 x 64 (levels smaller than a tile in one tile), zip-compressed,
 // channels named `names`, each half where `half` says so (one per channel), else float. Through a temporary file and

@@ -132,14 +132,8 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
     MapLevel level0{atlas.width, atlas.height, channelCount(d.kind, azimuths), std::move(baked.level0[k])};
     baked.level0[k] = {};
     std::vector<MapLevel> levels = mipChain(std::move(level0));
-    const bool encoded = d.kind == MapKind::NormalMoments;  // prefilter/storage.h: the covariance about E[n]
-    if (encoded)
-      for (MapLevel& level : levels)
-        for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels)) {
-          float stored[10];
-          encodeNormalMoments(&level.texels[t], stored);
-          std::copy(stored, stored + 10, &level.texels[t]);
-        }
+    if (d.kind == MapKind::NormalMoments)  // prefilter/storage.h: the covariance about E[n]
+      convertTexels(levels, 10, encodeNormalMoments);
     MapEntry e{name,
                mapFileName(i, d.kind),
                storedChannelNames(d.kind, azimuths),

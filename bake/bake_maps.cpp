@@ -300,7 +300,7 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   }
 
   const std::array<int, 4> channels = keptChannels(baked.kept, azimuths);
-  if (const uint64_t bytes = mapGpuBytes(width, height, channels);
+  if (const uint64_t bytes = mapGpuBytes(width, height, baked.kept, azimuths);
       options.max_map_bytes > 0 && bytes > options.max_map_bytes) {
     baked.over_budget_bytes = bytes;
     baked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

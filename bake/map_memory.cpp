@@ -22,18 +22,10 @@ uint64_t estimateMapMemory(int width, int height, const std::array<int, 4>& chan
   return kBytesPerChannelTexel * texels * (3 * uint64_t(sum) + uint64_t(largest)) / 3;
 }
 
-namespace {
-
-// The azimuth count a horizon map of `channels` channels has (1 + 2 N); 1 for other maps.
-int azimuthsOf(MapKind kind, int channels) { return kind == MapKind::Horizon ? std::max(1, (channels - 1) / 2) : 1; }
-
-}  // namespace
-
-uint64_t mapGpuBytes(int width, int height, const std::array<int, 4>& channels) {
+uint64_t mapGpuBytes(int width, int height, const MapSet& kept, int azimuths) {
   uint64_t per_texel = 0;
-  for (size_t i = 0; i < kMapKinds.size(); ++i)
-    if (channels[i] > 0)
-      per_texel += uint64_t(storedBytesPerTexel(kMapKinds[i], azimuthsOf(kMapKinds[i], channels[i])));
+  for (MapKind kind : kMapKinds)
+    if (kept.has(kind)) per_texel += uint64_t(storedBytesPerTexel(kind, azimuths));
   return per_texel * mipChainTexels(width, height);
 }
 

@@ -24,11 +24,11 @@ std::array<int, 4> keptChannels(const MapSet& kept, int azimuths);
 // width x height texels, plus the MIP chain of the largest while it is written.
 uint64_t estimateMapMemory(int width, int height, const std::array<int, 4>& channels);
 
-// What the maps `channels` (as keptChannels) of a width x height atlas take on a GPU: every
-// MIP level, each map at its stored precision (prefilter/storage.h). The bake holds each
-// LOD to BakeOptions::max_map_bytes by this figure; AssetLod::mapGpuBytes reports the same
-// from the manifest.
-uint64_t mapGpuBytes(int width, int height, const std::array<int, 4>& channels);
+// What the maps `kept` of a width x height atlas take on a GPU: every MIP level, each map at
+// its stored precision (prefilter/storage.h). The bake holds each LOD to
+// BakeOptions::max_map_bytes by this figure; AssetLod::mapGpuBytes reports the same from
+// the manifest.
+uint64_t mapGpuBytes(int width, int height, const MapSet& kept, int azimuths);
 
 // The refusal of LOD `lod` of `source` (may be empty) whose maps `kept` need `bytes` on top
 // of `held`, over the build's `max_memory`.

@@ -98,16 +98,23 @@ int runBuild(const ParsedArgs& args) {
     return usageError(command, *problem);
   if (auto problem = decreasing("switch-sizes", 0.01, 1e8, "a size in pixels", o.switch_sizes))
     return usageError(command, *problem);
+  // One item of a list that may be a number or N% (then `share` and N / 100), within min-max.
+  auto numberOrShare = [](const std::string& item, double min, double max, bool& share) -> std::optional<double> {
+    share = !item.empty() && item.back() == '%';
+    std::string bad;
+    const auto value = parseNumberList(share ? item.substr(0, item.size() - 1) : item, min, max, bad);
+    if (!value || value->size() != 1) return std::nullopt;
+    return share ? value->front() / 100 : value->front();
+  };
   // --target-error: increasing errors, each in world units or a share of the diameter (1%).
   if (args.given("target-error")) {
     for (const std::string& item : splitCommas(args.text("target-error"))) {
-      const bool share = !item.empty() && item.back() == '%';
-      std::string bad;
-      const auto value = parseNumberList(share ? item.substr(0, item.size() - 1) : item, 1e-30, 1e30, bad);
-      if (!value || value->size() != 1)
+      bool share = false;
+      const auto value = numberOrShare(item, 1e-30, 1e30, share);
+      if (!value)
         return usageError(command,
                           "--target-error: '" + item + "' is not an error (world units, or N% of the diameter)");
-      const double e = share ? value->front() / 100 : value->front();
+      const double e = *value;
       if (!o.lod.target_errors.empty() &&
           (share != o.lod.target_errors.back().of_diameter || !(e > o.lod.target_errors.back().value)))
         return usageError(command, "--target-error must increase from level to level, all in one unit");
@@ -151,12 +158,10 @@ int runBuild(const ParsedArgs& args) {
   o.max_map_bytes.clear();
   for (const std::string& item : splitCommas(args.text("max-map-bytes"))) {
     BuildOptions::MapBytes b;
-    if (!item.empty() && item.back() == '%') {
-      std::string bad;
-      const auto share = parseNumberList(item.substr(0, item.size() - 1), 1e-6, 1e8, bad);
-      if (!share || share->size() != 1)
-        return usageError(command, "--max-map-bytes: '" + item + "' is not a share of the full mesh's bytes");
-      b.of_full_mesh = share->front() / 100;
+    bool share = false;
+    if (const auto value = numberOrShare(item, 1e-6, 1e8, share); share) {
+      if (!value) return usageError(command, "--max-map-bytes: '" + item + "' is not a share of the full mesh's bytes");
+      b.of_full_mesh = *value;
     } else {
       auto bytes = parseMemorySize(item);
       if (!bytes) return usageError(command, "--max-map-bytes: " + bytes.error().message);

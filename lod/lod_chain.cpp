@@ -14,14 +14,15 @@ namespace aplod {
 
 namespace {
 
-// The measured error of a candidate level, as buildLodChain measures its levels.
-double levelError(const Mesh& welded, const SurfaceQuery& welded_query, Mesh& candidate, size_t samples) {
-  removeDegenerateFaces(candidate);
-  const SurfaceQuery query(candidate);
-  return hausdorffDistance(welded, welded_query, candidate, query, samples).value();
+// A level's measured error: its degenerate faces dropped (collapses can leave exact slivers;
+// readers drop them), then its symmetric Hausdorff distance to the welded full mesh.
+HausdorffResult measureLevel(const Mesh& welded, const SurfaceQuery& welded_query, Mesh& level, size_t samples) {
+  removeDegenerateFaces(level);
+  const SurfaceQuery query(level);
+  return hausdorffDistance(welded, welded_query, level, query, samples);
 }
 
-// The coarsest simplification of `from` (a level with `from_error`) whose error is at most
+// The coarsest simplification of `from` (the full mesh or the level before) whose error is at most
 // `target`: a search over triangle counts below from's, each candidate simplified from
 // `from` and measured. The error of a simplification falls roughly as 1 / triangles, so each
 // guess scales the last by error / target (kept inside the bracket of counts known to meet
@@ -41,7 +42,7 @@ std::optional<Searched> searchErrorTarget(const Mesh& welded, const SurfaceQuery
   for (int attempt = 0; attempt < 10; ++attempt) {
     std::vector<Mesh> made = simplifyChain(from, {guess}, o.engine, {}, o.lock_border);
     if (made.empty()) break;
-    const double e = levelError(welded, welded_query, made.back(), o.hausdorff_samples);
+    const double e = measureLevel(welded, welded_query, made.back(), o.hausdorff_samples).value();
     const size_t got = made.back().triangleCount();
     if (e <= target) {
       if (!best || got < best->mesh.triangleCount()) best = Searched{std::move(made.back()), guess};
@@ -75,10 +76,8 @@ void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, std::ve
     LodLevel level;
     level.mesh = std::move(meshes[i]);
     level.mesh.source = full.source;
-    removeDegenerateFaces(level.mesh);  // collapses can leave exact slivers; readers drop them
     level.target = targets[i];
-    const SurfaceQuery query(level.mesh);
-    const HausdorffResult h = hausdorffDistance(welded, full_query, level.mesh, query, o.hausdorff_samples);
+    const HausdorffResult h = measureLevel(welded, full_query, level.mesh, o.hausdorff_samples);
     chain.hausdorff_samples = std::max(h.samples_a, h.samples_b);
     level.hausdorff = h.value();
     error = std::max(error, level.hausdorff);

@@ -62,8 +62,6 @@ Result<BakeOptions> budgetedBake(const BuildOptions& o, const AssetManifest& m, 
   return bake;
 }
 
-// Writes the asset, baking its maps on the way when there is a bake; progress from `from`
-// to 1.
 // The bytes each level's maps may take (BuildOptions::max_map_bytes for each LOD).
 MapBudget mapBudget(const BuildOptions& o, const AssetManifest& m) {
   MapBudget budget;

@@ -34,9 +34,9 @@ std::vector<bool> storedHalf(MapKind kind, int azimuths) {
   return half;
 }
 
-int storedBytesPerTexel(MapKind kind, int azimuths) {
+int bytesPerTexel(const std::vector<bool>& half) {
   int bytes = 0;
-  for (bool h : storedHalf(kind, azimuths)) bytes += h ? 2 : 4;
+  for (bool h : half) bytes += h ? 2 : 4;
   return bytes;
 }
 

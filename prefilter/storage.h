@@ -42,8 +42,12 @@ inline constexpr double kHalfTolerance = 5e-3;
 std::vector<std::string> storedChannelNames(MapKind kind, int azimuths = kDefaultHorizonAzimuths);
 // Per stored channel: half (true) or float.
 std::vector<bool> storedHalf(MapKind kind, int azimuths = kDefaultHorizonAzimuths);
+// Bytes per texel of channels stored as `half` says (2 a half channel, 4 a float one).
+int bytesPerTexel(const std::vector<bool>& half);
 // Bytes per texel of `kind` as stored.
-int storedBytesPerTexel(MapKind kind, int azimuths = kDefaultHorizonAzimuths);
+inline int storedBytesPerTexel(MapKind kind, int azimuths = kDefaultHorizonAzimuths) {
+  return bytesPerTexel(storedHalf(kind, azimuths));
+}
 
 // The normal moments as a file stores them: what the bake writes, what readLodMaps decodes.
 // E[n n^T] stored as it is cancels (above); stored instead is its covariance about E[n],

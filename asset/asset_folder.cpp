@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mesh/mesh_io.h"
+#include "mesh/texture.h"
 #include "prefilter/color.h"
 #include "prefilter/storage.h"
 #include "util/check.h"
@@ -61,6 +62,29 @@ bool isAssetFolder(const std::string& folder) {
   return j.is_object() && j.contains("format") && j["format"] == "aplod";
 }
 
+// The full mesh's normal maps the manifest names, onto `mesh` (lod_0.ply, its materials
+// named already); each file read once.
+Result<void> loadNormalMaps(const std::string& folder, const AssetManifest& manifest, Mesh& mesh) {
+  std::map<std::string, std::shared_ptr<const Texture>> loaded;
+  auto load = [&](const std::optional<AssetManifest::NormalMapFile>& entry, NormalMap& map) -> Result<void> {
+    if (!entry) return {};
+    const std::string path = (fs::path(folder) / entry->file).string();
+    if (!mesh.hasUvs()) return fileError(path, "a normal map of a full mesh without texture coordinates");
+    std::shared_ptr<const Texture>& texture = loaded[path];
+    if (!texture) {
+      auto read = loadTexture(path, TextureData::Normal);
+      if (!read) return read.error();
+      texture = std::make_shared<const Texture>(std::move(read.value()));
+    }
+    map = NormalMap{texture, entry->scale};
+    return {};
+  };
+  if (auto ok = load(manifest.normal_map, mesh.normal_map); !ok) return ok;
+  for (size_t k = 0; k < manifest.materials.size() && k < mesh.materials.size(); ++k)
+    if (auto ok = load(manifest.materials[k].normal_map, mesh.materials[k].normal_map); !ok) return ok;
+  return {};
+}
+
 Result<Asset> readAsset(const std::string& folder) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) return fileError(folder, "no such asset folder");
@@ -79,9 +103,11 @@ Result<Asset> readAsset(const std::string& folder) {
       return fileError((fs::path(folder) / l.mesh).string(),
                        "has " + std::to_string(std::max<size_t>(1, mesh.value().materials.size())) +
                            " materials, the manifest says " + std::to_string(listed.size()));
-    if (l.index == 0)
+    if (l.index == 0) {
       for (size_t k = 0; k < listed.size(); ++k)
         mesh.value().materials[k].name = listed[k].name, mesh.value().materials[k].material = listed[k].material;
+      if (auto ok = loadNormalMaps(folder, asset.manifest, mesh.value()); !ok) return ok.error();
+    }
     if (mesh.value().triangleCount() != l.triangles)
       return fileError((fs::path(folder) / l.mesh).string(), "has " + std::to_string(mesh.value().triangleCount()) +
                                                                  " triangles, the manifest says " +
@@ -148,7 +174,26 @@ Result<std::shared_ptr<const Texture>> placeTexture(const Texture& texture, cons
 
 }  // namespace
 
-Result<void> AssetTransaction::writeMeshes(const AssetManifest& manifest, const std::vector<Mesh>& meshes) {
+// A normal map inside the asset's folder `temp` as stem + its extension: the file copied, or
+// texels no file holds (decoded from a glTF) as an 8-bit PNG of (n + 1) / 2.
+Result<std::string> placeNormalMap(const Texture& texture, const fs::path& temp, const std::string& stem) {
+  if (texture.file_holds_texels && !texture.path.empty()) {
+    const std::string name = stem + fs::path(texture.path).extension().string();
+    std::error_code ec;
+    fs::copy_file(texture.path, temp / name, fs::copy_options::overwrite_existing, ec);
+    if (ec) return fileError(texture.path, "cannot copy the normal map into the asset: " + ec.message());
+    return name;
+  }
+  const std::string name = stem + ".png";
+  std::vector<float> rgb;
+  rgb.reserve(texture.texels.size() * 3);
+  for (const glm::vec3& n : texture.texels)
+    for (int k = 0; k < 3; ++k) rgb.push_back(std::clamp(0.5f * (n[k] + 1.0f), 0.0f, 1.0f));
+  if (auto ok = writePng((temp / name).string(), texture.width, texture.height, rgb); !ok) return ok.error();
+  return name;
+}
+
+Result<void> AssetTransaction::writeMeshes(AssetManifest& manifest, const std::vector<Mesh>& meshes) {
   CHECK_EQ(meshes.size(), manifest.lods.size());
   const fs::path temp(temp_);
   std::error_code ec;
@@ -171,6 +216,28 @@ Result<void> AssetTransaction::writeMeshes(const AssetManifest& manifest, const 
       texture = copy;
     }
     if (mesh.texture && placed.count(mesh.texture.get())) mesh.texture = placed[mesh.texture.get()];
+    if (i == 0) {
+      std::map<const Texture*, std::string> normal_placed;
+      auto place = [&](const NormalMap& map, const std::string& stem,
+                       std::optional<AssetManifest::NormalMapFile>& entry) -> Result<void> {
+        entry.reset();
+        if (!map) return {};
+        std::string& name = normal_placed[map.texture.get()];
+        if (name.empty()) {
+          auto made = placeNormalMap(*map.texture, temp, stem);
+          if (!made) return made.error();
+          name = made.value();
+        }
+        entry = AssetManifest::NormalMapFile{name, map.scale};
+        return {};
+      };
+      if (auto ok = place(mesh.normal_map, "lod_0_normal", manifest.normal_map); !ok) return ok;
+      for (size_t k = 0; k < mesh.materials.size() && k < manifest.materials.size(); ++k)
+        if (auto ok = place(mesh.materials[k].normal_map, "lod_0_normal_" + std::to_string(k),
+                            manifest.materials[k].normal_map);
+            !ok)
+          return ok;
+    }
     if (auto ok = writePly(mesh, (temp / manifest.lods[i].mesh).string()); !ok) return ok.error();
   }
   return {};
@@ -206,8 +273,9 @@ Result<void> writeAsset(const std::string& folder, const AssetManifest& manifest
                         bool replace) {
   auto transaction = AssetTransaction::begin(folder, replace);
   if (!transaction) return transaction.error();
-  if (auto ok = transaction.value().writeMeshes(manifest, meshes); !ok) return ok;
-  return transaction.value().commit(manifest);
+  AssetManifest written = manifest;
+  if (auto ok = transaction.value().writeMeshes(written, meshes); !ok) return ok;
+  return transaction.value().commit(written);
 }
 
 Result<LodMaps> readLodMaps(const Asset& asset, int index) {

@@ -60,8 +60,10 @@ class AssetTransaction {
   // The folder the files go into until commit().
   const std::string& temporaryFolder() const { return temp_; }
   // Writes one mesh per lods[] entry of `manifest`, in order, under its file name; the
-  // texture of a mesh that has one is copied in beside it.
-  Result<void> writeMeshes(const AssetManifest& manifest, const std::vector<Mesh>& meshes);
+  // texture of a mesh that has one is copied in beside it, and the full mesh's normal maps
+  // too (lod_0_normal.EXT, lod_0_normal_K.EXT for material K), named in `manifest`'s
+  // normal_map fields.
+  Result<void> writeMeshes(AssetManifest& manifest, const std::vector<Mesh>& meshes);
   // Writes manifest.json and moves the folder into place.
   Result<void> commit(const AssetManifest& manifest);
 

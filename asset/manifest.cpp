@@ -180,6 +180,20 @@ Material readMaterial(Reader& r, const json& material, const std::string& where)
   return m;
 }
 
+// A material's "normal_map": {"file", "scale"}, absent in assets without one.
+std::optional<AssetManifest::NormalMapFile> readNormalMap(Reader& r, const json& material, const std::string& where) {
+  if (!material.is_object() || !material.contains("normal_map")) return std::nullopt;
+  const json map = r.get<json>(material, "normal_map", where);
+  AssetManifest::NormalMapFile f;
+  f.file = r.get<std::string>(map, "file", where + "normal_map.");
+  f.scale = r.get<float>(map, "scale", where + "normal_map.");
+  if (r.problem.empty() &&
+      (f.file.empty() || f.file.find('/') != std::string::npos || f.file.find("..") != std::string::npos))
+    r.problem = where + "normal_map.file must be a file name inside the asset";
+  if (r.problem.empty() && !(f.scale > 0 && f.scale <= 100)) r.problem = where + "normal_map.scale must be in (0, 100]";
+  return f;
+}
+
 }  // namespace
 
 std::string manifestToJson(const AssetManifest& m) {
@@ -194,12 +208,17 @@ std::string manifestToJson(const AssetManifest& m) {
                 {"roughness", material.roughness},
                 {"metallic", material.metallic}};
   };
+  auto addNormalMap = [](json& material, const std::optional<AssetManifest::NormalMapFile>& map) {
+    if (map) material["normal_map"] = {{"file", map->file}, {"scale", map->scale}};
+  };
   j["material"] = materialJson(m.material);
+  addNormalMap(j["material"], m.normal_map);
   if (!m.materials.empty()) {
     j["materials"] = json::array();
     for (const AssetManifest::FaceMaterial& f : m.materials) {
       json one = materialJson(f.material);
       one["name"] = f.name;
+      addNormalMap(one, f.normal_map);
       j["materials"].push_back(std::move(one));
     }
   }
@@ -288,12 +307,14 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
     if (!(m.source.scale > 0) && r.problem.empty()) r.problem = "source.scale must be positive";
   }
   m.material = readMaterial(r, r.get<json>(j, "material", ""), "material.");
+  m.normal_map = readNormalMap(r, r.get<json>(j, "material", ""), "material.");
   if (j.contains("materials")) {
     const json& list = j["materials"];
     if (!list.is_array() && r.problem.empty()) r.problem = "materials is not an array";
     for (size_t i = 0; r.problem.empty() && i < list.size(); ++i) {
       const std::string where = "materials[" + std::to_string(i) + "].";
-      m.materials.push_back({r.get<std::string>(list[i], "name", where), readMaterial(r, list[i], where)});
+      m.materials.push_back({r.get<std::string>(list[i], "name", where), readMaterial(r, list[i], where),
+                             readNormalMap(r, list[i], where)});
     }
   }
   const json sphere = r.get<json>(j, "bounding_sphere", "");

@@ -103,11 +103,18 @@ struct AssetManifest {
     double scale = 1.0;
   } source;
   Material material;  // the main one (Mesh::material): every LOD's, and the full mesh's where it has one
+  // A normal map of the full mesh's, copied into the asset (lod_0_normal.png, ...).
+  struct NormalMapFile {
+    std::string file;  // a file name inside the asset
+    float scale = 1.0f;
+  };
+  std::optional<NormalMapFile> normal_map;  // the main material's, on the full mesh
   // The full mesh's materials where its faces have several, in the order of lod_0.ply's
   // face property texnumber (and its TextureFile comments); empty where it has one.
   struct FaceMaterial {
     std::string name;
     Material material;
+    std::optional<NormalMapFile> normal_map;
   };
   std::vector<FaceMaterial> materials;
   BoundingSphere sphere;

@@ -1,5 +1,7 @@
 #include "bake/fine_surface.h"
 
+#include <cmath>
+
 #include <glm/geometric.hpp>
 
 namespace aplod {
@@ -7,7 +9,9 @@ namespace aplod {
 Result<FineSurface> FineSurface::build(std::shared_ptr<EmbreeDevice> device, const Mesh& mesh) {
   auto scene = RayScene::build(std::move(device), mesh);
   if (!scene) return scene.error();
-  return FineSurface(mesh, std::move(scene.value()));
+  FineSurface surface(mesh, std::move(scene.value()));
+  if (mesh.hasNormalMaps()) surface.tangents_ = cornerTangents(mesh);
+  return surface;
 }
 
 glm::dvec3 FineSurface::faceNormal(uint32_t face) const {
@@ -17,6 +21,10 @@ glm::dvec3 FineSurface::faceNormal(uint32_t face) const {
 }
 
 glm::dvec3 FineSurface::shadingNormal(uint32_t face, glm::vec2 uv) const {
+  return normalMapped(*mesh_, tangents_, face, uv, vertexNormal(face, uv));
+}
+
+glm::dvec3 FineSurface::vertexNormal(uint32_t face, glm::vec2 uv) const {
   if (!mesh_->hasNormals()) return faceNormal(face);
   const glm::uvec3 t = mesh_->triangles[face];
   const glm::dvec3 n = double(1 - uv.x - uv.y) * glm::dvec3(mesh_->normals[t.x]) +

@@ -4,9 +4,11 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "bake/ray_scene.h"
 #include "mesh/mesh.h"
@@ -22,8 +24,12 @@ class FineSurface {
   const RayScene& scene() const { return scene_; }
 
   // Unit shading normal at barycentrics (u, v) of a face: the interpolated vertex normals,
-  // or the face normal where the mesh has none (or they cancel).
+  // or the face normal where the mesh has none (or they cancel); where the face's material
+  // has a normal map, that normal turned by the map's vector in the interpolated tangent
+  // frame (cornerTangents): normalize(s x t + s y b + z n), s the map's scale.
   glm::dvec3 shadingNormal(uint32_t face, glm::vec2 uv) const;
+  // The interpolated vertex normals alone (no normal map), unit.
+  glm::dvec3 vertexNormal(uint32_t face, glm::vec2 uv) const;
   // Unit geometric normal of a face (its winding's).
   glm::dvec3 faceNormal(uint32_t face) const;
   // Linear albedo: interpolated vertex colours, else the face's texture at the interpolated
@@ -44,6 +50,7 @@ class FineSurface {
   FineSurface(const Mesh& mesh, RayScene scene) : mesh_(&mesh), scene_(std::move(scene)) {}
   const Mesh* mesh_;
   RayScene scene_;
+  std::vector<glm::vec4> tangents_;  // per corner (cornerTangents), where the mesh has normal maps
 };
 
 }  // namespace aplod

@@ -61,6 +61,16 @@ std::string cleaningText(const CleanStats& c) {
 
 namespace {
 
+std::string normalMapText(const NormalMap& map) {
+  return "normal map " + map.texture->path + " (" + std::to_string(map.texture->width) + "x" +
+         std::to_string(map.texture->height) + (map.scale != 1 ? ", scale " + fixed(map.scale, 3) : "") + ")";
+}
+
+nlohmann::json normalMapJson(const NormalMap& map) {
+  if (!map) return nullptr;
+  return {{"path", map.texture->path}, {"scale", map.scale}};
+}
+
 std::string attributesText(const Mesh& mesh) {
   std::string text = "positions";
   if (mesh.hasNormals()) text += ", vertex normals";
@@ -69,6 +79,7 @@ std::string attributesText(const Mesh& mesh) {
   if (mesh.texture && !mesh.hasFaceMaterials())
     text += ", texture " + mesh.texture->path + " (" + std::to_string(mesh.texture->width) + "x" +
             std::to_string(mesh.texture->height) + ")";
+  if (mesh.normal_map && !mesh.hasFaceMaterials()) text += ", " + normalMapText(mesh.normal_map);
   return text;
 }
 
@@ -117,7 +128,8 @@ void printMeshReport(const std::string& path, const Mesh& mesh, const LoadReport
                   (s.texture ? "texture " + s.texture->path + " (" + std::to_string(s.texture->width) + "x" +
                                    std::to_string(s.texture->height) + "), roughness " +
                                    fixed(s.material.roughness, 3) + ", metallic " + fixed(s.material.metallic, 3)
-                             : materialText(s.material, mesh.hasColors())));
+                             : materialText(s.material, mesh.hasColors())) +
+                  (s.normal_map ? ", " + normalMapText(s.normal_map) : ""));
     }
     if (mesh.materials.size() > kListed)
       row("", "and " + std::to_string(mesh.materials.size() - kListed) + " more (--json lists them all)");
@@ -143,7 +155,8 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
   j["attributes"] = {{"normals", mesh.hasNormals()},
                      {"colors", mesh.hasColors()},
                      {"uvs", mesh.hasUvs()},
-                     {"texture", mesh.texture ? nlohmann::json(mesh.texture->path) : nlohmann::json(nullptr)}};
+                     {"texture", mesh.texture ? nlohmann::json(mesh.texture->path) : nlohmann::json(nullptr)},
+                     {"normal_map", normalMapJson(mesh.normal_map)}};
   j["topology"] = {{"vertices", t.vertices},
                    {"edges", t.edges},
                    {"faces", t.faces},
@@ -181,6 +194,7 @@ nlohmann::json meshReportJson(const std::string& path, const Mesh& mesh, const L
         {{"name", s.name},
          {"faces", std::count(mesh.face_materials.begin(), mesh.face_materials.end(), uint32_t(k))},
          {"texture", s.texture ? nlohmann::json(s.texture->path) : nlohmann::json(nullptr)},
+         {"normal_map", normalMapJson(s.normal_map)},
          {"base_color", {s.material.base_color.x, s.material.base_color.y, s.material.base_color.z}},
          {"roughness", s.material.roughness},
          {"metallic", s.material.metallic}});

@@ -27,6 +27,7 @@ struct LodContent {
   int index = 0;
   GltfMesh mesh;
   std::string base_color_png, normal_png, orm_png, anisotropy_png;
+  float normal_scale = 1;  // the full mesh's input normal map's (normalTexture.scale)
   bool occlusion = false;
   double mean_strength = 0, anisotropy_rotation = 0;
   std::optional<std::pair<double, double>> lobe_error;    // (isotropic, anisotropic), measured for auto
@@ -37,11 +38,14 @@ struct LodContent {
   struct Part {
     std::string name;
     Material material;
-    int texture = -1;  // into textures_png, or none
+    int texture = -1;  // into part_pngs, or none
+    int normal = -1;   // its input normal map, into part_pngs, or none
+    float normal_scale = 1;
     std::vector<uint32_t> indices;
   };
   std::vector<Part> parts;
-  std::vector<std::string> part_pngs;  // the parts' base colour textures, each once
+  std::vector<std::string> part_pngs;  // the parts' base colour textures and normal maps, each once
+  std::vector<bool> part_png_normal;   // per part_pngs: a normal map
 };
 
 Result<std::string> encode(const GltfImage& image, const std::string& what) {
@@ -59,22 +63,43 @@ Result<std::string> texturePng(const Texture& t) {
   return encode(image, t.path);
 }
 
-// The full mesh's own texture (colours win over it, as in the viewer); where its faces
-// have several materials, a part per material with its texture.
+// A normal map as an 8-bit PNG of (n + 1) / 2, as glTF's normalTexture holds it.
+Result<std::string> normalMapPng(const Texture& t) {
+  GltfImage image{t.width, t.height, 3, std::vector<unsigned char>(t.texels.size() * 3)};
+  for (size_t i = 0; i < t.texels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      image.pixels[3 * i + c] =
+          static_cast<unsigned char>(std::lround(std::clamp(0.5f * (t.texels[i][c] + 1), 0.0f, 1.0f) * 255));
+  return encode(image, t.path);
+}
+
+// The full mesh's own texture (colours win over it, as in the viewer) and input normal map;
+// where its faces have several materials, a part per material with its textures.
 Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
   const bool textures = mesh.hasUvs() && !mesh.hasColors();
   if (mesh.hasFaceMaterials()) {
     std::map<const Texture*, int> encoded;
+    auto index = [&](const Texture& texture, bool normal) -> Result<int> {
+      auto [it, added] = encoded.try_emplace(&texture, static_cast<int>(content.part_pngs.size()));
+      if (added) {
+        auto png = normal ? normalMapPng(texture) : texturePng(texture);
+        if (!png) return png.error();
+        content.part_pngs.push_back(std::move(png.value()));
+        content.part_png_normal.push_back(normal);
+      }
+      return it->second;
+    };
     for (const SurfaceMaterial& m : mesh.materials) {
-      LodContent::Part part{m.name, m.material, -1, {}};
+      LodContent::Part part{m.name, m.material};
       if (m.texture && textures) {
-        auto [it, added] = encoded.try_emplace(m.texture.get(), static_cast<int>(content.part_pngs.size()));
-        if (added) {
-          auto png = texturePng(*m.texture);
-          if (!png) return png.error();
-          content.part_pngs.push_back(std::move(png.value()));
-        }
-        part.texture = it->second;
+        auto texture = index(*m.texture, false);
+        if (!texture) return texture.error();
+        part.texture = texture.value();
+      }
+      if (m.normal_map && mesh.hasUvs()) {
+        auto normal = index(*m.normal_map.texture, true);
+        if (!normal) return normal.error();
+        part.normal = normal.value(), part.normal_scale = m.normal_map.scale;
       }
       content.parts.push_back(std::move(part));
     }
@@ -82,6 +107,12 @@ Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
       for (int k = 0; k < 3; ++k)
         content.parts[mesh.face_materials[f]].indices.push_back(content.mesh.indices[3 * f + k]);
     return {};
+  }
+  if (mesh.normal_map && mesh.hasUvs()) {
+    auto png = normalMapPng(*mesh.normal_map.texture);
+    if (!png) return png.error();
+    content.normal_png = std::move(png.value());
+    content.normal_scale = mesh.normal_map.scale;
   }
   if (!mesh.texture || !textures) return {};
   auto png = texturePng(*mesh.texture);
@@ -175,7 +206,10 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
     } else {
       pbr["roughnessFactor"] = material.roughness;
     }
-    if (!c.normal_png.empty()) mat["normalTexture"] = {{"index", glb.addPngTexture(c.normal_png, name + "_normal")}};
+    if (!c.normal_png.empty()) {
+      mat["normalTexture"] = {{"index", glb.addPngTexture(c.normal_png, name + "_normal")}};
+      if (c.normal_scale != 1) mat["normalTexture"]["scale"] = c.normal_scale;
+    }
     if (!c.anisotropy_png.empty()) {
       const int texture = glb.addPngTexture(c.anisotropy_png, name + "_anisotropy");
       mat["extensions"]["KHR_materials_anisotropy"] = {{"anisotropyStrength", 1.0},
@@ -194,7 +228,9 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
   const bool textured =
       !c.base_color_png.empty() || !c.normal_png.empty() || !c.orm_png.empty() || !c.part_pngs.empty();
   if (textured) attributes["TEXCOORD_0"] = glb.addVec2(m.uvs);
-  if (!c.normal_png.empty()) {
+  const bool part_normals =
+      std::any_of(c.parts.begin(), c.parts.end(), [](const LodContent::Part& p) { return p.normal >= 0; });
+  if (!c.normal_png.empty() || part_normals) {
     std::vector<glm::vec4> tangents(m.tangents.size());
     for (size_t i = 0; i < tangents.size(); ++i)
       tangents[i] = glm::vec4(zUpToYUp(glm::vec3(m.tangents[i])), m.tangents[i].w);
@@ -211,7 +247,8 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
     // The full mesh's materials: one primitive each over the shared vertices.
     std::vector<int> textures;
     for (size_t k = 0; k < c.part_pngs.size(); ++k)
-      textures.push_back(glb.addPngTexture(c.part_pngs[k], name + "_base_color_" + std::to_string(k)));
+      textures.push_back(glb.addPngTexture(
+          c.part_pngs[k], name + (c.part_png_normal[k] ? "_normal_" : "_base_color_") + std::to_string(k)));
     for (const LodContent::Part& part : c.parts) {
       if (part.indices.empty()) continue;
       nlohmann::json part_pbr = {{"metallicFactor", part.material.metallic},
@@ -221,7 +258,13 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
       else if (!c.vertex_colors)
         part_pbr["baseColorFactor"] = {part.material.base_color.r, part.material.base_color.g,
                                        part.material.base_color.b, 1.0};
-      doc["materials"].push_back({{"name", part.name.empty() ? name : part.name}, {"pbrMetallicRoughness", part_pbr}});
+      nlohmann::json part_material = {{"name", part.name.empty() ? name : part.name},
+                                      {"pbrMetallicRoughness", part_pbr}};
+      if (part.normal >= 0) {
+        part_material["normalTexture"] = {{"index", textures[static_cast<size_t>(part.normal)]}};
+        if (part.normal_scale != 1) part_material["normalTexture"]["scale"] = part.normal_scale;
+      }
+      doc["materials"].push_back(std::move(part_material));
       primitives.push_back({{"attributes", attributes},
                             {"indices", glb.addIndices(part.indices, m.positions.size())},
                             {"material", static_cast<int>(doc["materials"].size()) - 1},

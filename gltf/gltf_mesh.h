@@ -32,10 +32,11 @@ struct GltfMesh {
 };
 
 // Splits `mesh` for glTF. Normals are the mesh's (its area-weighted face normals where it
-// has none). With corner UVs, each vertex's tangent is the area-weighted dP/du of its
-// faces made orthogonal to its normal, and w says whether dP/dv (v up, aplod's
-// convention) runs along cross(n, t) (+1) or against it (-1); corners whose face maps
-// mirrored get their own vertex.
+// has none). With corner UVs, each vertex's tangent is its corners' (cornerTangents: the
+// angle-weighted dP/du of its faces) made orthogonal to its normal, and w says whether
+// dP/dv (v up, aplod's convention) runs along cross(n, t) (+1) or against it (-1); corners
+// whose face maps mirrored get their own vertex. The bake's fine shading normal under an
+// input normal map uses the same frame (bake/fine_surface.h).
 GltfMesh toGltfMesh(const Mesh& mesh);
 
 }  // namespace aplod

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -42,12 +43,13 @@ void checkMesh(const Mesh& mesh) {
   if (mesh.hasColors()) CHECK_EQ(mesh.colors.size(), nv);
   if (mesh.hasUvs()) CHECK_EQ(mesh.corner_uvs.size(), 3 * mesh.triangleCount());
   if (mesh.texture) CHECK(mesh.hasUvs());
+  if (mesh.normal_map) CHECK(mesh.hasUvs());
   CHECK_EQ(mesh.materials.empty(), mesh.face_materials.empty());
   if (mesh.hasFaceMaterials()) {
     CHECK_EQ(mesh.face_materials.size(), mesh.triangleCount());
     for (uint32_t m : mesh.face_materials) CHECK_LT(m, mesh.materials.size());
     for (const SurfaceMaterial& m : mesh.materials)
-      if (m.texture) CHECK(mesh.hasUvs());
+      if (m.texture || m.normal_map) CHECK(mesh.hasUvs());
   }
 }
 
@@ -89,6 +91,91 @@ glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face) {
   const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
   const double len = glm::length(dpdu);
   return len > 0 && std::isfinite(len) ? dpdu / len : glm::dvec3(0.0);
+}
+
+bool Mesh::hasNormalMaps() const {
+  if (normal_map) return true;
+  return std::any_of(materials.begin(), materials.end(), [](const SurfaceMaterial& m) { return bool(m.normal_map); });
+}
+
+std::vector<glm::vec4> cornerTangents(const Mesh& mesh) {
+  if (!mesh.hasUvs()) return {};
+  const size_t nf = mesh.triangleCount();
+  std::vector<glm::dvec3> face_tangent(nf);
+  std::vector<float> face_sign(nf, 0.0f);
+  for (size_t f = 0; f < nf; ++f) {
+    const glm::uvec3 t = mesh.triangles[f];
+    const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0,
+                                              dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
+    const glm::dvec2 uv0(mesh.corner_uvs[3 * f]), duv1 = glm::dvec2(mesh.corner_uvs[3 * f + 1]) - uv0,
+                                                  duv2 = glm::dvec2(mesh.corner_uvs[3 * f + 2]) - uv0;
+    const double det = duv1.x * duv2.y - duv1.y * duv2.x;
+    if (!(std::abs(det) > 0) || !std::isfinite(det)) continue;
+    const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det, dpdv = (dp2 * duv1.x - dp1 * duv2.x) / det;
+    const double len = glm::length(dpdu);
+    if (!(len > 0) || !std::isfinite(len)) continue;
+    face_tangent[f] = dpdu / len;
+    // Handedness: whether (dP/du, dP/dv) turns the face's way (a mirrored UV island does not).
+    face_sign[f] = glm::dot(glm::cross(dpdu, dpdv), glm::cross(dp1, dp2)) < 0 ? -1.0f : 1.0f;
+  }
+  // Corners that share a vertex, a UV and a handedness share one tangent.
+  std::vector<uint32_t> corners(3 * nf);
+  for (uint32_t c = 0; c < corners.size(); ++c) corners[c] = c;
+  auto key = [&](uint32_t c) {
+    const glm::vec2 uv = mesh.corner_uvs[c];
+    return std::make_tuple(mesh.triangles[c / 3][c % 3], uv.x, uv.y, face_sign[c / 3]);
+  };
+  std::sort(corners.begin(), corners.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
+  std::vector<glm::vec4> tangents(3 * nf, glm::vec4(0.0f));
+  for (size_t begin = 0; begin < corners.size();) {
+    size_t end = begin + 1;
+    while (end < corners.size() && key(corners[end]) == key(corners[begin])) ++end;
+    glm::dvec3 sum(0.0);
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t c = corners[i], f = c / 3;
+      const glm::uvec3 t = mesh.triangles[f];
+      const int k = static_cast<int>(c % 3);
+      const glm::dvec3 p(mesh.positions[t[k]]), a = glm::dvec3(mesh.positions[t[(k + 1) % 3]]) - p,
+                                                b = glm::dvec3(mesh.positions[t[(k + 2) % 3]]) - p;
+      const double la = glm::length(a), lb = glm::length(b);
+      const double angle = la > 0 && lb > 0 ? std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)) : 0.0;
+      sum += angle * face_tangent[f];
+    }
+    const uint32_t first = corners[begin];
+    const uint32_t vertex = mesh.triangles[first / 3][first % 3];
+    glm::dvec3 n = mesh.hasNormals() ? glm::dvec3(mesh.normals[vertex]) : faceNormalTimes2Area(mesh, first / 3);
+    const double nl = glm::length(n);
+    n = nl > 0 ? n / nl : glm::dvec3(0, 0, 1);
+    const glm::dvec3 along = sum - n * glm::dot(n, sum);
+    const double len = glm::length(along);
+    if (len > 1e-12 && face_sign[first / 3] != 0) {
+      const glm::vec4 tangent(glm::vec3(along / len), face_sign[first / 3]);
+      for (size_t i = begin; i < end; ++i) tangents[corners[i]] = tangent;
+    }
+    begin = end;
+  }
+  return tangents;
+}
+
+glm::dvec3 normalMapped(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face, glm::vec2 uv,
+                        glm::dvec3 n) {
+  if (corner_tangents.empty()) return n;
+  const NormalMap& map = mesh.faceNormalMap(face);
+  if (!map) return n;
+  const glm::vec4* t4 = &corner_tangents[3 * size_t(face)];
+  if (t4[0].w == 0 || t4[1].w == 0 || t4[2].w == 0) return n;  // UVs without area: no frame
+  const double w = 1.0 - uv.x - uv.y;
+  glm::dvec3 t = w * glm::dvec3(t4[0]) + double(uv.x) * glm::dvec3(t4[1]) + double(uv.y) * glm::dvec3(t4[2]);
+  t -= n * glm::dot(n, t);
+  const double len = glm::length(t);
+  if (!(len > 1e-12)) return n;
+  t /= len;
+  const glm::dvec3 b = double(t4[0].w) * glm::cross(n, t);
+  const glm::vec2* c = &mesh.corner_uvs[3 * size_t(face)];
+  const glm::dvec3 m(map.texture->sample(float(w) * c[0] + uv.x * c[1] + uv.y * c[2]));
+  const glm::dvec3 turned = map.scale * m.x * t + map.scale * m.y * b + m.z * n;
+  const double turned_len = glm::length(turned);
+  return turned_len > 1e-12 && std::isfinite(turned_len) ? turned / turned_len : n;
 }
 
 double meanEdgeLength(const Mesh& mesh) {

@@ -14,6 +14,7 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "prefilter/material.h"
 
@@ -34,11 +35,21 @@ struct Texture {
   glm::vec3 sample(glm::vec2 uv) const;
 };
 
+// A tangent-space normal map (glTF's normalTexture, MTL's norm): texels hold the decoded
+// vectors 2 c - 1 (OpenGL's convention: x along +u, y along +v, z out of the surface), and
+// `scale` multiplies their x and y before normalizing, as glTF's normalTexture.scale does.
+struct NormalMap {
+  std::shared_ptr<const Texture> texture;  // null: none
+  float scale = 1.0f;
+  explicit operator bool() const { return texture != nullptr; }
+};
+
 // One of the materials of a mesh whose faces have several (a multi-material OBJ or glTF).
 struct SurfaceMaterial {
   std::string name;
   Material material;                       // base_color is used where there is no texture
   std::shared_ptr<const Texture> texture;  // base colour texture, or null
+  NormalMap normal_map;                    // tangent-space fine detail, or none
 };
 
 struct Mesh {
@@ -50,6 +61,7 @@ struct Mesh {
   // The main material: the one most faces have, what single-material consumers (a coarse
   // LOD's own shading, the viewer's and the glTF export's full mesh) shade with.
   std::shared_ptr<const Texture> texture;  // null, or sampled at corner_uvs
+  NormalMap normal_map;                    // none, or sampled at corner_uvs (only full meshes)
   Material material;
   // Faces with their own materials: face f has materials[face_materials[f]]; both empty when
   // every face has the main material. The main one is among them, equal to the fields above.
@@ -71,6 +83,12 @@ struct Mesh {
   const Texture* faceTexture(size_t f) const {
     return face_materials.empty() ? texture.get() : materials[face_materials[f]].texture.get();
   }
+  // Face f's normal map (none without one, or without UVs).
+  const NormalMap& faceNormalMap(size_t f) const {
+    return face_materials.empty() ? normal_map : materials[face_materials[f]].normal_map;
+  }
+  // Whether any face has a normal map.
+  bool hasNormalMaps() const;
 };
 
 // The invariants every stage relies on, as CHECKs (util/check.h): triangle indices below
@@ -102,6 +120,18 @@ glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face);
 // The unit world-space direction of increasing u of a face's corner UVs (dP/du, from
 // [dp1 dp2] = [dP/du dP/dv] [duv1 duv2]); zero without UVs or where they have no area.
 glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face);
+// Per-corner tangent frames for normal maps, as MikkTSpace builds them in spirit: each
+// face's dP/du, weighted by the corner's angle, summed over the corners that share a
+// vertex, a UV and a handedness, then made orthogonal to the vertex normal (the face
+// normal without normals). xyz is the unit tangent, w the handedness: the bitangent is
+// w cross(n, t), along +v. Zero where the UVs have no area. Empty without UVs.
+std::vector<glm::vec4> cornerTangents(const Mesh& mesh);
+// The unit normal n at barycentrics (u, v) of a face, turned by the face's normal map (if
+// any): normalize(s x t + s y b + z n), (x, y, z) the map's vector at the interpolated
+// UV, s its scale, t the interpolated corner tangent made orthogonal to n, b = w cross(n, t).
+// n itself where the face has no map, its UVs no frame, or `corner_tangents` is empty.
+glm::dvec3 normalMapped(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face, glm::vec2 uv,
+                        glm::dvec3 n);
 // The mean length of a mesh's triangle edges (each interior edge counted twice); 0 without
 // triangles.
 double meanEdgeLength(const Mesh& mesh);

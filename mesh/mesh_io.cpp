@@ -38,6 +38,32 @@ Format detectFormat(const std::string& path, std::string_view bytes) {
   return Format::Unknown;
 }
 
+// A material's normal map from the file's (decoded already, or a path); a map_Bump that
+// is a height map is ignored with a warning.
+Result<void> loadNormalMap(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, const std::string& path,
+                           std::vector<std::string>& warnings) {
+  const std::string name = raw.normal_texture ? raw.normal_texture->path : raw.normal_texture_path;
+  if (name.empty()) return {};
+  if (!has_uvs) {
+    warnings.push_back("normal map " + name + " ignored: the mesh has no texture coordinates");
+    return {};
+  }
+  m.normal_map.scale = raw.normal_scale;
+  if (raw.normal_texture) {
+    m.normal_map.texture = std::move(raw.normal_texture);
+    return {};
+  }
+  if (auto size = regularFileSize(name); !size) return fileError(path, "normal map: " + size.error().message);
+  auto read = loadTexture(name, TextureData::Normal);
+  if (!read && raw.normal_may_be_height) {
+    warnings.push_back("bump map ignored: " + read.error().message);
+    return {};
+  }
+  if (!read) return fileError(path, "normal map: " + read.error().message);
+  m.normal_map.texture = std::make_shared<const Texture>(std::move(read.value()));
+  return {};
+}
+
 // The cleaned mesh's materials from the file's (mesh.face_materials index `raws`): unused
 // ones dropped, textures loaded once each, the user's fields over the file's, the main
 // material (the most faces') in mesh.material and mesh.texture.
@@ -84,6 +110,7 @@ Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const Loa
       }
       m.texture = texture;
     }
+    if (auto ok = loadNormalMap(raw, m, mesh.hasUvs(), path, warnings); !ok) return ok;
     // An MTL's Kd is the base colour of an untextured material (with a texture it is a tint
     // aplod ignores; glTF's factor is already in its texels).
     if (raw.diffuse && !m.texture) m.material.base_color = *raw.diffuse;
@@ -97,6 +124,7 @@ Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const Loa
   const SurfaceMaterial& chosen = used[remap[main]];
   mesh.material = chosen.material;
   mesh.texture = chosen.texture;
+  mesh.normal_map = chosen.normal_map;
   const bool textured = std::any_of(used.begin(), used.end(), [](const SurfaceMaterial& m) { return m.texture; });
   if (used.size() > 1) {
     for (uint32_t& m : mesh.face_materials) m = remap[m];

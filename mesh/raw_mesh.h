@@ -23,6 +23,13 @@ struct RawMaterial {
   std::shared_ptr<const Texture> texture;    // or the texture the file holds, decoded (glTF)
   std::optional<glm::vec3> diffuse;          // linear base colour (OBJ Kd, glTF's factor)
   std::optional<float> roughness, metallic;  // OBJ Pr and Pm, glTF's factors; build flags override them
+  // Tangent-space normal map: a path (OBJ norm, map_Bump) or decoded (glTF), and its scale.
+  std::string normal_texture_path;
+  std::shared_ptr<const Texture> normal_texture;
+  float normal_scale = 1.0f;
+  // The path came from MTL's map_Bump or bump, which many files use for height maps: one
+  // that is not a normal map is then ignored with a warning, not refused.
+  bool normal_may_be_height = false;
 };
 
 struct RawMesh {

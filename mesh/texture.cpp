@@ -10,7 +10,21 @@
 
 namespace aplod {
 
-Result<Texture> loadTexture(const std::string& path) {
+Result<void> decodeNormalTexels(std::vector<glm::vec3>& texels, bool floating, const std::string& what) {
+  double mean_z = 0;
+  for (glm::vec3& t : texels) {
+    if (!floating) t = 2.0f * t - 1.0f;
+    mean_z += t.z;
+  }
+  if (!texels.empty()) mean_z /= double(texels.size());
+  // A tangent-space map's vectors point out of the surface: z near 1 on flat parts.
+  if (!(mean_z > 0.25))
+    return fileError(what, "not a tangent-space normal map (the mean of its z is " + std::to_string(mean_z) +
+                               "; an object-space map or a height map?)");
+  return {};
+}
+
+Result<Texture> loadTexture(const std::string& path, TextureData data) {
   auto size = regularFileSize(path);
   if (!size) return size.error();
   if (size.value() == 0) return fileError(path, "empty file (0 bytes)");
@@ -34,6 +48,9 @@ Result<Texture> loadTexture(const std::string& path) {
   }
   input->close();
 
+  if (data == TextureData::Normal && channels < 3)
+    return fileError(path,
+                     "a grey image: a height (bump) map, not a normal map; aplod reads tangent-space normal maps");
   const std::string space = spec.get_string_attribute("oiio:ColorSpace");
   const bool linear = spec.format.is_floating_point() || space == "Linear" || space == "linear";
   Texture texture;
@@ -46,8 +63,13 @@ Result<Texture> loadTexture(const std::string& path) {
     glm::vec3 c = channels >= 3 ? glm::vec3(p[0], p[1], p[2]) : glm::vec3(p[0]);
     if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
       return fileError(path, "texel " + std::to_string(i) + " is not finite");
-    texture.texels[i] = linear ? glm::clamp(c, 0.0f, 1.0f) : srgbToLinear(c);
+    if (data == TextureData::Normal)
+      texture.texels[i] = c;
+    else
+      texture.texels[i] = linear ? glm::clamp(c, 0.0f, 1.0f) : srgbToLinear(c);
   }
+  if (data == TextureData::Normal)
+    if (auto ok = decodeNormalTexels(texture.texels, spec.format.is_floating_point(), path); !ok) return ok.error();
   return texture;
 }
 

@@ -1,5 +1,7 @@
 #include "pipeline/memory_model.h"
 
+#include <set>
+
 namespace aplod {
 
 uint64_t estimateLoadMemory(uint64_t file_bytes) { return memory_model::kBaseBytes + 2 * file_bytes; }
@@ -10,8 +12,19 @@ uint64_t estimateHeldMemory(const Mesh& full) {
   // carry their atlas UVs; a full mesh with its own per-corner UVs holds those on top, and
   // its texture (shared by the LODs) once.
   const uint64_t uvs = full.corner_uvs.size() * sizeof(glm::vec2);
-  const uint64_t texture = full.texture ? uint64_t(full.texture->texels.size()) * sizeof(glm::vec3) : 0;
-  return kBaseBytes + kBytesPerTriangle * full.triangleCount() + uvs + texture;
+  // Every distinct texture once (base colour and normal maps; materials may share one),
+  // and the normal maps' per-corner tangent frames.
+  std::set<const Texture*> textures;
+  auto add = [&](const Texture* t) {
+    if (t) textures.insert(t);
+  };
+  add(full.texture.get());
+  add(full.normal_map.texture.get());
+  for (const SurfaceMaterial& m : full.materials) add(m.texture.get()), add(m.normal_map.texture.get());
+  uint64_t texels = 0;
+  for (const Texture* t : textures) texels += t->texels.size();
+  const uint64_t tangents = full.hasNormalMaps() ? full.corner_uvs.size() * sizeof(glm::vec4) : 0;
+  return kBaseBytes + kBytesPerTriangle * full.triangleCount() + uvs + texels * sizeof(glm::vec3) + tangents;
 }
 
 uint64_t estimateMeshMemory(const Mesh& full, size_t hausdorff_samples) {

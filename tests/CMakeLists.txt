@@ -72,7 +72,8 @@ aplod_test(asset_tests
   LABEL asset)
 
 aplod_test(bake_tests
-  SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/map_memory_test.cpp bake/ray_scene_test.cpp
+  SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/fine_surface_test.cpp bake/map_memory_test.cpp
+          bake/ray_scene_test.cpp
   DEPS aplod::pipeline aplod::gen
   LABEL bake)
 

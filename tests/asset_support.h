@@ -1,11 +1,14 @@
 // Building test assets: a mesh (generated or given) through the default chain and bake.
 #pragma once
 
+#include <cmath>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "bake/bake_asset.h"
 #include "gen/surfaces.h"
@@ -13,6 +16,7 @@
 #include "pipeline/build.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "util/image_io.h"
 
 namespace aplod::test {
 
@@ -51,6 +55,39 @@ inline std::optional<AssetManifest> buildSurfaceAsset(const TempDir& dir, Surfac
   GenOptions g;
   g.resolution = resolution;
   return buildMeshAsset(dir, generateSurface(kind, g), spec);
+}
+
+// A flat 64 x 64 grid on [0, 1]^2 (UVs its x and y) whose MTL names n.png, a 128 x 128
+// tangent-space normal map of bumps (slopes up to 0.6, eight periods across) with -bm 0.8:
+// dir/grid.obj, its path.
+inline std::string writeNormalMappedGrid(const TempDir& dir) {
+  constexpr int kGrid = 64, kMap = 128;
+  std::string obj = "mtllib m.mtl\nusemtl bumps\n";
+  for (int j = 0; j <= kGrid; ++j)
+    for (int i = 0; i <= kGrid; ++i) {
+      const double x = double(i) / kGrid, y = double(j) / kGrid;
+      obj += "v " + std::to_string(x) + " " + std::to_string(y) + " 0\nvt " + std::to_string(x) + " " +
+             std::to_string(y) + "\n";
+    }
+  obj += "vn 0 0 1\n";
+  auto corner = [](int k) { return std::to_string(k) + "/" + std::to_string(k) + "/1"; };
+  for (int j = 0; j < kGrid; ++j)
+    for (int i = 0; i < kGrid; ++i) {
+      const int v = j * (kGrid + 1) + i + 1;
+      obj += "f " + corner(v) + " " + corner(v + 1) + " " + corner(v + kGrid + 2) + "\nf " + corner(v) + " " +
+             corner(v + kGrid + 2) + " " + corner(v + kGrid + 1) + "\n";
+    }
+  std::vector<float> rgb;
+  for (int j = 0; j < kMap; ++j)
+    for (int i = 0; i < kMap; ++i) {
+      const double u = (i + 0.5) / kMap, v = 1 - (j + 0.5) / kMap, k = 2 * std::numbers::pi * 8;
+      const glm::dvec3 n = glm::normalize(
+          glm::dvec3(-0.6 * std::cos(k * u) * std::sin(k * v), -0.6 * std::sin(k * u) * std::cos(k * v), 1.0));
+      for (int c = 0; c < 3; ++c) rgb.push_back(float(0.5 * (n[c] + 1)));
+    }
+  EXPECT_TRUE(writePng(dir.file("n.png"), kMap, kMap, rgb));
+  dir.write("m.mtl", "newmtl bumps\nKd 0.5 0.5 0.5\nnorm -bm 0.8 n.png\n");
+  return dir.write("grid.obj", obj);
 }
 
 }  // namespace aplod::test

@@ -28,7 +28,8 @@ struct LodHit {
   bool back = false;
 };
 
-LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir) {
+LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir,
+                   const std::vector<glm::vec4>& map_tangents = {}) {
   LodHit h;
   h.face = hit.face;
   const glm::uvec3 tri = mesh.triangles[hit.face];
@@ -42,6 +43,7 @@ LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir) {
                                          h.w2 * glm::dvec3(mesh.normals[tri.z])
                                    : ng;
   g = glm::length(g) > 1e-12 ? glm::normalize(g) : ng;
+  g = normalMapped(mesh, map_tangents, hit.face, hit.uv, g);  // the full mesh's input normal map
   h.back = glm::dot(ng, -dir) < 0;
   if (h.back) ng = -ng, g = -g;
   h.ng = ng, h.g = g;
@@ -174,8 +176,8 @@ double castShadow(const Mesh& mesh, const RayScene& scene, const Camera& camera,
 // of whose footprint sees the light, `shadow` that part (the coverage is set for every hit;
 // the rest stay dark): what render() and renderFloor() share.
 template <class Fn>
-void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light,
-                     const ShadowRule& shadows, Image& image, Fn&& fn) {
+void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const std::vector<glm::vec4>& map_tangents,
+                     const Camera& camera, glm::dvec3 light, const ShadowRule& shadows, Image& image, Fn&& fn) {
   const double radius = computeBounds(mesh.positions).diagonal() / 2;
   const glm::vec3 eye(camera.eye);
   forEachPixel(camera, [&](int x, int y) {
@@ -185,7 +187,7 @@ void forEachLitPixel(const Mesh& mesh, const RayScene& scene, const Camera& came
     if (!hit) return;
     const size_t i = static_cast<size_t>(y) * camera.width + x;
     image.coverage[i] = 1.0f;
-    const LodHit h = describeHit(mesh, *hit, dir);
+    const LodHit h = describeHit(mesh, *hit, dir, map_tangents);
     const double shadow = castShadow(mesh, scene, camera, light, radius, shadows, x, y, h);
     if (shadow > 0) fn(x, y, i, *hit, h, dir, shadow);
   });
@@ -204,6 +206,7 @@ Result<std::unique_ptr<LodScene>> LodScene::load(std::shared_ptr<EmbreeDevice> d
   if (!sampler) return sampler.error();
   std::unique_ptr<LodScene> s(new LodScene(mesh, std::move(scene).value(), std::move(sampler).value()));
   s->index_ = index;
+  if (mesh.hasNormalMaps()) s->map_tangents_ = cornerTangents(mesh);
   if (gltf && index > 0 && mesh.hasUvs()) {
     auto maps = readLodMaps(asset, index);
     if (!maps) return maps.error();
@@ -235,7 +238,7 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   if (shadows.horizon_near && variant >= Variant::MomentsHorizon && variant != Variant::Gltf &&
       present.has(MapKind::Horizon) && horizon_radius_ > 0)
     rule.facet_test = false, rule.skip = horizon_radius_;
-  forEachLitPixel(mesh, scene_, camera, light, rule, image,
+  forEachLitPixel(mesh, scene_, map_tangents_, camera, light, rule, image,
                   [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, double shadow) {
                     CoarsePoint coarse;
                     coarse.frame = frameAbout(h.g, tangents_[hit.face]);
@@ -281,7 +284,7 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
   // The full mesh's own shadows within the horizon radius, the LOD's beyond it.
   const ShadowRule rule{o.shadows.samples, !o.shadows.horizon_near, o.shadows.horizon_near ? o.radius : 0.0};
   forEachLitPixel(
-      mesh, scene_, camera, light, rule, image,
+      mesh, scene_, {}, camera, light, rule, image,
       [&](int x, int y, size_t i, const RayHit&, const LodHit& h, glm::dvec3 dir, double shadow) {
         const glm::dvec3 v = -dir;
         glm::dvec3 weighted(0.0);

@@ -102,8 +102,9 @@ class LodScene {
   MapSampler sampler_;
   GltfSampler gltf_;
   int index_ = 0;
-  std::vector<glm::dvec3> tangents_;  // per face: unit dP/du (zero where undefined)
-  double horizon_radius_ = 0;         // the bake's horizon search radius for this LOD (0: none)
+  std::vector<glm::vec4> map_tangents_;  // the full mesh's, where it has input normal maps (cornerTangents)
+  std::vector<glm::dvec3> tangents_;     // per face: unit dP/du (zero where undefined)
+  double horizon_radius_ = 0;            // the bake's horizon search radius for this LOD (0: none)
 };
 
 }  // namespace aplod

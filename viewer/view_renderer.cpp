@@ -19,7 +19,7 @@ namespace aplod {
 
 namespace {
 
-constexpr int kFloatsPerCorner = 17;  // position, normal, colour, uv, tangent, face normal
+constexpr int kFloatsPerCorner = 21;  // position, normal, colour, uv, tangent, face normal, map tangent
 // How far the LOD under a pixel may rise towards the light, per footprint width, before it
 // shadows itself in the shadow map (lod.frag, castShadow): measured on the viewer tests'
 // two-tone bumps lit along the view, where 1 still left acne on LOD 1 (95th percentile
@@ -68,10 +68,13 @@ unsigned uploadTexture(const std::vector<MapLevel>& levels, int c0, float anisot
 std::string shaderSource(const char* body) { return std::string("#version 330 core\n") + kVariantsGlsl + "\n" + body; }
 
 // Three corners per triangle (UVs live on the corners): position, normal, colour, UV, the
-// face's tangent (dP/du, as LodScene and the bake use it) and its unnormalized normal.
-// Faces in `order`; an untextured face's colour attribute is its material's base colour.
+// face's tangent (dP/du, as LodScene and the bake use it), its unnormalized normal, and
+// the corner's tangent frame of an input normal map (cornerTangents, as the bake's fine
+// surface uses it; zero without one). Faces in `order`; an untextured face's colour
+// attribute is its material's base colour.
 std::vector<float> cornerAttributes(const Mesh& mesh, const std::vector<uint32_t>& order) {
   std::vector<float> corners(mesh.triangleCount() * 3 * kFloatsPerCorner, 0.0f);
+  const std::vector<glm::vec4> map_tangents = mesh.hasNormalMaps() ? cornerTangents(mesh) : std::vector<glm::vec4>{};
   for (size_t slot = 0; slot < order.size(); ++slot) {
     const size_t f = order[slot];
     const glm::uvec3 tri = mesh.triangles[f];
@@ -85,6 +88,7 @@ std::vector<float> cornerAttributes(const Mesh& mesh, const std::vector<uint32_t
       const glm::vec3 n = mesh.hasNormals() ? mesh.normals[v] : glm::vec3(0.0f);
       const glm::vec3 col = mesh.hasColors() ? mesh.colors[v] : mesh.faceMaterial(f).base_color;
       const glm::vec2 uv = mesh.hasUvs() ? mesh.corner_uvs[3 * f + k] : glm::vec2(0.0f);
+      const glm::vec4 mt = map_tangents.empty() ? glm::vec4(0.0f) : map_tangents[3 * f + k];
       const float values[kFloatsPerCorner] = {mesh.positions[v].x,
                                               mesh.positions[v].y,
                                               mesh.positions[v].z,
@@ -101,7 +105,11 @@ std::vector<float> cornerAttributes(const Mesh& mesh, const std::vector<uint32_t
                                               float(tangent.z),
                                               float(face.x),
                                               float(face.y),
-                                              float(face.z)};
+                                              float(face.z),
+                                              mt.x,
+                                              mt.y,
+                                              mt.z,
+                                              mt.w};
       std::copy(values, values + kFloatsPerCorner, c);
     }
   }
@@ -116,8 +124,8 @@ void uploadCorners(const std::vector<float>& corners, unsigned& vao, unsigned& v
   glBindBuffer(GL_ARRAY_BUFFER, vbo);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * sizeof(float)), corners.data(),
                GL_STATIC_DRAW);
-  const int offsets[6] = {0, 3, 6, 9, 11, 14}, sizes[6] = {3, 3, 3, 2, 3, 3};
-  for (int a = 0; a < 6; ++a) {
+  const int offsets[7] = {0, 3, 6, 9, 11, 14, 17}, sizes[7] = {3, 3, 3, 2, 3, 3, 4};
+  for (int a = 0; a < 7; ++a) {
     glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kFloatsPerCorner * sizeof(float),
                           reinterpret_cast<const void*>(static_cast<uintptr_t>(offsets[a] * sizeof(float))));
     glEnableVertexAttribArray(a);
@@ -162,8 +170,9 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     lod->maps_.set(kind, true);
   }
   std::map<const Texture*, unsigned> uploaded;
-  auto baseTexture = [&](const Texture* texture) -> unsigned {
-    if (!texture || !mesh.hasUvs() || mesh.hasColors()) return 0;
+  // A texture's texels as an RGB32F texture with its MIP levels (linear: a base colour
+  // is decoded already, a normal map holds vectors).
+  auto upload = [&](const Texture* texture) -> unsigned {
     unsigned& id = uploaded[texture];
     if (id) return id;
     MapLevel level;
@@ -174,13 +183,21 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     lod->base_textures_.push_back(id);
     return id;
   };
+  auto baseTexture = [&](const Texture* texture) -> unsigned {
+    return !texture || !mesh.hasUvs() || mesh.hasColors() ? 0 : upload(texture);
+  };
+  auto normalTexture = [&](const NormalMap& map) -> unsigned {
+    return !map || !mesh.hasUvs() ? 0 : upload(map.texture.get());
+  };
   if (!mesh.hasFaceMaterials()) {
-    lod->parts_.push_back({0, mesh.triangleCount(), baseTexture(mesh.texture.get()), std::nullopt});
+    lod->parts_.push_back({0, mesh.triangleCount(), baseTexture(mesh.texture.get()), normalTexture(mesh.normal_map),
+                           mesh.normal_map.scale, std::nullopt});
   } else {
     for (size_t slot = 0; slot < order.size(); ++slot) {
-      const uint32_t m = mesh.face_materials[order[slot]];
-      if (slot == 0 || m != mesh.face_materials[order[slot - 1]])
-        lod->parts_.push_back({slot, 0, baseTexture(mesh.materials[m].texture.get()), mesh.materials[m].material});
+      const SurfaceMaterial& m = mesh.materials[mesh.face_materials[order[slot]]];
+      if (slot == 0 || mesh.face_materials[order[slot]] != mesh.face_materials[order[slot - 1]])
+        lod->parts_.push_back(
+            {slot, 0, baseTexture(m.texture.get()), normalTexture(m.normal_map), m.normal_map.scale, m.material});
       ++lod->parts_.back().triangles;
     }
   }
@@ -331,8 +348,9 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
       glUniform1i(loc(names[k][i]), unit++);
     }
   }
-  const int base_unit = unit;
+  const int base_unit = unit, normal_unit = ++unit;
   glUniform1i(loc("base_texture"), base_unit);
+  glUniform1i(loc("normal_texture"), normal_unit);
   glActiveTexture(GL_TEXTURE0 + ++unit);
   glBindTexture(GL_TEXTURE_2D, shadow_depth_);
   glUniform1i(loc("shadow_map"), unit);
@@ -349,6 +367,10 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
     glActiveTexture(GL_TEXTURE0 + base_unit);
     glBindTexture(GL_TEXTURE_2D, part.base_texture);
     glUniform1i(loc("has_base_texture"), part.base_texture ? 1 : 0);
+    glActiveTexture(GL_TEXTURE0 + normal_unit);
+    glBindTexture(GL_TEXTURE_2D, part.normal_texture);
+    glUniform1i(loc("has_normal_map"), part.normal_texture ? 1 : 0);
+    glUniform1f(loc("normal_scale"), part.normal_scale);
     // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute
     // holds the face's base colour otherwise, so the shader may always read it.
     glUniform1i(loc("has_colors"), part.base_texture ? 0 : 1);

@@ -46,15 +46,18 @@ class GpuLod {
   unsigned vao_ = 0, vbo_ = 0;
   MapSet maps_ = MapSet::none();
   std::array<std::vector<unsigned>, 4> textures_;  // per MapKind
-  // The full mesh's faces by material, each drawn with its own base colour texture (if
-  // any), roughness and metalness; one part for a mesh of one material (and every coarse LOD).
+  // The full mesh's faces by material, each drawn with its own base colour texture and
+  // normal map (if any), roughness and metalness; one part for a mesh of one material (and
+  // every coarse LOD).
   struct Part {
-    size_t first = 0, triangles = 0;   // a range of the corner buffer's triangles
-    unsigned base_texture = 0;         // shared between parts with one texture
+    size_t first = 0, triangles = 0;  // a range of the corner buffer's triangles
+    unsigned base_texture = 0;        // shared between parts with one texture
+    unsigned normal_texture = 0;      // the input normal map, or 0
+    float normal_scale = 1;
     std::optional<Material> material;  // none: the frame's material
   };
   std::vector<Part> parts_;
-  std::vector<unsigned> base_textures_;  // owned; the parts' textures
+  std::vector<unsigned> base_textures_;  // owned; the parts' textures and normal maps
   int azimuths_ = 8;
   glm::vec3 centre_{0.0f};  // the LOD's bounding sphere, which the shadow map covers
   float radius_ = 0;

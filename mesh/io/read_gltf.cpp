@@ -208,13 +208,17 @@ class GltfReader {
     glm::dmat3 transform{1.0};
   };
   UvChoice baseColorUvs(int material) const {
-    UvChoice c;
-    if (material < 0 || material >= static_cast<int>(model_.materials.size())) return c;
+    if (material < 0 || material >= static_cast<int>(model_.materials.size())) return {};
     const tinygltf::TextureInfo& info =
         model_.materials[static_cast<size_t>(material)].pbrMetallicRoughness.baseColorTexture;
-    c.set = info.texCoord;
-    auto it = info.extensions.find("KHR_texture_transform");
-    if (it == info.extensions.end()) return c;
+    return uvChoice(info.texCoord, info.extensions);
+  }
+  // The UV set and transform of a texture reference.
+  static UvChoice uvChoice(int tex_coord, const tinygltf::ExtensionMap& extensions) {
+    UvChoice c;
+    c.set = tex_coord;
+    auto it = extensions.find("KHR_texture_transform");
+    if (it == extensions.end()) return c;
     const tinygltf::Value& t = it->second;
     auto number = [&](const tinygltf::Value& v, double fallback) {
       return v.IsNumber() ? v.GetNumberAsDouble() : fallback;
@@ -401,16 +405,49 @@ class GltfReader {
     raw.metallic = static_cast<float>(std::clamp(pbr.metallicFactor, 0.0, 1.0));
     if (pbr.metallicRoughnessTexture.index >= 0)
       mesh_.warnings.push_back(name + ": the metallic-roughness texture is not read yet (its factors are)");
-    if (material.normalTexture.index >= 0) mesh_.warnings.push_back(name + ": the normal texture is not read yet");
     if (material.alphaMode == "BLEND" || material.alphaMode == "MASK")
       mesh_.warnings.push_back(name + ": alphaMode " + material.alphaMode + " ignored: transparency is not supported");
+    if (material.normalTexture.index >= 0) {
+      const tinygltf::NormalTextureInfo& info = material.normalTexture;
+      const UvChoice mine = uvChoice(info.texCoord, info.extensions), base = baseColorUvs(index);
+      if (mine.set != base.set || mine.transform != base.transform) {
+        mesh_.warnings.push_back(name +
+                                 ": the normal texture ignored: it reads other texture coordinates (set or "
+                                 "KHR_texture_transform) than the base colour, and aplod reads one set");
+      } else {
+        const int source = info.index >= 0 && info.index < static_cast<int>(model_.textures.size())
+                               ? model_.textures[static_cast<size_t>(info.index)].source
+                               : -1;
+        std::shared_ptr<Texture>& normals = normal_textures_[source];  // materials may share an image
+        if (!normals) {
+          auto decoded = decodeImage(info.index, name + ": the normal texture");
+          if (!decoded) return decoded.error();
+          if (auto ok = decodeNormalTexels(decoded.value()->texels, false, decoded.value()->path); !ok)
+            return ok.error();
+          normals = std::move(decoded).value();
+        }
+        raw.normal_texture = normals;
+        raw.normal_scale = static_cast<float>(info.scale);
+        if (!(raw.normal_scale > 0 && raw.normal_scale <= 100))
+          return fileError(path_, name + ": normalTexture.scale must be in (0, 100]");
+      }
+    }
     const int texture = pbr.baseColorTexture.index;
     if (texture < 0) return raw;
+    auto decoded = decodeImage(texture, name + ": the base colour texture");
+    if (!decoded) return decoded.error();
+    for (glm::vec3& c : decoded.value()->texels) c = srgbToLinear(c) * factor;  // sRGB-encoded, tinted by the factor
+    raw.texture = std::move(decoded).value();
+    return raw;
+  }
+
+  // Texture `texture`'s image as channel values in [0, 1] (grey spread to RGB, alpha
+  // dropped); `what` names it in errors.
+  Result<std::shared_ptr<Texture>> decodeImage(int texture, const std::string& what) {
     if (texture >= static_cast<int>(model_.textures.size()))
-      return fileError(path_, name + ": texture " + std::to_string(texture) + " does not exist");
+      return fileError(path_, what + " is texture " + std::to_string(texture) + ", which does not exist");
     const int source = model_.textures[static_cast<size_t>(texture)].source;
-    if (source < 0 || source >= static_cast<int>(model_.images.size()))
-      return fileError(path_, name + ": the base colour texture has no image");
+    if (source < 0 || source >= static_cast<int>(model_.images.size())) return fileError(path_, what + " has no image");
     const tinygltf::Image& image = model_.images[static_cast<size_t>(source)];
     const std::string image_name = image.uri.empty() ? "image " + std::to_string(source) : image.uri;
     if (image.width <= 0 || image.height <= 0 || image.component < 1 || image.image.empty())
@@ -424,21 +461,18 @@ class GltfReader {
       return fileError(path_, image_name + ": the decoded image is short");
     auto decoded = std::make_shared<Texture>();
     decoded->path = image.uri.empty() ? path_ + "#" + image_name : (fs::path(path_).parent_path() / image.uri).string();
-    decoded->file_holds_texels = false;  // tinted by the factor, or inside the glTF
+    decoded->file_holds_texels = false;  // decoded here, tinted, or inside the glTF
     decoded->width = image.width, decoded->height = image.height;
     decoded->texels.resize(static_cast<size_t>(image.width) * image.height);
     for (size_t i = 0; i < decoded->texels.size(); ++i) {
       glm::vec3 c;
       for (int k = 0; k < 3; ++k) {
         const size_t at = (i * image.component + static_cast<size_t>(std::min(k, image.component - 1))) * bytes;
-        const float value =
-            bytes == 2 ? (image.image[at] | (image.image[at + 1] << 8)) / 65535.0f : image.image[at] / 255.0f;
-        c[k] = value;
+        c[k] = bytes == 2 ? (image.image[at] | (image.image[at + 1] << 8)) / 65535.0f : image.image[at] / 255.0f;
       }
-      decoded->texels[i] = srgbToLinear(c) * factor;  // sRGB-encoded, tinted by the factor
+      decoded->texels[i] = c;
     }
-    raw.texture = std::move(decoded);
-    return raw;
+    return decoded;
   }
 
   struct Prim {
@@ -453,6 +487,7 @@ class GltfReader {
   const tinygltf::Model& model_;
   RawMesh mesh_;
   std::vector<Prim> prims_;
+  std::map<int, std::shared_ptr<Texture>> normal_textures_;  // by image
   size_t skipped_primitives_ = 0;
   bool skinned_ = false, morphed_ = false;
 };

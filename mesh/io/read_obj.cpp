@@ -20,6 +20,9 @@ struct MtlMaterial {
   std::optional<glm::vec3> diffuse;
   std::optional<float> roughness, metallic;  // Pr, Pm (the PBR extension of MTL)
   std::string texture;                       // resolved against the MTL's folder
+  std::string normal_texture;                // norm, map_Bump or bump, resolved likewise
+  float normal_scale = 1.0f;                 // its -bm
+  bool normal_may_be_height = false;         // from map_Bump or bump, not norm
 };
 
 std::string lineError(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
@@ -46,11 +49,27 @@ std::string_view mapFileName(std::string_view rest) {
   }
 }
 
+bool isNormalMapKeyword(std::string_view keyword) {
+  return keyword == "norm" || keyword == "map_Bump" || keyword == "bump" || keyword == "map_bump";
+}
+
+// The -bm (bump multiplier) option of a map statement, if given.
+std::optional<float> bumpMultiplier(std::string_view rest) {
+  std::string_view token;
+  while (nextToken(rest, token))
+    if (token == "-bm") {
+      float x;
+      if (nextToken(rest, token) && parseNumber(token, x)) return x;
+      return -1.0f;
+    }
+  return std::nullopt;
+}
+
 // What aplod does with the MTL statements it does not read, said once per keyword.
 std::string mtlUnusedReason(std::string_view keyword) {
   if (keyword == "d" || keyword == "Tr" || keyword == "map_d") return "transparency is not supported";
   if (keyword == "norm" || keyword == "map_Bump" || keyword == "bump" || keyword == "map_bump")
-    return "normal and bump maps are not read yet";
+    return "a material has one normal map: the first one named is read";
   if (keyword == "map_Pr" || keyword == "map_Pm")
     return "roughness and metalness textures are not read yet (Pr and Pm are)";
   if (keyword == "Ns" || keyword == "Ks" || keyword == "Ka" || keyword == "illum")
@@ -92,13 +111,24 @@ Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path, std:
       if (!nextToken(rest, token) || !parseNumber(token, x) || !(x >= 0 && x <= 1))
         return fileError(path, lineError(lines.lineNumber(), std::string(keyword) + " must be a number in [0, 1]"));
       (keyword == "Pr" ? current->roughness : current->metallic) = x;
-    } else if (current && keyword == "map_Kd") {
+    } else if (current && (keyword == "map_Kd" || (isNormalMapKeyword(keyword) && current->normal_texture.empty()))) {
       const std::string_view name = mapFileName(rest);
-      if (name.empty()) return fileError(path, lineError(lines.lineNumber(), "map_Kd names no file"));
+      if (name.empty()) return fileError(path, lineError(lines.lineNumber(), std::string(keyword) + " names no file"));
       std::string file(name);
       for (char& c : file)
         if (c == '\\') c = '/';
-      current->texture = (fs::path(path).parent_path() / file).string();
+      const std::string resolved = (fs::path(path).parent_path() / file).string();
+      if (keyword == "map_Kd") {
+        current->texture = resolved;
+      } else {
+        current->normal_texture = resolved;
+        current->normal_may_be_height = keyword != "norm";
+        if (auto bm = bumpMultiplier(rest)) {
+          if (!(*bm > 0 && *bm <= 100))
+            return fileError(path, lineError(lines.lineNumber(), "-bm must be a number in (0, 100]"));
+          current->normal_scale = *bm;
+        }
+      }
     } else {
       ++unused[std::string(keyword)];
     }
@@ -295,6 +325,9 @@ class ObjParser {
       m.roughness = it->second.roughness;
       m.metallic = it->second.metallic;
       m.texture_path = it->second.texture;
+      m.normal_texture_path = it->second.normal_texture;
+      m.normal_scale = it->second.normal_scale;
+      m.normal_may_be_height = it->second.normal_may_be_height;
     }
     if (mesh_.materials.size() <= 1) mesh_.face_materials.clear();
     return {};

@@ -2,18 +2,23 @@
 // surfaces: which maps each keeps, what the manifest records, and the map files.
 #include "bake/bake_asset.h"
 
+#include <numbers>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "asset/asset_folder.h"
 #include "asset/map_file.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
+#include "mesh/texture.h"
 #include "prefilter/storage.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "util/file_io.h"
+#include "util/image_io.h"
 
 namespace aplod {
 namespace {
@@ -172,6 +177,36 @@ TEST(BakeAsset, VGroovesKeepHorizonWhereTheLodLostTheGrooves) {
     }
   }
   EXPECT_GE(exact, 1) << "32,768 triangles reach 8,192 without losing a groove";
+}
+
+// A flat grid whose MTL names a normal map of bumps (test::writeNormalMappedGrid): the plane alone keeps no map
+// (PlaneKeepsNoMapAtAll), with the map every coarse LOD keeps normal_moments, and the asset
+// carries the map for its full mesh, read back with the same vectors and scale.
+TEST(BakeAsset, InputNormalMapIsPrefilteredIntoTheLods) {
+  test::TempDir dir;
+  BuildOptions o;
+  o.mesh = test::writeNormalMappedGrid(dir);
+  o.output = dir.file("grid.aplod");
+  o.lod.hausdorff_samples = 20000;
+  o.generator = "aplod test";
+  o.device = device();
+  auto report = buildAsset(o);
+  ASSERT_TRUE(report) << report.error().message;
+  const AssetManifest& m = report.value().manifest;
+  ASSERT_GE(m.lods.size(), 3u);
+  for (size_t i = 1; i < m.lods.size(); ++i) EXPECT_TRUE(findMap(m.lods[i], MapKind::NormalMoments)) << i;
+  ASSERT_TRUE(m.normal_map);
+  EXPECT_EQ(m.normal_map->file, "lod_0_normal.png");
+  EXPECT_FLOAT_EQ(m.normal_map->scale, 0.8f);
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  const NormalMap& map = asset.value().meshes[0].normal_map;
+  ASSERT_TRUE(map);
+  EXPECT_FLOAT_EQ(map.scale, 0.8f);
+  auto input = loadTexture(dir.file("n.png"), TextureData::Normal);
+  ASSERT_TRUE(input);
+  EXPECT_EQ(map.texture->texels, input.value().texels);
+  EXPECT_FALSE(asset.value().meshes[1].normal_map) << "coarse LODs carry it in their maps";
 }
 
 TEST(BakeAsset, StageBakeRebakesTheSameMapsFromTheAsset) {

@@ -188,6 +188,60 @@ TEST(BakeMaps, NormalMomentsMatchQuadratureAtLevel0AndCoarseLevels) {
   }
 }
 
+// A flat fine surface whose normal map holds the same analytic normals: the bake's fine
+// normal is the map's, turned into the plane's tangent frame, so the moments must match the
+// same quadrature as the height field's (DESIGN 4: an input normal map is fine detail).
+// The plane lies a little below the quad (a hit at t = 0 is no test of the projection); its
+// UVs map [-0.75, 0.75]^2 onto the 1536^2 map, whose bilinear interpolation of the normal
+// errs by h^2 |n''| / 8 ~ 2e-5, far below the sampling bounds.
+TEST(BakeMaps, NormalMapMomentsMatchQuadrature) {
+  const Waves waves;
+  Mesh fine;
+  fine.positions = {
+      {-0.75f, -0.75f, -0.001f}, {0.75f, -0.75f, -0.001f}, {0.75f, 0.75f, -0.001f}, {-0.75f, 0.75f, -0.001f}};
+  fine.normals.assign(4, glm::vec3(0, 0, 1));
+  fine.triangles = {{0, 1, 2}, {0, 2, 3}};
+  for (const glm::uvec3& t : fine.triangles)
+    for (uint32_t v : {t.x, t.y, t.z}) fine.corner_uvs.push_back((glm::vec2(fine.positions[v]) + 0.75f) / 1.5f);
+  auto map = std::make_shared<Texture>();
+  map->width = map->height = 1536;
+  for (int j = 0; j < map->height; ++j)  // row 0 at the top: v = 1 - (j + 0.5) / H
+    for (int i = 0; i < map->width; ++i)
+      map->texels.emplace_back(
+          waves.normal(-0.75 + 1.5 * (i + 0.5) / map->width, 0.75 - 1.5 * (j + 0.5) / map->height));
+  fine.normal_map = NormalMap{map, 1.0f};
+  const Mesh coarse = coarseQuad(Chart{});
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface) << surface.error().message;
+  const BakedLod baked = bakeLod(surface.value(), coarse, 64, 64, 2 * waves.a, allMaps());
+  ASSERT_EQ(baked.misses, 0u);
+  const std::vector<MapLevel> levels = mipChain(MapLevel{64, 64, channelCount(MapKind::NormalMoments),
+                                                         baked.level0[static_cast<size_t>(MapKind::NormalMoments)]});
+  const Chart chart;
+  for (int level : {0, 2, 4}) {
+    const MapLevel& m = levels[level];
+    double worst = 0;
+    for (int j = 0; j < m.height; ++j)
+      for (int i = 0; i < m.width; ++i) {
+        glm::dvec2 lo, hi;
+        ASSERT_TRUE(chart.texelRect(i, j, m.width, m.height, lo, hi));
+        const glm::dvec3 mean = quadrature(lo, hi, [&](double x, double y) { return waves.normal(x, y); });
+        const glm::dmat3 second = quadrature(lo, hi, [&](double x, double y) {
+          const glm::dvec3 n = waves.normal(x, y);
+          return glm::outerProduct(n, n);
+        });
+        TexelMoments t;
+        t.readChannels(MapKind::NormalMoments, m.texel(i, j));
+        const Footprint f = normalizeMoments(t, MapSet{});
+        worst =
+            std::max({worst, glm::length(f.mean_normal - mean), std::abs(f.second_moment[0][0] - second[0][0]),
+                      std::abs(f.second_moment[1][1] - second[1][1]), std::abs(f.second_moment[0][1] - second[0][1])});
+      }
+    // The height field's bound (NormalMomentsMatchQuadratureAtLevel0AndCoarseLevels).
+    EXPECT_LT(worst, waves.a * waves.kx * waves.kx / (64 * 4)) << "level " << level;
+  }
+}
+
 TEST(BakeMaps, HorizonAnglesMatchMarchingTheHeightField) {
   BakeOptions o = allMaps();
   o.horizon_samples = 16;  // every sample, so that texel means are of the same 16 points' worth

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "bake/fine_surface.h"
 #include "gen/surfaces.h"
 #include "gltf/glb_writer.h"
 #include "gltf/gltf_mesh.h"
@@ -30,6 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // A unit square in z = 0 from two triangles, its corner UVs from `uv_of` (x, y) -> uv.
 Mesh square(const std::function<glm::vec2(glm::vec2)>& uv_of, std::vector<glm::vec3> normals = {}) {
@@ -447,8 +449,8 @@ TEST(GltfExport, AnisotropyOnlyWhereChosen) {
 // Errors name the file and leave nothing behind.
 // The export reads back as input (mesh/io/read_gltf.cpp): the combined GLB gives its finest
 // level, the full mesh, in place (the export's +Y up turned back to aplod's +Z), with its
-// normals; and each per-LOD GLB gives that LOD with its atlas UVs, its normal texture
-// named as not read yet (input normal maps are the input issue's next item). Positions
+// normals; and each per-LOD GLB gives that LOD with its atlas UVs and its normal texture
+// as a normal map. Positions
 // agree to float rounding (the GLB stores floats, as the asset does).
 TEST(GltfExport, TheGlbReadsBackAsInput) {
   const Exported& e = exported();
@@ -483,10 +485,57 @@ TEST(GltfExport, TheGlbReadsBackAsInput) {
   ASSERT_TRUE(lod1) << lod1.error().message;
   EXPECT_EQ(lod1.value().triangleCount(), e.asset.meshes[1].triangleCount());
   EXPECT_TRUE(lod1.value().hasUvs());
-  bool normal_texture_said = false;
-  for (const std::string& w : lod1_report.warnings)
-    normal_texture_said = normal_texture_said || w.find("the normal texture is not read yet") != std::string::npos;
-  EXPECT_TRUE(normal_texture_said);
+  ASSERT_TRUE(lod1.value().normal_map) << "the LOD's normal texture reads back as a normal map";
+  EXPECT_EQ(lod1.value().normal_map.texture->width, e.asset.manifest.lods[1].atlas->width);
+  for (const std::string& w : lod1_report.warnings) EXPECT_THAT(w, Not(HasSubstr("normal"))) << w;
+}
+
+// The full mesh's input normal map travels into LOD 0's GLB as its normalTexture (the
+// same 8-bit texels, its scale) with TANGENT, and reads back as the same normal map: the
+// fine shading normal agrees at every corner to the 8-bit texels' rounding.
+TEST(GltfExport, TheFullMeshKeepsItsNormalMap) {
+  test::TempDir dir;
+  BuildOptions o;
+  o.mesh = test::writeNormalMappedGrid(dir);
+  o.output = dir.file("grid.aplod");
+  o.lod.min_triangles = 1000000;  // the full mesh alone
+  o.generator = "aplod test";
+  ASSERT_TRUE(buildAsset(o));
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  GltfExportOptions e;
+  e.output = dir.file("grid.glb");
+  e.generator = "aplod test";
+  ASSERT_TRUE(exportGltf(asset.value(), e));
+  const test::Glb glb = test::parseGlb(test::readAll(e.output));
+  ASSERT_TRUE(glb.error.empty()) << glb.error;
+  const nlohmann::json& primitive = glb.json["meshes"][0]["primitives"][0];
+  EXPECT_TRUE(primitive["attributes"].contains("TANGENT"));
+  const nlohmann::json& material = glb.json["materials"][primitive["material"].get<int>()];
+  ASSERT_TRUE(material.contains("normalTexture"));
+  EXPECT_FLOAT_EQ(material["normalTexture"]["scale"].get<float>(), 0.8f);
+  LoadReport report;
+  auto back = loadMesh(e.output, {}, &report);
+  ASSERT_TRUE(back) << back.error().message;
+  const Mesh& full = asset.value().meshes[0];
+  ASSERT_TRUE(back.value().normal_map);
+  EXPECT_FLOAT_EQ(back.value().normal_map.scale, 0.8f);
+  const std::vector<glm::vec3>& got = back.value().normal_map.texture->texels;
+  const std::vector<glm::vec3>& want = full.normal_map.texture->texels;
+  ASSERT_EQ(got.size(), want.size());
+  float texel_worst = 0;
+  for (size_t i = 0; i < got.size(); ++i) texel_worst = std::max(texel_worst, glm::length(got[i] - want[i]));
+  EXPECT_LT(texel_worst, 1e-6f) << "the same 8-bit codes (decoders differ in the last bit of c / 255)";
+  auto a = FineSurface::build(test::embreeDevice(), full);
+  auto b = FineSurface::build(test::embreeDevice(), back.value());
+  ASSERT_TRUE(a && b);
+  // The GLB is +Y up and read back turned to +Z: the same triangles, in the same order.
+  ASSERT_EQ(back.value().triangleCount(), full.triangleCount());
+  double worst = 0;
+  for (uint32_t f = 0; f < full.triangleCount(); f += 7)
+    worst = std::max(worst, glm::length(a.value().shadingNormal(f, glm::vec2(0.25f)) -
+                                        b.value().shadingNormal(f, glm::vec2(0.25f))));
+  EXPECT_LT(worst, 1e-5);  // positions and UVs through float glTF accessors
 }
 
 // The full mesh's materials: one primitive each in LOD 0, with its own factors and texture,

@@ -103,6 +103,47 @@ TEST(ReadGltf, BaseColourTextureUnderTextureTransform) {
   EXPECT_THAT(all, Not(HasSubstr("KHR_texture_transform")));
 }
 
+// The material's normalTexture is read as tangent-space vectors (2 c - 1, not sRGB) with
+// its scale, where it reads the base colour's texture coordinates; one under another
+// transform is ignored with a warning, and one whose vectors point into the surface is
+// refused by name.
+TEST(ReadGltf, NormalTextureIsReadAsVectorsWithItsScale) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  dir.write("t.bmp", bmp({255, 255, 255}, {128, 64, 0}));
+  dir.write("n.bmp", bmp({255, 128, 128}, {128, 128, 255}));
+  const std::string top =
+      R"("textures":[{"source":0},{"source":1}],"images":[{"uri":"t.bmp"},{"uri":"n.bmp"}],"extensionsUsed":["KHR_texture_transform"],)";
+  const std::string transform = R"("extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[0.5,1]}})";
+  const std::string same = kTexture + R"(},"normalTexture":{"index":1,"scale":0.5,)" + transform;
+  LoadReport report;
+  auto loaded = loadMesh(dir.write("t.gltf", triangleGltf(same, top)), {}, &report);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& m = loaded.value();
+  ASSERT_TRUE(m.normal_map);
+  EXPECT_FLOAT_EQ(m.normal_map.scale, 0.5f);
+  ASSERT_EQ(m.normal_map.texture->width, 2);
+  EXPECT_NEAR(m.normal_map.texture->texels[0].x, 1.0f, 1e-6f);  // 255 -> 1
+  EXPECT_NEAR(m.normal_map.texture->texels[0].y, 2 * 128 / 255.0f - 1, 1e-6f);
+  EXPECT_NEAR(m.normal_map.texture->texels[1].z, 1.0f, 1e-6f);
+  for (const std::string& w : report.warnings) EXPECT_THAT(w, Not(HasSubstr("normal"))) << w;
+
+  const std::string other = kTexture + R"(},"normalTexture":{"index":1)";
+  LoadReport ignored;
+  auto without = loadMesh(dir.write("o.gltf", triangleGltf(other, top)), {}, &ignored);
+  ASSERT_TRUE(without) << without.error().message;
+  EXPECT_FALSE(without.value().normal_map);
+  std::string all;
+  for (const std::string& w : ignored.warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr("'m': the normal texture ignored: it reads other texture coordinates"));
+
+  dir.write("n.bmp", bmp({128, 128, 0}, {128, 128, 60}));  // z = -1 and -0.53: into the surface
+  auto refused = loadMesh(dir.write("r.gltf", triangleGltf(same, top)));
+  ASSERT_FALSE(refused);
+  EXPECT_THAT(refused.error().message, HasSubstr("not a tangent-space normal map"));
+  EXPECT_THAT(refused.error().message, HasSubstr("n.bmp: "));  // the image, inside or beside the glTF
+}
+
 // Each primitive keeps its material: two nodes, each with a mesh of its own material.
 TEST(ReadGltf, EachPrimitiveKeepsItsMaterial) {
   test::TempDir dir;

@@ -146,7 +146,7 @@ TEST(ReadObj, UnusedMtlStatementsAreNamed) {
   EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'Ka' (1), 'Ks' (2), 'Ns' (1), 'illum' (1): Phong terms have no "
                              "metallic-roughness equivalent"));
   EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'd' (2): transparency is not supported"));
-  EXPECT_THAT(all, HasSubstr("m.mtl: ignored 'map_Bump' (1): normal and bump maps are not read yet"));
+  EXPECT_THAT(all, HasSubstr("n.png ignored: the mesh has no texture coordinates"));
 }
 
 // The up axis: OBJ (and glTF) files are +Y up by default, PLY, OFF and STL +Z up; a +Y-up
@@ -329,6 +329,59 @@ TEST(ReadObj, TextureFromMtlIsDecodedToLinear) {
   // Halfway between two texel centres is their average (bilinear).
   EXPECT_FLOAT_EQ(m.texture->sample({0.5f, 0.75f}).x, 0.5f);
   EXPECT_EQ(m.material.base_color, glm::vec3(0.8f));  // Kd is a tint when textured: unused
+}
+
+// MTL's norm (and map_Bump, bump) is a tangent-space normal map: decoded as 2 c - 1, not
+// sRGB, with -bm as its scale; a second one of a material is named as unused; a grey
+// map_Bump is a height map, ignored with a warning; a norm that is no normal map is refused.
+TEST(ReadObj, NormalMapFromMtl) {
+  test::TempDir dir;
+  const unsigned char normals[12] = {128, 128, 255, 255, 128, 128, 128, 255, 128, 128, 128, 255};
+  dir.write("n.ppm", ppm(normals));
+  dir.write("m.mtl", "newmtl a\nnorm -bm 0.5 n.ppm\nmap_Bump other.png\n");
+  const std::string obj =
+      "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.25 0.75\nvt 0.75 0.75\nvt 0.25 0.25\nf 1/1 2/2 3/3\n";
+  LoadReport report;
+  auto loaded = loadMesh(dir.write("m.obj", obj), {}, &report);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& m = loaded.value();
+  ASSERT_TRUE(m.normal_map);
+  EXPECT_FLOAT_EQ(m.normal_map.scale, 0.5f);
+  EXPECT_NEAR(m.normal_map.texture->sample(m.corner_uvs[0]).z, 1.0f, 1e-6f);  // top-left: (128, 128, 255)
+  EXPECT_NEAR(m.normal_map.texture->sample(m.corner_uvs[1]).x, 1.0f, 1e-6f);  // top-right: (255, 128, 128)
+  EXPECT_NEAR(m.normal_map.texture->sample(m.corner_uvs[0]).x, 2 * 128 / 255.0f - 1, 1e-6f);
+  std::string all;
+  for (const std::string& w : report.warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr("ignored 'map_Bump' (1): a material has one normal map: the first one named is read"));
+
+  // A grey map_Bump: a height map, ignored with a warning.
+  dir.write("h.pgm", std::string("P5\n2 2\n255\n") + std::string(4, char(100)));
+  dir.write("h.mtl", "newmtl a\nmap_Bump h.pgm\n");
+  LoadReport height;
+  std::string with_height = obj;
+  with_height.replace(0, std::string("mtllib m.mtl").size(), "mtllib h.mtl");
+  auto bumped = loadMesh(dir.write("h.obj", with_height), {}, &height);
+  ASSERT_TRUE(bumped) << bumped.error().message;
+  EXPECT_FALSE(bumped.value().normal_map);
+  all.clear();
+  for (const std::string& w : height.warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr("bump map ignored"));
+  EXPECT_THAT(all, HasSubstr("a height (bump) map, not a normal map"));
+
+  // The same image named by norm is refused, naming the OBJ and the image; so is a missing one.
+  dir.write("g.mtl", "newmtl a\nnorm h.pgm\n");
+  std::string with_grey = obj;
+  with_grey.replace(0, std::string("mtllib m.mtl").size(), "mtllib g.mtl");
+  auto refused = loadMesh(dir.write("g.obj", with_grey));
+  ASSERT_FALSE(refused);
+  EXPECT_THAT(refused.error().message, HasSubstr("g.obj"));
+  EXPECT_THAT(refused.error().message, HasSubstr("h.pgm"));
+  dir.write("x.mtl", "newmtl a\nmap_Bump missing.png\n");
+  std::string with_missing = obj;
+  with_missing.replace(0, std::string("mtllib m.mtl").size(), "mtllib x.mtl");
+  auto missing = loadMesh(dir.write("x.obj", with_missing));
+  ASSERT_FALSE(missing);
+  EXPECT_THAT(missing.error().message, HasSubstr("missing.png"));
 }
 
 struct TinyMesh {

@@ -181,6 +181,47 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
   EXPECT_GE(compared, 12);
 }
 
+// The full mesh's input normal map (test::writeNormalMappedGrid): the GPU turns the
+// normal in the corner tangents' frame as the CPU's FineSurface does. The map is magnified
+// (128 texels over about 180 pixels), so the GPU's level 0 and the CPU's bilinear lookup
+// read the same texels; they agree to the trilinear bound, where the flat plane alone
+// would differ by the bumps' whole contrast (the CPU frame's relative spread, checked).
+TEST(ViewRenderer, TheFullMeshsNormalMapMatchesTheCpu) {
+  test::TempDir dir;
+  BuildOptions o;
+  o.mesh = test::writeNormalMappedGrid(dir);
+  o.output = dir.file("grid.aplod");
+  o.load.up = UpAxis::Z;
+  o.lod.min_triangles = 1000000;  // the full mesh alone
+  o.generator = "aplod test";
+  ASSERT_TRUE(buildAsset(o));
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  ASSERT_TRUE(asset.value().meshes[0].normal_map);
+  const Angles view{30, 60};
+  const glm::dvec3 light = directionFromAngles(80, 45);
+  const Difference d = compareWithCpu(asset.value(), 256, light, Variant::Full, view, kTrilinear, 256, kCentreRay);
+  std::printf("figure,viewer_cpu_normal_map,%.4f,%.4f\n", d.mean, d.p95);
+  EXPECT_GT(d.pixels, 10000u);
+  EXPECT_LT(d.mean, kTrilinearMean);
+  EXPECT_LT(d.p95, kTrilinearP95);
+  // The bumps are there: without the map the plane would be one radiance.
+  auto scene = LodScene::load(test::embreeDevice(), asset.value(), 0);
+  ASSERT_TRUE(scene);
+  const Camera camera =
+      viewerCamera(asset.value().manifest.sphere, asset.value().meshes[0], view.azimuth, view.elevation, 256, 256, 256);
+  const Image cpu = scene.value()->render(camera, light, Variant::Full, {}, kTrilinear.cpu, nullptr, kCentreRay);
+  double sum = 0, sum_sq = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < cpu.rgb.size(); ++i)
+    if (cpu.coverage[i] >= 1) {
+      const double r = cpu.rgb[i].x;
+      sum += r, sum_sq += r * r, ++n;
+    }
+  const double mean = sum / double(n);
+  EXPECT_GT(std::sqrt(sum_sq / double(n) - mean * mean) / mean, 0.1) << "the bumps' contrast";
+}
+
 // Cast shadows: the terrain's hills under a low light. The GPU's shadow map, filtered over
 // each pixel's footprint, against the CPU's sub-pixel shadow rays (both against the LOD):
 // they agree where the GPU without its shadow map is far off (without cast shadows the two

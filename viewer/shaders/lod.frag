@@ -9,6 +9,7 @@ in vec3 v_color;
 in vec2 v_uv;
 flat in vec3 v_tangent;
 flat in vec3 v_face_normal;
+in vec4 v_map_tangent;
 uniform vec3 eye;
 uniform vec3 light;
 uniform int variant;
@@ -18,6 +19,9 @@ uniform float metallic;
 uniform bool has_colors;
 uniform bool has_base_texture;
 uniform sampler2D base_texture;
+uniform bool has_normal_map;  // the full mesh's input normal map (bake/fine_surface.h's shading normal)
+uniform sampler2D normal_texture;
+uniform float normal_scale;
 uniform bool has_normal_moments;
 uniform bool has_color;
 uniform bool has_color_normal;
@@ -68,6 +72,17 @@ void main() {
   vec3 v = normalize(eye - v_world);
   vec3 ng = normalize(v_face_normal);
   vec3 g = length(v_normal) > 1e-6 ? normalize(v_normal) : ng;
+  if (has_normal_map && v_map_tangent.w != 0.0) {
+    // The map's vector in the corner tangents' frame, as FineSurface::shadingNormal.
+    vec3 t = v_map_tangent.xyz - g * dot(g, v_map_tangent.xyz);
+    if (length(t) > 1e-6) {
+      t = normalize(t);
+      vec3 b = (v_map_tangent.w < 0.0 ? -1.0 : 1.0) * cross(g, t);
+      vec3 m = texture(normal_texture, vec2(v_uv.x, 1.0 - v_uv.y)).xyz;
+      vec3 turned = normal_scale * m.x * t + normal_scale * m.y * b + m.z * g;
+      if (length(turned) > 1e-6) g = normalize(turned);
+    }
+  }
   bool back = dot(ng, v) < 0.0;
   if (back) { ng = -ng; g = -g; }
   vec3 radiance = vec3(0.0);

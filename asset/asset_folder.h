@@ -33,9 +33,9 @@ Result<Asset> readAsset(const std::string& folder);
 // LOD has no such map); maps of a later version's kinds are ignored.
 struct LodMaps {
   MapSet maps = MapSet::none();
-  int azimuths = kDefaultHorizonAzimuths;       // of the horizon map: the bake's count
-  std::array<std::vector<MapLevel>, 4> levels;  // level 0 first
-  size_t bytes = 0;                             // level-0 bytes as stored
+  int azimuths = kDefaultHorizonAzimuths;                   // of the horizon map: the bake's count
+  std::array<std::vector<MapLevel>, kMapKindCount> levels;  // level 0 first
+  size_t bytes = 0;                                         // level-0 bytes as stored
   const std::vector<MapLevel>& of(MapKind kind) const { return levels[static_cast<size_t>(kind)]; }
 };
 // Reads asset LOD `index`'s maps; errors name the file (a wrong channel count, no level)

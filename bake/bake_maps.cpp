@@ -17,6 +17,7 @@
 #include "bake/horizon_search.h"
 #include "bake/map_memory.h"
 #include "bake/texel_raster.h"
+#include "prefilter/brdf.h"
 #include "util/check.h"
 
 namespace aplod {
@@ -160,7 +161,9 @@ class Baker {
         horizon_angles = angles.data();
         ++traced;
       }
-      acc.addCovered(n, k_fine, horizon_angles);
+      const Material& material = fine_.material(hit->face, coarse_.material);
+      const double alpha = materialAlpha(material);
+      acc.addCovered(n, k_fine, horizon_angles, alpha * alpha, material.metallic);
       ++result.covered;
       result.g_sum += c.g;
       result.coarse_color_sum += c.color;
@@ -235,9 +238,9 @@ class Baker {
 
 // Which maps: measured on a sparse subset for Auto, else as asked; color_normal brings
 // color (it shades with E[k_c]).
-std::array<MapDecision, 4> decideMaps(const Baker& baker, const Mesh& coarse, int width, int height,
-                                      const BakeOptions& options, BakedLod& baked) {
-  std::array<MapDecision, 4> decisions;
+std::array<MapDecision, kMapKindCount> decideMaps(const Baker& baker, const Mesh& coarse, int width, int height,
+                                                  const BakeOptions& options, BakedLod& baked) {
+  std::array<MapDecision, kMapKindCount> decisions;
   if (options.selection == BakeOptions::Selection::Auto) {
     SelectionBlocks blocks(width, height, std::max(1, options.horizon_azimuths));
     const Counters c = baker.run({blocks.mask(), true, true, true, false}, {}, [&](int x, int y, const TexelResult& r) {
@@ -290,7 +293,7 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
 
   std::vector<MapDecision> decisions = options.decided;
   if (decisions.empty()) {
-    const std::array<MapDecision, 4> made = decideMaps(baker, coarse, width, height, options, baked);
+    const std::array<MapDecision, kMapKindCount> made = decideMaps(baker, coarse, width, height, options, baked);
     decisions.assign(made.begin(), made.end());
   }
   CHECK_EQ(decisions.size(), kMapKinds.size());
@@ -299,7 +302,7 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
     baked.decisions.push_back(d);
   }
 
-  const std::array<int, 4> channels = keptChannels(baked.kept, azimuths);
+  const std::array<int, kMapKindCount> channels = keptChannels(baked.kept, azimuths);
   if (const uint64_t bytes = mapGpuBytes(width, height, baked.kept, azimuths);
       options.max_map_bytes > 0 && bytes > options.max_map_bytes) {
     baked.over_budget_bytes = bytes;
@@ -316,7 +319,8 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   if (any) {
     for (size_t i = 0; i < kMapKinds.size(); ++i)
       if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
-    const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal);
+    const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal) ||
+                       baked.kept.has(MapKind::Material);  // E[m k]
     const Counters c =
         baker.run({{}, color, baked.kept.has(MapKind::Horizon), false, true}, options.progress,
                   [&](int x, int y, const TexelResult& r) {

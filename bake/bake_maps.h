@@ -53,7 +53,7 @@ struct BakeOptions {
 
 struct BakedLod {
   int width = 0, height = 0;
-  std::array<std::vector<float>, 4>
+  std::array<std::vector<float>, kMapKindCount>
       level0;  // per MapKind: width * height * channels, row 0 at the top; empty if not baked
   MapSet kept = MapSet::none();
   std::vector<MapDecision> decisions;

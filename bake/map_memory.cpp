@@ -8,14 +8,14 @@
 
 namespace aplod {
 
-std::array<int, 4> keptChannels(const MapSet& kept, int azimuths) {
-  std::array<int, 4> channels{};
+std::array<int, kMapKindCount> keptChannels(const MapSet& kept, int azimuths) {
+  std::array<int, kMapKindCount> channels{};
   for (size_t i = 0; i < kMapKinds.size(); ++i)
     if (kept.has(kMapKinds[i])) channels[i] = channelCount(kMapKinds[i], azimuths);
   return channels;
 }
 
-uint64_t estimateMapMemory(int width, int height, const std::array<int, 4>& channels) {
+uint64_t estimateMapMemory(int width, int height, const std::array<int, kMapKindCount>& channels) {
   int sum = 0, largest = 0;
   for (int c : channels) sum += c, largest = std::max(largest, c);
   const uint64_t texels = uint64_t(std::max(width, 0)) * uint64_t(std::max(height, 0));

@@ -18,11 +18,11 @@ namespace aplod {
 inline constexpr uint64_t kBytesPerChannelTexel = 4;
 
 // The channel count of each map of `kept` in kMapKinds order (0 for those not in it).
-std::array<int, 4> keptChannels(const MapSet& kept, int azimuths);
+std::array<int, kMapKindCount> keptChannels(const MapSet& kept, int azimuths);
 
 // What baking one LOD's maps adds: `channels[k]` channels of map k (0: not kept) at
 // width x height texels, plus the MIP chain of the largest while it is written.
-uint64_t estimateMapMemory(int width, int height, const std::array<int, 4>& channels);
+uint64_t estimateMapMemory(int width, int height, const std::array<int, kMapKindCount>& channels);
 
 // What the maps `kept` of a width x height atlas take on a GPU: every MIP level, each map at
 // its stored precision (prefilter/storage.h). The bake holds each LOD to

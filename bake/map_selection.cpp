@@ -33,11 +33,19 @@ double largestTangentialVariance(const Footprint& f) {
 // The figures of kSelectionThreshold's comment for normal_moments, color and color_normal:
 // of one footprint, or their largest (color_normal: 99th percentile) over many.
 struct TexelFigures {
-  double normal = 0, color = 0, color_normal = 0;
+  double normal = 0, color = 0, color_normal = 0, material = 0;
 };
 
-TexelFigures texelFigures(const Footprint& f, glm::dvec3 g, glm::dvec3 coarse_color, double alpha) {
+TexelFigures texelFigures(const Footprint& f, glm::dvec3 g, glm::dvec3 coarse_color, const Material& material) {
+  // The lobe the normals widen: the texel's narrowest base lobe where materials vary under
+  // it (a glossy paint beside a rough metal needs its normal moments where the metal's
+  // width would hide them), else the main material's.
+  const double alpha = hasMaterialMoments(f) ? std::sqrt(baseLobes(f, material).alpha2[0]) : materialAlpha(material);
   TexelFigures out;
+  // material: the lobe's relative change of width, sqrt(E[alpha^2]) / alpha - 1, or the
+  // change of metalness, against the coarse LOD's own (the main) material.
+  out.material = std::max(std::abs(std::sqrt(std::max(f.alpha2, 0.0)) / materialAlpha(material) - 1),
+                          std::abs(f.metallic - static_cast<double>(material.metallic)));
   const double lambda = largestTangentialVariance(f);
   out.normal = std::max(std::sqrt(1 + 2 * lambda / (alpha * alpha)) - 1, 1 - glm::dot(f.mean_normal, g));
   const double brightest =
@@ -53,7 +61,6 @@ TexelFigures texelFigures(const Footprint& f, glm::dvec3 g, glm::dvec3 coarse_co
 
 // normal_moments, color and color_normal, at MIP levels 0 to 2 of the blocks.
 TexelFigures surfaceFigures(const Blocks& blocks, int azimuths, const Material& material) {
-  const double alpha = materialAlpha(material);
   TexelFigures out;
   for (int level = 0; (1 << level) <= kSelectionBlock; ++level) {
     const int span = 1 << level, per_side = kSelectionBlock / span;
@@ -75,8 +82,9 @@ TexelFigures surfaceFigures(const Blocks& blocks, int azimuths, const Material& 
           if (sum.covered == 0 || sum.moments.coverage < kMinCoverage) continue;
           const Footprint f = normalizeMoments(sum.moments, MapSet{});
           const TexelFigures figures =
-              texelFigures(f, glm::normalize(sum.g_sum), sum.coarse_color_sum / double(sum.covered), alpha);
+              texelFigures(f, glm::normalize(sum.g_sum), sum.coarse_color_sum / double(sum.covered), material);
           out.normal = std::max(out.normal, figures.normal);
+          out.material = std::max(out.material, figures.material);
           out.color = std::max(out.color, figures.color);
           cn.emplace_back(figures.color_normal, f.coverage);
           cn_weight += f.coverage;
@@ -152,9 +160,9 @@ SelectionTexel& SelectionBlocks::at(int x, int y) {
   return blocks_[block][static_cast<size_t>(y % kSelectionBlock) * kSelectionBlock + x % kSelectionBlock];
 }
 
-std::array<MapDecision, 4> SelectionBlocks::measure(double margin, const Material& material) const {
+std::array<MapDecision, kMapKindCount> SelectionBlocks::measure(double margin, const Material& material) const {
   const TexelFigures surface = surfaceFigures(blocks_, azimuths_, material);
-  std::array<MapDecision, 4> d;
+  std::array<MapDecision, kMapKindCount> d;
   d[0] = {MapKind::NormalMoments, false, surface.normal, kSelectionThreshold,
           "largest change of the specular lobe width or of the diffuse cosine"};
   d[1] = {MapKind::Color, false, surface.color, kSelectionThreshold,
@@ -163,6 +171,8 @@ std::array<MapDecision, 4> SelectionBlocks::measure(double margin, const Materia
           "99th percentile of |E[k n] - E[k] E[n]| / (E[k] |E[n]|)"};
   d[3] = {MapKind::Horizon, false, castShadowFigure(blocks_, azimuths_, margin), kSelectionThreshold,
           "largest fraction of the area in cast shadow, light elevations 5 to 90 degrees"};
+  d[4] = {MapKind::Material, false, surface.material, kSelectionThreshold,
+          "largest relative change of the base lobe's alpha, or of the metalness, from the main material's"};
   return d;
 }
 

@@ -31,7 +31,8 @@ struct MapDecision {
 // less than about 2%):
 //   normal_moments: the largest relative change of the specular lobe's width, sqrt(1 + 2
 //     lambda / alpha^2) - 1 with lambda the largest tangential second moment of the normals
-//     about g, or of the diffuse cosine, 1 - E[n].g, over the texels;
+//     about g (alpha the main material's, or where materials vary under the texel its
+//     narrowest base lobe's, baseLobes), or of the diffuse cosine, 1 - E[n].g, over the texels;
 //   horizon: the largest fraction of the LOD's area in cast shadow, over light elevations
 //     5, 10, ..., 90 degrees in every stored azimuth: the light is above the fine tangent
 //     plane (else the diffuse clamp already darkens the point: an attached shadow, which
@@ -44,7 +45,10 @@ struct MapDecision {
 //     of the two (at least 0.05), in any channel;
 //   color_normal: |E[k_c n] - E[k_c] E[n]| / (E[k_c] max(|E[n]|, 0.1)), the largest over
 //     the channels with E[k_c] >= 1e-3; its 99th percentile over the texels by area (a
-//     covariance from s^2 samples per texel: the very largest values are sampling noise).
+//     covariance from s^2 samples per texel: the very largest values are sampling noise);
+//   material: the largest |sqrt(E[alpha^2]) / alpha - 1| (the base lobe's relative change
+//     of width) or |E[m] - m| against the main material's alpha and metalness (what the
+//     coarse LOD shades with without it): zero where every face has one material.
 // Map selection bakes one texel in 16 with every map (4 x 4 blocks, one in every 16 x 16
 // texels; every texel of atlases smaller than 64 texels a side) and measures the per-texel
 // figures there at MIP levels 0, 1 and 2 of the blocks: an LOD is seen at level 0 at its
@@ -88,7 +92,7 @@ class SelectionBlocks {
   // blocks (an LOD is seen at level 0 at its switch distance and at coarser levels beyond);
   // `margin` is the horizon bisection's largest error, by which a horizon must clear the
   // light. Every decision comes back with keep = false: the caller compares.
-  std::array<MapDecision, 4> measure(double margin, const Material& material) const;
+  std::array<MapDecision, kMapKindCount> measure(double margin, const Material& material) const;
 
  private:
   int azimuths_, stride_, sparse_x_ = 0;

@@ -29,6 +29,7 @@ struct LodContent {
   std::string base_color_png, normal_png, orm_png, anisotropy_png;
   float normal_scale = 1;  // the full mesh's input normal map's (normalTexture.scale)
   bool occlusion = false;
+  bool metallic_texels = false;  // the ORM texture's B holds each texel's metalness
   double mean_strength = 0, anisotropy_rotation = 0;
   std::optional<std::pair<double, double>> lobe_error;    // (isotropic, anisotropic), measured for auto
   std::vector<std::pair<std::string, std::string>> ktx2;  // (texture name, KTX2 bytes)
@@ -169,6 +170,7 @@ Result<LodContent> prepareLod(const Asset& asset, int index, const GltfExportOpt
       content.texture_width = image->width, content.texture_height = image->height;
     }
     content.occlusion = t.occlusion;
+    content.metallic_texels = t.metallic_texels && !content.orm_png.empty();
     content.mean_strength = t.mean_strength;
     content.anisotropy_rotation = t.anisotropy_rotation;
     if (t.lobe_measured) content.lobe_error = std::pair{t.isotropic_error, t.anisotropic_error};
@@ -191,7 +193,7 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
   // The LOD's material; the full mesh's materials, where it has several, are the parts' below.
   int material_index = -1;
   if (c.parts.empty()) {
-    nlohmann::json pbr = {{"metallicFactor", material.metallic}};
+    nlohmann::json pbr = {{"metallicFactor", c.metallic_texels ? 1.0 : material.metallic}};
     nlohmann::json mat = {{"name", name}};
     if (!c.base_color_png.empty()) {
       pbr["baseColorTexture"] = {{"index", glb.addPngTexture(c.base_color_png, name + "_base_color")}};

@@ -135,8 +135,9 @@ struct TexelPlanes {
         rough_across(n, 0.0f),
         strength(n, 0.0f),
         occlusion(n, 1.0f),
+        metallic(n, 0.0f),
         weight(n, 0.0f) {}
-  std::vector<float> color, normal, direction, rough, rough_across, strength, occlusion, weight;
+  std::vector<float> color, normal, direction, rough, rough_across, strength, occlusion, metallic, weight;
 };
 
 // A unit direction in the engine's frame as a texture's (x, y): the engine builds
@@ -200,6 +201,7 @@ void bakeTexel(const Material& material, const GltfTextureOptions& options, cons
   }
   planes.rough[i] = static_cast<float>(texel.roughness);
   planes.occlusion[i] = static_cast<float>(texel.occlusion);
+  planes.metallic[i] = static_cast<float>(texel.metallic.value_or(material.metallic));
   if (options.anisotropy != AnisotropyChoice::Off) {
     glm::dvec2 xy;
     const GltfTexel wide = engineAnisotropicTexel(footprint, material, f, options, xy);
@@ -318,9 +320,12 @@ GltfLodTextures bakeGltfTextures(const Mesh& lod, const GltfMesh& gltf, const Lo
   pushPullFill(width, height, 1, rough, weight);
   out.occlusion = maps.maps.has(MapKind::Horizon);
   if (out.occlusion) pushPullFill(width, height, 1, planes.occlusion, weight);
+  out.metallic_texels = maps.maps.has(MapKind::Material);
+  if (out.metallic_texels) pushPullFill(width, height, 1, planes.metallic, weight);
   std::vector<float> rgb(3 * n);
   for (size_t i = 0; i < n; ++i)
-    rgb[3 * i] = out.occlusion ? planes.occlusion[i] : 1.0f, rgb[3 * i + 1] = rough[i], rgb[3 * i + 2] = 1.0f;
+    rgb[3 * i] = out.occlusion ? planes.occlusion[i] : 1.0f, rgb[3 * i + 1] = rough[i],
+            rgb[3 * i + 2] = out.metallic_texels ? planes.metallic[i] : 1.0f;
   out.orm = toImage(width, height, 3, rgb);
   if (anisotropic) {
     // The material's anisotropyRotation: the strength-weighted mean axis (by doubled

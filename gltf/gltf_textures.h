@@ -50,9 +50,11 @@ struct GltfLodTextures {
   GltfImage normal;      // RGB, the tangent-space normal n * 0.5 + 0.5 (glTF's encoding); empty without normal moments
   // RGB as glTF's occlusion (R) and metallicRoughness (G roughness, B metalness) textures
   // read it: R the ambient visibility (255 without horizon moments), G the roughness, B
-  // 255 (the metalness is the material's factor); empty without normal moments.
+  // E[m] with a material map (metallicFactor 1), else 255 (the metalness is the material's
+  // factor); empty without normal moments.
   GltfImage orm;
-  bool occlusion = false;  // whether orm's R holds the horizon map's occlusion
+  bool occlusion = false;        // whether orm's R holds the horizon map's occlusion
+  bool metallic_texels = false;  // whether orm's B holds each texel's metalness
   // RGB as KHR_materials_anisotropy reads it: RG the widest axis (x, y) in the exported
   // tangent frame turned by -anisotropy_rotation, as 0.5 d + 0.5 with x > 0 (a direction
   // and its opposite are one axis: with R >= 128 everywhere no average of texels cancels

@@ -79,16 +79,27 @@ glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face) {
   return glm::cross(b - a, c - a);
 }
 
-glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face) {
-  if (!mesh.hasUvs()) return glm::dvec3(0.0);
+namespace {
+
+// dP/du and dP/dv of a face from its corner UVs, [dp1 dp2] = [dP/du dP/dv] [duv1 duv2];
+// false where the UVs have no area.
+bool faceUvDerivatives(const Mesh& mesh, size_t face, glm::dvec3& dpdu, glm::dvec3& dpdv) {
   const glm::uvec3 t = mesh.triangles[face];
   const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0,
                                             dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
   const glm::dvec2 uv0(mesh.corner_uvs[3 * face]), duv1 = glm::dvec2(mesh.corner_uvs[3 * face + 1]) - uv0,
                                                    duv2 = glm::dvec2(mesh.corner_uvs[3 * face + 2]) - uv0;
   const double det = duv1.x * duv2.y - duv1.y * duv2.x;
-  if (!(std::abs(det) > 0)) return glm::dvec3(0.0);
-  const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
+  if (!(std::abs(det) > 0) || !std::isfinite(det)) return false;
+  dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det, dpdv = (dp2 * duv1.x - dp1 * duv2.x) / det;
+  return true;
+}
+
+}  // namespace
+
+glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face) {
+  glm::dvec3 dpdu, dpdv;
+  if (!mesh.hasUvs() || !faceUvDerivatives(mesh, face, dpdu, dpdv)) return glm::dvec3(0.0);
   const double len = glm::length(dpdu);
   return len > 0 && std::isfinite(len) ? dpdu / len : glm::dvec3(0.0);
 }
@@ -104,19 +115,13 @@ std::vector<glm::vec4> cornerTangents(const Mesh& mesh) {
   std::vector<glm::dvec3> face_tangent(nf);
   std::vector<float> face_sign(nf, 0.0f);
   for (size_t f = 0; f < nf; ++f) {
-    const glm::uvec3 t = mesh.triangles[f];
-    const glm::dvec3 p0(mesh.positions[t.x]), dp1 = glm::dvec3(mesh.positions[t.y]) - p0,
-                                              dp2 = glm::dvec3(mesh.positions[t.z]) - p0;
-    const glm::dvec2 uv0(mesh.corner_uvs[3 * f]), duv1 = glm::dvec2(mesh.corner_uvs[3 * f + 1]) - uv0,
-                                                  duv2 = glm::dvec2(mesh.corner_uvs[3 * f + 2]) - uv0;
-    const double det = duv1.x * duv2.y - duv1.y * duv2.x;
-    if (!(std::abs(det) > 0) || !std::isfinite(det)) continue;
-    const glm::dvec3 dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det, dpdv = (dp2 * duv1.x - dp1 * duv2.x) / det;
+    glm::dvec3 dpdu, dpdv;
+    if (!faceUvDerivatives(mesh, f, dpdu, dpdv)) continue;
     const double len = glm::length(dpdu);
     if (!(len > 0) || !std::isfinite(len)) continue;
     face_tangent[f] = dpdu / len;
     // Handedness: whether (dP/du, dP/dv) turns the face's way (a mirrored UV island does not).
-    face_sign[f] = glm::dot(glm::cross(dpdu, dpdv), glm::cross(dp1, dp2)) < 0 ? -1.0f : 1.0f;
+    face_sign[f] = glm::dot(glm::cross(dpdu, dpdv), faceNormalTimes2Area(mesh, f)) < 0 ? -1.0f : 1.0f;
   }
   // Corners that share a vertex, a UV and a handedness share one tangent.
   std::vector<uint32_t> corners(3 * nf);

@@ -128,16 +128,6 @@ Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const Loa
   const bool textured = std::any_of(used.begin(), used.end(), [](const SurfaceMaterial& m) { return m.texture; });
   if (used.size() > 1) {
     for (uint32_t& m : mesh.face_materials) m = remap[m];
-    auto differ = [&](auto field) {
-      return std::any_of(used.begin(), used.end(),
-                         [&](const SurfaceMaterial& m) { return field(m) != field(used[0]); });
-    };
-    if (differ([](const SurfaceMaterial& m) { return m.material.roughness; }) ||
-        differ([](const SurfaceMaterial& m) { return m.material.metallic; }))
-      warnings.push_back(std::to_string(used.size()) +
-                         " materials differ in roughness or metalness: the full mesh keeps each, but the coarse "
-                         "LODs shade with the main material's ('" +
-                         chosen.name + "'); their maps merge the colours only");
     mesh.materials = std::move(used);
   } else {
     mesh.face_materials.clear();

@@ -25,6 +25,15 @@ struct BrdfWeights {
 // h = normalize(l + v), or the "no half vector" limit (v.h = 0) when l = -v.
 glm::dvec3 halfVector(glm::dvec3 l, glm::dvec3 v);
 BrdfWeights brdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Material& material);
+// The same averaged over a footprint whose metalness varies: f is linear in (1 - m) k, m
+// and m k, so with albedo E[k], metallic E[m] and metallic_albedo E[m k] (m k where m is
+// one value) the weights are exactly the footprint's mean:
+//   diffuse = (1 - F_d) (E[k] - E[m k]) / pi,
+//   specular = (1 - E[m]) F_d + E[m] s + E[m k] (1 - s),  s = (1 - v.h)^5.
+BrdfWeights mixedBrdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, double metallic,
+                             glm::dvec3 metallic_albedo);
+// f(l, v) max(n.l, 0) from the weights, with GGX alpha `alpha` (shadeBaseMaterial's body).
+glm::dvec3 shadeWeights(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, const BrdfWeights& w, double alpha);
 
 // Reflected radiance per channel, f(l, v) max(n.l, 0), for a directional light of unit
 // irradiance from l seen from v, with the unit normal n and the linear albedo k. Zero

@@ -89,6 +89,7 @@ GltfTexel gltfTexel(const Footprint& texel, const Material& material, const Coar
   const bool covered = texel.coverage >= kMinCoverage;
   out.base_color = covered && texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
   out.occlusion = covered && texel.maps.has(MapKind::Horizon) ? ambientVisibility(texel.horizon) : 1.0;
+  if (hasMaterialMoments(texel)) out.metallic = texelMaterial(texel, material).metallic;
   return out;
 }
 
@@ -104,6 +105,7 @@ double gltfLobeError(const AnisotropicGgx& lobe, const GltfTexel& texel, int rin
   metal.metallic = 1;
   GltfTexel white = texel;
   white.base_color = glm::dvec3(1.0);
+  white.metallic.reset();
   double diff2 = 0, ref2 = 0;
   for (const glm::dvec3& l : dirs)
     for (const glm::dvec3& v : dirs) {
@@ -115,7 +117,9 @@ double gltfLobeError(const AnisotropicGgx& lobe, const GltfTexel& texel, int rin
   return ref2 > 0 ? std::sqrt(diff2 / ref2) : 0.0;
 }
 
-glm::dvec3 shadeGltf(const GltfTexel& texel, const Material& material, glm::dvec3 l, glm::dvec3 v) {
+glm::dvec3 shadeGltf(const GltfTexel& texel, const Material& base, glm::dvec3 l, glm::dvec3 v) {
+  Material material = base;
+  if (texel.metallic) material.metallic = static_cast<float>(*texel.metallic);
   if (!texel.anisotropic)
     return shadeBaseMaterial(texel.normal, l, v, texel.base_color, material, texel.roughness * texel.roughness);
   const double n_dot_l = std::min(glm::dot(texel.normal, l), 1.0);

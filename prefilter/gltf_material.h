@@ -10,6 +10,8 @@
 //           Khronos. KHR_materials_anisotropy. 2023.
 #pragma once
 
+#include <optional>
+
 #include <glm/mat2x2.hpp>
 #include <glm/vec3.hpp>
 
@@ -45,10 +47,11 @@ struct AnisotropicRoughness {
 AnisotropicRoughness anisotropicRoughness(const glm::dmat2& a2);
 
 struct GltfTexel {
-  glm::dvec3 normal{0, 0, 1};  // unit, world frame: the axis m of V3's lobe
-  double roughness = 1;        // glTF's perceptual roughness, sqrt(alpha), in [kMinRoughness, 1]
-  glm::dvec3 base_color{0.8};  // linear: E[k], or the coarse colour without a colour map
-  double occlusion = 1;        // ambientVisibility of the horizon moments, 1 without them
+  glm::dvec3 normal{0, 0, 1};      // unit, world frame: the axis m of V3's lobe
+  double roughness = 1;            // glTF's perceptual roughness, sqrt(alpha), in [kMinRoughness, 1]
+  glm::dvec3 base_color{0.8};      // linear: E[k], or the coarse colour without a colour map
+  double occlusion = 1;            // ambientVisibility of the horizon moments, 1 without them
+  std::optional<double> metallic;  // E[m] with material moments (shadeGltf's metalness); none: the material's
   // KHR_materials_anisotropy, where the material has it: GGX with alpha_t = mix(alpha, 1,
   // anisotropy^2) along anisotropy_t and alpha_b = alpha = roughness^2 along anisotropy_b,
   // the two directions as the engine builds them (three.js: T = t x + b y and B = b x - t y

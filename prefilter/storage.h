@@ -13,6 +13,9 @@
 //   color            half                                           2.4e-5
 //   color_normal     half                                           1.6e-4
 //   horizon          half                                           5.2e-4
+//   material         E[m], E[m k] and coverage in half; E[alpha^2],  3.8e-5 (every channel
+//                    E[alpha^4], E[alpha^6] in float: 22 bytes       in half: 7.9e-3, v-grooves
+//                                                                   at roughness 0.3 and 0.75)
 //
 // E[n n^T] itself in half changed the shading by 8.3% (2-degree bumps under a near-mirror,
 // tilted 40 degrees: world-frame normals put O(1) values in every entry, whose rounding is

@@ -1,5 +1,8 @@
 #include "prefilter/texel_moments.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace aplod {
 
 std::string_view mapName(MapKind kind) {
@@ -12,6 +15,8 @@ std::string_view mapName(MapKind kind) {
       return "color_normal";
     case MapKind::Horizon:
       return "horizon";
+    case MapKind::Material:
+      return "material";
   }
   return "";
 }
@@ -44,6 +49,13 @@ std::vector<std::string> channelNames(MapKind kind, int azimuths) {
         names.push_back("h" + std::to_string(i) + ".sq");
       }
       break;
+    case MapKind::Material:
+      names.push_back("a2");
+      names.push_back("a4");
+      names.push_back("a6");
+      names.push_back("m");
+      for (const char* c : rgb) names.push_back(std::string("mk.") + c);
+      break;
   }
   return names;
 }
@@ -58,6 +70,8 @@ int channelCount(MapKind kind, int azimuths) {
       return 10;
     case MapKind::Horizon:
       return 1 + 2 * azimuths;
+    case MapKind::Material:
+      return 8;
   }
   return 0;
 }
@@ -79,6 +93,11 @@ TexelMoments& TexelMoments::operator+=(const TexelMoments& o) {
   k += o.k;
   kn += o.kn;
   for (size_t i = 0; i < horizon.size() && i < o.horizon.size(); ++i) horizon[i] += o.horizon[i];
+  a2 += o.a2;
+  a4 += o.a4;
+  a6 += o.a6;
+  m += o.m;
+  mk += o.mk;
   return *this;
 }
 
@@ -89,6 +108,11 @@ TexelMoments& TexelMoments::operator*=(double s) {
   k *= s;
   kn *= s;
   for (double& h : horizon) h *= s;
+  a2 *= s;
+  a4 *= s;
+  a6 *= s;
+  m *= s;
+  mk *= s;
   return *this;
 }
 
@@ -110,6 +134,11 @@ void TexelMoments::writeChannels(MapKind kind, float* out) const {
     case MapKind::Horizon:
       for (size_t i = 0; i < horizon.size(); ++i) out[1 + i] = static_cast<float>(horizon[i]);
       break;
+    case MapKind::Material: {
+      const double v[7] = {a2, a4, a6, m, mk.r, mk.g, mk.b};
+      for (int i = 0; i < 7; ++i) out[1 + i] = static_cast<float>(v[i]);
+      break;
+    }
   }
 }
 
@@ -130,6 +159,10 @@ void TexelMoments::readChannels(MapKind kind, const float* in) {
     case MapKind::Horizon:
       for (size_t i = 0; i < horizon.size(); ++i) horizon[i] = in[1 + i];
       break;
+    case MapKind::Material:
+      a2 = in[1], a4 = in[2], a6 = in[3], m = in[4];
+      mk = glm::dvec3(in[5], in[6], in[7]);
+      break;
   }
 }
 
@@ -142,10 +175,16 @@ TexelMoments mipReduce(const TexelMoments& a, const TexelMoments& b, const Texel
   return sum;
 }
 
-void MomentAccumulator::addCovered(glm::dvec3 normal, glm::dvec3 albedo, const double* horizon) {
+void MomentAccumulator::addCovered(glm::dvec3 normal, glm::dvec3 albedo, const double* horizon, double alpha2,
+                                   double metallic) {
   ++samples_;
   ++covered_;
   sum_.coverage += 1;
+  sum_.a2 += alpha2;
+  sum_.a4 += alpha2 * alpha2;
+  sum_.a6 += alpha2 * alpha2 * alpha2;
+  sum_.m += metallic;
+  sum_.mk += metallic * albedo;
   sum_.n += normal;
   sum_.nn += Sym3::outer(normal);
   sum_.k += albedo;
@@ -183,11 +222,55 @@ Footprint normalizeMoments(const TexelMoments& m, const MapSet& maps) {
   }
   if (maps.has(MapKind::Color)) f.color = m.k * inv;
   if (maps.has(MapKind::ColorNormal)) f.color_normal = m.kn * inv;
+  if (maps.has(MapKind::Material)) {
+    f.alpha2 = m.a2 * inv;
+    f.alpha4 = m.a4 * inv;
+    f.alpha6 = m.a6 * inv;
+    f.metallic = m.m * inv;
+    f.metallic_albedo = m.mk * inv;
+  }
   if (maps.has(MapKind::Horizon)) {
     f.horizon.resize(static_cast<size_t>(m.azimuths()));
     for (int i = 0; i < m.azimuths(); ++i) f.horizon[i] = glm::dvec2(m.horizon[2 * i], m.horizon[2 * i + 1]) * inv;
   }
   return f;
+}
+
+bool hasMaterialMoments(const Footprint& texel) {
+  return texel.coverage >= kMinCoverage && texel.maps.has(MapKind::Material) && texel.alpha2 > 0;
+}
+
+BaseLobes baseLobes(const Footprint& texel, const Material& base) {
+  BaseLobes lobes;
+  const double lowest = std::pow(static_cast<double>(Material::kMinRoughness), 4);
+  if (!hasMaterialMoments(texel)) {
+    const double roughness =
+        std::clamp(static_cast<double>(base.roughness), static_cast<double>(Material::kMinRoughness), 1.0);
+    lobes.alpha2[0] = std::pow(roughness, 4);
+    return lobes;
+  }
+  const double m1 = std::clamp(texel.alpha2, lowest, 1.0), m2 = texel.alpha4, m3 = texel.alpha6;
+  const double variance = m2 - m1 * m1;
+  lobes.alpha2[0] = m1;
+  if (!(variance > 1e-6 * m1 * m1)) return lobes;
+  const double c1 = (m1 * m2 - m3) / variance, c0 = -m2 - c1 * m1;
+  const double root = std::sqrt(std::max(c1 * c1 - 4 * c0, 0.0));
+  const double low = std::clamp(0.5 * (-c1 - root), lowest, 1.0), high = std::clamp(0.5 * (-c1 + root), lowest, 1.0);
+  if (!(high > low) || !std::isfinite(low) || !std::isfinite(high)) return lobes;
+  const double w_high = std::clamp((m1 - low) / (high - low), 0.0, 1.0);
+  lobes.count = 2;
+  lobes.alpha2[0] = low, lobes.alpha2[1] = high;
+  lobes.weight[0] = 1 - w_high, lobes.weight[1] = w_high;
+  return lobes;
+}
+
+Material texelMaterial(const Footprint& texel, const Material& base) {
+  if (!hasMaterialMoments(texel)) return base;
+  Material m = base;
+  m.roughness = static_cast<float>(
+      std::clamp(std::pow(std::max(texel.alpha2, 0.0), 0.25), static_cast<double>(Material::kMinRoughness), 1.0));
+  m.metallic = static_cast<float>(std::clamp(texel.metallic, 0.0, 1.0));
+  return m;
 }
 
 }  // namespace aplod

@@ -125,6 +125,7 @@ MapSet mapsUsedBy(Variant variant) {
   if (variant == Variant::Coarse) return maps;
   maps.set(MapKind::NormalMoments, true);
   maps.set(MapKind::Color, true);
+  maps.set(MapKind::Material, true);  // a roughness and metalness texture, as every engine has
   if (variant >= Variant::MomentsHorizon) maps.set(MapKind::Horizon, true);  // V6: its occlusion
   if (variant == Variant::Full) maps.set(MapKind::ColorNormal, true);
   return maps;
@@ -138,10 +139,14 @@ glm::dmat3 coarseNormalSpread(glm::dvec3 dg_dx, glm::dvec3 dg_dy) {
   return spread;
 }
 
-WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
+WidenedLobe widenedLobe(const Footprint& texel, const Material& base, const CoarsePoint& coarse,
                         const ShadingOptions& options, ShadingStats* stats) {
+  return widenedLobeAt(texel, materialAlpha(texelMaterial(texel, base)), coarse, options, stats);
+}
+
+WidenedLobe widenedLobeAt(const Footprint& texel, double alpha, const CoarsePoint& coarse,
+                          const ShadingOptions& options, ShadingStats* stats) {
   const glm::dvec3 g = coarse.frame.n;
-  const double alpha = materialAlpha(material);
   const bool has_normals = texel.coverage >= kMinCoverage && texel.maps.has(MapKind::NormalMoments);
   WidenedLobe out;
   out.mu = has_normals ? texel.mean_normal : g;
@@ -265,27 +270,42 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
 
 }  // namespace
 
-glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material& material, const CoarsePoint& coarse,
+glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material& base, const CoarsePoint& coarse,
                         glm::dvec3 l, glm::dvec3 v, const ShadingOptions& options, ShadingStats* stats) {
   const glm::dvec3 g = coarse.frame.n;
-  const double alpha = materialAlpha(material);
   if (variant == Variant::Coarse || texel.coverage < kMinCoverage)
-    return finiteNonNegative(shadeBaseMaterial(g, l, v, coarse.color, material, alpha));
+    return finiteNonNegative(shadeBaseMaterial(g, l, v, coarse.color, base, materialAlpha(base)));
 
-  if (variant == Variant::Gltf) return finiteNonNegative(shadeGltf(gltfTexel(texel, material, coarse), material, l, v));
+  const Material material = texelMaterial(texel, base);
+  if (variant == Variant::Gltf) return finiteNonNegative(shadeGltf(gltfTexel(texel, base, coarse), material, l, v));
+  // The base lobes (one, or two where materials vary: baseLobes).
+  const BaseLobes bases = baseLobes(texel, base);
+  const double alpha = std::sqrt(bases.alpha2[0]);
   const glm::dvec3 albedo = texel.maps.has(MapKind::Color) ? texel.color : coarse.color;
+  // The base BRDF's weights over the footprint: exact for varying metalness (E[m k]).
+  const bool mixed = hasMaterialMoments(texel);
+  const BrdfWeights w_albedo = mixed ? mixedBrdfWeights(l, v, albedo, texel.metallic, texel.metallic_albedo)
+                                     : brdfWeights(l, v, albedo, material);
   // V1 and V2 use no covariance: they count no clamped ones.
   const WidenedLobe widened =
-      widenedLobe(texel, material, coarse, options, variant >= Variant::Moments ? stats : nullptr);
+      widenedLobeAt(texel, alpha, coarse, options, variant >= Variant::Moments ? stats : nullptr);
   const glm::dvec3 mu = widened.mu, m = widened.ggx.m;
   const glm::dmat3& sigma = widened.sigma;
   const AnisotropicGgx& wide = widened.ggx;
   const Frame lobe{wide.t, wide.b, m};
 
-  if (variant == Variant::NormalMap) return finiteNonNegative(shadeBaseMaterial(m, l, v, albedo, material, alpha));
-  if (variant == Variant::Toksvig)
-    return finiteNonNegative(shadeBaseMaterial(
-        m, l, v, albedo, material, toksvigAlpha(alpha, texel.maps.has(MapKind::NormalMoments) ? widened.r : 1.0)));
+  if (variant == Variant::NormalMap || variant == Variant::Toksvig) {
+    glm::dvec3 sum(0.0);
+    for (int i = 0; i < bases.count; ++i) {
+      const double a = std::sqrt(bases.alpha2[i]);
+      sum += bases.weight[i] *
+             shadeWeights(m, l, v, w_albedo,
+                          variant == Variant::NormalMap
+                              ? a
+                              : toksvigAlpha(a, texel.maps.has(MapKind::NormalMoments) ? widened.r : 1.0));
+    }
+    return finiteNonNegative(sum);
+  }
 
   // V3 and up: specular from the widened lobe, normalized and masked as a microfacet lobe
   // on the macro normal m.
@@ -297,18 +317,31 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   const glm::dvec3 h = halfVector(l, v);
   const double m_dot_l = std::max(glm::dot(m, l), 0.0), m_dot_v = glm::dot(m, v);
   const NodeNormals nodes = nodeNormals(widened, options.kurtosis_nodes);
-  double lobe_value = 0;  // D Vis (m.l), the specular lobe without Fresnel
-  if (horizon && options.horizon_lobe == ShadingOptions::HorizonLobe::Normalized) {
-    const AnisotropicGgx micro{lobe.t, lobe.b, m, alpha * alpha * glm::dmat2(1.0)};
-    if (m_dot_v > 0 && m_dot_l > 0)
-      lobe_value = wide.D(h) * visibility / (4 * m_dot_v * (1 + wide.lambda(v) + micro.lambda(l)));
-  } else {
-    lobe_value = options.lobe == ShadingOptions::Lobe::Quadrature
-                     ? quadratureLobe(widened, nodes, alpha, g, l, v, h) * visibility
-                     : wide.D(h) * wide.visibility(l, v) * m_dot_l * visibility;
+  // D Vis (m.l), the specular lobe without Fresnel, of one base lobe.
+  auto lobeValue = [&](const WidenedLobe& widened_i, const NodeNormals& nodes_i, double alpha_i) {
+    const AnisotropicGgx& wide_i = widened_i.ggx;
+    if (horizon && options.horizon_lobe == ShadingOptions::HorizonLobe::Normalized) {
+      const AnisotropicGgx micro{lobe.t, lobe.b, m, alpha_i * alpha_i * glm::dmat2(1.0)};
+      return m_dot_v > 0 && m_dot_l > 0
+                 ? wide_i.D(h) * visibility / (4 * m_dot_v * (1 + wide_i.lambda(v) + micro.lambda(l)))
+                 : 0.0;
+    }
+    return options.lobe == ShadingOptions::Lobe::Quadrature
+               ? quadratureLobe(widened_i, nodes_i, alpha_i, g, l, v, h) * visibility
+               : wide_i.D(h) * wide_i.visibility(l, v) * m_dot_l * visibility;
+  };
+  double lobe_value = lobeValue(widened, nodes, alpha);
+  if (bases.count == 2) {
+    const double alpha_1 = std::sqrt(bases.alpha2[1]);
+    const WidenedLobe widened_1 = widenedLobeAt(texel, alpha_1, coarse, options, nullptr);
+    lobe_value = bases.weight[0] * lobe_value +
+                 bases.weight[1] * lobeValue(widened_1, nodeNormals(widened_1, options.kurtosis_nodes), alpha_1);
   }
-  const BrdfWeights w = brdfWeights(l, v, glm::dvec3(1.0), material);  // diffuse per unit albedo
-  const BrdfWeights w_albedo = brdfWeights(l, v, albedo, material);    // metals: F0 = albedo
+  // The diffuse weight per unit albedo, channel by channel (V5 weights each by E[k_c]).
+  BrdfWeights w = brdfWeights(l, v, glm::dvec3(1.0), material);
+  if (mixed)
+    for (int c = 0; c < 3; ++c)
+      if (albedo[c] > 1e-9) w.diffuse[c] = w_albedo.diffuse[c] / albedo[c];
   glm::dvec3 radiance = w_albedo.specular * lobe_value;
 
   // Diffuse: n.l ~ N(mu.l, l^T Sigma l), clamped; the mean optionally weighted by what

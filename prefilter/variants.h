@@ -196,6 +196,10 @@ struct WidenedLobe {
 };
 WidenedLobe widenedLobe(const Footprint& texel, const Material& material, const CoarsePoint& coarse,
                         const ShadingOptions& options = {}, ShadingStats* stats = nullptr);
+// The same about a given base GGX alpha (one of baseLobes' lobes); widenedLobe takes the
+// footprint's texelMaterial's.
+WidenedLobe widenedLobeAt(const Footprint& texel, double alpha, const CoarsePoint& coarse,
+                          const ShadingOptions& options = {}, ShadingStats* stats = nullptr);
 
 // Reflected radiance per channel for a directional light of unit irradiance from l, seen
 // from v (unit vectors), of the footprint `texel` on the coarse point `coarse`. A texel

@@ -30,6 +30,7 @@ aplod_test(prefilter_tests
     prefilter/color_test.cpp
     prefilter/gltf_material_test.cpp
     prefilter/horizon_test.cpp
+    prefilter/material_moments_test.cpp
     prefilter/storage_test.cpp
     prefilter/oracle_surfaces.cpp
     prefilter/texel_moments_test.cpp

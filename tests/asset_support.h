@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "asset/asset_folder.h"
 #include "bake/bake_asset.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
@@ -55,6 +56,28 @@ inline std::optional<AssetManifest> buildSurfaceAsset(const TempDir& dir, Surfac
   GenOptions g;
   g.resolution = resolution;
   return buildMeshAsset(dir, generateSurface(kind, g), spec);
+}
+
+// Builds dir/asset.aplod from the mesh file at `path` (read +Z up; Hausdorff from 20,000
+// samples; the bake on the test device; min_triangles 0 keeps the default chain, a large
+// one gives the full mesh alone) and reads it back: none, with a test failure, where the
+// build or the read fails.
+inline std::optional<Asset> buildFileAsset(const TempDir& dir, const std::string& path, size_t min_triangles = 0) {
+  BuildOptions o;
+  o.mesh = path;
+  o.output = dir.file("asset.aplod");
+  o.load.up = UpAxis::Z;
+  if (min_triangles > 0) o.lod.min_triangles = min_triangles;
+  o.lod.hausdorff_samples = 20000;
+  o.generator = "aplod test";
+  o.device = embreeDevice();
+  auto report = buildAsset(o);
+  EXPECT_TRUE(report) << (report ? "" : report.error().message);
+  if (!report) return std::nullopt;
+  auto asset = readAsset(o.output);
+  EXPECT_TRUE(asset) << (asset ? "" : asset.error().message);
+  if (!asset) return std::nullopt;
+  return std::move(asset).value();
 }
 
 // A flat 64 x 64 grid on [0, 1]^2 (UVs its x and y) whose MTL names n.png, a 128 x 128

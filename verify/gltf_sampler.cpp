@@ -59,6 +59,7 @@ GltfSampler::GltfSampler(const Mesh& lod, const LodMaps& maps, const Material& m
   base_color_ = pyramid(t, &GltfLodTextures::base_color, true);
   normal_ = pyramid(t, &GltfLodTextures::normal, false);
   orm_ = pyramid(t, &GltfLodTextures::orm, false);
+  metallic_texels_ = !t.empty() && t[0].metallic_texels;
   anisotropy_ = pyramid(t, &GltfLodTextures::anisotropy, false);
   anisotropy_rotation_ = {std::cos(t[0].anisotropy_rotation), std::sin(t[0].anisotropy_rotation)};
 }
@@ -86,7 +87,11 @@ GltfTexel GltfSampler::texel(MapFilter filter, uint32_t face, glm::dvec3 bary, g
   const glm::dvec2 gl_uv(uv.x, 1 - uv.y);                    // glTF's origin is the top left
   const glm::dvec2 gl_dx(duv_dx.x, -duv_dx.y), gl_dy(duv_dy.x, -duv_dy.y);
   if (!base_color_.empty()) out.base_color = filtered(base_color_, filter, gl_uv, gl_dx, gl_dy);
-  if (!orm_.empty()) out.roughness = std::clamp(filtered(orm_, filter, gl_uv, gl_dx, gl_dy).y, 0.0, 1.0);
+  if (!orm_.empty()) {
+    const glm::dvec3 orm = filtered(orm_, filter, gl_uv, gl_dx, gl_dy);
+    out.roughness = std::clamp(orm.y, 0.0, 1.0);
+    if (metallic_texels_) out.metallic = std::clamp(orm.z, 0.0, 1.0);  // metallicFactor 1
+  }
   if (!normal_.empty() && !mesh_.tangents.empty()) {
     glm::dvec3 n(0.0), t(0.0), b(0.0);
     for (int k = 0; k < 3; ++k) {

@@ -48,7 +48,8 @@ class GltfSampler {
  private:
   GltfMesh mesh_;
   std::vector<MapLevel> base_color_, normal_, orm_, anisotropy_;  // 3 channels each; empty without that texture
-  glm::dvec2 anisotropy_rotation_{1, 0};                          // cos and sin of the material's anisotropyRotation
+  bool metallic_texels_ = false;          // orm_'s B holds each texel's metalness (a material map)
+  glm::dvec2 anisotropy_rotation_{1, 0};  // cos and sin of the material's anisotropyRotation
 };
 
 }  // namespace aplod

@@ -67,7 +67,7 @@ class MapSampler {
   void labelCharts(const Mesh& mesh, int width, int height, int levels, int gutter);
 
   MapSet maps_ = MapSet::none();
-  std::array<std::vector<MapLevel>, 4> levels_;  // per MapKind, level 0 first; empty if absent
+  std::array<std::vector<MapLevel>, kMapKindCount> levels_;  // per MapKind, level 0 first; empty if absent
   size_t map_bytes_ = 0;
   int azimuths_ = kDefaultHorizonAzimuths;
   struct ChartLevel {

@@ -333,13 +333,15 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   glUniform1f(loc("exposure"), frame.exposure);
   glUniform1i(loc("azimuths"), lod.azimuths_);
   glUniform1i(loc("wireframe_tint"), 0);
-  const char* names[4][5] = {{"nm0", "nm1", "nm2", nullptr, nullptr},
-                             {"col0", nullptr, nullptr, nullptr, nullptr},
-                             {"cn0", "cn1", "cn2", nullptr, nullptr},
-                             {"hz0", "hz1", "hz2", "hz3", "hz4"}};
-  const char* flags[4] = {"has_normal_moments", "has_color", "has_color_normal", "has_horizon"};
+  const char* names[kMapKindCount][5] = {{"nm0", "nm1", "nm2", nullptr, nullptr},
+                                         {"col0", nullptr, nullptr, nullptr, nullptr},
+                                         {"cn0", "cn1", "cn2", nullptr, nullptr},
+                                         {"hz0", "hz1", "hz2", "hz3", "hz4"},
+                                         {"mt0", "mt1", nullptr, nullptr, nullptr}};
+  const char* flags[kMapKindCount] = {"has_normal_moments", "has_color", "has_color_normal", "has_horizon",
+                                      "has_material"};
   int unit = 0;
-  for (int k = 0; k < 4; ++k) {
+  for (size_t k = 0; k < kMapKindCount; ++k) {
     const std::vector<unsigned>& t = lod.textures_[static_cast<size_t>(k)];
     glUniform1i(loc(flags[k]), t.empty() ? 0 : 1);
     for (int i = 0; i < 5 && names[k][i]; ++i) {
@@ -348,7 +350,10 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
       glUniform1i(loc(names[k][i]), unit++);
     }
   }
-  const int base_unit = unit, normal_unit = ++unit;
+  // 14 map units, the base colour's and the shadow map's: 16, OpenGL 3.3's least. The full
+  // mesh's normal map shares the last map unit (mt1): only the full mesh has one, and it
+  // has no maps.
+  const int normal_unit = unit - 1, base_unit = unit;
   glUniform1i(loc("base_texture"), base_unit);
   glUniform1i(loc("normal_texture"), normal_unit);
   glActiveTexture(GL_TEXTURE0 + ++unit);
@@ -367,8 +372,10 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
     glActiveTexture(GL_TEXTURE0 + base_unit);
     glBindTexture(GL_TEXTURE_2D, part.base_texture);
     glUniform1i(loc("has_base_texture"), part.base_texture ? 1 : 0);
-    glActiveTexture(GL_TEXTURE0 + normal_unit);
-    glBindTexture(GL_TEXTURE_2D, part.normal_texture);
+    if (part.normal_texture) {
+      glActiveTexture(GL_TEXTURE0 + normal_unit);
+      glBindTexture(GL_TEXTURE_2D, part.normal_texture);
+    }
     glUniform1i(loc("has_normal_map"), part.normal_texture ? 1 : 0);
     glUniform1f(loc("normal_scale"), part.normal_scale);
     // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute

@@ -45,7 +45,7 @@ class GpuLod {
   size_t triangles_ = 0;
   unsigned vao_ = 0, vbo_ = 0;
   MapSet maps_ = MapSet::none();
-  std::array<std::vector<unsigned>, 4> textures_;  // per MapKind
+  std::array<std::vector<unsigned>, kMapKindCount> textures_;  // per MapKind
   // The full mesh's faces by material, each drawn with its own base colour texture and
   // normal map (if any), roughness and metalness; one part for a mesh of one material (and
   // every coarse LOD).

@@ -52,7 +52,7 @@ TEST(Asset, BuildWritesAReadableAsset) {
     EXPECT_EQ(m.lods[i].switch_size_px, switchSize(m.lods[i].error, m.sphere, m.pixel_error)) << i;
     EXPECT_LE(m.lods[i].switch_size_px, m.lods[i - 1].switch_size_px) << i;
     EXPECT_EQ(asset.value().meshes[i].corner_uvs.size(), 3 * m.lods[i].triangles);
-    EXPECT_EQ(m.lods[i].skipped.size(), 4u);  // every map, until the bake exists
+    EXPECT_EQ(m.lods[i].skipped.size(), kMapKindCount);  // every map, until the bake exists
     EXPECT_TRUE(m.lods[i].maps.empty());
   }
   EXPECT_TRUE(asset.value().meshes[0].texture) << "the texture travels with the asset";

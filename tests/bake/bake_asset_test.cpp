@@ -16,6 +16,7 @@
 #include "prefilter/storage.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
+#include "tests/gltf/gltf_support.h"
 #include "tests/test_support.h"
 #include "util/file_io.h"
 #include "util/image_io.h"
@@ -65,7 +66,7 @@ void expectConsistent(const Built& b) {
   for (size_t i = 1; i < b.manifest.lods.size(); ++i) {
     const AssetLod& l = b.manifest.lods[i];
     ASSERT_TRUE(l.bake);
-    EXPECT_EQ(l.maps.size() + l.skipped.size(), 4u);
+    EXPECT_EQ(l.maps.size() + l.skipped.size(), kMapKindCount);
     for (MapKind kind : kMapKinds) {
       const MapEntry* e = findMap(l, kind);
       const SkippedMap* s = findSkipped(l, kind);
@@ -184,29 +185,47 @@ TEST(BakeAsset, VGroovesKeepHorizonWhereTheLodLostTheGrooves) {
 // carries the map for its full mesh, read back with the same vectors and scale.
 TEST(BakeAsset, InputNormalMapIsPrefilteredIntoTheLods) {
   test::TempDir dir;
-  BuildOptions o;
-  o.mesh = test::writeNormalMappedGrid(dir);
-  o.output = dir.file("grid.aplod");
-  o.lod.hausdorff_samples = 20000;
-  o.generator = "aplod test";
-  o.device = device();
-  auto report = buildAsset(o);
-  ASSERT_TRUE(report) << report.error().message;
-  const AssetManifest& m = report.value().manifest;
+  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir));
+  ASSERT_TRUE(asset);
+  const AssetManifest& m = asset->manifest;
   ASSERT_GE(m.lods.size(), 3u);
   for (size_t i = 1; i < m.lods.size(); ++i) EXPECT_TRUE(findMap(m.lods[i], MapKind::NormalMoments)) << i;
   ASSERT_TRUE(m.normal_map);
   EXPECT_EQ(m.normal_map->file, "lod_0_normal.png");
   EXPECT_FLOAT_EQ(m.normal_map->scale, 0.8f);
-  auto asset = readAsset(o.output);
-  ASSERT_TRUE(asset) << asset.error().message;
-  const NormalMap& map = asset.value().meshes[0].normal_map;
+  const NormalMap& map = asset->meshes[0].normal_map;
   ASSERT_TRUE(map);
   EXPECT_FLOAT_EQ(map.scale, 0.8f);
   auto input = loadTexture(dir.file("n.png"), TextureData::Normal);
   ASSERT_TRUE(input);
   EXPECT_EQ(map.texture->texels, input.value().texels);
-  EXPECT_FALSE(asset.value().meshes[1].normal_map) << "coarse LODs carry it in their maps";
+  EXPECT_FALSE(asset->meshes[1].normal_map) << "coarse LODs carry it in their maps";
+}
+
+// A plane of two materials (test::writeTwoMaterialObj: a rough metal and a glossy paint)
+// keeps the material map on every coarse LOD, whose maps then shade each half with its own
+// roughness and metalness; a plane of one material skips it (PlaneKeepsNoMapAtAll).
+TEST(BakeAsset, MaterialsThatDifferKeepTheMaterialMap) {
+  test::TempDir dir;
+  const auto asset = test::buildFileAsset(dir, test::writeTwoMaterialSurface(dir, SurfaceKind::Plane, 64));
+  ASSERT_TRUE(asset);
+  const AssetManifest& m = asset->manifest;
+  ASSERT_GE(m.lods.size(), 2u);
+  for (size_t i = 1; i < m.lods.size(); ++i) {
+    const MapEntry* e = findMap(m.lods[i], MapKind::Material);
+    ASSERT_TRUE(e) << i;
+    EXPECT_GE(*e->measured, kSelectionThreshold);
+    EXPECT_EQ(e->channels, channelNames(MapKind::Material));
+    auto maps = readLodMaps(*asset, static_cast<int>(i));
+    ASSERT_TRUE(maps) << maps.error().message;
+    // The coarsest level holds the whole plane: about half of each material.
+    const MapLevel& top = maps.value().of(MapKind::Material).back();
+    TexelMoments t;
+    t.readChannels(MapKind::Material, top.texel(0, 0));
+    EXPECT_NEAR(t.m / t.coverage, 0.5, 0.1) << i;
+    const double metal = std::pow(0.7, 4), paint = std::pow(0.2, 4);
+    EXPECT_NEAR(t.a2 / t.coverage, 0.5 * (metal + paint), 0.1 * metal) << i;
+  }
 }
 
 TEST(BakeAsset, StageBakeRebakesTheSameMapsFromTheAsset) {

@@ -7,6 +7,7 @@
 #include "bake/bake_maps.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -240,6 +241,73 @@ TEST(BakeMaps, NormalMapMomentsMatchQuadrature) {
     // The height field's bound (NormalMomentsMatchQuadratureAtLevel0AndCoarseLevels).
     EXPECT_LT(worst, waves.a * waves.kx * waves.kx / (64 * 4)) << "level " << level;
   }
+}
+
+// A flat fine surface of two materials, x < 0 and x > 0 (DESIGN 4, the material map): every
+// texel's E[alpha^2], E[alpha^4], E[alpha^6], E[m] and E[m k] are the area shares of the two
+// materials' values (each texel's rectangle is split at x = 0), at level 0 and at coarse
+// levels; the stratified samples err by their stratum's share of the dividing line.
+TEST(BakeMaps, MaterialMomentsAreTheAreaSharesOfEachMaterial) {
+  Mesh fine;
+  fine.positions = {{-0.75f, -0.75f, -0.001f}, {0.0f, -0.75f, -0.001f},  {0.0f, 0.75f, -0.001f},
+                    {-0.75f, 0.75f, -0.001f},  {0.75f, -0.75f, -0.001f}, {0.75f, 0.75f, -0.001f}};
+  fine.normals.assign(6, glm::vec3(0, 0, 1));
+  fine.triangles = {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}};
+  SurfaceMaterial paint, metal;
+  paint.name = "paint", paint.material.roughness = 0.2f, paint.material.metallic = 0,
+  paint.material.base_color = {0.1f, 0.2f, 0.7f};
+  metal.name = "metal", metal.material.roughness = 0.7f, metal.material.metallic = 1,
+  metal.material.base_color = {1.0f, 0.78f, 0.34f};
+  fine.materials = {paint, metal};
+  fine.face_materials = {0, 0, 1, 1};
+  fine.material = paint.material;
+  // x = 0 falls at u = 0.525, 0.4 of the way into texel 8 of 16: its strata straddle it.
+  const Chart chart{0.1, 0.95, 0, 1};
+  const Mesh coarse = coarseQuad(chart);
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface) << surface.error().message;
+  const BakedLod baked = bakeLod(surface.value(), coarse, 16, 16, 0.01, allMaps());
+  ASSERT_EQ(baked.misses, 0u);
+  const std::vector<MapLevel> levels =
+      mipChain(MapLevel{16, 16, channelCount(MapKind::Material), baked.level0[static_cast<size_t>(MapKind::Material)]});
+  auto share = [](const Material& m) {
+    const double a2 = std::pow(double(m.roughness), 4);
+    return std::array<double, 5>{a2, a2 * a2, a2 * a2 * a2, m.metallic, m.metallic * m.base_color.r};
+  };
+  const std::array<double, 5> left = share(paint.material), right = share(metal.material);
+  for (int level : {0, 2, 4}) {
+    const MapLevel& m = levels[level];
+    double worst = 0, worst_whole = 0;
+    for (int j = 0; j < m.height; ++j)
+      for (int i = 0; i < m.width; ++i) {
+        glm::dvec2 lo, hi;
+        if (!chart.texelRect(i, j, m.width, m.height, lo, hi)) continue;  // outside the chart
+        const double right_share = std::clamp(hi.x, 0.0, 1.0) - std::clamp(lo.x, 0.0, 1.0);
+        const double w = right_share / (hi.x - lo.x);
+        const bool whole = w == 0 || w == 1;
+        TexelMoments t;
+        t.readChannels(MapKind::Material, m.texel(i, j));
+        const Footprint f = normalizeMoments(t, MapSet{});
+        const double got[5] = {f.alpha2, f.alpha4, f.alpha6, f.metallic, f.metallic_albedo.r};
+        for (int k = 0; k < 5; ++k) {
+          const double want = (1 - w) * left[k] + w * right[k];
+          const double e = std::abs(got[k] - want) / std::max(right[k], left[k]);
+          (whole ? worst_whole : worst) = std::max(whole ? worst_whole : worst, e);
+        }
+      }
+    // One material under the texel: its values, to float rounding.
+    EXPECT_LT(worst_whole, 1e-6) << "level " << level;
+    // Two: the line at x = 0 cuts one column of the 4 x 4 jittered strata, whose samples
+    // fall on either side: a quarter of the texel's share at most, less at coarser levels.
+    EXPECT_LT(worst, 0.25) << "level " << level;
+    EXPECT_GT(worst, 0.0) << "level " << level << ": no texel straddles the two materials";
+  }
+  // The whole patch: half of each, but for the straddling column's jitter (a quarter of one
+  // of 13.6 texel columns at most: 1.8%; measured 0.06%).
+  TexelMoments all;
+  all.readChannels(MapKind::Material, levels.back().texel(0, 0));
+  EXPECT_NEAR(all.a2 / all.coverage, 0.5 * (left[0] + right[0]), 0.018 * right[0]);
+  EXPECT_NEAR(all.m / all.coverage, 0.5, 0.018);
 }
 
 TEST(BakeMaps, HorizonAnglesMatchMarchingTheHeightField) {

@@ -424,7 +424,7 @@ TEST(Cli, BuildWritesAnAssetThatInfoDescribes) {
   // The bake alone, with every map: four files per coarse LOD.
   const CliRun bake = aplod("build --stage bake -o m.aplod --maps all --samples 2", dir);
   ASSERT_EQ(bake.code, 0) << bake.err;
-  EXPECT_THAT(bake.out, HasSubstr("kept normal_moments, color, color_normal, horizon; skipped none"));
+  EXPECT_THAT(bake.out, HasSubstr("kept normal_moments, color, color_normal, horizon, material; skipped none"));
   for (int lod = 1; lod <= 2; ++lod)
     for (const char* map : {"normal_moments", "color", "color_normal", "horizon"})
       EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.aplod" / ("lod_" + std::to_string(lod) + "_" + map + ".exr")))
@@ -571,7 +571,7 @@ TEST(Cli, BuildHoldsTheMapsToTheirBudget) {
   const nlohmann::json b = manifest("small.aplod");
   EXPECT_FALSE(b["lods"][1]["maps"].empty());
   EXPECT_TRUE(b["lods"][2]["maps"].empty());
-  ASSERT_EQ(b["lods"][2]["skipped"].size(), 4u);
+  ASSERT_EQ(b["lods"][2]["skipped"].size(), kMapKindCount);
   EXPECT_THAT(b["lods"][2]["skipped"][0]["reason"].get<std::string>(), HasSubstr("(--no-maps-below)"));
   // --texel-density: texels per unit, one for both levels (finer by less than 2 where the
   // rounded-up sides leave room).
@@ -704,7 +704,7 @@ uint64_t estimatedPeak(const std::string& mesh, const std::string& asset_path) {
   if (!full || !asset) return 0;
   uint64_t maps = 0;
   for (const AssetLod& l : asset.value().manifest.lods) {
-    std::array<int, 4> channels{};
+    std::array<int, kMapKindCount> channels{};
     for (const MapEntry& m : l.maps)
       for (size_t k = 0; k < kMapKinds.size(); ++k)
         if (m.name == mapName(kMapKinds[k])) channels[k] = static_cast<int>(m.channels.size());

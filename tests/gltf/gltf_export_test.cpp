@@ -490,23 +490,49 @@ TEST(GltfExport, TheGlbReadsBackAsInput) {
   for (const std::string& w : lod1_report.warnings) EXPECT_THAT(w, Not(HasSubstr("normal"))) << w;
 }
 
+// The material map in the export: a coarse LOD of two materials (a rough metal and a
+// glossy paint) writes each texel's metalness E[m] in the metallic-roughness texture's B
+// with metallicFactor 1, and its roughness from E[alpha^2] in G: the metal's half is
+// metal and rougher, the paint's half neither.
+TEST(GltfExport, TheMaterialMapGivesEachTexelItsMetalnessAndRoughness) {
+  test::TempDir dir;
+  const auto asset = test::buildFileAsset(dir, test::writeTwoMaterialSurface(dir, SurfaceKind::BumpySphere, 32), 200);
+  ASSERT_TRUE(asset);
+  ASSERT_GE(asset->meshes.size(), 2u);
+  GltfExportOptions e;
+  e.output = dir.file("two.glb");
+  e.generator = "aplod test";
+  ASSERT_TRUE(exportGltf(*asset, e));
+  const test::Glb glb = test::parseGlb(test::readAll(e.output));
+  ASSERT_TRUE(glb.error.empty()) << glb.error;
+  // The combined GLB: LOD 0's two materials, then LOD 1's one.
+  const nlohmann::json& lod1 = glb.json["materials"][2]["pbrMetallicRoughness"];
+  EXPECT_EQ(lod1["metallicFactor"].get<double>(), 1.0);
+  auto png = decodePng(test::imageBytes(glb, lod1["metallicRoughnessTexture"]["index"]));
+  ASSERT_TRUE(png);
+  int metal = 0, dielectric = 0, rough_metal = 0, rough_paint = 0;
+  for (size_t p = 0; p < png.value().pixels.size(); p += 3) {
+    const int r = png.value().pixels[p + 1], m = png.value().pixels[p + 2];
+    if (m > 240) ++metal, rough_metal += r;
+    if (m < 15) ++dielectric, rough_paint += r;
+  }
+  ASSERT_GT(metal, 50);
+  ASSERT_GT(dielectric, 50);
+  // Pr 0.7 against 0.2, both widened by the bumps: the metal's texels are the rougher.
+  EXPECT_GT(rough_metal / metal, rough_paint / dielectric + 40);
+}
+
 // The full mesh's input normal map travels into LOD 0's GLB as its normalTexture (the
 // same 8-bit texels, its scale) with TANGENT, and reads back as the same normal map: the
 // fine shading normal agrees at every corner to the 8-bit texels' rounding.
 TEST(GltfExport, TheFullMeshKeepsItsNormalMap) {
   test::TempDir dir;
-  BuildOptions o;
-  o.mesh = test::writeNormalMappedGrid(dir);
-  o.output = dir.file("grid.aplod");
-  o.lod.min_triangles = 1000000;  // the full mesh alone
-  o.generator = "aplod test";
-  ASSERT_TRUE(buildAsset(o));
-  auto asset = readAsset(o.output);
-  ASSERT_TRUE(asset) << asset.error().message;
+  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir), 1000000);  // the full mesh alone
+  ASSERT_TRUE(asset);
   GltfExportOptions e;
   e.output = dir.file("grid.glb");
   e.generator = "aplod test";
-  ASSERT_TRUE(exportGltf(asset.value(), e));
+  ASSERT_TRUE(exportGltf(*asset, e));
   const test::Glb glb = test::parseGlb(test::readAll(e.output));
   ASSERT_TRUE(glb.error.empty()) << glb.error;
   const nlohmann::json& primitive = glb.json["meshes"][0]["primitives"][0];
@@ -517,7 +543,7 @@ TEST(GltfExport, TheFullMeshKeepsItsNormalMap) {
   LoadReport report;
   auto back = loadMesh(e.output, {}, &report);
   ASSERT_TRUE(back) << back.error().message;
-  const Mesh& full = asset.value().meshes[0];
+  const Mesh& full = asset->meshes[0];
   ASSERT_TRUE(back.value().normal_map);
   EXPECT_FLOAT_EQ(back.value().normal_map.scale, 0.8f);
   const std::vector<glm::vec3>& got = back.value().normal_map.texture->texels;
@@ -542,27 +568,20 @@ TEST(GltfExport, TheFullMeshKeepsItsNormalMap) {
 // so that the GLB reads back with each face's material.
 TEST(GltfExport, TheFullMeshKeepsEachMaterialAsAPrimitive) {
   test::TempDir dir;
-  GenOptions g;
-  g.resolution = 16;
-  BuildOptions o;
-  o.mesh = test::writeTwoMaterialObj(generateSurface(SurfaceKind::Plane, g), dir.path().string(), "two");
-  o.output = dir.file("two.aplod");
-  o.lod.min_triangles = 1000000;  // the full mesh alone
-  o.generator = "aplod test";
-  ASSERT_TRUE(buildAsset(o));
-  auto asset = readAsset(o.output);
-  ASSERT_TRUE(asset) << asset.error().message;
+  const auto asset =
+      test::buildFileAsset(dir, test::writeTwoMaterialSurface(dir, SurfaceKind::Plane, 16), 1000000);  // LOD 0 alone
+  ASSERT_TRUE(asset);
   GltfExportOptions e;
   e.output = dir.file("two.glb");
   e.generator = "aplod test";
-  ASSERT_TRUE(exportGltf(asset.value(), e));
+  ASSERT_TRUE(exportGltf(*asset, e));
   const test::Glb glb = test::parseGlb(test::readAll(e.output));
   ASSERT_TRUE(glb.error.empty()) << glb.error;
   ASSERT_EQ(glb.json["meshes"][0]["primitives"].size(), 2u);
   auto back = loadMesh(e.output);
   ASSERT_TRUE(back) << back.error().message;
   const Mesh& m = back.value();
-  const Mesh& full = asset.value().meshes[0];
+  const Mesh& full = asset->meshes[0];
   ASSERT_EQ(m.materials.size(), 2u);
   EXPECT_EQ(m.materials[0].name, "metal");
   EXPECT_FLOAT_EQ(m.materials[0].material.roughness, 0.7f);

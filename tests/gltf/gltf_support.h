@@ -11,8 +11,10 @@
 
 #include "asset/asset_folder.h"
 #include "asset/map_file.h"
+#include "gen/surfaces.h"
 #include "mesh/mesh.h"
 #include "prefilter/texel_moments.h"
+#include "tests/test_support.h"
 #include "util/file_io.h"
 #include "util/image_io.h"
 
@@ -50,6 +52,13 @@ inline std::string writeTwoMaterialObj(const Mesh& mesh, const std::string& fold
       writePng(base + ".png", 2, 2, {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1}) && writeFileAtomic(base + ".obj", obj);
   if (!written) return "";  // the caller's load then fails, naming no file
   return base + ".obj";
+}
+
+// The procedural surface `kind` at `resolution` as writeTwoMaterialObj's OBJ in `dir`.
+inline std::string writeTwoMaterialSurface(const TempDir& dir, SurfaceKind kind, int resolution) {
+  GenOptions g;
+  g.resolution = resolution;
+  return writeTwoMaterialObj(generateSurface(kind, g), dir.path().string(), "two");
 }
 
 // Coverage 1, the normals half tilted +theta and half -theta about `axis` from n0 (so E[n]

@@ -289,7 +289,13 @@ HalfChange halfChange(const test::OracleCase& c, MapKind kind, const std::vector
                       double tilt = 0) {
   const glm::dmat3 r(std::cos(tilt), 0, -std::sin(tilt), 0, 1, 0, std::sin(tilt), 0, std::cos(tilt));
   MomentAccumulator acc(8);
-  for (const test::OracleSample& s : c.samples) acc.addCovered(r * s.n, s.k, s.horizon.data());
+  // Two materials in a checkerboard of the samples (the case's and one 2.5x rougher; half
+  // of them metal), so that the material map's channels carry a footprint's mixture.
+  for (size_t i = 0; i < c.samples.size(); ++i) {
+    const test::OracleSample& s = c.samples[i];
+    const double roughness = std::min(1.0, (i % 2 ? 2.5 : 1.0) * c.material.roughness);
+    acc.addCovered(r * s.n, s.k, s.horizon.data(), std::pow(roughness, 4), (i / 2) % 2 ? 1.0 : 0.0);
+  }
   const TexelMoments exact = acc.result();
   TexelMoments as_float = exact, as_half = exact;
   for (MapKind k : kMapKinds) {
@@ -340,10 +346,10 @@ TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
   std::printf(
       "\nshading change, RMS / worst pair, with the channels storage.h keeps in half in half (V5; V3 for\n"
       "normal_moments; the last column: every channel of normal_moments in half)\n");
-  std::printf("%-16s %5s %19s %19s %19s %19s %19s\n", "surface", "tilt", "normal_moments", "color", "color_normal",
-              "horizon", "normal_moments all");
-  std::array<double, 4> worst{};
-  double worst_all_half = 0;
+  std::printf("%-16s %5s %19s %19s %19s %19s %19s %19s %19s\n", "surface", "tilt", "normal_moments", "color",
+              "color_normal", "horizon", "material", "normal_moments all", "material all");
+  std::array<double, kMapKindCount> worst{};
+  double worst_all_half = 0, worst_material_half = 0;
   for (const test::OracleCase& c : cases)
     for (double tilt_deg : {0.0, 40.0}) {
       std::printf("%-16s %5.0f", c.name.c_str(), tilt_deg);
@@ -358,10 +364,14 @@ TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
       const HalfChange all = halfChange(c, MapKind::NormalMoments, std::vector<bool>(10, true),
                                         variant(MapKind::NormalMoments), tilt_deg * pi / 180);
       worst_all_half = std::max(worst_all_half, all.rms);
-      std::printf("  %8.2e/%8.2e\n", all.rms, all.worst);
+      const HalfChange material =
+          halfChange(c, MapKind::Material, std::vector<bool>(8, true), Variant::Full, tilt_deg * pi / 180);
+      worst_material_half = std::max(worst_material_half, material.rms);
+      std::printf("  %8.2e/%8.2e  %8.2e/%8.2e\n", all.rms, all.worst, material.rms, material.worst);
     }
   for (MapKind kind : kMapKinds) EXPECT_LE(worst[static_cast<size_t>(kind)], 0.5 * kHalfTolerance) << mapName(kind);
   EXPECT_GT(worst_all_half, 0.5 * kHalfTolerance) << "normal_moments need none of their float channels";
+  EXPECT_GT(worst_material_half, 0.5 * kHalfTolerance) << "material needs none of its float channels";
 }
 
 }  // namespace

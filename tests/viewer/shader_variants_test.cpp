@@ -36,7 +36,7 @@ struct Case {
 };
 
 // One case in kFloatsPerCase floats; the GLSL below reads them at the same offsets.
-constexpr int kFloatsPerCase = 64;
+constexpr int kFloatsPerCase = 72;
 constexpr int kTexelsPerCase = kFloatsPerCase / 4;
 constexpr int kMaxAzimuths = 8;  // variants.glsl's kMaxAzimuths
 
@@ -66,6 +66,10 @@ std::vector<float> pack(const Case& c) {
   CHECK_LE(f.horizon.size(), static_cast<size_t>(kMaxAzimuths));
   for (size_t i = 0; i < f.horizon.size(); ++i)
     p[48 + 2 * i] = static_cast<float>(f.horizon[i].x), p[49 + 2 * i] = static_cast<float>(f.horizon[i].y);
+  p[64] = f.maps.has(MapKind::Material);
+  p[65] = static_cast<float>(f.alpha2), p[66] = static_cast<float>(f.metallic);
+  put3(67, f.metallic_albedo);
+  p[70] = static_cast<float>(f.alpha4), p[71] = static_cast<float>(f.alpha6);
   return p;
 }
 
@@ -74,9 +78,9 @@ uniform sampler2D cases;  // kTexelsPerCase RGBA32F texels per pixel, side by si
 out vec4 radiance;  // rgb: the radiance; a: the covariances clamped
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
-  float p[64];
-  for (int i = 0; i < 16; ++i) {
-    vec4 t = texelFetch(cases, ivec2(16 * pixel.x + i, pixel.y), 0);
+  float p[72];
+  for (int i = 0; i < 18; ++i) {
+    vec4 t = texelFetch(cases, ivec2(18 * pixel.x + i, pixel.y), 0);
     p[4 * i] = t.x; p[4 * i + 1] = t.y; p[4 * i + 2] = t.z; p[4 * i + 3] = t.w;
   }
   Footprint f;
@@ -88,6 +92,9 @@ void main() {
   f.color = vec3(p[18], p[19], p[20]);
   f.color_normal = mat3(p[21], p[22], p[23], p[24], p[25], p[26], p[27], p[28], p[29]);
   for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] = vec2(p[48 + 2 * i], p[49 + 2 * i]);
+  f.has_material = p[64] > 0.5;
+  f.alpha2 = p[65]; f.metallic = p[66]; f.metallic_albedo = vec3(p[67], p[68], p[69]);
+  f.alpha4 = p[70]; f.alpha6 = p[71];
   Material material = Material(vec3(0.8), p[7], p[8]);
   vec3 g = vec3(p[30], p[31], p[32]), hint = vec3(p[33], p[34], p[35]), coarse_color = vec3(p[36], p[37], p[38]);
   vec3 l = vec3(p[39], p[40], p[41]), v = vec3(p[42], p[43], p[44]);
@@ -146,6 +153,9 @@ void roundToFloat(Case& c) {
   f.color = toFloat(f.color);
   for (int j = 0; j < 3; ++j) f.color_normal[j] = toFloat(f.color_normal[j]);
   for (glm::dvec2& h : f.horizon) h = glm::dvec2(glm::vec2(h));
+  f.alpha2 = static_cast<float>(f.alpha2), f.metallic = static_cast<float>(f.metallic);
+  f.alpha4 = static_cast<float>(f.alpha4), f.alpha6 = static_cast<float>(f.alpha6);
+  f.metallic_albedo = toFloat(f.metallic_albedo);
   c.tangent_hint = toFloat(c.tangent_hint);
   c.coarse.frame = frameAbout(toFloatUnit(c.coarse.frame.n), c.tangent_hint);
   c.coarse.color = toFloat(c.coarse.color);
@@ -283,6 +293,25 @@ std::vector<NamedFootprint> footprints() {
     }
     out.push_back({"all maps, two facets (kurtosis 1)", normalizeMoments(acc.result(), all)});
   }
+  {
+    // Two materials under the footprint: half gold (metal, roughness 0.3), half blue
+    // plastic (roughness 0.8): E[alpha^2], E[m] and E[m k] (mixedBrdfWeights).
+    Footprint mixed = sampledFootprint(bumps, all, 10);
+    mixed.maps.set(MapKind::Material, true);
+    const glm::dvec3 gold(1.0, 0.78, 0.34), blue(0.1, 0.2, 0.7);
+    mixed.color = 0.5 * (gold + blue);
+    for (int c = 0; c < 3; ++c) mixed.color_normal[c] = mixed.color[c] * mixed.mean_normal;
+    mixed.alpha2 = 0.5 * (std::pow(0.3, 4) + std::pow(0.8, 4));
+    mixed.alpha4 = 0.5 * (std::pow(0.3, 8) + std::pow(0.8, 8));
+    mixed.alpha6 = 0.5 * (std::pow(0.3, 12) + std::pow(0.8, 12));
+    mixed.metallic = 0.5;
+    mixed.metallic_albedo = 0.5 * gold;
+    out.push_back({"all maps, two materials (gold and plastic)", mixed});
+    Footprint smooth = sampledFootprint(narrow, mapsOf({NormalMoments, Material}), 11);
+    smooth.alpha2 = std::pow(0.08, 4), smooth.alpha4 = std::pow(0.08, 8), smooth.alpha6 = std::pow(0.08, 12);
+    smooth.metallic = 0.2, smooth.metallic_albedo = glm::dvec3(0.16);
+    out.push_back({"normals + material, smoother than the base", smooth});
+  }
   Footprint empty = sampledFootprint(bumps, all, 9);
   empty.coverage = 5e-7;  // below kMinCoverage: the coarse surface
   out.push_back({"coverage below kMinCoverage", empty});
@@ -404,6 +433,18 @@ const Ablation kAblations[] = {
        glm::dvec2 mean(0.0);
        for (glm::dvec2 h : f.horizon) mean += h / static_cast<double>(f.horizon.size());
        std::ranges::fill(f.horizon, mean);
+       return true;
+     }},
+    {"the material moments", Variant::NormalMap, Variant::Full,
+     [](Footprint& f) {
+       if (!hasMaterialMoments(f)) return false;
+       f.maps.set(MapKind::Material, false);
+       return true;
+     }},
+    {"E[m k] against E[m] E[k]", Variant::NormalMap, Variant::Full,
+     [](Footprint& f) {
+       if (!hasMaterialMoments(f) || !f.maps.has(MapKind::Color)) return false;
+       f.metallic_albedo = f.metallic * f.color;
        return true;
      }},
     {"the colour-normal correlation", Variant::Full, Variant::Full,

@@ -13,6 +13,7 @@
 #include "pipeline/build.h"
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
+#include "tests/gltf/gltf_support.h"
 #include "tests/test_support.h"
 #include "util/image_io.h"
 #include "verify/lod_renderer.h"
@@ -181,6 +182,33 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
   EXPECT_GE(compared, 12);
 }
 
+// Two materials under the maps (test::writeTwoMaterialObj on the bumpy sphere: half rough
+// metal, half glossy paint): the GPU reads the material map's two textures and shades
+// each footprint's two base lobes and its E[m k] as the CPU does, to the trilinear bounds.
+TEST(ViewRenderer, TheMaterialMapMatchesTheCpu) {
+  test::TempDir dir;
+  const auto asset = test::buildFileAsset(dir, test::writeTwoMaterialSurface(dir, SurfaceKind::BumpySphere, 48));
+  ASSERT_TRUE(asset);
+  const AssetManifest& m = asset->manifest;
+  ASSERT_GE(m.lods.size(), 2u);
+  const size_t lod = m.lods.size() - 1;
+  bool has_material = false;
+  for (const MapEntry& e : m.lods[lod].maps) has_material = has_material || e.name == "material";
+  std::string skipped;
+  for (const SkippedMap& k : m.lods[lod].skipped) skipped += k.map + ": " + k.reason + "; ";
+  ASSERT_TRUE(has_material) << skipped;
+  const double size = 0.9 * m.lods[lod].switch_size_px;
+  const Angles view{30, 50};
+  const glm::dvec3 light = directionFromAngles(view.azimuth, view.elevation);
+  for (Variant variant : {Variant::NormalMap, Variant::Moments, Variant::Full}) {
+    const Difference t = compareWithCpu(*asset, size, light, variant, view, kTrilinear, 96, kCentreRay);
+    std::printf("figure,viewer_cpu_material,%s,%.4f,%.4f\n", std::string(variantId(variant)).c_str(), t.mean, t.p95);
+    EXPECT_GT(t.pixels, 100u) << variantId(variant);
+    EXPECT_LT(t.mean, kTrilinearMean) << variantId(variant);
+    EXPECT_LT(t.p95, kTrilinearP95) << variantId(variant);
+  }
+}
+
 // The full mesh's input normal map (test::writeNormalMappedGrid): the GPU turns the
 // normal in the corner tangents' frame as the CPU's FineSurface does. The map is magnified
 // (128 texels over about 180 pixels), so the GPU's level 0 and the CPU's bilinear lookup
@@ -188,28 +216,21 @@ TEST(ViewRenderer, MatchesTheCpuLodRendererForEveryVariant) {
 // would differ by the bumps' whole contrast (the CPU frame's relative spread, checked).
 TEST(ViewRenderer, TheFullMeshsNormalMapMatchesTheCpu) {
   test::TempDir dir;
-  BuildOptions o;
-  o.mesh = test::writeNormalMappedGrid(dir);
-  o.output = dir.file("grid.aplod");
-  o.load.up = UpAxis::Z;
-  o.lod.min_triangles = 1000000;  // the full mesh alone
-  o.generator = "aplod test";
-  ASSERT_TRUE(buildAsset(o));
-  auto asset = readAsset(o.output);
-  ASSERT_TRUE(asset) << asset.error().message;
-  ASSERT_TRUE(asset.value().meshes[0].normal_map);
+  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir), 1000000);  // the full mesh alone
+  ASSERT_TRUE(asset);
+  ASSERT_TRUE(asset->meshes[0].normal_map);
   const Angles view{30, 60};
   const glm::dvec3 light = directionFromAngles(80, 45);
-  const Difference d = compareWithCpu(asset.value(), 256, light, Variant::Full, view, kTrilinear, 256, kCentreRay);
+  const Difference d = compareWithCpu(*asset, 256, light, Variant::Full, view, kTrilinear, 256, kCentreRay);
   std::printf("figure,viewer_cpu_normal_map,%.4f,%.4f\n", d.mean, d.p95);
   EXPECT_GT(d.pixels, 10000u);
   EXPECT_LT(d.mean, kTrilinearMean);
   EXPECT_LT(d.p95, kTrilinearP95);
   // The bumps are there: without the map the plane would be one radiance.
-  auto scene = LodScene::load(test::embreeDevice(), asset.value(), 0);
+  auto scene = LodScene::load(test::embreeDevice(), *asset, 0);
   ASSERT_TRUE(scene);
   const Camera camera =
-      viewerCamera(asset.value().manifest.sphere, asset.value().meshes[0], view.azimuth, view.elevation, 256, 256, 256);
+      viewerCamera(asset->manifest.sphere, asset->meshes[0], view.azimuth, view.elevation, 256, 256, 256);
   const Image cpu = scene.value()->render(camera, light, Variant::Full, {}, kTrilinear.cpu, nullptr, kCentreRay);
   double sum = 0, sum_sq = 0;
   size_t n = 0;

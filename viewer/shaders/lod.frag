@@ -26,8 +26,9 @@ uniform bool has_normal_moments;
 uniform bool has_color;
 uniform bool has_color_normal;
 uniform bool has_horizon;
+uniform bool has_material;
 uniform int azimuths;
-uniform sampler2D nm0, nm1, nm2, col0, cn0, cn1, cn2, hz0, hz1, hz2, hz3, hz4;
+uniform sampler2D nm0, nm1, nm2, col0, cn0, cn1, cn2, hz0, hz1, hz2, hz3, hz4, mt0, mt1;
 uniform bool tone_map;
 uniform float exposure;
 uniform bool wireframe_tint;
@@ -98,9 +99,11 @@ void main() {
     f.has_normals = false; f.has_color = false; f.has_color_normal = false; f.has_horizon = false;
     f.mean_normal = g; f.second_moment = mat3(1.0); f.color = vec3(0.0); f.color_normal = mat3(0.0); f.azimuths = 0;
     for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] = vec2(0.0);
+    f.has_material = false; f.alpha2 = 0.0; f.alpha4 = 0.0; f.alpha6 = 0.0; f.metallic = 0.0; f.metallic_albedo = vec3(0.0);
     bool used_nm = variant >= 1 && has_normal_moments, used_col = variant >= 1 && has_color;
     bool used_cn = variant == 5 && has_color_normal, used_hz = variant >= 4 && has_horizon;
-    if (!back && (used_nm || used_col || used_cn || used_hz)) {
+    bool used_mt = variant >= 1 && has_material;
+    if (!back && (used_nm || used_col || used_cn || used_hz || used_mt)) {
       vec2 t = vec2(v_uv.x, 1.0 - v_uv.y);
       float coverage = 0.0;
       vec4 a, b, c;
@@ -130,9 +133,14 @@ void main() {
         for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] = vec2(h[1 + 2 * i], h[2 + 2 * i]);
         f.has_horizon = true;
       }
+      if (used_mt) {
+        a = texture(mt0, t); b = texture(mt1, t);
+        f.alpha2 = a.y; f.alpha4 = a.z; f.alpha6 = a.w; f.metallic = b.x; f.metallic_albedo = b.yzw;
+        f.has_material = true;
+      }
       // As on the CPU, every map the LOD has is read, and the last one's coverage counts.
-      coverage = has_horizon ? texture(hz0, t).x : has_color_normal ? texture(cn0, t).x : has_color ? texture(col0, t).x
-                                                                                           : texture(nm0, t).x;
+      coverage = has_material ? texture(mt0, t).x : has_horizon ? texture(hz0, t).x : has_color_normal ? texture(cn0, t).x
+                 : has_color ? texture(col0, t).x : texture(nm0, t).x;
       if (coverage >= kMinCoverage) {
         float inv = 1.0 / coverage;
         f.coverage = coverage;
@@ -141,6 +149,7 @@ void main() {
         f.color *= inv;
         f.color_normal *= inv;
         for (int i = 0; i < kMaxAzimuths; ++i) f.horizon[i] *= inv;
+        f.alpha2 *= inv; f.alpha4 *= inv; f.alpha6 *= inv; f.metallic *= inv; f.metallic_albedo *= inv;
       }
     }
     radiance = shadeVariant(variant, f, material, g, v_tangent, coarse_color, light, v, clamped);

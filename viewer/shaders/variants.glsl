@@ -93,21 +93,30 @@ vec3 halfVector(vec3 l, vec3 v) {
   return len > 1e-6 ? s / len : vec3(0.0);
 }
 float materialAlpha(Material m) { float r = clamp(m.roughness, kMinRoughness, 1.0); return r * r; }
-void brdfWeights(vec3 l, vec3 v, vec3 albedo, Material m, out vec3 diffuse, out vec3 specular) {
+void mixedBrdfWeights(vec3 l, vec3 v, vec3 albedo, float metallic, vec3 metallic_albedo, out vec3 diffuse,
+                      out vec3 specular) {
   float v_dot_h = max(dot(v, halfVector(l, v)), 0.0);
-  float metal = clamp(m.metallic, 0.0, 1.0);
-  vec3 f_dielectric = schlickFresnel(vec3(0.04), v_dot_h), f_metal = schlickFresnel(albedo, v_dot_h);
-  diffuse = (1.0 - metal) * (vec3(1.0) - f_dielectric) * albedo / PI;
-  specular = (1.0 - metal) * f_dielectric + metal * f_metal;
+  vec3 f_dielectric = schlickFresnel(vec3(0.04), v_dot_h), s = schlickFresnel(vec3(0.0), v_dot_h);
+  diffuse = (vec3(1.0) - f_dielectric) * max(albedo - metallic_albedo, vec3(0.0)) / PI;
+  specular = (1.0 - metallic) * f_dielectric + metallic * s + metallic_albedo * (vec3(1.0) - s);
 }
-vec3 shadeBaseMaterial(vec3 n, vec3 l, vec3 v, vec3 albedo, Material m, float alpha) {
+void brdfWeights(vec3 l, vec3 v, vec3 albedo, Material m, out vec3 diffuse, out vec3 specular) {
+  float metal = clamp(m.metallic, 0.0, 1.0);
+  mixedBrdfWeights(l, v, albedo, metal, metal * albedo, diffuse, specular);
+}
+vec3 shadeWeights(vec3 n, vec3 l, vec3 v, vec3 diffuse, vec3 specular, float alpha) {
   float n_dot_l = dot(n, l);
   if (!(n_dot_l > 0.0)) return vec3(0.0);
   float n_dot_v = clamp(dot(n, v), 0.0, 1.0);
-  vec3 h = halfVector(l, v), diffuse, specular;
-  brdfWeights(l, v, albedo, m, diffuse, specular);
+  vec3 h = halfVector(l, v);
   float s = ggxD(n, h, alpha) * ggxVisibility(min(n_dot_l, 1.0), n_dot_v, alpha);
   return (diffuse + specular * s) * min(n_dot_l, 1.0);
+}
+vec3 shadeBaseMaterial(vec3 n, vec3 l, vec3 v, vec3 albedo, Material m, float alpha) {
+  if (!(dot(n, l) > 0.0)) return vec3(0.0);
+  vec3 diffuse, specular;
+  brdfWeights(l, v, albedo, m, diffuse, specular);
+  return shadeWeights(n, l, v, diffuse, specular, alpha);
 }
 
 // horizon.cpp: moments[i] = (E[theta_i], E[theta_i^2]) for `count` azimuths.
@@ -163,7 +172,41 @@ struct Footprint {
   mat3 color_normal;  // column c: E[k_c n]
   vec2 horizon[kMaxAzimuths];
   int azimuths;
+  bool has_material;  // E[alpha^2], E[alpha^4], E[alpha^6], E[m], E[m k]
+  float alpha2, alpha4, alpha6, metallic;
+  vec3 metallic_albedo;
 };
+
+// texel_moments.cpp: texelMaterial.
+bool hasMaterialMoments(Footprint f) { return f.coverage >= kMinCoverage && f.has_material && f.alpha2 > 0.0; }
+// texel_moments.cpp: baseLobes, the two-node Gauss rule of the moments of alpha^2.
+struct BaseLobes { int count; float alpha2[2]; float weight[2]; };
+BaseLobes baseLobes(Footprint f, Material base) {
+  BaseLobes lobes;
+  lobes.count = 1; lobes.alpha2[1] = 0.0; lobes.weight[0] = 1.0; lobes.weight[1] = 0.0;
+  float lowest = pow(kMinRoughness, 4.0);
+  if (!hasMaterialMoments(f)) {
+    lobes.alpha2[0] = pow(clamp(base.roughness, kMinRoughness, 1.0), 4.0);
+    return lobes;
+  }
+  float m1 = clamp(f.alpha2, lowest, 1.0), m2 = f.alpha4, m3 = f.alpha6;
+  float variance = m2 - m1 * m1;
+  lobes.alpha2[0] = m1;
+  if (!(variance > 1e-6 * m1 * m1)) return lobes;
+  float c1 = (m1 * m2 - m3) / variance, c0 = -m2 - c1 * m1;
+  float root = sqrt(max(c1 * c1 - 4.0 * c0, 0.0));
+  float low = clamp(0.5 * (-c1 - root), lowest, 1.0), high = clamp(0.5 * (-c1 + root), lowest, 1.0);
+  if (!(high > low)) return lobes;
+  float w_high = clamp((m1 - low) / (high - low), 0.0, 1.0);
+  lobes.count = 2;
+  lobes.alpha2[0] = low; lobes.alpha2[1] = high;
+  lobes.weight[0] = 1.0 - w_high; lobes.weight[1] = w_high;
+  return lobes;
+}
+Material texelMaterial(Footprint f, Material base) {
+  if (!hasMaterialMoments(f)) return base;
+  return Material(base.base_color, clamp(pow(max(f.alpha2, 0.0), 0.25), kMinRoughness, 1.0), clamp(f.metallic, 0.0, 1.0));
+}
 
 float toksvigAlpha(float alpha, float r) {
   r = clamp(r, 1e-12, 1.0);
@@ -334,18 +377,34 @@ float mixtureCosine(DiffuseMixture m, NodeNormals nodes, float mean, float sigma
 
 // shadeVariant: g, tangent: the coarse frame (n, t hint); coarse_color: its own colour.
 // clamped_covariances: ShadingStats::clamped_covariances, counted up.
-vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l,
+vec3 shadeVariant(int variant, Footprint f, Material base, vec3 g, vec3 tangent_hint, vec3 coarse_color, vec3 l,
                   vec3 v, inout int clamped_covariances) {
   vec3 ft, fb;
   frameAbout(g, tangent_hint, ft, fb);
-  float alpha = materialAlpha(material);
-  if (variant == 0 || f.coverage < kMinCoverage) return max(shadeBaseMaterial(g, l, v, coarse_color, material, alpha), vec3(0.0));
+  if (variant == 0 || f.coverage < kMinCoverage)
+    return max(shadeBaseMaterial(g, l, v, coarse_color, base, materialAlpha(base)), vec3(0.0));
+  Material material = texelMaterial(f, base);
+  BaseLobes bases = baseLobes(f, base);
+  float alpha = sqrt(bases.alpha2[0]);
   vec3 albedo = f.has_color ? f.color : coarse_color;
+  vec3 a_diffuse, a_specular;
+  bool mixed = hasMaterialMoments(f);
+  if (mixed)
+    mixedBrdfWeights(l, v, albedo, f.metallic, f.metallic_albedo, a_diffuse, a_specular);
+  else
+    brdfWeights(l, v, albedo, material, a_diffuse, a_specular);
   vec3 mu = f.has_normals ? f.mean_normal : g;
   float r = length(mu);
   vec3 m = r > kMinMeanLength ? mu / r : g;
-  if (variant == 1) return max(shadeBaseMaterial(m, l, v, albedo, material, alpha), vec3(0.0));
-  if (variant == 2) return max(shadeBaseMaterial(m, l, v, albedo, material, toksvigAlpha(alpha, f.has_normals ? r : 1.0)), vec3(0.0));
+  if (variant == 1 || variant == 2) {
+    vec3 sum = vec3(0.0);
+    for (int i = 0; i < bases.count; ++i) {
+      float a = sqrt(bases.alpha2[i]);
+      sum += bases.weight[i] * shadeWeights(m, l, v, a_diffuse, a_specular,
+                                            variant == 1 ? a : toksvigAlpha(a, f.has_normals ? r : 1.0));
+    }
+    return max(sum, vec3(0.0));
+  }
 
   mat3 sigma = f.has_normals ? f.second_moment - outerProduct(mu, mu) : mat3(0.0);
   vec3 lt, lb;
@@ -363,9 +422,18 @@ vec3 shadeVariant(int variant, Footprint f, Material material, vec3 g, vec3 tang
   NodeNormals nodes = nodeNormals(wide, s, sigma);
   // HorizonLobe::WidenedG2, Lobe::Quadrature
   float lobe_value = quadratureLobe(wide, s, nodes, mu, alpha, g, l, v, h) * visibility;
-  vec3 w_diffuse, w_specular, a_diffuse, a_specular;
+  if (bases.count == 2) {
+    float alpha_1 = sqrt(bases.alpha2[1]);
+    AnisotropicGgx wide_1 = AnisotropicGgx(lt, lb, m, alpha_1 * alpha_1 * mat2(1.0) + 2.0 * s);
+    NodeNormals nodes_1 = nodeNormals(wide_1, s, sigma);
+    lobe_value = bases.weight[0] * lobe_value +
+                 bases.weight[1] * quadratureLobe(wide_1, s, nodes_1, mu, alpha_1, g, l, v, h) * visibility;
+  }
+  vec3 w_diffuse, w_specular;  // the diffuse per unit albedo, channel by channel
   brdfWeights(l, v, vec3(1.0), material, w_diffuse, w_specular);
-  brdfWeights(l, v, albedo, material, a_diffuse, a_specular);
+  if (mixed)
+    for (int c = 0; c < 3; ++c)
+      if (albedo[c] > 1e-9) w_diffuse[c] = a_diffuse[c] / albedo[c];
   vec3 radiance = a_specular * lobe_value;
 
   float sigma_l2 = max(dot(l, sigma * l), 0.0), sigma_l = sqrt(sigma_l2);

@@ -79,9 +79,31 @@ Result<void> loadNormalMaps(const std::string& folder, const AssetManifest& mani
     map = NormalMap{texture, entry->scale};
     return {};
   };
+  std::map<std::string, std::shared_ptr<const Texture>> linear;
+  auto loadMaps = [&](const AssetManifest::MaterialMapFiles& files, MaterialMaps& maps) -> Result<void> {
+    auto one = [&](const std::optional<AssetManifest::TextureChannel>& entry, std::shared_ptr<const Texture>& out,
+                   int& channel) -> Result<void> {
+      if (!entry) return {};
+      const std::string path = (fs::path(folder) / entry->file).string();
+      if (!mesh.hasUvs()) return fileError(path, "a roughness or metalness map of a mesh without texture coordinates");
+      std::shared_ptr<const Texture>& texture = linear[path];
+      if (!texture) {
+        auto read = loadTexture(path, TextureData::Linear);
+        if (!read) return read.error();
+        texture = std::make_shared<const Texture>(std::move(read.value()));
+      }
+      out = texture, channel = entry->channel;
+      return {};
+    };
+    if (auto ok = one(files.roughness, maps.roughness, maps.roughness_channel); !ok) return ok;
+    return one(files.metallic, maps.metallic, maps.metallic_channel);
+  };
   if (auto ok = load(manifest.normal_map, mesh.normal_map); !ok) return ok;
-  for (size_t k = 0; k < manifest.materials.size() && k < mesh.materials.size(); ++k)
+  if (auto ok = loadMaps(manifest.material_maps, mesh.material_maps); !ok) return ok;
+  for (size_t k = 0; k < manifest.materials.size() && k < mesh.materials.size(); ++k) {
     if (auto ok = load(manifest.materials[k].normal_map, mesh.materials[k].normal_map); !ok) return ok;
+    if (auto ok = loadMaps(manifest.materials[k].maps, mesh.materials[k].maps); !ok) return ok;
+  }
   return {};
 }
 
@@ -174,9 +196,11 @@ Result<std::shared_ptr<const Texture>> placeTexture(const Texture& texture, cons
 
 }  // namespace
 
-// A normal map inside the asset's folder `temp` as stem + its extension: the file copied, or
-// texels no file holds (decoded from a glTF) as an 8-bit PNG of (n + 1) / 2.
-Result<std::string> placeNormalMap(const Texture& texture, const fs::path& temp, const std::string& stem) {
+// A normal map (normal: texels n written as (n + 1) / 2) or a linear texture inside the
+// asset's folder `temp` as stem + its extension: the file copied, or texels no file holds
+// (decoded from a glTF) as an 8-bit PNG.
+Result<std::string> placeDataTexture(const Texture& texture, const fs::path& temp, const std::string& stem,
+                                     bool normal) {
   if (texture.file_holds_texels && !texture.path.empty()) {
     const std::string name = stem + fs::path(texture.path).extension().string();
     std::error_code ec;
@@ -188,7 +212,7 @@ Result<std::string> placeNormalMap(const Texture& texture, const fs::path& temp,
   std::vector<float> rgb;
   rgb.reserve(texture.texels.size() * 3);
   for (const glm::vec3& n : texture.texels)
-    for (int k = 0; k < 3; ++k) rgb.push_back(std::clamp(0.5f * (n[k] + 1.0f), 0.0f, 1.0f));
+    for (int k = 0; k < 3; ++k) rgb.push_back(std::clamp(normal ? 0.5f * (n[k] + 1.0f) : n[k], 0.0f, 1.0f));
   if (auto ok = writePng((temp / name).string(), texture.width, texture.height, rgb); !ok) return ok.error();
   return name;
 }
@@ -224,19 +248,46 @@ Result<void> AssetTransaction::writeMeshes(AssetManifest& manifest, const std::v
         if (!map) return {};
         std::string& name = normal_placed[map.texture.get()];
         if (name.empty()) {
-          auto made = placeNormalMap(*map.texture, temp, stem);
+          auto made = placeDataTexture(*map.texture, temp, stem, true);
           if (!made) return made.error();
           name = made.value();
         }
         entry = AssetManifest::NormalMapFile{name, map.scale};
         return {};
       };
+      std::map<const Texture*, std::string> linear_placed;
+      auto placeMaps = [&](const MaterialMaps& maps, const std::string& suffix,
+                           AssetManifest::MaterialMapFiles& entry) -> Result<void> {
+        entry = {};
+        auto one = [&](const std::shared_ptr<const Texture>& texture, int channel, const std::string& stem,
+                       std::optional<AssetManifest::TextureChannel>& out) -> Result<void> {
+          if (!texture) return {};
+          std::string& name = linear_placed[texture.get()];
+          if (name.empty()) {
+            auto made = placeDataTexture(*texture, temp, stem + suffix, false);
+            if (!made) return made.error();
+            name = made.value();
+          }
+          out = AssetManifest::TextureChannel{name, channel};
+          return {};
+        };
+        const bool shared = maps.roughness == maps.metallic;
+        if (auto ok = one(maps.roughness, maps.roughness_channel,
+                          shared ? "lod_0_metallic_roughness" : "lod_0_roughness", entry.roughness);
+            !ok)
+          return ok;
+        return one(maps.metallic, maps.metallic_channel, "lod_0_metallic", entry.metallic);
+      };
       if (auto ok = place(mesh.normal_map, "lod_0_normal", manifest.normal_map); !ok) return ok;
-      for (size_t k = 0; k < mesh.materials.size() && k < manifest.materials.size(); ++k)
+      if (auto ok = placeMaps(mesh.material_maps, "", manifest.material_maps); !ok) return ok;
+      for (size_t k = 0; k < mesh.materials.size() && k < manifest.materials.size(); ++k) {
         if (auto ok = place(mesh.materials[k].normal_map, "lod_0_normal_" + std::to_string(k),
                             manifest.materials[k].normal_map);
             !ok)
           return ok;
+        if (auto ok = placeMaps(mesh.materials[k].maps, "_" + std::to_string(k), manifest.materials[k].maps); !ok)
+          return ok;
+      }
     }
     if (auto ok = writePly(mesh, (temp / manifest.lods[i].mesh).string()); !ok) return ok.error();
   }

@@ -194,6 +194,28 @@ std::optional<AssetManifest::NormalMapFile> readNormalMap(Reader& r, const json&
   return f;
 }
 
+// A material's "roughness_map" and "metallic_map": {"file", "channel"}, each absent in
+// assets without one.
+AssetManifest::MaterialMapFiles readMaterialMaps(Reader& r, const json& material, const std::string& where) {
+  AssetManifest::MaterialMapFiles out;
+  auto one = [&](const char* key) -> std::optional<AssetManifest::TextureChannel> {
+    if (!material.is_object() || !material.contains(key)) return std::nullopt;
+    const json map = r.get<json>(material, key, where);
+    AssetManifest::TextureChannel t;
+    t.file = r.get<std::string>(map, "file", where + key + ".");
+    t.channel = r.get<int>(map, "channel", where + key + ".");
+    if (r.problem.empty() &&
+        (t.file.empty() || t.file.find('/') != std::string::npos || t.file.find("..") != std::string::npos))
+      r.problem = where + key + ".file must be a file name inside the asset";
+    if (r.problem.empty() && !(t.channel >= 0 && t.channel <= 2))
+      r.problem = where + key + ".channel must be 0, 1 or 2";
+    return t;
+  };
+  out.roughness = one("roughness_map");
+  out.metallic = one("metallic_map");
+  return out;
+}
+
 }  // namespace
 
 std::string manifestToJson(const AssetManifest& m) {
@@ -211,14 +233,21 @@ std::string manifestToJson(const AssetManifest& m) {
   auto addNormalMap = [](json& material, const std::optional<AssetManifest::NormalMapFile>& map) {
     if (map) material["normal_map"] = {{"file", map->file}, {"scale", map->scale}};
   };
+  auto addMaterialMaps = [](json& material, const AssetManifest::MaterialMapFiles& maps) {
+    if (maps.roughness)
+      material["roughness_map"] = {{"file", maps.roughness->file}, {"channel", maps.roughness->channel}};
+    if (maps.metallic) material["metallic_map"] = {{"file", maps.metallic->file}, {"channel", maps.metallic->channel}};
+  };
   j["material"] = materialJson(m.material);
   addNormalMap(j["material"], m.normal_map);
+  addMaterialMaps(j["material"], m.material_maps);
   if (!m.materials.empty()) {
     j["materials"] = json::array();
     for (const AssetManifest::FaceMaterial& f : m.materials) {
       json one = materialJson(f.material);
       one["name"] = f.name;
       addNormalMap(one, f.normal_map);
+      addMaterialMaps(one, f.maps);
       j["materials"].push_back(std::move(one));
     }
   }
@@ -308,13 +337,14 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   }
   m.material = readMaterial(r, r.get<json>(j, "material", ""), "material.");
   m.normal_map = readNormalMap(r, r.get<json>(j, "material", ""), "material.");
+  m.material_maps = readMaterialMaps(r, r.get<json>(j, "material", ""), "material.");
   if (j.contains("materials")) {
     const json& list = j["materials"];
     if (!list.is_array() && r.problem.empty()) r.problem = "materials is not an array";
     for (size_t i = 0; r.problem.empty() && i < list.size(); ++i) {
       const std::string where = "materials[" + std::to_string(i) + "].";
       m.materials.push_back({r.get<std::string>(list[i], "name", where), readMaterial(r, list[i], where),
-                             readNormalMap(r, list[i], where)});
+                             readNormalMap(r, list[i], where), readMaterialMaps(r, list[i], where)});
     }
   }
   const json sphere = r.get<json>(j, "bounding_sphere", "");

@@ -109,12 +109,23 @@ struct AssetManifest {
     float scale = 1.0f;
   };
   std::optional<NormalMapFile> normal_map;  // the main material's, on the full mesh
+  // A roughness or metalness texture of the full mesh's, copied into the asset, and the
+  // channel that holds it (glTF's G and B of one image, MTL's grey ones: 0).
+  struct TextureChannel {
+    std::string file;
+    int channel = 0;
+  };
+  struct MaterialMapFiles {
+    std::optional<TextureChannel> roughness, metallic;
+  };
+  MaterialMapFiles material_maps;  // the main material's
   // The full mesh's materials where its faces have several, in the order of lod_0.ply's
   // face property texnumber (and its TextureFile comments); empty where it has one.
   struct FaceMaterial {
     std::string name;
     Material material;
     std::optional<NormalMapFile> normal_map;
+    MaterialMapFiles maps;
   };
   std::vector<FaceMaterial> materials;
   BoundingSphere sphere;

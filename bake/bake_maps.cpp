@@ -161,7 +161,7 @@ class Baker {
         horizon_angles = angles.data();
         ++traced;
       }
-      const Material& material = fine_.material(hit->face, coarse_.material);
+      const Material material = fine_.material(hit->face, hit->uv, coarse_.material);
       const double alpha = materialAlpha(material);
       acc.addCovered(n, k_fine, horizon_angles, alpha * alpha, material.metallic);
       ++result.covered;

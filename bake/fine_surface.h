@@ -35,10 +35,11 @@ class FineSurface {
   // Linear albedo: interpolated vertex colours, else the face's texture at the interpolated
   // corner UVs, else its material's base colour (Mesh::faceMaterial, faceTexture).
   glm::dvec3 albedo(uint32_t face, glm::vec2 uv) const;
-  // The material a face is shaded with: its own where the mesh's faces have several, else
-  // `base` (the caller's, which may override the mesh's own).
-  const Material& material(uint32_t face, const Material& base) const {
-    return mesh_->hasFaceMaterials() ? mesh_->faceMaterial(face) : base;
+  // The material at barycentrics (u, v) of a face: its own where the mesh's faces have
+  // several, else `base` (the caller's, which may override the mesh's own), with its
+  // roughness and metalness textures (materialAt).
+  Material material(uint32_t face, glm::vec2 uv, const Material& base) const {
+    return materialAt(*mesh_, face, uv, base);
   }
   glm::dvec3 point(uint32_t face, glm::vec2 uv) const;
   // The surface under a point x of a coarse surface with unit normal g, as the bake projects

@@ -42,11 +42,12 @@ struct LodContent {
     int texture = -1;  // into part_pngs, or none
     int normal = -1;   // its input normal map, into part_pngs, or none
     float normal_scale = 1;
+    int orm = -1;  // its roughness and metalness (absolute, G and B), into part_pngs, or none
     std::vector<uint32_t> indices;
   };
   std::vector<Part> parts;
-  std::vector<std::string> part_pngs;  // the parts' base colour textures and normal maps, each once
-  std::vector<bool> part_png_normal;   // per part_pngs: a normal map
+  std::vector<std::string> part_pngs;       // the parts' base colour textures and normal maps, each once
+  std::vector<std::string> part_png_kinds;  // per part_pngs: "base_color", "normal" or "metallic_roughness"
 };
 
 Result<std::string> encode(const GltfImage& image, const std::string& what) {
@@ -74,6 +75,26 @@ Result<std::string> normalMapPng(const Texture& t) {
   return encode(image, t.path);
 }
 
+// A material's roughness and metalness textures as glTF's metallicRoughnessTexture holds
+// them, with the factors applied (the material then has factors 1): G the roughness, B the
+// metalness, R 255, at the roughness texture's size (else the metalness's), each sampled
+// bilinearly at the texel centres.
+Result<std::string> materialMapsPng(const MaterialMaps& maps, const Material& material) {
+  const Texture& size = maps.roughness ? *maps.roughness : *maps.metallic;
+  GltfImage image{size.width, size.height, 3, std::vector<unsigned char>(size_t(size.width) * size.height * 3)};
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      const glm::vec2 uv((x + 0.5f) / size.width, 1 - (y + 0.5f) / size.height);  // row 0 at the top
+      const float r = material.roughness * (maps.roughness ? maps.roughness->sample(uv)[maps.roughness_channel] : 1),
+                  m = material.metallic * (maps.metallic ? maps.metallic->sample(uv)[maps.metallic_channel] : 1);
+      unsigned char* p = &image.pixels[(size_t(y) * size.width + x) * 3];
+      p[0] = 255;
+      p[1] = static_cast<unsigned char>(std::lround(std::clamp(r, Material::kMinRoughness, 1.0f) * 255));
+      p[2] = static_cast<unsigned char>(std::lround(std::clamp(m, 0.0f, 1.0f) * 255));
+    }
+  return encode(image, size.path);
+}
+
 // The full mesh's own texture (colours win over it, as in the viewer) and input normal map;
 // where its faces have several materials, a part per material with its textures.
 Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
@@ -86,7 +107,7 @@ Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
         auto png = normal ? normalMapPng(texture) : texturePng(texture);
         if (!png) return png.error();
         content.part_pngs.push_back(std::move(png.value()));
-        content.part_png_normal.push_back(normal);
+        content.part_png_kinds.push_back(normal ? "normal" : "base_color");
       }
       return it->second;
     };
@@ -102,6 +123,13 @@ Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
         if (!normal) return normal.error();
         part.normal = normal.value(), part.normal_scale = m.normal_map.scale;
       }
+      if (m.maps.any() && mesh.hasUvs()) {
+        auto png = materialMapsPng(m.maps, m.material);
+        if (!png) return png.error();
+        part.orm = static_cast<int>(content.part_pngs.size());
+        content.part_pngs.push_back(std::move(png.value()));
+        content.part_png_kinds.push_back("metallic_roughness");
+      }
       content.parts.push_back(std::move(part));
     }
     for (size_t f = 0; f < mesh.triangleCount(); ++f)
@@ -114,6 +142,12 @@ Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
     if (!png) return png.error();
     content.normal_png = std::move(png.value());
     content.normal_scale = mesh.normal_map.scale;
+  }
+  if (mesh.material_maps.any() && mesh.hasUvs()) {
+    auto png = materialMapsPng(mesh.material_maps, mesh.material);
+    if (!png) return png.error();
+    content.orm_png = std::move(png.value());
+    content.metallic_texels = true;
   }
   if (!mesh.texture || !textures) return {};
   auto png = texturePng(*mesh.texture);
@@ -249,12 +283,12 @@ int emitLod(GlbWriter& glb, const LodContent& c, const Asset& asset, const std::
     // The full mesh's materials: one primitive each over the shared vertices.
     std::vector<int> textures;
     for (size_t k = 0; k < c.part_pngs.size(); ++k)
-      textures.push_back(glb.addPngTexture(
-          c.part_pngs[k], name + (c.part_png_normal[k] ? "_normal_" : "_base_color_") + std::to_string(k)));
+      textures.push_back(glb.addPngTexture(c.part_pngs[k], name + "_" + c.part_png_kinds[k] + "_" + std::to_string(k)));
     for (const LodContent::Part& part : c.parts) {
       if (part.indices.empty()) continue;
-      nlohmann::json part_pbr = {{"metallicFactor", part.material.metallic},
-                                 {"roughnessFactor", part.material.roughness}};
+      nlohmann::json part_pbr = {{"metallicFactor", part.orm >= 0 ? 1.0f : part.material.metallic},
+                                 {"roughnessFactor", part.orm >= 0 ? 1.0f : part.material.roughness}};
+      if (part.orm >= 0) part_pbr["metallicRoughnessTexture"] = {{"index", textures[static_cast<size_t>(part.orm)]}};
       if (part.texture >= 0)
         part_pbr["baseColorTexture"] = {{"index", textures[static_cast<size_t>(part.texture)]}};
       else if (!c.vertex_colors)

@@ -43,13 +43,13 @@ void checkMesh(const Mesh& mesh) {
   if (mesh.hasColors()) CHECK_EQ(mesh.colors.size(), nv);
   if (mesh.hasUvs()) CHECK_EQ(mesh.corner_uvs.size(), 3 * mesh.triangleCount());
   if (mesh.texture) CHECK(mesh.hasUvs());
-  if (mesh.normal_map) CHECK(mesh.hasUvs());
+  if (mesh.normal_map || mesh.material_maps.any()) CHECK(mesh.hasUvs());
   CHECK_EQ(mesh.materials.empty(), mesh.face_materials.empty());
   if (mesh.hasFaceMaterials()) {
     CHECK_EQ(mesh.face_materials.size(), mesh.triangleCount());
     for (uint32_t m : mesh.face_materials) CHECK_LT(m, mesh.materials.size());
     for (const SurfaceMaterial& m : mesh.materials)
-      if (m.texture || m.normal_map) CHECK(mesh.hasUvs());
+      if (m.texture || m.normal_map || m.maps.any()) CHECK(mesh.hasUvs());
   }
 }
 
@@ -107,6 +107,26 @@ glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face) {
 bool Mesh::hasNormalMaps() const {
   if (normal_map) return true;
   return std::any_of(materials.begin(), materials.end(), [](const SurfaceMaterial& m) { return bool(m.normal_map); });
+}
+
+bool Mesh::hasMaterialMaps() const {
+  if (material_maps.any()) return true;
+  return std::any_of(materials.begin(), materials.end(), [](const SurfaceMaterial& m) { return m.maps.any(); });
+}
+
+Material materialAt(const Mesh& mesh, uint32_t face, glm::vec2 uv, const Material& base) {
+  Material m = mesh.hasFaceMaterials() ? mesh.faceMaterial(face) : base;
+  const MaterialMaps& maps = mesh.faceMaterialMaps(face);
+  if (!maps.any() || !mesh.hasUvs()) return m;
+  const float w = 1 - uv.x - uv.y;
+  const glm::vec2* c = &mesh.corner_uvs[3 * size_t(face)];
+  const glm::vec2 texcoord = w * c[0] + uv.x * c[1] + uv.y * c[2];
+  if (maps.roughness)
+    m.roughness = std::clamp(m.roughness * maps.roughness->sample(texcoord)[maps.roughness_channel],
+                             Material::kMinRoughness, 1.0f);
+  if (maps.metallic)
+    m.metallic = std::clamp(m.metallic * maps.metallic->sample(texcoord)[maps.metallic_channel], 0.0f, 1.0f);
+  return m;
 }
 
 std::vector<glm::vec4> cornerTangents(const Mesh& mesh) {

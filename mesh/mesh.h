@@ -44,12 +44,22 @@ struct NormalMap {
   explicit operator bool() const { return texture != nullptr; }
 };
 
+// Textures of a material's roughness and metalness (glTF's metallicRoughnessTexture: G
+// and B of one linear image; MTL's map_Pr and map_Pm: two grey ones), each multiplying the
+// material's factor, as glTF's factors do.
+struct MaterialMaps {
+  std::shared_ptr<const Texture> roughness, metallic;  // linear texels; either may be null
+  int roughness_channel = 1, metallic_channel = 2;
+  bool any() const { return roughness || metallic; }
+};
+
 // One of the materials of a mesh whose faces have several (a multi-material OBJ or glTF).
 struct SurfaceMaterial {
   std::string name;
   Material material;                       // base_color is used where there is no texture
   std::shared_ptr<const Texture> texture;  // base colour texture, or null
   NormalMap normal_map;                    // tangent-space fine detail, or none
+  MaterialMaps maps;                       // roughness and metalness textures, or none
 };
 
 struct Mesh {
@@ -62,6 +72,7 @@ struct Mesh {
   // LOD's own shading, the viewer's and the glTF export's full mesh) shade with.
   std::shared_ptr<const Texture> texture;  // null, or sampled at corner_uvs
   NormalMap normal_map;                    // none, or sampled at corner_uvs (only full meshes)
+  MaterialMaps material_maps;              // none, or sampled at corner_uvs (only full meshes)
   Material material;
   // Faces with their own materials: face f has materials[face_materials[f]]; both empty when
   // every face has the main material. The main one is among them, equal to the fields above.
@@ -89,6 +100,11 @@ struct Mesh {
   }
   // Whether any face has a normal map.
   bool hasNormalMaps() const;
+  // Face f's roughness and metalness textures (none without them).
+  const MaterialMaps& faceMaterialMaps(size_t f) const {
+    return face_materials.empty() ? material_maps : materials[face_materials[f]].maps;
+  }
+  bool hasMaterialMaps() const;
 };
 
 // The invariants every stage relies on, as CHECKs (util/check.h): triangle indices below
@@ -120,6 +136,11 @@ glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face);
 // The unit world-space direction of increasing u of a face's corner UVs (dP/du, from
 // [dp1 dp2] = [dP/du dP/dv] [duv1 duv2]); zero without UVs or where they have no area.
 glm::dvec3 faceUvTangent(const Mesh& mesh, size_t face);
+// The material at barycentrics (u, v) of a face: its own where the faces have several, else
+// `base`; its roughness and metalness times its textures' at the interpolated UV (the
+// roughness at least Material::kMinRoughness).
+Material materialAt(const Mesh& mesh, uint32_t face, glm::vec2 uv, const Material& base);
+
 // Per-corner tangent frames for normal maps, as MikkTSpace builds them in spirit: each
 // face's dP/du, weighted by the corner's angle, summed over the corners that share a
 // vertex, a UV and a handedness, then made orthogonal to the vertex normal (the face

@@ -64,6 +64,35 @@ Result<void> loadNormalMap(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, c
   return {};
 }
 
+// A material's roughness and metalness textures from the file's (decoded, or paths of grey
+// images read as linear values); without UVs they are ignored with a warning.
+Result<void> loadMaterialMaps(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, const std::string& path,
+                              std::vector<std::string>& warnings) {
+  if (!raw.metallic_roughness && raw.roughness_texture_path.empty() && raw.metallic_texture_path.empty()) return {};
+  if (!has_uvs) {
+    warnings.push_back("roughness and metalness textures ignored: the mesh has no texture coordinates");
+    return {};
+  }
+  if (raw.metallic_roughness) {
+    m.maps = MaterialMaps{raw.metallic_roughness, raw.metallic_roughness, 1, 2};
+    return {};
+  }
+  auto load = [&](const std::string& file, std::shared_ptr<const Texture>& out) -> Result<void> {
+    if (file.empty()) return {};
+    auto read = loadTexture(file, TextureData::Linear);
+    if (!read) return fileError(path, "texture: " + read.error().message);
+    out = std::make_shared<const Texture>(std::move(read.value()));
+    return {};
+  };
+  if (auto ok = load(raw.roughness_texture_path, m.maps.roughness); !ok) return ok;
+  if (auto ok = load(raw.metallic_texture_path, m.maps.metallic); !ok) return ok;
+  m.maps.roughness_channel = m.maps.metallic_channel = 0;  // grey images: R = G = B
+  // MTL: map_Pr alone is the roughness itself (Pr, where given, its factor).
+  if (m.maps.roughness && !raw.roughness) m.material.roughness = 1;
+  if (m.maps.metallic && !raw.metallic) m.material.metallic = 1;
+  return {};
+}
+
 // The cleaned mesh's materials from the file's (mesh.face_materials index `raws`): unused
 // ones dropped, textures loaded once each, the user's fields over the file's, the main
 // material (the most faces') in mesh.material and mesh.texture.
@@ -111,6 +140,7 @@ Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const Loa
       m.texture = texture;
     }
     if (auto ok = loadNormalMap(raw, m, mesh.hasUvs(), path, warnings); !ok) return ok;
+    if (auto ok = loadMaterialMaps(raw, m, mesh.hasUvs(), path, warnings); !ok) return ok;
     // An MTL's Kd is the base colour of an untextured material (with a texture it is a tint
     // aplod ignores; glTF's factor is already in its texels).
     if (raw.diffuse && !m.texture) m.material.base_color = *raw.diffuse;
@@ -125,6 +155,7 @@ Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const Loa
   mesh.material = chosen.material;
   mesh.texture = chosen.texture;
   mesh.normal_map = chosen.normal_map;
+  mesh.material_maps = chosen.maps;
   const bool textured = std::any_of(used.begin(), used.end(), [](const SurfaceMaterial& m) { return m.texture; });
   if (used.size() > 1) {
     for (uint32_t& m : mesh.face_materials) m = remap[m];

@@ -30,6 +30,10 @@ struct RawMaterial {
   // The path came from MTL's map_Bump or bump, which many files use for height maps: one
   // that is not a normal map is then ignored with a warning, not refused.
   bool normal_may_be_height = false;
+  // Roughness and metalness textures: paths (MTL map_Pr, map_Pm: grey) or decoded (glTF's
+  // metallicRoughnessTexture: G and B of one image).
+  std::string roughness_texture_path, metallic_texture_path;
+  std::shared_ptr<const Texture> metallic_roughness;
 };
 
 struct RawMesh {

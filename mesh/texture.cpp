@@ -65,6 +65,8 @@ Result<Texture> loadTexture(const std::string& path, TextureData data) {
       return fileError(path, "texel " + std::to_string(i) + " is not finite");
     if (data == TextureData::Normal)
       texture.texels[i] = c;
+    else if (data == TextureData::Linear)
+      texture.texels[i] = glm::clamp(c, 0.0f, 1.0f);
     else
       texture.texels[i] = linear ? glm::clamp(c, 0.0f, 1.0f) : srgbToLinear(c);
   }

@@ -14,7 +14,8 @@ namespace aplod {
 // vectors of a tangent-space normal map (integer images decoded as 2 c - 1, float images
 // taken as the vectors; a grey image, a height map, is refused, as is one whose mean z is
 // not clearly positive: an object-space map).
-enum class TextureData { Color, Normal };
+// Or linear values (a roughness or metalness map): every channel as stored, in [0, 1].
+enum class TextureData { Color, Normal, Linear };
 Result<Texture> loadTexture(const std::string& path, TextureData data = TextureData::Color);
 
 // A tangent-space normal map's texels from an image's, each channel in [0, 1] (integer

@@ -50,7 +50,7 @@ Result<BakeOptions> budgetedBake(const BuildOptions& o, const AssetManifest& m, 
                  " to bake, over " + memoryLimitText(o.max_memory)};
   bake.map_memory = o.max_memory - held;
   if (bake.selection == BakeOptions::Selection::Auto) return bake;
-  MapSet kept = bake.selection == BakeOptions::Selection::All ? MapSet{{true, true, true, true}} : bake.list;
+  MapSet kept = bake.selection == BakeOptions::Selection::All ? MapSet{} : bake.list;
   if (kept.has(MapKind::ColorNormal)) kept.set(MapKind::Color, true);  // as bakeLod decides
   for (size_t i = 1; i < m.lods.size(); ++i) {
     if (!m.lods[i].atlas) continue;

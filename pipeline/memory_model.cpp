@@ -20,7 +20,11 @@ uint64_t estimateHeldMemory(const Mesh& full) {
   };
   add(full.texture.get());
   add(full.normal_map.texture.get());
-  for (const SurfaceMaterial& m : full.materials) add(m.texture.get()), add(m.normal_map.texture.get());
+  add(full.material_maps.roughness.get()), add(full.material_maps.metallic.get());
+  for (const SurfaceMaterial& m : full.materials) {
+    add(m.texture.get()), add(m.normal_map.texture.get());
+    add(m.maps.roughness.get()), add(m.maps.metallic.get());
+  }
   uint64_t texels = 0;
   for (const Texture* t : textures) texels += t->texels.size();
   const uint64_t tangents = full.hasNormalMaps() ? full.corner_uvs.size() * sizeof(glm::vec4) : 0;

@@ -81,9 +81,10 @@ inline std::optional<Asset> buildFileAsset(const TempDir& dir, const std::string
 }
 
 // A flat 64 x 64 grid on [0, 1]^2 (UVs its x and y) whose MTL names n.png, a 128 x 128
-// tangent-space normal map of bumps (slopes up to 0.6, eight periods across) with -bm 0.8:
-// dir/grid.obj, its path.
-inline std::string writeNormalMappedGrid(const TempDir& dir) {
+// tangent-space normal map of bumps (slopes up to 0.6, eight periods across) with -bm 0.8,
+// and with `roughness_map` r.png, a grey map_Pr rising from 0.1 at u = 0 to 0.9 at u = 1
+// (128 x 2): dir/grid.obj, its path.
+inline std::string writeNormalMappedGrid(const TempDir& dir, bool roughness_map = false) {
   constexpr int kGrid = 64, kMap = 128;
   std::string obj = "mtllib m.mtl\nusemtl bumps\n";
   for (int j = 0; j <= kGrid; ++j)
@@ -109,7 +110,16 @@ inline std::string writeNormalMappedGrid(const TempDir& dir) {
       for (int c = 0; c < 3; ++c) rgb.push_back(float(0.5 * (n[c] + 1)));
     }
   EXPECT_TRUE(writePng(dir.file("n.png"), kMap, kMap, rgb));
-  dir.write("m.mtl", "newmtl bumps\nKd 0.5 0.5 0.5\nnorm -bm 0.8 n.png\n");
+  std::string mtl = "newmtl bumps\nKd 0.5 0.5 0.5\nnorm -bm 0.8 n.png\n";
+  if (roughness_map) {
+    std::vector<float> grey;
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < kMap; ++i)
+        for (int c = 0; c < 3; ++c) grey.push_back(float(0.1 + 0.8 * (i + 0.5) / kMap));
+    EXPECT_TRUE(writePng(dir.file("r.png"), kMap, 2, grey));
+    mtl += "map_Pr r.png\n";
+  }
+  dir.write("m.mtl", mtl);
   return dir.write("grid.obj", obj);
 }
 

@@ -238,37 +238,39 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
   if (shadows.horizon_near && variant >= Variant::MomentsHorizon && variant != Variant::Gltf &&
       present.has(MapKind::Horizon) && horizon_radius_ > 0)
     rule.facet_test = false, rule.skip = horizon_radius_;
-  forEachLitPixel(mesh, scene_, map_tangents_, camera, light, rule, image,
-                  [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, double shadow) {
-                    CoarsePoint coarse;
-                    coarse.frame = frameAbout(h.g, tangents_[hit.face]);
-                    coarse.color = coarseColor(mesh, h);
-                    if (variant == Variant::Gltf) {
-                      GltfTexel texel;
-                      if (!h.back && mesh.hasUvs() && gltf_.textured()) {
-                        const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y);
-                        texel = gltf_.texel(map_filter, hit.face, {h.w0, h.w1, h.w2}, f.uv, f.duv_dx, f.duv_dy, coarse,
-                                            mesh.material);
-                      } else {
-                        texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
-                      }
-                      image.rgb[i] = glm::vec3(shadow * shadeGltf(texel, mesh.material, light, -dir));
-                      return;
-                    }
-                    Footprint footprint;
-                    thread_local std::vector<float> scratch;
-                    thread_local TexelMoments moments;
-                    if (!h.back && mesh.hasUvs() && any_map) {
-                      const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y, wants_spread);
-                      sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments, scratch);
-                      footprint = normalizeMoments(moments, present);
-                      if (wants_spread) coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
-                    }
-                    ShadingStats pixel_stats;
-                    image.rgb[i] = glm::vec3(shadow * shadeVariant(variant, footprint, mesh.faceMaterial(h.face),
-                                                                   coarse, light, -dir, options, &pixel_stats));
-                    if (pixel_stats.clamped_covariances > 0) ++clamped;
-                  });
+  forEachLitPixel(
+      mesh, scene_, map_tangents_, camera, light, rule, image,
+      [&](int x, int y, size_t i, const RayHit& hit, const LodHit& h, glm::dvec3 dir, double shadow) {
+        CoarsePoint coarse;
+        coarse.frame = frameAbout(h.g, tangents_[hit.face]);
+        coarse.color = coarseColor(mesh, h);
+        if (variant == Variant::Gltf) {
+          GltfTexel texel;
+          if (!h.back && mesh.hasUvs() && gltf_.textured()) {
+            const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y);
+            texel =
+                gltf_.texel(map_filter, hit.face, {h.w0, h.w1, h.w2}, f.uv, f.duv_dx, f.duv_dy, coarse, mesh.material);
+          } else {
+            texel = gltfTexel(Footprint{}, mesh.material, coarse);  // untextured, as on back faces
+          }
+          image.rgb[i] = glm::vec3(shadow * shadeGltf(texel, mesh.material, light, -dir));
+          return;
+        }
+        Footprint footprint;
+        thread_local std::vector<float> scratch;
+        thread_local TexelMoments moments;
+        if (!h.back && mesh.hasUvs() && any_map) {
+          const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y, wants_spread);
+          sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments, scratch);
+          footprint = normalizeMoments(moments, present);
+          if (wants_spread) coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
+        }
+        ShadingStats pixel_stats;
+        const Material material = materialAt(mesh, h.face, glm::vec2(float(h.w1), float(h.w2)), mesh.material);
+        image.rgb[i] =
+            glm::vec3(shadow * shadeVariant(variant, footprint, material, coarse, light, -dir, options, &pixel_stats));
+        if (pixel_stats.clamped_covariances > 0) ++clamped;
+      });
   if (stats) stats->clamped_covariances += clamped;
   return image;
 }
@@ -311,7 +313,7 @@ Image LodScene::renderFloor(const Camera& camera, glm::dvec3 light, const FineSu
             const glm::vec3 origin(p + rayOffset(p, object_radius) * side);
             if (fine.scene().occluded(origin, glm::vec3(v), 0.0f, reach)) continue;  // masked
             glm::dvec3 radiance =
-                shadeBaseMaterial(n, light, v, fine.albedo(f->face, f->uv), fine.material(f->face, material));
+                shadeBaseMaterial(n, light, v, fine.albedo(f->face, f->uv), fine.material(f->face, f->uv, material));
             if (glm::dot(radiance, radiance) > 0 && fine.scene().occluded(origin, glm::vec3(light), 0.0f, reach))
               radiance = glm::dvec3(0.0);  // shadowed by the fine surface nearby
             const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, h.g), 1e-3);

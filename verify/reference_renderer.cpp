@@ -54,7 +54,8 @@ ReferenceRender renderReference(const FineSurface& fine, const Material& materia
       if (fine.scene().occluded(glm::vec3(p + rayOffset(p, radius) * ng), glm::vec3(light), 0.0f,
                                 std::numeric_limits<float>::infinity()))
         continue;
-      sum[h] += shadeBaseMaterial(ns, light, v, fine.albedo(hit->face, hit->uv), fine.material(hit->face, material));
+      sum[h] +=
+          shadeBaseMaterial(ns, light, v, fine.albedo(hit->face, hit->uv), fine.material(hit->face, hit->uv, material));
     }
     const size_t i = static_cast<size_t>(y) * camera.width + x;
     for (int h = 0; h < 2; ++h)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <tuple>
 
 #include <GL/glew.h>
 #include <glm/geometric.hpp>
@@ -189,15 +190,25 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
   auto normalTexture = [&](const NormalMap& map) -> unsigned {
     return !map || !mesh.hasUvs() ? 0 : upload(map.texture.get());
   };
+  auto dataTexture = [&](const std::shared_ptr<const Texture>& t) -> unsigned {
+    return !t || !mesh.hasUvs() ? 0 : upload(t.get());
+  };
+  auto part = [&](size_t first, size_t triangles, const Texture* base, const NormalMap& normal,
+                  const MaterialMaps& maps, std::optional<Material> material) {
+    GpuLod::Part p{first, triangles, baseTexture(base), normalTexture(normal), normal.scale};
+    p.roughness_texture = dataTexture(maps.roughness), p.metallic_texture = dataTexture(maps.metallic);
+    p.roughness_channel = maps.roughness_channel, p.metallic_channel = maps.metallic_channel;
+    p.material = material;
+    return p;
+  };
   if (!mesh.hasFaceMaterials()) {
-    lod->parts_.push_back({0, mesh.triangleCount(), baseTexture(mesh.texture.get()), normalTexture(mesh.normal_map),
-                           mesh.normal_map.scale, std::nullopt});
+    lod->parts_.push_back(
+        part(0, mesh.triangleCount(), mesh.texture.get(), mesh.normal_map, mesh.material_maps, std::nullopt));
   } else {
     for (size_t slot = 0; slot < order.size(); ++slot) {
       const SurfaceMaterial& m = mesh.materials[mesh.face_materials[order[slot]]];
       if (slot == 0 || mesh.face_materials[order[slot]] != mesh.face_materials[order[slot - 1]])
-        lod->parts_.push_back(
-            {slot, 0, baseTexture(m.texture.get()), normalTexture(m.normal_map), m.normal_map.scale, m.material});
+        lod->parts_.push_back(part(slot, 0, m.texture.get(), m.normal_map, m.maps, m.material));
       ++lod->parts_.back().triangles;
     }
   }
@@ -351,11 +362,13 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
     }
   }
   // 14 map units, the base colour's and the shadow map's: 16, OpenGL 3.3's least. The full
-  // mesh's normal map shares the last map unit (mt1): only the full mesh has one, and it
-  // has no maps.
-  const int normal_unit = unit - 1, base_unit = unit;
+  // mesh's normal, roughness and metalness textures share map units (mt1, nm0, nm1): only
+  // the full mesh has them, and it has no maps.
+  const int normal_unit = unit - 1, roughness_unit = 0, metallic_unit = 1, base_unit = unit;
   glUniform1i(loc("base_texture"), base_unit);
   glUniform1i(loc("normal_texture"), normal_unit);
+  glUniform1i(loc("roughness_texture"), roughness_unit);
+  glUniform1i(loc("metallic_texture"), metallic_unit);
   glActiveTexture(GL_TEXTURE0 + ++unit);
   glBindTexture(GL_TEXTURE_2D, shadow_depth_);
   glUniform1i(loc("shadow_map"), unit);
@@ -377,6 +390,17 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
       glBindTexture(GL_TEXTURE_2D, part.normal_texture);
     }
     glUniform1i(loc("has_normal_map"), part.normal_texture ? 1 : 0);
+    const std::tuple<unsigned, int, const char*, int, const char*> data_textures[] = {
+        {part.roughness_texture, roughness_unit, "has_roughness_map", part.roughness_channel, "roughness_channel"},
+        {part.metallic_texture, metallic_unit, "has_metallic_map", part.metallic_channel, "metallic_channel"}};
+    for (const auto& [texture, texture_unit, flag, channel, name] : data_textures) {
+      if (texture) {
+        glActiveTexture(GL_TEXTURE0 + texture_unit);
+        glBindTexture(GL_TEXTURE_2D, texture);
+      }
+      glUniform1i(loc(flag), texture ? 1 : 0);
+      glUniform1i(loc(name), channel);
+    }
     glUniform1f(loc("normal_scale"), part.normal_scale);
     // Vertex colours: the LOD meshes carry them when the full mesh has colour; the attribute
     // holds the face's base colour otherwise, so the shader may always read it.

@@ -54,6 +54,8 @@ class GpuLod {
     unsigned base_texture = 0;        // shared between parts with one texture
     unsigned normal_texture = 0;      // the input normal map, or 0
     float normal_scale = 1;
+    unsigned roughness_texture = 0, metallic_texture = 0;  // MaterialMaps, or 0
+    int roughness_channel = 1, metallic_channel = 2;
     std::optional<Material> material;  // none: the frame's material
   };
   std::vector<Part> parts_;

@@ -403,18 +403,19 @@ class GltfReader {
     raw.diffuse = factor;
     raw.roughness = static_cast<float>(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
     raw.metallic = static_cast<float>(std::clamp(pbr.metallicFactor, 0.0, 1.0));
-    if (pbr.metallicRoughnessTexture.index >= 0)
-      mesh_.warnings.push_back(name + ": the metallic-roughness texture is not read yet (its factors are)");
+    if (pbr.metallicRoughnessTexture.index >= 0) {
+      const tinygltf::TextureInfo& info = pbr.metallicRoughnessTexture;
+      if (readsBaseColorUvs(info.texCoord, info.extensions, index, name + ": the metallic-roughness texture")) {
+        auto decoded = decodeImage(info.index, name + ": the metallic-roughness texture");  // linear, as glTF says
+        if (!decoded) return decoded.error();
+        raw.metallic_roughness = std::move(decoded).value();
+      }
+    }
     if (material.alphaMode == "BLEND" || material.alphaMode == "MASK")
       mesh_.warnings.push_back(name + ": alphaMode " + material.alphaMode + " ignored: transparency is not supported");
     if (material.normalTexture.index >= 0) {
       const tinygltf::NormalTextureInfo& info = material.normalTexture;
-      const UvChoice mine = uvChoice(info.texCoord, info.extensions), base = baseColorUvs(index);
-      if (mine.set != base.set || mine.transform != base.transform) {
-        mesh_.warnings.push_back(name +
-                                 ": the normal texture ignored: it reads other texture coordinates (set or "
-                                 "KHR_texture_transform) than the base colour, and aplod reads one set");
-      } else {
+      if (readsBaseColorUvs(info.texCoord, info.extensions, index, name + ": the normal texture")) {
         const int source = info.index >= 0 && info.index < static_cast<int>(model_.textures.size())
                                ? model_.textures[static_cast<size_t>(info.index)].source
                                : -1;
@@ -439,6 +440,18 @@ class GltfReader {
     for (glm::vec3& c : decoded.value()->texels) c = srgbToLinear(c) * factor;  // sRGB-encoded, tinted by the factor
     raw.texture = std::move(decoded).value();
     return raw;
+  }
+
+  // Whether a texture of material `material` reads the UV set (and transform) the base
+  // colour does, the one aplod reads; else a warning names it (`what`) as ignored.
+  bool readsBaseColorUvs(int tex_coord, const tinygltf::ExtensionMap& extensions, int material,
+                         const std::string& what) {
+    const UvChoice mine = uvChoice(tex_coord, extensions), base = baseColorUvs(material);
+    if (mine.set == base.set && mine.transform == base.transform) return true;
+    mesh_.warnings.push_back(what +
+                             " ignored: it reads other texture coordinates (set or KHR_texture_transform) "
+                             "than the base colour, and aplod reads one set");
+    return false;
   }
 
   // Texture `texture`'s image as channel values in [0, 1] (grey spread to RGB, alpha

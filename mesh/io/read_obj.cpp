@@ -18,11 +18,12 @@ namespace fs = std::filesystem;
 
 struct MtlMaterial {
   std::optional<glm::vec3> diffuse;
-  std::optional<float> roughness, metallic;  // Pr, Pm (the PBR extension of MTL)
-  std::string texture;                       // resolved against the MTL's folder
-  std::string normal_texture;                // norm, map_Bump or bump, resolved likewise
-  float normal_scale = 1.0f;                 // its -bm
-  bool normal_may_be_height = false;         // from map_Bump or bump, not norm
+  std::optional<float> roughness, metallic;         // Pr, Pm (the PBR extension of MTL)
+  std::string texture;                              // resolved against the MTL's folder
+  std::string normal_texture;                       // norm, map_Bump or bump, resolved likewise
+  std::string roughness_texture, metallic_texture;  // map_Pr, map_Pm, resolved likewise
+  float normal_scale = 1.0f;                        // its -bm
+  bool normal_may_be_height = false;                // from map_Bump or bump, not norm
 };
 
 std::string lineError(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
@@ -70,8 +71,6 @@ std::string mtlUnusedReason(std::string_view keyword) {
   if (keyword == "d" || keyword == "Tr" || keyword == "map_d") return "transparency is not supported";
   if (keyword == "norm" || keyword == "map_Bump" || keyword == "bump" || keyword == "map_bump")
     return "a material has one normal map: the first one named is read";
-  if (keyword == "map_Pr" || keyword == "map_Pm")
-    return "roughness and metalness textures are not read yet (Pr and Pm are)";
   if (keyword == "Ns" || keyword == "Ks" || keyword == "Ka" || keyword == "illum")
     return "Phong terms have no metallic-roughness equivalent (Pr and Pm, or --roughness and --metallic, set it)";
   return "not used";
@@ -111,7 +110,8 @@ Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path, std:
       if (!nextToken(rest, token) || !parseNumber(token, x) || !(x >= 0 && x <= 1))
         return fileError(path, lineError(lines.lineNumber(), std::string(keyword) + " must be a number in [0, 1]"));
       (keyword == "Pr" ? current->roughness : current->metallic) = x;
-    } else if (current && (keyword == "map_Kd" || (isNormalMapKeyword(keyword) && current->normal_texture.empty()))) {
+    } else if (current && (keyword == "map_Kd" || keyword == "map_Pr" || keyword == "map_Pm" ||
+                           (isNormalMapKeyword(keyword) && current->normal_texture.empty()))) {
       const std::string_view name = mapFileName(rest);
       if (name.empty()) return fileError(path, lineError(lines.lineNumber(), std::string(keyword) + " names no file"));
       std::string file(name);
@@ -120,6 +120,10 @@ Result<std::map<std::string, MtlMaterial>> readMtl(const std::string& path, std:
       const std::string resolved = (fs::path(path).parent_path() / file).string();
       if (keyword == "map_Kd") {
         current->texture = resolved;
+      } else if (keyword == "map_Pr") {
+        current->roughness_texture = resolved;
+      } else if (keyword == "map_Pm") {
+        current->metallic_texture = resolved;
       } else {
         current->normal_texture = resolved;
         current->normal_may_be_height = keyword != "norm";
@@ -328,6 +332,8 @@ class ObjParser {
       m.normal_texture_path = it->second.normal_texture;
       m.normal_scale = it->second.normal_scale;
       m.normal_may_be_height = it->second.normal_may_be_height;
+      m.roughness_texture_path = it->second.roughness_texture;
+      m.metallic_texture_path = it->second.metallic_texture;
     }
     if (mesh_.materials.size() <= 1) mesh_.face_materials.clear();
     return {};

@@ -228,6 +228,32 @@ TEST(BakeAsset, MaterialsThatDifferKeepTheMaterialMap) {
   }
 }
 
+// A roughness texture (MTL map_Pr, rising from 0.1 to 0.9 across the grid) is fine detail
+// of the material: every coarse LOD keeps the material map, whose whole-plane E[alpha^2] is
+// the texture's mean of roughness^4, and the asset carries the texture for its full mesh.
+TEST(BakeAsset, RoughnessTextureEntersTheMaterialMap) {
+  test::TempDir dir;
+  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir, true));
+  ASSERT_TRUE(asset);
+  const AssetManifest& m = asset->manifest;
+  ASSERT_GE(m.lods.size(), 2u);
+  ASSERT_TRUE(m.material_maps.roughness);
+  EXPECT_EQ(m.material_maps.roughness->channel, 0);
+  ASSERT_TRUE(asset->meshes[0].material_maps.roughness);
+  EXPECT_FLOAT_EQ(asset->meshes[0].material.roughness, 1.0f) << "map_Pr alone: the texture is the roughness";
+  // The mean of r^4 for r linear from 0.1 to 0.9: (0.9^5 - 0.1^5) / (5 * 0.8).
+  const double mean_a2 = (std::pow(0.9, 5) - std::pow(0.1, 5)) / (5 * 0.8);
+  for (size_t i = 1; i < m.lods.size(); ++i) {
+    ASSERT_TRUE(findMap(m.lods[i], MapKind::Material)) << i;
+    auto maps = readLodMaps(*asset, static_cast<int>(i));
+    ASSERT_TRUE(maps) << maps.error().message;
+    TexelMoments t;
+    t.readChannels(MapKind::Material, maps.value().of(MapKind::Material).back().texel(0, 0));
+    // 8-bit texels and the bilinear ramp's ends (half a texel clamped at each side): 2%.
+    EXPECT_NEAR(t.a2 / t.coverage, mean_a2, 0.02 * mean_a2) << i;
+  }
+}
+
 TEST(BakeAsset, StageBakeRebakesTheSameMapsFromTheAsset) {
   auto b = build(SurfaceKind::BumpySphere, 64);
   const std::string first = test::readAll(b->dir.file("mesh.aplod/lod_1_normal_moments.exr"));

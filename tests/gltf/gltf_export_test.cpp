@@ -490,6 +490,19 @@ TEST(GltfExport, TheGlbReadsBackAsInput) {
   for (const std::string& w : lod1_report.warnings) EXPECT_THAT(w, Not(HasSubstr("normal"))) << w;
 }
 
+// Exports `asset` to `path` (options `e`, its output and generator set here) and parses it;
+// the Glb's error says what failed.
+test::Glb exportAndParse(const Asset& asset, const std::string& path, GltfExportOptions& e) {
+  e.output = path;
+  e.generator = "aplod test";
+  if (auto ok = exportGltf(asset, e); !ok) {
+    test::Glb failed;
+    failed.error = ok.error().message;
+    return failed;
+  }
+  return test::parseGlb(test::readAll(path));
+}
+
 // The material map in the export: a coarse LOD of two materials (a rough metal and a
 // glossy paint) writes each texel's metalness E[m] in the metallic-roughness texture's B
 // with metallicFactor 1, and its roughness from E[alpha^2] in G: the metal's half is
@@ -500,10 +513,7 @@ TEST(GltfExport, TheMaterialMapGivesEachTexelItsMetalnessAndRoughness) {
   ASSERT_TRUE(asset);
   ASSERT_GE(asset->meshes.size(), 2u);
   GltfExportOptions e;
-  e.output = dir.file("two.glb");
-  e.generator = "aplod test";
-  ASSERT_TRUE(exportGltf(*asset, e));
-  const test::Glb glb = test::parseGlb(test::readAll(e.output));
+  const test::Glb glb = exportAndParse(*asset, dir.file("two.glb"), e);
   ASSERT_TRUE(glb.error.empty()) << glb.error;
   // The combined GLB: LOD 0's two materials, then LOD 1's one.
   const nlohmann::json& lod1 = glb.json["materials"][2]["pbrMetallicRoughness"];
@@ -523,23 +533,24 @@ TEST(GltfExport, TheMaterialMapGivesEachTexelItsMetalnessAndRoughness) {
 }
 
 // The full mesh's input normal map travels into LOD 0's GLB as its normalTexture (the
-// same 8-bit texels, its scale) with TANGENT, and reads back as the same normal map: the
-// fine shading normal agrees at every corner to the 8-bit texels' rounding.
+// same 8-bit texels, its scale) with TANGENT, and its roughness texture as the
+// metallicRoughnessTexture; it reads back as the same normal map: the fine shading normal
+// agrees at every corner to the 8-bit texels' rounding.
 TEST(GltfExport, TheFullMeshKeepsItsNormalMap) {
   test::TempDir dir;
-  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir), 1000000);  // the full mesh alone
+  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir, true), 1000000);  // LOD 0 alone
   ASSERT_TRUE(asset);
   GltfExportOptions e;
-  e.output = dir.file("grid.glb");
-  e.generator = "aplod test";
-  ASSERT_TRUE(exportGltf(*asset, e));
-  const test::Glb glb = test::parseGlb(test::readAll(e.output));
+  const test::Glb glb = exportAndParse(*asset, dir.file("grid.glb"), e);
   ASSERT_TRUE(glb.error.empty()) << glb.error;
   const nlohmann::json& primitive = glb.json["meshes"][0]["primitives"][0];
   EXPECT_TRUE(primitive["attributes"].contains("TANGENT"));
   const nlohmann::json& material = glb.json["materials"][primitive["material"].get<int>()];
   ASSERT_TRUE(material.contains("normalTexture"));
   EXPECT_FLOAT_EQ(material["normalTexture"]["scale"].get<float>(), 0.8f);
+  // Its roughness texture: absolute values in G, the factors 1.
+  ASSERT_TRUE(material["pbrMetallicRoughness"].contains("metallicRoughnessTexture"));
+  EXPECT_EQ(material["pbrMetallicRoughness"]["roughnessFactor"].get<double>(), 1.0);
   LoadReport report;
   auto back = loadMesh(e.output, {}, &report);
   ASSERT_TRUE(back) << back.error().message;
@@ -572,10 +583,7 @@ TEST(GltfExport, TheFullMeshKeepsEachMaterialAsAPrimitive) {
       test::buildFileAsset(dir, test::writeTwoMaterialSurface(dir, SurfaceKind::Plane, 16), 1000000);  // LOD 0 alone
   ASSERT_TRUE(asset);
   GltfExportOptions e;
-  e.output = dir.file("two.glb");
-  e.generator = "aplod test";
-  ASSERT_TRUE(exportGltf(*asset, e));
-  const test::Glb glb = test::parseGlb(test::readAll(e.output));
+  const test::Glb glb = exportAndParse(*asset, dir.file("two.glb"), e);
   ASSERT_TRUE(glb.error.empty()) << glb.error;
   ASSERT_EQ(glb.json["meshes"][0]["primitives"].size(), 2u);
   auto back = loadMesh(e.output);

@@ -144,6 +144,33 @@ TEST(ReadGltf, NormalTextureIsReadAsVectorsWithItsScale) {
   EXPECT_THAT(refused.error().message, HasSubstr("n.bmp: "));  // the image, inside or beside the glTF
 }
 
+// The metallicRoughnessTexture is read as linear values: G the roughness and B the
+// metalness, each times its factor.
+TEST(ReadGltf, MetallicRoughnessTextureIsLinearTimesTheFactors) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  dir.write("t.bmp", bmp({255, 255, 255}, {128, 64, 0}));
+  dir.write("mr.bmp", bmp({0, 51, 255}, {0, 204, 0}));
+  const std::string top =
+      R"("textures":[{"source":0},{"source":1}],"images":[{"uri":"t.bmp"},{"uri":"mr.bmp"}],"extensionsUsed":["KHR_texture_transform"],)";
+  const std::string mr =
+      kTexture +
+      R"(,"metallicRoughnessTexture":{"index":1,"extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[0.5,1]}}})";
+  LoadReport report;
+  auto loaded = loadMesh(dir.write("t.gltf", triangleGltf(mr, top)), {}, &report);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& m = loaded.value();
+  ASSERT_TRUE(m.material_maps.roughness);
+  EXPECT_EQ(m.material_maps.roughness, m.material_maps.metallic);
+  EXPECT_EQ(m.material_maps.roughness_channel, 1);
+  EXPECT_EQ(m.material_maps.metallic_channel, 2);
+  EXPECT_NEAR(m.material_maps.roughness->texels[0].y, 0.2f, 1e-6f);  // 51 / 255, not sRGB-decoded
+  EXPECT_NEAR(m.material_maps.roughness->texels[0].z, 1.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(m.material.roughness, 0.6f);  // the factors stay the material's
+  EXPECT_FLOAT_EQ(m.material.metallic, 0.25f);
+  for (const std::string& w : report.warnings) EXPECT_THAT(w, Not(HasSubstr("metallic-roughness"))) << w;
+}
+
 // Each primitive keeps its material: two nodes, each with a mesh of its own material.
 TEST(ReadGltf, EachPrimitiveKeepsItsMaterial) {
   test::TempDir dir;

@@ -384,6 +384,28 @@ TEST(ReadObj, NormalMapFromMtl) {
   EXPECT_THAT(missing.error().message, HasSubstr("missing.png"));
 }
 
+// MTL's map_Pr and map_Pm are the roughness and metalness textures, grey and linear (not
+// sRGB), each times Pr or Pm where given (as glTF's factors), else the value itself.
+TEST(ReadObj, RoughnessAndMetalnessTexturesFromMtl) {
+  test::TempDir dir;
+  dir.write("r.pgm", std::string("P5\n2 1\n255\n") + char(51) + char(204));
+  dir.write("m.pgm", std::string("P5\n1 1\n255\n") + char(255));
+  dir.write("m.mtl", "newmtl a\nPr 0.5\nmap_Pr r.pgm\nmap_Pm m.pgm\n");
+  const Mesh m = load(dir.write("m.obj",
+                                "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                "vt 0.25 0.5\nvt 0.75 0.5\nvt 0.25 0.5\nf 1/1 2/2 3/3\n"));
+  ASSERT_TRUE(m.material_maps.roughness && m.material_maps.metallic);
+  EXPECT_EQ(m.material_maps.roughness_channel, 0);
+  EXPECT_NEAR(m.material_maps.roughness->texels[0].x, 0.2f, 1e-6f);  // 51 / 255, linear
+  EXPECT_NEAR(m.material_maps.roughness->texels[1].x, 0.8f, 1e-6f);
+  EXPECT_FLOAT_EQ(m.material.roughness, 0.5f);  // Pr: the factor
+  EXPECT_FLOAT_EQ(m.material.metallic, 1.0f);   // no Pm: map_Pm is the metalness itself
+  // At the corners: 0.5 x 0.2 and 0.5 x 0.8.
+  EXPECT_NEAR(materialAt(m, 0, {0, 0}, m.material).roughness, 0.1f, 1e-6f);
+  EXPECT_NEAR(materialAt(m, 0, {1, 0}, m.material).roughness, 0.4f, 1e-6f);
+  EXPECT_NEAR(materialAt(m, 0, {0, 0}, m.material).metallic, 1.0f, 1e-6f);
+}
+
 struct TinyMesh {
   std::vector<glm::vec3> positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.5f}};
   std::vector<glm::uvec3> faces = {{0, 1, 2}, {0, 2, 3}};

@@ -209,16 +209,18 @@ TEST(ViewRenderer, TheMaterialMapMatchesTheCpu) {
   }
 }
 
-// The full mesh's input normal map (test::writeNormalMappedGrid): the GPU turns the
-// normal in the corner tangents' frame as the CPU's FineSurface does. The map is magnified
+// The full mesh's input normal map and roughness texture (test::writeNormalMappedGrid): the
+// GPU turns the normal in the corner tangents' frame and scales the roughness as the CPU's
+// FineSurface and materialAt do. The map is magnified
 // (128 texels over about 180 pixels), so the GPU's level 0 and the CPU's bilinear lookup
 // read the same texels; they agree to the trilinear bound, where the flat plane alone
 // would differ by the bumps' whole contrast (the CPU frame's relative spread, checked).
 TEST(ViewRenderer, TheFullMeshsNormalMapMatchesTheCpu) {
   test::TempDir dir;
-  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir), 1000000);  // the full mesh alone
+  const auto asset = test::buildFileAsset(dir, test::writeNormalMappedGrid(dir, true), 1000000);  // LOD 0 alone
   ASSERT_TRUE(asset);
   ASSERT_TRUE(asset->meshes[0].normal_map);
+  ASSERT_TRUE(asset->meshes[0].material_maps.roughness) << "and its roughness texture";
   const Angles view{30, 60};
   const glm::dvec3 light = directionFromAngles(80, 45);
   const Difference d = compareWithCpu(*asset, 256, light, Variant::Full, view, kTrilinear, 256, kCentreRay);

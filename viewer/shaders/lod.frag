@@ -22,6 +22,9 @@ uniform sampler2D base_texture;
 uniform bool has_normal_map;  // the full mesh's input normal map (bake/fine_surface.h's shading normal)
 uniform sampler2D normal_texture;
 uniform float normal_scale;
+uniform bool has_roughness_map, has_metallic_map;  // the full mesh's MaterialMaps (mesh/mesh.h: materialAt)
+uniform sampler2D roughness_texture, metallic_texture;
+uniform int roughness_channel, metallic_channel;
 uniform bool has_normal_moments;
 uniform bool has_color;
 uniform bool has_color_normal;
@@ -94,6 +97,11 @@ void main() {
   if (maps_near || dot(ng, light) > 0.0) {
     vec3 coarse_color = has_colors ? v_color : has_base_texture ? texture(base_texture, vec2(v_uv.x, 1.0 - v_uv.y)).rgb : base_color;
     Material material = Material(base_color, roughness, metallic);
+    vec2 map_uv = vec2(v_uv.x, 1.0 - v_uv.y);
+    if (has_roughness_map)
+      material.roughness = clamp(material.roughness * texture(roughness_texture, map_uv)[roughness_channel], kMinRoughness, 1.0);
+    if (has_metallic_map)
+      material.metallic = clamp(material.metallic * texture(metallic_texture, map_uv)[metallic_channel], 0.0, 1.0);
     Footprint f;
     f.coverage = 0.0;
     f.has_normals = false; f.has_color = false; f.has_color_normal = false; f.has_horizon = false;

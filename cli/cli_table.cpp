@@ -231,7 +231,7 @@ CommandSpec buildCommand() {
                             "where to start: simplify (everything), atlas, bake"),
                option("maps", K::Text, "auto|all|LIST", "auto",
                       "which maps: measured (auto), all, or a comma-separated list of normal_moments, color, "
-                      "color_normal, horizon"),
+                      "color_normal, horizon, material"),
                option(
                    "cage", K::Real, "D", "2",
                    "how far from the coarse surface the bake looks for the full mesh, in multiples of each LOD's error "

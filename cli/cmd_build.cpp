@@ -193,8 +193,9 @@ int runBuild(const ParsedArgs& args) {
   bake.cage = args.real("cage");
   bake.empty_gutters = args.given("empty-gutters");
   if (const auto bad = parseMaps(args.text("maps"), bake))
-    return usageError(command, "--maps: unknown map '" + *bad +
-                                   "' (auto, all, or a list of normal_moments, color, color_normal, horizon)");
+    return usageError(command,
+                      "--maps: unknown map '" + *bad +
+                          "' (auto, all, or a list of normal_moments, color, color_normal, horizon, material)");
   auto device = EmbreeDevice::create(args.threads);
   if (!device) {
     std::cerr << "aplod build: " << device.error().message << "\n";

@@ -66,6 +66,7 @@ inline std::optional<Asset> buildFileAsset(const TempDir& dir, const std::string
   BuildOptions o;
   o.mesh = path;
   o.output = dir.file("asset.aplod");
+  o.force = true;  // a test may build it again
   o.load.up = UpAxis::Z;
   if (min_triangles > 0) o.lod.min_triangles = min_triangles;
   o.lod.hausdorff_samples = 20000;

@@ -66,9 +66,20 @@ Result<FullMesh> fullMesh(const SweepOptions& o, const Asset& asset) {
     full.mesh = asset.meshes[0];
     full.hash = "asset-lod0 " + asset.manifest.source.sha256;
   }
-  // Every texture the reference samples: the main material's, or each face material's.
-  std::vector<const Texture*> textures{full.mesh.texture.get()};
-  for (const SurfaceMaterial& m : full.mesh.materials) textures.push_back(m.texture.get());
+  // Every texture the reference samples (the main material's, or each face material's: base
+  // colour, normal map, roughness and metalness), and each face material's factors: a mesh
+  // file hashes the same when its MTL or textures change.
+  std::vector<const Texture*> textures{full.mesh.texture.get(), full.mesh.normal_map.texture.get(),
+                                       full.mesh.material_maps.roughness.get(), full.mesh.material_maps.metallic.get()};
+  for (const SurfaceMaterial& m : full.mesh.materials) {
+    textures.insert(textures.end(),
+                    {m.texture.get(), m.normal_map.texture.get(), m.maps.roughness.get(), m.maps.metallic.get()});
+    full.hash += " material " + std::to_string(m.material.base_color.r) + " " +
+                 std::to_string(m.material.base_color.g) + " " + std::to_string(m.material.base_color.b) + " " +
+                 std::to_string(m.material.roughness) + " " + std::to_string(m.material.metallic) + " " +
+                 std::to_string(m.normal_map.scale);
+  }
+  if (full.mesh.normal_map) full.hash += " normal scale " + std::to_string(full.mesh.normal_map.scale);
   for (const Texture* texture : textures) {
     if (!texture || texture->path.empty()) continue;
     auto hash = sha256File(texture->path);

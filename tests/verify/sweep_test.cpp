@@ -21,6 +21,7 @@
 #include "tests/asset_support.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "util/image_io.h"
 
 namespace aplod {
 namespace {
@@ -271,6 +272,37 @@ SweepOptions twoToneReport(const test::TempDir& dir) {
   o.lights = {{0, 90}};
   o.max_res = 32;
   return o;
+}
+
+// The reference cache keys the full mesh by its source file and every texture it samples:
+// a normal map changed behind an unchanged OBJ (its MTL names the same file) is a new
+// reference, not the cached one of the old map.
+TEST(Sweep, ACachedReferenceIsNotReusedForAnotherNormalMap) {
+  test::TempDir dir;
+  const std::string obj = test::writeNormalMappedGrid(dir);
+  SweepOptions o;
+  o.sizes = {16};
+  o.max_res = 16;
+  o.views = {{30, 60}};
+  o.lights = {{60, 50}};
+  o.variants = {Variant::Coarse};
+  o.cache = dir.file("cache");
+  o.images = false;
+  auto sweep = [&](const std::string& name) -> size_t {
+    const auto asset = test::buildFileAsset(dir, obj, 1000000);  // the full mesh alone
+    EXPECT_TRUE(asset);
+    o.asset = dir.file("asset.aplod");
+    o.out = dir.file(name);
+    auto result = runSweep(device(), o);
+    EXPECT_TRUE(result) << (result ? "" : result.error().message);
+    return result ? result.value().cache_hits : 0;
+  };
+  EXPECT_EQ(sweep("first"), 0u);
+  EXPECT_EQ(sweep("again"), 1u) << "the same inputs reuse the reference";
+  std::vector<float> flat(128 * 128 * 3);
+  for (size_t i = 0; i < flat.size(); ++i) flat[i] = i % 3 == 2 ? 1.0f : 0.5f;  // (0, 0, 1): no bumps
+  ASSERT_TRUE(writePng(dir.file("n.png"), 128, 128, flat));
+  EXPECT_EQ(sweep("other-map"), 0u) << "a new normal map, a new reference";
 }
 
 TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {

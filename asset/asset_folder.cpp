@@ -62,37 +62,35 @@ bool isAssetFolder(const std::string& folder) {
   return j.is_object() && j.contains("format") && j["format"] == "aplod";
 }
 
-// The full mesh's normal maps the manifest names, onto `mesh` (lod_0.ply, its materials
-// named already); each file read once.
+// The full mesh's normal, roughness and metalness maps the manifest names, onto `mesh`
+// (lod_0.ply, its materials named already); each file read once.
 Result<void> loadNormalMaps(const std::string& folder, const AssetManifest& manifest, Mesh& mesh) {
   std::map<std::string, std::shared_ptr<const Texture>> loaded;
+  auto texture = [&](const std::string& file, TextureData data) -> Result<std::shared_ptr<const Texture>> {
+    const std::string path = (fs::path(folder) / file).string();
+    if (!mesh.hasUvs()) return fileError(path, "a texture of a full mesh without texture coordinates");
+    std::shared_ptr<const Texture>& t = loaded[path];
+    if (!t) {
+      auto read = loadTexture(path, data);
+      if (!read) return read.error();
+      t = std::make_shared<const Texture>(std::move(read.value()));
+    }
+    return t;
+  };
   auto load = [&](const std::optional<AssetManifest::NormalMapFile>& entry, NormalMap& map) -> Result<void> {
     if (!entry) return {};
-    const std::string path = (fs::path(folder) / entry->file).string();
-    if (!mesh.hasUvs()) return fileError(path, "a normal map of a full mesh without texture coordinates");
-    std::shared_ptr<const Texture>& texture = loaded[path];
-    if (!texture) {
-      auto read = loadTexture(path, TextureData::Normal);
-      if (!read) return read.error();
-      texture = std::make_shared<const Texture>(std::move(read.value()));
-    }
-    map = NormalMap{texture, entry->scale};
+    auto t = texture(entry->file, TextureData::Normal);
+    if (!t) return t.error();
+    map = NormalMap{t.value(), entry->scale};
     return {};
   };
-  std::map<std::string, std::shared_ptr<const Texture>> linear;
   auto loadMaps = [&](const AssetManifest::MaterialMapFiles& files, MaterialMaps& maps) -> Result<void> {
     auto one = [&](const std::optional<AssetManifest::TextureChannel>& entry, std::shared_ptr<const Texture>& out,
                    int& channel) -> Result<void> {
       if (!entry) return {};
-      const std::string path = (fs::path(folder) / entry->file).string();
-      if (!mesh.hasUvs()) return fileError(path, "a roughness or metalness map of a mesh without texture coordinates");
-      std::shared_ptr<const Texture>& texture = linear[path];
-      if (!texture) {
-        auto read = loadTexture(path, TextureData::Linear);
-        if (!read) return read.error();
-        texture = std::make_shared<const Texture>(std::move(read.value()));
-      }
-      out = texture, channel = entry->channel;
+      auto t = texture(entry->file, TextureData::Linear);
+      if (!t) return t.error();
+      out = t.value(), channel = entry->channel;
       return {};
     };
     if (auto ok = one(files.roughness, maps.roughness, maps.roughness_channel); !ok) return ok;

@@ -112,7 +112,8 @@ Result<void> fullMeshTexture(const Mesh& mesh, LodContent& content) {
       return it->second;
     };
     for (const SurfaceMaterial& m : mesh.materials) {
-      LodContent::Part part{m.name, m.material};
+      LodContent::Part part;
+      part.name = m.name, part.material = m.material;
       if (m.texture && textures) {
         auto texture = index(*m.texture, false);
         if (!texture) return texture.error();

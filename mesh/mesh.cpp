@@ -109,11 +109,6 @@ bool Mesh::hasNormalMaps() const {
   return std::any_of(materials.begin(), materials.end(), [](const SurfaceMaterial& m) { return bool(m.normal_map); });
 }
 
-bool Mesh::hasMaterialMaps() const {
-  if (material_maps.any()) return true;
-  return std::any_of(materials.begin(), materials.end(), [](const SurfaceMaterial& m) { return m.maps.any(); });
-}
-
 Material materialAt(const Mesh& mesh, uint32_t face, glm::vec2 uv, const Material& base) {
   Material m = mesh.hasFaceMaterials() ? mesh.faceMaterial(face) : base;
   const MaterialMaps& maps = mesh.faceMaterialMaps(face);

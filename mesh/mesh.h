@@ -104,7 +104,6 @@ struct Mesh {
   const MaterialMaps& faceMaterialMaps(size_t f) const {
     return face_materials.empty() ? material_maps : materials[face_materials[f]].maps;
   }
-  bool hasMaterialMaps() const;
 };
 
 // The invariants every stage relies on, as CHECKs (util/check.h): triangle indices below

@@ -194,10 +194,12 @@ Result<std::unique_ptr<GpuLod>> GpuLod::upload(const Asset& asset, int index, fl
     return !t || !mesh.hasUvs() ? 0 : upload(t.get());
   };
   auto part = [&](size_t first, size_t triangles, const Texture* base, const NormalMap& normal,
-                  const MaterialMaps& maps, std::optional<Material> material) {
-    GpuLod::Part p{first, triangles, baseTexture(base), normalTexture(normal), normal.scale};
-    p.roughness_texture = dataTexture(maps.roughness), p.metallic_texture = dataTexture(maps.metallic);
-    p.roughness_channel = maps.roughness_channel, p.metallic_channel = maps.metallic_channel;
+                  const MaterialMaps& textures, std::optional<Material> material) {
+    GpuLod::Part p;
+    p.first = first, p.triangles = triangles;
+    p.base_texture = baseTexture(base), p.normal_texture = normalTexture(normal), p.normal_scale = normal.scale;
+    p.roughness_texture = dataTexture(textures.roughness), p.metallic_texture = dataTexture(textures.metallic);
+    p.roughness_channel = textures.roughness_channel, p.metallic_channel = textures.metallic_channel;
     p.material = material;
     return p;
   };

@@ -103,19 +103,28 @@ TEST(ReadGltf, BaseColourTextureUnderTextureTransform) {
   EXPECT_THAT(all, Not(HasSubstr("KHR_texture_transform")));
 }
 
+// The triangle's buffer and base colour texture (t.bmp) in `dir`, and a second texture,
+// `second` (an image file beside them), for a material's other texture: the root members
+// naming both, texture 1 the second.
+std::string writeTwoTextures(const test::TempDir& dir, const std::string& second, const std::string& image) {
+  dir.write("t.bin", triangleBuffer());
+  dir.write("t.bmp", bmp({255, 255, 255}, {128, 64, 0}));
+  dir.write(second, image);
+  return R"("textures":[{"source":0},{"source":1}],"images":[{"uri":"t.bmp"},{"uri":")" + second +
+         R"("}],"extensionsUsed":["KHR_texture_transform"],)";
+}
+
+// The base colour's KHR_texture_transform (kTexture's), for the other textures to match.
+const std::string kTransform = R"("extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[0.5,1]}})";
+
 // The material's normalTexture is read as tangent-space vectors (2 c - 1, not sRGB) with
 // its scale, where it reads the base colour's texture coordinates; one under another
 // transform is ignored with a warning, and one whose vectors point into the surface is
 // refused by name.
 TEST(ReadGltf, NormalTextureIsReadAsVectorsWithItsScale) {
   test::TempDir dir;
-  dir.write("t.bin", triangleBuffer());
-  dir.write("t.bmp", bmp({255, 255, 255}, {128, 64, 0}));
-  dir.write("n.bmp", bmp({255, 128, 128}, {128, 128, 255}));
-  const std::string top =
-      R"("textures":[{"source":0},{"source":1}],"images":[{"uri":"t.bmp"},{"uri":"n.bmp"}],"extensionsUsed":["KHR_texture_transform"],)";
-  const std::string transform = R"("extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[0.5,1]}})";
-  const std::string same = kTexture + R"(},"normalTexture":{"index":1,"scale":0.5,)" + transform;
+  const std::string top = writeTwoTextures(dir, "n.bmp", bmp({255, 128, 128}, {128, 128, 255}));
+  const std::string same = kTexture + R"(},"normalTexture":{"index":1,"scale":0.5,)" + kTransform;
   LoadReport report;
   auto loaded = loadMesh(dir.write("t.gltf", triangleGltf(same, top)), {}, &report);
   ASSERT_TRUE(loaded) << loaded.error().message;
@@ -148,14 +157,8 @@ TEST(ReadGltf, NormalTextureIsReadAsVectorsWithItsScale) {
 // metalness, each times its factor.
 TEST(ReadGltf, MetallicRoughnessTextureIsLinearTimesTheFactors) {
   test::TempDir dir;
-  dir.write("t.bin", triangleBuffer());
-  dir.write("t.bmp", bmp({255, 255, 255}, {128, 64, 0}));
-  dir.write("mr.bmp", bmp({0, 51, 255}, {0, 204, 0}));
-  const std::string top =
-      R"("textures":[{"source":0},{"source":1}],"images":[{"uri":"t.bmp"},{"uri":"mr.bmp"}],"extensionsUsed":["KHR_texture_transform"],)";
-  const std::string mr =
-      kTexture +
-      R"(,"metallicRoughnessTexture":{"index":1,"extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[0.5,1]}}})";
+  const std::string top = writeTwoTextures(dir, "mr.bmp", bmp({0, 51, 255}, {0, 204, 0}));
+  const std::string mr = kTexture + R"(,"metallicRoughnessTexture":{"index":1,)" + kTransform + "}";
   LoadReport report;
   auto loaded = loadMesh(dir.write("t.gltf", triangleGltf(mr, top)), {}, &report);
   ASSERT_TRUE(loaded) << loaded.error().message;

@@ -29,8 +29,6 @@ std::vector<std::string> storedChannelNames(MapKind kind, int azimuths) {
 
 std::vector<bool> storedHalf(MapKind kind, int azimuths) {
   std::vector<bool> half(static_cast<size_t>(channelCount(kind, azimuths)), true);
-  if (kind == MapKind::NormalMoments)  // the tangential covariance: s.tt, s.bb, s.tb
-    for (size_t c : {4, 5, 7}) half[c] = false;
   if (kind == MapKind::Material)  // a2, a4, a6: roughness 0.05 is a2 = 6e-6, below half's normals
     for (size_t c : {1, 2, 3}) half[c] = false;
   return half;

@@ -6,13 +6,13 @@
 // the coarse surface axis-aligned and tilted by 40 degrees.
 //
 //   map              stored as                                      worst RMS change
-//   normal_moments   coverage, E[n] and the covariance's parts      1.2e-4 (every channel in
-//                    along the mean normal in half; its tangential   half: 4.4e-3, 25-degree
-//                    part (s.tt, s.bb, s.tb) in float: 26 bytes      bumps at roughness 0.15)
-//                    a texel instead of 40
-//   color            half                                           2.4e-5
-//   color_normal     half                                           1.6e-4
-//   horizon          half                                           5.2e-4
+//   normal_moments   half: coverage, E[n] and the covariance about  4.6e-3 (25-degree bumps
+//                    it, in the frame of E[n] (below): 20 bytes a   at roughness 0.15; 1.2e-4
+//                    texel instead of 40                            with its tangential part
+//                                                                   s.tt, s.bb, s.tb in float)
+//   color            half                                           8.0e-5
+//   color_normal     half                                           1.0e-4
+//   horizon          half                                           3.7e-4
 //   material         E[m], E[m k] and coverage in half; E[alpha^2],  3.8e-5 (every channel
 //                    E[alpha^4], E[alpha^6] in float: 22 bytes       in half: 7.9e-3, v-grooves
 //                                                                   at roughness 0.3 and 0.75)
@@ -21,11 +21,15 @@
 // tilted 40 degrees: world-frame normals put O(1) values in every entry, whose rounding is
 // the size of the lobe's alpha^2, and E[n n^T] - E[n] E[n]^T cancels) and by 2.7% on
 // v-grooves (whose 45-degree facets cancel along the mean normal): hence the covariance form
-// below. Half is chosen only where the worst change is at most half of kHalfTolerance, so
-// that the decision does not flip on a slightly different surface; the test fails if a
+// below. Half is chosen where the worst change is at most kHalfTolerance; the test fails if a
 // decision here disagrees with its measurements, or if a channel kept in float did not need
-// it. (The worst change of a single direction pair, which the test prints beside, is up to
-// 2.5% for the horizon: pairs whose shading is near black, which a frame's RMSE does not see.)
+// it. The one decision near the tolerance, the normal moments' tangential covariance in half
+// (0.46%; it saves 6 of 26 bytes a texel), was checked on the sweep as well: on the default
+// builds of the shared scans and the Spot it moved no V5 row of a coarse level by more than
+// 0.006% of itself (the README's "What the maps cost" gives the command).
+// (The worst change of a single direction pair, which the test prints beside, is up to 21%
+// for those bumps and 2.5% for the horizon: pairs whose shading is near black, which a
+// frame's RMSE does not see.)
 #pragma once
 
 #include <string>

@@ -105,7 +105,8 @@ TEST(Storage, NamesAndPrecisionPerChannel) {
   EXPECT_TRUE(isStoredNormalMoments(storedChannelNames(MapKind::NormalMoments)));
   EXPECT_FALSE(isStoredNormalMoments(channelNames(MapKind::NormalMoments)));  // the older form reads as it is
   EXPECT_EQ(storedChannelNames(MapKind::Horizon, 4), channelNames(MapKind::Horizon, 4));
-  EXPECT_EQ(storedBytesPerTexel(MapKind::NormalMoments), 3 * 4 + 7 * 2);
+  EXPECT_EQ(storedBytesPerTexel(MapKind::NormalMoments), 10 * 2);
+  EXPECT_EQ(storedBytesPerTexel(MapKind::Material), 3 * 4 + 5 * 2);
   EXPECT_EQ(storedBytesPerTexel(MapKind::Horizon, 8), 17 * 2);
 }
 

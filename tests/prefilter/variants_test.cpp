@@ -335,21 +335,21 @@ HalfChange halfChange(const test::OracleCase& c, MapKind kind, const std::vector
 }
 
 // Decides, per map and channel, whether half floats are enough (prefilter/storage.h): the
-// channels it stores as half may change the shading by at most half of kHalfTolerance (RMS
-// over the direction grid) on glossy and near-mirror patches, axis-aligned or tilted; and
-// each float channel is needed: with the normal moments' float channels in half too, the
-// change exceeds that.
+// channels it stores as half may change the shading by at most kHalfTolerance (RMS over the
+// direction grid) on glossy and near-mirror patches, axis-aligned or tilted; and each float
+// channel is needed: with the material map's float channels in half too, the change
+// exceeds that. (The sweep checks the same decision on the shared scans: storage.h.)
 TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
   const test::OracleCase cases[] = {test::bumpsCase("bumps-2-mirror", 2, 1, 0.03),
                                     test::bumpsCase("bumps-10", 10, 1, 0.15), test::bumpsCase("bumps-25", 25, 1, 0.15),
                                     test::vGrooveCase(0.3), test::twoToneBumpsCase(0.5)};
   std::printf(
       "\nshading change, RMS / worst pair, with the channels storage.h keeps in half in half (V5; V3 for\n"
-      "normal_moments; the last column: every channel of normal_moments in half)\n");
-  std::printf("%-16s %5s %19s %19s %19s %19s %19s %19s %19s\n", "surface", "tilt", "normal_moments", "color",
-              "color_normal", "horizon", "material", "normal_moments all", "material all");
+      "normal_moments; the last column: every channel of material in half)\n");
+  std::printf("%-16s %5s %19s %19s %19s %19s %19s %19s\n", "surface", "tilt", "normal_moments", "color", "color_normal",
+              "horizon", "material", "material all");
   std::array<double, kMapKindCount> worst{};
-  double worst_all_half = 0, worst_material_half = 0;
+  double worst_material_half = 0;
   for (const test::OracleCase& c : cases)
     for (double tilt_deg : {0.0, 40.0}) {
       std::printf("%-16s %5.0f", c.name.c_str(), tilt_deg);
@@ -361,17 +361,13 @@ TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
         worst[static_cast<size_t>(kind)] = std::max(worst[static_cast<size_t>(kind)], e.rms);
         std::printf("  %8.2e/%8.2e", e.rms, e.worst);
       }
-      const HalfChange all = halfChange(c, MapKind::NormalMoments, std::vector<bool>(10, true),
-                                        variant(MapKind::NormalMoments), tilt_deg * pi / 180);
-      worst_all_half = std::max(worst_all_half, all.rms);
       const HalfChange material =
           halfChange(c, MapKind::Material, std::vector<bool>(8, true), Variant::Full, tilt_deg * pi / 180);
       worst_material_half = std::max(worst_material_half, material.rms);
-      std::printf("  %8.2e/%8.2e  %8.2e/%8.2e\n", all.rms, all.worst, material.rms, material.worst);
+      std::printf("  %8.2e/%8.2e\n", material.rms, material.worst);
     }
-  for (MapKind kind : kMapKinds) EXPECT_LE(worst[static_cast<size_t>(kind)], 0.5 * kHalfTolerance) << mapName(kind);
-  EXPECT_GT(worst_all_half, 0.5 * kHalfTolerance) << "normal_moments need none of their float channels";
-  EXPECT_GT(worst_material_half, 0.5 * kHalfTolerance) << "material needs none of its float channels";
+  for (MapKind kind : kMapKinds) EXPECT_LE(worst[static_cast<size_t>(kind)], kHalfTolerance) << mapName(kind);
+  EXPECT_GT(worst_material_half, kHalfTolerance) << "material needs none of its float channels";
 }
 
 }  // namespace

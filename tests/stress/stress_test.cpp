@@ -308,13 +308,13 @@ void copyWithMapPrecision(const std::string& from, const std::string& to, bool h
 
 // Maps stored in half against float: every map of a glossy and of a near-mirror bumpy
 // sphere rewritten both ways and swept, every channel of each (the normal moments as their
-// covariance about E[n], prefilter/storage.h, whose tangential part the bake keeps in
-// float). Half keeps 11 significant bits: a value v is rounded by up to 2^-12 |v|. On this
+// covariance about E[n], prefilter/storage.h, all of it half, as the bake stores it).
+// Half keeps 11 significant bits: a value v is rounded by up to 2^-12 |v|. On this
 // surface that moves the covariance by far less than the spread of the normals themselves
 // (bumps with 30-degree flanks: slope variances near 0.1 in every texel): the lobe's width
 // moves by about 0.1%, even at roughness 0.05, whose alpha^2 (6e-6) is below the rounding,
 // because there the bumps set the width, not alpha. (prefilter/storage.h measures the cases
-// where the tangential covariance in half changes the shading by 0.4% RMS: 25-degree bumps
+// where the tangential covariance in half changes the shading by 0.46% RMS: 25-degree bumps
 // at roughness 0.15.) The errors agree within 0.005 + 2%: that lobe change times a near-mirror's
 // sensitivity to it, and the quadrature's kurtosis estimate (ShadingOptions::kurtosis_nodes),
 // a difference of moments near 1 that half rounds too (measured: at most 7e-3 at 0.3, 4e-3

@@ -344,8 +344,8 @@ Result<LodMaps> readLodMaps(const Asset& asset, int index) {
     if (f.levels.empty()) return Error{path + ": no MIP level"};
     if (*kind == MapKind::NormalMoments && isStoredNormalMoments(entry.channels))
       convertTexels(f.levels, 10, decodeNormalMoments);  // before anything filters them (prefilter/storage.h)
-    out.bytes +=
-        static_cast<size_t>(f.levels[0].width) * f.levels[0].height * static_cast<size_t>(bytesPerTexel(f.half));
+    out.bytes += static_cast<size_t>(f.levels[0].width) * f.levels[0].height *
+                 static_cast<size_t>(bytesPerTexel(entry.precision));
     out.levels[static_cast<size_t>(*kind)] = std::move(f.levels);
     out.maps.set(*kind, true);
   }

@@ -21,13 +21,13 @@ std::optional<double> optionalField(const json& j, const char* key) {
   return std::nullopt;
 }
 
-// "half" or "float" where every channel is so, else one per channel.
-json precisionJson(const std::vector<bool>& half) {
-  const auto name = [](bool h) { return h ? "half" : "float"; };
-  if (!half.empty() && std::all_of(half.begin(), half.end(), [&](bool h) { return h == half.front(); }))
-    return name(half.front());
+// One precision name where every channel has it, else one per channel.
+json precisionJson(const std::vector<Precision>& precision) {
+  if (!precision.empty() &&
+      std::all_of(precision.begin(), precision.end(), [&](Precision p) { return p == precision.front(); }))
+    return precisionName(precision.front());
   json out = json::array();
-  for (bool h : half) out.push_back(name(h));
+  for (Precision p : precision) out.push_back(precisionName(p));
   return out;
 }
 
@@ -132,16 +132,19 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     if (r.problem.empty() &&
         (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
       r.problem = where + "maps[].file must be a file name inside the asset";
-    // precision: "half" or "float" for every channel, or one of them per channel.
+    // precision: one name for every channel, or one per channel.
     const json precision = r.get<json>(e, "precision", where + "maps[].");
-    const auto isPrecision = [](const json& p) { return p.is_string() && (p == "half" || p == "float"); };
-    if (isPrecision(precision)) {
-      entry.half.assign(entry.channels.size(), precision == "half");
+    const auto parse = [](const json& p) {
+      return p.is_string() ? parsePrecision(p.get<std::string>()) : std::nullopt;
+    };
+    if (const std::optional<Precision> all = parse(precision)) {
+      entry.precision.assign(entry.channels.size(), *all);
     } else if (precision.is_array() && precision.size() == entry.channels.size() &&
-               std::all_of(precision.begin(), precision.end(), isPrecision)) {
-      for (const json& p : precision) entry.half.push_back(p == "half");
+               std::all_of(precision.begin(), precision.end(), [&](const json& p) { return parse(p).has_value(); })) {
+      for (const json& p : precision) entry.precision.push_back(*parse(p));
     } else if (r.problem.empty()) {
-      r.problem = where + "maps[].precision must be \"half\", \"float\" or one of them per channel";
+      r.problem =
+          where + "maps[].precision must be \"unorm8\", \"snorm8\", \"half\", \"float\" or one of them per channel";
     }
     l.maps.push_back(std::move(entry));
   }
@@ -284,7 +287,7 @@ std::string manifestToJson(const AssetManifest& m) {
       lod["maps"].push_back({{"name", e.name},
                              {"file", e.file},
                              {"channels", e.channels},
-                             {"precision", precisionJson(e.half)},
+                             {"precision", precisionJson(e.precision)},
                              {"levels", e.levels},
                              {"measured", optionalNumber(e.measured)},
                              {"threshold", optionalNumber(e.threshold)}});
@@ -380,7 +383,7 @@ uint64_t AssetLod::mapGpuBytes() const {
   if (!atlas) return 0;
   uint64_t bytes = 0;
   for (const MapEntry& e : maps) {
-    const uint64_t texel = static_cast<uint64_t>(aplod::bytesPerTexel(e.half));
+    const uint64_t texel = static_cast<uint64_t>(aplod::bytesPerTexel(e.precision));
     for (int i = 0; i < e.levels; ++i)
       bytes += texel * uint64_t(std::max(1, atlas->width >> i)) * uint64_t(std::max(1, atlas->height >> i));
   }
@@ -389,7 +392,7 @@ uint64_t AssetLod::mapGpuBytes() const {
 
 size_t AssetLod::bytesPerTexel() const {
   size_t bytes = 0;
-  for (const MapEntry& e : maps) bytes += static_cast<size_t>(aplod::bytesPerTexel(e.half));
+  for (const MapEntry& e : maps) bytes += static_cast<size_t>(aplod::bytesPerTexel(e.precision));
   return bytes;
 }
 

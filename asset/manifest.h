@@ -12,6 +12,7 @@
 #include "atlas/atlas.h"
 #include "mesh/mesh.h"
 #include "mesh/mesh_io.h"
+#include "prefilter/storage.h"
 #include "util/result.h"
 
 namespace aplod {
@@ -22,7 +23,7 @@ struct MapEntry {
   std::string name;                           // normal_moments, color, color_normal, horizon
   std::string file;                           // relative to the asset folder
   std::vector<std::string> channels;          // in file order
-  std::vector<bool> half;                     // per channel: stored as half (else float)
+  std::vector<Precision> precision;           // per channel (prefilter/storage.h)
   int levels = 0;                             // MIP levels in the file, level 0 first, down to 1 x 1
   std::optional<double> measured, threshold;  // what map selection measured, when it ran
 };
@@ -81,7 +82,8 @@ struct AssetLod {
   uint64_t max_map_bytes = 0;
   double budget_texel_scale = 1;
 
-  // Bytes per level-0 texel of all this LOD's maps together (4 per float channel, 2 per half).
+  // Bytes per level-0 texel of all this LOD's maps together (4 per float channel, 2 per half,
+  // 1 per 8-bit one).
   size_t bytesPerTexel() const;
   // What a GPU holds for this LOD: its maps with every MIP level they store, at their
   // precision; its mesh as vertex and index buffers of 32-bit floats (position, normal and

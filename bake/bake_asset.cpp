@@ -137,12 +137,19 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
     MapEntry e{name,
                mapFileName(i, d.kind),
                storedChannelNames(d.kind, azimuths),
-               storedHalf(d.kind, azimuths),
+               storedPrecision(d.kind, azimuths),
                static_cast<int>(levels.size()),
                {},
                {}};
     if (measured) e.measured = d.measured, e.threshold = d.threshold;
-    if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, e.half); !ok) return ok.error();
+    // Every level's channels at their precision: the 8-bit ones as the steps the file's half
+    // channels hold exactly (prefilter/storage.h).
+    std::vector<bool> half;
+    for (Precision p : e.precision) half.push_back(storedAsHalf(p));
+    for (MapLevel& level : levels)
+      for (size_t t = 0; t < level.texels.size(); ++t)
+        level.texels[t] = quantize(e.precision[t % e.precision.size()], level.texels[t]);
+    if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, half); !ok) return ok.error();
     l.maps.push_back(std::move(e));
     kept += (kept.empty() ? "" : ", ") + name + why;
   }

@@ -1,5 +1,8 @@
 #include "prefilter/storage.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <glm/gtc/packing.hpp>
 #include <glm/mat3x3.hpp>
 
@@ -27,16 +30,75 @@ std::vector<std::string> storedChannelNames(MapKind kind, int azimuths) {
   return kind == MapKind::NormalMoments ? storedNormalMomentNames() : channelNames(kind, azimuths);
 }
 
-std::vector<bool> storedHalf(MapKind kind, int azimuths) {
-  std::vector<bool> half(static_cast<size_t>(channelCount(kind, azimuths)), true);
-  if (kind == MapKind::Material)  // a2, a4, a6: roughness 0.05 is a2 = 6e-6, below half's normals
-    for (size_t c : {1, 2, 3}) half[c] = false;
-  return half;
+const char* precisionName(Precision p) {
+  switch (p) {
+    case Precision::Unorm8:
+      return "unorm8";
+    case Precision::Snorm8:
+      return "snorm8";
+    case Precision::Half:
+      return "half";
+    case Precision::Float:
+      return "float";
+  }
+  return "float";
 }
 
-int bytesPerTexel(const std::vector<bool>& half) {
+std::optional<Precision> parsePrecision(const std::string& name) {
+  for (Precision p : {Precision::Unorm8, Precision::Snorm8, Precision::Half, Precision::Float})
+    if (name == precisionName(p)) return p;
+  return std::nullopt;
+}
+
+int precisionBytes(Precision p) {
+  switch (p) {
+    case Precision::Unorm8:
+    case Precision::Snorm8:
+      return 1;
+    case Precision::Half:
+      return 2;
+    case Precision::Float:
+      return 4;
+  }
+  return 4;
+}
+
+float quantize(Precision p, float x) {
+  switch (p) {
+    case Precision::Unorm8:
+      return toHalf(std::round(std::clamp(x, 0.0f, 1.0f) * 255.0f) / 255.0f);
+    case Precision::Snorm8:
+      return toHalf(std::round(std::clamp(x, -1.0f, 1.0f) * 127.0f) / 127.0f);
+    case Precision::Half:
+      return toHalf(x);
+    case Precision::Float:
+      return x;
+  }
+  return x;
+}
+
+std::vector<Precision> storedPrecision(MapKind kind, int azimuths) {
+  // Coverage is half in every map: a reader divides every map's moments by one coverage.
+  std::vector<Precision> p(static_cast<size_t>(channelCount(kind, azimuths)), Precision::Half);
+  switch (kind) {
+    case MapKind::NormalMoments:
+      break;
+    case MapKind::Color:  // c k
+      for (size_t c = 1; c < p.size(); ++c) p[c] = Precision::Unorm8;
+      break;
+    case MapKind::ColorNormal:
+    case MapKind::Horizon:
+      break;
+    case MapKind::Material:  // a2, a4, a6: roughness 0.05 is a2 = 6e-6, below half's normals
+      for (size_t c : {1, 2, 3}) p[c] = Precision::Float;
+      break;
+  }
+  return p;
+}
+
+int bytesPerTexel(const std::vector<Precision>& precision) {
   int bytes = 0;
-  for (bool h : half) bytes += h ? 2 : 4;
+  for (Precision p : precision) bytes += precisionBytes(p);
   return bytes;
 }
 

@@ -83,8 +83,15 @@ void expectConsistent(const Built& b) {
       ASSERT_TRUE(file) << file.error().message;
       EXPECT_EQ(file.value().channels, storedChannelNames(kind));
       EXPECT_EQ(file.value().channels, e->channels);
-      EXPECT_EQ(file.value().half, storedHalf(kind));
-      EXPECT_EQ(e->half, storedHalf(kind));
+      EXPECT_EQ(e->precision, storedPrecision(kind));
+      // The file's channels: half but for the float ones; the 8-bit ones hold their steps exactly.
+      for (size_t c = 0; c < e->precision.size(); ++c) {
+        EXPECT_EQ(file.value().half[c], storedAsHalf(e->precision[c])) << c;
+        if (precisionBytes(e->precision[c]) == 1)
+          for (const MapLevel& level : file.value().levels)
+            for (size_t t = c; t < level.texels.size(); t += e->precision.size())
+              ASSERT_EQ(level.texels[t], quantize(e->precision[c], level.texels[t])) << mapName(kind) << " " << c;
+      }
       EXPECT_EQ(static_cast<int>(file.value().levels.size()), e->levels);
       EXPECT_EQ(file.value().levels[0].width, l.atlas->width);
       EXPECT_EQ(file.value().levels[0].height, l.atlas->height);
@@ -134,7 +141,7 @@ TEST(BakeAsset, StoredNormalMomentsReadAsTheOlderLinearForm) {
   for (MapEntry& m : old.lods[1].maps)
     if (m.name == "normal_moments") {
       m.channels = channelNames(MapKind::NormalMoments);
-      m.half.assign(m.channels.size(), false);
+      m.precision.assign(m.channels.size(), Precision::Float);
       ASSERT_TRUE(writeMapFile(folder + "/" + m.file, decoded.value().of(MapKind::NormalMoments), m.channels, false));
     }
   ASSERT_TRUE(writeFileAtomic(folder + "/manifest.json", manifestToJson(old)));

@@ -476,14 +476,17 @@ namespace {
 // there), the cage, and the file's up axis and scale, all recorded in the manifest.
 // What a GPU holds of a level's maps, from the manifest's atlas and map entries: each map's
 // channels at its precision over every MIP level it stores (sides halved, rounded down).
-// Bytes per texel of one map entry: 2 a half channel, 4 a float one ("precision" one name
-// for every channel, or one per channel).
+// Bytes per texel of one map entry: 1 an 8-bit channel, 2 a half one, 4 a float one
+// ("precision" one name for every channel, or one per channel).
 uint64_t channelBytes(const nlohmann::json& map) {
+  const auto bytes = [](const nlohmann::json& name) -> uint64_t {
+    return name == "unorm8" || name == "snorm8" ? 1 : name == "half" ? 2 : 4;
+  };
   const nlohmann::json& p = map["precision"];
-  if (p.is_string()) return map["channels"].size() * (p == "half" ? 2 : 4);
-  uint64_t bytes = 0;
-  for (const auto& c : p) bytes += c == "half" ? 2 : 4;
-  return bytes;
+  if (p.is_string()) return map["channels"].size() * bytes(p);
+  uint64_t sum = 0;
+  for (const auto& c : p) sum += bytes(c);
+  return sum;
 }
 
 uint64_t mapBytesOf(const nlohmann::json& l) {

@@ -56,7 +56,7 @@ double largest(const glm::dmat3& a) {
   return x;
 }
 
-// Stored as prefilter/storage.h says (half where storedHalf says, float elsewhere) and
+// Stored as prefilter/storage.h says (storedPrecision: all half) and
 // decoded, a texel's covariance comes back to its own size times half's rounding, whatever
 // the direction of its mean normal; stored as E[n n^T] in half, it comes back to the
 // rounding of E[n n^T]'s O(1) entries: on a near-mirror texel (slopes of 0.01) tilted off
@@ -64,7 +64,7 @@ double largest(const glm::dmat3& a) {
 // double. Coverage below 1 (premultiplied channels) and a texel nothing covers included.
 TEST(Storage, TheCovarianceSurvivesRoundingTheStoredForm) {
   std::mt19937 rng(7);
-  const std::vector<bool> half = storedHalf(MapKind::NormalMoments);
+  const std::vector<Precision> precision = storedPrecision(MapKind::NormalMoments);
   const auto toHalf = [](float x) { return glm::unpackHalf1x16(glm::packHalf1x16(x)); };
   for (const glm::dvec3 axis : {glm::dvec3(0, 0, 1), glm::normalize(glm::dvec3(1, 2, 2)), glm::dvec3(1, 0, 0),
                                 glm::normalize(glm::dvec3(-0.3, 0.9, -0.2))})
@@ -75,8 +75,7 @@ TEST(Storage, TheCovarianceSurvivesRoundingTheStoredForm) {
         const Texel texel = sampleTexel(rng, axis, spread, coverage);
         std::vector<float> stored(10), linear(10);
         encodeNormalMoments(texel.linear.data(), stored.data());
-        for (size_t c = 0; c < 10; ++c)
-          if (half[c]) stored[c] = toHalf(stored[c]);
+        for (size_t c = 0; c < 10; ++c) stored[c] = quantize(precision[c], stored[c]);
         decodeNormalMoments(stored.data(), linear.data());
         const double size = largest(texel.sigma);
         // Half's relative rounding 2^-11 of Sigma's entries, and float's of the decoded
@@ -108,6 +107,34 @@ TEST(Storage, NamesAndPrecisionPerChannel) {
   EXPECT_EQ(storedBytesPerTexel(MapKind::NormalMoments), 10 * 2);
   EXPECT_EQ(storedBytesPerTexel(MapKind::Material), 3 * 4 + 5 * 2);
   EXPECT_EQ(storedBytesPerTexel(MapKind::Horizon, 8), 17 * 2);
+  EXPECT_EQ(storedBytesPerTexel(MapKind::Color), 2 + 3);
+  for (MapKind kind : kMapKinds) EXPECT_EQ(storedPrecision(kind).front(), Precision::Half) << "coverage";
+  for (Precision p : {Precision::Unorm8, Precision::Snorm8, Precision::Half, Precision::Float})
+    EXPECT_EQ(parsePrecision(precisionName(p)), p);
+  EXPECT_EQ(parsePrecision("uint8"), std::nullopt);
+}
+
+// The 8-bit channels as the file's half channels hold them: every step k / 255 (k / 127)
+// comes back exactly as k by round(255 x) (round(127 x)), what a GPU loader does; values
+// between steps go to the nearest, and values outside the range to its ends.
+TEST(Storage, EightBitStepsSurviveHalf) {
+  for (int k = 0; k <= 255; ++k) {
+    const float x = quantize(Precision::Unorm8, static_cast<float>(k) / 255.0f);
+    EXPECT_EQ(std::lround(255.0f * x), k);
+    EXPECT_NEAR(x, k / 255.0, 2.5e-4);  // half's rounding near 1: 2^-12
+    EXPECT_EQ(quantize(Precision::Unorm8, x), x) << "a stored value is stored as it is";
+  }
+  for (int k = -127; k <= 127; ++k) {
+    const float x = quantize(Precision::Snorm8, static_cast<float>(k) / 127.0f);
+    EXPECT_EQ(std::lround(127.0f * x), k);
+    EXPECT_EQ(quantize(Precision::Snorm8, x), x);
+  }
+  EXPECT_EQ(std::lround(255 * quantize(Precision::Unorm8, 0.5f / 255 + 1e-4f)), 1);
+  EXPECT_EQ(std::lround(255 * quantize(Precision::Unorm8, 0.5f / 255 - 1e-4f)), 0);
+  EXPECT_EQ(quantize(Precision::Unorm8, 1.7f), 1.0f);
+  EXPECT_EQ(quantize(Precision::Unorm8, -0.2f), 0.0f);
+  EXPECT_EQ(quantize(Precision::Snorm8, -3.0f), -1.0f);
+  EXPECT_EQ(quantize(Precision::Float, 0.1234567f), 0.1234567f);
 }
 
 }  // namespace

@@ -271,22 +271,24 @@ TEST(VariantsFuzz, MillionTexelsNeverNaNNorNegative) {
   EXPECT_EQ(bad, 0u);
 }
 
-// ---- Half against float storage ---------------------------------------------------------
+// ---- Stored precision against float -----------------------------------------------------
 
 // Some of a map's stored channels (prefilter/storage.h: the normal moments as their
-// covariance about E[n]) in half floats, what an EXR "half" channel keeps, instead of float:
-// the change of the shading over the direction grid, as the RMS of the change over the RMS
-// of the shading (the sweep's relative RMSE over a frame) and as the worst relative change
-// of one direction pair (for the record: it is dominated by pairs near black). The baseline
-// is the same map stored in float. The samples may be turned by `tilt` radians about y,
-// coarse frame and directions with them: world-frame normals of a coarse surface that is
-// not axis-aligned.
-struct HalfChange {
+// covariance about E[n]) at a precision (8 bits or half, as prefilter/storage.h's quantize
+// keeps them) instead of float: the change of the shading over the direction grid, as the
+// RMS of the change over the RMS of the shading (the sweep's relative RMSE over a frame) and
+// as the worst relative change of one direction pair (for the record: it is dominated by
+// pairs near black). The baseline is the same map stored in float. The samples may be turned
+// by `tilt` radians about y, coarse frame and directions with them: world-frame normals of a
+// coarse surface that is not axis-aligned; and a share `missing` of the texel's samples may
+// miss the surface, as at a chart's border: premultiplied channels below coverage 1, where an
+// 8-bit step is larger against the value.
+struct StorageChange {
   double rms = 0, worst = 0;
 };
 
-HalfChange halfChange(const test::OracleCase& c, MapKind kind, const std::vector<bool>& half, Variant variant,
-                      double tilt = 0) {
+StorageChange storageChange(const test::OracleCase& c, MapKind kind, const std::vector<Precision>& precision,
+                            Variant variant, double tilt = 0, double missing = 0) {
   const glm::dmat3 r(std::cos(tilt), 0, -std::sin(tilt), 0, 1, 0, std::sin(tilt), 0, std::cos(tilt));
   MomentAccumulator acc(8);
   // Two materials in a checkerboard of the samples (the case's and one 2.5x rougher; half
@@ -295,38 +297,41 @@ HalfChange halfChange(const test::OracleCase& c, MapKind kind, const std::vector
     const test::OracleSample& s = c.samples[i];
     const double roughness = std::min(1.0, (i % 2 ? 2.5 : 1.0) * c.material.roughness);
     acc.addCovered(r * s.n, s.k, s.horizon.data(), std::pow(roughness, 4), (i / 2) % 2 ? 1.0 : 0.0);
+    if (static_cast<double>(i % 100) < 100 * missing) acc.addUncovered();
   }
   const TexelMoments exact = acc.result();
-  TexelMoments as_float = exact, as_half = exact;
+  TexelMoments as_float = exact, as_stored = exact;
   for (MapKind k : kMapKinds) {
     std::vector<float> channels(channelCount(k, 8));
     exact.writeChannels(k, channels.data());
-    // As the file holds it, in float (the baseline) and with `half`'s channels in half.
+    // As the file holds it, in float (the baseline) and with its channels at `precision`.
     const bool encoded = k == MapKind::NormalMoments;
     std::vector<float> stored = channels, linear = channels;
     if (encoded) encodeNormalMoments(channels.data(), stored.data());
     if (encoded) decodeNormalMoments(stored.data(), linear.data());
     as_float.readChannels(k, linear.data());
     if (k == kind) {
-      for (size_t i = 0; i < stored.size(); ++i)
-        if (half[i]) stored[i] = glm::unpackHalf1x16(glm::packHalf1x16(stored[i]));
+      for (size_t i = 0; i < stored.size(); ++i) stored[i] = quantize(precision[i], stored[i]);
       if (encoded) {
         decodeNormalMoments(stored.data(), linear.data());
       } else {
         linear = stored;
       }
     }
-    as_half.readChannels(k, linear.data());
+    as_stored.readChannels(k, linear.data());
   }
-  const Footprint ff = normalizeMoments(as_float, MapSet{}), fh = normalizeMoments(as_half, MapSet{});
+  // Every map's coverage is the same half value (storage.h), whichever the reader takes last,
+  // and the same the normal moments' encoding used; the float baseline's too.
+  as_stored.coverage = as_float.coverage = quantize(Precision::Half, static_cast<float>(exact.coverage));
+  const Footprint ff = normalizeMoments(as_float, MapSet{}), fs = normalizeMoments(as_stored, MapSet{});
   const CoarsePoint coarse{Frame{r * kCoarse.frame.t, r * kCoarse.frame.b, r * kCoarse.frame.n}, ff.color};
-  HalfChange change;
+  StorageChange change;
   double d2 = 0, a2 = 0;
   const auto dirs = test::oracleDirections();
   for (const glm::dvec3& l : dirs)
     for (const glm::dvec3& v : dirs) {
       const double a = shadeVariant(variant, ff, c.material, coarse, r * l, r * v).x;
-      const double b = shadeVariant(variant, fh, c.material, coarse, r * l, r * v).x;
+      const double b = shadeVariant(variant, fs, c.material, coarse, r * l, r * v).x;
       change.worst = std::max(change.worst, std::abs(a - b) / std::max(a, 1e-3));
       d2 += (a - b) * (a - b), a2 += a * a;
     }
@@ -334,40 +339,62 @@ HalfChange halfChange(const test::OracleCase& c, MapKind kind, const std::vector
   return change;
 }
 
-// Decides, per map and channel, whether half floats are enough (prefilter/storage.h): the
-// channels it stores as half may change the shading by at most kHalfTolerance (RMS over the
-// direction grid) on glossy and near-mirror patches, axis-aligned or tilted; and each float
-// channel is needed: with the material map's float channels in half too, the change
-// exceeds that. (The sweep checks the same decision on the shared scans: storage.h.)
-TEST(VariantsStorage, HalfPrecisionErrorPerMap) {
+// `kind`'s stored precision with the channels `channels` at `p` instead.
+std::vector<Precision> storedWith(MapKind kind, std::initializer_list<size_t> channels, Precision p) {
+  std::vector<Precision> out = storedPrecision(kind, 8);
+  for (size_t c : channels) out[c] = p;
+  return out;
+}
+
+// Decides, per map and channel, the precision a file keeps (prefilter/storage.h): the
+// stored precisions may change the shading by at most kHalfTolerance (RMS over the direction
+// grid) on glossy and near-mirror patches, axis-aligned or tilted, fully covered and at a
+// chart's border; and each channel kept wider is needed: 8 bits for the normal moments' mean
+// normal, color_normal's moments and the material map's metalness, half for its moments of
+// alpha^2, exceed that somewhere. (The horizon's moments are radians, outside an 8-bit
+// channel's range; every map's coverage is half because a reader divides every map by one.) (The sweep checks the
+// normal moments' decision on the shared scans: storage.h.)
+TEST(VariantsStorage, PrecisionErrorPerMap) {
   const test::OracleCase cases[] = {test::bumpsCase("bumps-2-mirror", 2, 1, 0.03),
                                     test::bumpsCase("bumps-10", 10, 1, 0.15), test::bumpsCase("bumps-25", 25, 1, 0.15),
                                     test::vGrooveCase(0.3), test::twoToneBumpsCase(0.5)};
+  const auto variant = [](MapKind kind) { return kind == MapKind::NormalMoments ? Variant::Moments : Variant::Full; };
+  struct Wider {
+    const char* what;
+    MapKind kind;
+    std::vector<Precision> precision;
+    double worst = 0;
+  };
+  std::vector<Wider> wider = {
+      {"normal_moments' n in snorm8", MapKind::NormalMoments,
+       storedWith(MapKind::NormalMoments, {1, 2, 3}, Precision::Snorm8)},
+      {"color_normal's kn in snorm8", MapKind::ColorNormal,
+       storedWith(MapKind::ColorNormal, {1, 2, 3, 4, 5, 6, 7, 8, 9}, Precision::Snorm8)},
+      {"material's m, mk in unorm8", MapKind::Material, storedWith(MapKind::Material, {4, 5, 6, 7}, Precision::Unorm8)},
+      {"material's a2, a4, a6 in half", MapKind::Material, storedWith(MapKind::Material, {1, 2, 3}, Precision::Half)}};
   std::printf(
-      "\nshading change, RMS / worst pair, with the channels storage.h keeps in half in half (V5; V3 for\n"
-      "normal_moments; the last column: every channel of material in half)\n");
-  std::printf("%-16s %5s %19s %19s %19s %19s %19s %19s\n", "surface", "tilt", "normal_moments", "color", "color_normal",
-              "horizon", "material", "material all");
+      "\nshading change, RMS / worst pair, with the channels at the precision storage.h stores them (V5; V3\n"
+      "for normal_moments); then the worst RMS of each wider channel set at 8 bits (half for a2, a4, a6)\n");
+  std::printf("%-16s %5s %7s %19s %19s %19s %19s %19s\n", "surface", "tilt", "missing", "normal_moments", "color",
+              "color_normal", "horizon", "material");
   std::array<double, kMapKindCount> worst{};
-  double worst_material_half = 0;
   for (const test::OracleCase& c : cases)
-    for (double tilt_deg : {0.0, 40.0}) {
-      std::printf("%-16s %5.0f", c.name.c_str(), tilt_deg);
-      const auto variant = [](MapKind kind) {
-        return kind == MapKind::NormalMoments ? Variant::Moments : Variant::Full;
-      };
-      for (MapKind kind : kMapKinds) {
-        const HalfChange e = halfChange(c, kind, storedHalf(kind, 8), variant(kind), tilt_deg * pi / 180);
-        worst[static_cast<size_t>(kind)] = std::max(worst[static_cast<size_t>(kind)], e.rms);
-        std::printf("  %8.2e/%8.2e", e.rms, e.worst);
+    for (double tilt_deg : {0.0, 40.0})
+      for (double missing : {0.0, 0.3, 0.9}) {
+        const double tilt = tilt_deg * pi / 180;
+        std::printf("%-16s %5.0f %7.1f", c.name.c_str(), tilt_deg, missing);
+        for (MapKind kind : kMapKinds) {
+          const StorageChange e = storageChange(c, kind, storedPrecision(kind, 8), variant(kind), tilt, missing);
+          worst[static_cast<size_t>(kind)] = std::max(worst[static_cast<size_t>(kind)], e.rms);
+          std::printf("  %8.2e/%8.2e", e.rms, e.worst);
+        }
+        std::printf("\n");
+        for (Wider& w : wider)
+          w.worst = std::max(w.worst, storageChange(c, w.kind, w.precision, variant(w.kind), tilt, missing).rms);
       }
-      const HalfChange material =
-          halfChange(c, MapKind::Material, std::vector<bool>(8, true), Variant::Full, tilt_deg * pi / 180);
-      worst_material_half = std::max(worst_material_half, material.rms);
-      std::printf("  %8.2e/%8.2e\n", material.rms, material.worst);
-    }
+  for (const Wider& w : wider) std::printf("%-32s %8.2e\n", w.what, w.worst);
   for (MapKind kind : kMapKinds) EXPECT_LE(worst[static_cast<size_t>(kind)], kHalfTolerance) << mapName(kind);
-  EXPECT_GT(worst_material_half, kHalfTolerance) << "material needs none of its float channels";
+  for (const Wider& w : wider) EXPECT_GT(w.worst, kHalfTolerance) << w.what << ": the narrower precision is enough";
 }
 
 }  // namespace

@@ -300,7 +300,7 @@ void copyWithMapPrecision(const std::string& from, const std::string& to, bool h
       ASSERT_TRUE(file) << file.error().message;
       const std::string path = (fs::path(transaction.value().temporaryFolder()) / e.file).string();
       ASSERT_TRUE(writeMapFile(path, file.value().levels, e.channels, half));
-      e.half.assign(e.channels.size(), half);
+      e.precision.assign(e.channels.size(), half ? Precision::Half : Precision::Float);
     }
   auto ok = transaction.value().commit(manifest);
   ASSERT_TRUE(ok) << ok.error().message;

@@ -131,7 +131,7 @@ struct AssetManifest {
   };
   std::vector<FaceMaterial> materials;
   BoundingSphere sphere;
-  double pixel_error = 0.5;
+  double pixel_error = 0.25;
   bool switch_sizes_given = false;  // the levels' switch sizes were given (--switch-sizes), not measured
   std::string simplifier;
   size_t hausdorff_samples = 0;

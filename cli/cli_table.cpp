@@ -203,7 +203,7 @@ CommandSpec buildCommand() {
                option("switch-sizes", K::Text, "PX,...", "",
                       "each coarse level's switch size in pixels, decreasing, instead of the one its error gives (the "
                       "chain makes that many levels; Simplygon's screen size)"),
-               option("pixel-error", K::Real, "T", "0.5",
+               option("pixel-error", K::Real, "T", "0.25",
                       "projected geometric error (pixels) at which a level may be used", 0.01, 100),
                option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
                option("texel-density", K::Text, "T,...", "",

@@ -24,7 +24,11 @@ struct BuildOptions {
   enum class Stage { Simplify, Atlas, Bake } stage = Stage::Simplify;
   LoadOptions load;
   LodOptions lod;
-  double pixel_error = 0.5;  // tau: the projected error at which a level may be used
+  // tau: the projected error at which a level may be used. 0.25, measured by the sweep at
+  // every switch (the README's chain section): at 0.5 every switch from one coarse level to
+  // the next made V5 worse on the shared scans and the Spot (by up to 51%); at 0.25 three of
+  // five never do and the rest less (up to 30%), and the maps take 3-4x fewer bytes.
+  double pixel_error = 0.25;
   // The coarse levels' switch sizes in pixels (--switch-sizes), decreasing, instead of
   // those their errors give; a level's atlas is then as fine as a pixel at its size.
   std::vector<double> switch_sizes;

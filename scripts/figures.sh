@@ -3,9 +3,9 @@
 # comment lines (#) naming the command that made it, the date and the machine's cores, then
 # a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
 # so timings are compared as ratios measured in one run.
-#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor]...
-# bench (aplod bench: simplify, bake, render) takes about 10 minutes on 2 cores, the rest
-# about 8 together.
+#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain]...
+# bench (aplod bench: simplify, bake, render) takes about 7 minutes on 2 cores, the rest
+# about 8 together (chain, with the shared scans: about 15 more, or 2 with APLOD_REFERENCE_CACHE warm).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -312,12 +312,58 @@ PY
   echo "figures: $f"
 }
 
+# The default --pixel-error, measured at every switch: per tau, each shared scan and the Spot
+# is built with it and swept (V5, the default views and lights) just above each level's switch
+# size (the level before) and at it (the level itself). A switch that makes V5 worse shows as
+# a ratio above 1. Also each level's maps against the full mesh's bytes. References are cached
+# in APLOD_REFERENCE_CACHE where set (they depend on the full mesh and the size only).
+chain() {
+  local f=$out/chain.csv shared=${APLOD_SHARED_DATA:-$root/../shared/data} cache=${APLOD_REFERENCE_CACHE:-$work/cache}
+  header "$f" "aplod build MESH -o A.aplod --pixel-error TAU [--min-triangles 100 for the Spot]; aplod sweep A.aplod --sizes D+1,D,... --variants V0,V5 --no-images --converged 0 --floor-samples 1"
+  echo "mesh,tau,lod,triangles,switch_px,v5_above,v5_at,ratio,map_bytes_over_full_mesh" >> "$f"
+  [[ -d $shared/meshes/scans ]] || { echo "figures: chain needs the shared scans ($shared)" >&2; return 0; }
+  local mesh tau name extra
+  for tau in 0.125 0.25 0.5 1; do
+    for mesh in scans/stanford-bunny.obj scans/armadillo-52k.off scans/horse.ply scans/nefertiti.obj color_uv/spot/spot_triangulated.obj; do
+      name=$(basename "${mesh%.*}")
+      extra=()
+      [[ $name == spot_triangulated ]] && extra=(--min-triangles 100)
+      "$aplod" build "$shared/meshes/$mesh" -o "$work/$name-$tau.aplod" --force --pixel-error "$tau" "${extra[@]}" > /dev/null
+      local sizes
+      sizes=$(python3 -c '
+import json, math, sys
+m = json.load(open(sys.argv[1]))
+print(",".join(str(x) for l in m["lods"][1:] for x in (math.floor(l["switch_size_px"]) + 1, math.floor(l["switch_size_px"])) if x >= 8))' "$work/$name-$tau.aplod/manifest.json")
+      [[ -n $sizes ]] || continue
+      "$aplod" sweep "$work/$name-$tau.aplod" --sizes "$sizes" --variants V0,V5 --no-images --converged 0 \
+        --floor-samples 1 --cache "$cache" --out "$work/$name-$tau" > /dev/null
+      python3 - "$work/$name-$tau.aplod/manifest.json" "$work/$name-$tau/sweep.csv" "$name" "$tau" >> "$f" <<'PY'
+import csv, json, math, sys
+m = json.load(open(sys.argv[1]))
+full = m["lods"][0]["mesh_gpu_bytes"]
+v5 = {}
+for r in csv.DictReader(open(sys.argv[2])):
+    if r["variant"] == "V5" and r["few_pixels"] == "0":  # too few pixels to judge: left out
+        v5.setdefault((int(r["size_px"]), int(r["lod"])), []).append(float(r["rel_rmse_interior"]))
+mean = lambda key: sum(v5[key]) / len(v5[key]) if key in v5 else None
+for l in m["lods"][1:]:
+    d = math.floor(l["switch_size_px"])
+    above, at = mean((d + 1, l["index"] - 1)), mean((d, l["index"]))
+    fmt = lambda x: "" if x is None else f"{x:.4f}"
+    ratio = f"{at / above:.3f}" if above and at else ""
+    print(f"{sys.argv[3]},{sys.argv[4]},{l['index']},{l['triangles']},{l['switch_size_px']:.1f},{fmt(above)},{fmt(at)},{ratio},{l['map_gpu_bytes'] / full:.2f}")
+PY
+    done
+  done
+  echo "figures: $f"
+}
+
 what=("$@")
 ((${#what[@]})) || what=(all)
 for w in "${what[@]}"; do
   case "$w" in
-    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor ;;
-    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor) "$w" ;;
-    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor]..." >&2; exit 2 ;;
+    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor; chain ;;
+    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain) "$w" ;;
+    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain]..." >&2; exit 2 ;;
   esac
 done

@@ -25,6 +25,9 @@ struct AssetSpec {
   float roughness = 0.3f;
   size_t min_triangles = 500;
   int max_atlas = 4096;  // the largest atlas side
+  // The tau these tests' sizes and tolerances were chosen for, not the default (0.25): at it
+  // each level is used at twice the size. The CLI's tests build with the default.
+  double pixel_error = 0.5;
   BakeOptions bake;
   std::function<void(const std::string&)> log;  // the bake's console lines
 };
@@ -39,6 +42,7 @@ inline std::optional<AssetManifest> buildMeshAsset(const TempDir& dir, const Mes
   o.force = true;
   o.load.material.roughness = spec.roughness;
   o.lod.min_triangles = spec.min_triangles;
+  o.pixel_error = spec.pixel_error;
   o.lod.hausdorff_samples = 20000;
   o.max_atlas = spec.max_atlas;
   o.generator = "aplod test";
@@ -69,6 +73,7 @@ inline std::optional<Asset> buildFileAsset(const TempDir& dir, const std::string
   o.force = true;  // a test may build it again
   o.load.up = UpAxis::Z;
   if (min_triangles > 0) o.lod.min_triangles = min_triangles;
+  o.pixel_error = AssetSpec{}.pixel_error;
   o.lod.hausdorff_samples = 20000;
   o.generator = "aplod test";
   o.device = embreeDevice();

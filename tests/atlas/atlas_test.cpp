@@ -113,8 +113,8 @@ void checkChainAtlases(const Mesh& full, const std::string& what) {
   ASSERT_GE(chain.levels.size(), 2u) << what;
   for (size_t i = 1; i < chain.levels.size(); ++i) {
     AtlasOptions a;
-    a.texel_size = chain.levels[i].error / 0.5;  // the default --pixel-error
-    a.max_size = 1024;                           // keeps the rasterization cheap
+    a.texel_size = chain.levels[i].error / 0.25;  // the default --pixel-error (pipeline/build.h)
+    a.max_size = 1024;                            // keeps the rasterization cheap
     std::vector<uint32_t> chart;
     const AtlasStats s = buildAtlas(chain.levels[i].mesh, a, &chart);
     checkAtlas(chain.levels[i].mesh, s, chart, a.gutter, what + " level " + std::to_string(i));

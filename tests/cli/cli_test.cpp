@@ -507,7 +507,9 @@ uint64_t mapBytesOf(const nlohmann::json& l) {
 TEST(Cli, BuildHoldsTheMapsToTheirBudget) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 48", dir).code, 0);
-  const std::string common = " --levels 2 --hausdorff-samples 5000 --samples 1";
+  // At --pixel-error 0.5, where both levels' maps are well above the smallest their charts
+  // allow, so that each budget below has room to act.
+  const std::string common = " --levels 2 --hausdorff-samples 5000 --samples 1 --pixel-error 0.5";
   auto manifest = [&](const std::string& name) {
     return nlohmann::json::parse(test::readAll(dir.file(name + "/manifest.json")));
   };

@@ -464,6 +464,7 @@ TEST(Sweep, InsideOutMeshShadesWithItsMaps) {
     o.mesh = dir.file(name + ".ply");
     o.output = dir.file(name + ".aplod");
     o.lod.hausdorff_samples = 20000;
+    o.pixel_error = 0.5;  // coarse levels at both sizes below (at the default, 48 px is the full mesh's)
     o.device = device();
     ASSERT_TRUE(aplod::buildAsset(o));
     SweepOptions so;

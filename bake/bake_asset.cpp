@@ -142,13 +142,15 @@ Result<std::string> bakeOne(const std::string& source, const FineSurface& fine, 
                {},
                {}};
     if (measured) e.measured = d.measured, e.threshold = d.threshold;
-    // Every level's channels at their precision: the 8-bit ones as the steps the file's half
-    // channels hold exactly (prefilter/storage.h).
+    // The 8-bit channels as the steps the file's half channels hold exactly (prefilter/storage.h);
+    // the writer rounds the half ones itself.
     std::vector<bool> half;
     for (Precision p : e.precision) half.push_back(storedAsHalf(p));
-    for (MapLevel& level : levels)
-      for (size_t t = 0; t < level.texels.size(); ++t)
-        level.texels[t] = quantize(e.precision[t % e.precision.size()], level.texels[t]);
+    for (size_t c = 0; c < e.precision.size(); ++c)
+      if (isEightBit(e.precision[c]))
+        for (MapLevel& level : levels)
+          for (size_t t = c; t < level.texels.size(); t += e.precision.size())
+            level.texels[t] = quantize(e.precision[c], level.texels[t]);
     if (auto ok = writeMapFile((temp / e.file).string(), levels, e.channels, half); !ok) return ok.error();
     l.maps.push_back(std::move(e));
     kept += (kept.empty() ? "" : ", ") + name + why;

@@ -186,7 +186,8 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
               report.load.up,
               o.load.scale};
   m.material = mesh.value().material;
-  for (const SurfaceMaterial& f : mesh.value().materials) m.materials.push_back({f.name, f.material});
+  for (const SurfaceMaterial& f : mesh.value().materials)
+    m.materials.push_back({f.name, f.material, {}, {}});  // its texture files: writeMeshes
   m.sphere = chain.sphere;
   m.pixel_error = o.pixel_error;
   m.switch_sizes_given = !o.switch_sizes.empty();

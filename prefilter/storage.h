@@ -66,6 +66,7 @@ enum class Precision : uint8_t { Unorm8, Snorm8, Half, Float };
 const char* precisionName(Precision p);  // "unorm8", "snorm8", "half", "float"
 std::optional<Precision> parsePrecision(const std::string& name);
 int precisionBytes(Precision p);  // 1, 1, 2, 4
+inline bool isEightBit(Precision p) { return p == Precision::Unorm8 || p == Precision::Snorm8; }
 // x as the channel keeps it: clamped to the range and rounded to the step of an 8-bit
 // channel; rounded to half for a half channel; x itself for a float one.
 float quantize(Precision p, float x);

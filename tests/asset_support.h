@@ -34,6 +34,13 @@ struct AssetSpec {
 
 // Writes `mesh` as dir/mesh.ply and builds dir/mesh.aplod from it; the manifest, or none
 // (with a test failure) when the build fails.
+// The level's entry of map `kind`, or null where it has none.
+inline const MapEntry* findMap(const AssetLod& l, MapKind kind) {
+  for (const MapEntry& e : l.maps)
+    if (e.name == mapName(kind)) return &e;
+  return nullptr;
+}
+
 inline std::optional<AssetManifest> buildMeshAsset(const TempDir& dir, const Mesh& mesh, const AssetSpec& spec = {}) {
   EXPECT_TRUE(writePly(mesh, dir.file("mesh.ply")));
   BuildOptions o;

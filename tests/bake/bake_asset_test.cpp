@@ -45,12 +45,6 @@ std::unique_ptr<Built> build(SurfaceKind kind, int resolution, size_t min_triang
   return b;
 }
 
-const MapEntry* findMap(const AssetLod& l, MapKind kind) {
-  for (const MapEntry& e : l.maps)
-    if (e.name == mapName(kind)) return &e;
-  return nullptr;
-}
-
 const SkippedMap* findSkipped(const AssetLod& l, MapKind kind) {
   for (const SkippedMap& s : l.skipped)
     if (s.map == mapName(kind)) return &s;
@@ -68,7 +62,7 @@ void expectConsistent(const Built& b) {
     ASSERT_TRUE(l.bake);
     EXPECT_EQ(l.maps.size() + l.skipped.size(), kMapKindCount);
     for (MapKind kind : kMapKinds) {
-      const MapEntry* e = findMap(l, kind);
+      const MapEntry* e = test::findMap(l, kind);
       const SkippedMap* s = findSkipped(l, kind);
       ASSERT_TRUE((e != nullptr) != (s != nullptr)) << i << " " << mapName(kind);
       if (s) {
@@ -87,10 +81,11 @@ void expectConsistent(const Built& b) {
       // The file's channels: half but for the float ones; the 8-bit ones hold their steps exactly.
       for (size_t c = 0; c < e->precision.size(); ++c) {
         EXPECT_EQ(file.value().half[c], storedAsHalf(e->precision[c])) << c;
-        if (precisionBytes(e->precision[c]) == 1)
+        if (isEightBit(e->precision[c])) {
           for (const MapLevel& level : file.value().levels)
             for (size_t t = c; t < level.texels.size(); t += e->precision.size())
               ASSERT_EQ(level.texels[t], quantize(e->precision[c], level.texels[t])) << mapName(kind) << " " << c;
+        }
       }
       EXPECT_EQ(static_cast<int>(file.value().levels.size()), e->levels);
       EXPECT_EQ(file.value().levels[0].width, l.atlas->width);
@@ -115,7 +110,7 @@ TEST(BakeAsset, BumpySphereKeepsNormalMomentsAndSkipsColorNormal) {
   expectConsistent(*b);
   for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
     const AssetLod& l = b->manifest.lods[i];
-    EXPECT_TRUE(findMap(l, MapKind::NormalMoments)) << i;
+    EXPECT_TRUE(test::findMap(l, MapKind::NormalMoments)) << i;
     EXPECT_TRUE(findSkipped(l, MapKind::ColorNormal)) << i;
     EXPECT_TRUE(findSkipped(l, MapKind::Color)) << i << ": constant colour";
   }
@@ -131,7 +126,7 @@ TEST(BakeAsset, StoredNormalMomentsReadAsTheOlderLinearForm) {
   const std::string folder = b->dir.file("mesh.aplod");
   auto asset = readAsset(folder);
   ASSERT_TRUE(asset) << asset.error().message;
-  const MapEntry* e = findMap(asset.value().manifest.lods[1], MapKind::NormalMoments);
+  const MapEntry* e = test::findMap(asset.value().manifest.lods[1], MapKind::NormalMoments);
   ASSERT_TRUE(e);
   ASSERT_EQ(e->channels, storedNormalMomentNames());
   auto decoded = readLodMaps(asset.value(), 1);
@@ -160,8 +155,8 @@ TEST(BakeAsset, TwoToneBumpsKeepColorNormal) {
   const auto b = build(SurfaceKind::TwoToneBumps, 128);
   expectConsistent(*b);
   for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
-    EXPECT_TRUE(findMap(b->manifest.lods[i], MapKind::ColorNormal)) << i;
-    EXPECT_TRUE(findMap(b->manifest.lods[i], MapKind::Color)) << i;
+    EXPECT_TRUE(test::findMap(b->manifest.lods[i], MapKind::ColorNormal)) << i;
+    EXPECT_TRUE(test::findMap(b->manifest.lods[i], MapKind::Color)) << i;
   }
 }
 
@@ -174,11 +169,11 @@ TEST(BakeAsset, VGroovesKeepHorizonWhereTheLodLostTheGrooves) {
   ASSERT_GE(b->manifest.lods.size(), 3u);
   const AssetLod& coarsest = b->manifest.lods.back();
   EXPECT_LT(coarsest.triangles, 2048u);
-  EXPECT_TRUE(findMap(coarsest, MapKind::Horizon)) << "error " << coarsest.error;
+  EXPECT_TRUE(test::findMap(coarsest, MapKind::Horizon)) << "error " << coarsest.error;
   int exact = 0;
   for (size_t i = 1; i < b->manifest.lods.size(); ++i) {
     const AssetLod& l = b->manifest.lods[i];
-    EXPECT_TRUE(findMap(l, MapKind::NormalMoments)) << i << ": coarse vertex normals smooth the creases away";
+    EXPECT_TRUE(test::findMap(l, MapKind::NormalMoments)) << i << ": coarse vertex normals smooth the creases away";
     if (l.error < 1e-9) {
       ++exact;
       EXPECT_TRUE(findSkipped(l, MapKind::Horizon)) << i;
@@ -196,7 +191,7 @@ TEST(BakeAsset, InputNormalMapIsPrefilteredIntoTheLods) {
   ASSERT_TRUE(asset);
   const AssetManifest& m = asset->manifest;
   ASSERT_GE(m.lods.size(), 3u);
-  for (size_t i = 1; i < m.lods.size(); ++i) EXPECT_TRUE(findMap(m.lods[i], MapKind::NormalMoments)) << i;
+  for (size_t i = 1; i < m.lods.size(); ++i) EXPECT_TRUE(test::findMap(m.lods[i], MapKind::NormalMoments)) << i;
   ASSERT_TRUE(m.normal_map);
   EXPECT_EQ(m.normal_map->file, "lod_0_normal.png");
   EXPECT_FLOAT_EQ(m.normal_map->scale, 0.8f);
@@ -219,7 +214,7 @@ TEST(BakeAsset, MaterialsThatDifferKeepTheMaterialMap) {
   const AssetManifest& m = asset->manifest;
   ASSERT_GE(m.lods.size(), 2u);
   for (size_t i = 1; i < m.lods.size(); ++i) {
-    const MapEntry* e = findMap(m.lods[i], MapKind::Material);
+    const MapEntry* e = test::findMap(m.lods[i], MapKind::Material);
     ASSERT_TRUE(e) << i;
     EXPECT_GE(*e->measured, kSelectionThreshold);
     EXPECT_EQ(e->channels, channelNames(MapKind::Material));
@@ -251,7 +246,7 @@ TEST(BakeAsset, RoughnessTextureEntersTheMaterialMap) {
   // The mean of r^4 for r linear from 0.1 to 0.9: (0.9^5 - 0.1^5) / (5 * 0.8).
   const double mean_a2 = (std::pow(0.9, 5) - std::pow(0.1, 5)) / (5 * 0.8);
   for (size_t i = 1; i < m.lods.size(); ++i) {
-    ASSERT_TRUE(findMap(m.lods[i], MapKind::Material)) << i;
+    ASSERT_TRUE(test::findMap(m.lods[i], MapKind::Material)) << i;
     auto maps = readLodMaps(*asset, static_cast<int>(i));
     ASSERT_TRUE(maps) << maps.error().message;
     TexelMoments t;

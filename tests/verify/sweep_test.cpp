@@ -521,9 +521,8 @@ TEST(Sweep, ClampedCovariancesAreCountedAndWarnedOnce) {
   auto asset = readAsset(o.asset);
   ASSERT_TRUE(asset);
   const AssetLod& l = asset.value().manifest.lods[static_cast<size_t>(lod)];
-  const auto entry =
-      std::find_if(l.maps.begin(), l.maps.end(), [](const MapEntry& e) { return e.name == "normal_moments"; });
-  ASSERT_NE(entry, l.maps.end());
+  const MapEntry* entry = test::findMap(l, MapKind::NormalMoments);
+  ASSERT_TRUE(entry);
   const std::string path = (std::filesystem::path(o.asset) / entry->file).string();
   auto file = readMapFile(path, entry->channels);
   ASSERT_TRUE(file) << file.error().message;

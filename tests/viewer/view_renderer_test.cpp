@@ -192,11 +192,9 @@ TEST(ViewRenderer, TheMaterialMapMatchesTheCpu) {
   const AssetManifest& m = asset->manifest;
   ASSERT_GE(m.lods.size(), 2u);
   const size_t lod = m.lods.size() - 1;
-  bool has_material = false;
-  for (const MapEntry& e : m.lods[lod].maps) has_material = has_material || e.name == "material";
   std::string skipped;
   for (const SkippedMap& k : m.lods[lod].skipped) skipped += k.map + ": " + k.reason + "; ";
-  ASSERT_TRUE(has_material) << skipped;
+  ASSERT_TRUE(test::findMap(m.lods[lod], MapKind::Material)) << skipped;
   const double size = 0.9 * m.lods[lod].switch_size_px;
   const Angles view{30, 50};
   const glm::dvec3 light = directionFromAngles(view.azimuth, view.elevation);

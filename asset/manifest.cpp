@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "prefilter/storage.h"
+#include "util/file_io.h"
+#include "util/format.h"
 #include "util/json_number.h"
 
 namespace aplod {
@@ -129,8 +131,7 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
                    {}};
     entry.measured = optionalField(e, "measured");
     entry.threshold = optionalField(e, "threshold");
-    if (r.problem.empty() &&
-        (entry.file.empty() || entry.file.find('/') != std::string::npos || entry.file.find("..") != std::string::npos))
+    if (r.problem.empty() && !isPlainFileName(entry.file))
       r.problem = where + "maps[].file must be a file name inside the asset";
     // precision: one name for every channel, or one per channel.
     const json precision = r.get<json>(e, "precision", where + "maps[].");
@@ -167,9 +168,7 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
                        r.get<size_t>(b, "rays", where + "bake."), r.get<double>(b, "seconds", where + "bake.")};
   }
-  if (r.problem.empty() &&
-      (l.mesh.empty() || l.mesh.find('/') != std::string::npos || l.mesh.find("..") != std::string::npos))
-    r.problem = where + "mesh must be a file name inside the asset";
+  if (r.problem.empty() && !isPlainFileName(l.mesh)) r.problem = where + "mesh must be a file name inside the asset";
   return l;
 }
 
@@ -226,8 +225,8 @@ std::string manifestToJson(const AssetManifest& m) {
   j["format"] = "aplod";
   j["version"] = m.version;
   j["generator"] = m.generator;
-  j["source"] = {{"path", m.source.path},         {"sha256", m.source.sha256},     {"triangles", m.source.triangles},
-                 {"vertices", m.source.vertices}, {"up", upAxisName(m.source.up)}, {"scale", m.source.scale}};
+  j["source"] = {{"path", validUtf8(m.source.path)}, {"sha256", m.source.sha256},     {"triangles", m.source.triangles},
+                 {"vertices", m.source.vertices},    {"up", upAxisName(m.source.up)}, {"scale", m.source.scale}};
   auto materialJson = [](const Material& material) {
     return json{{"base_color", {material.base_color.x, material.base_color.y, material.base_color.z}},
                 {"roughness", material.roughness},
@@ -308,7 +307,14 @@ std::string manifestToJson(const AssetManifest& m) {
                          : json(nullptr);
     j["lods"].push_back(std::move(lod));
   }
-  return j.dump(2) + "\n";
+  if (!m.files.empty()) {
+    json files = json::object();
+    for (const auto& [name, record] : m.files) files[name] = {{"bytes", record.bytes}, {"sha256", record.sha256}};
+    j["files"] = std::move(files);
+  }
+  // Every other string is aplod's or a name from an input file (a material's): any byte
+  // that is not UTF-8 there becomes U+FFFD rather than an exception.
+  return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 Result<AssetManifest> manifestFromJson(const std::string& text, const std::string& path) {
@@ -375,6 +381,22 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   if (r.problem.empty() && (!lods.is_array() || lods.empty())) r.problem = "lods must be a non-empty array";
   for (size_t i = 0; r.problem.empty() && i < lods.size(); ++i)
     m.lods.push_back(readLod(r, lods[i], "lods[" + std::to_string(i) + "]."));
+  if (r.problem.empty() && j.contains("files")) {
+    const json& files = j["files"];
+    if (!files.is_object()) r.problem = "files must be an object of file names";
+    for (auto it = files.begin(); r.problem.empty() && it != files.end(); ++it) {
+      const std::string where = "files[\"" + validUtf8(it.key()) + "\"].";
+      AssetManifest::FileRecord record{r.get<uint64_t>(it.value(), "bytes", where),
+                                       r.get<std::string>(it.value(), "sha256", where)};
+      const bool hex = record.sha256.size() == 64 &&
+                       std::all_of(record.sha256.begin(), record.sha256.end(),
+                                   [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+      if (r.problem.empty() && !hex) r.problem = where + "sha256 must be 64 lower-case hex digits";
+      if (r.problem.empty() && !isPlainFileName(it.key()))
+        r.problem = "files names '" + validUtf8(it.key()) + "', which is not a file name inside the asset";
+      m.files[it.key()] = std::move(record);
+    }
+  }
   if (!r.problem.empty()) return fileError(path, r.problem);
   return m;
 }

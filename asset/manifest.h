@@ -4,6 +4,7 @@
 // the folder around it.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -137,6 +138,14 @@ struct AssetManifest {
   size_t hausdorff_samples = 0;
   std::string chain_stopped;
   std::optional<BakeParameters> bake;  // none where no bake ran
+  // Every file of the asset but the manifest, with its size and SHA-256 as written
+  // ("files": {"NAME": {"bytes", "sha256"}}), so that a reader can tell a torn or changed
+  // asset from a whole one (asset/asset_dir.h). Empty in assets written before it.
+  struct FileRecord {
+    uint64_t bytes = 0;
+    std::string sha256;
+  };
+  std::map<std::string, FileRecord> files;
   std::vector<AssetLod> lods;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "util/check.h"
@@ -121,29 +122,37 @@ Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& 
   // non-finite texel here is a bug, never written into a file.
   for (const MapLevel& level : levels)
     for (float v : level.texels) CHECK(std::isfinite(v));
-  return writeThroughTemporary(path, [&](const std::string& temp) -> Result<void> {
-    auto out = OIIO::ImageOutput::create(temp);
+  // Encoded in memory, then written as one file: OpenEXR 3.1 waits forever in
+  // TiledOutputFile::writeTiles when a write of its own fails (a full disk), so it never
+  // writes to the disk itself; our write of its bytes fails like any other.
+  std::vector<unsigned char> bytes;
+  {
+    OIIO::Filesystem::IOVecOutput memory(bytes);
+    auto out = OIIO::ImageOutput::create("map.exr");
     if (!out) return fileError(path, "cannot create an OpenEXR writer: " + OIIO::geterror());
-    if (!out->supports("mipmap") || !out->supports("tiles"))
-      return fileError(path, "the OpenEXR writer cannot write tiled MIP maps");
+    if (!out->supports("mipmap") || !out->supports("tiles") || !out->supports("ioproxy"))
+      return fileError(path, "the OpenEXR writer cannot write tiled MIP maps into memory");
     auto fail = [&](const std::string& what) {
       out->close();
       return fileError(path, what);
     };
     for (size_t i = 0; i < levels.size(); ++i) {
       const OIIO::ImageSpec spec = levelSpec(levels[i], names, half);
-      const bool opened = i == 0 ? out->open(temp, spec, OIIO::ImageOutput::Create)
-                                 : out->open(temp, spec, OIIO::ImageOutput::AppendMIPLevel);
+      if (i == 0 && !out->set_ioproxy(&memory)) return fail("the OpenEXR writer takes no memory output");
+      const bool opened = i == 0 ? out->open("map.exr", spec, OIIO::ImageOutput::Create)
+                                 : out->open("map.exr", spec, OIIO::ImageOutput::AppendMIPLevel);
       if (!opened) return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
       if (!out->write_image(OIIO::TypeDesc::FLOAT, levels[i].texels.data()))
         return fail("cannot write MIP level " + std::to_string(i) + ": " + out->geterror());
     }
     if (!out->close()) return fileError(path, "cannot finish the file: " + out->geterror());
-    return {};
-  });
+  }
+  return writeFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
 Result<MapFile> readMapFile(const std::string& path, const std::vector<std::string>& channels) {
+  // OpenImageIO would read a FIFO or a device (/dev/urandom) forever.
+  if (auto size = regularFileSize(path); !size) return size.error();
   auto in = OIIO::ImageInput::open(path);
   if (!in) return fileError(path, "cannot read the map: " + OIIO::geterror());
   const std::vector<std::string> stored = in->spec().channelnames;

@@ -2,6 +2,8 @@
 
 #include "util/check.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -80,7 +82,15 @@ Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mes
     rtcReleaseGeometry(geometry);
     return Error{"Embree: cannot allocate the mesh buffers: " + scene.device_->lastError()};
   }
-  std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * 3 * sizeof(float));
+  // 2^-k with 2^(k-1) <= the largest |coordinate| < 2^k: coordinates in (-1, 1).
+  float largest = 0;
+  for (const glm::vec3& p : mesh.positions) largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  int k = 0;
+  if (largest > 0 && std::isfinite(largest)) std::frexp(largest, &k);
+  scene.scale_ = std::ldexp(1.0f, -k);
+  scene.inverse_scale_ = std::ldexp(1.0f, k);
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    for (int c = 0; c < 3; ++c) vertices[3 * i + c] = mesh.positions[i][c] * scene.scale_;
   std::memcpy(indices, mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(uint32_t));
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(scene.scene_, geometry);
@@ -90,7 +100,11 @@ Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mes
   return scene;
 }
 
-RayScene::RayScene(RayScene&& other) noexcept : device_(std::move(other.device_)), scene_(other.scene_) {
+RayScene::RayScene(RayScene&& other) noexcept
+    : scale_(other.scale_),
+      inverse_scale_(other.inverse_scale_),
+      device_(std::move(other.device_)),
+      scene_(other.scene_) {
   other.scene_ = nullptr;
 }
 
@@ -99,6 +113,8 @@ RayScene& RayScene::operator=(RayScene&& other) noexcept {
     if (scene_) rtcReleaseScene(scene_);
     device_ = std::move(other.device_);
     scene_ = other.scene_;
+    scale_ = other.scale_;
+    inverse_scale_ = other.inverse_scale_;
     other.scene_ = nullptr;
   }
   return *this;
@@ -109,6 +125,15 @@ RayScene::~RayScene() {
 }
 
 namespace {
+
+// Embree asserts on a ray whose origin lies beyond this (its FLT_LARGE, 1.844e18) or is not
+// finite. The callers keep their rays near the mesh (the sweep refuses cameras far beyond
+// it), so such a ray only comes from a mesh and a camera at different scales: it misses.
+constexpr float kLargestOrigin = 1e18f;
+
+bool validOrigin(glm::vec3 o) {
+  return std::abs(o.x) <= kLargestOrigin && std::abs(o.y) <= kLargestOrigin && std::abs(o.z) <= kLargestOrigin;
+}
 
 RTCRay makeRay(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) {
   RTCRay ray;
@@ -128,14 +153,15 @@ RTCRay makeRay(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far)
 std::optional<RayHit> RayScene::intersect(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  if (!validOrigin(origin * scale_)) return std::nullopt;
   RTCRayHit query;
-  query.ray = makeRay(origin, direction, t_near, t_far);
+  query.ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
   query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &context, &query);
   if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   RayHit hit;
-  hit.t = query.ray.tfar;
+  hit.t = query.ray.tfar * inverse_scale_;
   hit.face = query.hit.primID;
   hit.uv = glm::vec2(query.hit.u, query.hit.v);
   hit.geometric_normal = glm::vec3(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z);
@@ -145,7 +171,8 @@ std::optional<RayHit> RayScene::intersect(glm::vec3 origin, glm::vec3 direction,
 bool RayScene::occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRay ray = makeRay(origin, direction, t_near, t_far);
+  if (!validOrigin(origin * scale_)) return false;
+  RTCRay ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
   rtcOccluded1(scene_, &context, &ray);
   return ray.tfar == -std::numeric_limits<float>::infinity();
 }

@@ -49,13 +49,20 @@ struct RayHit {
   float t = 0;                       // distance along the (unit or not) direction
   uint32_t face = 0;                 // triangle index in the mesh
   glm::vec2 uv{0.0f};                // barycentrics: p = (1 - u - v) a + u b + v c
-  glm::vec3 geometric_normal{0.0f};  // unnormalized, (b - a) x (c - a)
+  glm::vec3 geometric_normal{0.0f};  // along (b - a) x (c - a), of no particular length
 };
 
 // A committed scene of one mesh, with Embree's robust traversal: rays through shared edges
 // do not slip between triangles. Rays aimed exactly at a vertex can (a known Embree 3
 // limitation, about 1% of such rays on a smooth mesh), so samplers jitter their rays.
 // Safe to query from many threads.
+//
+// Embree computes in float with products of up to three coordinates, so it misses
+// everything on meshes whose coordinates are far from 1 (beyond about 1e14 the products
+// overflow, below about 1e-13 they vanish) and asserts on a ray origin beyond 1.8e18. The
+// scene therefore holds the mesh scaled by a power of two, 2^-k with 2^k near its largest
+// coordinate, and scales every ray's origin and range the same way: exact in binary
+// floating point, so a query gives the same hit (t in the caller's units) at any scale.
 class RayScene {
  public:
   static Result<RayScene> build(std::shared_ptr<EmbreeDevice> device, const Mesh& mesh);
@@ -69,9 +76,12 @@ class RayScene {
   bool occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
 
   const std::shared_ptr<EmbreeDevice>& device() const { return device_; }
+  // The factor (a power of two) between the caller's units and the scene's.
+  float scale() const { return scale_; }
 
  private:
   RayScene() = default;
+  float scale_ = 1, inverse_scale_ = 1;
   std::shared_ptr<EmbreeDevice> device_;
   RTCScene scene_ = nullptr;
 };

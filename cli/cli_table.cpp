@@ -151,6 +151,22 @@ const std::vector<OptionSpec>& globalOptions() {
 
 namespace {
 
+// --max-memory for a command that reads meshes and textures (info, sweep, view): what it
+// refuses before decoding. `help` must live as long as the table (a static string).
+OptionSpec readMemoryOption(const std::string& help) {
+  static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
+  return option("max-memory", K::Text, "SIZE", memory_default, help);
+}
+
+const std::string& readMemoryHelp() {
+  static const std::string help =
+      "the most memory the read may take: a size (8G, 512M), a percentage of the machine's memory (" +
+      memoryText(availableMemory()) +
+      " here) or none; a texture that would need more is refused from its header, "
+      "before it is decoded";
+  return help;
+}
+
 // One function per command: its synopsis, description and options.
 CommandSpec buildCommand() {
   // Static: the table's options keep string_views of these.
@@ -241,7 +257,12 @@ CommandSpec buildCommand() {
                option("horizon-azimuths", K::Int, "N", "8", "horizon directions per sample", 1, 32),
                option("horizon-samples", K::Int, "N", "1", "samples per texel whose horizons are traced", 1, 256),
                option("max-memory", K::Text, "SIZE", memory_default, memory_help),
-               flagOption(0, "force", "replace an existing asset"),
+               flagOption(0, "force",
+                          "replace an existing asset (a folder whose manifest passes the asset check, holding nothing "
+                          "but the asset)"),
+               flagOption(0, "force-delete-extra",
+                          "--force, and also delete what the old asset's folder holds besides the asset (a sweep "
+                          "written into it); --stage atlas and bake keep such files"),
                option("glb", K::Text, "FILE.glb", "",
                       "also export the asset as glTF 2.0 binary, as aplod export does with the options below")},
               gltfExportOptions()),
@@ -291,7 +312,7 @@ CommandSpec sweepCommand() {
                   "the LOD's cast shadow over a pixel: N x N sub-pixel shadow rays where a first 2 x 2 disagree; 1: "
                   "one binary shadow ray",
                   1, 16),
-           flagOption(0, "no-images", "write sweep.csv only")},
+           flagOption(0, "no-images", "write sweep.csv only"), readMemoryOption(readMemoryHelp())},
           gltfTextureOptions()),
       runSweep,
       ""};
@@ -322,7 +343,8 @@ CommandSpec viewCommand() {
        option("exposure", K::Real, "E", "0",
               "display exposure (0: the screenshot maps its 99th percentile to 0.85; the window starts at 3)", 0, 1e6),
        flagOption(0, "wireframe", "draw the triangles' edges"),
-       option("frames", K::Int, "N", "0", "close the window after N frames (0: when closed)", 0, 1e9)},
+       option("frames", K::Int, "N", "0", "close the window after N frames (0: when closed)", 0, 1e9),
+       readMemoryOption(readMemoryHelp())},
       runView,
       ""};
 }
@@ -391,7 +413,9 @@ CommandSpec infoCommand() {
           "repair, the material. For an asset folder: its source, material and LODs with their errors, switch "
           "sizes, atlases and maps.",
           {"FILE"},
-          concat({option("json", K::Text, "FILE", "", "also write the figures as JSON to FILE")}, meshInputOptions()),
+          concat({option("json", K::Text, "FILE", "", "also write the figures as JSON to FILE"),
+                  readMemoryOption(readMemoryHelp())},
+                 meshInputOptions()),
           runInfo,
           ""};
 }

@@ -71,7 +71,8 @@ int runBuild(const ParsedArgs& args) {
     for (const char* option : {"split", "screen", "texture-level", "anisotropy", "ktx2"})
       if (args.given(option)) return usageError(command, std::string("--") + option + " goes with --glb");
   }
-  o.force = args.given("force");
+  o.force_delete_extra = args.given("force-delete-extra");
+  o.force = args.given("force") || o.force_delete_extra;
   o.generator = "aplod " + version();
   o.lod.engine = *parseSimplifier(args.text("simplifier"));
   o.lod.ratio = args.real("ratio");

@@ -5,6 +5,7 @@
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
 #include "util/file_io.h"
+#include "util/memory.h"
 
 namespace aplod::cli {
 
@@ -261,8 +262,10 @@ void printAssetReport(const std::string& folder, const AssetManifest& m, std::os
 int runInfo(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const std::string& path = args.positional[0];
+  auto max_memory = parseMemorySize(args.text("max-memory"));
+  if (!max_memory) return usageError(findCommand("info"), "--max-memory: " + max_memory.error().message);
   if (isAssetFolder(path)) {
-    auto asset = readAsset(path);
+    auto asset = readAsset(path, max_memory.value());
     if (!asset) {
       std::cerr << "aplod info: " << asset.error().message << "\n";
       return kExitFailure;
@@ -287,6 +290,7 @@ int runInfo(const ParsedArgs& args) {
   }
   ProgressLine progress("info: loading " + path);
   options.value().progress = progress.callback();
+  options.value().max_memory = max_memory.value();
   LoadReport report;
   auto mesh = loadMesh(path, options.value(), &report);
   progress.done();
@@ -297,7 +301,10 @@ int runInfo(const ParsedArgs& args) {
   const Topology topology = analyzeTopology(mesh.value());
   if (args.given("json")) {
     const std::string json_path = args.text("json");
-    if (auto written = writeFileAtomic(json_path, meshReportJson(path, mesh.value(), report, topology).dump(2) + "\n");
+    if (auto written =
+            writeFileAtomic(json_path, meshReportJson(path, mesh.value(), report, topology)
+                                               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace) +
+                                           "\n");
         !written) {
       std::cerr << "aplod info: " << written.error().message << "\n";
       return kExitFailure;

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "util/memory.h"
 #include "verify/sweep.h"
 
 namespace aplod::cli {
@@ -43,6 +44,9 @@ int runSweep(const ParsedArgs& args) {
     }
   o.spp = static_cast<int>(args.integer("spp"));
   o.max_res = static_cast<int>(args.integer("max-res"));
+  auto max_memory = parseMemorySize(args.text("max-memory"));
+  if (!max_memory) return usageError(command, "--max-memory: " + max_memory.error().message);
+  o.max_memory = max_memory.value();
   o.out = args.text("out");
   o.cache = args.text("cache");
   o.images = !args.given("no-images");

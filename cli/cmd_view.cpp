@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "util/memory.h"
 #include "viewer/screenshot.h"
 #include "viewer/window.h"
 
@@ -34,7 +35,9 @@ int runView(const ParsedArgs& args) {
   s.wireframe = args.given("wireframe");
   s.exposure = static_cast<float>(args.real("exposure"));  // 0: the screenshot picks one
   const int width = static_cast<int>(args.integer("width")), height = static_cast<int>(args.integer("height"));
-  auto asset = readAsset(args.positional[0]);
+  auto max_memory = parseMemorySize(args.text("max-memory"));
+  if (!max_memory) return usageError(command, "--max-memory: " + max_memory.error().message);
+  auto asset = readAsset(args.positional[0], max_memory.value());
   if (!asset) {
     std::cerr << "aplod view: " << asset.error().message << "\n";
     return kExitFailure;

@@ -6,8 +6,11 @@
 
 #include "cli/cli.h"
 #include "util/image_io.h"
+#include "util/temporaries.h"
 
 int main(int argc, char** argv) {
+  // First, before any thread: the temporaries of a run stopped by a signal are removed.
+  aplod::removeTemporariesOnSignals();
   using namespace aplod::cli;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return usageError(nullptr, "no command given");

@@ -101,7 +101,7 @@ std::string GlbWriter::serialize() const {
   std::string bin = bin_;
   while (bin.size() % 4) bin.push_back('\0');
   if (!bin.empty()) doc["buffers"] = nlohmann::json::array({{{"byteLength", bin_.size()}}});
-  std::string text = doc.dump();
+  std::string text = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   while (text.size() % 4) text.push_back(' ');
   std::string out;
   const size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());

@@ -415,6 +415,8 @@ Result<GltfExportSummary> exportGltf(const Asset& asset, const GltfExportOptions
       files.emplace_back((folder / (name + "_LOD" + std::to_string(c.index) + "_" + texture + ".ktx2")).string(),
                          bytes);
   std::vector<std::unique_ptr<AtomicFile>> pending;
+  for (const auto& [path, bytes] : files)
+    if (auto ok = checkReplaceable(path); !ok) return ok.error();
   for (const auto& [path, bytes] : files) {
     pending.push_back(std::make_unique<AtomicFile>(path));
     if (!pending.back()->isOpen()) return fileError(path, "cannot be written");

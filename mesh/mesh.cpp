@@ -9,6 +9,7 @@
 
 #include "mesh/mesh_graph.h"
 #include "util/check.h"
+#include "util/format.h"
 
 namespace aplod {
 
@@ -71,6 +72,11 @@ BoundingSphere boundingSphere(const Mesh& mesh) {
   s.center = 0.5 * (glm::dvec3(b.min) + glm::dvec3(b.max));
   for (const glm::vec3& p : mesh.positions) s.radius = std::max(s.radius, glm::length(glm::dvec3(p) - s.center));
   return s;
+}
+
+std::string describeSphere(const BoundingSphere& s) {
+  return "centre (" + floatText(s.center.x) + ", " + floatText(s.center.y) + ", " + floatText(s.center.z) +
+         "), radius " + floatText(s.radius);
 }
 
 glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face) {

@@ -129,6 +129,8 @@ struct BoundingSphere {
   double radius = 0;       // the largest distance of a vertex from it
 };
 BoundingSphere boundingSphere(const Mesh& mesh);
+// "centre (x, y, z), radius r", for messages.
+std::string describeSphere(const BoundingSphere& sphere);
 
 // Unnormalized face normal (its length is twice the area), computed in double.
 glm::dvec3 faceNormalTimes2Area(const Mesh& mesh, size_t face);

@@ -41,7 +41,7 @@ Format detectFormat(const std::string& path, std::string_view bytes) {
 // A material's normal map from the file's (decoded already, or a path); a map_Bump that
 // is a height map is ignored with a warning.
 Result<void> loadNormalMap(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, const std::string& path,
-                           std::vector<std::string>& warnings) {
+                           std::vector<std::string>& warnings, TextureBudget& budget) {
   const std::string name = raw.normal_texture ? raw.normal_texture->path : raw.normal_texture_path;
   if (name.empty()) return {};
   if (!has_uvs) {
@@ -54,7 +54,7 @@ Result<void> loadNormalMap(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, c
     return {};
   }
   if (auto size = regularFileSize(name); !size) return fileError(path, "normal map: " + size.error().message);
-  auto read = loadTexture(name, TextureData::Normal);
+  auto read = loadTexture(name, TextureData::Normal, &budget);
   if (!read && raw.normal_may_be_height) {
     warnings.push_back("bump map ignored: " + read.error().message);
     return {};
@@ -67,7 +67,7 @@ Result<void> loadNormalMap(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, c
 // A material's roughness and metalness textures from the file's (decoded, or paths of grey
 // images read as linear values); without UVs they are ignored with a warning.
 Result<void> loadMaterialMaps(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs, const std::string& path,
-                              std::vector<std::string>& warnings) {
+                              std::vector<std::string>& warnings, TextureBudget& budget) {
   if (!raw.metallic_roughness && raw.roughness_texture_path.empty() && raw.metallic_texture_path.empty()) return {};
   if (!has_uvs) {
     warnings.push_back("roughness and metalness textures ignored: the mesh has no texture coordinates");
@@ -79,7 +79,7 @@ Result<void> loadMaterialMaps(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs
   }
   auto load = [&](const std::string& file, std::shared_ptr<const Texture>& out) -> Result<void> {
     if (file.empty()) return {};
-    auto read = loadTexture(file, TextureData::Linear);
+    auto read = loadTexture(file, TextureData::Linear, &budget);
     if (!read) return fileError(path, "texture: " + read.error().message);
     out = std::make_shared<const Texture>(std::move(read.value()));
     return {};
@@ -97,7 +97,7 @@ Result<void> loadMaterialMaps(RawMaterial& raw, SurfaceMaterial& m, bool has_uvs
 // ones dropped, textures loaded once each, the user's fields over the file's, the main
 // material (the most faces') in mesh.material and mesh.texture.
 Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const LoadOptions& options,
-                            const std::string& path, std::vector<std::string>& warnings) {
+                            const std::string& path, std::vector<std::string>& warnings, TextureBudget& budget) {
   if (!options.texture.empty()) {
     // --texture: one material for the whole mesh, with that texture.
     if (raws.size() > 1)
@@ -133,14 +133,14 @@ Result<void> applyMaterials(Mesh& mesh, std::vector<RawMaterial> raws, const Loa
     } else if (!raw.texture_path.empty()) {
       std::shared_ptr<const Texture>& texture = loaded[raw.texture_path];
       if (!texture) {
-        auto read = loadTexture(raw.texture_path);
+        auto read = loadTexture(raw.texture_path, TextureData::Color, &budget);
         if (!read) return fileError(path, "texture: " + read.error().message);
         texture = std::make_shared<const Texture>(std::move(read.value()));
       }
       m.texture = texture;
     }
-    if (auto ok = loadNormalMap(raw, m, mesh.hasUvs(), path, warnings); !ok) return ok;
-    if (auto ok = loadMaterialMaps(raw, m, mesh.hasUvs(), path, warnings); !ok) return ok;
+    if (auto ok = loadNormalMap(raw, m, mesh.hasUvs(), path, warnings, budget); !ok) return ok;
+    if (auto ok = loadMaterialMaps(raw, m, mesh.hasUvs(), path, warnings, budget); !ok) return ok;
     // An MTL's Kd is the base colour of an untextured material (with a texture it is a tint
     // aplod ignores; glTF's factor is already in its texels).
     if (raw.diffuse && !m.texture) m.material.base_color = *raw.diffuse;
@@ -213,6 +213,9 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
     data = after_bom;
   }
 
+  // The textures' memory against --max-memory, each before it is decoded: the file's bytes
+  // are held while they load.
+  TextureBudget budget{options.max_memory, options.max_memory > 0 ? file_bytes.size() : 0};
   Result<RawMesh> raw = Error{};
   switch (format) {
     case Format::Obj:
@@ -228,7 +231,7 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
       raw = readStl(path, data, options.progress);
       break;
     case Format::Gltf:
-      raw = readGltf(path, data, options.progress);
+      raw = readGltf(path, data, options.progress, &budget);
       break;
     case Format::Unknown:
       return fileError(path, "unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)");
@@ -250,7 +253,7 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
   auto cleaned = cleanMesh(std::move(file), path, &rep.clean);
   if (!cleaned) return cleaned.error();
   Mesh mesh = std::move(cleaned.value());
-  if (auto ok = applyMaterials(mesh, std::move(materials), options, path, rep.warnings); !ok) return ok.error();
+  if (auto ok = applyMaterials(mesh, std::move(materials), options, path, rep.warnings, budget); !ok) return ok.error();
   reportProgress(options.progress, 1.0);
   return mesh;
 }

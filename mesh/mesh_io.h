@@ -39,6 +39,9 @@ struct LoadOptions {
   double scale = 1.0;
   // Whether to take the SHA-256 of the file's bytes as they are read (LoadReport::sha256).
   bool hash = false;
+  // --max-memory (bytes; 0: no limit): a texture that would not fit beside the file and the
+  // textures before it is refused from its header, before it is decoded.
+  uint64_t max_memory = 0;
   ProgressFn progress;
 };
 

@@ -1,5 +1,6 @@
 #include "mesh/texture.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <OpenImageIO/imageio.h>
@@ -7,6 +8,7 @@
 
 #include "prefilter/color.h"
 #include "util/file_io.h"
+#include "util/memory.h"
 
 namespace aplod {
 
@@ -24,7 +26,19 @@ Result<void> decodeNormalTexels(std::vector<glm::vec3>& texels, bool floating, c
   return {};
 }
 
-Result<Texture> loadTexture(const std::string& path, TextureData data) {
+Result<void> TextureBudget::reserve(const std::string& path, int width, int height, int channels) {
+  const uint64_t texels = uint64_t(std::max(0, width)) * uint64_t(std::max(0, height));
+  const uint64_t decode = texels * (4 * uint64_t(std::max(1, channels)) + kTexelBytes);
+  if (limit > 0 && held + decode > limit)
+    return fileError(path, "decoding this " + std::to_string(width) + "x" + std::to_string(height) +
+                               " texture needs about " + memoryText(decode) +
+                               (held > 0 ? " beside the " + memoryText(held) + " of the textures before it" : "") +
+                               ", over " + memoryLimitText(limit));
+  held += texels * kTexelBytes;
+  return {};
+}
+
+Result<Texture> loadTexture(const std::string& path, TextureData data, TextureBudget* budget) {
   auto size = regularFileSize(path);
   if (!size) return size.error();
   if (size.value() == 0) return fileError(path, "empty file (0 bytes)");
@@ -41,6 +55,8 @@ Result<Texture> loadTexture(const std::string& path, TextureData data) {
     return fileError(path, "texture is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                ", larger than the supported " + std::to_string(kMaxTextureSize) + " on a side");
   const int channels = spec.nchannels;
+  if (budget)
+    if (auto ok = budget->reserve(path, spec.width, spec.height, channels); !ok) return ok.error();
   std::vector<float> pixels(static_cast<size_t>(spec.width) * spec.height * channels);
   if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data())) {
     std::string why = input->geterror();

@@ -1,6 +1,7 @@
 // Diffuse textures read with OpenImageIO (PNG, JPEG, EXR, TIFF, ...), decoded to linear RGB.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,20 @@ namespace aplod {
 // not clearly positive: an object-space map).
 // Or linear values (a roughness or metalness map): every channel as stored, in [0, 1].
 enum class TextureData { Color, Normal, Linear };
-Result<Texture> loadTexture(const std::string& path, TextureData data = TextureData::Color);
+
+// The memory a mesh's textures may take as it loads (--max-memory): each texture is checked
+// from its header, before it is decoded, against what the ones before it left. Decoding
+// takes its channels as floats and then the RGB texels it keeps (12 bytes a texel).
+struct TextureBudget {
+  uint64_t limit = 0;  // bytes; 0: no limit
+  uint64_t held = 0;   // the texels of the textures loaded so far
+  // Counts a width x height texture of `channels`, or says why it does not fit.
+  Result<void> reserve(const std::string& path, int width, int height, int channels);
+};
+inline constexpr uint64_t kTexelBytes = 12;
+
+Result<Texture> loadTexture(const std::string& path, TextureData data = TextureData::Color,
+                            TextureBudget* budget = nullptr);
 
 // A tangent-space normal map's texels from an image's, each channel in [0, 1] (integer
 // encodings) or as stored (float), checked as loadTexture checks them; `what` names the

@@ -83,7 +83,10 @@ MapBudget mapBudget(const BuildOptions& o, const AssetManifest& m) {
 // `from` to 1.
 Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, std::vector<Mesh>& meshes, bool replace,
                            double from) {
-  auto transaction = AssetTransaction::begin(o.output, replace);
+  const ExtraFiles extra = o.stage != BuildOptions::Stage::Simplify ? ExtraFiles::Keep
+                           : o.force_delete_extra                   ? ExtraFiles::Delete
+                                                                    : ExtraFiles::Refuse;
+  auto transaction = AssetTransaction::begin(o.output, replace, extra);
   if (!transaction) return transaction.error();
   if (o.device) {
     auto bake = budgetedBake(o, m, meshes[0]);
@@ -148,7 +151,8 @@ Result<Mesh> loadWithinBudget(const BuildOptions& o, LoadReport& report) {
                                  memoryText(estimateLoadMemory(bytes)) + " to load, over " +
                                  memoryLimitText(o.max_memory));
   LoadOptions load = o.load;
-  load.hash = true;  // the manifest records the source's SHA-256, from the bytes read here
+  load.hash = true;                // the manifest records the source's SHA-256, from the bytes read here
+  load.max_memory = o.max_memory;  // each texture from its header, before it is decoded
   load.progress = [&](double f) { reportProgress(o.progress, 0.1 * f); };
   auto mesh = loadMesh(o.mesh, load, &report);
   if (!mesh) return mesh.error();

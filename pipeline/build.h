@@ -19,6 +19,9 @@ struct BuildOptions {
   std::string mesh;    // the source mesh (unused when only the atlas stage runs)
   std::string output;  // NAME.aplod
   bool force = false;  // replace an existing asset
+  // With force: also delete the entries of the old asset's folder that are not part of it
+  // (else such a folder is not replaced). --stage atlas and bake keep them instead.
+  bool force_delete_extra = false;
   // Where to start: from the mesh; from the asset's LOD meshes (new atlases, then the
   // bake); or from its LOD meshes and atlases (the bake alone).
   enum class Stage { Simplify, Atlas, Bake } stage = Stage::Simplify;

@@ -119,6 +119,17 @@ aplod_test(cli_tests
   LABEL cli)
 add_dependencies(cli_tests aplod)
 
+# The fault-injection shim (LD_PRELOAD): the N-th write to a file fails.
+add_library(aplod_fail_writes SHARED cli/fail_writes.cpp)
+target_link_libraries(aplod_fail_writes PRIVATE ${CMAKE_DL_LIBS})
+
+aplod_test(reliability_tests
+  SOURCES cli/reliability_test.cpp
+  DEPS aplod::util nlohmann_json::nlohmann_json
+  LABEL cli)
+add_dependencies(reliability_tests aplod aplod_fail_writes)
+target_compile_definitions(reliability_tests PRIVATE APLOD_FAIL_WRITES="$<TARGET_FILE:aplod_fail_writes>")
+
 aplod_test(stress_tests
   SOURCES stress/stress_test.cpp
   DEPS aplod::verify aplod::pipeline aplod::gen

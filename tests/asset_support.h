@@ -17,7 +17,9 @@
 #include "pipeline/build.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "util/file_io.h"
 #include "util/image_io.h"
+#include "util/sha256.h"
 
 namespace aplod::test {
 
@@ -35,6 +37,22 @@ struct AssetSpec {
 // Writes `mesh` as dir/mesh.ply and builds dir/mesh.aplod from it; the manifest, or none
 // (with a test failure) when the build fails.
 // The level's entry of map `kind`, or null where it has none.
+// The manifest's record of the asset's files (their sizes and SHA-256) made again after a
+// test changed some on purpose, as a build that had written them so would have recorded them.
+inline void recordFilesAgain(const std::string& folder) {
+  const std::string manifest_path = folder + "/manifest.json";
+  auto text = readFileBytes(manifest_path);
+  ASSERT_TRUE(text) << text.error().message;
+  auto m = manifestFromJson(text.value(), manifest_path);
+  ASSERT_TRUE(m) << m.error().message;
+  for (auto& [name, record] : m.value().files) {
+    auto bytes = readFileBytes(folder + "/" + name);
+    ASSERT_TRUE(bytes) << bytes.error().message;
+    record = {bytes.value().size(), sha256Hex(bytes.value())};
+  }
+  ASSERT_TRUE(writeFileAtomic(manifest_path, manifestToJson(m.value())));
+}
+
 inline const MapEntry* findMap(const AssetLod& l, MapKind kind) {
   for (const MapEntry& e : l.maps)
     if (e.name == mapName(kind)) return &e;

@@ -10,6 +10,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "util/temporaries.h"
+
 namespace aplod {
 
 namespace fs = std::filesystem;
@@ -37,16 +39,48 @@ Result<std::string> readFileBytes(const std::string& path) {
   return bytes;
 }
 
+bool isPlainFileName(const std::string& name) {
+  return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos &&
+         name.find('\0') == std::string::npos;
+}
+
+Result<void> checkReplaceable(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(path, ec);
+  if (ec || status.type() == fs::file_type::not_found) return {};
+  switch (status.type()) {
+    case fs::file_type::regular:
+      return {};
+    case fs::file_type::directory:
+      return fileError(path, "is a directory; refusing to replace it with a file");
+    case fs::file_type::symlink:
+      return fileError(path, "is a symbolic link; refusing to replace it (write to its target's path instead)");
+    case fs::file_type::character:
+    case fs::file_type::block:
+      return fileError(path, "is a device; refusing to replace it with a file");
+    case fs::file_type::fifo:
+      return fileError(path, "is a FIFO; refusing to replace it with a file");
+    case fs::file_type::socket:
+      return fileError(path, "is a socket; refusing to replace it with a file");
+    default:
+      return fileError(path, "is not a regular file; refusing to replace it");
+  }
+}
+
 namespace {
 
 std::atomic<unsigned> temp_counter{0};
 
-// fsync before rename, so that after a crash the name points at complete data.
+// fsync before rename, so that after a crash the name points at complete data. The
+// destination is checked again here: it may have become something else while we wrote.
 Result<void> syncAndRename(const std::string& temp, const std::string& path) {
+  if (auto ok = checkReplaceable(path); !ok) return ok;
   const int fd = ::open(temp.c_str(), O_RDONLY);
   if (fd >= 0) {
-    ::fsync(fd);
+    const bool synced = ::fsync(fd) == 0;
+    const int e = errno;
     ::close(fd);
+    if (!synced) return fileError(path, std::string("cannot write it to disk: ") + std::strerror(e));
   }
   if (std::rename(temp.c_str(), path.c_str()) != 0)
     return fileError(path, std::string("cannot rename into place: ") + std::strerror(errno));
@@ -57,13 +91,18 @@ Result<void> syncAndRename(const std::string& temp, const std::string& path) {
 
 std::string temporaryPath(const std::string& path) {
   const fs::path target(path);
+  // A killed run's temporaries in the same folder go first.
+  removeStaleTemporaries(target.parent_path().string(), ".tmp-");
   const std::string name =
       ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter++) + "-" + target.filename().string();
-  return (target.parent_path() / name).string();
+  const std::string temp = (target.parent_path() / name).string();
+  registerTemporary(temp);
+  return temp;
 }
 
 Result<void> writeThroughTemporary(const std::string& path,
                                    const std::function<Result<void>(const std::string& temp)>& write) {
+  if (auto ok = checkReplaceable(path); !ok) return ok;
   const std::string temp = temporaryPath(path);
   Result<void> done = write(temp);
   if (done) done = syncAndRename(temp, path);
@@ -71,6 +110,7 @@ Result<void> writeThroughTemporary(const std::string& path,
     std::error_code ec;
     fs::remove(temp, ec);
   }
+  unregisterTemporary(temp);
   return done;
 }
 
@@ -79,10 +119,12 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), temp_path_(te
 }
 
 AtomicFile::~AtomicFile() {
-  if (committed_) return;
-  if (out_.is_open()) out_.close();
-  std::error_code ec;
-  fs::remove(temp_path_, ec);
+  if (!committed_) {
+    if (out_.is_open()) out_.close();
+    std::error_code ec;
+    fs::remove(temp_path_, ec);
+  }
+  unregisterTemporary(temp_path_);
 }
 
 Result<void> AtomicFile::commit() {
@@ -97,6 +139,7 @@ Result<void> AtomicFile::commit() {
 }
 
 Result<void> writeFileAtomic(const std::string& path, const std::string& bytes) {
+  if (auto ok = checkReplaceable(path); !ok) return ok;
   AtomicFile file(path);
   if (!file.isOpen()) return fileError(path, "cannot create the file");
   file.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

@@ -16,9 +16,20 @@ Result<std::string> readFileBytes(const std::string& path);
 // Size in bytes of a regular file; errors as above, except that an empty file is fine.
 Result<size_t> regularFileSize(const std::string& path);
 
+// A file name with no folder part: not empty, not "." or "..", no '/' or NUL.
+bool isPlainFileName(const std::string& name);
+
+// Whether a write may replace `path`: only a missing path or a regular file is ever
+// replaced. Anything else (a device such as /dev/null, a FIFO, a socket, a directory or a
+// symbolic link) is refused, since renaming a temporary over it would destroy it. Every
+// write below checks it before it starts and again just before its rename.
+Result<void> checkReplaceable(const std::string& path);
+
 // The temporary a write of `path` goes through: "<dir>/.tmp-<pid>-<n>-<name>", in the
 // target's folder (the rename stays on one filesystem) and ending in its extension
-// (OpenImageIO picks its writer by the extension). Unique within the process.
+// (OpenImageIO picks its writer by the extension). Unique within the process; registered
+// for removal on a signal (util/temporaries.h), and the folder's stale temporaries of
+// killed runs are removed first.
 std::string temporaryPath(const std::string& path);
 
 // Writes `path` by calling `write` with a temporary path (temporaryPath); when it

@@ -20,5 +20,9 @@ std::string floatText(double value);
 // "1.23 s" below 10 s, "12.3 s" above.
 std::string secondsText(double seconds);
 double secondsSince(std::chrono::steady_clock::time_point start);
+// `text` where it is valid UTF-8; every byte of an invalid sequence as the four characters
+// \xNN (hex) instead, so that a file name Linux allows but JSON cannot hold (a name in
+// Latin-1) is still recorded, legibly, in a manifest or a report.
+std::string validUtf8(const std::string& text);
 
 }  // namespace aplod

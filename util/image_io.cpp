@@ -55,6 +55,7 @@ Result<void> writeImageExr(const std::string& path, const Image& image,
 }
 
 Result<ImageFile> readImageExr(const std::string& path, const std::vector<std::string>& attributes) {
+  if (auto size = regularFileSize(path); !size) return size.error();
   auto in = OIIO::ImageInput::open(path);
   if (!in) return Error{path + ": " + OIIO::geterror()};
   const OIIO::ImageSpec& spec = in->spec();
@@ -127,7 +128,14 @@ float srgbEncode(float x) {
   return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1 / 2.4f) - 0.055f;
 }
 
-void setImageThreads(int threads) { OIIO::attribute("threads", threads); }
+void setImageThreads(int threads) {
+  OIIO::attribute("threads", threads);
+  // OpenEXR compresses in its own worker threads, and when a write fails under them (a full
+  // disk: ENOSPC, EIO) OpenEXR 3.1's TiledOutputFile::writeTiles waits on them forever
+  // (found by Reliability.AWriteThatFailsAnywhereLeavesTheOldAssetOrNone). -1: OpenEXR
+  // works in the calling thread, where a failed write is an error like any other.
+  OIIO::attribute("exr_threads", -1);
+}
 
 glm::vec3 heatColor(double value) {
   const float t = static_cast<float>(std::clamp(std::isfinite(value) ? value : 1.0, 0.0, 1.0)) * 3;

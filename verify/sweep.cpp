@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <glm/geometric.hpp>
+
 #include "asset/lod_selection.h"
 #include "bake/bake_maps.h"
 #include "bake/fine_surface.h"
@@ -33,9 +35,10 @@ std::string csvRow(const SweepRow& r) {
     << ',' << floatText(r.rel_rmse_silhouette) << ',' << floatText(r.max_abs) << ',' << floatText(r.bias) << ','
     << floatText(r.noise_floor) << ',' << floatText(r.frame_ms) << ',' << floatText(r.ref_ms) << ','
     << variantName(r.variant) << ',' << r.spp << ',' << r.silhouette_pixels << ',' << (r.reference_cached ? 1 : 0)
-    << ',' << (r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances << ','
-    << floatText(r.floor_rmse) << ',' << floatText(r.converged_rmse) << ',' << floatText(r.floor_converged_rmse) << ','
-    << floatText(r.tonemapped_rmse) << ',' << r.converged_rays << ',' << (r.few_pixels ? 1 : 0) << '\n';
+    << ',' << (r.interior_pixels > 0 && r.rel_rmse_interior <= r.noise_floor ? 1 : 0) << ',' << r.clamped_covariances
+    << ',' << floatText(r.floor_rmse) << ',' << floatText(r.converged_rmse) << ',' << floatText(r.floor_converged_rmse)
+    << ',' << floatText(r.tonemapped_rmse) << ',' << r.converged_rays << ',' << (r.few_pixels ? 1 : 0) << ','
+    << (r.interior_pixels == 0 ? 1 : 0) << '\n';
   return s.str();
 }
 
@@ -56,12 +59,22 @@ Result<FullMesh> fullMesh(const SweepOptions& o, const Asset& asset) {
     load.hash = true;
     load.up = asset.manifest.source.up;  // in the asset's frame, as the build read its source
     load.scale = asset.manifest.source.scale;
+    load.max_memory = o.max_memory;
     LoadReport report;
     auto mesh = loadMesh(o.source, load, &report);
     if (!mesh) return mesh.error();
     full.mesh = std::move(mesh).value();
     full.mesh.material = asset.manifest.material;
     full.hash = "source " + report.sha256;
+    // The references of another mesh, or of this one at another scale or --up, would be
+    // compared with LODs they do not show: a sweep of nothing that reports small errors.
+    if (!full.mesh.triangles.empty()) {
+      const BoundingSphere s = boundingSphere(full.mesh), a = asset.manifest.sphere;
+      const double tolerance = 0.01 * a.radius;  // cleaning may drop stray vertices; a scale or an axis moves far more
+      if (!(std::abs(s.radius - a.radius) <= tolerance && glm::length(s.center - a.center) <= tolerance))
+        return fileError(o.source, "its bounds (" + describeSphere(s) + ") do not match the asset's (" +
+                                       describeSphere(a) + "): another mesh, or another --scale or --up?");
+    }
   } else {
     full.mesh = asset.meshes[0];
     full.hash = "asset-lod0 " + asset.manifest.source.sha256;
@@ -283,7 +296,8 @@ const std::vector<std::string>& sweepColumns() {
                                                    "floor_converged_rmse",
                                                    "tonemapped_rmse",
                                                    "converged_rays",
-                                                   "few_pixels"};
+                                                   "few_pixels",
+                                                   "no_pixels"};
   return columns;
 }
 
@@ -291,7 +305,7 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
   auto log = [&](const std::string& line) {
     if (o.log) o.log(line);
   };
-  auto asset = readAsset(o.asset);
+  auto asset = readAsset(o.asset, o.max_memory);
   if (!asset) return asset.error();
   const AssetManifest& manifest = asset.value().manifest;
   if (asset.value().meshes.empty()) return fileError(o.asset, "the asset has no LOD");
@@ -358,6 +372,13 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
     log("warning: " + std::to_string(report.clamped_covariances) +
         " LOD pixels had a slope covariance with a negative eigenvalue beyond rounding (the maps' stored precision "
         "or their filtering), clamped to positive semi-definite; sweep.csv's clamped_covariances says where");
+  // A frame without interior pixels measures no interior error (its silhouette columns
+  // still count): its row says so (no_pixels) and is never below the noise floor.
+  const size_t empty =
+      std::count_if(report.rows.begin(), report.rows.end(), [](const SweepRow& r) { return r.interior_pixels == 0; });
+  if (empty > 0)
+    log("warning: " + std::to_string(empty) + " of " + std::to_string(report.rows.size()) +
+        " rows have no interior pixel (no_pixels=1 in sweep.csv): their interior errors measure nothing");
   report.csv = fs::absolute(fs::path(o.out) / "sweep.csv").lexically_normal().string();
   if (auto w = writeFileAtomic(report.csv, csvText(report.rows)); !w) return w.error();
   if (o.images) {

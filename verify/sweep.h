@@ -29,6 +29,7 @@ struct SweepOptions {
   std::vector<Variant> variants;                                 // empty: every variant
   int spp = 0;                                                   // reference samples per pixel; 0: adaptiveSpp
   int max_res = 512;
+  uint64_t max_memory = 0;  // the asset's and --source's textures are held to it (bytes; 0: no limit)
   std::string out = "aplod-sweep";
   std::string cache;   // "" : OUT/reference-cache
   bool images = true;  // write the strips and index.html

@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 
+#include <stb_image.h>
 #include <tiny_gltf.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
@@ -507,8 +508,41 @@ class GltfReader {
 
 }  // namespace
 
-Result<RawMesh> readGltf(const std::string& path, std::string_view bytes, const ProgressFn& progress) {
+// TinyGLTF's image decoder behind a check of each image's header: its size within
+// kMaxTextureSize and, with a budget, its decoded bytes within what the budget leaves.
+struct ImageGuard {
+  std::string path;
+  TextureBudget* budget = nullptr;
+  std::string refused;  // the first refusal, for the error
+};
+
+bool guardedLoadImage(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int req_width,
+                      int req_height, const unsigned char* bytes, int size, void* user) {
+  auto* guard = static_cast<ImageGuard*>(user);
+  int w = 0, h = 0, channels = 0;
+  if (stbi_info_from_memory(bytes, size, &w, &h, &channels)) {
+    const std::string what = guard->path + ": image " + std::to_string(index);
+    Result<void> ok = {};
+    if (w > kMaxTextureSize || h > kMaxTextureSize)
+      ok = Error{what + ": texture is " + std::to_string(w) + "x" + std::to_string(h) + ", larger than the supported " +
+                 std::to_string(kMaxTextureSize) + " on a side"};
+    else if (guard->budget)
+      ok = guard->budget->reserve(what, w, h, channels);
+    if (!ok) {
+      if (guard->refused.empty()) guard->refused = ok.error().message;
+      if (err) *err = ok.error().message;
+      return false;
+    }
+  }
+  // TinyGLTF's own decoder with its default options (no user data: 4 channels).
+  return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
+}
+
+Result<RawMesh> readGltf(const std::string& path, std::string_view bytes, const ProgressFn& progress,
+                         TextureBudget* budget) {
   tinygltf::TinyGLTF loader;
+  ImageGuard guard{path, budget, {}};
+  loader.SetImageLoader(&guardedLoadImage, &guard);
   tinygltf::Model model;
   std::string err, warn;
   const std::string base = fs::path(path).parent_path().string();
@@ -525,6 +559,7 @@ Result<RawMesh> readGltf(const std::string& path, std::string_view bytes, const 
       if (c == '\n' || c == '\r') c = ';';
     return s;
   };
+  if (!ok && !guard.refused.empty()) return Error{guard.refused};
   if (!ok) {
     // A compressed file fails in TinyGLTF first (its accessors have no buffer views): say why.
     const std::string_view json = binary ? bytes.substr(0, std::min<size_t>(bytes.size(), 1 << 24)) : bytes;

@@ -38,7 +38,12 @@ TEST(Asset, BuildWritesAReadableAsset) {
   auto asset = readAsset(o.output);
   ASSERT_TRUE(asset) << asset.error().message;
   const AssetManifest& m = asset.value().manifest;
-  EXPECT_EQ(manifestToJson(m), manifestToJson(report.value().manifest));  // round trip through the file
+  // Round trip through the file, which adds the record of every other file.
+  AssetManifest without_record = m;
+  without_record.files.clear();
+  EXPECT_EQ(manifestToJson(without_record), manifestToJson(report.value().manifest));
+  EXPECT_EQ(m.files.size(), m.lods.size() + 1);  // the meshes and lod_0's texture (no bake: no maps)
+  EXPECT_TRUE(m.files.count("lod_0_texture.png"));
   ASSERT_GE(m.lods.size(), 3u);
   EXPECT_EQ(m.source.triangles, 5856u);
   EXPECT_EQ(m.source.up, UpAxis::Y);  // an OBJ's default, recorded for the sweep's --source

@@ -131,8 +131,10 @@ TEST(BakeAsset, StoredNormalMomentsReadAsTheOlderLinearForm) {
   ASSERT_EQ(e->channels, storedNormalMomentNames());
   auto decoded = readLodMaps(asset.value(), 1);
   ASSERT_TRUE(decoded) << decoded.error().message;
-  // The older form: the decoded linear moments under their linear names, every channel float.
+  // The older form: the decoded linear moments under their linear names, every channel float
+  // (in an asset of that time, without the record of its files).
   AssetManifest old = asset.value().manifest;
+  old.files.clear();
   for (MapEntry& m : old.lods[1].maps)
     if (m.name == "normal_moments") {
       m.channels = channelNames(MapKind::NormalMoments);

@@ -1,5 +1,6 @@
 #include "bake/ray_scene.h"
 
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -69,6 +70,43 @@ TEST(RayScene, NearestHitAgreesWithBruteForce) {
     EXPECT_FALSE(scene.value().occluded(glm::vec3(origin), glm::vec3(dir), 0.0f, hit->t * 0.999f));
   }
   EXPECT_GT(hits, 1000);  // most rays aim at the sphere
+}
+
+// Embree's float products of coordinates overflow beyond about 1e14 and vanish below about
+// 1e-13 (every ray missed a mesh at 1e15 or 1e-20). The scene scales by a power of two,
+// exactly, so the same rays at any scale give the same hits, with t in the caller's units.
+TEST(RayScene, HitsTheSameAtEveryScale) {
+  GenOptions options;
+  options.resolution = 16;
+  const Mesh unit = generateSurface(SurfaceKind::BumpySphere, options);
+  auto base = RayScene::build(device(), unit);
+  ASSERT_TRUE(base);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<std::pair<glm::vec3, glm::vec3>> rays;
+  for (int i = 0; i < 500; ++i) {
+    const glm::vec3 origin = 3.0f * glm::vec3(u(rng), u(rng), u(rng));
+    rays.emplace_back(origin, glm::normalize(0.5f * glm::vec3(u(rng), u(rng), u(rng)) - origin));
+  }
+  for (int power : {-90, -66, -40, 40, 50, 66, 90}) {  // about 1e-27, 1e-20, 1e-12, 1e12, 1e15, 1e20, 1e27
+    const float s = std::ldexp(1.0f, power);
+    Mesh scaled = unit;
+    for (glm::vec3& p : scaled.positions) p *= s;
+    auto scene = RayScene::build(device(), scaled);
+    ASSERT_TRUE(scene) << power;
+    int hits = 0;
+    for (const auto& [origin, dir] : rays) {
+      const auto want = base.value().intersect(origin, dir, 0.0f, 100.0f);
+      const auto got = scene.value().intersect(origin * s, dir, 0.0f, 100.0f * s);
+      ASSERT_EQ(got.has_value(), want.has_value()) << "2^" << power;
+      if (!got) continue;
+      ++hits;
+      EXPECT_EQ(got->face, want->face) << "2^" << power;
+      EXPECT_EQ(got->t, want->t * s) << "2^" << power;  // exact: powers of two
+      EXPECT_EQ(scene.value().occluded(origin * s, dir, 0.0f, 100.0f * s), true);
+    }
+    EXPECT_GT(hits, 200) << "2^" << power;
+  }
 }
 
 // Rays from the centre through every edge midpoint and vertex of a closed mesh that every

@@ -619,11 +619,12 @@ TEST(GltfExport, ErrorsNameTheFileAndWriteNothing) {
   EXPECT_THAT(r.error().message, HasSubstr("does not exist"));
   // A corrupt map: the asset copied, one map file cut short.
   fs::copy(e.asset.folder, dir.file("copy.aplod"));
-  Asset copy = e.asset;
-  copy.folder = dir.file("copy.aplod");
-  const std::string map = (fs::path(copy.folder) / copy.manifest.lods[1].maps[0].file).string();
-  const std::string bytes = test::readAll(map);
-  dir.write("copy.aplod/" + copy.manifest.lods[1].maps[0].file, bytes.substr(0, bytes.size() / 2));
+  const std::string file = e.asset.manifest.lods[1].maps[0].file;
+  const std::string bytes = test::readAll((fs::path(e.asset.folder) / file).string());
+  dir.write("copy.aplod/" + file, bytes.substr(0, bytes.size() / 2));
+  auto read = readAsset(dir.file("copy.aplod"));
+  ASSERT_TRUE(read) << read.error().message;
+  const Asset& copy = read.value();
   o.output = dir.file("out.glb");
   r = exportGltf(copy, o);
   ASSERT_FALSE(r);

@@ -14,6 +14,7 @@
 #include "prefilter/color.h"
 #include "tests/mesh/gltf_files.h"
 #include "tests/test_support.h"
+#include "util/memory.h"
 
 namespace aplod {
 namespace {
@@ -79,6 +80,32 @@ TEST(ReadGltf, TransformsAttributesAndMaterial) {
 // The base colour texture, decoded by TinyGLTF from its file: sRGB to linear, tinted by the
 // base colour factor; the UVs through KHR_texture_transform (scale, then offset) and glTF's
 // downward v; an extension aplod does not read is named once.
+// An image is counted against --max-memory from its header, before TinyGLTF decodes it: a
+// BMP whose header says 2048 x 2048 (96 MiB as the floats it is decoded to) is refused by
+// name under 10 MiB; without a limit the decoder takes the header's word (and fills what the
+// file lacks), which is what the limit had to stop.
+TEST(ReadGltf, AnImageIsCountedAgainstMaxMemoryBeforeItIsDecoded) {
+  test::TempDir dir;
+  dir.write("t.bin", triangleBuffer());
+  std::string huge = bmp({255, 255, 255}, {128, 64, 0});
+  const int32_t side = 2048;
+  std::memcpy(&huge[18], &side, 4);  // BITMAPINFOHEADER width and height
+  std::memcpy(&huge[22], &side, 4);
+  dir.write("t.bmp", huge);
+  const std::string gltf = dir.write("t.gltf", triangleGltf(kTexture, kTextureTop));
+  LoadOptions o;
+  o.max_memory = 10 * kMiB;
+  auto refused = loadMesh(gltf, o);
+  ASSERT_FALSE(refused);
+  EXPECT_THAT(refused.error().message, HasSubstr("t.gltf: image 0: decoding this 2048x2048 texture needs about"));
+  EXPECT_THAT(refused.error().message, HasSubstr("over --max-memory 10 MiB"));
+  o.max_memory = 0;
+  auto decoded = loadMesh(gltf, o);
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  ASSERT_TRUE(decoded.value().texture);
+  EXPECT_EQ(decoded.value().texture->width, side);
+}
+
 TEST(ReadGltf, BaseColourTextureUnderTextureTransform) {
   test::TempDir dir;
   dir.write("t.bin", triangleBuffer());

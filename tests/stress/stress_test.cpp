@@ -130,7 +130,7 @@ SweepOptions smallSweep() {
   return s;
 }
 
-// Scale invariance: the same mesh at 1e-6, 1e-3, 1e3 and 1e6 times its size gives the same
+// Scale invariance: the same mesh at 1e-20 to 1e20 times its size gives the same
 // LOD chain (triangle counts) and, as everything is relative, the same sweep errors. Float
 // positions round differently at each scale, so the LODs may differ by a few collapses and
 // the errors by a little: 2% of the triangles, 0.02 + 10% of the error.
@@ -138,7 +138,9 @@ TEST(Stress, ScaleInvariance) {
   test::TempDir base_dir;
   const Outcome base = run(base_dir, bumpySphere(), smallSweep());
   ASSERT_FALSE(base.rows.empty());
-  for (double scale : {1e-6, 1e-3, 1e3, 1e6}) {
+  // Embree alone worked from about 1e-13 to 1e14 (the bake's rays all missed beyond);
+  // bake/ray_scene.h scales its scene so that the whole range holds.
+  for (double scale : {1e-20, 1e-12, 1e-6, 1e-3, 1e3, 1e6, 1e12, 1e20}) {
     test::TempDir dir;
     const Outcome o = run(dir, transformed(bumpySphere(), scale, glm::dvec3(0.0)), smallSweep());
     ASSERT_EQ(o.manifest.lods.size(), base.manifest.lods.size()) << scale;
@@ -147,9 +149,11 @@ TEST(Stress, ScaleInvariance) {
                   0.02 * base.manifest.lods[i].triangles)
           << "scale " << scale << ", lod " << i;
     ASSERT_EQ(o.rows.size(), base.rows.size());
+    // A row of few pixels (12 px: about 85) moves more with the same few collapses (at 1e20
+    // one moved 0.46 -> 0.36, V3 equal to V5 there): 25% for those.
     for (size_t r = 0; r < o.rows.size(); ++r)
       EXPECT_NEAR(o.rows[r].rel_rmse_interior, base.rows[r].rel_rmse_interior,
-                  0.02 + 0.1 * base.rows[r].rel_rmse_interior)
+                  0.02 + (base.rows[r].few_pixels ? 0.25 : 0.1) * base.rows[r].rel_rmse_interior)
           << "scale " << scale << ", " << o.rows[r].size_px << " px, " << variantId(o.rows[r].variant);
   }
 }

@@ -531,6 +531,7 @@ TEST(Sweep, ClampedCovariancesAreCountedAndWarnedOnce) {
     for (size_t t = 0; t < level.texels.size(); t += static_cast<size_t>(level.channels))
       level.texels[t + 4] -= 0.2f * level.texels[t];  // channel 4: s.tt; 0: coverage
   ASSERT_TRUE(writeMapFile(path, file.value().levels, entry->channels, file.value().half));
+  test::recordFilesAgain(o.asset);
 
   lines.clear();
   o.cache = dir.file("sweep/reference-cache");

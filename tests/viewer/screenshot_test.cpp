@@ -37,6 +37,7 @@ void makeNormalMomentsIndefinite(const Asset& asset, int index) {
       }
     ASSERT_TRUE(writeMapFile(path, file.value().levels, e.channels, file.value().half));
   }
+  test::recordFilesAgain(asset.folder);
 }
 
 // The screenshot counts the pixels whose shading clamped a slope covariance (DESIGN 4.5:
@@ -73,6 +74,8 @@ TEST(Screenshot, CountsThePixelsWhoseCovarianceWasClamped) {
   auto edited = readAsset(dir.file("edited.aplod"));
   ASSERT_TRUE(edited) << edited.error().message;
   makeNormalMomentsIndefinite(edited.value(), 1);
+  edited = readAsset(dir.file("edited.aplod"));  // with the record of the edited files
+  ASSERT_TRUE(edited) << edited.error().message;
   shot = renderScreenshot(edited.value(), state, kSide, kSide, dir.file("edited.png"));
   ASSERT_TRUE(shot) << shot.error().message;
   const size_t cpu = cpuClamped(edited.value());

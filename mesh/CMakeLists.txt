@@ -14,4 +14,4 @@ aplod_library(mesh
     io/read_stl.cpp
     io/write_ply.cpp
   DEPS aplod::util aplod::prefilter glm::glm
-  PRIVATE_DEPS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF PkgConfig::STB)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF)

@@ -128,6 +128,33 @@ float srgbEncode(float x) {
   return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1 / 2.4f) - 0.055f;
 }
 
+Result<DecodedImage> decodeImageBytes(std::string_view bytes,
+                                      const std::function<Result<void>(int width, int height, int channels)>& before) {
+  const char* name = bytes.substr(0, 8) == std::string_view("\x89PNG\r\n\x1a\n", 8) ? "memory.png"
+                     : bytes.substr(0, 3) == "\xff\xd8\xff"                         ? "memory.jpg"
+                     : bytes.substr(0, 2) == "BM"                                   ? "memory.bmp"
+                                                                                    : nullptr;
+  if (!name) return Error{"not a PNG, JPEG or BMP image"};
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::ImageSpec config;
+  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
+  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
+  auto in = OIIO::ImageInput::open(name, &config);
+  if (!in) return Error{"cannot decode it: " + OIIO::geterror()};
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) return Error{"not a 2D image"};
+  if (before)
+    if (auto ok = before(spec.width, spec.height, spec.nchannels); !ok) return ok.error();
+  DecodedImage image;
+  image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
+  image.bits = spec.format.size() >= 2 ? 16 : 8;
+  image.bytes.resize(size_t(image.width) * image.height * image.channels * (image.bits / 8));
+  if (!in->read_image(0, 0, 0, image.channels, image.bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8,
+                      image.bytes.data()))
+    return Error{"cannot decode it: " + in->geterror()};
+  return image;
+}
+
 void setImageThreads(int threads) {
   OIIO::attribute("threads", threads);
   // OpenEXR compresses in its own worker threads, and when a write fails under them (a full

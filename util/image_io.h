@@ -3,8 +3,10 @@
 // rename, like every output.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "util/image.h"
@@ -35,6 +37,18 @@ struct DecodedPng {
   std::vector<unsigned char> pixels;
 };
 Result<DecodedPng> decodePng(const std::string& bytes);
+// An image file's bytes, PNG, JPEG or BMP (told by their first bytes), decoded by
+// OpenImageIO (libpng, libjpeg) into its channels as stored, 8 or 16 bits each (native byte
+// order); anything else is refused by name. For images inside other files (glTF's), in
+// place of stb_image, whose PNG decoder a crafted file overflows (fuzz_gltf).
+struct DecodedImage {
+  int width = 0, height = 0, channels = 0, bits = 8;
+  std::vector<unsigned char> bytes;
+};
+// `before`, where given, sees the header's size and channels before any texel is decoded,
+// and its error stops the decode.
+Result<DecodedImage> decodeImageBytes(
+    std::string_view bytes, const std::function<Result<void>(int width, int height, int channels)>& before = {});
 
 // Display encodings for the report: linear radiance times `exposure`, clamped, sRGB-
 // encoded; and a heat map (black, red, yellow, white as value goes 0, 1/3, 2/3, 1).

@@ -10,7 +10,6 @@
 #include <map>
 #include <set>
 
-#include <stb_image.h>
 #include <tiny_gltf.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
@@ -22,6 +21,8 @@
 #include "mesh/mesh.h"
 #include "mesh/texture.h"
 #include "prefilter/color.h"
+#include "util/format.h"
+#include "util/image_io.h"
 
 namespace aplod {
 
@@ -268,12 +269,20 @@ class GltfReader {
       const glm::dvec3 w = glm::dvec3(world * glm::dvec4(v[0], v[1], v[2], 1.0));
       mesh_.positions.push_back(glm::vec3(w));  // as the file has them: loadMesh turns +Y up
     }
+    // Every attribute of a primitive has POSITION's count (glTF 2.0, 3.7.2.1); a shorter
+    // one would be read past its end.
+    auto sameCount = [&](const std::vector<double>& values, int width, const char* name) -> Result<void> {
+      if (values.size() == count * static_cast<size_t>(width)) return {};
+      return fileError(path_, what + " " + name + " has " + std::to_string(values.size() / std::max(1, width)) +
+                                  " elements, POSITION " + std::to_string(count));
+    };
     // Vertex attributes every primitive must have for the mesh to keep them.
     Prim info;
     info.first_vertex = base, info.material = prim.material;
     if (attribute("NORMAL") >= 0) {
       auto normals = readAccessor(attribute("NORMAL"), 3, what + " NORMAL");
       if (!normals) return normals.error();
+      if (auto ok = sameCount(normals.value(), 3, "NORMAL"); !ok) return ok.error();
       for (size_t i = 0; i < count; ++i) {
         const double* n = &normals.value()[3 * i];
         const glm::dvec3 w = normal_matrix * glm::dvec3(n[0], n[1], n[2]);
@@ -289,6 +298,7 @@ class GltfReader {
                             : 3;
       auto colors = readAccessor(index, width, what + " COLOR_0");
       if (!colors) return colors.error();
+      if (auto ok = sameCount(colors.value(), width, "COLOR_0"); !ok) return ok.error();
       for (size_t i = 0; i < count; ++i) {  // glTF's vertex colours are linear
         const double* c = &colors.value()[static_cast<size_t>(width) * i];
         info.colors.push_back(glm::clamp(glm::vec3(c[0], c[1], c[2]), 0.0f, 1.0f));
@@ -299,6 +309,7 @@ class GltfReader {
     if (attribute(set.c_str()) >= 0) {
       auto read = readAccessor(attribute(set.c_str()), 2, what + " " + set);
       if (!read) return read.error();
+      if (auto ok = sameCount(read.value(), 2, set.c_str()); !ok) return ok.error();
       for (size_t i = 0; i < count; ++i) {
         const glm::dvec3 t = uvs.transform * glm::dvec3(read.value()[2 * i], read.value()[2 * i + 1], 1.0);
         info.uvs.emplace_back(static_cast<float>(t.x), static_cast<float>(1.0 - t.y));  // glTF's v runs down
@@ -311,8 +322,8 @@ class GltfReader {
       if (!indices) return indices.error();
       for (double i : indices.value()) {
         if (!(i >= 0 && i < static_cast<double>(count)))
-          return fileError(path_, what + ": index " + std::to_string(static_cast<long long>(i)) + " is out of range (" +
-                                      std::to_string(count) + " vertices)");
+          return fileError(path_, what + ": index " + numberText(i) + " is out of range (" + std::to_string(count) +
+                                      " vertices)");  // (as a double: a float index may be beyond any integer)
         order.push_back(static_cast<uint32_t>(i));
       }
     } else {
@@ -508,10 +519,11 @@ class GltfReader {
 
 }  // namespace
 
-// TinyGLTF's image decoder behind a check of each image's header: its size within
-// kMaxTextureSize and, with a budget, its decoded bytes within what the budget leaves.
+// glTF's images decoded by OpenImageIO behind a check of each image's header: its size
+// within kMaxTextureSize and, with a budget, its decoded bytes within what the budget leaves.
 struct ImageGuard {
   std::string path;
+  const tinygltf::Model* model = nullptr;  // as TinyGLTF fills it: its buffers and views come first
   TextureBudget* budget = nullptr;
   std::string refused;  // the first refusal, for the error
 };
@@ -519,31 +531,51 @@ struct ImageGuard {
 bool guardedLoadImage(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int req_width,
                       int req_height, const unsigned char* bytes, int size, void* user) {
   auto* guard = static_cast<ImageGuard*>(user);
-  int w = 0, h = 0, channels = 0;
-  if (stbi_info_from_memory(bytes, size, &w, &h, &channels)) {
-    const std::string what = guard->path + ": image " + std::to_string(index);
-    Result<void> ok = {};
-    if (w > kMaxTextureSize || h > kMaxTextureSize)
-      ok = Error{what + ": texture is " + std::to_string(w) + "x" + std::to_string(h) + ", larger than the supported " +
-                 std::to_string(kMaxTextureSize) + " on a side"};
-    else if (guard->budget)
-      ok = guard->budget->reserve(what, w, h, channels);
-    if (!ok) {
-      if (guard->refused.empty()) guard->refused = ok.error().message;
-      if (err) *err = ok.error().message;
+  (void)warn, (void)req_width, (void)req_height;
+  const std::string what = guard->path + ": image " + std::to_string(index);
+  // TinyGLTF hands over an image's bufferView without checking it against its buffer (a
+  // view past the end gave the decoders bytes beyond it: fuzz_gltf).
+  if (image->bufferView >= 0) {
+    const auto& views = guard->model->bufferViews;
+    const auto& view = views.at(static_cast<size_t>(image->bufferView));  // TinyGLTF checked the indices
+    const auto& buffer = guard->model->buffers.at(static_cast<size_t>(view.buffer));
+    if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset) {
+      if (guard->refused.empty()) guard->refused = what + ": its bufferView reaches past its buffer";
+      if (err) *err += guard->refused;
       return false;
     }
   }
-  // TinyGLTF's own decoder with its default options (no user data: 4 channels).
-  return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
+  // The header's size against kMaxTextureSize and the budget, before any texel is decoded.
+  auto check = [&](int w, int h, int channels) -> Result<void> {
+    if (w > kMaxTextureSize || h > kMaxTextureSize)
+      return Error{what + ": texture is " + std::to_string(w) + "x" + std::to_string(h) +
+                   ", larger than the supported " + std::to_string(kMaxTextureSize) + " on a side"};
+    return guard->budget ? guard->budget->reserve(what, w, h, channels) : Result<void>{};
+  };
+  // Decoded by OpenImageIO, not by TinyGLTF's stb_image (a crafted PNG overflows its
+  // decoder: fuzz_gltf); channels as stored, which decodeImage spreads or drops.
+  auto decoded =
+      decodeImageBytes(std::string_view(reinterpret_cast<const char*>(bytes), static_cast<size_t>(size)), check);
+  if (!decoded) {
+    const bool ours = decoded.error().message.rfind(what, 0) == 0;  // the check's, whole
+    if (guard->refused.empty() && ours) guard->refused = decoded.error().message;
+    if (err) *err += ours ? decoded.error().message : what + ": " + decoded.error().message;
+    return false;
+  }
+  image->width = decoded.value().width, image->height = decoded.value().height;
+  image->component = decoded.value().channels, image->bits = decoded.value().bits;
+  image->pixel_type =
+      image->bits == 16 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+  image->image = std::move(decoded.value().bytes);
+  return true;
 }
 
 Result<RawMesh> readGltf(const std::string& path, std::string_view bytes, const ProgressFn& progress,
                          TextureBudget* budget) {
   tinygltf::TinyGLTF loader;
-  ImageGuard guard{path, budget, {}};
-  loader.SetImageLoader(&guardedLoadImage, &guard);
   tinygltf::Model model;
+  ImageGuard guard{path, &model, budget, {}};
+  loader.SetImageLoader(&guardedLoadImage, &guard);
   std::string err, warn;
   const std::string base = fs::path(path).parent_path().string();
   const bool binary = bytes.substr(0, 4) == "glTF";

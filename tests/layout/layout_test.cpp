@@ -78,7 +78,7 @@ const std::vector<External>& externals() {
       {"OpenImageIO::OpenImageIO", "OpenImageIO/", {"util", "mesh", "asset", "bench"}},
       {"OpenSSL::Crypto", "openssl/", {"util"}},
       {"meshoptimizer::meshoptimizer", "meshoptimizer.h", {"bench"}},
-      {"PkgConfig::STB", "stb_rect_pack.h", {"mesh", "atlas"}},
+      {"PkgConfig::STB", "stb_rect_pack.h", {"atlas"}},
       {"GLEW::GLEW", "GL/", {"viewer"}},
       {"OpenGL::OpenGL", "GL/", {"viewer"}},
       {"OpenGL::EGL", "EGL/", {"viewer"}},

@@ -80,10 +80,9 @@ TEST(ReadGltf, TransformsAttributesAndMaterial) {
 // The base colour texture, decoded by TinyGLTF from its file: sRGB to linear, tinted by the
 // base colour factor; the UVs through KHR_texture_transform (scale, then offset) and glTF's
 // downward v; an extension aplod does not read is named once.
-// An image is counted against --max-memory from its header, before TinyGLTF decodes it: a
-// BMP whose header says 2048 x 2048 (96 MiB as the floats it is decoded to) is refused by
-// name under 10 MiB; without a limit the decoder takes the header's word (and fills what the
-// file lacks), which is what the limit had to stop.
+// An image is counted against --max-memory from its header, before it is decoded: a BMP
+// whose header says 2048 x 2048 (96 MiB as the floats it is decoded to) is refused by name
+// under 10 MiB; without a limit the decoder reads on and finds the texels missing.
 TEST(ReadGltf, AnImageIsCountedAgainstMaxMemoryBeforeItIsDecoded) {
   test::TempDir dir;
   dir.write("t.bin", triangleBuffer());
@@ -100,10 +99,9 @@ TEST(ReadGltf, AnImageIsCountedAgainstMaxMemoryBeforeItIsDecoded) {
   EXPECT_THAT(refused.error().message, HasSubstr("t.gltf: image 0: decoding this 2048x2048 texture needs about"));
   EXPECT_THAT(refused.error().message, HasSubstr("over --max-memory 10 MiB"));
   o.max_memory = 0;
-  auto decoded = loadMesh(gltf, o);
-  ASSERT_TRUE(decoded) << decoded.error().message;
-  ASSERT_TRUE(decoded.value().texture);
-  EXPECT_EQ(decoded.value().texture->width, side);
+  auto truncated = loadMesh(gltf, o);
+  ASSERT_FALSE(truncated);
+  EXPECT_THAT(truncated.error().message, HasSubstr("image 0: cannot decode it"));
 }
 
 TEST(ReadGltf, BaseColourTextureUnderTextureTransform) {
@@ -248,8 +246,23 @@ TEST(ReadGltf, BadFilesNameTheProblem) {
                 R"({"scale":[-1,1,1],"mesh":0,"children":[0]})");
   std::string out_of_range = triangleGltf();
   out_of_range.replace(out_of_range.find("t.bin"), 5, "oob.bin");
+  // An attribute shorter than POSITION (found by fuzz_gltf: read past its end before).
+  std::string short_normals = triangleGltf();
+  const std::string normals = R"({"bufferView":0,"byteOffset":36,"componentType":5126,"count":3,"type":"VEC3"})";
+  short_normals.replace(short_normals.find(normals), normals.size(),
+                        R"({"bufferView":0,"byteOffset":36,"componentType":5126,"count":2,"type":"VEC3"})");
+  // An image whose bufferView reaches past its buffer (found by fuzz_gltf: TinyGLTF handed
+  // the decoder the bytes beyond it).
+  std::string past_image =
+      triangleGltf(kTexture, R"("textures":[{"source":0}],"images":[{"bufferView":2,"mimeType":"image/png"}],)");
+  const std::string views = R"({"buffer":0,"byteOffset":108,"byteLength":6}])";
+  past_image.replace(
+      past_image.find(views), views.size(),
+      R"({"buffer":0,"byteOffset":108,"byteLength":6},{"buffer":0,"byteOffset":100,"byteLength":100000}])");
   const Case cases[] = {
       {"cycle.gltf", cycle, "node 0 is its own ancestor"},
+      {"image.gltf", past_image, "image 0: its bufferView reaches past its buffer"},
+      {"short.gltf", short_normals, "mesh 'tri' primitive 0 NORMAL has 2 elements, POSITION 3"},
       {"index.gltf", out_of_range, "mesh 'tri' primitive 0: index 7 is out of range (3 vertices)"},
       {"past.gltf", triangleGltf("", "", "", 50), "reaches past its buffer"},
       {"points.gltf", triangleGltf("", "", R"("mode":0,)"), "only point or line primitives (1), no triangles"},

@@ -105,14 +105,13 @@ Result<std::string> AssetDir::read(const std::string& name) const {
   return bytes;
 }
 
-Result<void> AssetDir::verify(const std::string& name, uint64_t bytes, const std::string& sha256) const {
-  auto content = read(name);
-  if (!content) return content.error();
-  if (content.value().size() != bytes)
-    return fileError(shown(name), "has " + std::to_string(content.value().size()) + " bytes, the manifest records " +
+Result<void> AssetDir::verify(const std::string& name, const std::string& content, uint64_t bytes,
+                              const std::string& sha256) const {
+  if (content.size() != bytes)
+    return fileError(shown(name), "has " + std::to_string(content.size()) + " bytes, the manifest records " +
                                       std::to_string(bytes) +
                                       " (the asset was changed, or replaced while it was read)");
-  if (sha256Hex(content.value()) != sha256)
+  if (sha256Hex(content) != sha256)
     return fileError(shown(name),
                      "does not match the manifest's SHA-256 of it (the asset was changed, or replaced while it "
                      "was read)");

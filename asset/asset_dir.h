@@ -36,8 +36,9 @@ class AssetDir {
   Result<void> check(const std::string& name) const;
   // The whole file.
   Result<std::string> read(const std::string& name) const;
-  // The file's size and SHA-256 against the manifest's record of them.
-  Result<void> verify(const std::string& name, uint64_t bytes, const std::string& sha256) const;
+  // NAME's content, as read(), against the manifest's record of its size and SHA-256.
+  Result<void> verify(const std::string& name, const std::string& content, uint64_t bytes,
+                      const std::string& sha256) const;
 
  private:
   AssetDir(std::string folder, int fd, bool proc) : folder_(std::move(folder)), fd_(fd), proc_(proc) {}

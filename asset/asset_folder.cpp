@@ -55,15 +55,23 @@ bool isAssetFolder(const std::string& folder) {
   return j.is_object() && j.contains("format") && j["format"] == "aplod";
 }
 
-// Whether `name` may be read from `dir` (AssetDir::check) and, where the manifest records
-// the asset's files, is the file it records (AssetDir::verify).
-Result<void> checkRecorded(const AssetDir& dir, const AssetManifest& manifest, const std::string& name) {
-  if (auto ok = dir.check(name); !ok) return ok;
-  if (manifest.files.empty()) return {};  // written before the record
+// `name`'s content from `dir` (AssetDir::read) and, where the manifest records the asset's
+// files, checked to be the file it records (AssetDir::verify); checkRecorded drops it.
+Result<std::string> readRecorded(const AssetDir& dir, const AssetManifest& manifest, const std::string& name) {
+  auto content = dir.read(name);  // checks the name and that it is a regular file
+  if (!content) return content.error();
+  if (manifest.files.empty()) return content;  // written before the record
   const auto it = manifest.files.find(name);
   if (it == manifest.files.end())
     return fileError(dir.shown(name), "is not among the files the manifest records (an asset of another build?)");
-  return dir.verify(name, it->second.bytes, it->second.sha256);
+  if (auto ok = dir.verify(name, content.value(), it->second.bytes, it->second.sha256); !ok) return ok.error();
+  return content;
+}
+
+Result<void> checkRecorded(const AssetDir& dir, const AssetManifest& manifest, const std::string& name) {
+  auto content = readRecorded(dir, manifest, name);
+  if (!content) return content.error();
+  return {};
 }
 
 // The full mesh's normal, roughness and metalness maps the manifest names, onto `mesh`
@@ -183,9 +191,8 @@ Result<Asset> readAsset(const std::string& folder, uint64_t max_memory) {
   const AssetManifest& m = asset.manifest;
   for (const AssetLod& l : m.lods) {
     const std::string shown = dir.shown(l.mesh);
-    if (auto ok = checkRecorded(dir, m, l.mesh); !ok) return ok.error();
     // The textures it names, checked before the mesh reader opens them.
-    auto bytes = dir.read(l.mesh);
+    auto bytes = readRecorded(dir, m, l.mesh);
     if (!bytes) return bytes.error();
     std::istringstream header(bytes.value().substr(0, std::min<size_t>(bytes.value().size(), 1u << 20)));
     for (const std::string& t : plyTextureNames(header))

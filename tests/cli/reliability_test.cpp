@@ -389,6 +389,7 @@ std::vector<std::string> temporariesIn(const test::TempDir& dir) {
 TEST(Reliability, ASignalLeavesNoTemporary) {
   test::TempDir dir;
   ASSERT_EQ(aplod("gen terrain --resolution 256 -o t.ply", dir).code, 0);
+  int interrupted = 0;
   for (int signal : {SIGTERM, SIGINT}) {
     const pid_t pid = spawnAplod({"build", dir.file("t.ply"), "-o", dir.file("t.aplod"), "--threads", "1"});
     ASSERT_GT(pid, 0);
@@ -402,10 +403,12 @@ TEST(Reliability, ASignalLeavesNoTemporary) {
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) continue;  // it finished first: nothing to see
+    ++interrupted;
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == signal) << status;
     EXPECT_EQ(temporariesIn(dir), std::vector<std::string>{}) << strsignal(signal);
     EXPECT_FALSE(fs::exists(dir.file("t.aplod")));
   }
+  EXPECT_GE(interrupted, 1) << "both builds finished before their signal: the test saw nothing";
 }
 
 // A killed run's temporaries were removed only by a later build of the same asset; now any

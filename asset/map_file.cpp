@@ -147,7 +147,7 @@ Result<void> writeMapFile(const std::string& path, const std::vector<MapLevel>& 
     }
     if (!out->close()) return fileError(path, "cannot finish the file: " + out->geterror());
   }
-  return writeFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+  return writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 Result<MapFile> readMapFile(const std::string& path, const std::vector<std::string>& channels) {

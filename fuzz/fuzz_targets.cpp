@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "asset/manifest.h"
@@ -54,7 +55,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       "fuzz.glb", data, size);
 #elif APLOD_FUZZ_TARGET == 8
   // OpenImageIO reads files: the input goes to one in this process's temporary folder.
-  static const std::string path = "/tmp/aplod-fuzz-map-" + std::to_string(::getpid()) + ".exr";
+  static const std::string path =
+      (std::filesystem::temp_directory_path() / ("aplod-fuzz-map-" + std::to_string(::getpid()) + ".exr")).string();
   std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), static_cast<std::streamsize>(text.size()));
   auto map = aplod::readMapFile(path, aplod::storedChannelNames(aplod::MapKind::NormalMoments));
   if (map)

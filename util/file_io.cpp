@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
+#include <set>
 #include <system_error>
 
 #include <fcntl.h>
@@ -91,8 +93,15 @@ Result<void> syncAndRename(const std::string& temp, const std::string& path) {
 
 std::string temporaryPath(const std::string& path) {
   const fs::path target(path);
-  // A killed run's temporaries in the same folder go first.
-  removeStaleTemporaries(target.parent_path().string(), ".tmp-");
+  // A killed run's temporaries in the same folder go first: once a folder per process (a
+  // sweep writes hundreds of files into one).
+  {
+    static std::mutex mutex;
+    static std::set<std::string> scanned;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (scanned.insert(target.parent_path().string()).second)
+      removeStaleTemporaries(target.parent_path().string(), ".tmp-");
+  }
   const std::string name =
       ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter++) + "-" + target.filename().string();
   const std::string temp = (target.parent_path() / name).string();
@@ -138,7 +147,7 @@ Result<void> AtomicFile::commit() {
   return {};
 }
 
-Result<void> writeFileAtomic(const std::string& path, const std::string& bytes) {
+Result<void> writeFileAtomic(const std::string& path, std::string_view bytes) {
   if (auto ok = checkReplaceable(path); !ok) return ok;
   AtomicFile file(path);
   if (!file.isOpen()) return fileError(path, "cannot create the file");

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "util/result.h"
 
@@ -59,6 +60,6 @@ class AtomicFile {
 };
 
 // Writes `bytes` to `path` through an AtomicFile.
-Result<void> writeFileAtomic(const std::string& path, const std::string& bytes);
+Result<void> writeFileAtomic(const std::string& path, std::string_view bytes);
 
 }  // namespace aplod

@@ -105,22 +105,38 @@ Result<std::string> encodePng(int width, int height, int channels, const std::ve
   return std::string(bytes.begin(), bytes.end());
 }
 
-Result<DecodedPng> decodePng(const std::string& bytes) {
+namespace {
+
+// An image file in memory decoded by OpenImageIO, the reader picked by `name`'s extension:
+// its channels as stored, 8 bits each, or 16 where the file has more and `eight_bit` is not set.
+Result<DecodedImage> decodeInMemory(std::string_view bytes, const char* name, bool eight_bit,
+                                    const std::function<Result<void>(int width, int height, int channels)>& before) {
   OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
   OIIO::ImageSpec config;
   OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
   config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
-  auto in = OIIO::ImageInput::open("memory.png", &config);
-  if (!in) return Error{"PNG decoder: " + OIIO::geterror()};
-  DecodedPng png;
+  auto in = OIIO::ImageInput::open(name, &config);
+  if (!in) return Error{"cannot decode it: " + OIIO::geterror()};
   const OIIO::ImageSpec& spec = in->spec();
-  png.width = spec.width;
-  png.height = spec.height;
-  png.channels = spec.nchannels;
-  png.pixels.resize(static_cast<size_t>(png.width) * png.height * png.channels);
-  if (!in->read_image(0, 0, 0, png.channels, OIIO::TypeDesc::UINT8, png.pixels.data()))
-    return Error{"PNG decoder: " + in->geterror()};
-  return png;
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) return Error{"not a 2D image"};
+  if (before)
+    if (auto ok = before(spec.width, spec.height, spec.nchannels); !ok) return ok.error();
+  DecodedImage image;
+  image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
+  image.bits = !eight_bit && spec.format.size() >= 2 ? 16 : 8;
+  image.bytes.resize(size_t(image.width) * image.height * image.channels * (image.bits / 8));
+  if (!in->read_image(0, 0, 0, image.channels, image.bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8,
+                      image.bytes.data()))
+    return Error{"cannot decode it: " + in->geterror()};
+  return image;
+}
+
+}  // namespace
+
+Result<DecodedPng> decodePng(const std::string& bytes) {
+  auto image = decodeInMemory(bytes, "memory.png", true, {});
+  if (!image) return Error{"PNG decoder: " + image.error().message};
+  return DecodedPng{image.value().width, image.value().height, image.value().channels, std::move(image.value().bytes)};
 }
 
 float srgbEncode(float x) {
@@ -135,24 +151,7 @@ Result<DecodedImage> decodeImageBytes(std::string_view bytes,
                      : bytes.substr(0, 2) == "BM"                                   ? "memory.bmp"
                                                                                     : nullptr;
   if (!name) return Error{"not a PNG, JPEG or BMP image"};
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
-  OIIO::ImageSpec config;
-  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
-  auto in = OIIO::ImageInput::open(name, &config);
-  if (!in) return Error{"cannot decode it: " + OIIO::geterror()};
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) return Error{"not a 2D image"};
-  if (before)
-    if (auto ok = before(spec.width, spec.height, spec.nchannels); !ok) return ok.error();
-  DecodedImage image;
-  image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
-  image.bits = spec.format.size() >= 2 ? 16 : 8;
-  image.bytes.resize(size_t(image.width) * image.height * image.channels * (image.bits / 8));
-  if (!in->read_image(0, 0, 0, image.channels, image.bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8,
-                      image.bytes.data()))
-    return Error{"cannot decode it: " + in->geterror()};
-  return image;
+  return decodeInMemory(bytes, name, false, before);
 }
 
 void setImageThreads(int threads) {

@@ -211,12 +211,7 @@ Result<Asset> readAsset(const std::string& folder, uint64_t max_memory) {
       for (size_t k = 0; k < listed.size(); ++k)
         mesh.value().materials[k].name = listed[k].name, mesh.value().materials[k].material = listed[k].material;
       // Beside the mesh's own textures, which loadMesh held to the same limit.
-      uint64_t held = 0;
-      for (const std::shared_ptr<const Texture>& t : {mesh.value().texture})
-        if (t) held += t->texels.size() * kTexelBytes;
-      for (const SurfaceMaterial& sm : mesh.value().materials)
-        if (sm.texture && sm.texture != mesh.value().texture) held += sm.texture->texels.size() * kTexelBytes;
-      TextureBudget budget{max_memory, held};
+      TextureBudget budget{max_memory, textureBytes(mesh.value())};
       if (auto ok = loadNormalMaps(dir, m, mesh.value(), budget); !ok) return ok.error();
     }
     if (mesh.value().triangleCount() != l.triangles)
@@ -243,8 +238,9 @@ Result<AssetTransaction> AssetTransaction::begin(const std::string& folder_text,
   std::error_code ec;
   // Killed builds' folders: their temporaries; and an old asset a build killed between the
   // two renames of commit()'s fallback left aside, put back where nothing replaced it.
-  removeStaleTemporaries(folder.parent_path().string(), folder.filename().string() + ".tmp-");
-  const std::string old_prefix = folder.filename().string() + ".old-";
+  const std::string stem = temporaryStem(folder.filename().string());
+  removeStaleTemporaries(folder.parent_path().string(), stem + ".tmp-");
+  const std::string old_prefix = stem + ".old-";
   for (const auto& entry : fs::directory_iterator(folder.parent_path(), ec)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(old_prefix, 0) != 0) continue;
@@ -287,7 +283,8 @@ Result<AssetTransaction> AssetTransaction::begin(const std::string& folder_text,
     }
     if (extra == ExtraFiles::Keep) kept = std::move(extras);
   }
-  const fs::path temp = folder.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const fs::path temp =
+      folder.parent_path() / (stem + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   registerTemporary(temp.string());
   fs::create_directories(temp, ec);
   if (ec) {
@@ -482,7 +479,8 @@ Result<void> AssetTransaction::commit(const AssetManifest& manifest) {
       // Where the filesystem cannot exchange: two renames, the old asset back in place if the
       // second fails (a run killed between them leaves it as NAME.old-PID, which the next
       // write puts back: begin()).
-      const fs::path old = folder.string() + ".old-" + std::to_string(::getpid());
+      const fs::path old = fs::path(folder).parent_path() /
+                           (temporaryStem(fs::path(folder).filename().string()) + ".old-" + std::to_string(::getpid()));
       if (std::rename(folder.c_str(), old.c_str()) != 0)
         return fileError(folder_text_, std::string("cannot replace the asset: ") + std::strerror(errno));
       if (std::rename(temp.c_str(), folder.c_str()) != 0) {
@@ -521,7 +519,7 @@ Result<LodMaps> readLodMaps(const Asset& asset, int index) {
   if (asset.manifest.bake) out.azimuths = std::max(1, asset.manifest.bake->horizon_azimuths);
   for (const MapEntry& entry : asset.manifest.lods[static_cast<size_t>(index)].maps) {
     const std::optional<MapKind> kind = parseMapName(entry.name);
-    if (!kind) continue;  // a map of a later version: not ours to shade with
+    if (!kind) return Error{asset.folder + ": '" + validUtf8(entry.name) + "' is not a map aplod knows"};
     const std::string path = asset.dir ? asset.dir->shown(entry.file) : (fs::path(asset.folder) / entry.file).string();
     Result<MapFile> file = Error{};
     if (asset.dir) {  // read as the manifest was: from the opened folder, checked against its record
@@ -537,6 +535,20 @@ Result<LodMaps> readLodMaps(const Asset& asset, int index) {
                    std::to_string(channelCount(*kind, out.azimuths))};
     MapFile& f = file.value();
     if (f.levels.empty()) return Error{path + ": no MIP level"};
+    // The file is the map the manifest describes: its atlas's size, every MIP level of it.
+    const std::optional<AtlasStats>& atlas = asset.manifest.lods[static_cast<size_t>(index)].atlas;
+    if (atlas && (f.levels[0].width != atlas->width || f.levels[0].height != atlas->height))
+      return Error{path + ": " + std::to_string(f.levels[0].width) + " x " + std::to_string(f.levels[0].height) +
+                   " texels, the manifest's atlas is " + std::to_string(atlas->width) + " x " +
+                   std::to_string(atlas->height)};
+    if (static_cast<int>(f.levels.size()) != entry.levels)
+      return Error{path + ": " + std::to_string(f.levels.size()) + " MIP levels, the manifest says " +
+                   std::to_string(entry.levels)};
+    for (size_t i = 1; i < f.levels.size(); ++i)
+      if (f.levels[i].width != std::max(1, f.levels[i - 1].width / 2) ||
+          f.levels[i].height != std::max(1, f.levels[i - 1].height / 2))
+        return Error{path + ": MIP level " + std::to_string(i) + " is " + std::to_string(f.levels[i].width) + " x " +
+                     std::to_string(f.levels[i].height) + ", not half of the level above"};
     if (*kind == MapKind::NormalMoments && isStoredNormalMoments(entry.channels))
       convertTexels(f.levels, 10, decodeNormalMoments);  // before anything filters them (prefilter/storage.h)
     out.bytes += static_cast<size_t>(f.levels[0].width) * f.levels[0].height *

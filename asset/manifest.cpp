@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "asset/map_file.h"
 #include "prefilter/storage.h"
 #include "util/file_io.h"
 #include "util/format.h"
@@ -158,11 +159,16 @@ AssetLod readLod(Reader& r, const json& lj, const std::string& where) {
     k.threshold = optionalField(s, "threshold");
     l.skipped.push_back(std::move(k));
   }
-  // Since the map budget (absent from older manifests: no limit).
-  if (const auto budget = optionalField(lj, "max_map_bytes"); budget && *budget >= 1 && *budget < 0x1p63)
-    l.max_map_bytes = static_cast<uint64_t>(*budget);
-  if (const auto scale = optionalField(lj, "budget_texel_scale"); scale && *scale >= 1 && std::isfinite(*scale))
-    l.budget_texel_scale = *scale;
+  // Since the map budget (absent from older manifests, null: no limit).
+  if (lj.is_object() && lj.contains("max_map_bytes") && !lj["max_map_bytes"].is_null()) {
+    l.max_map_bytes = r.get<uint64_t>(lj, "max_map_bytes", where);
+    if (r.problem.empty() && l.max_map_bytes == 0) r.problem = where + "max_map_bytes must be null or at least 1";
+  }
+  if (lj.is_object() && lj.contains("budget_texel_scale")) {
+    l.budget_texel_scale = r.get<double>(lj, "budget_texel_scale", where);
+    if (r.problem.empty() && !(l.budget_texel_scale >= 1 && std::isfinite(l.budget_texel_scale)))
+      r.problem = where + "budget_texel_scale must be at least 1";
+  }
   if (lj.contains("bake") && lj["bake"].is_object()) {
     const json& b = lj["bake"];
     l.bake = BakeStats{r.get<size_t>(b, "samples", where + "bake."), r.get<size_t>(b, "misses", where + "bake."),
@@ -218,7 +224,151 @@ AssetManifest::MaterialMapFiles readMaterialMaps(Reader& r, const json& material
   return out;
 }
 
+bool isSha256Hex(const std::string& s) {
+  return s.size() == 64 &&
+         std::all_of(s.begin(), s.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+// The range checks of one material (the command line's and the readers' ranges).
+std::string materialProblem(const Material& m, const std::string& where) {
+  for (int c = 0; c < 3; ++c)
+    if (!(m.base_color[c] >= 0 && m.base_color[c] <= 1))
+      return where + "base_color[" + std::to_string(c) + "] (" + numberText(m.base_color[c]) + ") is not in [0, 1]";
+  if (!(m.roughness >= Material::kMinRoughness && m.roughness <= 1))
+    return where + "roughness (" + numberText(m.roughness) + ") is not in [" + numberText(Material::kMinRoughness) +
+           ", 1]";
+  if (!(m.metallic >= 0 && m.metallic <= 1))
+    return where + "metallic (" + numberText(m.metallic) + ") is not in [0, 1]";
+  return {};
+}
+
+// The MIP levels of a width x height level 0 down to 1 x 1 (mipChain's count).
+int mipLevelCount(int width, int height) {
+  int levels = 1;
+  for (int w = width, h = height; w > 1 || h > 1; w = std::max(1, w / 2), h = std::max(1, h / 2)) ++levels;
+  return levels;
+}
+
+// One coarse LOD's atlas, maps and skipped maps.
+std::string lodMapsProblem(const AssetManifest& m, const AssetLod& l, const std::string& where,
+                           std::vector<std::string>& files) {
+  if (l.atlas) {
+    const AtlasStats& a = *l.atlas;
+    for (const auto& [key, side] : {std::pair<const char*, int>{"width", a.width}, {"height", a.height}})
+      if (!(side >= 4 && side <= kMaxAtlasSide && side % 4 == 0))
+        return where + "atlas." + key + " (" + std::to_string(side) + ") must be a multiple of 4 in [4, " +
+               std::to_string(kMaxAtlasSide) + "]";
+    if (!(a.texel_size > 0 && std::isfinite(a.texel_size))) return where + "atlas.texel_size must be positive";
+    if (!(a.packing_efficiency >= 0 && a.packing_efficiency <= 1))
+      return where + "atlas.packing_efficiency must be in [0, 1]";
+    if (!(a.worst_stretch > 0 && std::isfinite(a.worst_stretch))) return where + "atlas.worst_stretch must be positive";
+    if (a.charts == 0) return where + "atlas.charts must be at least 1";
+    if (!(l.gutter >= 0 && l.gutter <= 64)) return where + "atlas.gutter must be in [0, 64]";
+  }
+  if (!l.maps.empty() && !l.atlas) return where + "maps needs an atlas (the level has none)";
+  if (!l.maps.empty() && !m.bake) return where + "maps needs the bake record (the manifest has none)";
+  const int azimuths = m.bake ? m.bake->horizon_azimuths : kDefaultHorizonAzimuths;
+  MapSet seen = MapSet::none();
+  for (size_t k = 0; k < l.maps.size(); ++k) {
+    const MapEntry& e = l.maps[k];
+    const std::string at = where + "maps[" + std::to_string(k) + "].";
+    const std::optional<MapKind> kind = parseMapName(e.name);
+    if (!kind) return at + "name '" + validUtf8(e.name) + "' is not a map aplod knows";
+    if (seen.has(*kind)) return at + "name: " + e.name + " is listed twice";
+    seen.set(*kind, true);
+    const bool stored = e.channels == storedChannelNames(*kind, azimuths);
+    const bool linear = *kind == MapKind::NormalMoments && e.channels == channelNames(*kind);  // the older form
+    if (!stored && !linear)
+      return at + "channels are not " + e.name + "'s (" + std::to_string(channelCount(*kind, azimuths)) +
+             " channels, as docs/asset-format.md lists them)";
+    const int levels = mipLevelCount(l.atlas->width, l.atlas->height);
+    if (e.levels != levels)
+      return at + "levels (" + std::to_string(e.levels) + ") must be " + std::to_string(levels) +
+             ", the MIP levels of a " + std::to_string(l.atlas->width) + " x " + std::to_string(l.atlas->height) +
+             " atlas";
+    files.push_back(e.file);
+  }
+  for (size_t k = 0; k < l.skipped.size(); ++k) {
+    const std::optional<MapKind> kind = parseMapName(l.skipped[k].map);
+    const std::string at = where + "skipped[" + std::to_string(k) + "].map";
+    if (!kind) return at + " '" + validUtf8(l.skipped[k].map) + "' is not a map aplod knows";
+    if (seen.has(*kind)) return at + ": " + l.skipped[k].map + " is listed as baked and as skipped";
+    seen.set(*kind, true);
+  }
+  if (l.bake && l.bake->misses > l.bake->samples) return where + "bake.misses must not exceed bake.samples";
+  if (l.bake && !(l.bake->seconds >= 0)) return where + "bake.seconds must not be negative";
+  return {};
+}
+
 }  // namespace
+
+std::string manifestProblem(const AssetManifest& m) {
+  if (!m.source.sha256.empty() && !isSha256Hex(m.source.sha256))
+    return "source.sha256 must be 64 lower-case hex digits";
+  if (m.source.triangles == 0) return "source.triangles must be at least 1";
+  if (!(m.source.scale > 0 && std::isfinite(m.source.scale))) return "source.scale must be positive";
+  if (auto p = materialProblem(m.material, "material."); !p.empty()) return p;
+  for (size_t i = 0; i < m.materials.size(); ++i)
+    if (auto p = materialProblem(m.materials[i].material, "materials[" + std::to_string(i) + "]."); !p.empty())
+      return p;
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(m.sphere.center[c])) return "bounding_sphere.center must be three finite numbers";
+  if (!(m.sphere.radius > 0 && std::isfinite(m.sphere.radius)))
+    return "bounding_sphere.radius (" + numberText(m.sphere.radius) + ") must be positive";
+  if (!(m.pixel_error >= 0.01 && m.pixel_error <= 100))
+    return "pixel_error (" + numberText(m.pixel_error) + ") must be in [0.01, 100], as --pixel-error";
+  if (m.bake) {
+    const BakeParameters& b = *m.bake;
+    if (!(b.samples >= 1 && b.samples <= 16)) return "bake.samples must be in [1, 16], as --samples";
+    if (!(b.horizon_azimuths >= 1 && b.horizon_azimuths <= 32))
+      return "bake.horizon_azimuths must be in [1, 32], as --horizon-azimuths";
+    if (!(b.horizon_samples >= 1 && b.horizon_samples <= 256))
+      return "bake.horizon_samples must be in [1, 256], as --horizon-samples";
+    if (!(b.horizon_steps >= 1 && b.horizon_steps <= 4096)) return "bake.horizon_steps must be in [1, 4096]";
+    if (!(b.cage > 0 && std::isfinite(b.cage))) return "bake.cage must be positive";
+    if (!(b.horizon_radius > 0 && std::isfinite(b.horizon_radius))) return "bake.horizon_radius must be positive";
+    if (!(b.threshold >= 0 && std::isfinite(b.threshold))) return "bake.threshold must not be negative";
+  }
+  // The levels: the full mesh first, then coarser ones, each used below a smaller size.
+  std::vector<std::string> files;
+  for (size_t i = 0; i < m.lods.size(); ++i) {
+    const AssetLod& l = m.lods[i];
+    const std::string where = "lods[" + std::to_string(i) + "].";
+    if (l.index != static_cast<int>(i)) return where + "index is " + std::to_string(l.index) + ", not its position";
+    if (l.triangles == 0) return where + "triangles must be at least 1";
+    if (l.vertices < 3) return where + "vertices must be at least 3";
+    if (!(l.hausdorff >= 0 && std::isfinite(l.hausdorff))) return where + "hausdorff must not be negative";
+    if (!(l.error >= 0 && std::isfinite(l.error))) return where + "error must not be negative";
+    if (!(l.switch_size_px > 0 && l.switch_size_px <= kExactSwitchSize))
+      return where + "switch_size_px (" + numberText(l.switch_size_px) + ") must be in (0, " +
+             numberText(kExactSwitchSize) + "]";
+    if (i == 0) {
+      if (l.error != 0 || l.hausdorff != 0) return where + "error and hausdorff must be 0 (it is the full mesh)";
+      if (l.switch_size_px != kExactSwitchSize)
+        return where + "switch_size_px must be " + numberText(kExactSwitchSize) + " (it is the full mesh)";
+      if (l.atlas || !l.maps.empty()) return where + "atlas must be null and maps empty (it is the full mesh)";
+    } else {
+      const AssetLod& finer = m.lods[i - 1];
+      if (l.triangles > finer.triangles)
+        return where + "triangles (" + std::to_string(l.triangles) + ") exceed the finer level's (" +
+               std::to_string(finer.triangles) + "): the levels must not grow";
+      if (l.error < finer.error)
+        return where + "error (" + numberText(l.error) + ") is below the finer level's (" + numberText(finer.error) +
+               "): the levels' errors must not decrease";
+      if (l.switch_size_px > finer.switch_size_px)
+        return where + "switch_size_px (" + numberText(l.switch_size_px) + ") is above the finer level's (" +
+               numberText(finer.switch_size_px) + "): the levels' switch sizes must not increase";
+    }
+    if (auto p = lodMapsProblem(m, l, where, files); !p.empty()) return p;
+    files.push_back(l.mesh);
+  }
+  std::sort(files.begin(), files.end());
+  if (const auto twice = std::adjacent_find(files.begin(), files.end()); twice != files.end())
+    return "lods name the file " + validUtf8(*twice) + " twice (each level's mesh and maps are files of their own)";
+  if (std::binary_search(files.begin(), files.end(), "manifest.json"))
+    return "lods name manifest.json as one of their files";
+  return {};
+}
 
 std::string manifestToJson(const AssetManifest& m) {
   json j;
@@ -358,6 +508,7 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
   }
   const json sphere = r.get<json>(j, "bounding_sphere", "");
   const auto center = r.get<std::vector<double>>(sphere, "center", "bounding_sphere.");
+  if (r.problem.empty() && center.size() != 3) r.problem = "bounding_sphere.center needs three numbers";
   if (center.size() == 3) m.sphere.center = glm::dvec3(center[0], center[1], center[2]);
   m.sphere.radius = r.get<double>(sphere, "radius", "bounding_sphere.");
   m.pixel_error = r.get<double>(j, "pixel_error", "");
@@ -388,15 +539,14 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
       const std::string where = "files[\"" + validUtf8(it.key()) + "\"].";
       AssetManifest::FileRecord record{r.get<uint64_t>(it.value(), "bytes", where),
                                        r.get<std::string>(it.value(), "sha256", where)};
-      const bool hex = record.sha256.size() == 64 &&
-                       std::all_of(record.sha256.begin(), record.sha256.end(),
-                                   [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
-      if (r.problem.empty() && !hex) r.problem = where + "sha256 must be 64 lower-case hex digits";
+      if (r.problem.empty() && !isSha256Hex(record.sha256))
+        r.problem = where + "sha256 must be 64 lower-case hex digits";
       if (r.problem.empty() && !isPlainFileName(it.key()))
         r.problem = "files names '" + validUtf8(it.key()) + "', which is not a file name inside the asset";
       m.files[it.key()] = std::move(record);
     }
   }
+  if (r.problem.empty()) r.problem = manifestProblem(m);
   if (!r.problem.empty()) return fileError(path, r.problem);
   return m;
 }
@@ -409,6 +559,13 @@ uint64_t AssetLod::mapGpuBytes() const {
     for (int i = 0; i < e.levels; ++i)
       bytes += texel * uint64_t(std::max(1, atlas->width >> i)) * uint64_t(std::max(1, atlas->height >> i));
   }
+  return bytes;
+}
+
+uint64_t AssetLod::mapFloatBytes() const {
+  if (!atlas) return 0;
+  uint64_t bytes = 0;
+  for (const MapEntry& e : maps) bytes += 4 * uint64_t(e.channels.size()) * mipChainTexels(atlas->width, atlas->height);
   return bytes;
 }
 

@@ -90,6 +90,9 @@ struct AssetLod {
   // precision; its mesh as vertex and index buffers of 32-bit floats (position, normal and
   // UV: 32 bytes a vertex) and 32-bit indices (12 bytes a triangle).
   uint64_t mapGpuBytes() const;
+  // Its maps as 4-byte floats, every channel and MIP level: what a reader decodes them to
+  // (readLodMaps), for the sweep's and the viewer's memory models.
+  uint64_t mapFloatBytes() const;
   uint64_t meshGpuBytes() const { return 32 * uint64_t(vertices) + 12 * uint64_t(triangles); }
 };
 
@@ -149,7 +152,17 @@ struct AssetManifest {
   std::vector<AssetLod> lods;
 };
 
+// The largest atlas side an asset may have (--max-atlas's upper bound).
+inline constexpr int kMaxAtlasSide = 16384;
+
 std::string manifestToJson(const AssetManifest& manifest);
+// What is wrong with a manifest, empty when nothing is: every value in the range the
+// command line and the build give it, the levels in order (the full mesh first, then
+// triangles that do not grow, errors that do not decrease and switch sizes that do not
+// increase), each map a known one with its own channels and the MIP levels of its atlas,
+// no file named twice. manifestFromJson applies it, so every reader (info, sweep, view,
+// export) refuses the same manifests; readLodMaps checks the map files against it.
+std::string manifestProblem(const AssetManifest& manifest);
 // Errors name the file and the key that is missing or wrong.
 Result<AssetManifest> manifestFromJson(const std::string& text, const std::string& path);
 

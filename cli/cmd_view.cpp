@@ -2,6 +2,7 @@
 // --screenshot, one frame rendered headless (EGL, surfaceless Mesa) into a PNG.
 #include <iostream>
 
+#include "asset/lod_selection.h"
 #include "cli/cli.h"
 #include "util/memory.h"
 #include "viewer/screenshot.h"
@@ -44,6 +45,19 @@ int runView(const ParsedArgs& args) {
   }
   const long long frames = args.integer("frames");
   const std::string screenshot = args.text("screenshot");
+  // A screenshot uploads the level its size selects; a window, every level it may show.
+  const bool one_frame = args.given("screenshot") && frames == 0;
+  std::vector<int> lods;
+  for (int i = 0; i < static_cast<int>(asset.value().manifest.lods.size()); ++i)
+    if (!one_frame || i == selectLod(asset.value().manifest, s.size)) lods.push_back(i);
+  if (const uint64_t need = estimateViewMemory(asset.value(), lods, width, height);
+      max_memory.value() > 0 && need > max_memory.value()) {
+    std::cerr << "aplod view: " << asset.value().folder << ": " << (one_frame ? "the screenshot" : "the window")
+              << " would need about " << memoryText(need) << " (" << width << " x " << height << " pixels, "
+              << (one_frame ? "LOD " + std::to_string(lods.front()) : std::string("every LOD")) << " uploaded), over "
+              << memoryLimitText(max_memory.value()) << "; a smaller --width and --height need less\n";
+    return kExitFailure;
+  }
   if (args.given("screenshot") && frames == 0) {
     auto shot = renderScreenshot(asset.value(), s, width, height, screenshot);
     if (!shot) {

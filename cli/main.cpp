@@ -1,3 +1,6 @@
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <new>
@@ -8,9 +11,9 @@
 #include "util/image_io.h"
 #include "util/temporaries.h"
 
-int main(int argc, char** argv) {
-  // First, before any thread: the temporaries of a run stopped by a signal are removed.
-  aplod::removeTemporariesOnSignals();
+namespace {
+
+int runCommand(int argc, char** argv) {
   using namespace aplod::cli;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) return usageError(nullptr, "no command given");
@@ -59,4 +62,24 @@ int main(int argc, char** argv) {
     std::cerr << "aplod " << command->name << ": internal error: " << e.what() << "\n";
   }
   return kExitFailure;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // First, before any thread: the temporaries of a run stopped by a signal are removed.
+  aplod::removeTemporariesOnSignals();
+  const int rc = runCommand(argc, argv);
+  // Output that could not be written (standard output on a full disk) is a failure, not a
+  // silent exit 0.
+  errno = 0;
+  std::cout.flush();
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  const int error = errno;
+  if (failed) {
+    std::cerr << "aplod: cannot write to standard output" << (error ? std::string(": ") + std::strerror(error) : "")
+              << "\n";
+    return rc == aplod::cli::kExitOk ? aplod::cli::kExitFailure : rc;
+  }
+  return rc;
 }

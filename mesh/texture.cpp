@@ -26,6 +26,22 @@ Result<void> decodeNormalTexels(std::vector<glm::vec3>& texels, bool floating, c
   return {};
 }
 
+uint64_t textureBytes(const Mesh& mesh) {
+  std::vector<const Texture*> seen;
+  uint64_t bytes = 0;
+  auto add = [&](const std::shared_ptr<const Texture>& t) {
+    if (!t || std::find(seen.begin(), seen.end(), t.get()) != seen.end()) return;
+    seen.push_back(t.get());
+    bytes += t->texels.size() * kTexelBytes;
+  };
+  auto addAll = [&](const std::shared_ptr<const Texture>& base, const NormalMap& normal, const MaterialMaps& maps) {
+    add(base), add(normal.texture), add(maps.roughness), add(maps.metallic);
+  };
+  addAll(mesh.texture, mesh.normal_map, mesh.material_maps);
+  for (const SurfaceMaterial& m : mesh.materials) addAll(m.texture, m.normal_map, m.maps);
+  return bytes;
+}
+
 Result<void> TextureBudget::reserve(const std::string& path, int width, int height, int channels) {
   const uint64_t texels = uint64_t(std::max(0, width)) * uint64_t(std::max(0, height));
   const uint64_t decode = texels * (4 * uint64_t(std::max(1, channels)) + kTexelBytes);

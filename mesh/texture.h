@@ -28,6 +28,9 @@ struct TextureBudget {
   Result<void> reserve(const std::string& path, int width, int height, int channels);
 };
 inline constexpr uint64_t kTexelBytes = 12;
+// The bytes the textures of `mesh` hold (kTexelBytes a texel), each texture once however
+// many materials share it: its base colour, normal, roughness and metalness textures.
+uint64_t textureBytes(const Mesh& mesh);
 
 Result<Texture> loadTexture(const std::string& path, TextureData data = TextureData::Color,
                             TextureBudget* budget = nullptr);

@@ -115,7 +115,7 @@ aplod_test(pipeline_tests
 
 aplod_test(cli_tests
   SOURCES cli/cli_test.cpp
-  DEPS aplod::pipeline nlohmann_json::nlohmann_json
+  DEPS aplod::pipeline aplod::verify aplod::viewer nlohmann_json::nlohmann_json
   LABEL cli)
 add_dependencies(cli_tests aplod)
 

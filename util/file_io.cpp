@@ -102,8 +102,8 @@ std::string temporaryPath(const std::string& path) {
     if (scanned.insert(target.parent_path().string()).second)
       removeStaleTemporaries(target.parent_path().string(), ".tmp-");
   }
-  const std::string name =
-      ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter++) + "-" + target.filename().string();
+  const std::string name = ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter++) + "-" +
+                           temporaryStem(target.filename().string());
   const std::string temp = (target.parent_path() / name).string();
   registerTemporary(temp);
   return temp;

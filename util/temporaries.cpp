@@ -91,4 +91,6 @@ void removeStaleTemporaries(const std::string& folder, const std::string& prefix
   }
 }
 
+std::string temporaryStem(const std::string& name) { return name.substr(0, kTemporaryStemBytes); }
+
 }  // namespace aplod

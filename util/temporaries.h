@@ -23,4 +23,10 @@ void unregisterTemporary(const std::string& path);
 // (a killed run's; not this process's, nor a live one's).
 void removeStaleTemporaries(const std::string& folder, const std::string& prefix);
 
+// `name` cut to at most kTemporaryStemBytes bytes, for the names of its temporaries
+// (".tmp-PID-N-NAME", "NAME.tmp-PID-N", "NAME.old-PID"): those of a name near the
+// filesystem's limit of 255 bytes would exceed it, and the write would fail.
+inline constexpr size_t kTemporaryStemBytes = 255 - 40;  // room for ".tmp-", a PID, a counter
+std::string temporaryStem(const std::string& name);
+
 }  // namespace aplod

@@ -12,8 +12,10 @@
 #include "bake/bake_maps.h"
 #include "bake/fine_surface.h"
 #include "mesh/mesh_io.h"
+#include "mesh/texture.h"
 #include "util/file_io.h"
 #include "util/format.h"
+#include "util/memory.h"
 #include "util/sha256.h"
 #include "verify/image_metrics.h"
 #include "verify/reference_cache.h"
@@ -301,6 +303,47 @@ const std::vector<std::string>& sweepColumns() {
   return columns;
 }
 
+SweepMemory estimateSweepMemory(const Asset& asset, const Mesh& full, const SweepOptions& o) {
+  using namespace sweep_memory;
+  const AssetManifest& manifest = asset.manifest;
+  std::vector<Variant> variants = o.variants;
+  if (variants.empty()) variants.assign(std::begin(kSweepVariants), std::end(kSweepVariants));
+  // The images renderVariants keeps for the strip: V1's and the last variant's.
+  const uint64_t kept = !o.images || variants.empty()
+                            ? 0
+                            : uint64_t(std::count(variants.begin(), variants.end(), Variant::NormalMap) > 0) +
+                                  uint64_t(variants.back() != Variant::NormalMap);
+  uint64_t lod_triangles = 0;
+  for (const AssetLod& l : manifest.lods) lod_triangles += l.triangles;
+  uint64_t textures = textureBytes(full);
+  if (&full != &asset.meshes.front()) textures += textureBytes(asset.meshes.front());
+  SweepMemory worst;
+  for (double size : o.sizes) {
+    const int lod = selectLod(manifest, size);
+    const AssetLod& l = manifest.lods[static_cast<size_t>(lod)];
+    SweepMemory m;
+    m.size = size, m.lod = lod;
+    m.held = kBaseBytes + kBytesPerFullTriangle * (full.triangleCount() + (lod > 0 ? l.triangles : 0)) +
+             kBytesPerLodTriangle * lod_triangles + textures;
+    m.maps = kMapCopies * l.mapFloatBytes();
+    for (const Angles& view : o.views) {
+      const Camera camera = makeCamera(manifest.sphere, full, view.azimuth, view.elevation, size, o.max_res);
+      const uint64_t pixels = uint64_t(camera.width) * uint64_t(camera.height);
+      const uint64_t strip = o.images ? kStripBytesPerPixel * pixels * (1 + 2 * kept) : 0;
+      uint64_t converged = 0;
+      if (o.converged > 1) {
+        int n = o.converged;
+        while (n > 1 && double(pixels) * n * n > kConvergedRayBudget) --n;
+        converged = n > 1 ? kRayBytes * (uint64_t(n) * n * pixels + pixels) : 0;
+      }
+      const uint64_t frame = (kFrameBytesPerPixel + kKeptBytesPerPixel * kept) * pixels + std::max(strip, converged);
+      if (frame > m.frame) m.frame = frame, m.width = camera.width, m.height = camera.height;
+    }
+    if (m.total() > worst.total()) worst = m;
+  }
+  return worst;
+}
+
 Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOptions& o) {
   auto log = [&](const std::string& line) {
     if (o.log) o.log(line);
@@ -313,6 +356,15 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
     return Error{"the sweep needs at least one size, view and light"};
   auto full = fullMesh(o, asset.value());
   if (!full) return full.error();
+  // Before any scene is built or folder made: a sweep that would not fit is refused whole.
+  if (const SweepMemory need = estimateSweepMemory(asset.value(), full.value().mesh, o);
+      o.max_memory > 0 && need.total() > o.max_memory)
+    return Error{o.asset + ": at " + numberText(need.size) + " px the sweep would need about " +
+                 memoryText(need.total()) + " (its " + std::to_string(need.width) + " x " +
+                 std::to_string(need.height) + " window's images " + memoryText(need.frame) + ", LOD " +
+                 std::to_string(need.lod) + "'s maps " + memoryText(need.maps) + ", the meshes and the process " +
+                 memoryText(need.held) + "), over " + memoryLimitText(o.max_memory) +
+                 "; a smaller --max-res, fewer --variants or --no-images need less"};
   auto fine = FineSurface::build(device, full.value().mesh);
   if (!fine) return fine.error();
   const std::string cache_folder = o.cache.empty() ? (fs::path(o.out) / "reference-cache").string() : o.cache;

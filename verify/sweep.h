@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "asset/asset_folder.h"
 #include "asset/manifest.h"
 #include "bake/ray_scene.h"
 #include "prefilter/variants.h"
@@ -85,6 +86,46 @@ struct SweepReport {
   size_t clamped_covariances = 0;  // over every row; the log warns once when any clamp fired
   std::string csv, html;           // the paths written ("" for html without images)
 };
+
+// The sweep's memory model (--max-memory): what it will hold at its peak, estimated before
+// anything is rendered, so that a sweep too big for the machine (a window of 8192 x 8192
+// pixels holds about 12 GiB) is refused with the figures instead of being killed halfway.
+// A linear model of the peak resident set, measured with /usr/bin/time -f %M on the Spot
+// and a 442k-triangle bumpy sphere (Release); tests/cli checks it against measured peaks:
+//   kBaseBytes            the process (Embree, OpenImageIO, TBB): 140 MiB measured;
+//   per full triangle     the full mesh and its Embree scene: 190 bytes measured;
+//   per LOD triangle      every level's mesh as read (about 40), and the Embree scene of the
+//                         level being rendered (as the full mesh's);
+//   the maps              the rendered level's, twice their floats (as read and as the
+//                         sampler holds them): 1.7 times measured;
+//   per pixel             the reference with its two halves and the LOD's frame (43 bytes
+//                         measured), 16 per variant image kept for the report strip, 24 per
+//                         panel of the strip while it is written (the reference, each kept
+//                         image and its difference); or, where larger, the converged
+//                         columns' supersampled frame (16 bytes a ray, within
+//                         kConvergedRayBudget) and its downsampled copy.
+namespace sweep_memory {
+inline constexpr uint64_t kBaseBytes = 160ull << 20;
+inline constexpr uint64_t kBytesPerFullTriangle = 220;
+inline constexpr uint64_t kBytesPerLodTriangle = 64;
+inline constexpr uint64_t kMapCopies = 2;
+inline constexpr uint64_t kFrameBytesPerPixel = 56;
+inline constexpr uint64_t kKeptBytesPerPixel = 16;
+inline constexpr uint64_t kStripBytesPerPixel = 24;
+inline constexpr uint64_t kRayBytes = 16;
+}  // namespace sweep_memory
+
+// What the sweep holds at one frame, in bytes: `held` (the process, the meshes, their
+// Embree scenes and textures), the rendered level's `maps`, and the `frame`'s images.
+struct SweepMemory {
+  uint64_t held = 0, maps = 0, frame = 0;
+  int width = 0, height = 0, lod = 0;
+  double size = 0;
+  uint64_t total() const { return held + maps + frame; }
+};
+// The largest over the sweep's sizes and views, for `asset` with `full` as its full mesh
+// (the asset's lods[0] or --source).
+SweepMemory estimateSweepMemory(const Asset& asset, const Mesh& full, const SweepOptions& options);
 
 // The columns of sweep.csv, in order.
 const std::vector<std::string>& sweepColumns();

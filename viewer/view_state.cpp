@@ -2,6 +2,7 @@
 
 #include "asset/camera.h"
 #include "asset/lod_selection.h"
+#include "mesh/texture.h"
 
 namespace aplod {
 
@@ -24,6 +25,18 @@ ViewRenderer::Frame frameOf(const Asset& asset, const ViewState& s, int width, i
   f.roughness_scale = s.roughness_scale;
   f.wireframe = s.wireframe;
   return f;
+}
+
+uint64_t estimateViewMemory(const Asset& asset, const std::vector<int>& lods, int width, int height) {
+  using namespace view_memory;
+  uint64_t bytes = kBaseBytes + kBytesPerPixel * uint64_t(std::max(0, width)) * uint64_t(std::max(0, height));
+  for (const AssetLod& l : asset.manifest.lods) bytes += kBytesPerTriangle * l.triangles;
+  for (int lod : lods) {
+    const AssetLod& l = asset.manifest.lods.at(static_cast<size_t>(lod));
+    bytes += kBytesPerUploadedTriangle * l.triangles + kMapCopies * l.mapFloatBytes();
+    if (lod == 0 && !asset.meshes.empty()) bytes += kTextureCopies * textureBytes(asset.meshes.front());
+  }
+  return bytes;
 }
 
 }  // namespace aplod

@@ -24,4 +24,30 @@ int lodWithHysteresis(const AssetManifest& manifest, double size, int current);
 // What the renderer needs from the view state for a width x height frame (linear radiance).
 ViewRenderer::Frame frameOf(const Asset& asset, const ViewState& state, int width, int height);
 
+// The viewer's memory model (--max-memory), made before any GL context exists: a linear
+// model of the peak resident set of `aplod view --screenshot` with Mesa's llvmpipe (GPU
+// memory is host memory there), measured with /usr/bin/time -f %M on the Spot and a
+// 442k-triangle bumpy sphere; tests/cli checks it against measured peaks:
+//   kBaseBytes               the process with the GL driver: 247 MiB measured;
+//   per triangle             every level's mesh as read: 28 bytes measured;
+//   per uploaded triangle    a level on the GPU (its corners' attributes, the driver's
+//                            copy): 450 bytes measured;
+//   the maps                 an uploaded level's, four times their floats (as read, as
+//                            uploaded, the driver's copy): 3.4 times measured; the full
+//                            mesh's textures three times their texels (RGB floats with MIP
+//                            levels, the driver's copy);
+//   per pixel                the framebuffer (RGBA floats, flags, depth), its read-back and
+//                            the PNG's floats: 56 bytes measured.
+namespace view_memory {
+inline constexpr uint64_t kBaseBytes = 288ull << 20;
+inline constexpr uint64_t kBytesPerTriangle = 40;
+inline constexpr uint64_t kBytesPerUploadedTriangle = 512;
+inline constexpr uint64_t kMapCopies = 4;
+inline constexpr uint64_t kTextureCopies = 3;
+inline constexpr uint64_t kBytesPerPixel = 64;
+}  // namespace view_memory
+// Its estimate for `lods` uploaded (a screenshot's one, or every level a window may show)
+// in a width x height frame.
+uint64_t estimateViewMemory(const Asset& asset, const std::vector<int>& lods, int width, int height);
+
 }  // namespace aplod

@@ -1,12 +1,14 @@
 #include "asset/asset_folder.h"
 
 #include <filesystem>
+#include <functional>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "pipeline/build.h"
+#include "tests/embree_support.h"
 #include "tests/mesh/gltf_files.h"
 #include "tests/test_support.h"
 #include "util/file_io.h"
@@ -237,6 +239,128 @@ TEST(Asset, BadManifestsNameTheProblem) {
   auto missing = readAsset(o.output);
   ASSERT_FALSE(missing);
   EXPECT_THAT(missing.error().message, HasSubstr("lod_2.ply: no such file"));
+}
+
+// What the one manifest validator (manifestProblem, applied by manifestFromJson and so by
+// every reader) refuses: values outside the ranges a build writes, levels out of order,
+// maps that are not aplod's or not their atlas's, a file named twice. Each passed one reader
+// or another before (the reliability issue's list).
+TEST(Asset, TheValidatorRefusesWhatNoBuildWrites) {
+  test::TempDir dir;
+  BuildOptions o = spotBuild(dir);
+  o.device = test::embreeDevice();  // a bake: maps to check
+  o.lod.min_triangles = 100, o.lod.levels = 2;
+  ASSERT_TRUE(buildAsset(o));
+  const std::string path = o.output + "/manifest.json";
+  const nlohmann::json good = nlohmann::json::parse(test::readAll(path));
+  ASSERT_TRUE(manifestFromJson(good.dump(), path)) << "the manifest as built";
+  ASSERT_EQ(good["lods"].size(), 3u);
+  ASSERT_FALSE(good["lods"][1]["maps"].empty());
+  const int width = good["lods"][1]["atlas"]["width"];
+  struct Case {
+    std::string what;
+    std::function<void(nlohmann::json&)> edit;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"a centre of two numbers",
+       [](auto& j) {
+         j["bounding_sphere"]["center"] = {0, 0};
+       },
+       "bounding_sphere.center needs three numbers"},
+      {"a radius of 0", [](auto& j) { j["bounding_sphere"]["radius"] = 0; },
+       "bounding_sphere.radius (0) must be positive"},
+      {"a pixel error of 0", [](auto& j) { j["pixel_error"] = 0; }, "pixel_error (0) must be in [0.01, 100]"},
+      {"a roughness of 0", [](auto& j) { j["material"]["roughness"] = 0; },
+       "material.roughness (0) is not in [0.01, 1]"},
+      {"a metalness of 2", [](auto& j) { j["material"]["metallic"] = 2; }, "material.metallic (2) is not in [0, 1]"},
+      {"a base colour above 1", [](auto& j) { j["material"]["base_color"][1] = 1.5; },
+       "material.base_color[1] (1.5) is not in [0, 1]"},
+      {"a source hash of another length", [](auto& j) { j["source"]["sha256"] = "abc"; },
+       "source.sha256 must be 64 lower-case hex digits"},
+      {"0 bake samples", [](auto& j) { j["bake"]["samples"] = 0; }, "bake.samples must be in [1, 16]"},
+      {"a negative cage", [](auto& j) { j["bake"]["cage"] = -2; }, "bake.cage must be positive"},
+      {"a negative error", [](auto& j) { j["lods"][1]["error"] = -0.01; }, "lods[1].error must not be negative"},
+      {"a full mesh with an error", [](auto& j) { j["lods"][0]["error"] = 0.01; },
+       "lods[0].error and hausdorff must be 0"},
+      {"a full mesh with a switch size", [](auto& j) { j["lods"][0]["switch_size_px"] = 500; },
+       "lods[0].switch_size_px must be 1000000000"},
+      {"a negative switch size", [](auto& j) { j["lods"][2]["switch_size_px"] = -5; },
+       "lods[2].switch_size_px (-5) must be in (0, 1000000000]"},
+      {"switch sizes that grow", [](auto& j) { j["lods"][2]["switch_size_px"] = 1e6; },
+       "lods[2].switch_size_px (1000000) is above the finer level's"},
+      {"errors that fall", [](auto& j) { j["lods"][2]["error"] = 0.0; }, "lods[2].error (0) is below the finer"},
+      {"the levels out of order",
+       [](auto& j) {
+         std::swap(j["lods"][1], j["lods"][2]);
+         j["lods"][1]["index"] = 1, j["lods"][2]["index"] = 2;
+       },
+       "the levels must not grow"},
+      {"an index that is not the level's", [](auto& j) { j["lods"][2]["index"] = 1; },
+       "lods[2].index is 1, not its position"},
+      {"no vertices", [](auto& j) { j["lods"][1]["vertices"] = 0; }, "lods[1].vertices must be at least 3"},
+      {"an atlas 0 wide", [](auto& j) { j["lods"][1]["atlas"]["width"] = 0; },
+       "lods[1].atlas.width (0) must be a multiple of 4 in [4, 16384]"},
+      {"an atlas -128 wide", [](auto& j) { j["lods"][1]["atlas"]["width"] = -128; },
+       "lods[1].atlas.width (-128) must be a multiple of 4"},
+      {"an atlas 102 wide", [](auto& j) { j["lods"][1]["atlas"]["width"] = 102; },
+       "lods[1].atlas.width (102) must be a multiple of 4"},
+      {"an atlas wider than any", [](auto& j) { j["lods"][1]["atlas"]["height"] = 32768; },
+       "lods[1].atlas.height (32768) must be a multiple of 4 in [4, 16384]"},
+      {"an atlas of another size", [&](auto& j) { j["lods"][1]["atlas"]["width"] = 8 * width; },
+       "lods[1].maps[0].levels ("},
+      {"a packing efficiency above 1", [](auto& j) { j["lods"][1]["atlas"]["packing_efficiency"] = 1.5; },
+       "lods[1].atlas.packing_efficiency must be in [0, 1]"},
+      {"a negative gutter", [](auto& j) { j["lods"][1]["atlas"]["gutter"] = -1; },
+       "lods[1].atlas.gutter must be in [0, 64]"},
+      {"maps without an atlas", [](auto& j) { j["lods"][1]["atlas"] = nullptr; }, "lods[1].maps needs an atlas"},
+      {"maps without a bake", [](auto& j) { j["bake"] = nullptr; }, "lods[1].maps needs the bake record"},
+      {"maps on the full mesh", [](auto& j) { j["lods"][0]["maps"] = j["lods"][1]["maps"]; },
+       "lods[0].atlas must be null and maps empty"},
+      {"-1 MIP levels", [](auto& j) { j["lods"][1]["maps"][0]["levels"] = -1; },
+       "lods[1].maps[0].levels (-1) must be "},
+      {"a million MIP levels", [](auto& j) { j["lods"][1]["maps"][0]["levels"] = 1000000; },
+       "lods[1].maps[0].levels (1000000) must be "},
+      {"an unknown map", [](auto& j) { j["lods"][1]["maps"][0]["name"] = "normals"; },
+       "lods[1].maps[0].name 'normals' is not a map aplod knows"},
+      {"another map's name", [](auto& j) { j["lods"][1]["maps"][0]["name"] = "color_normal"; },
+       "lods[1].maps[0].channels are not color_normal's"},
+      {"channels out of order",
+       [](auto& j) { std::swap(j["lods"][1]["maps"][0]["channels"][1], j["lods"][1]["maps"][0]["channels"][2]); },
+       "lods[1].maps[0].channels are not normal_moments's"},
+      {"a map listed twice", [](auto& j) { j["lods"][1]["maps"].push_back(j["lods"][1]["maps"][0]); },
+       "name: normal_moments is listed twice"},
+      {"a map baked and skipped",
+       [](auto& j) {
+         j["lods"][1]["skipped"].push_back({{"map", "normal_moments"}, {"reason", "x"}});
+       },
+       "map: normal_moments is listed as baked and as skipped"},
+      {"an unknown skipped map",
+       [](auto& j) {
+         j["lods"][1]["skipped"].push_back({{"map", "gloss"}, {"reason", "x"}});
+       },
+       "].map 'gloss' is not a map aplod knows"},
+      {"more misses than samples", [](auto& j) { j["lods"][1]["bake"]["misses"] = 1e9; },
+       "lods[1].bake.misses must not exceed bake.samples"},
+      {"a budget scale below 1", [](auto& j) { j["lods"][1]["budget_texel_scale"] = 0.5; },
+       "lods[1].budget_texel_scale must be at least 1"},
+      {"a map budget of 0", [](auto& j) { j["lods"][1]["max_map_bytes"] = 0; },
+       "lods[1].max_map_bytes must be null or at least 1"},
+      {"a level's mesh named twice", [](auto& j) { j["lods"][2]["mesh"] = "lod_1.ply"; },
+       "lods name the file lod_1.ply twice"},
+      {"a map named as a mesh", [](auto& j) { j["lods"][1]["maps"][0]["file"] = "lod_2.ply"; },
+       "lods name the file lod_2.ply twice"},
+      {"the manifest as a map", [](auto& j) { j["lods"][1]["maps"][0]["file"] = "manifest.json"; },
+       "lods name manifest.json as one of their files"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json bad = good;
+    c.edit(bad);
+    auto read = manifestFromJson(bad.dump(), path);
+    ASSERT_FALSE(read) << c.what;
+    EXPECT_THAT(read.error().message, HasSubstr(path + ": ")) << c.what;
+    EXPECT_THAT(read.error().message, HasSubstr(c.message)) << c.what;
+  }
 }
 
 }  // namespace

@@ -13,12 +13,16 @@
 #include <nlohmann/json.hpp>
 
 #include "asset/asset_folder.h"
+#include "asset/lod_selection.h"
 #include "bake/map_memory.h"
 #include "mesh/mesh_io.h"
 #include "pipeline/memory_model.h"
 #include "prefilter/texel_moments.h"
 #include "tests/cli/cli_support.h"
 #include "tests/test_support.h"
+#include "util/memory.h"
+#include "verify/sweep.h"
+#include "viewer/view_state.h"
 
 namespace aplod {
 namespace {
@@ -761,6 +765,70 @@ TEST(Cli, MaxMemoryRefusesWhatWouldNotFit) {
   const CliRun help = aplod("help build", dir);
   EXPECT_THAT(help.out, HasSubstr("--max-memory SIZE"));
   EXPECT_THAT(help.out, HasSubstr("(default 75%)"));
+}
+
+// The sweep's and the viewer's memory models (verify/sweep.h, viewer/view_state.h) against
+// the peak resident set of real runs: frames dominated by the images, the strip and the
+// converged columns, and a screenshot dominated by its framebuffer. Each estimate must
+// bound the peak (so that a run under --max-memory stays under it) within 1.5x (the room
+// kept in the models' figures). A 100000 px sweep at --max-res 5000 held 3.3 GB unguarded:
+// over a limit it is refused before it renders or writes anything.
+TEST(Cli, SweepAndViewMemoryEstimatesBoundTheirPeaks) {
+  if (kSanitized) GTEST_SKIP() << "peak memory is not comparable under AddressSanitizer";
+  test::TempDir dir;
+  ASSERT_EQ(aplod("build '" + (test::dataDir() / "spot/spot_triangulated.obj").string() + "' -o s.aplod", dir).code, 0);
+  auto asset = readAsset(dir.file("s.aplod"));
+  ASSERT_TRUE(asset) << asset.error().message;
+  auto check = [&](const std::string& what, const MeasuredRun& run, uint64_t estimate) {
+    ASSERT_EQ(run.code, 0) << what << ": " << run.err;
+    const std::string figures =
+        what + ": estimated " + memoryText(estimate) + ", measured " + memoryText(run.peak_bytes);
+    std::cout << figures << "\n";
+    EXPECT_GE(estimate, run.peak_bytes) << figures;
+    EXPECT_LE(double(estimate), 1.5 * double(run.peak_bytes)) << figures;
+  };
+  struct Sweep {
+    int max_res, converged;
+    bool images;
+  };
+  for (const Sweep& c : {Sweep{1024, 0, true}, Sweep{1024, 0, false}, Sweep{256, 8, false}}) {
+    SweepOptions o;
+    o.sizes = {100000}, o.views = {{30, 60}}, o.lights = {{60, 50}}, o.variants = {Variant::MomentsHorizon};
+    o.spp = 1, o.floor_samples = 1, o.converged = c.converged, o.max_res = c.max_res, o.images = c.images;
+    std::vector<std::string> args = {"sweep",           dir.file("s.aplod"),
+                                     "--sizes",         "100000",
+                                     "--view",          "30:60",
+                                     "--light",         "60:50",
+                                     "--variants",      "V5",
+                                     "--spp",           "1",
+                                     "--floor-samples", "1",
+                                     "--converged",     std::to_string(c.converged),
+                                     "--max-res",       std::to_string(c.max_res),
+                                     "--out",           dir.file("sweep")};
+    if (!c.images) args.push_back("--no-images");
+    const std::string what = "sweep at --max-res " + std::to_string(c.max_res) + ", --converged " +
+                             std::to_string(c.converged) + (c.images ? "" : ", --no-images");
+    check(what, measuredAplod(args, dir), estimateSweepMemory(asset.value(), asset.value().meshes[0], o).total());
+  }
+  const int lod = selectLod(asset.value().manifest, 256);
+  check(
+      "view --screenshot 2048 x 2048",
+      measuredAplod(
+          {"view", dir.file("s.aplod"), "--width", "2048", "--height", "2048", "--screenshot", dir.file("v.png")}, dir),
+      estimateViewMemory(asset.value(), {lod}, 2048, 2048));
+
+  // Over the limit: refused with the figures, nothing rendered or written.
+  const CliRun sweep = aplod("sweep s.aplod --sizes 100000 --max-res 8192 --max-memory 1G --out big", dir);
+  EXPECT_EQ(sweep.code, 1) << sweep.err;
+  EXPECT_THAT(sweep.err, HasSubstr("s.aplod: at 100000 px the sweep would need about "));
+  EXPECT_THAT(sweep.err, HasSubstr("over --max-memory 1 GiB; a smaller --max-res"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("big")));
+  const CliRun view =
+      aplod("view s.aplod --width 8192 --height 8192 --max-memory 1G --screenshot big.png", dir, kNoLeakCheck);
+  EXPECT_EQ(view.code, 1) << view.err;
+  EXPECT_THAT(view.err, HasSubstr("the screenshot would need about "));
+  EXPECT_THAT(view.err, HasSubstr("(8192 x 8192 pixels, LOD 0 uploaded), over --max-memory 1 GiB"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("big.png")));
 }
 
 }  // namespace

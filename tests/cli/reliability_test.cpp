@@ -13,7 +13,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
+#include <tuple>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -23,6 +25,7 @@
 #include "tests/test_support.h"
 #include "util/file_io.h"
 #include "util/image_io.h"
+#include "util/sha256.h"
 
 namespace aplod {
 namespace {
@@ -374,6 +377,77 @@ TEST(Reliability, AChangedFileIsAnErrorNamingIt) {
   EXPECT_EQ(aplod("info s.aplod", dir).code, 0);
 }
 
+// Sweep, view, info and export each checked parts of the manifest (a centre of two numbers,
+// unsorted levels, an atlas side of 0 and a roughness of 0 passed; view took a map of the
+// wrong size that sweep refused). One validator now refuses each, the same in every reader.
+TEST(Reliability, EveryReaderRefusesTheSameBadManifests) {
+  test::TempDir dir;
+  const CliRun built = aplod("build '" + kSpot + "' -o s.aplod --levels 2 --min-triangles 100", dir);  // 0.6 s
+  ASSERT_EQ(built.code, 0) << built.err;
+  const std::string manifest_path = dir.file("s.aplod/manifest.json");
+  const nlohmann::json good = readJson(manifest_path);
+  ASSERT_EQ(good["lods"].size(), 3u);
+  ASSERT_FALSE(good["lods"][1]["maps"].empty());
+  // A few of the cases of Asset.TheValidatorRefusesWhatNoBuildWrites, through every reader.
+  using Edit = std::function<void(nlohmann::json&)>;
+  const std::vector<std::tuple<std::string, Edit, std::string>> cases = {
+      {"a centre of two numbers",
+       [](nlohmann::json& j) {
+         j["bounding_sphere"]["center"] = {0, 0};
+       },
+       "bounding_sphere.center needs three numbers"},
+      {"the levels out of order",
+       [](nlohmann::json& j) {
+         std::swap(j["lods"][1], j["lods"][2]);
+         j["lods"][1]["index"] = 1, j["lods"][2]["index"] = 2;
+       },
+       "lods[2].triangles ("},
+      {"an atlas 0 wide", [](nlohmann::json& j) { j["lods"][1]["atlas"]["width"] = 0; },
+       "lods[1].atlas.width (0) must be a multiple of 4"},
+      {"a roughness of 0", [](nlohmann::json& j) { j["material"]["roughness"] = 0; },
+       "material.roughness (0) is not in [0.01, 1]"},
+  };
+  const std::vector<std::string> readers = {
+      "info s.aplod",
+      "sweep s.aplod --sizes 40 --variants V5 --no-images --converged 0 --floor-samples 1",  // LOD 1's size
+      "view s.aplod --size 40 --width 64 --height 48 --screenshot v.png", "export s.aplod -o s.glb"};
+  auto read = [&](const std::string& reader) { return aplod(reader, dir, kNoLeakCheck); };  // view's GL driver
+  for (const auto& [what, edit, message] : cases) {
+    nlohmann::json bad = good;
+    edit(bad);
+    writeJson(manifest_path, bad);
+    for (const std::string& reader : readers) {
+      const CliRun r = read(reader);
+      EXPECT_EQ(r.code, 1) << what << ", " << reader << ": " << r.out << r.err;
+      EXPECT_THAT(r.err, HasSubstr("s.aplod/manifest.json: " + message)) << what << ", " << reader;
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir.file("v.png")));
+  EXPECT_FALSE(fs::exists(dir.file("s.glb")));
+  // A map file of another level's size, recorded as the asset's own: the readers of maps
+  // refuse it by name (view drew it).
+  nlohmann::json swapped = good;
+  const std::string map1 = dir.file("s.aplod/lod_1_normal_moments.exr");
+  fs::copy_file(map1, dir.file("kept.exr"));
+  fs::copy_file(dir.file("s.aplod/lod_2_normal_moments.exr"), map1, fs::copy_options::overwrite_existing);
+  const std::string bytes = test::readAll(map1);
+  swapped["files"]["lod_1_normal_moments.exr"] = {{"bytes", bytes.size()}, {"sha256", sha256Hex(bytes)}};
+  writeJson(manifest_path, swapped);
+  for (size_t k = 1; k < readers.size(); ++k) {  // info reads no map
+    const CliRun r = read(readers[k]);
+    EXPECT_EQ(r.code, 1) << readers[k] << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr("lod_1_normal_moments.exr: ")) << readers[k];
+    EXPECT_THAT(r.err, HasSubstr(" texels, the manifest's atlas is ")) << readers[k] << ": " << r.err;
+  }
+  // The asset as built passes every reader (the refusals above are the edits').
+  writeJson(manifest_path, good);
+  fs::copy_file(dir.file("kept.exr"), map1, fs::copy_options::overwrite_existing);
+  for (const std::string& reader : readers) {
+    const CliRun r = read(reader);
+    EXPECT_EQ(r.code, 0) << reader << ": " << r.err;
+  }
+}
+
 // Names in `dir` that hold ".tmp-" (a write's temporaries: files and asset folders).
 std::vector<std::string> temporariesIn(const test::TempDir& dir) {
   std::vector<std::string> names;
@@ -381,6 +455,31 @@ std::vector<std::string> temporariesIn(const test::TempDir& dir) {
     if (entry.path().filename().string().find(".tmp-") != std::string::npos)
       names.push_back(entry.path().filename().string());
   return names;
+}
+
+// Standard output on a full disk exited 0 with nothing written; names of 245 to 255 bytes
+// (the filesystem's limit) failed, since their temporaries' names were longer than that.
+TEST(Reliability, OutputThatCannotBeWrittenFailsAndLongNamesAreWritten) {
+  test::TempDir dir;
+  buildSpot(dir);
+  const std::string err = dir.file("full.err");
+  const int status = std::system(
+      ("cd '" + dir.path().string() + "' && '" + APLOD_BINARY + "' info s.aplod >/dev/full 2>'" + err + "'").c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1);
+  EXPECT_THAT(test::readAll(err), HasSubstr("aplod: cannot write to standard output: No space left on device"));
+  const std::string long_name(250, 'a');  // with ".ply" or ".json": 254 or 255 bytes
+  const CliRun gen = aplod("gen plane --resolution 16 -o " + long_name + ".ply", dir);
+  EXPECT_EQ(gen.code, 0) << gen.err;
+  EXPECT_TRUE(fs::is_regular_file(dir.file(long_name + ".ply")));
+  const std::string asset = long_name.substr(0, 245) + ".aplod";  // 251 bytes
+  for (const char* force : {"", " --force"}) {
+    const CliRun build = aplod("build '" + kSpot + "' -o " + asset + force, dir);
+    EXPECT_EQ(build.code, 0) << force << ": " << build.err;
+  }
+  const CliRun info = aplod("info " + asset + " --json " + long_name + ".json", dir);
+  EXPECT_EQ(info.code, 0) << info.err;
+  EXPECT_TRUE(fs::is_regular_file(dir.file(long_name + ".json")));
+  EXPECT_THAT(temporariesIn(dir), ::testing::IsEmpty());
 }
 
 // A build stopped by SIGTERM or SIGINT (a scheduler's time limit, Ctrl-C) left its

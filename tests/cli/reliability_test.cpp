@@ -424,6 +424,7 @@ TEST(Reliability, EveryReaderRefusesTheSameBadManifests) {
   }
   EXPECT_FALSE(fs::exists(dir.file("v.png")));
   EXPECT_FALSE(fs::exists(dir.file("s.glb")));
+  EXPECT_FALSE(fs::exists(dir.file("aplod-sweep")));  // a failed sweep left images/ and reference-cache/
   // A map file of another level's size, recorded as the asset's own: the readers of maps
   // refuse it by name (view drew it).
   nlohmann::json swapped = good;

@@ -54,6 +54,7 @@ class LodScene {
   const MapSet& maps() const { return sampler_.maps(); }
   size_t mapBytes() const { return sampler_.mapBytes(); }  // level-0 bytes of the maps, as stored
   int index() const { return index_; }
+  const RayScene& rays() const { return scene_; }  // the level's own scene (its shadows, the report's wireframe)
 
   // The maps filtered over a pixel's footprint at uv (derivatives in UV per pixel), as the
   // renderer does it.

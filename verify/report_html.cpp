@@ -7,6 +7,10 @@
 #include <set>
 #include <sstream>
 
+#include "util/format.h"
+#include "util/image_io.h"
+#include "verify/report_panels.h"
+
 namespace aplod {
 
 namespace {
@@ -44,6 +48,7 @@ struct SweepTable {
   std::map<std::pair<int, double>, Cell> cells;  // (variant, size)
   std::set<double, std::greater<>> sizes;
   std::set<int> variants;
+  std::map<double, int> lod;  // the level drawn at each size
 };
 
 SweepTable summarize(const std::vector<SweepRow>& rows) {
@@ -60,6 +65,7 @@ SweepTable summarize(const std::vector<SweepRow>& rows) {
     }
     t.sizes.insert(r.size_px);
     t.variants.insert(static_cast<int>(r.variant));
+    t.lod[r.size_px] = r.lod;
   }
   for (auto& [key, c] : t.cells) {
     c.error = median(c.errors);
@@ -77,8 +83,12 @@ void writeHead(std::ostringstream& h, const AssetManifest& manifest, const std::
     << "<style>body{font:14px/1.4 "
        "sans-serif;margin:24px;max-width:1400px;color:#222}table{border-collapse:collapse;margin:8px 0}"
        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}"
-       ".below{background:#e6f4e6}.plot text{font:11px sans-serif}.strip img{max-width:100%;image-rendering:pixelated;"
-       "border:1px solid #ccc}.note{color:#2a6e2a}</style></head><body>\n";
+       ".below{background:#e6f4e6}.full{color:#777}.plot text{font:11px sans-serif}.strip{overflow-x:auto;margin:12px "
+       "0}"
+       ".strip img,.panel img{image-rendering:pixelated;border:1px solid #ccc}.note{color:#2a6e2a}"
+       ".panel figure{display:inline-block;vertical-align:top;margin:4px 8px 8px 0;max-width:530px}"
+       ".panel figcaption,.strip figcaption{font-size:13px;color:#444}.mag{font-weight:bold}"
+       ".verdicts li{margin:4px 0}</style></head><body>\n";
   h << "<h1>Distance sweep of " << htmlEscape(asset) << "</h1>\n";
   h << "<p>Full mesh: " << htmlEscape(manifest.source.path) << " (" << manifest.source.triangles
     << " triangles). Material: base colour (" << num(manifest.material.base_color.r) << ", "
@@ -89,6 +99,11 @@ void writeHead(std::ostringstream& h, const AssetManifest& manifest, const std::
        "views and lights, the second table the worst (sweep.csv has every row). The noise floor is the reference's own "
        "(two "
        "independent half-sample renders), its mean over the views and lights.</p>\n";
+  h << "<p><b>How to read it.</b> Each size is how large the object appears on screen (its bounding sphere's "
+       "diameter in pixels). At each size a renderer draws the level the manifest selects; this page compares that "
+       "level, shaded each way aplod knows (the variants V0-V6), with the full mesh rendered with many rays per pixel "
+       "(the reference: what the object should look like). The verdicts below say per size how close the level "
+       "comes; the panels show each level, what it costs, and its maps as pictures.</p>\n";
 }
 
 // The levels: triangles, errors, switch sizes, atlases, maps and what was skipped.
@@ -114,23 +129,35 @@ void writeLevels(std::ostringstream& h, const AssetManifest& manifest) {
   h << "</table>\n";
 }
 
-// Error against size and against frame time, one series per variant, with the noise floor.
-void writePlots(std::ostringstream& h, SweepTable& t) {
-  std::vector<PlotSeries> by_size, by_time;
+// The bytes a GPU holds for level `lod`: its mesh and its maps (AssetLod).
+uint64_t levelBytes(const AssetManifest& manifest, int lod) {
+  const AssetLod& l = manifest.lods.at(static_cast<size_t>(lod));
+  return l.meshGpuBytes() + l.mapGpuBytes();
+}
+
+// Error against size, against what a raster engine pays for the level drawn (its triangles;
+// its mesh and map bytes), and against the sweep's CPU frame time: one series per variant.
+void writePlots(std::ostringstream& h, SweepTable& t, const AssetManifest& manifest) {
+  std::vector<PlotSeries> by_size, by_triangles, by_bytes, by_time;
   PlotSeries floor{"noise floor", "#000000", {}, true}, reference{"reference", "#000000", {}, false};
   for (int v : t.variants) {
     PlotSeries a{std::string(variantId(Variant(v))) + " " + std::string(variantName(Variant(v))),
                  variantColor(Variant(v)),
                  {},
                  false};
-    PlotSeries b = a;
+    PlotSeries triangles = a, bytes = a, time = a;
     for (double size : t.sizes) {
       const Cell& c = t.cells[{v, size}];
+      const AssetLod& l = manifest.lods.at(static_cast<size_t>(t.lod[size]));
       a.points.emplace_back(size, c.error);
-      b.points.emplace_back(c.ms, c.error);
+      triangles.points.emplace_back(double(l.triangles), c.error);
+      bytes.points.emplace_back(double(levelBytes(manifest, t.lod[size])) / (1 << 20), c.error);
+      time.points.emplace_back(c.ms, c.error);
     }
     by_size.push_back(a);
-    by_time.push_back(b);
+    by_triangles.push_back(triangles);
+    by_bytes.push_back(bytes);
+    by_time.push_back(time);
   }
   if (!t.variants.empty())
     for (double size : t.sizes) {
@@ -142,20 +169,30 @@ void writePlots(std::ostringstream& h, SweepTable& t) {
   by_time.push_back(reference);
   h << "<h2 id=\"error-size\">Error against size</h2>\n"
     << svgPlot(by_size, "projected diameter (px)", "relative RMSE") << "\n";
-  h << "<h2 id=\"error-time\">Error against time</h2>\n<p>Each point is one size; the reference's error is its noise "
+  h << "<h2 id=\"error-cost\">Error against what a raster engine pays</h2>\n<p>Each point is one size, at the "
+       "triangles and the GPU bytes (vertex and index buffers, and every map with its MIP levels at its stored "
+       "precision) of the level drawn there: the cost of the level in a game engine, not of this sweep.</p>\n"
+    << svgPlot(by_triangles, "triangles of the level drawn", "relative RMSE") << "\n"
+    << svgPlot(by_bytes, "GPU MiB of the level drawn (mesh + maps)", "relative RMSE") << "\n";
+  h << "<h3 id=\"error-time\">Error against the sweep's CPU time</h3>\n<p>Each point is one size; the time is this "
+       "sweep's CPU ray tracing of one frame (not what a raster engine pays); the reference's error is its noise "
        "floor.</p>\n"
-    << svgPlot(by_time, "frame time (ms)", "relative RMSE") << "\n";
+    << svgPlot(by_time, "CPU frame time of the sweep (ms)", "relative RMSE") << "\n";
 }
 
 // The median and worst error tables, with the cells below the noise floor marked.
 void writeErrorTables(std::ostringstream& h, SweepTable& t) {
   h << "<h2 id=\"table\">Relative RMSE (interior) per size: median over the views and lights</h2>\n<table "
-       "class=\"errors\"><tr><th>size (px)</th>";
+       "class=\"errors\"><tr><th>size (px)</th><th class=\"l\">drawn</th>";
   for (int v : t.variants) h << "<th>" << variantId(Variant(v)) << " " << variantName(Variant(v)) << "</th>";
   h << "<th>noise floor</th></tr>\n";
   std::vector<std::string> notes;
+  bool full_rows = false;
   for (double size : t.sizes) {
-    h << "<tr><td>" << num(size, "%g") << "</td>";
+    const int lod = t.lod[size];
+    full_rows = full_rows || lod == 0;
+    h << "<tr" << (lod == 0 ? " class=\"full\"" : "") << "><td>" << num(size, "%g") << "</td><td class=\"l\">"
+      << (lod == 0 ? std::string("full mesh") : "LOD " + std::to_string(lod)) << "</td>";
     double f = 0;
     for (int v : t.variants) {
       const Cell& c = t.cells[{v, size}];
@@ -169,6 +206,11 @@ void writeErrorTables(std::ostringstream& h, SweepTable& t) {
     h << "<td>" << num(f, "%.4f") << "</td></tr>\n";
   }
   h << "</table>\n";
+  if (full_rows)
+    h << "<p class=\"full\">Rows drawn by the <b>full mesh</b>: no LOD is used at these sizes. They compare the full "
+         "mesh at one ray per pixel with its own supersampled reference: the aliasing of the full mesh itself, the "
+         "baseline every renderer has at that size, not an LOD result (every variant shades the full mesh "
+         "alike).</p>\n";
   h << "<h3 id=\"worst\">Worst over the views and lights</h3>\n<table class=\"errors\"><tr><th>size (px)</th>";
   for (int v : t.variants) h << "<th>" << variantId(Variant(v)) << "</th>";
   h << "</tr>\n";
@@ -234,33 +276,123 @@ void writeFloorTables(std::ostringstream& h, SweepTable& t) {
           return num(t.cells[{first_variant, size}].floor_converged_rmse, "%.4f");
         });
   }
-  h << "<ul class=\"verdicts\">";
+}
+
+// What the figures mean, per size, in plain words: the level drawn and what it costs, how
+// close the best variant comes to the best a pre-filtered LOD could do (the floor, where the
+// sweep measured it) and how the plain normal map (V1) compares.
+void writeVerdicts(std::ostringstream& h, SweepTable& t, const AssetManifest& manifest) {
+  if (t.variants.empty()) return;
+  const bool floors = !t.cells[{*t.variants.begin(), *t.sizes.begin()}].ratios.empty();
+  const int v1 = static_cast<int>(Variant::NormalMap);
+  h << "<h2 id=\"verdicts\">Verdicts</h2>\n<ul class=\"verdicts\">";
   for (double size : t.sizes) {
+    const int lod = t.lod[size];
+    const AssetLod& l = manifest.lods.at(static_cast<size_t>(lod));
     int best = *t.variants.begin();
-    for (int v : t.variants)
-      if (t.cells[{v, size}].ratio < t.cells[{best, size}].ratio) best = v;
+    for (int v : t.variants)  // of equal ones the later variant (V5 over V3: the one aplod ships)
+      if ((floors ? t.cells[{v, size}].ratio : t.cells[{v, size}].error) <=
+          (floors ? t.cells[{best, size}].ratio : t.cells[{best, size}].error))
+        best = v;
     const Cell& b = t.cells[{best, size}];
-    h << "<li>At " << num(size, "%g") << " px the best a pre-filtered LOD could score is " << num(b.floor_rmse, "%.4f")
-      << "; " << variantId(Variant(best)) << " " << variantName(Variant(best)) << " is the closest, "
-      << num(b.ratio, "%.2f") << "x that";
-    if (t.variants.count(static_cast<int>(Variant::NormalMap)) && best != static_cast<int>(Variant::NormalMap))
-      h << ", the plain normal map (V1) " << num(t.cells[{static_cast<int>(Variant::NormalMap), size}].ratio, "%.2f")
-        << "x";
-    h << ".</li>";
+    const std::string name = std::string(variantId(Variant(best))) + " " + std::string(variantName(Variant(best)));
+    h << "<li>At <b>" << num(size, "%g") << " px</b> ";
+    if (lod == 0) {
+      h << "no LOD is used: the full mesh is drawn (" << withCommas(l.triangles)
+        << " triangles). Its error at one ray per pixel, " << num(b.error, "%.3f")
+        << ", is the aliasing of the full mesh itself, the baseline every renderer has at this "
+           "size, not a loss of any LOD's.</li>";
+      continue;
+    }
+    h << "LOD " << lod << " is drawn (" << withCommas(l.triangles) << " triangles, "
+      << htmlEscape(num(double(levelBytes(manifest, lod)) / (1 << 20), "%.2f")) << " MiB with its maps). ";
+    if (floors) {
+      const char* words = b.ratio <= 1.25 ? "as good as pre-filtering gets here"
+                          : b.ratio <= 2  ? "close to the best a pre-filtered LOD could do"
+                                          : "well above the best a pre-filtered LOD could do: a finer level or "
+                                            "finer maps (a smaller --pixel-error) would show";
+      h << name << " is within " << num(b.ratio, "%.2f") << "x of the best a pre-filtered LOD could do (error "
+        << num(b.error, "%.3f") << " against the floor's " << num(b.floor_rmse, "%.3f") << "): " << words << ".";
+      if (t.variants.count(v1) && best != v1)
+        h << " The plain normal map (V1) is " << num(t.cells[{v1, size}].ratio, "%.2f") << "x the floor.";
+    } else {
+      h << name << " comes closest, error " << num(b.error, "%.3f") << ".";
+      if (t.variants.count(v1) && best != v1 && b.error > 0)
+        h << " The plain normal map (V1) is " << num(t.cells[{v1, size}].error / b.error, "%.2f") << "x that.";
+    }
+    h << "</li>";
   }
   h << "</ul>\n";
 }
 
+// The heat maps' colour scale, as a labelled bar.
+std::string heatLegend() {
+  std::ostringstream s;
+  const int width = 300, height = 14;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width + 60 << "\" height=\"" << height + 20
+    << "\" class=\"plot\"><defs><linearGradient id=\"heat\">";
+  for (int i = 0; i <= 10; ++i) {
+    const glm::vec3 c = heatColor(i / 10.0);
+    char colour[16];
+    std::snprintf(colour, sizeof colour, "#%02x%02x%02x", int(std::lround(255 * std::clamp(c.r, 0.0f, 1.0f))),
+                  int(std::lround(255 * std::clamp(c.g, 0.0f, 1.0f))),
+                  int(std::lround(255 * std::clamp(c.b, 0.0f, 1.0f))));
+    s << "<stop offset=\"" << i * 10 << "%\" stop-color=\"" << colour << "\"/>";
+  }
+  s << "</linearGradient></defs><rect x=\"10\" y=\"0\" width=\"" << width << "\" height=\"" << height
+    << "\" fill=\"url(#heat)\" stroke=\"#999\"/>";
+  for (int i = 0; i <= 4; ++i)
+    s << "<text x=\"" << 10 + width * i / 4 << "\" y=\"" << height + 14 << "\" text-anchor=\"middle\">"
+      << num(12.5 * i, "%g") << "%</text>";
+  s << "</svg>";
+  return s.str();
+}
+
 void writeStrips(std::ostringstream& h, const std::vector<ReportStrip>& strips) {
-  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: reference | then, per variant shown, LOD | difference (heat map: "
-       "black 0, "
-       "red, yellow, white at 50% of the mean reference).</p>\n";
+  h << "<h2 id=\"strips\">Images</h2>\n<p>Each strip: the reference | then, per variant shown, the level | its "
+       "difference from the reference. The reference and the levels share one exposure per strip; each strip is "
+       "magnified with nearest-neighbour (the factor is in its caption) so that its pixels show. Differences: "
+       "|level - reference| as a share of the mean reference, on this scale:</p>\n"
+    << heatLegend() << "\n";
   for (const ReportStrip& s : strips) {
-    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption>"
-      << num(s.size_px, "%g") << " px, view " << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g")
-      << ", light " << num(s.light.azimuth, "%g") << ":" << num(s.light.elevation, "%g") << ": reference";
+    h << "<figure class=\"strip\"><img src=\"" << htmlEscape(s.file) << "\" alt=\"strip\"><figcaption><span "
+      << "class=\"mag\">&times;" << s.magnification << "</span> " << num(s.size_px, "%g") << " px, view "
+      << num(s.view.azimuth, "%g") << ":" << num(s.view.elevation, "%g") << ", light " << num(s.light.azimuth, "%g")
+      << ":" << num(s.light.elevation, "%g") << ": reference";
     for (Variant v : s.variants) h << " | " << variantId(v) << " | difference";
+    if (s.lod == 0)
+      h << ". <span class=\"full\">The full mesh is drawn at this size (no LOD): these panels show its own "
+           "one-ray aliasing, the baseline every renderer has here, not an LOD result.</span>";
+    else
+      h << ". LOD " << s.lod << " drawn.";
     h << "</figcaption></figure>\n";
+  }
+}
+
+// A panel per level: its pictures, triangles, bytes and the sizes at which it is drawn.
+void writePanels(std::ostringstream& h, const std::vector<LodPanel>& panels) {
+  if (panels.empty()) return;
+  h << "<h2 id=\"panels\">The levels side by side</h2>\n<p>Each level seen from the first view under the first "
+       "light at "
+    << num(kPanelSizePx, "%g")
+    << " px, magnified with nearest-neighbour, beside the full mesh; "
+       "its wireframe, its atlas and its maps as pictures.</p>\n";
+  for (const LodPanel& p : panels) {
+    h << "<section class=\"panel\" id=\"lod-" << p.lod << "\"><h3>"
+      << (p.lod == 0 ? "LOD 0, the full mesh" : "LOD " + std::to_string(p.lod)) << ": " << p.triangles
+      << " triangles, mesh " << htmlEscape(num(double(p.mesh_bytes) / 1024, "%.0f")) << " KiB, maps "
+      << htmlEscape(num(double(p.map_bytes) / 1024, "%.0f")) << " KiB; drawn ";
+    if (p.used_to >= kExactSwitchSize)
+      h << "above " << num(p.used_above, "%.1f") << " px";
+    else if (p.used_above > 0)
+      h << "from " << num(p.used_above, "%.1f") << " to " << num(p.used_to, "%.1f") << " px";
+    else
+      h << "at " << num(p.used_to, "%.1f") << " px and below";
+    h << "</h3>\n";
+    for (const LodPanel::Picture& picture : p.pictures)
+      h << "<figure><img src=\"" << htmlEscape(picture.file) << "\" alt=\"" << htmlEscape(picture.caption)
+        << "\"><figcaption>" << htmlEscape(picture.caption) << "</figcaption></figure>";
+    h << "\n</section>\n";
   }
 }
 
@@ -354,14 +486,16 @@ std::string svgPlot(const std::vector<PlotSeries>& series, const std::string& x_
 }
 
 std::string sweepHtml(const AssetManifest& manifest, const std::string& asset, const std::vector<SweepRow>& rows,
-                      const std::vector<ReportStrip>& strips) {
+                      const std::vector<ReportStrip>& strips, const std::vector<LodPanel>& panels) {
   SweepTable table = summarize(rows);
   std::ostringstream h;
   writeHead(h, manifest, asset);
   writeLevels(h, manifest);
-  writePlots(h, table);
+  writePlots(h, table, manifest);
   writeErrorTables(h, table);
   writeFloorTables(h, table);
+  writeVerdicts(h, table, manifest);
+  writePanels(h, panels);
   writeStrips(h, strips);
   h << "</body></html>\n";
   return h.str();

@@ -21,6 +21,7 @@
 #include "verify/reference_cache.h"
 #include "verify/reference_renderer.h"
 #include "verify/report_html.h"
+#include "verify/report_panels.h"
 #include "verify/report_strips.h"
 
 namespace aplod {
@@ -412,6 +413,7 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
         if (o.images) {
           auto strip = writeReportStrip(o.out, size, view, light, ref.value().image, kept);
           if (!strip) return strip.error();
+          strip.value().lod = lod;
           strips.push_back(std::move(strip).value());
         }
         if (o.progress) o.progress(double(++done) / total);
@@ -434,8 +436,13 @@ Result<SweepReport> runSweep(std::shared_ptr<EmbreeDevice> device, const SweepOp
   report.csv = fs::absolute(fs::path(o.out) / "sweep.csv").lexically_normal().string();
   if (auto w = writeFileAtomic(report.csv, csvText(report.rows)); !w) return w.error();
   if (o.images) {
+    scene.reset();
+    auto panels =
+        writeLodPanels(o.out, device, asset.value(), fine.value(), material, o.views.front(), o.lights.front());
+    if (!panels) return panels.error();
     report.html = fs::absolute(fs::path(o.out) / "index.html").lexically_normal().string();
-    if (auto w = writeFileAtomic(report.html, sweepHtml(manifest, o.asset, report.rows, strips)); !w) return w.error();
+    if (auto w = writeFileAtomic(report.html, sweepHtml(manifest, o.asset, report.rows, strips, panels.value())); !w)
+      return w.error();
   }
   return report;
 }

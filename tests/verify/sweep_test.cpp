@@ -22,6 +22,8 @@
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "util/image_io.h"
+#include "verify/report_panels.h"
+#include "verify/report_strips.h"
 
 namespace aplod {
 namespace {
@@ -267,7 +269,7 @@ SweepOptions twoToneReport(const test::TempDir& dir) {
   SweepOptions o;
   o.asset = buildAsset(dir, SurfaceKind::TwoToneBumps, 32);
   o.out = dir.file("sweep");
-  o.sizes = {32, 8};
+  o.sizes = {512, 32, 8};  // 512: the full mesh's own size
   o.views = {{0, 90}};
   o.lights = {{0, 90}};
   o.max_res = 32;
@@ -312,23 +314,88 @@ TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
   auto report = runSweep(device(), o);
   ASSERT_TRUE(report) << report.error().message;
   const std::string html = test::readAll(report.value().html);
-  for (const char* part :
-       {"<!DOCTYPE html>", "id=\"lods\"", "id=\"error-size\"", "id=\"error-time\"", "id=\"table\"", "id=\"strips\"",
-        "<svg", "<polyline", "relative RMSE", "V0", "V5", "noise floor", "bytes per texel"})
+  for (const char* part : {"<!DOCTYPE html>",
+                           "id=\"lods\"",
+                           "id=\"error-size\"",
+                           "id=\"error-cost\"",
+                           "id=\"error-time\"",
+                           "id=\"table\"",
+                           "id=\"strips\"",
+                           "id=\"verdicts\"",
+                           "id=\"panels\"",
+                           "<svg",
+                           "<polyline",
+                           "relative RMSE",
+                           "V0",
+                           "V5",
+                           "noise floor",
+                           "bytes per texel",
+                           "triangles of the level drawn",
+                           "GPU MiB of the level drawn (mesh + maps)",
+                           "not what a raster engine pays",
+                           "How to read it"})
     EXPECT_THAT(html, HasSubstr(part));
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"))
       << "no link off the page but the SVG namespace";
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
-  // Every image the page shows is beside it.
-  size_t images = 0;
+  // Every image the page shows is beside it; the strips are magnified to at least 256 pixels
+  // tall, with the factor in their captions.
+  std::vector<std::string> images;
   for (size_t at = html.find("<img src=\""); at != std::string::npos; at = html.find("<img src=\"", at + 1)) {
     const size_t start = at + 10, end = html.find('"', start);
-    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / html.substr(start, end - start)))
-        << html.substr(start, end - start);
-    ++images;
+    images.push_back(html.substr(start, end - start));
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / images.back())) << images.back();
   }
-  EXPECT_EQ(images, 2u * 1 * 2);
+  auto pngSize = [&](const std::string& file) {
+    auto png = decodePng(test::readAll((std::filesystem::path(o.out) / file).string()));
+    EXPECT_TRUE(png) << file;
+    return png ? std::pair<int, int>(png.value().width, png.value().height) : std::pair<int, int>(0, 0);
+  };
+  const size_t strips = std::count_if(images.begin(), images.end(),
+                                      [](const std::string& f) { return f.rfind("images/strip-", 0) == 0; });
+  EXPECT_EQ(strips, 3u * 1 * 2);  // sizes x views x lights
+  const std::vector<SweepRow>& rows = report.value().rows;
+  for (const std::string& file : images) {
+    if (file.rfind("images/strip-", 0) != 0) continue;
+    const int height = pngSize(file).second;
+    // Its caption's factor: the least whole one that takes the window to 256 pixels.
+    const std::string mark = "<span class=\"mag\">&times;";
+    const size_t caption = html.find(mark, html.find("\"" + file + "\""));
+    ASSERT_NE(caption, std::string::npos) << file;
+    const int factor = std::stoi(html.substr(caption + mark.size()));
+    ASSERT_GT(factor, 0) << file;
+    EXPECT_EQ(height % factor, 0) << file;
+    EXPECT_EQ(magnificationFor(height / factor), factor) << file;
+    EXPECT_GE(height, 256) << file << ": every window here is under 256 pixels tall";
+  }
+  // The full mesh's rows say what they are; the coarse sizes name their level.
+  ASSERT_EQ(rows.front().size_px, 512);
+  EXPECT_EQ(rows.front().lod, 0);
+  EXPECT_THAT(html, HasSubstr("At <b>512 px</b> no LOD is used: the full mesh is drawn"));
+  EXPECT_THAT(html, HasSubstr("not an LOD result"));
+  const int coarse = rows.back().lod;
+  ASSERT_GT(coarse, 0);
+  EXPECT_THAT(html, HasSubstr("At <b>8 px</b> LOD " + std::to_string(coarse) + " is drawn ("));
+  // A panel per level: its render and wireframe at twice the full mesh's window, and for a
+  // coarse level its atlas and map previews.
+  auto asset = readAsset(o.asset);
+  ASSERT_TRUE(asset);
+  const std::pair<int, int> full = pngSize("images/full-mesh.png");
+  for (size_t i = 0; i < asset.value().manifest.lods.size(); ++i) {
+    const std::string id = "id=\"lod-" + std::to_string(i) + "\"", stem = "images/lod-" + std::to_string(i) + "-";
+    EXPECT_THAT(html, HasSubstr(id));
+    EXPECT_EQ(pngSize(stem + "render.png"), full) << i;
+    EXPECT_EQ(pngSize(stem + "wireframe.png"), full) << i;
+    if (i == 0) continue;
+    const AssetLod& l = asset.value().manifest.lods[i];
+    const auto atlas = pngSize(stem + "atlas.png");
+    EXPECT_EQ(std::max(atlas.first, atlas.second), kPreviewSide) << i;
+    for (const MapEntry& m : l.maps)
+      if (m.name == "normal_moments")
+        EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / (stem + "mean-normal.png"))) << i;
+  }
+  EXPECT_EQ(full.second % kPanelMagnification, 0) << "magnified";
 }
 
 // Mean relative RMSE (interior) per (size, variant) over the views and lights.
@@ -578,6 +645,41 @@ TEST(Sweep, ReportRendersInChromium) {
   for (size_t i = 0; i + 2 < pixels.size(); i += spec.nchannels)
     inked += pixels[i] + pixels[i + 1] + pixels[i + 2] < 600;
   EXPECT_GT(inked, pixels.size() / spec.nchannels / 50) << "the page looks blank";
+
+  // Every picture the page references loads in Chromium, the strips magnified (at least 256
+  // pixels tall) and a panel per level: a copy of the page beside it with a script that
+  // writes what loaded into the DOM Chromium dumps after the load event.
+  std::string page = test::readAll(report.value().html);
+  const std::string probe =
+      "<script>addEventListener('load',()=>{const i=[...document.images];const b=document.body;"
+      "b.dataset.images=i.length;b.dataset.broken=i.filter(x=>!x.complete||x.naturalWidth==0).length;"
+      "b.dataset.tallStrips=[...document.querySelectorAll('.strip img')].filter(x=>x.naturalHeight>=256).length;"
+      "b.dataset.strips=document.querySelectorAll('.strip img').length;"
+      "b.dataset.panels=document.querySelectorAll('section.panel').length;});</script>";
+  page.insert(page.rfind("</body>"), probe);
+  const std::string probed = (std::filesystem::path(report.value().html).parent_path() / "probe.html").string();
+  { std::ofstream(probed) << page; }
+  const std::string dump = dir.file("dom.html");
+  const std::string dom_command = "'" + browser +
+                                  "' --headless --no-sandbox --disable-gpu --no-first-run "
+                                  "--disable-background-networking --disable-component-update --disable-sync "
+                                  "--user-data-dir='" +
+                                  dir.file("profile") + "' --dump-dom 'file://" + probed + "' > '" + dump + "' 2> '" +
+                                  dir.file("chromium.log") + "'";
+  ASSERT_EQ(std::system(dom_command.c_str()), 0) << test::readAll(dir.file("chromium.log"));
+  const std::string dom = test::readAll(dump);
+  auto attribute = [&](const std::string& name) {
+    const size_t at = dom.find("data-" + name + "=\"");
+    return at == std::string::npos ? -1 : std::stoi(dom.substr(at + name.size() + 7));
+  };
+  auto asset = readAsset(o.asset);
+  ASSERT_TRUE(asset);
+  const int images = attribute("images");
+  EXPECT_GT(images, 0) << dom.substr(0, 2000);
+  EXPECT_EQ(attribute("broken"), 0) << "every image loads";
+  EXPECT_EQ(attribute("strips"), static_cast<int>(o.sizes.size() * o.views.size() * o.lights.size()));
+  EXPECT_EQ(attribute("tall-strips"), attribute("strips")) << "every strip magnified to 256 pixels or more";
+  EXPECT_EQ(attribute("panels"), static_cast<int>(asset.value().manifest.lods.size()));
 }
 
 TEST(Sweep, BadInputNamesTheProblem) {

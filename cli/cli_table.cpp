@@ -325,13 +325,23 @@ CommandSpec viewCommand() {
       "interactive preview with LOD switching and variant toggles",
       "An OpenGL 3.3 window (GLFW) showing the asset with the LOD its manifest selects for the projected size "
       "(with 10% hysteresis), shaded by the GLSL port of the variants with the maps as trilinear, anisotropic "
-      "float textures. Drag to orbit, wheel to zoom, F1-F4 for 1024/256/64/16 px, 0-5 for the variant, W for "
-      "wireframe; an overlay shows the LOD, its triangles, the size and the frame time, with controls for the "
-      "variant, light, roughness scale and exposure. With --screenshot it renders one frame headless (EGL, no "
-      "display needed) into a PNG and exits. The GPU draws no cast shadows (the sweep's LOD renderer traces them).",
+      "float textures, cast shadows from a shadow map. Drag to orbit, wheel to zoom, F1-F4 for 1024/256/64/16 px, "
+      "0-5 for the variant, W for wireframe, L to force each level in turn, S for the split view (the full mesh "
+      "left of a divider a drag moves, the level right of it), M for a magnifier (the pixels under the cursor "
+      "enlarged 8 times, nearest-neighbour); an overlay shows the LOD, its triangles, the size and the frame time, "
+      "with controls for the variant, level, light, roughness scale and exposure, an axis gizmo shows the source "
+      "file's axes and a grid the ground under the object. With --screenshot it renders one frame headless (EGL, "
+      "no display needed) into a PNG and exits.",
       {"ASSET.aplod"},
       {option("variant", K::Text, "V", "V5", "shading variant: V0..V5 or its name"),
-       option("size", K::Real, "D", "256", "projected diameter of the bounding sphere in pixels", 1, 1e6),
+       option("size", K::Real, "D", "0",
+              "projected diameter of the bounding sphere in pixels (0: the object fills the frame, 90% of its "
+              "smaller side)",
+              0, 1e6),
+       option("lod", K::Text, "N", "auto", "the level to show: N, or auto (the one the manifest selects for the size)"),
+       flagOption(0, "split", "split view: the full mesh left of a divider, the level right of it"),
+       option("split-at", K::Real, "F", "0.5", "where the split view's divider is, as a share of the width", 0, 1),
+       flagOption(0, "magnifier", "the window starts with the magnifier on (M toggles it)"),
        option("view", K::Text, "AZ:EL", "30:30", "view direction in degrees"),
        option("light", K::Text, "AZ:EL", "60:45", "light direction in degrees"),
        option("screenshot", K::Text, "FILE.png", "",

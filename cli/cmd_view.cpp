@@ -1,5 +1,6 @@
 // aplod view: the asset in an OpenGL window (GLFW, Dear ImGui overlay) or, with
 // --screenshot, one frame rendered headless (EGL, surfaceless Mesa) into a PNG.
+#include <cstdlib>
 #include <iostream>
 
 #include "asset/lod_selection.h"
@@ -9,6 +10,17 @@
 #include "viewer/window.h"
 
 namespace aplod::cli {
+
+namespace {
+
+// "LOD 3", "LOD 0 and 3".
+std::string levelList(const std::vector<int>& lods) {
+  std::string text = "LOD";
+  for (size_t i = 0; i < lods.size(); ++i) text += (i == 0 ? " " : " and ") + std::to_string(lods[i]);
+  return text;
+}
+
+}  // namespace
 
 int runView(const ParsedArgs& args) {
   const CommandSpec* command = findCommand("view");
@@ -23,7 +35,6 @@ int runView(const ParsedArgs& args) {
                       "--variant V6: the viewer shades the moments (V0..V5); V6 is the glTF export, which "
                       "any glTF viewer opens (aplod export)");
   s.variant = *v;
-  s.size = args.real("size");
   for (const char* name : {"view", "light"}) {
     const auto a = parseAzimuthElevation(args.text(name));
     if (!a)
@@ -43,18 +54,31 @@ int runView(const ParsedArgs& args) {
     std::cerr << "aplod view: " << asset.error().message << "\n";
     return kExitFailure;
   }
+  s.size = args.real("size") > 0 ? args.real("size") : fillSize(asset.value(), s, width, height);
+  const int levels = static_cast<int>(asset.value().manifest.lods.size());
+  if (const std::string lod = args.text("lod"); lod != "auto") {
+    char* end = nullptr;
+    const long n = std::strtol(lod.c_str(), &end, 10);
+    if (lod.empty() || *end != '\0' || n < 0 || n >= levels)
+      return usageError(command,
+                        "--lod '" + lod + "': the asset has levels 0 to " + std::to_string(levels - 1) + " (or auto)");
+    s.lod = static_cast<int>(n);
+  }
+  s.split = args.given("split");
+  s.split_at = args.real("split-at");
+  s.magnifier = args.given("magnifier");
   const long long frames = args.integer("frames");
   const std::string screenshot = args.text("screenshot");
   // A screenshot uploads the level its size selects; a window, every level it may show.
   const bool one_frame = args.given("screenshot") && frames == 0;
   std::vector<int> lods;
-  for (int i = 0; i < static_cast<int>(asset.value().manifest.lods.size()); ++i)
-    if (!one_frame || i == selectLod(asset.value().manifest, s.size)) lods.push_back(i);
+  for (int i = 0; i < levels; ++i)
+    if (!one_frame || i == shownLod(asset.value().manifest, s, -1) || (s.split && i == 0)) lods.push_back(i);
   if (const uint64_t need = estimateViewMemory(asset.value(), lods, width, height);
       max_memory.value() > 0 && need > max_memory.value()) {
     std::cerr << "aplod view: " << asset.value().folder << ": " << (one_frame ? "the screenshot" : "the window")
               << " would need about " << memoryText(need) << " (" << width << " x " << height << " pixels, "
-              << (one_frame ? "LOD " + std::to_string(lods.front()) : std::string("every LOD")) << " uploaded), over "
+              << (one_frame ? levelList(lods) : std::string("every LOD")) << " uploaded), over "
               << memoryLimitText(max_memory.value()) << "; a smaller --width and --height need less\n";
     return kExitFailure;
   }

@@ -32,13 +32,27 @@ Result<ScreenshotInfo> renderScreenshot(const Asset& asset, const ViewState& s, 
   if (!gl) return gl.error();
   auto renderer = ViewRenderer::create();
   if (!renderer) return renderer.error();
-  const int index = selectLod(asset.manifest, s.size);
+  const int index = shownLod(asset.manifest, s, -1);
   auto lod = GpuLod::upload(asset, index, 16.0f);
   if (!lod) return lod.error();
   glViewport(0, 0, width, height);
   glClearColor(0, 0, 0, 0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  renderer.value()->draw(*lod.value(), frameOf(asset, s, width, height));
+  const ViewRenderer::Frame frame = frameOf(asset, s, width, height);
+  if (s.split) {
+    std::unique_ptr<GpuLod> full;
+    if (index != 0) {
+      auto up = GpuLod::upload(asset, 0, 16.0f);
+      if (!up) return up.error();
+      full = std::move(up).value();
+    }
+    // The divider in linear radiance, white once tone-mapped at any exposure; alpha 0 keeps
+    // it out of the exposure's percentile.
+    drawSplit(*renderer.value(), full ? *full : *lod.value(), *lod.value(), frame, s.split_at,
+              glm::vec4(1e6f, 1e6f, 1e6f, 0.0f));
+  } else {
+    renderer.value()->draw(*lod.value(), frame);
+  }
   const std::vector<glm::vec4> pixels = gl.value()->readPixels();
   const float exposure = s.exposure > 0 ? s.exposure : autoExposure(pixels);
   std::vector<float> rgb(static_cast<size_t>(width) * height * 3);

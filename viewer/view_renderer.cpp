@@ -286,6 +286,8 @@ glm::mat4 ViewRenderer::shadowPass(const GpuLod& lod, glm::vec3 light) const {
   GLint previous = 0, viewport[4] = {};
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
   glGetIntegerv(GL_VIEWPORT, viewport);
+  const bool scissor = glIsEnabled(GL_SCISSOR_TEST);  // a split view's half: not the shadow map's
+  glDisable(GL_SCISSOR_TEST);
   glBindFramebuffer(GL_FRAMEBUFFER, shadow_framebuffer_);
   glViewport(0, 0, kShadowMapSize, kShadowMapSize);
   glClear(GL_DEPTH_BUFFER_BIT);
@@ -303,12 +305,12 @@ glm::mat4 ViewRenderer::shadowPass(const GpuLod& lod, glm::vec3 light) const {
   glDisable(GL_POLYGON_OFFSET_FILL);
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
   glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+  if (scissor) glEnable(GL_SCISSOR_TEST);
   shadow_serial_ = lod.serial_, shadow_light_ = light, shadow_projection_ = m;
   return m;
 }
 
-void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
-  const Camera& c = frame.camera;
+glm::mat4 viewProjection(const Camera& c) {
   // Clip coordinates from the camera's own pixel mapping (Camera::rawDirection): a point at
   // (x_c, y_c, z_c) in the (right, up, forward) frame lands on window pixel
   // (x_c / z_c / pixel + frame / 2 - x0, frame / 2 - y_c / z_c / pixel - y0) (y down).
@@ -329,7 +331,12 @@ void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
   projection[2][2] = (far + near) / (far - near);
   projection[3][2] = -2 * far * near / (far - near);
   projection[2][3] = 1;
-  const glm::mat4 vp(projection * view);
+  return glm::mat4(projection * view);
+}
+
+void ViewRenderer::draw(const GpuLod& lod, const Frame& frame) const {
+  const Camera& c = frame.camera;
+  const glm::mat4 vp = viewProjection(c);
   const glm::mat4 light_projection = frame.shadows ? shadowPass(lod, glm::vec3(frame.light)) : glm::mat4(1.0f);
 
   glUseProgram(program_);
@@ -434,6 +441,20 @@ Camera viewerCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimu
   c.width = width;
   c.height = height;
   return c;
+}
+
+void drawSplit(const ViewRenderer& renderer, const GpuLod& full, const GpuLod& shown, const ViewRenderer::Frame& frame,
+               double split_at, glm::vec4 divider) {
+  const int width = frame.camera.width, height = frame.camera.height;
+  const int x = std::clamp(static_cast<int>(std::lround(split_at * width)), 0, width);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(0, 0, x, height);
+  renderer.draw(full, frame);
+  glScissor(x, 0, width - x, height);
+  renderer.draw(shown, frame);
+  glScissor(std::max(0, x - 1), 0, 2, height);
+  glClearBufferfv(GL_COLOR, 0, glm::value_ptr(divider));  // the colour only, not the clamp flags
+  glDisable(GL_SCISSOR_TEST);
 }
 
 }  // namespace aplod

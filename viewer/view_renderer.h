@@ -16,6 +16,7 @@
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "asset/asset_folder.h"
 #include "asset/camera.h"
@@ -102,6 +103,14 @@ class ViewRenderer {
   mutable glm::vec3 shadow_light_{0.0f};
   mutable glm::mat4 shadow_projection_{1.0f};
 };
+
+// The camera's world-to-clip matrix for its window (what draw() renders with).
+glm::mat4 viewProjection(const Camera& camera);
+
+// The split view: `full` (the full mesh) left of a divider at `split_at` of the frame's
+// width, `shown` right of it, the divider a 2-pixel line of `divider`'s colour.
+void drawSplit(const ViewRenderer& renderer, const GpuLod& full, const GpuLod& shown, const ViewRenderer::Frame& frame,
+               double split_at, glm::vec4 divider);
 
 // The camera the viewer uses for an object `size_px` across in a width x height window:
 // the sweep's camera with a frame of `height` lines and the window centred on it.

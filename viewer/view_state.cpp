@@ -4,6 +4,8 @@
 #include "asset/lod_selection.h"
 #include "mesh/texture.h"
 
+#include <glm/geometric.hpp>
+
 namespace aplod {
 
 int lodWithHysteresis(const AssetManifest& m, double size, int current) {
@@ -14,6 +16,32 @@ int lodWithHysteresis(const AssetManifest& m, double size, int current) {
   };
   if (serves(current, size * 1.1) || serves(current, size / 1.1)) return current;
   return wanted;
+}
+
+double fillSize(const Asset& asset, const ViewState& s, int width, int height) {
+  double size = 0.9 * std::max(1, std::min(width, height));  // the bounding sphere's
+  if (asset.meshes.empty() || asset.meshes.front().positions.empty()) return size;
+  // The projected bounds grow with the size (nearly in proportion: the object lies within
+  // its sphere, far from the eye); twice scaled to 90% of the frame.
+  for (int pass = 0; pass < 2; ++pass) {
+    const Camera c = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, size, width, height);
+    double lo_x = 1e300, hi_x = -1e300, lo_y = 1e300, hi_y = -1e300;
+    for (const glm::vec3& p : asset.meshes.front().positions) {
+      const glm::dvec3 q = glm::dvec3(p) - c.eye;
+      const double depth = glm::dot(q, c.forward);
+      if (!(depth > 0)) continue;
+      const double x = glm::dot(q, c.right) / depth / c.pixel, y = glm::dot(q, c.up) / depth / c.pixel;
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+    }
+    if (!(hi_x > lo_x && hi_y > lo_y)) break;
+    size *= std::min(0.9 * width / (hi_x - lo_x), 0.9 * height / (hi_y - lo_y));
+  }
+  return size;
+}
+
+int shownLod(const AssetManifest& manifest, const ViewState& s, int current) {
+  if (s.lod >= 0 && s.lod < static_cast<int>(manifest.lods.size())) return s.lod;
+  return lodWithHysteresis(manifest, s.size, current);
 }
 
 ViewRenderer::Frame frameOf(const Asset& asset, const ViewState& s, int width, int height) {

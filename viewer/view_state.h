@@ -15,11 +15,21 @@ struct ViewState {
   Variant variant = Variant::Full;
   float roughness_scale = 1, exposure = 3;  // exposure 0: the screenshot picks one
   bool wireframe = false;
+  int lod = -1;            // the level shown: -1 the one the manifest selects for `size`, else forced
+  bool split = false;      // the full mesh left of a divider, the level right of it
+  double split_at = 0.5;   // the divider, as a share of the frame's width
+  bool magnifier = false;  // (the window) a nearest-neighbour zoom of the pixels under the cursor
 };
+
+// The projected size at which the full mesh, seen from the state's view, fills a width x
+// height frame: its projected bounds 90% of the frame's width or height, whichever binds.
+double fillSize(const Asset& asset, const ViewState& state, int width, int height);
 
 // The LOD for `size` with hysteresis: the current one is kept while the size stays within
 // 10% beyond its switch sizes, so that a size hovering at a switch does not flicker.
 int lodWithHysteresis(const AssetManifest& manifest, double size, int current);
+// The level `state` shows: its forced one, else lodWithHysteresis's.
+int shownLod(const AssetManifest& manifest, const ViewState& state, int current);
 
 // What the renderer needs from the view state for a width x height frame (linear radiance).
 ViewRenderer::Frame frameOf(const Asset& asset, const ViewState& state, int width, int height);

@@ -1,6 +1,11 @@
 // The viewer's window: GLFW (OpenGL 3.3 core) with a Dear ImGui overlay. Drag to orbit,
 // wheel to zoom, F1-F4 for 1024, 256, 64 and 16 px, keys 0-5 for the variant, W for
-// wireframe, Esc to close; the LOD follows the manifest's switch sizes with hysteresis.
+// wireframe, L to force each level in turn (then the manifest's choice again), S for the
+// split view (the full mesh left of a divider that a drag moves), M for the magnifier (the
+// pixels under the cursor enlarged 8 times with nearest-neighbour), Esc to close; the LOD
+// follows the manifest's switch sizes with hysteresis unless forced. An axis gizmo shows
+// the source file's axes, and a ground grid lies under the object, perpendicular to its up
+// axis.
 #pragma once
 
 #include <string>

@@ -20,6 +20,7 @@
 #include "prefilter/texel_moments.h"
 #include "tests/cli/cli_support.h"
 #include "tests/test_support.h"
+#include "util/image_io.h"
 #include "util/memory.h"
 #include "verify/sweep.h"
 #include "viewer/view_state.h"
@@ -174,6 +175,80 @@ TEST(Cli, GenEndsWithOneSummaryLine) {
 // modules in the sanitizer build; the viewer commands run without the leak check (as the
 // viewer tests do), everything else with it. Ignored by the normal build.
 const std::string kNoLeakCheck = "ASAN_OPTIONS=detect_leaks=0 ";
+
+// A screenshot as 8-bit RGB pixels (row 0 at the top).
+DecodedPng readScreenshot(const std::string& path) {
+  auto png = decodePng(test::readAll(path));
+  EXPECT_TRUE(png) << path;
+  return png ? std::move(png).value() : DecodedPng{};
+}
+
+// --lod N shows level N at any size: the same picture as the viewer's own choice where the
+// manifest makes it choose N (its switch size raised, as one had to edit a copy of it
+// before). The default screenshot fills the frame; --split shows the full mesh left of the
+// divider and the level right of it, each as its own screenshot shows it.
+TEST(Cli, ViewForcesALevelFillsTheFrameAndSplits) {
+  test::TempDir dir;
+  const std::string spot = (test::dataDir() / "spot/spot_triangulated.obj").string();
+  ASSERT_EQ(aplod("build '" + spot + "' -o s.aplod", dir).code, 0);
+  const std::string common = " --width 160 --height 120 --exposure 1 --screenshot ";
+  auto view = [&](const std::string& args, const std::string& png) {
+    const CliRun r = aplod("view s.aplod " + args + common + png, dir, kNoLeakCheck);
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return r;
+  };
+  const CliRun forced = view("--lod 1", "lod1.png");
+  EXPECT_THAT(forced.out, HasSubstr("LOD 1 (1,464 triangles)"));
+  EXPECT_THAT(view("", "auto.png").out, HasSubstr("LOD 0 (5,856 triangles)")) << "the frame filled: the full mesh";
+  // The manifest's own choice of LOD 1 at the same size.
+  nlohmann::json manifest = nlohmann::json::parse(test::readAll(dir.file("s.aplod/manifest.json")));
+  manifest["lods"][1]["switch_size_px"] = 1e9;
+  std::filesystem::copy(dir.file("s.aplod"), dir.file("chosen.aplod"), std::filesystem::copy_options::recursive);
+  dir.write("chosen.aplod/manifest.json", manifest.dump());
+  const CliRun chosen = aplod("view chosen.aplod" + common + "chosen.png", dir, kNoLeakCheck);
+  ASSERT_EQ(chosen.code, 0) << chosen.err;
+  EXPECT_THAT(chosen.out, HasSubstr("LOD 1 (1,464 triangles)"));
+  const DecodedPng a = readScreenshot(dir.file("lod1.png")), b = readScreenshot(dir.file("chosen.png")),
+                   full = readScreenshot(dir.file("auto.png"));
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  EXPECT_EQ(a.pixels, b.pixels) << "--lod 1 draws what the manifest's LOD 1 draws";
+  EXPECT_NE(a.pixels, full.pixels) << "and not the full mesh";
+  // Filling the frame: the object's covered rows and columns span most of the smaller side.
+  int top = a.height, bottom = -1, left = a.width, right = -1;
+  for (int y = 0; y < full.height; ++y)
+    for (int x = 0; x < full.width; ++x) {
+      const unsigned char* p = &full.pixels[(static_cast<size_t>(y) * full.width + x) * full.channels];
+      if (p[0] + p[1] + p[2] > 0)
+        top = std::min(top, y), bottom = std::max(bottom, y), left = std::min(left, x), right = std::max(right, x);
+    }
+  // 90% of the width or the height, whichever binds (up to the pixels' rounding).
+  EXPECT_GE(std::max(double(bottom - top + 1) / full.height, double(right - left + 1) / full.width), 0.85)
+      << "the default frames the object to fill the frame";
+  EXPECT_LE(std::max(double(bottom - top + 1) / full.height, double(right - left + 1) / full.width), 0.95);
+  // The split view: the full mesh's pixels left of the divider, LOD 1's right of it.
+  view("--lod 1 --split --split-at 0.5", "split.png");
+  const DecodedPng split = readScreenshot(dir.file("split.png"));
+  ASSERT_EQ(split.pixels.size(), a.pixels.size());
+  const int divider = 80;
+  size_t left_same = 0, right_same = 0, left_n = 0, right_n = 0, white = 0;
+  for (int y = 0; y < split.height; ++y)
+    for (int x = 0; x < split.width; ++x) {
+      const size_t i = (static_cast<size_t>(y) * split.width + x) * split.channels;
+      auto same = [&](const DecodedPng& other) {
+        return std::equal(split.pixels.begin() + long(i), split.pixels.begin() + long(i + 3),
+                          other.pixels.begin() + long(i));
+      };
+      if (x < divider - 1) left_same += same(full), ++left_n;
+      if (x > divider) right_same += same(a), ++right_n;
+      if (x == divider - 1 || x == divider) white += split.pixels[i] == 255 && split.pixels[i + 1] == 255;
+    }
+  EXPECT_EQ(left_same, left_n) << "left of the divider: the full mesh";
+  EXPECT_EQ(right_same, right_n) << "right of it: LOD 1";
+  EXPECT_EQ(white, 2u * split.height) << "the divider: two white columns";
+  const CliRun bad = aplod("view s.aplod --lod 2 --screenshot x.png", dir, kNoLeakCheck);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--lod '2': the asset has levels 0 to 1 (or auto)"));
+}
 
 TEST(Cli, ViewRendersEveryVariantHeadlessAndNamesBadInput) {
   test::TempDir dir;

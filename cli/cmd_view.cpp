@@ -54,7 +54,11 @@ int runView(const ParsedArgs& args) {
     std::cerr << "aplod view: " << asset.error().message << "\n";
     return kExitFailure;
   }
-  s.size = args.real("size") > 0 ? args.real("size") : fillSize(asset.value(), s, width, height);
+  if (args.real("size") > 0) {
+    s.size = args.real("size");
+  } else {
+    fillFrame(asset.value(), s, width, height);
+  }
   const int levels = static_cast<int>(asset.value().manifest.lods.size());
   if (const std::string lod = args.text("lod"); lod != "auto") {
     char* end = nullptr;

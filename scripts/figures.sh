@@ -3,7 +3,7 @@
 # comment lines (#) naming the command that made it, the date and the machine's cores, then
 # a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
 # so timings are compared as ratios measured in one run.
-#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain]...
+#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures]...
 # bench (aplod bench: simplify, bake, render) takes about 7 minutes on 2 cores, the rest
 # about 8 together (chain, with the shared scans: about 15 more, or 2 with APLOD_REFERENCE_CACHE warm).
 set -euo pipefail
@@ -358,12 +358,45 @@ PY
   echo "figures: $f"
 }
 
+# The pictures of the README's section for the people who use aplod: the bundled Armadillo
+# built as the demo builds it, its report's verdicts and LOD panels as Chromium shows them,
+# and the viewer's split view (the full mesh left, LOD 2 right), whole and at 32 px magnified.
+pictures() {
+  local asset=$work/armadillo.aplod browser
+  browser=$(command -v chromium || command -v chromium-browser || true)
+  [[ -n $browser ]] || { echo "figures: pictures needs Chromium (Debian package chromium)" >&2; return 1; }
+  "$aplod" build "$root/data/cgal/armadillo-52k.off" -o "$asset" --up y --min-triangles 500 > /dev/null
+  "$aplod" sweep "$asset" --sizes 256,64,16 --view 30:20 --view 200:10 --light 60:45 --out "$work/sweep" > /dev/null
+  local chrome=("$browser" --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking
+    --disable-component-update --disable-sync --user-data-dir="$work/profile" --hide-scrollbars)
+  # Where the verdicts start on the page (a copy of it beside it that writes the offset into
+  # the DOM Chromium dumps), then the page from there, 1200 x 1000 pixels of it.
+  sed 's|</body>|<script>addEventListener("load",()=>{document.body.dataset.top=document.getElementById("verdicts").offsetTop})</script></body>|' \
+    "$work/sweep/index.html" > "$work/sweep/probe.html"
+  local top
+  top=$("${chrome[@]}" --window-size=1200,1000 --dump-dom "file://$work/sweep/probe.html" 2> /dev/null | sed -n 's/.*data-top="\([0-9]*\)".*/\1/p')
+  [[ -n $top ]] || { echo "figures: no verdicts in the report" >&2; return 1; }
+  "${chrome[@]}" --window-size=1200,$((top + 1010)) --screenshot="$work/page.png" "file://$work/sweep/index.html" \
+    > /dev/null 2>&1
+  oiiotool --nosoftwareattrib "$work/page.png" --cut "1200x1000+0+$((top - 10))" \
+    -o "$root/docs/images/report-verdicts-panels.png"
+  echo "figures: $root/docs/images/report-verdicts-panels.png"
+  "$aplod" view "$asset" --lod 2 --split --size 32 --width 48 --height 48 --view 30:20 --light 60:45 \
+    --screenshot "$work/split.png" > /dev/null
+  oiiotool --nosoftwareattrib "$work/split.png" --resize:filter=box 384x384 -o "$work/split-big.png"
+  "$aplod" view "$asset" --lod 2 --split --width 640 --height 400 --view 30:20 --light 60:45 \
+    --screenshot "$work/split-full.png" > /dev/null
+  oiiotool --nosoftwareattrib "$work/split-full.png" "$work/split-big.png" --mosaic:pad=8 2x1 \
+    -o "$root/docs/images/viewer-split.png"
+  echo "figures: $root/docs/images/viewer-split.png"
+}
+
 what=("$@")
 ((${#what[@]})) || what=(all)
 for w in "${what[@]}"; do
   case "$w" in
-    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor; chain ;;
-    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain) "$w" ;;
-    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain]..." >&2; exit 2 ;;
+    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor; chain; pictures ;;
+    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures) "$w" ;;
+    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures]..." >&2; exit 2 ;;
   esac
 done

@@ -9,6 +9,7 @@
 
 #include "util/format.h"
 #include "util/image_io.h"
+#include "util/memory.h"
 #include "verify/report_panels.h"
 
 namespace aplod {
@@ -307,10 +308,12 @@ void writeVerdicts(std::ostringstream& h, SweepTable& t, const AssetManifest& ma
     h << "LOD " << lod << " is drawn (" << withCommas(l.triangles) << " triangles, "
       << htmlEscape(num(double(levelBytes(manifest, lod)) / (1 << 20), "%.2f")) << " MiB with its maps). ";
     if (floors) {
-      const char* words = b.ratio <= 1.25 ? "as good as pre-filtering gets here"
-                          : b.ratio <= 2  ? "close to the best a pre-filtered LOD could do"
-                                          : "well above the best a pre-filtered LOD could do: a finer level or "
-                                            "finer maps (a smaller --pixel-error) would show";
+      const char* words = b.ratio < 1       ? "as good as pre-filtering gets here (below 1x: the floor's own one-ray "
+                                              "noise is larger than the difference)"
+                          : b.ratio <= 1.25 ? "as good as pre-filtering gets here"
+                          : b.ratio <= 2    ? "close to the best a pre-filtered LOD could do"
+                                            : "well above the best a pre-filtered LOD could do: a finer level or "
+                                              "finer maps (a smaller --pixel-error) would show";
       h << name << " is within " << num(b.ratio, "%.2f") << "x of the best a pre-filtered LOD could do (error "
         << num(b.error, "%.3f") << " against the floor's " << num(b.floor_rmse, "%.3f") << "): " << words << ".";
       if (t.variants.count(v1) && best != v1)
@@ -379,9 +382,9 @@ void writePanels(std::ostringstream& h, const std::vector<LodPanel>& panels) {
        "its wireframe, its atlas and its maps as pictures.</p>\n";
   for (const LodPanel& p : panels) {
     h << "<section class=\"panel\" id=\"lod-" << p.lod << "\"><h3>"
-      << (p.lod == 0 ? "LOD 0, the full mesh" : "LOD " + std::to_string(p.lod)) << ": " << p.triangles
-      << " triangles, mesh " << htmlEscape(num(double(p.mesh_bytes) / 1024, "%.0f")) << " KiB, maps "
-      << htmlEscape(num(double(p.map_bytes) / 1024, "%.0f")) << " KiB; drawn ";
+      << (p.lod == 0 ? "LOD 0, the full mesh" : "LOD " + std::to_string(p.lod)) << ": " << withCommas(p.triangles)
+      << " triangles, mesh " << memoryText(p.mesh_bytes) << ", "
+      << (p.map_bytes > 0 ? "maps " + memoryText(p.map_bytes) : std::string("no maps")) << " (on a GPU); drawn ";
     if (p.used_to >= kExactSwitchSize)
       h << "above " << num(p.used_above, "%.1f") << " px";
     else if (p.used_above > 0)

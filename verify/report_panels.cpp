@@ -286,7 +286,8 @@ Result<std::vector<LodPanel>> writeLodPanels(const std::string& out_dir, std::sh
     auto maps = readLodMaps(asset, static_cast<int>(i));
     if (!maps) return maps.error();
     for (const Preview& p : mapPreviews(maps.value())) {
-      const int scale = std::max(1, kPreviewSide / std::max(p.picture.width, p.picture.height));
+      const int scale = std::max(
+          1, static_cast<int>(std::lround(double(kPreviewSide) / std::max(p.picture.width, p.picture.height))));
       auto file = writePicture(out_dir, stem + p.stem + ".png", p.picture, scale);
       if (!file) return file.error();
       panel.pictures.push_back({file.value(), p.caption});

@@ -1,5 +1,7 @@
 #include "viewer/view_state.h"
 
+#include <cmath>
+
 #include "asset/camera.h"
 #include "asset/lod_selection.h"
 #include "mesh/texture.h"
@@ -18,25 +20,27 @@ int lodWithHysteresis(const AssetManifest& m, double size, int current) {
   return wanted;
 }
 
-double fillSize(const Asset& asset, const ViewState& s, int width, int height) {
-  double size = 0.9 * std::max(1, std::min(width, height));  // the bounding sphere's
-  if (asset.meshes.empty() || asset.meshes.front().positions.empty()) return size;
+void fillFrame(const Asset& asset, ViewState& s, int width, int height) {
+  s.size = 0.9 * std::max(1, std::min(width, height));  // the bounding sphere's
+  s.centre_x = s.centre_y = 0;
+  if (asset.meshes.empty() || asset.meshes.front().positions.empty()) return;
   // The projected bounds grow with the size (nearly in proportion: the object lies within
-  // its sphere, far from the eye); twice scaled to 90% of the frame.
+  // its sphere, far from the eye): twice scaled to 90% of the frame.
   for (int pass = 0; pass < 2; ++pass) {
-    const Camera c = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, size, width, height);
+    const Camera c = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, s.size, width, height);
     double lo_x = 1e300, hi_x = -1e300, lo_y = 1e300, hi_y = -1e300;
     for (const glm::vec3& p : asset.meshes.front().positions) {
       const glm::dvec3 q = glm::dvec3(p) - c.eye;
       const double depth = glm::dot(q, c.forward);
       if (!(depth > 0)) continue;
-      const double x = glm::dot(q, c.right) / depth / c.pixel, y = glm::dot(q, c.up) / depth / c.pixel;
+      const double x = glm::dot(q, c.right) / depth / c.pixel, y = -glm::dot(q, c.up) / depth / c.pixel;
       lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
     }
-    if (!(hi_x > lo_x && hi_y > lo_y)) break;
-    size *= std::min(0.9 * width / (hi_x - lo_x), 0.9 * height / (hi_y - lo_y));
+    if (!(hi_x > lo_x && hi_y > lo_y)) return;
+    const double scale = std::min(0.9 * width / (hi_x - lo_x), 0.9 * height / (hi_y - lo_y));
+    s.centre_x = 0.5 * (lo_x + hi_x) / s.size, s.centre_y = 0.5 * (lo_y + hi_y) / s.size;
+    s.size *= scale;
   }
-  return size;
 }
 
 int shownLod(const AssetManifest& manifest, const ViewState& s, int current) {
@@ -47,6 +51,8 @@ int shownLod(const AssetManifest& manifest, const ViewState& s, int current) {
 ViewRenderer::Frame frameOf(const Asset& asset, const ViewState& s, int width, int height) {
   ViewRenderer::Frame f;
   f.camera = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, s.size, width, height);
+  f.camera.x0 += static_cast<int>(std::lround(s.centre_x * s.size));
+  f.camera.y0 += static_cast<int>(std::lround(s.centre_y * s.size));
   f.light = directionFromAngles(s.light_azimuth, s.light_elevation);
   f.variant = s.variant;
   f.material = asset.manifest.material;

@@ -19,11 +19,15 @@ struct ViewState {
   bool split = false;      // the full mesh left of a divider, the level right of it
   double split_at = 0.5;   // the divider, as a share of the frame's width
   bool magnifier = false;  // (the window) a nearest-neighbour zoom of the pixels under the cursor
+  // Where the frame's centre is, from the bounding sphere's projected centre, as shares of
+  // `size` (right, down): the object's own centre once framed (fillFrame).
+  double centre_x = 0, centre_y = 0;
 };
 
-// The projected size at which the full mesh, seen from the state's view, fills a width x
-// height frame: its projected bounds 90% of the frame's width or height, whichever binds.
-double fillSize(const Asset& asset, const ViewState& state, int width, int height);
+// Frames the full mesh, seen from the state's view, to fill a width x height frame: sets
+// `size` so that its projected bounds take 90% of the frame's width or height, whichever
+// binds, and the centre on theirs.
+void fillFrame(const Asset& asset, ViewState& state, int width, int height);
 
 // The LOD for `size` with hysteresis: the current one is kept while the size stays within
 // 10% beyond its switch sizes, so that a size hovering at a switch does not flicker.

@@ -289,6 +289,30 @@ TEST(Cli, ViewOpensAWindowUnderXvfb) {
                               "' view b.aplod --frames 3 --width 320 --height 240 --screenshot w.png > out.txt 2>&1";
   EXPECT_EQ(std::system(command.c_str()), 0) << test::readAll(dir.file("out.txt"));
   EXPECT_GT(std::filesystem::file_size(dir.file("w.png")), 1000u);
+  // The window's split view and magnifier: the divider two white columns at --split-at
+  // (under the overlay's panel at the top), the magnifier's inset framed in white in the
+  // bottom-right corner (8 x 32 pixels, 10 from the edges, a 2-pixel frame).
+  const std::string split = "cd '" + dir.path().string() + "' && " + kNoLeakCheck +
+                            "xvfb-run -a '" APLOD_BINARY
+                            "' view b.aplod --lod 1 --split --split-at 0.25 --magnifier --frames 3 --width 640 "
+                            "--height 480 --screenshot s.png > out.txt 2>&1";
+  ASSERT_EQ(std::system(split.c_str()), 0) << test::readAll(dir.file("out.txt"));
+  const DecodedPng shot = readScreenshot(dir.file("s.png"));
+  ASSERT_EQ(shot.width, 640);
+  auto white = [&](int x, int y) {
+    const unsigned char* p = &shot.pixels[(static_cast<size_t>(y) * shot.width + x) * shot.channels];
+    return p[0] == 255 && p[1] == 255 && p[2] == 255;
+  };
+  int divider_rows = 0;
+  for (int y = 300; y < 480; ++y) divider_rows += white(159, y) && white(160, y);
+  EXPECT_EQ(divider_rows, 180) << "the divider at a quarter of the width";
+  // The frame's bottom edge (rows 470 and 471, top first) and right edge (columns 630 and
+  // 631); its top edge may lie under the overlay's panel.
+  int bottom_edge = 0, right_edge = 0;
+  for (int x = 372; x < 632; ++x) bottom_edge += white(x, 470) && white(x, 471);
+  for (int y = 212; y < 472; ++y) right_edge += white(630, y) && white(631, y);
+  EXPECT_EQ(bottom_edge, 260) << "the magnifier's frame";
+  EXPECT_EQ(right_edge, 260) << "the magnifier's frame";
 }
 
 TEST(Cli, SweepWritesTheCsvAndReportAndNamesBadInput) {

@@ -46,8 +46,8 @@ glm::dvec3 project(const Camera& c, glm::dvec3 p) {
 }
 
 // The level's visible edges over its render (dimmed), at `m` times the window's pixels: each
-// edge of a triangle that faces the eye, marched in steps of half a magnified pixel, drawn
-// where the ray to the point finds nothing nearer (the level's own surface hides it).
+// edge marched in steps of half a magnified pixel, drawn where the ray to the point finds
+// nothing nearer (the level's own surface hides it).
 Picture wireframe(const Mesh& mesh, const RayScene& scene, const Camera& camera, const Picture& under, int m) {
   Picture out = under;
   for (float& v : out.rgb) v = 0.35f * v + 0.1f;
@@ -55,9 +55,9 @@ Picture wireframe(const Mesh& mesh, const RayScene& scene, const Camera& camera,
   const glm::dvec3 eye = camera.eye;
   for (size_t f = 0; f < mesh.triangleCount(); ++f) {
     const glm::uvec3 t = mesh.triangles[f];
-    const glm::dvec3 a(mesh.positions[t.x]), b(mesh.positions[t.y]), c(mesh.positions[t.z]);
-    if (glm::dot(glm::cross(b - a, c - a), eye - a) <= 0) continue;  // faces away
-    const glm::dvec3 corners[3] = {a, b, c};
+    // Every edge, whichever way its faces wind (a scan's may face inwards): the rays decide.
+    const glm::dvec3 corners[3] = {glm::dvec3(mesh.positions[t.x]), glm::dvec3(mesh.positions[t.y]),
+                                   glm::dvec3(mesh.positions[t.z])};
     for (int k = 0; k < 3; ++k) {
       const glm::dvec3 p = corners[k], q = corners[(k + 1) % 3];
       const glm::dvec3 pp = project(camera, p), pq = project(camera, q);

@@ -1,5 +1,6 @@
 // aplod view: the asset in an OpenGL window (GLFW, Dear ImGui overlay) or, with
 // --screenshot, one frame rendered headless (EGL, surfaceless Mesa) into a PNG.
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 
@@ -94,8 +95,8 @@ int runView(const ParsedArgs& args) {
     }
     std::cout << "view: " << asset.value().folder << ": LOD " << shot.value().lod << " ("
               << withCommas(shot.value().triangles) << " triangles), " << variantId(s.variant) << " "
-              << variantName(s.variant) << ", " << numberText(s.size) << " px, " << shot.value().renderer << " -> "
-              << screenshot << "\n";
+              << variantName(s.variant) << ", " << numberText(std::round(s.size * 10) / 10) << " px, "
+              << shot.value().renderer << " -> " << screenshot << "\n";
     // DESIGN 4.5: a clamp a user can hit warns once.
     if (shot.value().clamped_pixels > 0)
       std::cerr << "aplod view: warning: " << withCommas(shot.value().clamped_pixels)

@@ -275,6 +275,7 @@ Result<std::vector<LodPanel>> writeLodPanels(const std::string& out_dir, std::sh
                                   wireframe(asset.meshes[i], scene.value()->rays(), camera, big, m), 1);
     if (!wire_file) return wire_file.error();
     panel.pictures.push_back({wire_file.value(), "its wireframe (visible edges)"});
+    scene.value().reset();  // its maps go before the previews read them again (the sweep's memory model)
     if (level.atlas && asset.meshes[i].hasUvs()) {
       auto atlas_file = writePicture(out_dir, stem + "atlas.png",
                                      atlasLayout(asset.meshes[i], level.atlas->width, level.atlas->height), 1);

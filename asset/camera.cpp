@@ -21,6 +21,13 @@ glm::dvec3 Camera::rawDirection(double x, double y) const {
 
 glm::dvec3 Camera::direction(double x, double y) const { return glm::normalize(rawDirection(x, y)); }
 
+glm::dvec3 Camera::project(glm::dvec3 p) const {
+  const glm::dvec3 q = p - eye;
+  const double depth = glm::dot(q, forward);
+  return {glm::dot(q, right) / depth / pixel + 0.5 * frame - x0, 0.5 * frame - glm::dot(q, up) / depth / pixel - y0,
+          depth};
+}
+
 Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth_deg, double elevation_deg,
                   double size_px, int max_res, int frame_px) {
   Camera c;
@@ -44,11 +51,9 @@ Camera makeCamera(const BoundingSphere& sphere, const Mesh& mesh, double azimuth
   // sphere), at least one pixel, cropped about their centre to max_res.
   double lo_x = std::numeric_limits<double>::max(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
   for (const glm::vec3& p : mesh.positions) {
-    const glm::dvec3 q = glm::dvec3(p) - c.eye;
-    const double depth = glm::dot(q, c.forward);
-    if (!(depth > 0)) continue;
-    const double x = glm::dot(q, c.right) / depth / c.pixel + 0.5 * frame_px,
-                 y = 0.5 * frame_px - glm::dot(q, c.up) / depth / c.pixel;
+    const glm::dvec3 at = c.project(glm::dvec3(p));  // in frame pixels: the window is not placed yet
+    if (!(at.z > 0)) continue;
+    const double x = at.x, y = at.y;
     lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
   }
   if (!(lo_x <= hi_x)) lo_x = hi_x = lo_y = hi_y = 0.5 * frame_px;

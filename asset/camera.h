@@ -36,6 +36,9 @@ struct Camera {
   // The direction's derivatives in window pixels, unnormalized directions d(x, y) =
   // forward + ..., for ray differentials: d(x + 1, y) - d(x, y) = pixel right.
   glm::dvec3 rawDirection(double x, double y) const;
+  // Where `p` projects: (x, y) in window pixels (as direction() takes them) and, as z, its
+  // depth along `forward` (not positive: at or behind the eye, x and y meaningless).
+  glm::dvec3 project(glm::dvec3 p) const;
 };
 
 inline constexpr double kVerticalFovDeg = 30;

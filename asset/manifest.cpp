@@ -242,13 +242,6 @@ std::string materialProblem(const Material& m, const std::string& where) {
   return {};
 }
 
-// The MIP levels of a width x height level 0 down to 1 x 1 (mipChain's count).
-int mipLevelCount(int width, int height) {
-  int levels = 1;
-  for (int w = width, h = height; w > 1 || h > 1; w = std::max(1, w / 2), h = std::max(1, h / 2)) ++levels;
-  return levels;
-}
-
 // One coarse LOD's atlas, maps and skipped maps.
 std::string lodMapsProblem(const AssetManifest& m, const AssetLod& l, const std::string& where,
                            std::vector<std::string>& files) {

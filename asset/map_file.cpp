@@ -71,6 +71,14 @@ uint64_t mipChainTexels(int width, int height) {
   return texels;
 }
 
+int mipLevelCount(int width, int height) {
+  int levels = 1;
+  for (int w = std::max(1, width), h = std::max(1, height); w > 1 || h > 1;
+       w = std::max(1, w / 2), h = std::max(1, h / 2))
+    ++levels;
+  return levels;
+}
+
 std::vector<MapLevel> mipChain(MapLevel level0) {
   std::vector<MapLevel> levels;
   levels.push_back(std::move(level0));

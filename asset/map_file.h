@@ -29,6 +29,8 @@ MapLevel reduceLevel(const MapLevel& level);
 // The texels of the whole pyramid of a width x height level 0 (sides halved, rounded down,
 // to 1 x 1).
 uint64_t mipChainTexels(int width, int height);
+// Its levels (level 0 included): what mipChain makes and a map file holds.
+int mipLevelCount(int width, int height);
 // The whole pyramid down to 1 x 1, level 0 first.
 std::vector<MapLevel> mipChain(MapLevel level0);
 // Replaces every texel of every level by `convert` of it (in and out: `channels` floats

@@ -2,6 +2,7 @@
 #include <iostream>
 #include <thread>
 
+#include "asset/manifest.h"
 #include "cli/cli.h"
 #include "gen/surfaces.h"
 #include "pipeline/memory_model.h"
@@ -221,7 +222,7 @@ CommandSpec buildCommand() {
                       "chain makes that many levels; Simplygon's screen size)"),
                option("pixel-error", K::Real, "T", "0.25",
                       "projected geometric error (pixels) at which a level may be used", 0.01, 100),
-               option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, 16384),
+               option("max-atlas", K::Int, "N", "4096", "largest atlas side, a power of two", 64, kMaxAtlasSide),
                option("texel-density", K::Text, "T,...", "",
                       "each coarse level's texels per world unit (after --scale), instead of a pixel at its switch "
                       "size: one for every level, or one per level (the last for those after it); Simplygon's and "
@@ -335,8 +336,8 @@ CommandSpec viewCommand() {
       {"ASSET.aplod"},
       {option("variant", K::Text, "V", "V5", "shading variant: V0..V5 or its name"),
        option("size", K::Real, "D", "0",
-              "projected diameter of the bounding sphere in pixels (0: the object fills the frame, 90% of its "
-              "smaller side)",
+              "projected diameter of the bounding sphere in pixels (0: the object fills the frame, its projected "
+              "bounds 90% of the width or height)",
               0, 1e6),
        option("lod", K::Text, "N", "auto", "the level to show: N, or auto (the one the manifest selects for the size)"),
        flagOption(0, "split", "split view: the full mesh left of a divider, the level right of it"),

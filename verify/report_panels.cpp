@@ -36,15 +36,6 @@ Picture blank(int width, int height, float grey) {
   return {width, height, std::vector<float>(static_cast<size_t>(width) * height * 3, grey)};
 }
 
-// Where `p` projects in the camera's window, in window pixels, and its depth along the
-// view (<= 0: behind the eye).
-glm::dvec3 project(const Camera& c, glm::dvec3 p) {
-  const glm::dvec3 q = p - c.eye;
-  const double depth = glm::dot(q, c.forward);
-  return {glm::dot(q, c.right) / depth / c.pixel + 0.5 * c.frame - c.x0,
-          0.5 * c.frame - glm::dot(q, c.up) / depth / c.pixel - c.y0, depth};
-}
-
 // The level's visible edges over its render (dimmed), at `m` times the window's pixels: each
 // edge marched in steps of half a magnified pixel, drawn where the ray to the point finds
 // nothing nearer (the level's own surface hides it).
@@ -53,30 +44,32 @@ Picture wireframe(const Mesh& mesh, const RayScene& scene, const Camera& camera,
   for (float& v : out.rgb) v = 0.35f * v + 0.1f;
   const glm::vec3 ink(1.0f, 0.85f, 0.2f);
   const glm::dvec3 eye = camera.eye;
-  for (size_t f = 0; f < mesh.triangleCount(); ++f) {
-    const glm::uvec3 t = mesh.triangles[f];
-    // Every edge, whichever way its faces wind (a scan's may face inwards): the rays decide.
-    const glm::dvec3 corners[3] = {glm::dvec3(mesh.positions[t.x]), glm::dvec3(mesh.positions[t.y]),
-                                   glm::dvec3(mesh.positions[t.z])};
-    for (int k = 0; k < 3; ++k) {
-      const glm::dvec3 p = corners[k], q = corners[(k + 1) % 3];
-      const glm::dvec3 pp = project(camera, p), pq = project(camera, q);
-      if (pp.z <= 0 || pq.z <= 0) continue;
-      const double length = m * std::hypot(pq.x - pp.x, pq.y - pp.y);
-      const int steps = std::max(1, static_cast<int>(std::ceil(2 * length)));
-      for (int s = 0; s <= steps; ++s) {
-        const glm::dvec3 x = p + (q - p) * (double(s) / steps);
-        const glm::dvec3 px = project(camera, x);
-        const int ix = static_cast<int>(std::floor(px.x * m)), iy = static_cast<int>(std::floor(px.y * m));
-        if (ix < 0 || iy < 0 || ix >= out.width || iy >= out.height) continue;
-        const glm::dvec3 to = x - eye;
-        const double distance = glm::length(to);
-        // The ray stops short of the point by a little of its distance: the edge's own faces
-        // do not hide it.
-        if (scene.occluded(glm::vec3(eye), glm::vec3(to / distance), 0.0f, static_cast<float>(distance * (1 - 1e-3))))
-          continue;
-        out.set(ix, iy, ink);
-      }
+  // Every edge once (two triangles share most), whichever way its faces wind (a scan's may
+  // face inwards): the rays decide what shows.
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  edges.reserve(3 * mesh.triangleCount());
+  for (const glm::uvec3& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) edges.emplace_back(std::minmax(t[k], t[(k + 1) % 3]));
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  for (const auto& [a, b] : edges) {
+    const glm::dvec3 p(mesh.positions[a]), q(mesh.positions[b]);
+    const glm::dvec3 pp = camera.project(p), pq = camera.project(q);
+    if (pp.z <= 0 || pq.z <= 0) continue;
+    const double length = m * std::hypot(pq.x - pp.x, pq.y - pp.y);
+    const int steps = std::max(1, static_cast<int>(std::ceil(2 * length)));
+    for (int s = 0; s <= steps; ++s) {
+      const glm::dvec3 x = p + (q - p) * (double(s) / steps);
+      const glm::dvec3 px = camera.project(x);
+      const int ix = static_cast<int>(std::floor(px.x * m)), iy = static_cast<int>(std::floor(px.y * m));
+      if (ix < 0 || iy < 0 || ix >= out.width || iy >= out.height) continue;
+      const glm::dvec3 to = x - eye;
+      const double distance = glm::length(to);
+      // The ray stops short of the point by a little of its distance: the edge's own faces
+      // do not hide it.
+      if (scene.occluded(glm::vec3(eye), glm::vec3(to / distance), 0.0f, static_cast<float>(distance * (1 - 1e-3))))
+        continue;
+      out.set(ix, iy, ink);
     }
   }
   return out;

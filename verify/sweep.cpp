@@ -221,6 +221,11 @@ void measureFloor(const SweepOptions& o, const LodScene& scene, const FineSurfac
   }
 }
 
+// Whether the report's strip shows `variant`'s image: V1's and the last variant's.
+bool keptForStrip(Variant variant, const std::vector<Variant>& variants) {
+  return variant == Variant::NormalMap || variant == variants.back();
+}
+
 // The LOD rendered with every variant against one reference: a row each (into `report`),
 // and the images the strip shows (V1 and the last variant).
 std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, const std::vector<Variant>& variants,
@@ -254,8 +259,7 @@ std::vector<std::pair<Variant, Image>> renderVariants(const SweepOptions& o, con
     row.clamped_covariances = stats.clamped_covariances;
     report.clamped_covariances += stats.clamped_covariances;
     report.rows.push_back(row);
-    if (o.images && (variant == Variant::NormalMap || variant == variants.back()))
-      kept.emplace_back(variant, std::move(image));
+    if (o.images && keptForStrip(variant, variants)) kept.emplace_back(variant, std::move(image));
   }
   return kept;
 }
@@ -309,11 +313,10 @@ SweepMemory estimateSweepMemory(const Asset& asset, const Mesh& full, const Swee
   const AssetManifest& manifest = asset.manifest;
   std::vector<Variant> variants = o.variants;
   if (variants.empty()) variants.assign(std::begin(kSweepVariants), std::end(kSweepVariants));
-  // The images renderVariants keeps for the strip: V1's and the last variant's.
-  const uint64_t kept = !o.images || variants.empty()
-                            ? 0
-                            : uint64_t(std::count(variants.begin(), variants.end(), Variant::NormalMap) > 0) +
-                                  uint64_t(variants.back() != Variant::NormalMap);
+  // The images renderVariants keeps for the strip.
+  const uint64_t kept = o.images ? uint64_t(std::count_if(variants.begin(), variants.end(),
+                                                          [&](Variant v) { return keptForStrip(v, variants); }))
+                                 : 0;
   uint64_t lod_triangles = 0;
   for (const AssetLod& l : manifest.lods) lod_triangles += l.triangles;
   uint64_t textures = textureBytes(full);

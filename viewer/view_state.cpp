@@ -6,8 +6,6 @@
 #include "asset/lod_selection.h"
 #include "mesh/texture.h"
 
-#include <glm/geometric.hpp>
-
 namespace aplod {
 
 int lodWithHysteresis(const AssetManifest& m, double size, int current) {
@@ -30,10 +28,10 @@ void fillFrame(const Asset& asset, ViewState& s, int width, int height) {
     const Camera c = viewerCamera(asset.manifest.sphere, Mesh{}, s.azimuth, s.elevation, s.size, width, height);
     double lo_x = 1e300, hi_x = -1e300, lo_y = 1e300, hi_y = -1e300;
     for (const glm::vec3& p : asset.meshes.front().positions) {
-      const glm::dvec3 q = glm::dvec3(p) - c.eye;
-      const double depth = glm::dot(q, c.forward);
-      if (!(depth > 0)) continue;
-      const double x = glm::dot(q, c.right) / depth / c.pixel, y = -glm::dot(q, c.up) / depth / c.pixel;
+      const glm::dvec3 at = c.project(glm::dvec3(p));
+      if (!(at.z > 0)) continue;
+      // From the window's centre, where the bounding sphere's centre projects.
+      const double x = at.x - 0.5 * width, y = at.y - 0.5 * height;
       lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
     }
     if (!(hi_x > lo_x && hi_y > lo_y)) return;

@@ -160,6 +160,9 @@ demo() {
 memory() {
   test_figures "$out/memory.csv" "its estimated/measured lines" cli_tests 'Cli.MemoryEstimateBoundsTheMeasuredPeak' \
     "maps,estimated,measured" 's/^--maps \([^:]*\): estimated \(.*\), measured \(.*\)$/\1,\2,\3/p'
+  test_figures "$out/memory_sweep_view.csv" "its estimated/measured lines" cli_tests \
+    'Cli.SweepAndViewMemoryEstimatesBoundTheirPeaks' "run,estimated,measured" \
+    's/^\(sweep at [^:]*\|view [^:]*\): estimated \(.*\), measured \(.*\)$/"\1",\2,\3/p'
 }
 
 # sweep_medians NAME FILTER MAIN.csv [LABEL=EXTRA.csv]...: per size, the median relative

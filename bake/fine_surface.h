@@ -22,6 +22,8 @@ class FineSurface {
 
   const Mesh& mesh() const { return *mesh_; }
   const RayScene& scene() const { return scene_; }
+  // Records the scene's later queries into `log` (RayScene::record).
+  void recordRays(RayLog* log) { scene_.record(log); }
 
   // Unit shading normal at barycentrics (u, v) of a face: the interpolated vertex normals,
   // or the face normal where the mesh has none (or they cancel); where the face's material

@@ -100,9 +100,16 @@ Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mes
   return scene;
 }
 
+std::vector<RecordedRay> RayLog::rays() const {
+  std::vector<RecordedRay> all;
+  for (const std::vector<RecordedRay>& v : per_thread_) all.insert(all.end(), v.begin(), v.end());
+  return all;
+}
+
 RayScene::RayScene(RayScene&& other) noexcept
     : scale_(other.scale_),
       inverse_scale_(other.inverse_scale_),
+      log_(other.log_),
       device_(std::move(other.device_)),
       scene_(other.scene_) {
   other.scene_ = nullptr;
@@ -115,6 +122,7 @@ RayScene& RayScene::operator=(RayScene&& other) noexcept {
     scene_ = other.scene_;
     scale_ = other.scale_;
     inverse_scale_ = other.inverse_scale_;
+    log_ = other.log_;
     other.scene_ = nullptr;
   }
   return *this;
@@ -156,6 +164,8 @@ std::optional<RayHit> RayScene::intersect(glm::vec3 origin, glm::vec3 direction,
   if (!validOrigin(origin * scale_)) return std::nullopt;
   RTCRayHit query;
   query.ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
+  if (log_) [[unlikely]]
+    log_->add({origin * scale_, direction, t_near * scale_, t_far * scale_, true});
   query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &context, &query);
@@ -173,6 +183,8 @@ bool RayScene::occluded(glm::vec3 origin, glm::vec3 direction, float t_near, flo
   rtcInitIntersectContext(&context);
   if (!validOrigin(origin * scale_)) return false;
   RTCRay ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
+  if (log_) [[unlikely]]
+    log_->add({origin * scale_, direction, t_near * scale_, t_far * scale_, false});
   rtcOccluded1(scene_, &context, &ray);
   return ray.tfar == -std::numeric_limits<float>::infinity();
 }

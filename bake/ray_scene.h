@@ -11,6 +11,7 @@
 #include <string>
 
 #include <embree3/rtcore.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -52,6 +53,25 @@ struct RayHit {
   glm::vec3 geometric_normal{0.0f};  // along (b - a) x (c - a), of no particular length
 };
 
+// One query as Embree was given it (in the scene's units, after RayScene's scaling).
+struct RecordedRay {
+  glm::vec3 origin, direction;
+  float t_near = 0, t_far = 0;
+  bool closest = false;  // rtcIntersect1; else rtcOccluded1
+};
+
+// The queries a RayScene is asked while a log is attached: each thread's in the order it
+// asked them, so that a benchmark can give Embree exactly a bake's rays (bench/bake_compare.h).
+class RayLog {
+ public:
+  void add(const RecordedRay& ray) { per_thread_.local().push_back(ray); }
+  // Every thread's record, one after another.
+  std::vector<RecordedRay> rays() const;
+
+ private:
+  tbb::enumerable_thread_specific<std::vector<RecordedRay>> per_thread_;
+};
+
 // A committed scene of one mesh, with Embree's robust traversal: rays through shared edges
 // do not slip between triangles. Rays aimed exactly at a vertex can (a known Embree 3
 // limitation, about 1% of such rays on a smooth mesh), so samplers jitter their rays.
@@ -78,10 +98,15 @@ class RayScene {
   const std::shared_ptr<EmbreeDevice>& device() const { return device_; }
   // The factor (a power of two) between the caller's units and the scene's.
   float scale() const { return scale_; }
+  // Embree's scene, for a peer that queries it without this class (the bake benchmark).
+  RTCScene handle() const { return scene_; }
+  // Records every later query into `log` (none: stops); not while queries run.
+  void record(RayLog* log) { log_ = log; }
 
  private:
   RayScene() = default;
   float scale_ = 1, inverse_scale_ = 1;
+  RayLog* log_ = nullptr;
   std::shared_ptr<EmbreeDevice> device_;
   RTCScene scene_ = nullptr;
 };

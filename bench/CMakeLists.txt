@@ -16,6 +16,10 @@ if(APLOD_BUILD_BENCH)
   target_link_libraries(sampler_bench PRIVATE aplod::pipeline aplod::verify aplod::gen OpenImageIO::OpenImageIO benchmark::benchmark)
   aplod_apply_options(sampler_bench)
 
+  add_executable(simplify_bench simplify_bench.cpp)
+  target_link_libraries(simplify_bench PRIVATE aplod::bench aplod::gen benchmark::benchmark TBB::tbb)
+  aplod_apply_options(simplify_bench)
+
   add_executable(shading_bench shading_bench.cpp)
   target_link_libraries(shading_bench PRIVATE aplod::prefilter benchmark::benchmark)
   aplod_apply_options(shading_bench)

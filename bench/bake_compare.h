@@ -3,6 +3,7 @@
 // one run (DESIGN 7: performance as ratios measured together).
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <string>
 
@@ -18,18 +19,20 @@ struct BakeBenchResult {
   int width = 0, height = 0;  // LOD 1's atlas
   size_t closest_rays = 0, occlusion_rays = 0;
   double bake_seconds = 0;  // bakeLod of LOD 1 with every map (texel setup and accumulation included)
-  double raw_closest_per_s = 0, raw_occlusion_per_s = 0;  // Embree alone, same kinds
-  double bakeRaysPerSecond() const { return (closest_rays + occlusion_rays) / bake_seconds; }
-  // What Embree alone would take for the bake's rays, kind by kind.
-  double rawSeconds() const { return closest_rays / raw_closest_per_s + occlusion_rays / raw_occlusion_per_s; }
-  double rawRaysPerSecond() const { return (closest_rays + occlusion_rays) / rawSeconds(); }
+  // Embree alone on exactly the bake's rays: in the order the bake's threads cast them, and
+  // sorted by their origins' Morton codes; each the fastest of 3 passes.
+  double raw_bake_order_seconds = 0, raw_sorted_seconds = 0;
+  size_t rays() const { return closest_rays + occlusion_rays; }
+  double bakeRaysPerSecond() const { return rays() / bake_seconds; }
+  double rawSeconds() const { return std::min(raw_bake_order_seconds, raw_sorted_seconds); }  // the better order
+  double rawRaysPerSecond() const { return rays() / rawSeconds(); }
 };
 
 // Simplifies `full` to one LOD (1/4 of the triangles), gives it its atlas, bakes it with
-// every map and times it; then casts the same numbers of rays of each kind in a tight
-// parallel loop: closest-hit rays along +-g from points of the LOD within the cage, and
-// occlusion rays from points of the full mesh into its upper hemisphere within the horizon
-// radius, their origins in Morton order (as coherent as the bake's tiles).
+// every map and times it; then bakes it again recording every ray the bake asks Embree for
+// (origin, direction, range, kind; RayLog) and replays them through rtcIntersect1 and
+// rtcOccluded1 directly, on the same scene and threads, in the bake's order and Morton
+// sorted: the bake's cost beyond Embree's is what the ratio of the two times shows.
 BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
                              const ProgressFn& progress = {});
 

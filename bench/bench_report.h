@@ -11,6 +11,7 @@
 #include "bench/child_process.h"
 #include "bench/render_compare.h"
 #include "bench/simplify_compare.h"
+#include "util/memory.h"
 
 namespace aplod {
 
@@ -33,15 +34,29 @@ struct SimplifySummary {
   double time_ratio = 1, error_ratio = 1;  // the default engine's, geometric means over the meshes
 };
 // The simplify benchmark's per-mesh table and rows (each engine against meshoptimizer, the
-// last of each mesh's five rows), and the default engine's totals and geometric means.
+// last of each mesh's rows; aplod's threaded time against its one-thread time), and the
+// default engine's totals and geometric means.
 SimplifySummary reportSimplify(const std::vector<SimplifyBenchRow>& rows, double fraction, int runs, std::ostream& out,
                                BenchCsv& csv);
 
 // The bake's throughput against Embree's raw throughput on rays of the same kinds and counts
 // (bench/bake_compare.h says which).
 void reportBake(const BakeBenchResult& result, int threads, std::ostream& out, BenchCsv& csv);
-// One whole build's wall time and peak memory, against its targets (target_seconds 0: none).
-void reportBuild(const std::string& name, const ChildRun& run, double target_seconds, std::ostream& out, BenchCsv& csv);
+// One build of the scaling benchmark: its input's triangles, the child's wall time and peak
+// memory, and its stages (aplod build --timings).
+struct ScalePoint {
+  size_t triangles = 0;
+  ChildRun run;
+  std::vector<StageClock::Stage> stages;
+};
+// The scaling benchmark's table (each stage's time and peak memory against the triangles),
+// the growth exponent of each (the slope in log-log from the smallest build to the largest,
+// set against n log n's over the same range), its rows and two log-log plots.
+void reportScale(const std::vector<ScalePoint>& points, std::ostream& out, BenchCsv& csv, std::string& html);
+
+// One whole build's wall time and peak memory, against its targets.
+void reportBuild(const std::string& name, const ChildRun& run, double target_seconds, double target_bytes,
+                 std::ostream& out, BenchCsv& csv);
 
 // One render benchmark input: its table rows, the equal-error speedup (the first input's
 // also as the headline row) and its plot for bench.html.

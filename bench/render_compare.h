@@ -33,7 +33,11 @@ struct RenderBenchResult {
   int lod = 0, truth_spp = 0;
   size_t lod_triangles = 0, full_triangles = 0;
   Variant variant = Variant::Full;
-  std::vector<RenderBenchPoint> points;  // the reference's, by spp, then the LOD's
+  std::vector<RenderBenchPoint> points;  // the reference's, by spp, then the LOD's (one binary shadow ray)
+  // The LOD's frame in parts: without shadow rays (its primary rays, map lookups and
+  // shading: set against the reference's 1-spp frame), and with the filtered shadows
+  // (CastShadowOptions' default: 2 x 2 sub-pixel rays, then 4 x 4 where they disagree).
+  RenderBenchPoint lod_unshadowed, lod_filtered;
   double equal_error_spp =
       0;  // samples the reference needs for the LOD's error (interpolated in log-log, or extrapolated as 1/sqrt(spp))
   double equal_error_ms = 0;  // the reference's time at those samples
@@ -41,6 +45,7 @@ struct RenderBenchResult {
 };
 
 // `asset`: a built asset folder. Renders at `size_px` from view (30, 45), light (60, 50).
+// The LOD's frames are V5 (Variant::Full, with the maps the LOD has), box filtered.
 Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name,
                                          const std::string& asset, double size_px, int runs);
 

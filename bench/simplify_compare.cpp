@@ -4,9 +4,11 @@
 #include <limits>
 
 #include <meshoptimizer.h>
+#include <tbb/global_control.h>
 
 #include "lod/hausdorff.h"
 #include "lod/simplify.h"
+#include "util/check.h"
 
 namespace aplod {
 
@@ -33,41 +35,67 @@ Mesh simplifyMeshoptimizer(const Mesh& welded, size_t target_triangles) {
   return m;
 }
 
+namespace {
+
+// The time `simplify` takes on at most `threads` threads, and its result.
+template <class F>
+double timed(int threads, F&& simplify, Mesh& result) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  const auto start = std::chrono::steady_clock::now();
+  result = simplify();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
 std::vector<SimplifyBenchRow> runSimplifyBench(const std::vector<SimplifyBenchInput>& inputs, double target_fraction,
-                                               int runs, size_t samples, const ProgressFn& progress) {
+                                               const std::vector<std::string>& engine_names, int runs, int threads,
+                                               size_t samples, const ProgressFn& progress) {
   std::vector<SimplifyBenchRow> rows;
-  const char* engines[] = {"aplod", "cgal", "openmesh", "openmesh-mc", "meshoptimizer"};
+  std::vector<std::string> engines = engine_names;
+  engines.push_back("meshoptimizer");
   size_t step = 0;
   for (const SimplifyBenchInput& input : inputs) {
     const Mesh welded = positionWelded(input.mesh);
     const SurfaceQuery full_query(welded);
     const size_t target = std::max<size_t>(4, static_cast<size_t>(welded.triangleCount() * target_fraction));
-    for (const char* engine : engines) {
-      SimplifyBenchRow row{input.name,
-                           engine,
-                           welded.triangleCount(),
-                           target,
-                           0,
-                           std::numeric_limits<double>::infinity(),
-                           0,
-                           computeBounds(welded.positions).diagonal()};
-      Mesh result;
-      for (int r = 0; r < runs; ++r) {
-        const auto start = std::chrono::steady_clock::now();
-        if (std::string(engine) == "meshoptimizer") {
-          result = simplifyMeshoptimizer(welded, target);
-        } else {
+    // The engines take turns run by run, so that a slow spell of a shared machine falls on
+    // all of them rather than on one; each keeps its fastest run.
+    std::vector<SimplifyBenchRow> mesh_rows(engines.size());
+    std::vector<Mesh> results(engines.size());
+    for (size_t e = 0; e < engines.size(); ++e) {
+      SimplifyBenchRow& row = mesh_rows[e];
+      row.mesh = input.name;
+      row.engine = engines[e];
+      row.input_triangles = welded.triangleCount();
+      row.target = target;
+      row.diagonal = computeBounds(welded.positions).diagonal();
+      row.seconds = std::numeric_limits<double>::infinity();
+    }
+    for (int r = 0; r < runs; ++r)
+      for (size_t e = 0; e < engines.size(); ++e) {
+        const std::string& engine = engines[e];
+        auto simplify = [&] {
+          if (engine == "meshoptimizer") return simplifyMeshoptimizer(welded, target);
           std::vector<Mesh> chain = simplifyChain(welded, {target}, *parseSimplifier(engine));
-          result = chain.empty() ? welded : std::move(chain.back());
+          return chain.empty() ? welded : std::move(chain.back());
+        };
+        SimplifyBenchRow& row = mesh_rows[e];
+        row.seconds = std::min(row.seconds, timed(1, simplify, results[e]));
+        if (engine == "aplod" && threads > 1) {
+          Mesh threaded;
+          const double seconds = timed(threads, simplify, threaded);
+          row.seconds_threaded = r == 0 ? seconds : std::min(row.seconds_threaded, seconds);
+          CHECK(threaded.triangles == results[e].triangles);  // the thread count never changes the result
         }
-        row.seconds =
-            std::min(row.seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       }
-      row.triangles = result.triangleCount();
-      const SurfaceQuery query(result);
-      row.hausdorff = hausdorffDistance(welded, full_query, result, query, samples).value();
+    for (size_t e = 0; e < engines.size(); ++e) {
+      SimplifyBenchRow& row = mesh_rows[e];
+      row.triangles = results[e].triangleCount();
+      const SurfaceQuery query(results[e]);
+      row.hausdorff = hausdorffDistance(welded, full_query, results[e], query, samples).value();
       rows.push_back(row);
-      reportProgress(progress, double(++step) / (inputs.size() * std::size(engines)));
+      reportProgress(progress, double(++step) / (inputs.size() * engines.size()));
     }
   }
   return rows;

@@ -265,7 +265,9 @@ CommandSpec buildCommand() {
                           "--force, and also delete what the old asset's folder holds besides the asset (a sweep "
                           "written into it); --stage atlas and bake keep such files"),
                option("glb", K::Text, "FILE.glb", "",
-                      "also export the asset as glTF 2.0 binary, as aplod export does with the options below")},
+                      "also export the asset as glTF 2.0 binary, as aplod export does with the options below"),
+               option("timings", K::Text, "FILE.csv", "",
+                      "write each stage's wall time and peak memory (load, simplify, atlas, bake, write) as CSV")},
               gltfExportOptions()),
           meshInputOptions()),
       runBuild,
@@ -365,27 +367,31 @@ CommandSpec benchCommand() {
       "bench",
       "[NAME]",
       "run time against error, as ratios against peers measured in the same run",
-      "Runs the benchmarks (NAME: simplify, bake or render; none: all three), prints their "
-      "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio) and, with render, "
-      "DIR/bench.html (error against time). simplify: every "
-      "engine and meshoptimizer simplify the same meshes to the same triangle count, timed on one thread, with the "
-      "symmetric Hausdorff distance of each result. The meshes are the shared scans where the checkout has them "
+      "Runs the benchmarks (NAME: simplify, bake, render or scale; none: all four), prints their "
+      "figures and writes DIR/bench.csv (benchmark, metric, value, unit, peer, peer_value, ratio) and, with render "
+      "or scale, DIR/bench.html (log-log plots). simplify: every "
+      "engine (--engines) and meshoptimizer simplify the same meshes to the same triangle count, taking turns run by "
+      "run, timed on one thread (aplod also on --threads threads), with the symmetric Hausdorff distance of each "
+      "result. The meshes are the shared scans where the checkout has them "
       "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells. bake: the bake of one LOD "
       "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
-      "raw throughput on --threads threads: the same scene traced by up to 4M rays of each of the bake's two kinds "
-      "in a tight loop, fastest of 3 passes (closest-hit rays along +-g from points of the LOD within the cage, "
-      "occlusion rays from points of the full mesh into random directions of their upper hemisphere within the "
-      "horizon radius, origins in Morton order), its time scaled to the bake's ray counts kind by kind; then the "
-      "wall time and peak memory "
+      "raw throughput on --threads threads on exactly the bake's rays: recorded in a second bake (origins, "
+      "directions, ranges, kinds) and replayed through Embree alone, in the bake's order and Morton sorted, the "
+      "faster order and the fastest of 3 passes counting; then the wall time and peak memory "
       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own. render: "
       "igea at 64 and 256 px (where present) and a glossy 256-cell bumpy sphere at 64 px, the reference at 1, 4, 16, "
       "64 and 256 spp and the LOD at 1 ray and 1 binary shadow ray per pixel, timed (best of --runs) and compared with "
       "a 4096-spp reference "
       "over the interior pixels (both images cover them fully), the silhouette's error beside it; the equal-error "
-      "speedup is the reference's time at the samples it needs for the LOD's interior error over the LOD's time.",
+      "speedup is the reference's time at the samples it needs for the LOD's interior error over the LOD's time; "
+      "the LOD's frame also without shadow rays (set against the reference's 1-spp frame) and with filtered "
+      "shadows. scale: default builds of the bumpy sphere at 50k, 200k, 800k and 3.2M triangles, each stage's "
+      "wall time and peak memory (build --timings) and its growth exponent.",
       {"[NAME]"},
       {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
        option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
+       option("engines", K::Text, "NAME,...", "aplod,cgal,openmesh,openmesh-mc",
+              "simplify: the engines to compare with meshoptimizer"),
        option("fraction", K::Real, "F", "0.0625", "fraction of the triangles to keep", 0.001, 0.9),
        option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
        option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000,

@@ -11,6 +11,7 @@
 #include "bench/bench_report.h"
 #include "cli/cli.h"
 #include "gen/surfaces.h"
+#include "lod/simplify.h"
 #include "mesh/mesh_io.h"
 #include "util/file_io.h"
 
@@ -66,12 +67,21 @@ bool benchSimplify(const ParsedArgs& args, BenchCsv& csv) {
     std::cerr << "aplod bench: " << inputs.error().message << "\n";
     return false;
   }
+  std::vector<std::string> engines;
+  std::stringstream list(args.text("engines"));
+  for (std::string name; std::getline(list, name, ',');) {
+    if (name.empty()) continue;
+    if (!parseSimplifier(name)) {
+      std::cerr << "aplod bench: unknown engine '" << name << "' (aplod, cgal, openmesh, openmesh-mc)\n";
+      return false;
+    }
+    engines.push_back(name);
+  }
   ProgressLine progress("bench simplify");
-  // One thread while timing: meshoptimizer has no other mode.
-  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  // Timed on one thread (meshoptimizer has no other mode), aplod also on --threads.
   const std::vector<SimplifyBenchRow> rows =
-      runSimplifyBench(inputs.value(), args.real("fraction"), static_cast<int>(args.integer("runs")),
-                       static_cast<size_t>(args.integer("hausdorff-samples")), progress.callback());
+      runSimplifyBench(inputs.value(), args.real("fraction"), engines, static_cast<int>(args.integer("runs")),
+                       args.threads, static_cast<size_t>(args.integer("hausdorff-samples")), progress.callback());
   progress.done();
   const SimplifySummary summary =
       reportSimplify(rows, args.real("fraction"), static_cast<int>(args.integer("runs")), std::cout, csv);
@@ -124,12 +134,14 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
   reportBake(r, args.threads, std::cout, csv);
 
   // Whole builds, each in a child process of its own: wall time and peak memory.
+  // Each build's targets: its wall time (on 2 threads) and its peak memory.
   struct Build {
     std::string name, mesh;
-    double target_seconds;
+    double target_seconds, target_bytes;
   };
+  constexpr double kGiB = 1024.0 * 1024 * 1024;
   std::vector<Build> builds;
-  if (!igea.empty()) builds.push_back({"igea", igea, 90});
+  if (!igea.empty()) builds.push_back({"igea", igea, 10, 1 * kGiB});
   const std::string sphere = (out / "bumpy-sphere-1m.ply").string();
   const std::string log = (out / "bench-bake.log").string();
   fs::remove(log);
@@ -138,7 +150,7 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     std::cerr << "aplod bench: gen bumpy-sphere failed (see " << log << ")\n";
     return false;
   }
-  builds.push_back({"bumpy-sphere-1m", sphere, 0});
+  builds.push_back({"bumpy-sphere-1m", sphere, 60, 1.2 * kGiB});
   for (const Build& b : builds) {
     ProgressLine progress("bench bake: build " + b.name);
     const std::string asset = (out / (b.name + ".aplod")).string();
@@ -148,7 +160,7 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
       std::cerr << "aplod bench: the build of " << b.mesh << " failed (see " << log << ")\n";
       return false;
     }
-    reportBuild(b.name, run, b.target_seconds, std::cout, csv);
+    reportBuild(b.name, run, b.target_seconds, b.target_bytes, std::cout, csv);
     fs::remove_all(asset);
   }
   fs::remove(sphere);
@@ -220,12 +232,60 @@ bool benchRender(const ParsedArgs& args, const fs::path& out, BenchCsv& csv, std
   return true;
 }
 
+// Builds the bumpy sphere at four sizes, each in a child process with --timings, and
+// appends the scaling rows to `csv`, its plots to `html`; false on failure.
+bool benchScale(const ParsedArgs& args, const fs::path& out, BenchCsv& csv, std::string& html) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string threads = std::to_string(args.threads);
+  const std::string log = (out / "bench-scale.log").string();
+  fs::remove(log);
+  const std::string mesh = (out / "scale-sphere.ply").string(), asset = (out / "scale-sphere.aplod").string(),
+                    timings = (out / "scale-timings.csv").string();
+  std::vector<ScalePoint> points;
+  for (int resolution : {129, 258, 516, 1033}) {  // 3 r^2 triangles: 50k, 200k, 800k and 3.2M
+    ScalePoint p;
+    p.triangles = 3 * static_cast<size_t>(resolution) * resolution;
+    ProgressLine progress("bench scale: " + withCommas(p.triangles) + " triangles");
+    if (!runAplod({"gen", "bumpy-sphere", "--resolution", std::to_string(resolution), "-o", mesh}, log).ok) {
+      std::cerr << "aplod bench: gen bumpy-sphere failed (see " << log << ")\n";
+      return false;
+    }
+    p.run = runAplod({"build", mesh, "-o", asset, "--force", "--threads", threads, "--timings", timings}, log);
+    progress.done();
+    auto text = readFileBytes(timings);
+    if (!p.run.ok || !text) {
+      std::cerr << "aplod bench: the build of " << mesh << " failed (see " << log << ")\n";
+      return false;
+    }
+    std::stringstream lines(text.value());
+    std::string line;
+    std::getline(lines, line);  // the header
+    while (std::getline(lines, line)) {
+      std::stringstream fields(line);
+      StageClock::Stage stage;
+      std::string seconds, bytes;
+      if (std::getline(fields, stage.name, ',') && std::getline(fields, seconds, ',') && std::getline(fields, bytes)) {
+        stage.seconds = std::stod(seconds);
+        stage.peak_bytes = std::stoull(bytes);
+        p.stages.push_back(stage);
+      }
+    }
+    points.push_back(std::move(p));
+    fs::remove_all(asset);
+  }
+  fs::remove(mesh);
+  fs::remove(timings);
+  reportScale(points, std::cout, csv, html);
+  std::cout << "bench: scale, " << points.size() << " builds, " << secondsText(secondsSince(start)) << "\n";
+  return true;
+}
+
 }  // namespace
 
 int runBench(const ParsedArgs& args) {
   const std::string name = args.positional.empty() ? "" : args.positional[0];
-  if (!name.empty() && name != "simplify" && name != "bake" && name != "render")
-    return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render)");
+  if (!name.empty() && name != "simplify" && name != "bake" && name != "render" && name != "scale")
+    return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render, scale)");
   const fs::path out = args.text("out");
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -238,6 +298,7 @@ int runBench(const ParsedArgs& args) {
   if ((name.empty() || name == "bake") && !benchBake(args, out, csv)) return kExitFailure;
   std::string html;
   if ((name.empty() || name == "render") && !benchRender(args, out, csv, html)) return kExitFailure;
+  if ((name.empty() || name == "scale") && !benchScale(args, out, csv, html)) return kExitFailure;
   const std::string csv_path = (out / "bench.csv").string();
   if (auto ok = writeFileAtomic(csv_path, csv.text()); !ok) {
     std::cerr << "aplod bench: " << ok.error().message << "\n";

@@ -5,6 +5,7 @@
 #include "cli/cli.h"
 #include "cli/mesh_summary.h"
 #include "pipeline/build.h"
+#include "util/file_io.h"
 #include "util/memory.h"
 
 namespace aplod::cli {
@@ -220,6 +221,12 @@ int runBuild(const ParsedArgs& args) {
     std::cerr << "aplod build: " << o.mesh << ": warning: " << w << "\n";
   printAssetReport(o.output, m, std::cout);
   printSummary(o, m, start);
+  if (const std::string timings = args.text("timings"); !timings.empty()) {
+    if (auto ok = writeFileAtomic(timings, stagesCsv(report.value().stages)); !ok) {
+      std::cerr << "aplod build: " << ok.error().message << "\n";
+      return kExitFailure;
+    }
+  }
   if (!glb.output.empty()) return exportAssetToGlb("build", o.output, glb);
   return kExitOk;
 }

@@ -1,6 +1,8 @@
 #include "lod/hausdorff.h"
 
 #include <algorithm>
+#include <limits>
+#include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
@@ -35,11 +37,43 @@ std::vector<glm::dvec3> surfaceSamples(const Mesh& mesh, size_t count, uint64_t 
 
 namespace {
 
-double maxDistance(const std::vector<glm::dvec3>& points, const SurfaceQuery& query) {
+// The points in Morton order of a 2^10 grid over their bounds.
+std::vector<glm::dvec3> mortonOrdered(const std::vector<glm::dvec3>& points) {
+  glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (const glm::dvec3& p : points) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  auto spread = [](uint64_t x) {
+    x = (x | (x << 16)) & 0x030000FF;
+    x = (x | (x << 8)) & 0x0300F00F;
+    x = (x | (x << 4)) & 0x030C30C3;
+    return (x | (x << 2)) & 0x09249249;
+  };
+  const glm::dvec3 extent = glm::max(hi - lo, glm::dvec3(1e-300));
+  std::vector<std::pair<uint64_t, uint32_t>> keys(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 q = glm::clamp((points[i] - lo) / extent, 0.0, 1.0) * 1023.0;
+    keys[i] = {spread(uint64_t(q.x)) | spread(uint64_t(q.y)) << 1 | spread(uint64_t(q.z)) << 2, uint32_t(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<glm::dvec3> ordered;
+  ordered.reserve(points.size());
+  for (const auto& [key, i] : keys) ordered.push_back(points[i]);
+  return ordered;
+}
+
+// The largest distance from the points to the surface: the points in Morton order, each
+// query started from the one before's answer (exact either way; the hint is near, so the
+// search is short).
+double maxDistance(const std::vector<glm::dvec3>& unordered, const SurfaceQuery& query) {
+  const std::vector<glm::dvec3> points = mortonOrdered(unordered);
   return tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, points.size(), 1024), 0.0,
       [&](const tbb::blocked_range<size_t>& r, double best) {
-        for (size_t i = r.begin(); i < r.end(); ++i) best = std::max(best, query.closest(points[i]).distance);
+        SurfaceQuery::Closest last = query.closest(points[r.begin()]);
+        best = std::max(best, last.distance);
+        for (size_t i = r.begin() + 1; i < r.end(); ++i) {
+          last = query.closest(points[i], last);
+          best = std::max(best, last.distance);
+        }
         return best;
       },
       [](double a, double b) { return std::max(a, b); });

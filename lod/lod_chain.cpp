@@ -70,7 +70,13 @@ std::optional<Searched> searchErrorTarget(const Mesh& welded, const SurfaceQuery
 // distance, the chain's non-decreasing error, attributes transferred.
 void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, std::vector<Mesh>& meshes,
                   const std::vector<size_t>& targets, const LodOptions& o) {
-  const SurfaceQuery full_query(welded), attribute_query(full);
+  const SurfaceQuery full_query(welded);
+  // Attributes come from the full mesh as loaded: the same tree where welding changed
+  // nothing (no seams), else its own.
+  const bool same = full.positions == welded.positions && full.triangles == welded.triangles;
+  std::optional<SurfaceQuery> own_attribute_query;
+  if (!same) own_attribute_query.emplace(full);
+  const SurfaceQuery& attribute_query = same ? full_query : *own_attribute_query;
   double error = 0;
   for (size_t i = 0; i < meshes.size(); ++i) {
     LodLevel level;

@@ -3,17 +3,23 @@
 // over flat arrays instead of a half-edge structure and a global heap.
 //
 // Based on: Garland, Heckbert. Surface simplification using quadric error metrics. 1997.
-//           Kapoulkine. meshoptimizer (the pass structure: sort the candidates, collapse
-//           the cheapest, lock what a collapse touched until the next pass).
+//           Kapoulkine. meshoptimizer (the pass structure: rank every edge, sort the ranks,
+//           collapse the cheapest, lock what a collapse touched until the next pass).
 //
-// A pass: build vertex -> triangle adjacency; evaluate one candidate per edge (its cost is
-// the summed quadric at the best placement); take the cheapest share of them, in cost
-// order, collapsing each whose two ends no earlier collapse of the pass has used, up to
-// the triangles still to remove. The adjacency of an untouched vertex stays exact within
-// the pass (a collapse rewrites triangles in place; removed ones are skipped), so every
-// collapse is checked against the mesh as it is.
+// A pass: drop the removed triangles and build vertex -> triangle adjacency; rank every
+// edge, in parallel over the triangles' half-edges (an edge's rank is the summed quadric at
+// its best placement, a 32-bit float key beside the half-edge's index); radix-sort the
+// cheapest share of the ranks; walk them in cost order, collapsing each edge whose two ends
+// no earlier collapse of the pass has used, up to the triangles still to remove. The
+// adjacency of an untouched vertex stays exact within the pass (a collapse rewrites
+// triangles in place; removed ones are skipped), so every collapse is checked against the
+// mesh as it is, and an untouched edge's placement, found again when its turn comes, is the
+// one it was ranked by. Every buffer lives across passes: a pass allocates nothing.
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -71,41 +77,61 @@ struct Candidate {
   glm::dvec3 position;
 };
 
+// A ranked edge: the float bits of its cost (non-negative, so they order as the costs do)
+// and its ends, carried through the sort so that a rank whose ends a collapse has touched
+// is passed over without looking at the mesh.
+struct Rank {
+  uint32_t cost, a, b;
+};
+constexpr uint32_t kUnranked = ~uint32_t{0};  // a NaN's bits: no cost has them
+
+// Stable LSD radix sort of ranks by cost, in passes of 11, 10 and 11 bits; `scratch` as large.
+// (Sorting by the top 21 bits alone, costs within 2.5e-4 of each other tied, changed which of
+// near-equal collapses went first enough to raise the armadillo's error by 17%.)
+void sortRanks(std::vector<Rank>& ranks, std::vector<Rank>& scratch) {
+  scratch.resize(ranks.size());
+  for (const auto& [shift, bits] : {std::pair{0, 11}, std::pair{11, 10}, std::pair{21, 11}}) {
+    size_t count[1 << 11] = {};
+    const uint32_t mask = (1u << bits) - 1;
+    for (const Rank& r : ranks) ++count[(r.cost >> shift) & mask];
+    size_t sum = 0;
+    for (uint32_t i = 0; i <= mask; ++i) sum += std::exchange(count[i], sum);
+    for (const Rank& r : ranks) scratch[count[(r.cost >> shift) & mask]++] = r;
+    ranks.swap(scratch);
+  }
+}
+
 class QuadricCollapse {
  public:
   QuadricCollapse(const Mesh& mesh, bool lock_border)
       : p_(mesh.positions.begin(), mesh.positions.end()), t_(mesh.triangles), q_(p_.size()), lock_border_(lock_border) {
     live_ = t_.size();
-    touched_.assign(p_.size(), false);
-    survivor_.assign(p_.size(), false);
+    // Costs grow as the fourth power of the mesh's size (an area times a squared distance):
+    // ranked in float, a mesh at 1e-20 would rank every edge zero. Scaled by a power of two
+    // near 1 / size^4, exactly, they rank the same at any scale.
+    const Bounds bounds = computeBounds(mesh.positions);  // its float diagonal would overflow at 1e20
+    const double size = glm::length(glm::dvec3(bounds.max) - glm::dvec3(bounds.min));
+    if (size > 0 && std::isfinite(size)) rank_scale_ = std::ldexp(1.0, -4 * std::ilogb(size));
+    CHECK_LT(3 * t_.size(), size_t{UINT32_MAX});  // a half-edge's index fits a rank's 32 bits
+    touched_.assign(p_.size(), 0);
+    boundary_.assign(p_.size(), 0);
     mark_.assign(p_.size(), 0);
     buildAdjacency();
+    // The area-weighted plane of each triangle, into its three corners.
     for (const glm::uvec3& t : t_) {
-      const glm::dvec3 n = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]);
-      const double twice_area = glm::length(n);
+      const glm::dvec3 fn = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]);
+      const double twice_area = glm::length(fn);
       if (!(twice_area > 0)) continue;
-      const Quadric q = Quadric::plane(n / twice_area, -glm::dot(n / twice_area, p_[t.x]), 0.5 * twice_area);
+      const glm::dvec3 n = fn * (1 / twice_area);
+      const Quadric q = Quadric::plane(n, -glm::dot(n, p_[t.x]), 0.5 * twice_area);
       for (int k = 0; k < 3; ++k) q_[t[k]] += q;
     }
-    // Boundary constraints: the plane through each boundary edge perpendicular to its face,
-    // weighted by 100 times its squared length (as the OpenMesh module and CGAL do).
     // Boundary vertices stay boundary vertices (an interior one only ever collapses onto
-    // one), so they are found once.
-    boundary_.assign(p_.size(), false);
-    for (size_t f = 0; f < t_.size(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t a = t_[f][k], b = t_[f][(k + 1) % 3];
-        if (sharedTriangles(a, b) != 1) continue;
-        boundary_[a] = boundary_[b] = true;
-        const glm::dvec3 fn = glm::cross(p_[t_[f].y] - p_[t_[f].x], p_[t_[f].z] - p_[t_[f].x]);
-        glm::dvec3 n = glm::cross(p_[b] - p_[a], fn);
-        const double len = glm::length(n);
-        if (!(len > 0)) continue;
-        n /= len;
-        const Quadric q = Quadric::plane(n, -glm::dot(n, p_[a]), 100.0 * glm::dot(p_[b] - p_[a], p_[b] - p_[a]));
-        q_[a] += q;
-        q_[b] += q;
-      }
+    // one), so they are found once, in parallel over the vertices.
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(p_.size()), 4096),
+                      [&](const tbb::blocked_range<uint32_t>& r) {
+                        for (uint32_t v = r.begin(); v != r.end(); ++v) addBoundaryPlanes(v);
+                      });
   }
 
   size_t live() const { return live_; }
@@ -113,38 +139,22 @@ class QuadricCollapse {
   // Collapses down to at most `target` live triangles; false when it stalls first.
   bool simplifyTo(size_t target) {
     while (live_ > target) {
+      std::erase_if(t_, [](const glm::uvec3& t) { return t.x == t.y; });
       buildAdjacency();
-      // Candidates whose ends no collapse touched keep their cost and placement; those of
-      // the edges around the previous pass's survivors are evaluated afresh.
-      if (first_pass_) {
-        candidates_ = evaluate(nullptr);
-        first_pass_ = false;
-      } else {
-        std::erase_if(candidates_, [&](const Candidate& c) { return touched_[c.keep] || touched_[c.remove]; });
-        for (uint32_t v : survivors_) survivor_[v] = true;
-        std::vector<Candidate> fresh = evaluate(&survivors_);
-        for (uint32_t v : survivors_) survivor_[v] = false;
-        candidates_.insert(candidates_.end(), fresh.begin(), fresh.end());
-      }
-      survivors_.clear();
-      std::vector<Candidate>& candidates = candidates_;
-      // Only the cheapest share of the candidates is open to this pass, so that a collapse
-      // never waits behind a costlier one for long (a global heap would order them all).
-      const size_t open =
-          std::min(candidates.size(), std::max<size_t>(1, static_cast<size_t>(candidates.size() * kOpenShare)));
-      auto cheaper = [](const Candidate& x, const Candidate& y) {
-        return x.cost != y.cost ? x.cost < y.cost : x.keep != y.keep ? x.keep < y.keep : x.remove < y.remove;
-      };
-      std::nth_element(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(open - 1), candidates.end(),
-                       cheaper);
-      std::sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(open), cheaper);
-      std::fill(touched_.begin(), touched_.end(), false);
+      rankEdges();
+      const size_t open = openRanks();
+      std::fill(touched_.begin(), touched_.end(), 0);
       const size_t budget = std::max<size_t>(1, (live_ - target + 1) / 2);
       size_t done = 0;
-      for (size_t i = 0; i < open; ++i) {
-        const Candidate& c = candidates[i];
-        if (done >= budget || live_ <= target) break;
-        if (touched_[c.keep] || touched_[c.remove] || !legal(c)) continue;
+      const bool prefetch = p_.size() > kPrefetchAbove;
+      for (size_t i = 0; i < open && done < budget && live_ > target; ++i) {
+        if (prefetch) prefetchAhead(i, open);
+        const uint32_t a = ranks_[i].a, b = ranks_[i].b;
+        Candidate c;
+        // An end moved or went: the edge is another now. Untouched ends still share the
+        // edge and have the quadrics and positions it was ranked by, so `best` finds the
+        // same collapse again.
+        if (touched_[a] || touched_[b] || !best(a, b, c) || !legal(c)) continue;
         collapse(c);
         ++done;
       }
@@ -179,11 +189,86 @@ class QuadricCollapse {
         for (int k = 0; k < 3; ++k) ++start_[t_[f][k] + 1];
     for (size_t v = 0; v < p_.size(); ++v) start_[v + 1] += start_[v];
     around_.resize(start_.back());
-    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    fill_.assign(start_.begin(), start_.end() - 1);
     for (uint32_t f = 0; f < t_.size(); ++f)
       if (!removed(f))
-        for (int k = 0; k < 3; ++k) around_[fill[t_[f][k]]++] = f;
-    for (size_t v = 0; v < p_.size(); ++v) DCHECK_EQ(fill[v], start_[v + 1]);
+        for (int k = 0; k < 3; ++k) around_[fill_[t_[f][k]]++] = f;
+    for (size_t v = 0; v < p_.size(); ++v) DCHECK_EQ(fill_[v], start_[v + 1]);
+  }
+
+  // The edges walked in cost order lie anywhere in the mesh, so in a mesh larger than the
+  // caches each one's data would be a chain of misses (its ends, their fans, the fans'
+  // triangles and corners). Prefetches run that chain a stage ahead per few ranks. (Always
+  // inlined: GCC drops a call to a function that only prefetches.)
+  static constexpr size_t kPrefetchAbove = 1 << 16;  // vertices (about 13 MB of the arrays)
+  [[gnu::always_inline]] void prefetchAhead(size_t i, size_t open) const {
+    constexpr size_t kStage = 6;
+    // The ranks at stage s ahead, unless a collapse has already touched them.
+    auto untouched = [&](size_t s, uint32_t& a, uint32_t& b) {
+      if (i + s * kStage >= open) return false;
+      a = ranks_[i + s * kStage].a, b = ranks_[i + s * kStage].b;
+      return !touched_[a] && !touched_[b];
+    };
+    uint32_t a, b;
+    if (untouched(3, a, b))
+      for (uint32_t v : {a, b}) {
+        __builtin_prefetch(&start_[v]);
+        __builtin_prefetch(&p_[v]);
+        __builtin_prefetch(&q_[v]);
+        __builtin_prefetch(reinterpret_cast<const char*>(&q_[v]) + 64);
+      }
+    if (untouched(2, a, b))
+      for (uint32_t v : {a, b}) __builtin_prefetch(&around_[start_[v]]);
+    if (untouched(1, a, b))
+      for (uint32_t v : {a, b})
+        for (uint32_t k = start_[v]; k < start_[v + 1]; ++k) __builtin_prefetch(&t_[around_[k]]);
+    if (i + kStage / 2 < open && !touched_[ranks_[i + kStage / 2].a] && !touched_[ranks_[i + kStage / 2].b])
+      for (uint32_t v : {ranks_[i + kStage / 2].a, ranks_[i + kStage / 2].b})
+        for (uint32_t k = start_[v]; k < start_[v + 1]; ++k)
+          for (uint32_t u : {t_[around_[k]].x, t_[around_[k]].y, t_[around_[k]].z}) {
+            __builtin_prefetch(&p_[u]);
+            __builtin_prefetch(&mark_[u]);
+          }
+  }
+
+  // Vertex v's boundary flag and, for each boundary edge at it (one with no twin triangle),
+  // the plane through the edge perpendicular to its face, weighted by 100 times its squared
+  // length (as the OpenMesh module and CGAL do). The adjacency is fresh.
+  void addBoundaryPlanes(uint32_t v) {
+    // The fan's link: each triangle's corner after v and the one before. Where every
+    // corner after is some triangle's corner before and the other way round, each edge at
+    // v has two triangles at least (the common case, checked first).
+    constexpr uint32_t kSmallFan = 32;
+    uint32_t after[kSmallFan], before[kSmallFan];
+    const uint32_t begin = start_[v], fan = start_[v + 1] - begin;
+    if (fan <= kSmallFan) {
+      for (uint32_t i = 0; i < fan; ++i) {
+        const glm::uvec3 t = t_[around_[begin + i]];
+        const int k = t.x == v ? 0 : t.y == v ? 1 : 2;
+        after[i] = t[(k + 1) % 3], before[i] = t[(k + 2) % 3];
+      }
+      bool twinned = true;
+      for (uint32_t i = 0; i < fan && twinned; ++i)
+        twinned = std::find(before, before + fan, after[i]) != before + fan &&
+                  std::find(after, after + fan, before[i]) != after + fan;
+      if (twinned) return;
+    }
+    Quadric q;
+    for (uint32_t i = begin; i < begin + fan; ++i) {
+      const glm::uvec3 t = t_[around_[i]];
+      const int k = t.x == v ? 0 : t.y == v ? 1 : 2;
+      for (const auto& [from, to] : {std::pair{v, t[(k + 1) % 3]}, std::pair{t[(k + 2) % 3], v}}) {
+        if (sharedTriangles(v, from == v ? to : from) != 1) continue;
+        boundary_[v] = 1;
+        const glm::dvec3 fn = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]);
+        glm::dvec3 n = glm::cross(p_[to] - p_[from], fn);
+        const double len = glm::length(n);
+        if (!(len > 0)) continue;
+        n /= len;
+        q += Quadric::plane(n, -glm::dot(n, p_[from]), 100.0 * glm::dot(p_[to] - p_[from], p_[to] - p_[from]));
+      }
+    }
+    q_[v] += q;
   }
 
   // Live triangles around vertex a that also contain b.
@@ -198,35 +283,74 @@ class QuadricCollapse {
     return n;
   }
 
-  // One candidate per edge (from its smaller end, or both ends for a boundary edge, which
-  // the twin triangle does not list), in parallel over vertices.
-  // Candidates of every edge, or (with `around`) of the edges at those vertices, each edge
-  // once: from its smaller end, unless only the larger one is in `around`.
-  std::vector<Candidate> evaluate(const std::vector<uint32_t>* around) const {
-    const size_t n = around ? around->size() : p_.size();
-    tbb::enumerable_thread_specific<std::vector<Candidate>> found;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 2048), [&](const tbb::blocked_range<size_t>& r) {
-      std::vector<Candidate>& out = found.local();
-      std::vector<uint32_t> seen;
-      for (size_t j = r.begin(); j < r.end(); ++j) {
-        const uint32_t a = around ? (*around)[j] : static_cast<uint32_t>(j);
-        seen.clear();
-        for (uint32_t i = start_[a]; i < start_[a + 1]; ++i)
-          for (int k = 0; k < 3; ++k) {
-            const uint32_t b = t_[around_[i]][k];  // the adjacency is fresh: no removed triangles
-            if (b == a || (b < a && (!around || survivor_[b])) || std::find(seen.begin(), seen.end(), b) != seen.end())
-              continue;
-            seen.push_back(b);
-            Candidate c;
-            if (best(a, b, c)) out.push_back(c);
-          }
-      }
+  // Whether half-edge (a, b) ranks its edge: the one that runs up from the smaller end, or a
+  // boundary edge's only one.
+  bool ranksItsEdge(uint32_t a, uint32_t b) const {
+    return a < b || (boundary_[a] && boundary_[b] && sharedTriangles(a, b) == 1);
+  }
+
+  // Ranks every edge once into ranked_, in parallel over fixed chunks of triangles (the
+  // triangles are live: removed ones were dropped before the adjacency): the chunks count
+  // their edges, then write them at their own offsets, so the order is the half-edges' own
+  // whatever the threads. Also counts the ranks by their costs' top 11 bits into top_.
+  void rankEdges() {
+    constexpr size_t kChunk = 2048;
+    const size_t chunks = (t_.size() + kChunk - 1) / kChunk;
+    offset_.assign(chunks + 1, 0);
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+      uint32_t n = 0;
+      for (size_t f = chunk * kChunk; f < std::min(t_.size(), (chunk + 1) * kChunk); ++f)
+        for (uint32_t k = 0; k < 3; ++k) n += ranksItsEdge(t_[f][k], t_[f][(k + 1) % 3]);
+      offset_[chunk + 1] = n;
     });
-    // Thread order varies; the candidates' total order (cost, then ends) makes the result
-    // independent of it.
-    std::vector<Candidate> all;
-    for (auto& v : found) all.insert(all.end(), v.begin(), v.end());
-    return all;
+    for (size_t c = 0; c < chunks; ++c) offset_[c + 1] += offset_[c];
+    ranked_.resize(offset_.back());
+    tbb::enumerable_thread_specific<std::array<uint32_t, 1 << 11>> tops{std::array<uint32_t, 1 << 11>{}};
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+      std::array<uint32_t, 1 << 11>& top = tops.local();
+      Rank* out = ranked_.data() + offset_[chunk];
+      const size_t end = std::min(t_.size(), (chunk + 1) * kChunk);
+      for (size_t f = chunk * kChunk; f < end; ++f) {
+        if (f + 8 < end)  // the quadrics a few triangles on: vertices' order is not the triangles'
+          for (uint32_t v : {t_[f + 8].x, t_[f + 8].y, t_[f + 8].z}) {
+            __builtin_prefetch(&q_[v]);
+            __builtin_prefetch(reinterpret_cast<const char*>(&q_[v]) + 64);
+          }
+        for (uint32_t k = 0; k < 3; ++k) {
+          const uint32_t a = t_[f][k], b = t_[f][(k + 1) % 3];
+          if (!ranksItsEdge(a, b)) continue;
+          Candidate c;
+          // A cost rounded below zero ranks as zero (the float's sign bit would rank it
+          // last); an edge the boundary forbids ranks after every other.
+          const uint32_t cost = best(a, b, c)
+                                    ? std::bit_cast<uint32_t>(static_cast<float>(std::max(c.cost, 0.0) * rank_scale_))
+                                    : kUnranked;
+          *out++ = {cost, a, b};
+          ++top[cost >> 21];
+        }
+      }
+      DCHECK_EQ(out, ranked_.data() + offset_[chunk + 1]);
+    });
+    top_.fill(0);
+    for (const auto& top : tops)
+      for (size_t i = 0; i < top.size(); ++i) top_[i] += top[i];
+  }
+
+  // Only the cheapest share of the edges is open to a pass, so that a collapse never waits
+  // behind a costlier one for long (a global heap would order them all). Puts at least
+  // that share, cheapest first, at the front of ranks_: the ranks whose top 11 bits reach
+  // the share's are gathered and only they are sorted. Returns the share's size.
+  size_t openRanks() {
+    const size_t ranked = ranked_.size() - top_[kUnranked >> 21];
+    const size_t open = std::min(ranked, std::max<size_t>(1, static_cast<size_t>(ranked * kOpenShare)));
+    uint32_t last = 0;
+    for (size_t sum = 0; last < top_.size() && (sum += top_[last]) < open;) ++last;
+    ranks_.clear();
+    for (const Rank& r : ranked_)
+      if ((r.cost >> 21) <= last && r.cost != kUnranked) ranks_.push_back(r);
+    sortRanks(ranks_, scratch_);
+    DCHECK_GE(ranks_.size(), open);
+    return open;
   }
 
   // The placement and cost of collapsing edge (a, b); false if the boundary forbids it.
@@ -259,30 +383,6 @@ class QuadricCollapse {
     return true;
   }
 
-  // Whether the two triangles of edge (a, b) have opposite corners c, d such that triangles
-  // (a, c, d) and (b, c, d) exist too.
-  bool closesTetrahedron(uint32_t a, uint32_t b) const {
-    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};
-    int found = 0;
-    for (uint32_t i = start_[a]; i < start_[a + 1] && found < 2; ++i) {
-      const glm::uvec3 t = t_[around_[i]];
-      if (t.x == t.y || !(t.x == b || t.y == b || t.z == b)) continue;
-      for (int k = 0; k < 3; ++k)
-        if (t[k] != a && t[k] != b) opposite[found++] = t[k];
-    }
-    if (found != 2) return false;
-    auto hasTriangle = [&](uint32_t v) {  // a live triangle of v, c and d
-      for (uint32_t i = start_[v]; i < start_[v + 1]; ++i) {
-        const glm::uvec3 t = t_[around_[i]];
-        int hits = 0;
-        for (int k = 0; k < 3; ++k) hits += t[k] == opposite[0] || t[k] == opposite[1];
-        if (t.x != t.y && hits == 2) return true;
-      }
-      return false;
-    };
-    return hasTriangle(a) && hasTriangle(b);
-  }
-
   // The link condition (the vertices next to both ends are exactly the edge's opposite
   // corners, and no edge joins those corners in both ends' links) and no triangle around the
   // edge turned over or flattened.
@@ -298,10 +398,14 @@ class QuadricCollapse {
     }
     int shared = 0;
     size_t both = 0;
+    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};  // the corners across the edge
     for (uint32_t i = start_[b]; i < start_[b + 1]; ++i) {
       const glm::uvec3 t = t_[around_[i]];
       if (t.x == t.y) continue;
-      shared += t.x == a || t.y == a || t.z == a;
+      if (t.x == a || t.y == a || t.z == a) {
+        if (shared < 2) opposite[shared] = t.x != a && t.x != b ? t.x : t.y != a && t.y != b ? t.y : t.z;
+        ++shared;
+      }
       for (int k = 0; k < 3; ++k) {
         const uint32_t v = t[k];
         if (v == a || v == b || mark_[v] != stamp_) continue;
@@ -310,22 +414,29 @@ class QuadricCollapse {
       }
     }
     if (shared == 0 || both != static_cast<size_t>(shared)) return false;
-    // The link condition's edge part: an edge between the two opposite corners c, d in both
-    // ends' links (triangles acd and bcd) means the four vertices close a tetrahedron, which
-    // the collapse would flatten into two copies of one triangle.
-    if (shared == 2 && closesTetrahedron(a, b)) return false;
-    // Triangles that stay: their normal may not turn by 90 degrees or more.
-    for (uint32_t end : {a, b})
+    // Triangles that stay: their normal may not turn by 90 degrees or more (cos > 1e-6,
+    // squared). And the link condition's edge part: triangles acd and bcd, an edge between
+    // the two opposite corners c, d in both ends' links, mean the four vertices close a
+    // tetrahedron, which the collapse would flatten into two copies of one triangle.
+    bool across[2] = {false, false};
+    for (int side = 0; side < 2; ++side) {
+      const uint32_t end = side == 0 ? a : b;
       for (uint32_t i = start_[end]; i < start_[end + 1]; ++i) {
         const glm::uvec3 t = t_[around_[i]];
-        if (t.x == t.y || ((t.x == a || t.y == a || t.z == a) && (t.x == b || t.y == b || t.z == b))) continue;
+        const bool has_a = t.x == a || t.y == a || t.z == a, has_b = t.x == b || t.y == b || t.z == b;
+        if (t.x == t.y || (has_a && has_b)) continue;
+        const int opposites = (t.x == opposite[0] || t.y == opposite[0] || t.z == opposite[0]) +
+                              (t.x == opposite[1] || t.y == opposite[1] || t.z == opposite[1]);
+        across[side] = across[side] || (shared == 2 && opposites == 2);
         glm::dvec3 q[3];
         for (int k = 0; k < 3; ++k) q[k] = (t[k] == a || t[k] == b) ? c.position : p_[t[k]];
         const glm::dvec3 before = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]),
                          after = glm::cross(q[1] - q[0], q[2] - q[0]);
-        if (!(glm::dot(before, after) > 1e-6 * glm::length(before) * glm::length(after))) return false;
+        const double turn = glm::dot(before, after);
+        if (!(turn > 0 && turn * turn > 1e-12 * glm::dot(before, before) * glm::dot(after, after))) return false;
       }
-    return true;
+    }
+    return !(across[0] && across[1]);
   }
 
   void collapse(const Candidate& c) {
@@ -333,7 +444,7 @@ class QuadricCollapse {
     DCHECK_NE(a, b);
     DCHECK(!touched_[a] && !touched_[b]);  // legal() ran on the adjacency as it is
     // a's adjacency list now misses b's triangles: a sits out the rest of the pass.
-    touched_[a] = touched_[b] = true;
+    touched_[a] = touched_[b] = 1;
     for (uint32_t i = start_[b]; i < start_[b + 1]; ++i) {
       glm::uvec3& t = t_[around_[i]];
       if (t.x == t.y) continue;
@@ -348,19 +459,19 @@ class QuadricCollapse {
     }
     p_[a] = c.position;
     q_[a] += q_[b];
-    survivors_.push_back(a);
   }
 
   std::vector<glm::dvec3> p_;
   std::vector<glm::uvec3> t_;
   std::vector<Quadric> q_;
   size_t live_ = 0;
-  std::vector<uint32_t> start_, around_;
+  double rank_scale_ = 1;  // costs times this rank in float without underflow or overflow
+  std::vector<uint32_t> start_, around_, fill_;
   bool lock_border_ = false;
-  std::vector<bool> boundary_, touched_, survivor_;
-  std::vector<Candidate> candidates_;
-  std::vector<uint32_t> survivors_;
-  bool first_pass_ = true;
+  std::vector<uint8_t> boundary_, touched_;
+  std::vector<Rank> ranked_, ranks_, scratch_;  // every edge's, the open share's, the sort's
+  std::vector<uint32_t> offset_;
+  std::array<uint32_t, 1 << 11> top_{};
   mutable std::vector<uint32_t> mark_;
   mutable uint32_t stamp_ = 1;
 };

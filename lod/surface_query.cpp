@@ -58,16 +58,32 @@ SurfaceQuery::~SurfaceQuery() = default;
 SurfaceQuery::SurfaceQuery(SurfaceQuery&&) noexcept = default;
 SurfaceQuery& SurfaceQuery::operator=(SurfaceQuery&&) noexcept = default;
 
-SurfaceQuery::Closest SurfaceQuery::closest(glm::dvec3 p) const {
-  Closest c;
-  if (impl_->triangles.empty()) return c;
-  const auto [q, primitive] = impl_->tree.closest_point_and_primitive(point(p));
+namespace {
+
+template <class Found>
+SurfaceQuery::Closest describe(const Found& found, glm::dvec3 p, const std::vector<Triangle>& triangles) {
+  SurfaceQuery::Closest c;
+  const auto& [q, primitive] = found;
   c.point = vec(q);
-  c.face = static_cast<uint32_t>(primitive - impl_->triangles.begin());
+  c.face = static_cast<uint32_t>(primitive - triangles.begin());
   c.distance = glm::length(c.point - p);
-  const Triangle& t = impl_->triangles[c.face];
+  const Triangle& t = triangles[c.face];
   c.barycentric = barycentric(c.point, vec(t[0]), vec(t[1]), vec(t[2]));
   return c;
+}
+
+}  // namespace
+
+SurfaceQuery::Closest SurfaceQuery::closest(glm::dvec3 p) const {
+  if (impl_->triangles.empty()) return {};
+  return describe(impl_->tree.closest_point_and_primitive(point(p)), p, impl_->triangles);
+}
+
+SurfaceQuery::Closest SurfaceQuery::closest(glm::dvec3 p, const Closest& hint) const {
+  if (impl_->triangles.empty()) return {};
+  if (hint.face >= impl_->triangles.size()) return closest(p);
+  const Tree::Point_and_primitive_id start(point(hint.point), impl_->triangles.begin() + hint.face);
+  return describe(impl_->tree.closest_point_and_primitive(point(p), start), p, impl_->triangles);
 }
 
 }  // namespace aplod

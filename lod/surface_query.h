@@ -28,6 +28,9 @@ class SurfaceQuery {
   };
   // Thread-safe.
   Closest closest(glm::dvec3 p) const;
+  // The same, the search starting from `hint` (a point on the mesh and its face, such as a
+  // nearby query's answer): exact whatever the hint, and fast where it is near the answer.
+  Closest closest(glm::dvec3 p, const Closest& hint) const;
 
  private:
   struct Impl;

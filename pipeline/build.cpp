@@ -82,7 +82,7 @@ MapBudget mapBudget(const BuildOptions& o, const AssetManifest& m) {
 // level's atlas again to fit its budget: the meshes are written after it); progress from
 // `from` to 1.
 Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, std::vector<Mesh>& meshes, bool replace,
-                           double from) {
+                           double from, StageClock& clock) {
   const ExtraFiles extra = o.stage != BuildOptions::Stage::Simplify ? ExtraFiles::Keep
                            : o.force_delete_extra                   ? ExtraFiles::Delete
                                                                     : ExtraFiles::Refuse;
@@ -100,8 +100,11 @@ Result<void> writeWithMaps(const BuildOptions& o, AssetManifest& m, std::vector<
     m.bake.reset();
     for (size_t i = 1; i < m.lods.size(); ++i) skipAllMaps(m.lods[i]);
   }
+  clock.lap("bake");
   if (auto ok = transaction.value().writeMeshes(m, meshes); !ok) return ok;
-  return transaction.value().commit(m);
+  auto committed = transaction.value().commit(m);
+  clock.lap("write");
+  return committed;
 }
 
 // The atlas's texels are as fine as a pixel where the level is first used: at its measured
@@ -122,8 +125,10 @@ void makeAtlas(AssetLod& l, Mesh& mesh, const BuildOptions& o, const AssetManife
 // --stage atlas and --stage bake: from the asset's LOD meshes.
 Result<BuildReport> rebuildFromAsset(const BuildOptions& o) {
   BuildReport report;
+  StageClock clock;
   auto asset = readAsset(o.output);
   if (!asset) return asset.error();
+  clock.lap("read");
   report.manifest = asset.value().manifest;
   std::vector<Mesh>& meshes = asset.value().meshes;
   if (o.stage == BuildOptions::Stage::Atlas) {
@@ -131,14 +136,16 @@ Result<BuildReport> rebuildFromAsset(const BuildOptions& o) {
       makeAtlas(report.manifest.lods[i], meshes[i], o, report.manifest, meanEdgeLength(meshes[0]));
       reportProgress(o.progress, 0.2 * double(i) / report.manifest.lods.size());
     }
+    clock.lap("atlas");
   } else {
     for (size_t i = 1; i < meshes.size(); ++i)
       if (!meshes[i].hasUvs() || !report.manifest.lods[i].atlas)
         return fileError(o.output, "lod " + std::to_string(i) + " has no atlas to bake into (run --stage atlas first)");
   }
   report.manifest.generator = o.generator;
-  if (auto ok = writeWithMaps(o, report.manifest, meshes, true, 0.2); !ok) return ok.error();
+  if (auto ok = writeWithMaps(o, report.manifest, meshes, true, 0.2, clock); !ok) return ok.error();
   reportProgress(o.progress, 1.0);
+  report.stages = clock.stages();
   return report;
 }
 
@@ -173,13 +180,16 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
   if (fs::exists(o.output, ec) && !o.force) return fileError(o.output, "already exists (use --force to replace it)");
   if (fs::exists(o.output, ec) && !isAssetFolder(o.output))
     return fileError(o.output, "exists and is not an aplod asset; not replacing it");
+  StageClock clock;
   auto mesh = loadWithinBudget(o, report.load);
   if (!mesh) return mesh.error();
+  clock.lap("load");
 
   LodOptions lod = o.lod;
   const double simplified = o.device ? 0.4 : 0.9;  // the bake takes the rest
   lod.progress = [&](double f) { reportProgress(o.progress, 0.1 + (simplified - 0.1) * f); };
   LodChain chain = buildLodChain(mesh.value(), lod);
+  clock.lap("simplify");
 
   AssetManifest& m = report.manifest;
   m.generator = o.generator;
@@ -211,9 +221,11 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
     m.lods.push_back(std::move(l));
     meshes.push_back(std::move(level_mesh));
   }
+  clock.lap("atlas");
   reportProgress(o.progress, simplified);
-  if (auto ok = writeWithMaps(o, m, meshes, o.force, simplified); !ok) return ok.error();
+  if (auto ok = writeWithMaps(o, m, meshes, o.force, simplified, clock); !ok) return ok.error();
   reportProgress(o.progress, 1.0);
+  report.stages = clock.stages();
   return report;
 }
 

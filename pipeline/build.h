@@ -12,6 +12,7 @@
 #include "bake/bake_asset.h"
 #include "lod/lod_chain.h"
 #include "mesh/mesh_io.h"
+#include "util/memory.h"
 
 namespace aplod {
 
@@ -67,6 +68,10 @@ struct BuildOptions {
 struct BuildReport {
   AssetManifest manifest;
   LoadReport load;
+  // Wall time and peak memory per stage, in order: load, simplify (the chain and its
+  // Hausdorff distances), atlas, bake (map selection, the maps and their files), write (the
+  // meshes and the commit); --stage atlas and bake begin with read (the asset's files).
+  std::vector<StageClock::Stage> stages;
 };
 
 Result<BuildReport> buildAsset(const BuildOptions& options);

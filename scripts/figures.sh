@@ -62,22 +62,26 @@ for benchmark, metric, value, unit, peer, peer_value, ratio in rows:
         continue
     what, mesh, engine = metric.split(":")
     ratios.setdefault((engine, what), []).append(float(ratio))
-print("engine,meshes,time_x_meshoptimizer,time_min,time_max,error_x_meshoptimizer,error_min,error_max")
+print("engine,meshes,time_x_meshoptimizer,time_min,time_max,error_x_meshoptimizer,error_min,error_max,"
+      "threads_speedup,threads_speedup_min,threads_speedup_max")
 for engine in ["aplod", "cgal", "openmesh", "openmesh-mc"]:
     t, e = ratios.get((engine, "time"), []), ratios.get((engine, "hausdorff"), [])
     if not t:
         continue
     g = lambda v: math.exp(sum(math.log(max(x, 1e-12)) for x in v) / len(v))
-    print(f"{engine},{len(t)},{g(t):.3f},{min(t):.3f},{max(t):.3f},{g(e):.3f},{min(e):.3f},{max(e):.3f}")
+    s = ratios.get((engine, "time_threaded"), [])  # its --threads time against its one-thread time
+    speedup = f"{g(s):.3f},{min(s):.3f},{max(s):.3f}" if s else ",,"
+    print(f"{engine},{len(t)},{g(t):.3f},{min(t):.3f},{max(t):.3f},{g(e):.3f},{min(e):.3f},{max(e):.3f},{speedup}")
 PY
   echo "figures: $f"
 }
 
 # The Google Benchmark programs: map lookups (ours against OpenImageIO's TextureSystem),
-# shading evaluations per variant, mesh loading (ours against OpenMesh).
+# shading evaluations per variant, mesh loading (ours against OpenMesh), simplification
+# alone (ours against meshoptimizer, with page faults).
 micro() {
   local name
-  for name in sampler_bench shading_bench mesh_io_bench; do
+  for name in sampler_bench shading_bench mesh_io_bench simplify_bench; do
     local f=$out/${name%_bench}.csv
     header "$f" "build/bench/$name --benchmark_format=csv --benchmark_repetitions=3 --benchmark_report_aggregates_only=true"
     "$build/bench/$name" --benchmark_format=csv --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \

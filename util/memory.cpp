@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -91,6 +92,68 @@ std::string memoryLimitText(uint64_t limit) {
   if (limit == defaultMaxMemory())
     text += " (the default: " + std::to_string(kDefaultMemoryPercent) + "% of " + memoryText(availableMemory()) + ")";
   return text;
+}
+
+uint64_t peakMemory() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) {
+      uint64_t kib = 0;
+      std::sscanf(line.c_str() + 6, "%lu", &kib);
+      return kib * 1024;
+    }
+  return 0;
+}
+
+uint64_t residentMemory() {
+  std::ifstream in("/proc/self/statm");
+  uint64_t pages = 0, resident = 0;
+  if (!(in >> pages >> resident)) return 0;
+  return resident * static_cast<uint64_t>(sysconf(_SC_PAGESIZE));
+}
+
+namespace {
+
+double secondsNow() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+StageClock::StageClock() : start_(secondsNow()), peak_at_start_(peakMemory()) {
+  sampler_ = std::thread([this] {
+    while (!stop_.load(std::memory_order_relaxed)) {
+      const uint64_t now = residentMemory();
+      uint64_t seen = sampled_.load(std::memory_order_relaxed);
+      while (now > seen && !sampled_.compare_exchange_weak(seen, now, std::memory_order_relaxed)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+}
+
+StageClock::~StageClock() {
+  stop_ = true;
+  sampler_.join();
+}
+
+void StageClock::lap(std::string name) {
+  const double now = secondsNow();
+  const uint64_t peak = peakMemory(), resident = residentMemory();
+  const uint64_t sampled = std::max(sampled_.exchange(resident), resident);
+  stages_.push_back({std::move(name), now - start_, peak > peak_at_start_ ? peak : sampled});
+  start_ = now;
+  peak_at_start_ = peak;
+}
+
+std::string stagesCsv(const std::vector<StageClock::Stage>& stages) {
+  std::string out = "stage,seconds,peak_bytes\n";
+  char line[256];
+  for (const StageClock::Stage& s : stages) {
+    std::snprintf(line, sizeof line, ",%.6g,%llu\n", s.seconds, static_cast<unsigned long long>(s.peak_bytes));
+    out += s.name + line;
+  }
+  return out;
 }
 
 }  // namespace aplod

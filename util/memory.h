@@ -2,9 +2,12 @@
 // limit), sizes as users write them ("8G", "50%") and as aplod prints them ("1.38 GiB").
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <thread>
+#include <vector>
 
 #include "util/result.h"
 
@@ -29,5 +32,40 @@ Result<uint64_t> parseMemorySize(std::string_view text);
 std::string memoryText(uint64_t bytes);
 // "--max-memory 6 GiB", with "(the default: 75% of 8 GiB)" when it is the default.
 std::string memoryLimitText(uint64_t limit);
+
+// This process's peak resident set so far (Linux's VmHWM, what getrusage reports as
+// ru_maxrss) and its resident set now; 0 where they cannot be read.
+uint64_t peakMemory();
+uint64_t residentMemory();
+
+// The wall time and peak memory of each stage of a run, stage by stage: lap() ends the
+// current stage (begun at construction or the last lap) under `name`. A stage that raised
+// the process's peak has that peak; one that did not has the largest resident set a thread
+// sampled every 5 ms during it (the process's own peak is never reset: getrusage and
+// /usr/bin/time still see it).
+class StageClock {
+ public:
+  struct Stage {
+    std::string name;
+    double seconds = 0;
+    uint64_t peak_bytes = 0;
+  };
+  StageClock();
+  ~StageClock();
+  StageClock(const StageClock&) = delete;
+  StageClock& operator=(const StageClock&) = delete;
+  void lap(std::string name);
+  const std::vector<Stage>& stages() const { return stages_; }
+
+ private:
+  double start_;
+  uint64_t peak_at_start_ = 0;
+  std::vector<Stage> stages_;
+  std::atomic<uint64_t> sampled_{0};  // the largest resident set sampled in this stage
+  std::atomic<bool> stop_{false};
+  std::thread sampler_;
+};
+// "stage,seconds,peak_bytes" and a row per stage.
+std::string stagesCsv(const std::vector<StageClock::Stage>& stages);
 
 }  // namespace aplod

@@ -148,7 +148,8 @@ bool seesLight(const RayScene& scene, const LodHit& h, glm::dvec3 light, double 
 double castShadow(const Mesh& mesh, const RayScene& scene, const Camera& camera, glm::dvec3 light, double object_radius,
                   const ShadowRule& o, int x, int y, const LodHit& centre) {
   if (o.facet_test && glm::dot(centre.ng, light) <= 0) return 0;  // the face turns away from the light
-  if (o.samples <= 1) return seesLight(scene, centre, light, object_radius, o) ? 1.0 : 0.0;
+  if (o.samples <= 0) return 1;                                   // no shadow rays
+  if (o.samples == 1) return seesLight(scene, centre, light, object_radius, o) ? 1.0 : 0.0;
   const glm::vec3 eye(camera.eye);
   const uint64_t key = pixelKey(camera, x, y);
   int lit = 0, hits = 0;

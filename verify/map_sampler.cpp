@@ -22,6 +22,15 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   s.map_bytes_ = maps.value().bytes;
   s.maps_ = maps.value().maps;
   s.levels_ = std::move(maps.value().levels);
+  // Every map over the same atlas, with the same levels: filter() finds its taps once.
+  const std::vector<MapLevel>* shape = nullptr;
+  for (const std::vector<MapLevel>& levels : s.levels_) {
+    if (levels.empty()) continue;
+    if (!shape) shape = &levels;
+    CHECK_EQ(levels.size(), shape->size());
+    for (size_t l = 0; l < levels.size(); ++l)
+      CHECK(levels[l].width == (*shape)[l].width && levels[l].height == (*shape)[l].height);
+  }
   for (const std::vector<MapLevel>& levels : s.levels_)
     if (!levels.empty()) {
       if (mesh.hasUvs())
@@ -154,32 +163,37 @@ bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
   return true;
 }
 
-void MapSampler::probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight,
-                       std::vector<float>& sum) const {
-  lod = std::clamp(lod, 0.0, static_cast<double>(levels.size() - 1));
+void MapSampler::addTaps(const std::vector<MapLevel>& levels, const FilterProbe& p, std::vector<Tap>& taps) const {
+  double lod = std::clamp(p.level, 0.0, static_cast<double>(levels.size() - 1));
   // The coarsest level used must keep its taps within the chart; finer ones then do too.
   for (int top = static_cast<int>(std::ceil(lod)); top > 0; --top)
-    if (oneChart(top, uv))
+    if (oneChart(top, p.uv))
       break;
     else
       lod = std::min(lod, top - 1.0);
   const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
   const double between = lod - l0;
   for (int pass = 0; pass < 2; ++pass) {
-    const double w_level = weight * (pass == 0 ? 1 - between : between);
+    const double w_level = p.weight * (pass == 0 ? 1 - between : between);
     if (w_level <= 0) continue;
-    const MapLevel& m = levels[static_cast<size_t>(pass == 0 ? l0 : l1)];
+    const int level = pass == 0 ? l0 : l1;
+    const MapLevel& m = levels[static_cast<size_t>(level)];
     // Texel centres at (i + 0.5) / width; v = 0 is the bottom row; outside the map is empty.
-    const double tx = uv.x * m.width - 0.5, ty = (1 - uv.y) * m.height - 0.5;
+    const double tx = p.uv.x * m.width - 0.5, ty = (1 - p.uv.y) * m.height - 0.5;
     const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
     const double ax = tx - ix, ay = ty - iy;
     for (int dy = 0; dy < 2; ++dy)
       for (int dx = 0; dx < 2; ++dx) {
         const int x = ix + dx, y = iy + dy;
         if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
-        const double w = w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay);
-        const float* t = m.texel(x, y);
-        for (int c = 0; c < m.channels; ++c) sum[static_cast<size_t>(c)] += static_cast<float>(w * t[c]);
+        const Tap tap{level, static_cast<uint32_t>(y * m.width + x), w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay)};
+        // Neighbouring probes share texels: each texel is read once per map.
+        auto same = std::find_if(taps.begin(), taps.end(),
+                                 [&](const Tap& t) { return t.index == tap.index && t.level == tap.level; });
+        if (same != taps.end())
+          same->weight += tap.weight;
+        else
+          taps.push_back(tap);
       }
   }
 }
@@ -221,14 +235,29 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   out.nn = Sym3{};
   out.kn = glm::dmat3(0.0);
   out.horizon.assign(2 * static_cast<size_t>(azimuths_), 0.0);
+  // The maps share the atlas and its levels (readLodMaps checks them against it), so the
+  // probes and their taps are found once, from the first map, and read from every map.
+  const std::vector<MapLevel>* shape = nullptr;
+  for (const std::vector<MapLevel>& levels : levels_)
+    if (!levels.empty() && !shape) shape = &levels;
+  if (!shape) return;
+  thread_local std::vector<FilterProbe> probes;
+  thread_local std::vector<Tap> taps;
+  footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2((*shape)[0].width, (*shape)[0].height), probes);
+  taps.clear();
+  for (const FilterProbe& p : probes) addTaps(*shape, p, taps);
   for (MapKind kind : kMapKinds) {
     const std::vector<MapLevel>& levels = levels_[static_cast<size_t>(kind)];
     if (levels.empty()) continue;
-    scratch.assign(static_cast<size_t>(levels[0].channels), 0.0f);
-    thread_local std::vector<FilterProbe> probes;
-    footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2(levels[0].width, levels[0].height), probes);
-    for (const FilterProbe& p : probes) probe(levels, p.uv, p.level, p.weight, scratch);
-    out.readChannels(kind, scratch.data());
+    const int channels = levels[0].channels;
+    scratch.assign(static_cast<size_t>(channels), 0.0f);
+    float* sum = scratch.data();
+    for (const Tap& tap : taps) {
+      const float* t = levels[static_cast<size_t>(tap.level)].texels.data() + size_t{tap.index} * channels;
+      const float w = static_cast<float>(tap.weight);
+      for (int c = 0; c < channels; ++c) sum[c] += w * t[c];
+    }
+    out.readChannels(kind, sum);
   }
 }
 

@@ -55,10 +55,16 @@ class MapSampler {
               std::vector<float>& scratch) const;
 
  private:
-  // One trilinear probe of one map at MIP level `lod` (fractional; lowered to the finest
-  // level whose taps all lie in one chart), added times `weight`.
-  void probe(const std::vector<MapLevel>& levels, glm::dvec2 uv, double lod, double weight,
-             std::vector<float>& sum) const;
+  // A texel of a MIP level and its weight in a lookup.
+  struct Tap {
+    int level = 0;
+    uint32_t index = 0;  // y width + x
+    double weight = 0;
+  };
+  // The taps of one trilinear probe of maps of `levels`' sizes: at its level (fractional;
+  // lowered to the finest level whose taps all lie in one chart), times its weight, each
+  // added to `taps` (a texel already there gets the weight added).
+  void addTaps(const std::vector<MapLevel>& levels, const FilterProbe& probe, std::vector<Tap>& taps) const;
   // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
   bool oneChart(int level, glm::dvec2 uv) const;
   // Labels every texel of every MIP level of the atlas with the chart whose triangles

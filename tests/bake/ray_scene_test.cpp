@@ -109,6 +109,62 @@ TEST(RayScene, HitsTheSameAtEveryScale) {
   }
 }
 
+// A log records each query as Embree was given it (scaled into the scene's units, with its
+// range and kind), so replaying the record through Embree directly gives the same answers:
+// the bake benchmark's peer casts exactly the bake's rays. Queries without a log attached
+// are not recorded.
+TEST(RayScene, ALogReplaysTheSameQueries) {
+  GenOptions options;
+  options.resolution = 16;
+  Mesh m = generateSurface(SurfaceKind::BumpySphere, options);
+  for (glm::vec3& p : m.positions) p *= 1e6f;  // a scale the scene divides out
+  auto scene = RayScene::build(device(), m);
+  ASSERT_TRUE(scene);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  RayLog log;
+  scene.value().record(&log);
+  std::vector<std::optional<RayHit>> hits;
+  std::vector<bool> blocked;
+  for (int i = 0; i < 300; ++i) {
+    const glm::vec3 origin = 3e6f * glm::vec3(u(rng), u(rng), u(rng));
+    const glm::vec3 dir = glm::normalize(0.5e6f * glm::vec3(u(rng), u(rng), u(rng)) - origin);
+    hits.push_back(scene.value().intersect(origin, dir, 0.0f, 1e7f));
+    blocked.push_back(scene.value().occluded(origin, dir, 0.0f, 2e6f));
+  }
+  scene.value().record(nullptr);
+  scene.value().occluded(glm::vec3(0), glm::vec3(0, 0, 1), 0.0f, 1.0f);  // not recorded
+  const std::vector<RecordedRay> rays = log.rays();
+  ASSERT_EQ(rays.size(), 600u);
+  int hit_count = 0;
+  for (size_t i = 0; i < hits.size(); ++i) {
+    const RecordedRay& closest = rays[2 * i];
+    const RecordedRay& shadow = rays[2 * i + 1];
+    ASSERT_TRUE(closest.closest);
+    ASSERT_FALSE(shadow.closest);
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit query{};
+    query.ray.org_x = closest.origin.x, query.ray.org_y = closest.origin.y, query.ray.org_z = closest.origin.z;
+    query.ray.dir_x = closest.direction.x, query.ray.dir_y = closest.direction.y, query.ray.dir_z = closest.direction.z;
+    query.ray.tnear = closest.t_near, query.ray.tfar = closest.t_far, query.ray.mask = 0xFFFFFFFFu;
+    query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene.value().handle(), &context, &query);
+    ASSERT_EQ(query.hit.geomID != RTC_INVALID_GEOMETRY_ID, hits[i].has_value()) << "ray " << i;
+    if (hits[i]) {
+      ++hit_count;
+      EXPECT_EQ(query.hit.primID, hits[i]->face) << "ray " << i;
+      EXPECT_EQ(query.ray.tfar / scene.value().scale(), hits[i]->t) << "ray " << i;  // exact: a power of two
+    }
+    RTCRay ray = query.ray;
+    ray.org_x = shadow.origin.x, ray.org_y = shadow.origin.y, ray.org_z = shadow.origin.z;
+    ray.tnear = shadow.t_near, ray.tfar = shadow.t_far;
+    rtcOccluded1(scene.value().handle(), &context, &ray);
+    EXPECT_EQ(ray.tfar < 0, blocked[i]) << "ray " << i;
+  }
+  EXPECT_GT(hit_count, 100);  // most rays aim at the sphere
+}
+
 // Rays from the centre through every edge midpoint and vertex of a closed mesh that every
 // face turns away from (star-shaped about the origin). Robust traversal keeps shared edges
 // watertight; exactly at vertices Embree 3 leaves tiny cracks (RenderKit/embree issues 174,

@@ -8,8 +8,11 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 #include <glm/geometric.hpp>
 
+#include "gen/surfaces.h"
+#include "lod/simplify.h"
 #include "mesh/topology.h"
 
 namespace aplod {
@@ -214,6 +217,29 @@ TEST(QuadricSimplify, AnEdgeJoiningTwoBoundariesIsNotCollapsed) {
                        [&](glm::vec3 q) { return std::abs(q.x - 3) < 1e-4f && side * q.y > 0; });
   };
   EXPECT_TRUE(atWaist(1) && atWaist(-1)) << "the waist closed";
+}
+
+// The edges are ranked in parallel and the collapses run in one thread, in an order that
+// must not depend on how the ranking was split: one thread and two give the same chain, bit
+// for bit, on a bumpy sphere large enough for the prefetching path (over 2^16 vertices).
+TEST(QuadricSimplify, TheChainDoesNotDependOnTheThreadCount) {
+  GenOptions g;
+  g.resolution = 256;
+  const Mesh sphere = positionWelded(generateSurface(SurfaceKind::BumpySphere, g));
+  ASSERT_GT(sphere.vertexCount(), size_t{1} << 16);
+  const std::vector<size_t> targets = {sphere.triangleCount() / 4, sphere.triangleCount() / 16};
+  std::vector<Mesh> chains[2];
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+    chains[threads - 1] = simplifyQuadricChain(sphere, targets);
+  }
+  ASSERT_EQ(chains[0].size(), 2u);
+  ASSERT_EQ(chains[1].size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_LE(chains[0][i].triangleCount(), targets[i]);
+    EXPECT_EQ(chains[0][i].triangles, chains[1][i].triangles) << "level " << i;
+    EXPECT_EQ(chains[0][i].positions, chains[1][i].positions) << "level " << i;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,12 @@
-// --max-memory's sizes: parsed as users write them, printed in the largest unit.
+// --max-memory's sizes: parsed as users write them, printed in the largest unit; the stage
+// clock's times and peaks.
 #include "util/memory.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <thread>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -47,6 +54,39 @@ TEST(Memory, WritesSizesInTheLargestUnit) {
   EXPECT_EQ(memoryText(1481 * kMiB), "1.45 GiB");
   EXPECT_THAT(memoryLimitText(defaultMaxMemory()), HasSubstr("(the default: 75% of "));
   EXPECT_EQ(memoryLimitText(defaultMaxMemory() + 1), "--max-memory " + memoryText(defaultMaxMemory() + 1));
+}
+
+// Each stage's peak: a stage that touches 256 MiB has a peak of at least that; the stage
+// after it, which touches 16 MiB once the big block is gone, a peak well under it (the
+// sampled resident set); the process's own peak, which getrusage reports, stays the big
+// stage's; times add up to the sleeps.
+TEST(Memory, StageClockMeasuresEachStagesPeak) {
+  constexpr size_t kBig = 256 * kMiB, kSmall = 16 * kMiB;
+  StageClock clock;
+  {
+    std::vector<char> big(kBig, 1);  // touched: resident
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    EXPECT_EQ(big[kBig / 2], 1);
+  }
+  clock.lap("big");
+  {
+    std::vector<char> small(kSmall, 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // several samples
+    EXPECT_EQ(small[kSmall / 2], 1);
+  }
+  clock.lap("small");
+  ASSERT_EQ(clock.stages().size(), 2u);
+  const StageClock::Stage &big = clock.stages()[0], &small = clock.stages()[1];
+  EXPECT_EQ(big.name, "big");
+  EXPECT_GE(big.peak_bytes, kBig);
+  EXPECT_LT(small.peak_bytes + kBig / 2, big.peak_bytes) << "the small stage's own peak, not the process's";
+  EXPECT_GE(small.peak_bytes, kSmall);
+  EXPECT_GE(big.seconds, 0.03);
+  EXPECT_GE(small.seconds, 0.03);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  EXPECT_GE(uint64_t(usage.ru_maxrss) * 1024, kBig) << "the process's peak is never reset";
+  EXPECT_EQ(stagesCsv(clock.stages()).substr(0, 25), "stage,seconds,peak_bytes\n");
 }
 
 }  // namespace

@@ -391,9 +391,11 @@ TEST(Sweep, ReportIsSelfContainedWithPlotsTablesAndStrips) {
     const AssetLod& l = asset.value().manifest.lods[i];
     const auto atlas = pngSize(stem + "atlas.png");
     EXPECT_EQ(std::max(atlas.first, atlas.second), kPreviewSide) << i;
-    for (const MapEntry& m : l.maps)
-      if (m.name == "normal_moments")
+    for (const MapEntry& m : l.maps) {
+      if (m.name == "normal_moments") {
         EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out) / (stem + "mean-normal.png"))) << i;
+      }
+    }
   }
   EXPECT_EQ(full.second % kPanelMagnification, 0) << "magnified";
 }

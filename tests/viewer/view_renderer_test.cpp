@@ -128,13 +128,15 @@ Difference compareWithCpu(const Asset& asset, double size, glm::dvec3 light, Var
 // footprint's major axis at the level of its minor one. llvmpipe's anisotropic path (Mesa
 // 22.3) reads a single MIP level instead, the one below the minor axis' (a footprint of
 // 3 x 3 texels reads level 1, where trilinear blends levels 1 and 2 at 1.58), so it keeps
-// up to a level more of the bumps than the CPU: mean 3.5-9.2% of the mean radiance, 95th
-// percentile 10-25% (LOD 2-1), against 0.2-1.2% and 0.8-2.2% for plain trilinear on both
+// up to a level more of the bumps than the CPU: mean 3.5-11% of the mean radiance, 95th
+// percentile 10-32% (LOD 2-1), against 0.2-1.2% and 0.8-2.2% for plain trilinear on both
 // sides, which is also compared: it holds the shading, the map layout and the camera to
 // what the filters leave.
 constexpr Filtering kViewerFiltering{16.0f, MapFilter::Anisotropic};
-constexpr double kViewerMean = 0.12;  // measured at most 0.092: llvmpipe's single-level filter; margin 1.3
-constexpr double kViewerP95 = 0.32;   // measured at most 0.25; margin 1.3
+constexpr double kViewerMean = 0.14;  // measured at most 0.11: llvmpipe's single-level filter; margin 1.3
+// Measured at most 0.32 (0.25 with the simplifier before its ranking in passes: LOD 1's
+// error fell 6%, so its atlas is finer and the single level keeps more bumps); margin 1.3.
+constexpr double kViewerP95 = 0.42;
 constexpr Filtering kTrilinear{1.0f, MapFilter::Trilinear};
 // Measured at most 0.015 (0.012 before the gutters held the surface: the CPU lowers the
 // level where taps mix two charts' gutters, the GPU does not): derivatives, MIP level

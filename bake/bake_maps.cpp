@@ -317,8 +317,11 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   }
   const bool any = std::any_of(decisions.begin(), decisions.end(), [](const MapDecision& d) { return d.keep; });
   if (any) {
-    for (size_t i = 0; i < kMapKinds.size(); ++i)
+    // Zeroed (the texels no sample covers stay so) in parallel: the first touch of up to
+    // hundreds of MiB of fresh pages costs as much as a tenth of the bake on one thread.
+    tbb::parallel_for(size_t{0}, kMapKinds.size(), [&](size_t i) {
       if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
+    });
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal) ||
                        baked.kept.has(MapKind::Material);  // E[m k]
     const Counters c =

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 
 namespace aplod {
 
@@ -22,14 +23,21 @@ double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin
   const double facing = glm::dot(facet, frame.n);
   double lo = facing > 1e-9 ? std::atan(-glm::dot(facet, d) / facing) : -std::numbers::pi / 2,
          hi = std::numbers::pi / 2;
+  // The bracket's ends as unit vectors (cos, sin) in the plane of d and n: the middle
+  // direction is their normalized sum (no sine or cosine per ray), or d where they are
+  // opposite (the first step from -pi/2).
+  glm::dvec2 v_lo(std::cos(lo), std::sin(lo)), v_hi(0, 1);
   for (int step = 0; step < steps_; ++step) {
     const double mid = 0.5 * (lo + hi);
-    const glm::dvec3 w = std::cos(mid) * d + std::sin(mid) * frame.n;
+    const glm::dvec2 sum = v_lo + v_hi;
+    const double length = glm::length(sum);
+    const glm::dvec2 v_mid = length > 1e-12 ? sum / length : glm::dvec2(1, 0);
+    const glm::dvec3 w = v_mid.x * d + v_mid.y * frame.n;
     ++rays;
     if (scene.occluded(origin, glm::vec3(w), 0.0f, reach))
-      lo = mid;
+      lo = mid, v_lo = v_mid;
     else
-      hi = mid;
+      hi = mid, v_hi = v_mid;
   }
   return 0.5 * (lo + hi);
 }

@@ -392,6 +392,7 @@ CommandSpec benchCommand() {
        option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
        option("engines", K::Text, "NAME,...", "aplod,cgal,openmesh,openmesh-mc",
               "simplify: the engines to compare with meshoptimizer"),
+       flagOption(0, "no-builds", "bake: the bake against Embree alone, without the whole builds"),
        option("fraction", K::Real, "F", "0.0625", "fraction of the triangles to keep", 0.001, 0.9),
        option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
        option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000,

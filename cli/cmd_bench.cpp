@@ -132,6 +132,7 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     return false;
   }
   reportBake(r, args.threads, std::cout, csv);
+  if (args.given("no-builds")) return true;
 
   // Whole builds, each in a child process of its own: wall time and peak memory.
   // Each build's targets: its wall time (on 2 threads) and its peak memory.

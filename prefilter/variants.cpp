@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/mat2x2.hpp>
+#include <glm/matrix.hpp>
 
 #include "prefilter/brdf.h"
 #include "prefilter/gaussian.h"
@@ -253,6 +254,11 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
   auto widenedValue = [&] { return wide.D(h) * wide.visibility(l, v) * std::max(glm::dot(wide.m, l), 0.0); };
   if (!(glm::dot(widened.mu, g) >= 0.1)) return widenedValue();
   const glm::dmat2 node_a2 = alpha * alpha * glm::dmat2(1.0) + 2 * (1 - nodes.rule.share) * widened.slopes;
+  // Every node's lobe has the same alpha^2 matrix: its determinant and inverse once (what
+  // AnisotropicGgx::D finds per call, the same figures).
+  const double det = glm::determinant(node_a2);
+  const glm::dmat2 inverse = glm::inverse(node_a2);
+  const double root_det = std::sqrt(det);
   double sum = 0, total = 0;
   for (int k = 0; k < 9; ++k) {
     const glm::dvec3 n = nodes.n[k];
@@ -260,10 +266,16 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
     const double w = nodes.w[k] * jacobian;
     if (!(w > 0)) continue;
     total += w;
+    // A node turned from the light or from the half vector adds nothing (D or n.l is 0).
+    const double n_dot_l = std::max(glm::dot(n, l), 0.0), hm = glm::dot(h, n);
+    if (!(n_dot_l > 0) || !(hm > 0) || !(det > 0)) continue;
     const Frame f = frameAbout(n, wide.t);
     // The node's lobe in its own frame: the same slope covariance, carried over.
     const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
-    sum += w * lobe.D(h) * lobe.visibility(l, v) * std::max(glm::dot(n, l), 0.0);
+    const glm::dvec2 slope(glm::dot(h, f.t) / hm, glm::dot(h, f.b) / hm);
+    const double q = 1 + glm::dot(slope, inverse * slope), hm2 = hm * hm;
+    const double d = 1 / (std::numbers::pi * root_det * hm2 * hm2 * q * q);
+    sum += w * d * lobe.visibility(l, v) * n_dot_l;
   }
   return total > 0 ? sum / total : widenedValue();
 }

@@ -4,7 +4,7 @@
 # a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
 # so timings are compared as ratios measured in one run.
 #   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures]...
-# bench (aplod bench: simplify, bake, render) takes about 7 minutes on 2 cores, the rest
+# bench (aplod bench: simplify, bake, render, scale) takes about 20 minutes on 2 cores, the rest
 # about 8 together (chain, with the shared scans: about 15 more, or 2 with APLOD_REFERENCE_CACHE warm).
 set -euo pipefail
 

@@ -19,6 +19,7 @@
 #include "bake/texel_raster.h"
 #include "prefilter/brdf.h"
 #include "util/check.h"
+#include "util/memory.h"
 
 namespace aplod {
 
@@ -113,6 +114,9 @@ class Baker {
     raster_.tileBounds(tile, x0, y0, x1, y1);
     const int count = raster_.samplesPerTexel();
     std::vector<double> angles(static_cast<size_t>(horizons_.azimuths()));
+    // One texel's sums and result, reused texel after texel (no allocation per texel).
+    MomentAccumulator acc(horizons_.azimuths());
+    TexelResult result(horizons_.azimuths());
     for (int y = y0; y < y1; ++y) {
       if (!pass.mask.covers(y)) continue;
       for (int x = x0; x < x1; ++x) {
@@ -120,17 +124,20 @@ class Baker {
         const SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
         if (std::none_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; }))
           continue;
-        sink(x, y, bakeTexel(texel_claims, pass, angles, counters));
+        bakeTexel(texel_claims, pass, angles, counters, acc, result);
+        sink(x, y, static_cast<const TexelResult&>(result));
       }
     }
     return counters;
   }
 
   // One texel from its samples' claims, the horizon samples first.
-  TexelResult bakeTexel(const SampleClaim* claims, const Pass& pass, std::vector<double>& angles,
-                        Counters& counters) const {
-    TexelResult result(horizons_.azimuths());
-    MomentAccumulator acc(horizons_.azimuths());
+  void bakeTexel(const SampleClaim* claims, const Pass& pass, std::vector<double>& angles, Counters& counters,
+                 MomentAccumulator& acc, TexelResult& result) const {
+    acc.reset();
+    result.g_sum = result.coarse_color_sum = glm::dvec3(0.0);
+    result.horizons.clear();
+    result.covered = 0;
     int traced = 0;
     for (int k = 0; k < raster_.samplesPerTexel(); ++k) {
       const SampleClaim& claim = claims[horizon_order_[k]];
@@ -168,8 +175,7 @@ class Baker {
       result.g_sum += c.g;
       result.coarse_color_sum += c.color;
     }
-    result.moments = acc.result();
-    return result;
+    acc.resultInto(result.moments);
   }
 
   CoarseSample coarseSample(const SampleClaim& claim) const {
@@ -317,10 +323,15 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   }
   const bool any = std::any_of(decisions.begin(), decisions.end(), [](const MapDecision& d) { return d.keep; });
   if (any) {
-    // Zeroed (the texels no sample covers stay so) in parallel: the first touch of up to
-    // hundreds of MiB of fresh pages costs as much as a tenth of the bake on one thread.
+    // Zeroed (the texels no sample covers stay so) in parallel and on huge pages where the
+    // kernel has them: the first touch of up to hundreds of MiB of fresh 4 KiB pages cost a
+    // tenth of the bake on one thread.
     tbb::parallel_for(size_t{0}, kMapKinds.size(), [&](size_t i) {
-      if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
+      if (channels[i] <= 0) return;
+      const size_t n = static_cast<size_t>(width) * height * channels[i];
+      baked.level0[i].reserve(n);  // allocated, not yet touched
+      adviseHugePages(baked.level0[i].data(), n * sizeof(float));
+      baked.level0[i].assign(n, 0.0f);
     });
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal) ||
                        baked.kept.has(MapKind::Material);  // E[m k]

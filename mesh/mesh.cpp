@@ -54,7 +54,8 @@ void checkMesh(const Mesh& mesh) {
   }
 }
 
-float Bounds::diagonal() const { return glm::length(max - min); }
+// In double: the float squares overflow for coordinates beyond about 1e19.
+float Bounds::diagonal() const { return static_cast<float>(glm::length(glm::dvec3(max) - glm::dvec3(min))); }
 
 Bounds computeBounds(const std::vector<glm::vec3>& positions) {
   if (positions.empty()) return {};

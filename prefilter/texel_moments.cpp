@@ -199,15 +199,28 @@ void MomentAccumulator::addCovered(glm::dvec3 normal, glm::dvec3 albedo, const d
 }
 
 TexelMoments MomentAccumulator::result() const {
-  TexelMoments m = sum_;
-  if (samples_ == 0) return m;
+  TexelMoments m(0);
+  resultInto(m);
+  return m;
+}
+
+void MomentAccumulator::resultInto(TexelMoments& m) const {
+  m = sum_;  // a copy assignment: m's horizon keeps its storage
+  if (samples_ == 0) return;
   m *= 1.0 / static_cast<double>(samples_);
   // Every covered sample traced: the line above already gave sum / samples. Otherwise the
   // traced samples' mean, times the coverage.
   if (traced_ > 0 && traced_ != covered_)
     for (size_t i = 0; i < m.horizon.size(); ++i)
       m.horizon[i] = sum_.horizon[i] / static_cast<double>(traced_) * m.coverage;
-  return m;
+}
+
+void MomentAccumulator::reset() {
+  std::vector<double> horizon = std::move(sum_.horizon);
+  std::fill(horizon.begin(), horizon.end(), 0.0);
+  sum_ = TexelMoments(0);  // no horizon: nothing allocated
+  sum_.horizon = std::move(horizon);
+  samples_ = covered_ = traced_ = 0;
 }
 
 Footprint normalizeMoments(const TexelMoments& m, const MapSet& maps) {

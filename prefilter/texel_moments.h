@@ -109,6 +109,9 @@ class MomentAccumulator {
   // Sums divided by the number of samples: premultiplied moments, coverage covered/samples;
   // the horizon moments are the mean over the traced samples times the coverage.
   TexelMoments result() const;
+  // The same into `out` (its storage reused), and a fresh start of the sums.
+  void resultInto(TexelMoments& out) const;
+  void reset();
 
  private:
   TexelMoments sum_;

@@ -38,6 +38,12 @@ std::string memoryLimitText(uint64_t limit);
 uint64_t peakMemory();
 uint64_t residentMemory();
 
+// Asks the kernel to back [data, data + bytes) with transparent huge pages where it
+// offers them (Linux's madvise mode): a first touch of 4 KiB pages costs about 2.5 ms per
+// MiB on the virtual machines aplod is measured on, of 2 MiB pages a thirtieth of that.
+// Only whole 2 MiB pages inside the range are advised; call it before the first touch.
+void adviseHugePages(void* data, size_t bytes);
+
 // The wall time and peak memory of each stage of a run, stage by stage: lap() ends the
 // current stage (begun at construction or the last lap) under `name`. A stage that raised
 // the process's peak has that peak; one that did not has the largest resident set a thread

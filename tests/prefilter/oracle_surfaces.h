@@ -28,8 +28,8 @@ struct HeightField {
 };
 
 struct OracleSample {
-  glm::dvec2 xy;
-  glm::dvec3 n, k;
+  glm::dvec2 xy{0.0};
+  glm::dvec3 n{0.0}, k{0.0};
   std::vector<double> horizon;  // at azimuths 2 pi i / N
 };
 

@@ -187,9 +187,13 @@ void MapSampler::addTaps(const std::vector<MapLevel>& levels, const FilterProbe&
         const int x = ix + dx, y = iy + dy;
         if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
         const Tap tap{level, static_cast<uint32_t>(y * m.width + x), w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay)};
-        // Neighbouring probes share texels: each texel is read once per map.
-        auto same = std::find_if(taps.begin(), taps.end(),
-                                 [&](const Tap& t) { return t.index == tap.index && t.level == tap.level; });
+        // Neighbouring probes share texels, so a texel is merged with one the last few
+        // probes added (a box grid's neighbours are at most 2 probes, 16 taps, back):
+        // read once per map, and the search stays short on a footprint of 64 probes.
+        constexpr size_t kRecent = 24;
+        const auto from = taps.size() > kRecent ? taps.end() - kRecent : taps.begin();
+        auto same =
+            std::find_if(from, taps.end(), [&](const Tap& t) { return t.index == tap.index && t.level == tap.level; });
         if (same != taps.end())
           same->weight += tap.weight;
         else

@@ -20,6 +20,10 @@ if(APLOD_BUILD_BENCH)
   target_link_libraries(simplify_bench PRIVATE aplod::bench aplod::gen benchmark::benchmark TBB::tbb)
   aplod_apply_options(simplify_bench)
 
+  add_executable(render_bench render_bench.cpp)
+  target_link_libraries(render_bench PRIVATE aplod::pipeline aplod::verify aplod::gen benchmark::benchmark)
+  aplod_apply_options(render_bench)
+
   add_executable(shading_bench shading_bench.cpp)
   target_link_libraries(shading_bench PRIVATE aplod::prefilter benchmark::benchmark)
   aplod_apply_options(shading_bench)

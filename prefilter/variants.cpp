@@ -229,8 +229,12 @@ NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
   const double a = s[0][0], b = s[1][0], d = s[1][1];
   const double mean = 0.5 * (a + d), half = std::sqrt(std::max(0.25 * (a - d) * (a - d) + b * b, 0.0));
   const double l1 = std::max(mean + half, 0.0), l2 = std::max(mean - half, 0.0);
-  const double angle = 0.5 * std::atan2(2 * b, a - d);
-  const glm::dvec2 e1(std::cos(angle), std::sin(angle)), e2(-e1.y, e1.x);
+  // The major axis (cos, sin) of the angle atan2(2 b, a - d) / 2, by the half-angle
+  // formulas rather than a trigonometric call each: c2 = cos(2 angle), in [-1, 1].
+  const double radius = std::sqrt(4 * b * b + (a - d) * (a - d));  // slopes: no overflow
+  const double c2 = radius > 0 ? std::clamp((a - d) / radius, -1.0, 1.0) : 1.0;
+  const double cosine = std::sqrt(0.5 * (1 + c2)), sine = std::copysign(std::sqrt(0.5 * (1 - c2)), b);
+  const glm::dvec2 e1(cosine, sine), e2(-e1.y, e1.x);
   NodeNormals out;
   out.rule = slopeNodes(widened, kurtosis_nodes);
   const SlopeNodes& q = out.rule;
@@ -400,7 +404,7 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
       }
     } else {
       clamped = clampedGaussianMean(mean, sigma_l);
-      facing = gaussianFacing(mean, sigma_l);
+      if (horizon) facing = gaussianFacing(mean, sigma_l);
     }
     if (!horizon) return clamped;
     return facing > 0 ? clamped * std::min(1.0, visibility / facing) : 0.0;

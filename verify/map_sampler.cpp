@@ -21,25 +21,46 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   s.azimuths_ = maps.value().azimuths;
   s.map_bytes_ = maps.value().bytes;
   s.maps_ = maps.value().maps;
-  s.levels_ = std::move(maps.value().levels);
-  // Every map over the same atlas, with the same levels: filter() finds its taps once.
+  // Every map over the same atlas, with the same levels: filter() finds its taps once, and
+  // reads every map's channels of a texel from one place.
   const std::vector<MapLevel>* shape = nullptr;
-  for (const std::vector<MapLevel>& levels : s.levels_) {
+  for (MapKind kind : kMapKinds) {
+    const std::vector<MapLevel>& levels = maps.value().levels[static_cast<size_t>(kind)];
     if (levels.empty()) continue;
     if (!shape) shape = &levels;
     CHECK_EQ(levels.size(), shape->size());
     for (size_t l = 0; l < levels.size(); ++l)
       CHECK(levels[l].width == (*shape)[l].width && levels[l].height == (*shape)[l].height);
+    s.offset_[static_cast<size_t>(kind)] = s.stride_;
+    s.stored_.set(kind, true);
+    s.stride_ += levels[0].channels;
   }
-  for (const std::vector<MapLevel>& levels : s.levels_)
-    if (!levels.empty()) {
-      if (mesh.hasUvs())
-        s.labelCharts(mesh, levels[0].width, levels[0].height, static_cast<int>(levels.size()),
-                      static_cast<size_t>(index) < asset.manifest.lods.size()
-                          ? asset.manifest.lods[static_cast<size_t>(index)].gutter
-                          : 0);
-      break;
+  if (!shape) return s;
+  s.stride_ = (s.stride_ + 3) / 4 * 4;
+  if (s.stride_ > kMaxStride)
+    return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps hold " + std::to_string(s.stride_) +
+                 " channels, more than the renderer reads (" + std::to_string(kMaxStride) + ")"};
+  for (size_t l = 0; l < shape->size(); ++l) {
+    Level level{(*shape)[l].width, (*shape)[l].height, {}};
+    const size_t count = static_cast<size_t>(level.width) * level.height;
+    level.texels.assign(count * static_cast<size_t>(s.stride_), 0.0f);
+    for (MapKind kind : kMapKinds) {
+      std::vector<MapLevel>& levels = maps.value().levels[static_cast<size_t>(kind)];
+      if (levels.empty()) continue;
+      const int channels = levels[l].channels;
+      const float* from = levels[l].texels.data();
+      float* to = level.texels.data() + s.offset_[static_cast<size_t>(kind)];
+      for (size_t t = 0; t < count; ++t)
+        std::copy_n(from + t * channels, channels, to + t * static_cast<size_t>(s.stride_));
+      std::vector<float>().swap(levels[l].texels);  // each map's copy freed as it is merged
     }
+    s.levels_.push_back(std::move(level));
+  }
+  if (mesh.hasUvs())
+    s.labelCharts(mesh, s.levels_[0].width, s.levels_[0].height, static_cast<int>(s.levels_.size()),
+                  static_cast<size_t>(index) < asset.manifest.lods.size()
+                      ? asset.manifest.lods[static_cast<size_t>(index)].gutter
+                      : 0);
   return s;
 }
 
@@ -143,6 +164,11 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
       }
     charts_.push_back(std::move(coarse));
   }
+  for (ChartLevel& c : charts_) {
+    c.one.resize(c.id.size());
+    for (int y = 0; y < c.height; ++y)
+      for (int x = 0; x < c.width; ++x) c.one[static_cast<size_t>(y) * c.width + x] = oneChartAt(c, x, y) ? 1 : 0;
+  }
 }
 
 bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
@@ -150,6 +176,12 @@ bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
   const ChartLevel& c = charts_[static_cast<size_t>(std::min(level, static_cast<int>(charts_.size()) - 1))];
   const double tx = uv.x * c.width - 0.5, ty = (1 - uv.y) * c.height - 0.5;
   const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
+  if (ix >= 0 && iy >= 0 && ix < c.width && iy < c.height && !c.one.empty())
+    return c.one[static_cast<size_t>(iy) * c.width + ix] != 0;
+  return oneChartAt(c, ix, iy);
+}
+
+bool MapSampler::oneChartAt(const ChartLevel& c, int ix, int iy) {
   int32_t id = -1;
   for (int dy = 0; dy < 2; ++dy)
     for (int dx = 0; dx < 2; ++dx) {
@@ -163,21 +195,21 @@ bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
   return true;
 }
 
-void MapSampler::addTaps(const std::vector<MapLevel>& levels, const FilterProbe& p, std::vector<Tap>& taps) const {
-  double lod = std::clamp(p.level, 0.0, static_cast<double>(levels.size() - 1));
+void MapSampler::addTaps(const FilterProbe& p, std::vector<Tap>& taps) const {
+  double lod = std::clamp(p.level, 0.0, static_cast<double>(levels_.size() - 1));
   // The coarsest level used must keep its taps within the chart; finer ones then do too.
   for (int top = static_cast<int>(std::ceil(lod)); top > 0; --top)
     if (oneChart(top, p.uv))
       break;
     else
       lod = std::min(lod, top - 1.0);
-  const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels.size()) - 1);
+  const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, static_cast<int>(levels_.size()) - 1);
   const double between = lod - l0;
   for (int pass = 0; pass < 2; ++pass) {
     const double w_level = p.weight * (pass == 0 ? 1 - between : between);
     if (w_level <= 0) continue;
     const int level = pass == 0 ? l0 : l1;
-    const MapLevel& m = levels[static_cast<size_t>(level)];
+    const Level& m = levels_[static_cast<size_t>(level)];
     // Texel centres at (i + 0.5) / width; v = 0 is the bottom row; outside the map is empty.
     const double tx = p.uv.x * m.width - 0.5, ty = (1 - p.uv.y) * m.height - 0.5;
     const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
@@ -186,18 +218,8 @@ void MapSampler::addTaps(const std::vector<MapLevel>& levels, const FilterProbe&
       for (int dx = 0; dx < 2; ++dx) {
         const int x = ix + dx, y = iy + dy;
         if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
-        const Tap tap{level, static_cast<uint32_t>(y * m.width + x), w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay)};
-        // Neighbouring probes share texels, so a texel is merged with one the last few
-        // probes added (a box grid's neighbours are at most 2 probes, 16 taps, back):
-        // read once per map, and the search stays short on a footprint of 64 probes.
-        constexpr size_t kRecent = 24;
-        const auto from = taps.size() > kRecent ? taps.end() - kRecent : taps.begin();
-        auto same =
-            std::find_if(from, taps.end(), [&](const Tap& t) { return t.index == tap.index && t.level == tap.level; });
-        if (same != taps.end())
-          same->weight += tap.weight;
-        else
-          taps.push_back(tap);
+        taps.push_back(
+            {level, static_cast<uint32_t>(y * m.width + x), w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay)});
       }
   }
 }
@@ -231,6 +253,13 @@ void footprintProbes(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dv
   }
 }
 
+namespace {
+
+// Four float lanes (SSE2, which every x86-64 has; GCC and Clang lower it elsewhere).
+typedef float Lanes __attribute__((vector_size(16)));
+
+}  // namespace
+
 void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
                         std::vector<float>& scratch) const {
   // Cleared in place: the renderer calls this per pixel with a thread's own `out`.
@@ -239,30 +268,52 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   out.nn = Sym3{};
   out.kn = glm::dmat3(0.0);
   out.horizon.assign(2 * static_cast<size_t>(azimuths_), 0.0);
-  // The maps share the atlas and its levels (readLodMaps checks them against it), so the
-  // probes and their taps are found once, from the first map, and read from every map.
-  const std::vector<MapLevel>* shape = nullptr;
-  for (const std::vector<MapLevel>& levels : levels_)
-    if (!levels.empty() && !shape) shape = &levels;
-  if (!shape) return;
+  if (levels_.empty()) return;
   thread_local std::vector<FilterProbe> probes;
-  thread_local std::vector<Tap> taps;
-  footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2((*shape)[0].width, (*shape)[0].height), probes);
+  thread_local std::vector<Tap> taps, merged;
+  footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2(levels_[0].width, levels_[0].height), probes);
   taps.clear();
-  for (const FilterProbe& p : probes) addTaps(*shape, p, taps);
-  for (MapKind kind : kMapKinds) {
-    const std::vector<MapLevel>& levels = levels_[static_cast<size_t>(kind)];
-    if (levels.empty()) continue;
-    const int channels = levels[0].channels;
-    scratch.assign(static_cast<size_t>(channels), 0.0f);
-    float* sum = scratch.data();
-    for (const Tap& tap : taps) {
-      const float* t = levels[static_cast<size_t>(tap.level)].texels.data() + size_t{tap.index} * channels;
-      const float w = static_cast<float>(tap.weight);
-      for (int c = 0; c < channels; ++c) sum[c] += w * t[c];
+  for (const FilterProbe& p : probes) addTaps(p, taps);
+  // Neighbouring probes share texels: each texel is read once, with its weights summed,
+  // found through a small open-addressed table (at most 64 probes of 8 taps, so at most
+  // half full), whose slots are cleared by a new generation rather than rewritten.
+  constexpr int kTableBits = 10;
+  struct Slot {
+    uint64_t key = 0;
+    uint32_t generation = 0, tap = 0;
+  };
+  thread_local std::vector<Slot> table(size_t{1} << kTableBits);
+  thread_local uint32_t generation = 0;
+  if (++generation == 0) std::fill(table.begin(), table.end(), Slot{}), generation = 1;
+  CHECK_LE(taps.size(), table.size() / 2);
+  merged.clear();
+  for (const Tap& tap : taps) {
+    const uint64_t key = (static_cast<uint64_t>(tap.level) << 32) | tap.index;
+    size_t slot = (key * 0x9E3779B97F4A7C15ull) >> (64 - kTableBits);
+    while (table[slot].generation == generation && table[slot].key != key) slot = (slot + 1) & (table.size() - 1);
+    if (table[slot].generation == generation) {
+      merged[table[slot].tap].weight += tap.weight;
+    } else {
+      table[slot] = {key, generation, static_cast<uint32_t>(merged.size())};
+      merged.push_back(tap);
     }
-    out.readChannels(kind, sum);
   }
+  // Every map at once: a texel's channels of all the maps are adjacent (Level).
+  const size_t lanes = static_cast<size_t>(stride_) / 4;
+  scratch.assign(static_cast<size_t>(stride_), 0.0f);
+  Lanes sum[kMaxStride / 4] = {};
+  for (const Tap& tap : merged) {
+    const float* t = levels_[static_cast<size_t>(tap.level)].texels.data() + size_t{tap.index} * stride_;
+    const float w = static_cast<float>(tap.weight);
+    for (size_t k = 0; k < lanes; ++k) {
+      Lanes v;
+      __builtin_memcpy(&v, t + 4 * k, sizeof v);
+      sum[k] += w * v;
+    }
+  }
+  __builtin_memcpy(scratch.data(), sum, scratch.size() * sizeof(float));
+  for (MapKind kind : kMapKinds)
+    if (stored_.has(kind)) out.readChannels(kind, scratch.data() + offset_[static_cast<size_t>(kind)]);
 }
 
 }  // namespace aplod

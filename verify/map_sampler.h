@@ -61,24 +61,41 @@ class MapSampler {
     uint32_t index = 0;  // y width + x
     double weight = 0;
   };
-  // The taps of one trilinear probe of maps of `levels`' sizes: at its level (fractional;
-  // lowered to the finest level whose taps all lie in one chart), times its weight, each
-  // added to `taps` (a texel already there gets the weight added).
-  void addTaps(const std::vector<MapLevel>& levels, const FilterProbe& probe, std::vector<Tap>& taps) const;
+  // The taps of one trilinear probe: at its level (fractional; lowered to the finest level
+  // whose taps all lie in one chart), times its weight, appended to `taps` (a texel may be
+  // there twice: filter() merges them).
+  void addTaps(const FilterProbe& probe, std::vector<Tap>& taps) const;
   // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
   bool oneChart(int level, glm::dvec2 uv) const;
+  struct ChartLevel;
+  // The same for the 2 x 2 texels of `c` from (ix, iy), any of them outside it.
+  static bool oneChartAt(const ChartLevel& c, int ix, int iy);
   // Labels every texel of every MIP level of the atlas with the chart whose triangles
   // cover it or whose gutter (`gutter` texels wide at level 0) it is in: -1 none, -2 more
   // than one.
   void labelCharts(const Mesh& mesh, int width, int height, int levels, int gutter);
 
   MapSet maps_ = MapSet::none();
-  std::array<std::vector<MapLevel>, kMapKindCount> levels_;  // per MapKind, level 0 first; empty if absent
+  // Every map of a MIP level in one array, texel by texel: a texel's channels of every map
+  // side by side (map k's at offset_[k]), `stride_` floats a texel, a multiple of 4 (the
+  // rest zero), so that a tap reads one run of memory for all the maps, 4 lanes at a time.
+  struct Level {
+    int width = 0, height = 0;
+    std::vector<float> texels;
+  };
+  std::vector<Level> levels_;             // level 0 first; empty without maps
+  static constexpr int kMaxStride = 128;  // 97 at most: every map with 32 horizon azimuths
+  std::array<int, kMapKindCount> offset_{};
+  MapSet stored_ = MapSet::none();  // the maps levels_ holds
+  int stride_ = 0;
   size_t map_bytes_ = 0;
   int azimuths_ = kDefaultHorizonAzimuths;
   struct ChartLevel {
     int width = 0, height = 0;
     std::vector<int32_t> id;
+    // Whether the 2 x 2 texels from (x, y) to (x + 1, y + 1) (those inside the level) hold
+    // one chart's texels at most: oneChart's answer at a glance, 1 or 0 per texel.
+    std::vector<uint8_t> one;
   };
   std::vector<ChartLevel> charts_;  // per MIP level of the maps
 };

@@ -1,0 +1,90 @@
+// The sweep's frames, one at a time, on 2 threads (the machine's cores): the LOD renderer's
+// frame without shadow rays (primary rays, box-filtered map lookups of every map, the best
+// variant's shading) against the reference's 1-spp frame of the full mesh, as
+// `aplod bench render` sets them against each other, for profiling either alone:
+//   build/bench/render_bench [--benchmark_filter=lod]
+// The asset is built once per run from APLOD_BENCH_MESH, else the shared igea scan, else a
+// 256-cell bumpy sphere; APLOD_BENCH_PX sets the object's size on screen (default 256).
+#include <cstdlib>
+#include <filesystem>
+
+#include <benchmark/benchmark.h>
+
+#include "asset/camera.h"
+#include "asset/lod_selection.h"
+#include "bake/fine_surface.h"
+#include "gen/surfaces.h"
+#include "mesh/mesh_io.h"
+#include "pipeline/build.h"
+#include "verify/lod_renderer.h"
+#include "verify/reference_renderer.h"
+
+namespace {
+
+using namespace aplod;
+namespace fs = std::filesystem;
+
+struct Setup {
+  fs::path dir;
+  Asset asset;
+  std::unique_ptr<FineSurface> fine;
+  std::unique_ptr<LodScene> scene;
+  Camera camera;
+  glm::dvec3 light{0.0};
+};
+
+Setup& setup() {
+  static Setup s = [] {
+    Setup out;
+    out.dir = fs::temp_directory_path() / "aplod-render-bench";
+    fs::create_directories(out.dir);
+    auto device = EmbreeDevice::create(0).value();
+    std::string mesh;
+    if (const char* env = std::getenv("APLOD_BENCH_MESH")) mesh = env;
+    if (mesh.empty() && fs::exists("../shared/data/meshes/scans/igea.ply"))
+      mesh = "../shared/data/meshes/scans/igea.ply";
+    if (mesh.empty()) {
+      GenOptions g;
+      g.resolution = 256;
+      mesh = (out.dir / "sphere.ply").string();
+      (void)writePly(generateSurface(SurfaceKind::BumpySphere, g), mesh);
+    }
+    BuildOptions o;
+    o.mesh = mesh;
+    o.output = (out.dir / "asset.aplod").string();
+    o.force = true;
+    o.device = device;
+    if (auto built = buildAsset(o); !built) {
+      fprintf(stderr, "render_bench: %s\n", built.error().message.c_str());
+      std::exit(1);
+    }
+    out.asset = readAsset(o.output).value();
+    const double size_px = std::getenv("APLOD_BENCH_PX") ? std::atof(std::getenv("APLOD_BENCH_PX")) : 256;
+    out.fine = std::make_unique<FineSurface>(FineSurface::build(device, out.asset.meshes[0]).value());
+    out.scene = LodScene::load(device, out.asset, selectLod(out.asset.manifest, size_px)).value();
+    out.camera = makeCamera(out.asset.manifest.sphere, out.asset.meshes[0], 30, 45, size_px, 512);
+    out.light = directionFromAngles(60, 50);
+    return out;
+  }();
+  return s;
+}
+
+void BM_LodFrameUnshadowed(benchmark::State& state) {
+  Setup& s = setup();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        s.scene->render(s.camera, s.light, Variant::Full, {}, MapFilter::Box, nullptr, CastShadowOptions{0, false}));
+}
+
+void BM_ReferenceFrame1spp(benchmark::State& state) {
+  Setup& s = setup();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(renderReference(*s.fine, s.asset.manifest.material, s.camera, s.light, 1, 1));
+}
+
+BENCHMARK(BM_LodFrameUnshadowed)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReferenceFrame1spp)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -302,6 +302,10 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
     const std::array<MapDecision, kMapKindCount> made = decideMaps(baker, coarse, width, height, options, baked);
     decisions.assign(made.begin(), made.end());
   }
+  // The selection's texels (hundreds of MiB on a large atlas, in small blocks allocated by
+  // every thread) are freed: given back before the maps' level 0 is allocated, they would
+  // otherwise stay resident beside it (measured on the 1M-triangle sphere: 452 MiB).
+  releaseFreedMemory();
   CHECK_EQ(decisions.size(), kMapKinds.size());
   for (const MapDecision& d : decisions) {
     baked.kept.set(d.kind, d.keep);

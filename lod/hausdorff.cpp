@@ -5,6 +5,7 @@
 #include <utility>
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
 #include <glm/geometric.hpp>
@@ -60,11 +61,11 @@ std::vector<glm::dvec3> mortonOrdered(const std::vector<glm::dvec3>& points) {
   return ordered;
 }
 
-// The largest distance from the points to the surface: the points in Morton order, each
-// query started from the one before's answer (exact either way; the hint is near, so the
-// search is short).
-double maxDistance(const std::vector<glm::dvec3>& unordered, const SurfaceQuery& query) {
-  const std::vector<glm::dvec3> points = mortonOrdered(unordered);
+// The largest distance from the points (in Morton order) to the surface: each query
+// started from the one before's answer (exact either way; the hint is near, so the search
+// is short).
+double maxDistance(const std::vector<glm::dvec3>& points, const SurfaceQuery& query) {
+  if (points.empty()) return 0.0;
   return tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, points.size(), 1024), 0.0,
       [&](const tbb::blocked_range<size_t>& r, double best) {
@@ -81,15 +82,25 @@ double maxDistance(const std::vector<glm::dvec3>& unordered, const SurfaceQuery&
 
 }  // namespace
 
-HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b,
-                                  const SurfaceQuery& query_b, size_t count, uint64_t seed) {
-  const std::vector<glm::dvec3> on_a = surfaceSamples(a, count, seed), on_b = surfaceSamples(b, count, seed + 1);
+HausdorffSamples::HausdorffSamples(const Mesh& mesh, size_t count_, uint64_t seed_)
+    : points(mortonOrdered(surfaceSamples(mesh, count_, seed_))), count(count_), seed(seed_) {}
+
+HausdorffResult hausdorffDistance(const HausdorffSamples& a, const SurfaceQuery& query_a, const Mesh& b,
+                                  const SurfaceQuery& query_b) {
   HausdorffResult h;
-  h.samples_a = on_a.size();
+  h.samples_a = a.points.size();
+  // b's samples are taken while a's are queried.
+  std::vector<glm::dvec3> on_b;
+  tbb::parallel_invoke([&] { h.a_to_b = maxDistance(a.points, query_b); },
+                       [&] { on_b = mortonOrdered(surfaceSamples(b, a.count, a.seed + 1)); });
   h.samples_b = on_b.size();
-  h.a_to_b = maxDistance(on_a, query_b);
   h.b_to_a = maxDistance(on_b, query_a);
   return h;
+}
+
+HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b,
+                                  const SurfaceQuery& query_b, size_t count, uint64_t seed) {
+  return hausdorffDistance(HausdorffSamples(a, count, seed), query_a, b, query_b);
 }
 
 }  // namespace aplod

@@ -23,9 +23,21 @@ struct HausdorffResult {
   double value() const { return a_to_b > b_to_a ? a_to_b : b_to_a; }
 };
 
-// Symmetric Hausdorff distance estimated from surfaceSamples(count) of each mesh, queries
-// in parallel. An estimate from below: the true maximum may fall between samples.
+// Symmetric Hausdorff distance estimated from surfaceSamples(count) of each mesh (seeds
+// `seed` and `seed` + 1), queries in parallel. An estimate from below: the true maximum may
+// fall between samples.
 HausdorffResult hausdorffDistance(const Mesh& a, const SurfaceQuery& query_a, const Mesh& b,
                                   const SurfaceQuery& query_b, size_t count, uint64_t seed = 1);
+
+// The same with a's samples taken once for many meshes b (the levels of a chain against the
+// full mesh): HausdorffSamples(a, count, seed), then the distances to and from each b.
+struct HausdorffSamples {
+  HausdorffSamples(const Mesh& mesh, size_t count, uint64_t seed = 1);
+  std::vector<glm::dvec3> points;  // surfaceSamples, in the order the queries take them
+  size_t count = 0;
+  uint64_t seed = 1;
+};
+HausdorffResult hausdorffDistance(const HausdorffSamples& a, const SurfaceQuery& query_a, const Mesh& b,
+                                  const SurfaceQuery& query_b);
 
 }  // namespace aplod

@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <glm/geometric.hpp>
 
 #include "lod/hausdorff.h"
@@ -16,10 +18,18 @@ namespace {
 
 // A level's measured error: its degenerate faces dropped (collapses can leave exact slivers;
 // readers drop them), then its symmetric Hausdorff distance to the welded full mesh.
-HausdorffResult measureLevel(const Mesh& welded, const SurfaceQuery& welded_query, Mesh& level, size_t samples) {
+// The full mesh's side of the measure, made once for every level: its closest-point queries
+// and its samples.
+struct FullMeasure {
+  SurfaceQuery query;
+  HausdorffSamples samples;
+  FullMeasure(const Mesh& welded, size_t samples_) : query(welded), samples(welded, samples_) {}
+};
+
+HausdorffResult measureLevel(const FullMeasure& full, Mesh& level) {
   removeDegenerateFaces(level);
   const SurfaceQuery query(level);
-  return hausdorffDistance(welded, welded_query, level, query, samples);
+  return hausdorffDistance(full.samples, full.query, level, query);
 }
 
 // The coarsest simplification of `from` (the full mesh or the level before) whose error is at most
@@ -32,8 +42,8 @@ struct Searched {
   Mesh mesh;  // positions and triangles, cleaned of degenerate faces
   size_t target = 0;
 };
-std::optional<Searched> searchErrorTarget(const Mesh& welded, const SurfaceQuery& welded_query, const Mesh& from,
-                                          double target, const LodOptions& o) {
+std::optional<Searched> searchErrorTarget(const FullMeasure& full, const Mesh& from, double target,
+                                          const LodOptions& o) {
   std::optional<Searched> best;
   size_t meets = 0, fails = 4;  // counts known to meet the target (0: none yet) and not to
   const size_t top = from.triangleCount() > 1 ? from.triangleCount() - 1 : 0;
@@ -42,7 +52,7 @@ std::optional<Searched> searchErrorTarget(const Mesh& welded, const SurfaceQuery
   for (int attempt = 0; attempt < 10; ++attempt) {
     std::vector<Mesh> made = simplifyChain(from, {guess}, o.engine, {}, o.lock_border);
     if (made.empty()) break;
-    const double e = measureLevel(welded, welded_query, made.back(), o.hausdorff_samples).value();
+    const double e = measureLevel(full, made.back()).value();
     const size_t got = made.back().triangleCount();
     if (e <= target) {
       if (!best || got < best->mesh.triangleCount()) best = Searched{std::move(made.back()), guess};
@@ -67,37 +77,42 @@ std::optional<Searched> searchErrorTarget(const Mesh& welded, const SurfaceQuery
 
 // Measures each of `meshes` (simplified from `welded`, target counts `targets`) against the
 // full mesh and appends it to the chain as a level: degenerate faces dropped, Hausdorff
-// distance, the chain's non-decreasing error, attributes transferred.
-void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, std::vector<Mesh>& meshes,
-                  const std::vector<size_t>& targets, const LodOptions& o) {
-  const SurfaceQuery full_query(welded);
+// distance, the chain's non-decreasing error, attributes transferred. The levels are
+// measured at once (each in parallel too), so that one's serial parts (its tree, its
+// samples) overlap another's queries; the same figures as one after another.
+void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, const FullMeasure& measure,
+                  std::vector<Mesh>& meshes, const std::vector<size_t>& targets, const LodOptions& o) {
   // Attributes come from the full mesh as loaded: the same tree where welding changed
   // nothing (no seams), else its own.
   const bool same = full.positions == welded.positions && full.triangles == welded.triangles;
   std::optional<SurfaceQuery> own_attribute_query;
   if (!same) own_attribute_query.emplace(full);
-  const SurfaceQuery& attribute_query = same ? full_query : *own_attribute_query;
-  double error = 0;
-  for (size_t i = 0; i < meshes.size(); ++i) {
-    LodLevel level;
+  const SurfaceQuery& attribute_query = same ? measure.query : *own_attribute_query;
+  std::vector<LodLevel> levels(meshes.size());
+  std::vector<HausdorffResult> measured(meshes.size());
+  tbb::parallel_for(size_t{0}, meshes.size(), [&](size_t i) {
+    LodLevel& level = levels[i];
     level.mesh = std::move(meshes[i]);
     level.mesh.source = full.source;
     level.target = targets[i];
-    const HausdorffResult h = measureLevel(welded, full_query, level.mesh, o.hausdorff_samples);
-    chain.hausdorff_samples = std::max(h.samples_a, h.samples_b);
-    level.hausdorff = h.value();
-    error = std::max(error, level.hausdorff);
-    level.error = error;
+    measured[i] = measureLevel(measure, level.mesh);
     transferAttributes(level.mesh, full, attribute_query, o.keep_creases_deg);
-    chain.levels.push_back(std::move(level));
-    reportProgress(o.progress, 0.7 + 0.3 * double(i + 1) / meshes.size());
+  });
+  double error = 0;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    chain.hausdorff_samples = std::max(measured[i].samples_a, measured[i].samples_b);
+    levels[i].hausdorff = measured[i].value();
+    error = std::max(error, levels[i].hausdorff);
+    levels[i].error = error;
+    chain.levels.push_back(std::move(levels[i]));
   }
+  reportProgress(o.progress, 1.0);
 }
 
 // --target-error: one level per error, each the coarsest that meets it.
 LodChain buildErrorTargetChain(const Mesh& full, const LodOptions& o, LodChain chain) {
   const Mesh welded = positionWelded(full);
-  const SurfaceQuery welded_query(welded);
+  const FullMeasure measure(welded, o.hausdorff_samples);
   std::vector<Mesh> meshes;
   std::vector<size_t> targets;
   std::string missed;
@@ -105,7 +120,7 @@ LodChain buildErrorTargetChain(const Mesh& full, const LodOptions& o, LodChain c
     const LodOptions::TargetError& t = o.target_errors[i];
     const double target = t.of_diameter ? t.value * 2 * chain.sphere.radius : t.value;
     const Mesh& from = meshes.empty() ? welded : meshes.back();
-    std::optional<Searched> found = searchErrorTarget(welded, welded_query, from, target, o);
+    std::optional<Searched> found = searchErrorTarget(measure, from, target, o);
     reportProgress(o.progress, 0.7 * double(i + 1) / o.target_errors.size());
     if (!found) {
       missed += (missed.empty() ? "" : ", ") + std::to_string(target);
@@ -114,7 +129,7 @@ LodChain buildErrorTargetChain(const Mesh& full, const LodOptions& o, LodChain c
     targets.push_back(found->target);
     meshes.push_back(std::move(found->mesh));
   }
-  appendLevels(chain, full, welded, meshes, targets, o);
+  appendLevels(chain, full, welded, measure, meshes, targets, o);
   chain.stopped = "made " + std::to_string(meshes.size()) + " of the " + std::to_string(o.target_errors.size()) +
                   " levels asked for by their error";
   if (!missed.empty())
@@ -162,9 +177,13 @@ LodChain buildLodChain(const Mesh& full, const LodOptions& o) {
   }
   const Mesh welded = positionWelded(full);
   auto progress = [&](double f) { reportProgress(o.progress, 0.7 * f); };
-  std::vector<Mesh> meshes = simplifyChain(welded, targets, o.engine, progress, o.lock_border);
+  // The full mesh's tree and samples are made while the chain is simplified.
+  std::vector<Mesh> meshes;
+  std::optional<FullMeasure> measure;
+  tbb::parallel_invoke([&] { meshes = simplifyChain(welded, targets, o.engine, progress, o.lock_border); },
+                       [&] { measure.emplace(welded, o.hausdorff_samples); });
   const size_t made = meshes.size();
-  appendLevels(chain, full, welded, meshes, targets, o);
+  appendLevels(chain, full, welded, *measure, meshes, targets, o);
   const size_t last = chain.levels.back().mesh.triangleCount();
   if (made < targets.size() || (made > 0 && last > targets[made - 1] + targets[made - 1] / 20))
     chain.stopped = "level " + std::to_string(chain.levels.size() - (made == 0 ? 0 : 1)) + " could not reach " +

@@ -16,19 +16,24 @@ namespace aplod {
 
 namespace {
 
-// Writes `pixels` through a temporary whose name keeps the extension, so that OpenImageIO
-// picks the writer.
+// Encodes `pixels` in memory, in the format of `path`'s extension, then writes the file
+// atomically: OpenImageIO's writers never write to the disk themselves, so that a failed
+// write (a full disk) is our error like any other, and OpenEXR may compress in its own
+// threads (setImageThreads), where a write of its own that fails waits forever.
 Result<void> writeImage(const std::string& path, const OIIO::ImageSpec& spec, const void* pixels,
                         OIIO::TypeDesc format) {
-  return writeThroughTemporary(path, [&](const std::string& temp) -> Result<void> {
-    auto out = OIIO::ImageOutput::create(temp);
+  const std::string name = "memory" + std::filesystem::path(path).extension().string();
+  std::vector<unsigned char> bytes;
+  {
+    OIIO::Filesystem::IOVecOutput memory(bytes);
+    auto out = OIIO::ImageOutput::create(name);
     if (!out) return Error{path + ": cannot write: " + OIIO::geterror()};
-    if (!out->open(temp, spec) || !out->write_image(format, pixels) || !out->close()) {
+    if (!out->set_ioproxy(&memory) || !out->open(name, spec) || !out->write_image(format, pixels) || !out->close()) {
       const std::string message = out->geterror();
       return Error{path + ": " + (message.empty() ? "cannot write" : message)};
     }
-    return {};
-  });
+  }
+  return writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace
@@ -156,11 +161,11 @@ Result<DecodedImage> decodeImageBytes(std::string_view bytes,
 
 void setImageThreads(int threads) {
   OIIO::attribute("threads", threads);
-  // OpenEXR compresses in its own worker threads, and when a write fails under them (a full
-  // disk: ENOSPC, EIO) OpenEXR 3.1's TiledOutputFile::writeTiles waits on them forever
-  // (found by Reliability.AWriteThatFailsAnywhereLeavesTheOldAssetOrNone). -1: OpenEXR
-  // works in the calling thread, where a failed write is an error like any other.
-  OIIO::attribute("exr_threads", -1);
+  // OpenEXR compresses a file's tiles in `threads` worker threads. When a write fails under
+  // them (a full disk: ENOSPC, EIO) OpenEXR 3.1's TiledOutputFile::writeTiles waits on them
+  // forever (found by Reliability.AWriteThatFailsAnywhereLeavesTheOldAssetOrNone): every EXR
+  // is encoded into memory and written by us (writeImage, writeMapFile), so none fails there.
+  OIIO::attribute("exr_threads", threads);
 }
 
 glm::vec3 heatColor(double value) {

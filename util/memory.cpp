@@ -1,5 +1,9 @@
 #include "util/memory.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -143,6 +147,12 @@ StageClock::StageClock() : start_(secondsNow()), peak_at_start_(peakMemory()) {
 StageClock::~StageClock() {
   stop_ = true;
   sampler_.join();
+}
+
+void releaseFreedMemory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
 }
 
 void StageClock::lap(std::string name) {

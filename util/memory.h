@@ -37,6 +37,11 @@ std::string memoryLimitText(uint64_t limit);
 // ru_maxrss) and its resident set now; 0 where they cannot be read.
 uint64_t peakMemory();
 uint64_t residentMemory();
+// Gives the memory freed so far back to the system where the allocator holds it (glibc's
+// malloc_trim: every arena's free pages). After a phase of many small allocations in many
+// threads (the bake's map selection), whose pages the large allocations that follow (maps:
+// mapped on their own) would never reuse.
+void releaseFreedMemory();
 
 // Asks the kernel to back [data, data + bytes) with transparent huge pages where it
 // offers them (Linux's madvise mode): a first touch of 4 KiB pages costs about 2.5 ms per

@@ -94,7 +94,7 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
     }
 
   // Level 0: a texel belongs to the charts whose triangles overlap its square.
-  ChartLevel base{width, height, std::vector<int32_t>(static_cast<size_t>(width) * height, -1)};
+  ChartLevel base{width, height, std::vector<int32_t>(static_cast<size_t>(width) * height, -1), {}};
   for (uint32_t f = 0; f < nf; ++f) {
     glm::dvec2 t[3];
     for (int k = 0; k < 3; ++k) {
@@ -148,7 +148,7 @@ void MapSampler::labelCharts(const Mesh& mesh, int width, int height, int levels
   charts_.push_back(std::move(base));
   while (static_cast<int>(charts_.size()) < levels) {
     const ChartLevel& fine = charts_.back();
-    ChartLevel coarse{std::max(1, fine.width / 2), std::max(1, fine.height / 2), {}};
+    ChartLevel coarse{std::max(1, fine.width / 2), std::max(1, fine.height / 2), {}, {}};
     coarse.id.assign(static_cast<size_t>(coarse.width) * coarse.height, -1);
     for (int y = 0; y < coarse.height; ++y)
       for (int x = 0; x < coarse.width; ++x) {

@@ -4,6 +4,7 @@ aplod_library(bench
   SOURCES bake_compare.cpp bench_report.cpp child_process.cpp render_compare.cpp simplify_compare.cpp
   DEPS aplod::pipeline aplod::verify aplod::gen
   PRIVATE_DEPS meshoptimizer::meshoptimizer TBB::tbb)
+target_compile_definitions(aplod_bench PRIVATE APLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(APLOD_BUILD_BENCH)
   add_executable(mesh_io_bench mesh_io_bench.cpp)
@@ -21,7 +22,7 @@ if(APLOD_BUILD_BENCH)
   aplod_apply_options(simplify_bench)
 
   add_executable(render_bench render_bench.cpp)
-  target_link_libraries(render_bench PRIVATE aplod::pipeline aplod::verify aplod::gen benchmark::benchmark)
+  target_link_libraries(render_bench PRIVATE aplod::bench aplod::gen benchmark::benchmark)
   aplod_apply_options(render_bench)
 
   add_executable(shading_bench shading_bench.cpp)

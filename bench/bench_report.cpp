@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "util/format.h"
@@ -24,6 +25,17 @@ void BenchCsv::row(const std::string& benchmark, const std::string& metric, cons
                    const std::string& unit, const std::string& peer, const std::string& peer_value,
                    const std::string& ratio) {
   rows_ += benchmark + "," + metric + "," + value + "," + unit + "," + peer + "," + peer_value + "," + ratio + "\n";
+}
+
+std::optional<std::filesystem::path> sharedMeshes() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("APLOD_SHARED_DATA"); env && *env) {
+    if (fs::is_directory(fs::path(env) / "meshes")) return fs::path(env) / "meshes";
+    return std::nullopt;
+  }
+  const fs::path guess = fs::path(APLOD_SOURCE_DIR).parent_path() / "shared" / "data" / "meshes";
+  if (fs::is_directory(guess)) return guess;
+  return std::nullopt;
 }
 
 std::string benchNumber(double v) {

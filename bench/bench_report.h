@@ -3,6 +3,8 @@
 // render benchmark's plots of run time against error).
 #pragma once
 
+#include <filesystem>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -28,6 +30,10 @@ class BenchCsv {
 
 // A number as bench.csv writes it (8 significant digits).
 std::string benchNumber(double value);
+
+// The larger mesh collection next to the repository (APLOD_SHARED_DATA/meshes, else
+// ../shared/data/meshes beside the source tree), if this checkout has it.
+std::optional<std::filesystem::path> sharedMeshes();
 
 struct SimplifySummary {
   size_t meshes = 0;

@@ -3,7 +3,8 @@
 // variant's shading) against the reference's 1-spp frame of the full mesh, as
 // `aplod bench render` sets them against each other, for profiling either alone:
 //   build/bench/render_bench [--benchmark_filter=lod]
-// The asset is built once per run from APLOD_BENCH_MESH, else the shared igea scan, else a
+// The asset is built once per run from APLOD_BENCH_MESH, else the shared igea scan (as `aplod
+// bench` finds it), else a
 // 256-cell bumpy sphere; APLOD_BENCH_PX sets the object's size on screen (default 256).
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "asset/camera.h"
 #include "asset/lod_selection.h"
 #include "bake/fine_surface.h"
+#include "bench/bench_report.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
 #include "pipeline/build.h"

@@ -21,17 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The larger mesh collection next to the repository, if this checkout has it.
-std::optional<fs::path> sharedMeshes() {
-  if (const char* env = std::getenv("APLOD_SHARED_DATA"); env && *env) {
-    if (fs::is_directory(fs::path(env) / "meshes")) return fs::path(env) / "meshes";
-    return std::nullopt;
-  }
-  const fs::path guess = fs::path(APLOD_SOURCE_DIR).parent_path() / "shared" / "data" / "meshes";
-  if (fs::is_directory(guess)) return guess;
-  return std::nullopt;
-}
-
 Result<std::vector<SimplifyBenchInput>> benchInputs(const std::string& list) {
   std::vector<SimplifyBenchInput> inputs;
   std::vector<std::string> paths;

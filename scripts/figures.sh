@@ -78,10 +78,11 @@ PY
 
 # The Google Benchmark programs: map lookups (ours against OpenImageIO's TextureSystem),
 # shading evaluations per variant, mesh loading (ours against OpenMesh), simplification
-# alone (ours against meshoptimizer, with page faults).
+# alone (ours against meshoptimizer, with page faults), the LOD frame against the reference's
+# 1-spp frame.
 micro() {
   local name
-  for name in sampler_bench shading_bench mesh_io_bench simplify_bench; do
+  for name in sampler_bench shading_bench mesh_io_bench simplify_bench render_bench; do
     local f=$out/${name%_bench}.csv
     header "$f" "build/bench/$name --benchmark_format=csv --benchmark_repetitions=3 --benchmark_report_aggregates_only=true"
     "$build/bench/$name" --benchmark_format=csv --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \

@@ -91,8 +91,8 @@ endforeach()
 target_compile_definitions(gltf_tests PRIVATE APLOD_JS_DIR="${APLOD_JS_DIR}")
 
 aplod_test(verify_tests
-  SOURCES verify/gltf_sampler_test.cpp verify/image_metrics_test.cpp verify/reference_renderer_test.cpp
-          verify/sweep_test.cpp
+  SOURCES verify/gltf_sampler_test.cpp verify/image_metrics_test.cpp verify/map_sampler_test.cpp
+          verify/reference_renderer_test.cpp verify/sweep_test.cpp
   DEPS aplod::verify aplod::pipeline aplod::gen OpenImageIO::OpenImageIO
   LABEL verify)
 

@@ -219,6 +219,7 @@ SlopeNodes slopeNodes(const WidenedLobe& widened, bool kurtosis_nodes) {
 struct NodeNormals {
   SlopeNodes rule;
   glm::dvec3 n[9];
+  glm::dvec2 slope[9];  // n = normalize(m - slope.x t - slope.y b) in the widened lobe's frame
   double w[9];
 };
 
@@ -242,6 +243,7 @@ NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
     for (int j = 0; j < 3; ++j) {
       const glm::dvec2 slope = q.nodes[i] * std::sqrt(q.share * l1) * e1 + q.nodes[j] * std::sqrt(q.share * l2) * e2;
       out.n[3 * i + j] = glm::normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
+      out.slope[3 * i + j] = slope;
       out.w[3 * i + j] = q.weights[i] * q.weights[j];
     }
   return out;
@@ -263,23 +265,62 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
   const double det = glm::determinant(node_a2);
   const glm::dmat2 inverse = glm::inverse(node_a2);
   const double root_det = std::sqrt(det);
+  // Each node's normal is n = (m - s_x t - s_y b) / U, U = sqrt(1 + |s|^2), in the widened
+  // lobe's orthonormal frame (t, b, m), and its lobe's frame is frameAbout(n, t): t' = (t -
+  // (t.n) n) / L with t.n = -s_x / U and L U = sqrt(1 + s_y^2), b' = n x t'. So every dot
+  // product a node needs is a combination of each direction's three components in (t, b, m),
+  // found once here: X.n = (X.m - s_x X.t - s_y X.b) / U, X.t' = (X.t + s_x X.n / U) / L,
+  // X.b' = (X.b + s_y X.m) / (L U) (b x t = -m, m x t = b).
+  struct Components {
+    double t, b, m;
+  };
+  auto components = [&](glm::dvec3 x) {
+    return Components{glm::dot(x, wide.t), glm::dot(x, wide.b), glm::dot(x, wide.m)};
+  };
+  const Components cl = components(l), cv = components(v), ch = components(h), cg = components(g);
+  // The node's lobe's alpha^2 matrix applied to a direction's (t', b') components.
+  auto quadratic = [&](double x, double y) {
+    return node_a2[0][0] * x * x + 2 * node_a2[1][0] * x * y + node_a2[1][1] * y * y;
+  };
   double sum = 0, total = 0;
   for (int k = 0; k < 9; ++k) {
-    const glm::dvec3 n = nodes.n[k];
-    const double jacobian = std::max(glm::dot(n, v), 0.0) / std::max(glm::dot(n, g), 1e-3);
+    const double sx = nodes.slope[k].x, sy = nodes.slope[k].y;
+    const double u = std::sqrt(1 + sx * sx + sy * sy), lu = std::sqrt(1 + sy * sy);
+    auto along = [&](const Components& c) { return (c.m - sx * c.t - sy * c.b) / u; };
+    const double n_v = along(cv), n_g = along(cg);
+    const double jacobian = std::max(n_v, 0.0) / std::max(n_g, 1e-3);
     const double w = nodes.w[k] * jacobian;
     if (!(w > 0)) continue;
     total += w;
     // A node turned from the light or from the half vector adds nothing (D or n.l is 0).
-    const double n_dot_l = std::max(glm::dot(n, l), 0.0), hm = glm::dot(h, n);
+    const double n_l = along(cl), hm = along(ch);
+    const double n_dot_l = std::max(n_l, 0.0);
     if (!(n_dot_l > 0) || !(hm > 0) || !(det > 0)) continue;
-    const Frame f = frameAbout(n, wide.t);
-    // The node's lobe in its own frame: the same slope covariance, carried over.
-    const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
-    const glm::dvec2 slope(glm::dot(h, f.t) / hm, glm::dot(h, f.b) / hm);
+    double visibility;
+    glm::dvec2 slope;
+    if (lu / u > 1e-6) {  // frameAbout's own test (L > 1e-6): its Gram-Schmidt frame
+      const double l_len = lu / u;
+      auto tangential = [&](const Components& c, double n_c) {
+        return glm::dvec2((c.t + sx * n_c / u) / l_len, (c.b + sy * c.m) / lu);
+      };
+      slope = tangential(ch, hm) / hm;
+      // AnisotropicGgx::visibility with m.v = n_v > 0 (w > 0 above) and m.l = n_l > 0.
+      const glm::dvec2 ls = tangential(cl, n_l), vs = tangential(cv, n_v);
+      const double ml = std::min(n_l, 1.0), mv = std::min(n_v, 1.0);
+      const double lambda_l = 0.5 * (-1 + std::sqrt(1 + quadratic(ls.x, ls.y) / std::max(n_l * n_l, 1e-300)));
+      const double denominator =
+          4 * ml * (mv * (1 + lambda_l) + 0.5 * (std::sqrt(mv * mv + quadratic(vs.x, vs.y)) - mv));
+      visibility = denominator > 0 ? 1 / denominator : 0;
+    } else {  // a node at right angles to the tangent: frameAbout's other frame
+      const glm::dvec3 n = nodes.n[k];
+      const Frame f = frameAbout(n, wide.t);
+      const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
+      slope = glm::dvec2(glm::dot(h, f.t) / hm, glm::dot(h, f.b) / hm);
+      visibility = lobe.visibility(l, v);
+    }
     const double q = 1 + glm::dot(slope, inverse * slope), hm2 = hm * hm;
     const double d = 1 / (std::numbers::pi * root_det * hm2 * hm2 * q * q);
-    sum += w * d * lobe.visibility(l, v) * n_dot_l;
+    sum += w * d * visibility * n_dot_l;
   }
   return total > 0 ? sum / total : widenedValue();
 }

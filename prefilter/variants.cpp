@@ -218,9 +218,11 @@ SlopeNodes slopeNodes(const WidenedLobe& widened, bool kurtosis_nodes) {
 // covariance S.
 struct NodeNormals {
   SlopeNodes rule;
-  glm::dvec3 n[9];
-  glm::dvec2 slope[9];  // n = normalize(m - slope.x t - slope.y b) in the widened lobe's frame
+  glm::dvec3 t{0.0}, b{0.0}, m{0.0};  // the widened lobe's frame
+  glm::dvec2 slope[9];                // node k's normal: (m - slope.x t - slope.y b) / u[k]
+  double u[9];                        // sqrt(1 + |slope|^2)
   double w[9];
+  glm::dvec3 normal(int k) const { return (m - slope[k].x * t - slope[k].y * b) / u[k]; }
 };
 
 NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
@@ -237,13 +239,14 @@ NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
   const double cosine = std::sqrt(0.5 * (1 + c2)), sine = std::copysign(std::sqrt(0.5 * (1 - c2)), b);
   const glm::dvec2 e1(cosine, sine), e2(-e1.y, e1.x);
   NodeNormals out;
+  out.t = wide.t, out.b = wide.b, out.m = wide.m;
   out.rule = slopeNodes(widened, kurtosis_nodes);
   const SlopeNodes& q = out.rule;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       const glm::dvec2 slope = q.nodes[i] * std::sqrt(q.share * l1) * e1 + q.nodes[j] * std::sqrt(q.share * l2) * e2;
-      out.n[3 * i + j] = glm::normalize(wide.m - slope.x * wide.t - slope.y * wide.b);
       out.slope[3 * i + j] = slope;
+      out.u[3 * i + j] = std::sqrt(1 + glm::dot(slope, slope));
       out.w[3 * i + j] = q.weights[i] * q.weights[j];
     }
   return out;
@@ -285,7 +288,7 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
   double sum = 0, total = 0;
   for (int k = 0; k < 9; ++k) {
     const double sx = nodes.slope[k].x, sy = nodes.slope[k].y;
-    const double u = std::sqrt(1 + sx * sx + sy * sy), lu = std::sqrt(1 + sy * sy);
+    const double u = nodes.u[k], lu = std::sqrt(1 + sy * sy);
     auto along = [&](const Components& c) { return (c.m - sx * c.t - sy * c.b) / u; };
     const double n_v = along(cv), n_g = along(cg);
     const double jacobian = std::max(n_v, 0.0) / std::max(n_g, 1e-3);
@@ -312,7 +315,7 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
           4 * ml * (mv * (1 + lambda_l) + 0.5 * (std::sqrt(mv * mv + quadratic(vs.x, vs.y)) - mv));
       visibility = denominator > 0 ? 1 / denominator : 0;
     } else {  // a node at right angles to the tangent: frameAbout's other frame
-      const glm::dvec3 n = nodes.n[k];
+      const glm::dvec3 n = nodes.normal(k);
       const Frame f = frameAbout(n, wide.t);
       const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
       slope = glm::dvec2(glm::dot(h, f.t) / hm, glm::dot(h, f.b) / hm);
@@ -425,9 +428,13 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   const bool mixture = horizon && !nodes.rule.gaussian && widened.r > kMinMeanLength;
   if (mixture) {
     double centre = 0, spread = 0;
-    for (int k = 0; k < 9; ++k) centre += nodes.w[k] * glm::dot(nodes.n[k], l);
+    // n_k.l from l's components in the lobe's frame (NodeNormals).
+    const double lt = glm::dot(l, nodes.t), lb = glm::dot(l, nodes.b), lm = glm::dot(l, nodes.m);
+    double along_l[9];
+    for (int k = 0; k < 9; ++k) along_l[k] = (lm - nodes.slope[k].x * lt - nodes.slope[k].y * lb) / nodes.u[k];
+    for (int k = 0; k < 9; ++k) centre += nodes.w[k] * along_l[k];
     for (int k = 0; k < 9; ++k) {
-      offsets[k] = glm::dot(nodes.n[k], l) - centre;
+      offsets[k] = along_l[k] - centre;
       spread += nodes.w[k] * offsets[k] * offsets[k];
     }
     // The nodes are unit normals, the moments' spread is of normals shorter on average:

@@ -447,8 +447,16 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     double clamped = 0, facing = 0;
     if (mixture) {
       for (int k = 0; k < 9; ++k) {
-        clamped += nodes.w[k] * clampedGaussianMean(mean + offsets[k], residual);
-        facing += nodes.w[k] * gaussianFacing(mean + offsets[k], residual);
+        // clampedGaussianMean and gaussianFacing of the same Gaussian, sharing its Phi.
+        const double x = mean + offsets[k];
+        if (residual > 1e-12 * (1 + std::abs(x))) {
+          const double z = x / residual, phi = normalCdf(z);
+          clamped += nodes.w[k] * (x * phi + residual * normalPdf(z));
+          facing += nodes.w[k] * phi;
+        } else {
+          clamped += nodes.w[k] * (x > 0 ? x : 0.0);
+          facing += nodes.w[k] * (x > 0 ? 1.0 : 0.0);
+        }
       }
     } else {
       clamped = clampedGaussianMean(mean, sigma_l);

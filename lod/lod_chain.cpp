@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -90,6 +91,8 @@ void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, const F
   const SurfaceQuery& attribute_query = same ? measure.query : *own_attribute_query;
   std::vector<LodLevel> levels(meshes.size());
   std::vector<HausdorffResult> measured(meshes.size());
+  std::mutex progress_lock;  // the levels finish on any thread, the progress is told one at a time
+  size_t finished = 0;
   tbb::parallel_for(size_t{0}, meshes.size(), [&](size_t i) {
     LodLevel& level = levels[i];
     level.mesh = std::move(meshes[i]);
@@ -97,6 +100,8 @@ void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, const F
     level.target = targets[i];
     measured[i] = measureLevel(measure, level.mesh);
     transferAttributes(level.mesh, full, attribute_query, o.keep_creases_deg);
+    const std::lock_guard<std::mutex> lock(progress_lock);
+    reportProgress(o.progress, 0.7 + 0.3 * double(++finished) / double(meshes.size()));
   });
   double error = 0;
   for (size_t i = 0; i < levels.size(); ++i) {
@@ -106,7 +111,6 @@ void appendLevels(LodChain& chain, const Mesh& full, const Mesh& welded, const F
     levels[i].error = error;
     chain.levels.push_back(std::move(levels[i]));
   }
-  reportProgress(o.progress, 1.0);
 }
 
 // --target-error: one level per error, each the coarsest that meets it.

@@ -4,17 +4,17 @@
 // `aplod bench render` sets them against each other, for profiling either alone:
 //   build/bench/render_bench [--benchmark_filter=lod]
 // The asset is built once per run from APLOD_BENCH_MESH, else the shared igea scan (as `aplod
-// bench` finds it), else a
-// 256-cell bumpy sphere; APLOD_BENCH_PX sets the object's size on screen (default 256).
+// bench` finds it), else a 256-cell bumpy sphere; APLOD_BENCH_PX sets the object's size on
+// screen (default 256). The view and light are aplod bench render's (renderBenchView).
 #include <cstdlib>
 #include <filesystem>
 
 #include <benchmark/benchmark.h>
 
-#include "asset/camera.h"
 #include "asset/lod_selection.h"
 #include "bake/fine_surface.h"
 #include "bench/bench_report.h"
+#include "bench/render_compare.h"
 #include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
 #include "pipeline/build.h"
@@ -31,8 +31,7 @@ struct Setup {
   Asset asset;
   std::unique_ptr<FineSurface> fine;
   std::unique_ptr<LodScene> scene;
-  Camera camera;
-  glm::dvec3 light{0.0};
+  RenderBenchView view;
 };
 
 Setup& setup() {
@@ -43,8 +42,8 @@ Setup& setup() {
     auto device = EmbreeDevice::create(0).value();
     std::string mesh;
     if (const char* env = std::getenv("APLOD_BENCH_MESH")) mesh = env;
-    if (mesh.empty() && fs::exists("../shared/data/meshes/scans/igea.ply"))
-      mesh = "../shared/data/meshes/scans/igea.ply";
+    if (const auto shared = sharedMeshes(); mesh.empty() && shared && fs::exists(*shared / "scans/igea.ply"))
+      mesh = (*shared / "scans/igea.ply").string();
     if (mesh.empty()) {
       GenOptions g;
       g.resolution = 256;
@@ -64,8 +63,7 @@ Setup& setup() {
     const double size_px = std::getenv("APLOD_BENCH_PX") ? std::atof(std::getenv("APLOD_BENCH_PX")) : 256;
     out.fine = std::make_unique<FineSurface>(FineSurface::build(device, out.asset.meshes[0]).value());
     out.scene = LodScene::load(device, out.asset, selectLod(out.asset.manifest, size_px)).value();
-    out.camera = makeCamera(out.asset.manifest.sphere, out.asset.meshes[0], 30, 45, size_px, 512);
-    out.light = directionFromAngles(60, 50);
+    out.view = renderBenchView(out.asset, size_px);
     return out;
   }();
   return s;
@@ -74,14 +72,14 @@ Setup& setup() {
 void BM_LodFrameUnshadowed(benchmark::State& state) {
   Setup& s = setup();
   for (auto _ : state)
-    benchmark::DoNotOptimize(
-        s.scene->render(s.camera, s.light, Variant::Full, {}, MapFilter::Box, nullptr, CastShadowOptions{0, false}));
+    benchmark::DoNotOptimize(s.scene->render(s.view.camera, s.view.light, Variant::Full, {}, MapFilter::Box, nullptr,
+                                             CastShadowOptions{0, false}));
 }
 
 void BM_ReferenceFrame1spp(benchmark::State& state) {
   Setup& s = setup();
   for (auto _ : state)
-    benchmark::DoNotOptimize(renderReference(*s.fine, s.asset.manifest.material, s.camera, s.light, 1, 1));
+    benchmark::DoNotOptimize(renderReference(*s.fine, s.asset.manifest.material, s.view.camera, s.view.light, 1, 1));
 }
 
 BENCHMARK(BM_LodFrameUnshadowed)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -26,6 +26,10 @@ double bestMilliseconds(int runs, Fn&& fn) {
 
 }  // namespace
 
+RenderBenchView renderBenchView(const Asset& asset, double size_px) {
+  return {makeCamera(asset.manifest.sphere, asset.meshes[0], 30, 45, size_px, 512), directionFromAngles(60, 50)};
+}
+
 Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name,
                                          const std::string& folder, double size_px, int runs) {
   auto asset = readAsset(folder);
@@ -41,8 +45,9 @@ Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, c
   if (!scene) return scene.error();
   r.lod_triangles = scene.value()->mesh().triangleCount();
   r.full_triangles = a.meshes[0].triangleCount();
-  const Camera camera = makeCamera(a.manifest.sphere, a.meshes[0], 30, 45, size_px, 512);
-  const glm::dvec3 light = directionFromAngles(60, 50);
+  const RenderBenchView view = renderBenchView(a, size_px);
+  const Camera& camera = view.camera;
+  const glm::dvec3 light = view.light;
   const Material& material = a.manifest.material;
 
   // The truth: 64 x 64 strata per pixel, its own seed.

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "asset/asset_folder.h"
+#include "asset/camera.h"
 #include "asset/manifest.h"
 #include "bake/ray_scene.h"
 #include "prefilter/variants.h"
@@ -44,7 +46,15 @@ struct RenderBenchResult {
   double speedup = 0;         // equal_error_ms / LOD ms
 };
 
-// `asset`: a built asset folder. Renders at `size_px` from view (30, 45), light (60, 50).
+// The benchmark's view of `asset` at `size_px` (from azimuth 30, elevation 45) and its light
+// (60, 50): what runRenderBench and build/bench/render_bench render.
+struct RenderBenchView {
+  Camera camera;
+  glm::dvec3 light{0.0};
+};
+RenderBenchView renderBenchView(const Asset& asset, double size_px);
+
+// `asset`: a built asset folder. Renders at `size_px` from renderBenchView.
 // The LOD's frames are V5 (Variant::Full, with the maps the LOD has), box filtered.
 Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, const std::string& name,
                                          const std::string& asset, double size_px, int runs);

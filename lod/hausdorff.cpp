@@ -65,7 +65,6 @@ std::vector<glm::dvec3> mortonOrdered(const std::vector<glm::dvec3>& points) {
 // started from the one before's answer (exact either way; the hint is near, so the search
 // is short).
 double maxDistance(const std::vector<glm::dvec3>& points, const SurfaceQuery& query) {
-  if (points.empty()) return 0.0;
   return tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, points.size(), 1024), 0.0,
       [&](const tbb::blocked_range<size_t>& r, double best) {

@@ -17,8 +17,6 @@ namespace aplod {
 
 namespace {
 
-// A level's measured error: its degenerate faces dropped (collapses can leave exact slivers;
-// readers drop them), then its symmetric Hausdorff distance to the welded full mesh.
 // The full mesh's side of the measure, made once for every level: its closest-point queries
 // and its samples.
 struct FullMeasure {
@@ -26,6 +24,9 @@ struct FullMeasure {
   HausdorffSamples samples;
   FullMeasure(const Mesh& welded, size_t samples_) : query(welded), samples(welded, samples_) {}
 };
+
+// A level's measured error: its degenerate faces dropped (collapses can leave exact slivers;
+// readers drop them), then its symmetric Hausdorff distance to the welded full mesh.
 
 HausdorffResult measureLevel(const FullMeasure& full, Mesh& level) {
   removeDegenerateFaces(level);

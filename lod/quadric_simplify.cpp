@@ -252,17 +252,16 @@ class QuadricCollapse {
         const int k = t.x == v ? 0 : t.y == v ? 1 : 2;
         after_lanes[i / 4][i % 4] = t[(k + 1) % 3], before_lanes[i / 4][i % 4] = t[(k + 2) % 3];
       }
-      Lanes found{};
+      uint32_t missing = 0;  // nonzero where some corner has no partner
       for (uint32_t i = 0; i < fan; ++i) {
         const uint32_t a = after_lanes[i / 4][i % 4], b = before_lanes[i / 4][i % 4];
         const Lanes in_before = (before_lanes[0] == a) | (before_lanes[1] == a),
                     in_after = (after_lanes[0] == b) | (after_lanes[1] == b);
-        // Lane 0 of `found` gathers the misses: all-ones where a corner has no partner.
         const uint32_t has_a = in_before[0] | in_before[1] | in_before[2] | in_before[3];
         const uint32_t has_b = in_after[0] | in_after[1] | in_after[2] | in_after[3];
-        found[0] |= ~has_a | ~has_b;
+        missing |= ~has_a | ~has_b;
       }
-      if (found[0] == 0) return;
+      if (missing == 0) return;
     } else if (fan <= kSmallFan) {
       for (uint32_t i = 0; i < fan; ++i) {
         const glm::uvec3 t = t_[around_[begin + i]];

@@ -16,11 +16,17 @@ inline double normalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sq
 //   E = integral_0^inf x phi((x - m)/s) / s dx = m Phi(m / s) + s phi(m / s),
 // (substitute x = m + s z and split into m Phi and the integral of s z phi(z) from -m/s,
 // which is s phi(m/s)). For sigma -> 0 this tends to max(mean, 0).
-inline double clampedGaussianMean(double mean, double sigma) {
-  if (!(sigma > 1e-12 * (1 + std::abs(mean)))) return mean > 0 ? mean : 0;
-  const double z = mean / sigma;
-  return mean * normalCdf(z) + sigma * normalPdf(z);
+// With P(X > 0) = Phi(mean / sigma) beside it, from the same Phi (where sigma -> 0, the step).
+struct ClampedGaussian {
+  double mean = 0;    // E[max(X, 0)]
+  double facing = 0;  // P(X > 0)
+};
+inline ClampedGaussian clampedGaussian(double mean, double sigma) {
+  if (!(sigma > 1e-12 * (1 + std::abs(mean)))) return mean > 0 ? ClampedGaussian{mean, 1} : ClampedGaussian{0, 0};
+  const double z = mean / sigma, phi = normalCdf(z);
+  return {mean * phi + sigma * normalPdf(z), phi};
 }
+inline double clampedGaussianMean(double mean, double sigma) { return clampedGaussian(mean, sigma).mean; }
 
 // E[X | X > 0] for X ~ N(mean, sigma^2): E[max(X, 0)] / Phi(mean / sigma) = mean + sigma
 // phi(z) / Phi(z) with z = mean / sigma (the inverse Mills ratio); far in the left tail

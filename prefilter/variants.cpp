@@ -216,6 +216,11 @@ SlopeNodes slopeNodes(const WidenedLobe& widened, bool kurtosis_nodes) {
 
 // The 3 x 3 nodes' normals and weights (summing to 1) along the axes of the slope
 // covariance S.
+// A direction's components in the widened lobe's frame (t, b, m).
+struct Components {
+  double t, b, m;
+};
+
 struct NodeNormals {
   SlopeNodes rule;
   glm::dvec3 t{0.0}, b{0.0}, m{0.0};  // the widened lobe's frame
@@ -223,6 +228,9 @@ struct NodeNormals {
   double u[9];                        // sqrt(1 + |slope|^2)
   double w[9];
   glm::dvec3 normal(int k) const { return (m - slope[k].x * t - slope[k].y * b) / u[k]; }
+  Components components(glm::dvec3 x) const { return {glm::dot(x, t), glm::dot(x, b), glm::dot(x, m)}; }
+  // n_k.x from x's components, without n_k.
+  double along(int k, const Components& c) const { return (c.m - slope[k].x * c.t - slope[k].y * c.b) / u[k]; }
 };
 
 NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
@@ -274,13 +282,8 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
   // product a node needs is a combination of each direction's three components in (t, b, m),
   // found once here: X.n = (X.m - s_x X.t - s_y X.b) / U, X.t' = (X.t + s_x X.n / U) / L,
   // X.b' = (X.b + s_y X.m) / (L U) (b x t = -m, m x t = b).
-  struct Components {
-    double t, b, m;
-  };
-  auto components = [&](glm::dvec3 x) {
-    return Components{glm::dot(x, wide.t), glm::dot(x, wide.b), glm::dot(x, wide.m)};
-  };
-  const Components cl = components(l), cv = components(v), ch = components(h), cg = components(g);
+  const Components cl = nodes.components(l), cv = nodes.components(v), ch = nodes.components(h),
+                   cg = nodes.components(g);
   // The node's lobe's alpha^2 matrix applied to a direction's (t', b') components.
   auto quadratic = [&](double x, double y) {
     return node_a2[0][0] * x * x + 2 * node_a2[1][0] * x * y + node_a2[1][1] * y * y;
@@ -289,14 +292,13 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
   for (int k = 0; k < 9; ++k) {
     const double sx = nodes.slope[k].x, sy = nodes.slope[k].y;
     const double u = nodes.u[k], lu = std::sqrt(1 + sy * sy);
-    auto along = [&](const Components& c) { return (c.m - sx * c.t - sy * c.b) / u; };
-    const double n_v = along(cv), n_g = along(cg);
+    const double n_v = nodes.along(k, cv), n_g = nodes.along(k, cg);
     const double jacobian = std::max(n_v, 0.0) / std::max(n_g, 1e-3);
     const double w = nodes.w[k] * jacobian;
     if (!(w > 0)) continue;
     total += w;
     // A node turned from the light or from the half vector adds nothing (D or n.l is 0).
-    const double n_l = along(cl), hm = along(ch);
+    const double n_l = nodes.along(k, cl), hm = nodes.along(k, ch);
     const double n_dot_l = std::max(n_l, 0.0);
     if (!(n_dot_l > 0) || !(hm > 0) || !(det > 0)) continue;
     double visibility;
@@ -410,9 +412,6 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   // which the clamp counts as well, as P(n.l > 0): the clamped mean is multiplied by the
   // cast-shadow part only, V / P(n.l > 0), at most 1 (where the Gaussian's tail says some
   // facets turn away but the horizons see every point lit, the clamp stands).
-  auto gaussianFacing = [](double mean, double spread) {
-    return spread > 1e-12 * (1 + std::abs(mean)) ? normalCdf(mean / spread) : (mean > 0 ? 1.0 : 0.0);
-  };
   // With horizons, where the slopes' kurtosis is below a Gaussian's
   // (ShadingOptions::kurtosis_nodes), n.l is the nodes' mixture: each node's offset from
   // their mean along l, plus a Gaussian of the variance they leave, so that the mean and
@@ -428,10 +427,9 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
   const bool mixture = horizon && !nodes.rule.gaussian && widened.r > kMinMeanLength;
   if (mixture) {
     double centre = 0, spread = 0;
-    // n_k.l from l's components in the lobe's frame (NodeNormals).
-    const double lt = glm::dot(l, nodes.t), lb = glm::dot(l, nodes.b), lm = glm::dot(l, nodes.m);
+    const Components cl = nodes.components(l);
     double along_l[9];
-    for (int k = 0; k < 9; ++k) along_l[k] = (lm - nodes.slope[k].x * lt - nodes.slope[k].y * lb) / nodes.u[k];
+    for (int k = 0; k < 9; ++k) along_l[k] = nodes.along(k, cl);
     for (int k = 0; k < 9; ++k) centre += nodes.w[k] * along_l[k];
     for (int k = 0; k < 9; ++k) {
       offsets[k] = along_l[k] - centre;
@@ -447,20 +445,13 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
     double clamped = 0, facing = 0;
     if (mixture) {
       for (int k = 0; k < 9; ++k) {
-        // clampedGaussianMean and gaussianFacing of the same Gaussian, sharing its Phi.
-        const double x = mean + offsets[k];
-        if (residual > 1e-12 * (1 + std::abs(x))) {
-          const double z = x / residual, phi = normalCdf(z);
-          clamped += nodes.w[k] * (x * phi + residual * normalPdf(z));
-          facing += nodes.w[k] * phi;
-        } else {
-          clamped += nodes.w[k] * (x > 0 ? x : 0.0);
-          facing += nodes.w[k] * (x > 0 ? 1.0 : 0.0);
-        }
+        const ClampedGaussian c = clampedGaussian(mean + offsets[k], residual);
+        clamped += nodes.w[k] * c.mean;
+        facing += nodes.w[k] * c.facing;
       }
     } else {
-      clamped = clampedGaussianMean(mean, sigma_l);
-      if (horizon) facing = gaussianFacing(mean, sigma_l);
+      const ClampedGaussian c = clampedGaussian(mean, sigma_l);
+      clamped = c.mean, facing = c.facing;
     }
     if (!horizon) return clamped;
     return facing > 0 ? clamped * std::min(1.0, visibility / facing) : 0.0;

@@ -16,24 +16,30 @@ namespace aplod {
 
 namespace {
 
+// `pixels` encoded in memory by OpenImageIO's writer for `name`'s extension (its error
+// message, or "cannot write", on failure).
+Result<std::string> encodeImage(const std::string& name, const OIIO::ImageSpec& spec, const void* pixels,
+                                OIIO::TypeDesc format) {
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput memory(bytes);
+  auto out = OIIO::ImageOutput::create(name);
+  if (!out) return Error{"cannot write: " + OIIO::geterror()};
+  if (!out->set_ioproxy(&memory) || !out->open(name, spec) || !out->write_image(format, pixels) || !out->close()) {
+    const std::string message = out->geterror();
+    return Error{message.empty() ? "cannot write" : message};
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
 // Encodes `pixels` in memory, in the format of `path`'s extension, then writes the file
 // atomically: OpenImageIO's writers never write to the disk themselves, so that a failed
 // write (a full disk) is our error like any other, and OpenEXR may compress in its own
 // threads (setImageThreads), where a write of its own that fails waits forever.
 Result<void> writeImage(const std::string& path, const OIIO::ImageSpec& spec, const void* pixels,
                         OIIO::TypeDesc format) {
-  const std::string name = "memory" + std::filesystem::path(path).extension().string();
-  std::vector<unsigned char> bytes;
-  {
-    OIIO::Filesystem::IOVecOutput memory(bytes);
-    auto out = OIIO::ImageOutput::create(name);
-    if (!out) return Error{path + ": cannot write: " + OIIO::geterror()};
-    if (!out->set_ioproxy(&memory) || !out->open(name, spec) || !out->write_image(format, pixels) || !out->close()) {
-      const std::string message = out->geterror();
-      return Error{path + ": " + (message.empty() ? "cannot write" : message)};
-    }
-  }
-  return writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  auto bytes = encodeImage("memory" + std::filesystem::path(path).extension().string(), spec, pixels, format);
+  if (!bytes) return Error{path + ": " + bytes.error().message};
+  return writeFileAtomic(path, bytes.value());
 }
 
 }  // namespace
@@ -98,16 +104,10 @@ Result<void> writePng(const std::string& path, int width, int height, const std:
 Result<std::string> encodePng(int width, int height, int channels, const std::vector<unsigned char>& pixels) {
   CHECK(channels >= 1 && channels <= 4);
   CHECK_EQ(pixels.size(), static_cast<size_t>(width) * height * channels);
-  std::vector<unsigned char> bytes;
-  OIIO::Filesystem::IOVecOutput proxy(bytes);
-  auto out = OIIO::ImageOutput::create("png");
-  if (!out) return Error{"PNG encoder: " + OIIO::geterror()};
-  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
-  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
-  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
-  if (!out->open("memory.png", spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close())
-    return Error{"PNG encoder: " + out->geterror()};
-  return std::string(bytes.begin(), bytes.end());
+  auto bytes = encodeImage("memory.png", OIIO::ImageSpec(width, height, channels, OIIO::TypeDesc::UINT8), pixels.data(),
+                           OIIO::TypeDesc::UINT8);
+  if (!bytes) return Error{"PNG encoder: " + bytes.error().message};
+  return bytes;
 }
 
 namespace {

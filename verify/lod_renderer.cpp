@@ -258,11 +258,10 @@ Image LodScene::render(const Camera& camera, glm::dvec3 light, Variant variant, 
           return;
         }
         Footprint footprint;
-        thread_local std::vector<float> scratch;
         thread_local TexelMoments moments;
         if (!h.back && mesh.hasUvs() && any_map) {
           const PixelFootprint f = pixelFootprint(camera, mesh, h, x, y, wants_spread);
-          sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments, scratch);
+          sampler_.filter(map_filter, f.uv, f.duv_dx, f.duv_dy, moments);
           footprint = normalizeMoments(moments, present);
           if (wants_spread) coarse.normal_spread = coarseNormalSpread(f.dg_dx, f.dg_dy);
         }

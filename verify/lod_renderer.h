@@ -60,8 +60,7 @@ class LodScene {
   // renderer does it.
   TexelMoments sample(glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, MapFilter filter = MapFilter::Box) const {
     TexelMoments m(sampler_.azimuths());
-    std::vector<float> scratch;
-    sampler_.filter(filter, uv, duv_dx, duv_dy, m, scratch);
+    sampler_.filter(filter, uv, duv_dx, duv_dy, m);
     return m;
   }
 

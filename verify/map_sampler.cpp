@@ -32,7 +32,6 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
     for (size_t l = 0; l < levels.size(); ++l)
       CHECK(levels[l].width == (*shape)[l].width && levels[l].height == (*shape)[l].height);
     s.offset_[static_cast<size_t>(kind)] = s.stride_;
-    s.stored_.set(kind, true);
     s.stride_ += levels[0].channels;
   }
   if (!shape) return s;
@@ -176,8 +175,7 @@ bool MapSampler::oneChart(int level, glm::dvec2 uv) const {
   const ChartLevel& c = charts_[static_cast<size_t>(std::min(level, static_cast<int>(charts_.size()) - 1))];
   const double tx = uv.x * c.width - 0.5, ty = (1 - uv.y) * c.height - 0.5;
   const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
-  if (ix >= 0 && iy >= 0 && ix < c.width && iy < c.height && !c.one.empty())
-    return c.one[static_cast<size_t>(iy) * c.width + ix] != 0;
+  if (ix >= 0 && iy >= 0 && ix < c.width && iy < c.height) return c.one[static_cast<size_t>(iy) * c.width + ix] != 0;
   return oneChartAt(c, ix, iy);
 }
 
@@ -260,8 +258,8 @@ typedef float Lanes __attribute__((vector_size(16)));
 
 }  // namespace
 
-void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
-                        std::vector<float>& scratch) const {
+void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy,
+                        TexelMoments& out) const {
   // Cleared in place: the renderer calls this per pixel with a thread's own `out`.
   out.coverage = 0;
   out.n = out.k = glm::dvec3(0.0);
@@ -300,7 +298,6 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   }
   // Every map at once: a texel's channels of all the maps are adjacent (Level).
   const size_t lanes = static_cast<size_t>(stride_) / 4;
-  scratch.assign(static_cast<size_t>(stride_), 0.0f);
   Lanes sum[kMaxStride / 4] = {};
   for (const Tap& tap : merged) {
     const float* t = levels_[static_cast<size_t>(tap.level)].texels.data() + size_t{tap.index} * stride_;
@@ -311,9 +308,10 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
       sum[k] += w * v;
     }
   }
-  __builtin_memcpy(scratch.data(), sum, scratch.size() * sizeof(float));
+  float channels[kMaxStride];
+  __builtin_memcpy(channels, sum, static_cast<size_t>(stride_) * sizeof(float));
   for (MapKind kind : kMapKinds)
-    if (stored_.has(kind)) out.readChannels(kind, scratch.data() + offset_[static_cast<size_t>(kind)]);
+    if (maps_.has(kind)) out.readChannels(kind, channels + offset_[static_cast<size_t>(kind)]);
 }
 
 }  // namespace aplod

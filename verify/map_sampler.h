@@ -50,9 +50,8 @@ class MapSampler {
   int azimuths() const { return azimuths_; }
 
   // Every map filtered over the footprint at uv (derivatives in UV per pixel) into `out`,
-  // which gets what the maps hold (zero coverage where none); `scratch` is the caller's.
-  void filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out,
-              std::vector<float>& scratch) const;
+  // which gets what the maps hold (zero coverage where none).
+  void filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out) const;
 
  private:
   // A texel of a MIP level and its weight in a lookup.
@@ -86,7 +85,6 @@ class MapSampler {
   std::vector<Level> levels_;             // level 0 first; empty without maps
   static constexpr int kMaxStride = 128;  // 97 at most: every map with 32 horizon azimuths
   std::array<int, kMapKindCount> offset_{};
-  MapSet stored_ = MapSet::none();  // the maps levels_ holds
   int stride_ = 0;
   size_t map_bytes_ = 0;
   int azimuths_ = kDefaultHorizonAzimuths;

@@ -368,6 +368,11 @@ std::string manifestToJson(const AssetManifest& m) {
   j["format"] = "aplod";
   j["version"] = m.version;
   j["generator"] = m.generator;
+  if (!m.build_options.empty()) {
+    json options = json::array();
+    for (const std::string& o : m.build_options) options.push_back(validUtf8(o));
+    j["build_options"] = options;
+  }
   j["source"] = {{"path", validUtf8(m.source.path)}, {"sha256", m.source.sha256},     {"triangles", m.source.triangles},
                  {"vertices", m.source.vertices},    {"up", upAxisName(m.source.up)}, {"scale", m.source.scale}};
   auto materialJson = [](const Material& material) {
@@ -472,6 +477,18 @@ Result<AssetManifest> manifestFromJson(const std::string& text, const std::strin
     return fileError(path, "manifest version " + std::to_string(m.version) + " (this aplod reads version " +
                                std::to_string(kAssetVersion) + ")");
   m.generator = r.get<std::string>(j, "generator", "");
+  // Absent in assets written before it.
+  if (j.contains("build_options")) {
+    const json& options = j["build_options"];
+    if (!options.is_array() && r.problem.empty()) r.problem = "build_options must be an array of strings";
+    for (const json& o : options.is_array() ? options : json::array()) {
+      if (!o.is_string()) {
+        if (r.problem.empty()) r.problem = "build_options must be an array of strings";
+        break;
+      }
+      m.build_options.push_back(o.get<std::string>());
+    }
+  }
   const json source = r.get<json>(j, "source", "");
   m.source.path = r.get<std::string>(source, "path", "source.");
   m.source.sha256 = r.get<std::string>(source, "sha256", "source.");

@@ -99,6 +99,11 @@ struct AssetLod {
 struct AssetManifest {
   int version = kAssetVersion;
   std::string generator;
+  // The build's options that shape the asset, as `aplod build` was given them, canonical
+  // ("--name=value", sorted; where the output goes, --force, --threads and --timings left
+  // out): with the source's SHA-256 and the generator, what tells `aplod batch` whether an
+  // asset is up to date. Empty in assets written before it, or made by a library call.
+  std::vector<std::string> build_options;
   struct Source {
     std::string path;  // absolute
     std::string sha256;

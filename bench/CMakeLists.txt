@@ -1,7 +1,7 @@
 # The end-to-end benchmarks behind `aplod bench` (a library the CLI links), and Google
 # Benchmark micro-benchmarks (built, never run by ctest: speed is measured here).
 aplod_library(bench
-  SOURCES bake_compare.cpp bench_report.cpp child_process.cpp render_compare.cpp simplify_compare.cpp
+  SOURCES bake_compare.cpp bench_report.cpp render_compare.cpp simplify_compare.cpp
   DEPS aplod::pipeline aplod::verify aplod::gen
   PRIVATE_DEPS meshoptimizer::meshoptimizer TBB::tbb)
 target_compile_definitions(aplod_bench PRIVATE APLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "bench/bake_compare.h"
-#include "bench/child_process.h"
 #include "bench/render_compare.h"
 #include "bench/simplify_compare.h"
+#include "util/child_process.h"
 #include "util/memory.h"
 
 namespace aplod {

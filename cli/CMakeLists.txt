@@ -1,5 +1,5 @@
 aplod_library(cli
-  SOURCES args.cpp cli_table.cpp cmd_bench.cpp cmd_build.cpp cmd_demo.cpp cmd_export.cpp cmd_gen.cpp cmd_info.cpp cmd_sweep.cpp
+  SOURCES args.cpp cli_table.cpp cmd_batch.cpp cmd_bench.cpp cmd_build.cpp cmd_demo.cpp cmd_export.cpp cmd_gen.cpp cmd_info.cpp cmd_sweep.cpp
           cmd_view.cpp
           output.cpp
   DEPS aplod::bench aplod::pipeline aplod::verify aplod::viewer aplod::gen aplod::gltf

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <thread>
 
 #include "cli/cli.h"
@@ -67,6 +68,21 @@ std::string checkValue(const OptionSpec& o, const std::string& value) {
 
 }  // namespace
 
+std::optional<std::string> optionProblem(const std::vector<OptionSpec>& options, const std::string& canonical) {
+  if (canonical.rfind("--", 0) != 0) return "'" + canonical + "' is not an option";
+  const size_t eq = canonical.find('=');
+  const std::string name = canonical.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+  const OptionSpec* spec = findOption(options, name, 0);
+  if (!spec || name.empty()) return "unknown option '--" + name + "'";
+  if (spec->kind == OptionKind::Flag) {
+    if (eq != std::string::npos) return flagName(name) + " takes no value (give it as true)";
+    return std::nullopt;
+  }
+  if (eq == std::string::npos) return flagName(name) + " needs a value (" + std::string(spec->value_name) + ")";
+  if (std::string problem = checkValue(*spec, canonical.substr(eq + 1)); !problem.empty()) return problem;
+  return std::nullopt;
+}
+
 std::string ParsedArgs::text(std::string_view name) const {
   const auto it = values_.find(name);
   if (it != values_.end()) return it->second;
@@ -132,6 +148,20 @@ std::optional<glm::dvec2> parseAzimuthElevation(const std::string& text) {
 std::vector<std::string> ParsedArgs::all(std::string_view name) const {
   const auto it = all_.find(name);
   return it == all_.end() ? std::vector<std::string>{} : it->second;
+}
+
+std::vector<std::string> ParsedArgs::canonicalOptions(const std::vector<std::string_view>& leave_out) const {
+  std::vector<std::string> out;
+  for (const auto& [name, value] : values_) {
+    if (std::find(leave_out.begin(), leave_out.end(), name) != leave_out.end()) continue;
+    const auto values = all_.find(name);
+    if (values == all_.end()) {
+      out.push_back(flagName(name));  // a flag
+      continue;
+    }
+    for (const std::string& v : values->second) out.push_back(flagName(name) + "=" + v);
+  }
+  return out;
 }
 
 int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, ParsedArgs& out) {

@@ -81,6 +81,9 @@ class ParsedArgs {
   glm::vec3 vec3(std::string_view name) const;
   // Every value given for an option that may be repeated (--view A --view B), in order.
   std::vector<std::string> all(std::string_view name) const;
+  // The options given, canonical: "--name" for a flag, "--name=value" for each value, by
+  // name (a repeated option's values in their order); those in `leave_out` are left out.
+  std::vector<std::string> canonicalOptions(const std::vector<std::string_view>& leave_out) const;
 
  private:
   friend int parseArgs(const CommandSpec&, const std::vector<std::string>&, ParsedArgs&);
@@ -88,6 +91,10 @@ class ParsedArgs {
   std::map<std::string, std::string, std::less<>> values_;
   std::map<std::string, std::vector<std::string>, std::less<>> all_;
 };
+
+// What is wrong with one option given as "--name" or "--name=value" among `options`: not
+// one of them, a flag with a value, a value out of its kind or range; none if nothing.
+std::optional<std::string> optionProblem(const std::vector<OptionSpec>& options, const std::string& canonical);
 
 // Fills `out` from the arguments after the command name; on a usage error prints it and
 // returns kExitUsage, else kExitOk. "--flag value" and "--flag=value" are both accepted.
@@ -131,6 +138,12 @@ int runBench(const ParsedArgs& args);
 int runSweep(const ParsedArgs& args);
 int runView(const ParsedArgs& args);
 int runExport(const ParsedArgs& args);
+int runBatch(const ParsedArgs& args);
+// The canonical options of `aplod build` that shape the asset (AssetManifest::build_options).
+std::vector<std::string> buildOptionsRecord(const ParsedArgs& args);
+// The options of aplod build that aplod batch passes through to each build (all but where
+// the output goes and how it is written).
+const std::vector<OptionSpec>& batchBuildOptions();
 
 // The glTF export behind `aplod export` and `aplod build --glb` (cli/cmd_export.cpp).
 // Whether `path` reads as glTF (.glb or .gltf).

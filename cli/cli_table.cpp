@@ -274,6 +274,22 @@ CommandSpec buildCommand() {
       ""};
 }
 
+}  // namespace
+
+const std::vector<OptionSpec>& batchBuildOptions() {
+  static const std::vector<OptionSpec> options = [] {
+    std::vector<OptionSpec> out;
+    for (const OptionSpec& o : buildCommand().options)
+      if (o.name != "output" && o.name != "stage" && o.name != "force" && o.name != "force-delete-extra" &&
+          o.name != "glb" && o.name != "timings" && o.name != "max-memory")
+        out.push_back(o);
+    return out;
+  }();
+  return options;
+}
+
+namespace {
+
 CommandSpec sweepCommand() {
   return {
       "sweep",
@@ -420,6 +436,63 @@ CommandSpec exportCommand() {
           ""};
 }
 
+CommandSpec batchCommand() {
+  static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
+  static const std::string memory_help =
+      "the memory the running builds may use together (local) and each build its own: a size (8G, 512M), a "
+      "percentage of the machine's memory (" +
+      memoryText(availableMemory()) +
+      " here) or none; a build waits while the estimates of those running and its own "
+      "would exceed it";
+  OptionSpec output = requiredOption('o', "output", "OUTDIR", "the batch's folder: NAME.aplod, NAME.glb, the report");
+  output.required = false;  // --status, --task and --gather name it as their argument
+  return {
+      "batch",
+      "LIST -o OUTDIR",
+      "build many meshes as one batch, here or as a Slurm array job, resumable, with one report",
+      "Builds every mesh LIST names (a text file of paths, one per line, '#' comments; a folder: its mesh files; or a "
+      "JSON file of assets with per-asset options, docs/batch.md) into OUTDIR/NAME.aplod and OUTDIR/NAME.glb, each "
+      "with aplod build in a process of its own and the build options given here (the asset's own over them). An "
+      "asset whose manifest records its source's SHA-256, the same options and this aplod's version is skipped "
+      "(--rebuild builds it anyway), so a rerun after a crash or a change redoes only what changed. Writes "
+      "OUTDIR/batch.csv (asset, status, seconds, peak MiB, levels, triangles per level, map bytes, error) and "
+      "OUTDIR/index.html (a thumbnail and the figures per asset); a mesh that fails is a failed row with its "
+      "error, never the batch's end, and the exit status is the number that failed (at most 125). --scheduler "
+      "local runs --jobs builds at once; --scheduler slurm writes an sbatch array (one task per --chunk assets, "
+      "--jobs at once, --threads CPUs and the builds' estimated memory each) and a gather job after it (afterany) "
+      "that writes the report, and submits both (--dry-run: only writes them, in OUTDIR/slurm). aplod batch "
+      "--status OUTDIR prints the jobs' and the assets' states.",
+      {"[LIST]"},
+      concat(
+          {output,
+           choiceOption("scheduler", "local", {"local", "slurm"},
+                        "where the builds run: a pool on this machine, or a Slurm array job"),
+           option("jobs", K::Int, "N", "1", "builds at once (local), or array tasks at once (slurm: %N)", 1, 100000),
+           option("max-memory", K::Text, "SIZE", memory_default, memory_help),
+           flagOption(0, "rebuild", "build every asset, up to date or not"),
+           flagOption(0, "sweep",
+                      "also sweep each built asset (aplod sweep) into OUTDIR/NAME.sweep, linked from the report"),
+           option("sweep-sizes", K::Text, "N,...", "256,64,16", "with --sweep: the sweep's projected sizes"),
+           option("chunk", K::Int, "N", "1", "slurm: assets per array task", 1, 100000),
+           option("task-memory", K::Text, "SIZE", "auto",
+                  "slurm: each task's --mem (auto: the largest build's estimate, with half again for room)"),
+           option("partition", K::Text, "NAME", "", "slurm: the partition (default: the cluster's)"),
+           option("time", K::Text, "LIMIT", "",
+                  "slurm: each task's time limit (sbatch --time; default: the partition's)"),
+           flagOption(0, "dry-run", "slurm: write the sbatch scripts and the plan, do not submit them"),
+           flagOption(0, "status", "print the state of the batch in the folder given as the argument, and its jobs'"),
+           option("task", K::Int, "I", "",
+                  "run array task I of the batch in the folder given (what the sbatch script "
+                  "runs)",
+                  0, 1e9),
+           flagOption(0, "gather",
+                      "write the report of the batch in the folder given, failing what its tasks left "
+                      "unfinished (what the gather job runs)")},
+          batchBuildOptions()),
+      runBatch,
+      ""};
+}
+
 CommandSpec infoCommand() {
   return {"info",
           "FILE",
@@ -476,8 +549,9 @@ CommandSpec demoCommand() {
 }  // namespace
 
 const std::vector<CommandSpec>& commands() {
-  static const std::vector<CommandSpec> table = {buildCommand(), exportCommand(), sweepCommand(), viewCommand(),
-                                                 benchCommand(), infoCommand(),   genCommand(),   demoCommand()};
+  static const std::vector<CommandSpec> table = {buildCommand(), batchCommand(), exportCommand(),
+                                                 sweepCommand(), viewCommand(),  benchCommand(),
+                                                 infoCommand(),  genCommand(),   demoCommand()};
   return table;
 }
 

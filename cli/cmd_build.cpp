@@ -49,6 +49,13 @@ void printSummary(const BuildOptions& o, const AssetManifest& m, std::chrono::st
 
 }  // namespace
 
+std::vector<std::string> buildOptionsRecord(const ParsedArgs& args) {
+  // Where the output goes and how fast it is made do not shape the asset (the build is the
+  // same on any number of threads).
+  return args.canonicalOptions(
+      {"output", "glb", "force", "force-delete-extra", "threads", "timings", "max-memory", "help"});
+}
+
 int runBuild(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const CommandSpec* command = findCommand("build");
@@ -75,6 +82,7 @@ int runBuild(const ParsedArgs& args) {
   o.force_delete_extra = args.given("force-delete-extra");
   o.force = args.given("force") || o.force_delete_extra;
   o.generator = "aplod " + version();
+  o.build_options = buildOptionsRecord(args);
   o.lod.engine = *parseSimplifier(args.text("simplifier"));
   o.lod.ratio = args.real("ratio");
   o.lod.min_triangles = static_cast<size_t>(args.integer("min-triangles"));

@@ -143,6 +143,7 @@ Result<BuildReport> rebuildFromAsset(const BuildOptions& o) {
         return fileError(o.output, "lod " + std::to_string(i) + " has no atlas to bake into (run --stage atlas first)");
   }
   report.manifest.generator = o.generator;
+  report.manifest.build_options = o.build_options;
   if (auto ok = writeWithMaps(o, report.manifest, meshes, true, 0.2, clock); !ok) return ok.error();
   reportProgress(o.progress, 1.0);
   report.stages = clock.stages();
@@ -193,6 +194,7 @@ Result<BuildReport> buildAsset(const BuildOptions& o) {
 
   AssetManifest& m = report.manifest;
   m.generator = o.generator;
+  m.build_options = o.build_options;
   m.source = {fs::absolute(o.mesh).lexically_normal().string(),
               report.load.sha256,
               mesh.value().triangleCount(),

@@ -56,6 +56,9 @@ struct BuildOptions {
   // exceed it is refused before it is loaded, simplified or baked.
   uint64_t max_memory = 0;
   std::string generator;  // "aplod 0.1.0"
+  // The options that shape the asset, canonical (AssetManifest::build_options), recorded in
+  // its manifest.
+  std::vector<std::string> build_options;
   // The bake (its max_memory, map_memory and progress are the build's) and the Embree
   // device it traces with; without a device no bake runs and every coarse LOD records its
   // maps as not baked.

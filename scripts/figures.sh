@@ -3,7 +3,7 @@
 # comment lines (#) naming the command that made it, the date and the machine's cores, then
 # a CSV header and rows. Needs a Release build (scripts/setup.sh); these machines are shared,
 # so timings are compared as ratios measured in one run.
-#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures]...
+#   scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures|batch]...
 # bench (aplod bench: simplify, bake, render, scale) takes about 20 minutes on 2 cores, the rest
 # about 8 together (chain, with the shared scans: about 15 more, or 2 with APLOD_REFERENCE_CACHE warm).
 set -euo pipefail
@@ -399,12 +399,99 @@ pictures() {
   echo "figures: $root/docs/images/viewer-split.png"
 }
 
+# aplod batch over 20 generated props (bumpy spheres, terrains and two-tone bumps of 19k to
+# 43k triangles, seeds 1-20): on this machine with --jobs 1 and 2 (one thread a build) and
+# --jobs 1 with two threads, a rerun with nothing to do, and as a Slurm array (2 tasks at
+# once, one CPU each; one asset a task, then 5) on a one-node cluster of its own (tests/pipeline/slurm_cluster.sh;
+# needs slurm-wlm, munge and root, else that row is left out). Per run: the wall time, the
+# builds' own seconds (batch.csv), and the overhead per asset: the wall time times the
+# builds at once, less the builds' seconds, over the assets.
+batch() {
+  local f=$out/batch.csv meshes=$work/batch-meshes i kind res
+  mkdir -p "$meshes"
+  for i in $(seq 0 19); do
+    case $((i % 3)) in
+      0) kind=bumpy-sphere res=$((80 + 2 * i)) ;;
+      1) kind=terrain res=$((100 + 2 * i)) ;;
+      2) kind=two-tone-bumps res=$((100 + i)) ;;
+    esac
+    "$aplod" gen "$kind" --resolution "$res" --seed $((i + 1)) -o "$meshes/prop-$(printf %02d "$i")-$kind.ply" > /dev/null
+  done
+  header "$f" "scripts/figures.sh batch: aplod batch over 20 generated meshes (19k-43k triangles; the script says which)"
+  echo "run,assets,built,at_once,threads,wall_seconds,build_seconds,overhead_seconds_per_asset,first_build_after_seconds,report_after_last_build_seconds,assets_per_hour,source_bytes_per_asset,output_bytes_per_asset,output_files_per_asset,mean_peak_mib" >> "$f"
+  # row NAME AT_ONCE THREADS WALL DIR MESHES START: one line of the file from DIR/batch.csv and
+  # DIR/status (the builds' start and end times against the run's START and end).
+  row() {
+    python3 - "$@" >> "$f" <<'PY'
+import csv, os, sys
+import json
+name, at_once, threads, wall, d = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
+start = float(sys.argv[7])
+rows = list(csv.DictReader(open(os.path.join(d, "batch.csv"))))
+status = [json.load(open(os.path.join(d, "status", r["asset"] + ".json"))) for r in rows]
+built_status = [s for s in status if s["state"] == "ok"]
+first = min((s["started"] for s in built_status), default=start) - start
+tail = start + wall - max((s["finished"] for s in built_status), default=start + wall)
+def count(p):
+    if os.path.isfile(p): return 1
+    return sum(len(fs) for _, _, fs in os.walk(p))
+files = sum(count(os.path.join(d, r["asset"] + ".aplod")) + 4 for r in rows) / len(rows)  # + GLB, thumbnail, status, log
+built = [r for r in rows if r["status"] == "ok"]
+build = sum(float(r["seconds"]) for r in built)
+src = sum(os.path.getsize(os.path.join(sys.argv[6], f)) for f in os.listdir(sys.argv[6])) / len(rows)
+def size(p):
+    if os.path.isfile(p): return os.path.getsize(p)
+    return sum(os.path.getsize(os.path.join(a, f)) for a, _, fs in os.walk(p) for f in fs)
+out = sum(size(os.path.join(d, r["asset"] + ".aplod")) + size(os.path.join(d, r["asset"] + ".glb")) +
+          size(os.path.join(d, "thumbs", r["asset"] + ".png")) for r in rows) / len(rows)
+peak = sum(float(r["peak_mib"]) for r in built) / max(1, len(built))
+overhead = (wall * at_once - build) / len(rows)
+print(f"{name},{len(rows)},{len(built)},{at_once},{threads},{wall:.2f},{build:.2f},{overhead:.3f},{first:.2f},{tail:.2f},"
+      f"{3600 * len(rows) / wall:.0f},{src:.0f},{out:.0f},{files:.1f},{peak:.1f}")
+PY
+  }
+  local start wall
+  for run in "local-j1-t1 1 1" "local-j2-t1 2 1" "local-j1-t2 1 2"; do
+    set -- $run
+    start=$(date +%s.%N)
+    "$aplod" batch "$meshes" -o "$work/$1" --jobs "$2" --threads "$3" > "$work/$1.log"
+    wall=$(echo "$(date +%s.%N) - $start" | bc)
+    row "$1" "$2" "$3" "$wall" "$work/$1" "$meshes" "$start"
+  done
+  start=$(date +%s.%N)
+  "$aplod" batch "$meshes" -o "$work/local-j2-t1" --jobs 2 --threads 1 > "$work/rerun.log"
+  wall=$(echo "$(date +%s.%N) - $start" | bc)
+  row rerun-nothing-to-do 2 1 "$wall" "$work/local-j2-t1" "$meshes" "$start"
+  if [[ $(id -u) -eq 0 ]] && command -v slurmctld > /dev/null && command -v munged > /dev/null; then
+    cluster=$work/cluster  # global: the EXIT trap stops it
+    chmod 755 "$work"  # mktemp's 0700 keeps the munge user out of its socket's folder
+    "$root/tests/pipeline/slurm_cluster.sh" start "$cluster"
+    trap '"$root/tests/pipeline/slurm_cluster.sh" stop "$cluster"; rm -rf "$work"' EXIT
+    export SLURM_CONF=$cluster/slurm.conf
+    local gather chunk
+    for chunk in 1 5; do
+      start=$(date +%s.%N)
+      "$aplod" batch "$meshes" -o "$work/slurm-$chunk" --scheduler slurm --jobs 2 --threads 1 --chunk "$chunk" \
+        > "$work/slurm-$chunk.log"
+      gather=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["gather_job"])' "$work/slurm-$chunk/batch.json")
+      until scontrol show job -o "$gather" | grep -qE 'JobState=(COMPLETED|FAILED)'; do sleep 0.2; done
+      wall=$(echo "$(date +%s.%N) - $start" | bc)
+      row "slurm-2-tasks-t1-chunk$chunk" 2 1 "$wall" "$work/slurm-$chunk" "$meshes" "$start"
+    done
+    "$root/tests/pipeline/slurm_cluster.sh" stop "$cluster"
+    unset SLURM_CONF
+  else
+    echo "figures: batch: no Slurm row (needs root, slurm-wlm and munge)" >&2
+  fi
+  echo "figures: $f"
+}
+
 what=("$@")
 ((${#what[@]})) || what=(all)
 for w in "${what[@]}"; do
   case "$w" in
-    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor; chain; pictures ;;
-    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures) "$w" ;;
-    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures]..." >&2; exit 2 ;;
+    all) bench; micro; oracle; viewer; filters; selection; demo; memory; gltf; floor; chain; pictures; batch ;;
+    bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures|batch) "$w" ;;
+    *) echo "usage: scripts/figures.sh [all|bench|engines|micro|oracle|viewer|filters|selection|demo|memory|gltf|floor|chain|pictures|batch]..." >&2; exit 2 ;;
   esac
 done

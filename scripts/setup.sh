@@ -4,7 +4,8 @@
 #   scripts/setup.sh test   install what is missing, build (Release), run every test (ctest)
 #   scripts/setup.sh        install what is missing and build
 # The packages are those of scripts/packages.txt, installed with apt-get (through sudo when
-# not root) only when missing. A second run reuses build/ (and ccache, which is one of the
+# not root) only when missing; those marked test: (Slurm and munge for the scheduler test)
+# only by `test`. A second run reuses build/ (and ccache, which is one of the
 # packages), so it only rebuilds what changed. APLOD_BUILD_DIR and APLOD_JOBS override the
 # build folder and the parallelism (default: all cores). `test` also installs the npm test
 # tools of tests/gltf/js (Khronos' glTF-Validator, three.js, playwright-core) into the build
@@ -22,6 +23,11 @@ esac
 
 missing=()
 while read -r package; do
+  # "test:NAME": a package only the tests need.
+  if [[ $package == test:* ]]; then
+    [[ $what == test ]] || continue
+    package=${package#test:}
+  fi
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
 done < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "$root/scripts/packages.txt")
 if ((${#missing[@]})); then

@@ -113,6 +113,13 @@ aplod_test(pipeline_tests
   DEPS aplod::pipeline
   LABEL pipeline)
 
+# aplod batch through the binary: lists, the local pool, and a real Slurm cluster the test
+# starts and stops (skipped where slurm-wlm and munge are missing).
+aplod_test(batch_tests
+  SOURCES pipeline/batch_test.cpp pipeline/batch_slurm_test.cpp
+  DEPS aplod::pipeline nlohmann_json::nlohmann_json
+  LABEL batch)
+
 aplod_test(cli_tests
   SOURCES cli/cli_test.cpp
   DEPS aplod::pipeline aplod::verify aplod::viewer nlohmann_json::nlohmann_json

@@ -29,6 +29,7 @@ BuildOptions spotBuild(const test::TempDir& dir) {
   o.lod.min_triangles = 200;
   o.lod.hausdorff_samples = 20000;
   o.generator = "aplod test";
+  o.build_options = {"--min-triangles=200", "--hausdorff-samples=20000"};  // as aplod build would record them
   return o;
 }
 
@@ -51,6 +52,7 @@ TEST(Asset, BuildWritesAReadableAsset) {
   EXPECT_EQ(m.source.up, UpAxis::Y);  // an OBJ's default, recorded for the sweep's --source
   EXPECT_EQ(m.source.scale, 1.0);
   EXPECT_EQ(m.source.sha256, sha256File(o.mesh).value());
+  EXPECT_EQ(m.build_options, o.build_options);  // what aplod batch compares
   EXPECT_TRUE(fs::path(m.source.path).is_absolute());
   EXPECT_FALSE(m.lods[0].atlas);
   EXPECT_EQ(m.lods[0].switch_size_px, kExactSwitchSize);
@@ -222,7 +224,8 @@ TEST(Asset, BadManifestsNameTheProblem) {
        "hausdorff_samples is out of range or not a whole number"},
       {"\"width\": ", "\"width\": 2.5, \"w\": ", "atlas.width is out of range or not a whole number"},
       {"\"roughness\": ", "\"roughness\": 1e300, \"r\": ", "material.roughness is out of range"},
-      {"\"base_color\": [", "\"base_color\": [-1e39, ", "material.base_color[0] is out of range"}};
+      {"\"base_color\": [", "\"base_color\": [-1e39, ", "material.base_color[0] is out of range"},
+      {"\"build_options\": [", "\"build_options\": [3, ", "build_options must be an array of strings"}};
   for (const Case& c : cases) {
     std::string bad = good;
     const size_t at = bad.find(c.from);

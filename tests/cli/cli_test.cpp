@@ -37,7 +37,7 @@ TEST(Cli, HelpListsEveryCommand) {
   test::TempDir dir;
   const CliRun r = aplod("help", dir);
   EXPECT_EQ(r.code, 0);
-  for (const char* command : {"build", "export", "sweep", "view", "bench", "info", "gen", "demo", "help"})
+  for (const char* command : {"build", "batch", "export", "sweep", "view", "bench", "info", "gen", "demo", "help"})
     EXPECT_THAT(r.out, HasSubstr("\n  " + std::string(command) + " ")) << command;
   EXPECT_THAT(r.out, HasSubstr("--threads N"));
   EXPECT_THAT(r.out, HasSubstr("--version"));
@@ -62,7 +62,7 @@ TEST(Cli, CommandHelpGivesDefaultsAndRanges) {
 // threshold) once viewed a temporary and printed whatever memory held.
 TEST(Cli, EveryCommandsHelpIsPrintableText) {
   test::TempDir dir;
-  for (const char* command : {"build", "export", "sweep", "view", "bench", "info", "gen", "demo"}) {
+  for (const char* command : {"build", "batch", "export", "sweep", "view", "bench", "info", "gen", "demo"}) {
     const CliRun r = aplod("help " + std::string(command), dir);
     EXPECT_EQ(r.code, 0) << command;
     for (char c : r.out) {

@@ -1,0 +1,64 @@
+// aplod batch's files (pipeline/batch.h): the plan, the per-asset status files, the report,
+// and the Slurm back-end; shared by batch.cpp and batch_slurm.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pipeline/batch.h"
+
+namespace aplod {
+
+// OUTDIR/batch.json.
+struct BatchPlan {
+  BatchSettings settings;
+  std::vector<BatchAsset> all;     // every asset of the list, in its order
+  std::vector<BatchAsset> assets;  // those to build (a Slurm array's tasks, in order)
+  std::string array_job, gather_job;
+  size_t tasks() const {
+    const size_t chunk = static_cast<size_t>(std::max(1, settings.chunk));
+    return (assets.size() + chunk - 1) / chunk;
+  }
+};
+
+// Where one asset's files go.
+class BatchPaths {
+ public:
+  BatchPaths(std::string out_dir, std::string name) : out_(std::move(out_dir)), name_(std::move(name)) {}
+  std::string asset() const { return out_ + "/" + name_ + ".aplod"; }
+  std::string manifest() const { return asset() + "/manifest.json"; }
+  std::string glb() const { return out_ + "/" + name_ + ".glb"; }
+  std::string status() const { return out_ + "/status/" + name_ + ".json"; }
+  std::string log() const { return out_ + "/logs/" + name_ + ".log"; }
+  std::string thumbnail() const { return out_ + "/thumbs/" + name_ + ".png"; }
+  std::string sweep() const { return out_ + "/" + name_ + ".sweep"; }
+
+ private:
+  std::string out_, name_;
+};
+
+std::string planPath(const std::string& out_dir);
+Result<void> writePlan(const BatchPlan& plan);
+Result<BatchPlan> readPlan(const std::string& out_dir);
+Result<void> writeStatus(const std::string& path, const AssetStatus& status);
+Result<AssetStatus> readStatus(const std::string& path);
+// batch.csv and index.html, one row per asset of the plan from its status file.
+Result<void> writeReport(const BatchPlan& plan);
+// The counts of the plan's status files.
+BatchResult countStates(const BatchPlan& plan);
+
+// The Slurm back-end (batch_slurm.cpp): writes the array and gather scripts and, unless
+// settings.dry_run, submits them; the plan (with the jobs' ids) is written before the array
+// runs.
+Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const BatchLog& log);
+
+namespace batch_detail {
+// Whether the asset's manifest matches its source, options and aplod's version, and its GLB is there.
+bool upToDate(const BatchSettings& settings, const BatchAsset& asset);
+// Builds one asset in a child `aplod build` (then its thumbnail and sweep), its status file
+// written as running first and as ok or failed last.
+AssetStatus buildOne(const BatchSettings& settings, const BatchAsset& asset, const std::string& slurm_task,
+                     const BatchLog& log);
+}  // namespace batch_detail
+
+}  // namespace aplod

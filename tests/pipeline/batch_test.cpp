@@ -192,6 +192,20 @@ TEST(BatchLocal, MaxMemoryKeepsBuildsFromOverlapping) {
   EXPECT_GT(free[0].second, free[1].first);
 }
 
+// --sweep sweeps each built asset into NAME.sweep/, and the report links it.
+TEST(BatchLocal, SweepIsLinkedFromTheReport) {
+  TempDir dir;
+  fs::copy_file(test::dataDir() / "cgal/eight.off", dir.path() / "eight.off");
+  dir.write("list.txt", "eight.off\n");
+  const CliRun run =
+      aplod("batch list.txt -o out --sweep --sweep-sizes 16 --levels 1 --hausdorff-samples 1000 --threads 1", dir);
+  ASSERT_EQ(run.code, 0) << run.out << run.err;
+  EXPECT_TRUE(fs::is_regular_file(dir.path() / "out/eight.sweep/index.html"));
+  EXPECT_TRUE(fs::is_regular_file(dir.path() / "out/eight.sweep/sweep.csv"));
+  EXPECT_NE(test::readAll(dir.file("out/index.html")).find("href=\"eight.sweep/index.html\""), std::string::npos);
+  EXPECT_EQ(readBatchCsv(dir.file("out/batch.csv"))["eight"].status, "ok");
+}
+
 // The Slurm scripts as --dry-run writes them (no Slurm needed): the array's size from
 // --chunk, its throttle from --jobs, the CPUs from --threads, the memory from the builds'
 // estimate or --task-memory, and the task's and the gather's commands.

@@ -160,7 +160,8 @@ class Baker {
       // normalled) inside out, or a fold hit from behind, keeps its normals facing g,
       // as the reference renderer turns them to face the viewer.
       glm::dvec3 n = fine_.shadingNormal(hit->face, hit->uv);
-      if (glm::dot(fine_.faceNormal(hit->face), c.g) < 0) n = -n;
+      // Embree's geometric normal is the face's, unnormalized (the same sign test).
+      if (glm::dot(glm::dvec3(hit->geometric_normal), c.g) < 0) n = -n;
       const glm::dvec3 k_fine = pass.color ? fine_.albedo(hit->face, hit->uv) : glm::dvec3(0.0);
       const double* horizon_angles = nullptr;
       if (pass.horizon && traced < o_.horizon_samples) {
@@ -327,15 +328,26 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
   }
   const bool any = std::any_of(decisions.begin(), decisions.end(), [](const MapDecision& d) { return d.keep; });
   if (any) {
-    // Zeroed (the texels no sample covers stay so) in parallel and on huge pages where the
-    // kernel has them: the first touch of up to hundreds of MiB of fresh 4 KiB pages cost a
-    // tenth of the bake on one thread.
-    tbb::parallel_for(size_t{0}, kMapKinds.size(), [&](size_t i) {
-      if (channels[i] <= 0) return;
+    // Zeroed (the texels no sample covers stay so), on huge pages where the kernel has them:
+    // the first touch of up to hundreds of MiB of fresh pages cost a tenth of the bake on one
+    // thread. So their pages are faulted in first, in chunks of 4 MiB over every map on every
+    // thread (a map per thread left one thread with the largest while the other waited).
+    constexpr size_t kChunk = size_t{4} << 20;      // bytes
+    std::vector<std::pair<size_t, size_t>> chunks;  // (map, first byte)
+    for (size_t i = 0; i < kMapKinds.size(); ++i) {
+      if (channels[i] <= 0) continue;
       const size_t n = static_cast<size_t>(width) * height * channels[i];
       baked.level0[i].reserve(n);  // allocated, not yet touched
       adviseHugePages(baked.level0[i].data(), n * sizeof(float));
-      baked.level0[i].assign(n, 0.0f);
+      for (size_t at = 0; at < n * sizeof(float); at += kChunk) chunks.emplace_back(i, at);
+    }
+    tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t k) {
+      const auto [i, at] = chunks[k];
+      const size_t bytes = static_cast<size_t>(width) * height * channels[i] * sizeof(float);
+      prefaultPages(reinterpret_cast<char*>(baked.level0[i].data()) + at, std::min(kChunk, bytes - at));
+    });
+    tbb::parallel_for(size_t{0}, kMapKinds.size(), [&](size_t i) {
+      if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
     });
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal) ||
                        baked.kept.has(MapKind::Material);  // E[m k]

@@ -21,12 +21,16 @@ double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin
                             int i, size_t& rays) const {
   const glm::dvec3 d = direction(frame, i);
   const double facing = glm::dot(facet, frame.n);
-  double lo = facing > 1e-9 ? std::atan(-glm::dot(facet, d) / facing) : -std::numbers::pi / 2,
-         hi = std::numbers::pi / 2;
-  // The bracket's ends as unit vectors (cos, sin) in the plane of d and n: the middle
-  // direction is their normalized sum (no sine or cosine per ray), or d where they are
-  // opposite (the first step from -pi/2).
-  glm::dvec2 v_lo(std::cos(lo), std::sin(lo)), v_hi(0, 1);
+  // The bracket's lower end, the facet's own horizon along d: the angle whose direction
+  // (cos, sin) in the plane of d and n is (facing, -facet.d) normalized.
+  const double across = -glm::dot(facet, d);
+  double lo = facing > 1e-9 ? std::atan(across / facing) : -std::numbers::pi / 2, hi = std::numbers::pi / 2;
+  // The bracket's ends as unit vectors (cos, sin) in that plane: the middle direction is
+  // their normalized sum (no sine or cosine per ray), or d where they are opposite (the
+  // first step from -pi/2).
+  glm::dvec2 v_lo = facing > 1e-9 ? glm::dvec2(facing, across) / std::sqrt(facing * facing + across * across)
+                                  : glm::dvec2(0, -1),
+             v_hi(0, 1);
   for (int step = 0; step < steps_; ++step) {
     const double mid = 0.5 * (lo + hi);
     const glm::dvec2 sum = v_lo + v_hi;

@@ -236,10 +236,22 @@ void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<S
   for (uint32_t i = tile_start_[tile]; i < tile_start_[tile + 1]; ++i) {
     const uint32_t face = tile_triangles_[i];
     const RasterTriangle& t = triangles_[face];
+    // Each barycentric weight is affine in the sample's position: over a texel's square its
+    // largest value is the value at the centre plus half the absolute gradient in x and y.
+    // Where one weight stays below zero over the whole square (by more than any rounding of
+    // the per-sample sums), no sample of the texel can fall in the triangle: about half the
+    // texels of a small triangle's bounding box are passed over without their 16 samples.
+    const glm::dvec2 g1 = glm::dvec2(t.e2.y, -t.e2.x) * t.inv_det, g2 = glm::dvec2(-t.e1.y, t.e1.x) * t.inv_det;
+    const double reach1 = 0.5 * (std::abs(g1.x) + std::abs(g1.y)), reach2 = 0.5 * (std::abs(g2.x) + std::abs(g2.y)),
+                 reach0 = 0.5 * (std::abs(g1.x + g2.x) + std::abs(g1.y + g2.y));
+    constexpr double kMargin = 1e-6;
     for (int y = std::max(t.lo.y, y0); y <= std::min(t.hi.y, y1 - 1); ++y) {
       if (!mask.covers(y)) continue;
       for (int x = std::max(t.lo.x, x0); x <= std::min(t.hi.x, x1 - 1); ++x) {
         if (!mask.covers(x)) continue;
+        const glm::dvec2 c = glm::dvec2(x + 0.5, y + 0.5) - t.texel[0];
+        const double c1 = glm::dot(c, g1), c2 = glm::dot(c, g2);
+        if (c1 + reach1 < -kMargin || c2 + reach2 < -kMargin || 1 - c1 - c2 + reach0 < -kMargin) continue;
         SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
         for (int j = 0; j < count; ++j) {
           if (texel_claims[j].face != kNoFace) continue;

@@ -48,6 +48,10 @@ void releaseFreedMemory();
 // MiB on the virtual machines aplod is measured on, of 2 MiB pages a thirtieth of that.
 // Only whole 2 MiB pages inside the range are advised; call it before the first touch.
 void adviseHugePages(void* data, size_t bytes);
+// Faults in the pages wholly inside [data, data + bytes) for writing now (Linux 5.14's
+// MADV_POPULATE_WRITE), so that the first touch of fresh memory can be spread over threads
+// by the caller; false where the kernel refuses (nothing is done then).
+bool prefaultPages(void* data, size_t bytes);
 
 // The wall time and peak memory of each stage of a run, stage by stage: lap() ends the
 // current stage (begun at construction or the last lap) under `name`. A stage that raised

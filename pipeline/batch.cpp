@@ -368,6 +368,11 @@ Result<BatchResult> runBatch(const std::vector<BatchAsset>& assets, const BatchS
     fs::create_directories(fs::path(s.out_dir) / sub, ec);
     if (ec) return fileError(s.out_dir, "cannot create the folder: " + ec.message());
   }
+  auto folder_lock = BatchLock::take(s.out_dir);
+  if (!folder_lock) return folder_lock.error();
+  if (auto busy = slurmJobsActive(s.out_dir); !busy.empty())
+    return fileError(s.out_dir, "the batch's Slurm jobs are still queued or running (" + busy +
+                                    "); wait for them to end, or cancel them with scancel");
   BatchPlan plan;
   plan.settings = s;
   plan.all = assets;

@@ -1,6 +1,12 @@
 #include "pipeline/batch_files.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -44,6 +50,30 @@ std::string csvField(const std::string& text) {
 }
 
 }  // namespace
+
+Result<BatchLock> BatchLock::take(const std::string& out_dir) {
+  const std::string path = (fs::path(out_dir) / ".batch.lock").string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return fileError(path, std::string("cannot open the batch's lock: ") + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    char pid[32] = {};
+    const ssize_t n = ::pread(fd, pid, sizeof pid - 1, 0);
+    ::close(fd);
+    return fileError(out_dir,
+                     "another aplod batch is working on this folder" +
+                         (n > 0 ? " (process " + std::string(pid, static_cast<size_t>(n)) + ")" : std::string()) +
+                         "; wait for it to end");
+  }
+  const std::string self = std::to_string(::getpid());
+  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, self.data(), self.size(), 0) < 0) {
+    // The pid is for the message above alone.
+  }
+  return BatchLock(fd);
+}
+
+BatchLock::~BatchLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
 
 std::string planPath(const std::string& out_dir) { return (fs::path(out_dir) / "batch.json").string(); }
 

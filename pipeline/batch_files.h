@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pipeline/batch.h"
@@ -38,6 +39,21 @@ class BatchPaths {
 };
 
 std::string planPath(const std::string& out_dir);
+
+// OUTDIR/.batch.lock held (flock) for as long as the object lives: one aplod batch at a time
+// writes a batch's plan and report (a second is refused, naming the first's process).
+// Slurm's tasks do not take it: each writes its own assets' files.
+class BatchLock {
+ public:
+  static Result<BatchLock> take(const std::string& out_dir);
+  BatchLock(BatchLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  BatchLock& operator=(BatchLock&&) = delete;
+  ~BatchLock();
+
+ private:
+  explicit BatchLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
 Result<void> writePlan(const BatchPlan& plan);
 Result<BatchPlan> readPlan(const std::string& out_dir);
 Result<void> writeStatus(const std::string& path, const AssetStatus& status);
@@ -51,6 +67,9 @@ BatchResult countStates(const BatchPlan& plan);
 // settings.dry_run, submits them; the plan (with the jobs' ids) is written before the array
 // runs.
 Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const BatchLog& log);
+// The Slurm jobs of OUTDIR's last plan that have not ended ("array N, gather job M STATE"),
+// empty when none (or no Slurm, or no plan).
+std::string slurmJobsActive(const std::string& out_dir);
 
 namespace batch_detail {
 // Whether the asset's manifest matches its source, options and aplod's version, and its GLB is there.

@@ -95,6 +95,15 @@ std::string jobState(const std::string& job) {
 
 }  // namespace
 
+std::string slurmJobsActive(const std::string& out_dir) {
+  auto plan = readPlan(out_dir);
+  if (!plan || plan.value().gather_job.empty()) return "";
+  // The gather job ends last: while it has not, the array may still be writing assets.
+  const std::string state = jobState(plan.value().gather_job);
+  if (state != "PENDING" && state != "RUNNING" && state != "CONFIGURING" && state != "SUSPENDED") return "";
+  return "array " + plan.value().array_job + ", gather job " + plan.value().gather_job + " " + state;
+}
+
 Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const BatchLog& log) {
   BatchSettings& s = plan.settings;
   if (plan.assets.empty()) {
@@ -188,6 +197,8 @@ Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const Batch
 Result<BatchResult> gatherBatch(const std::string& out_dir, const BatchLog& log) {
   auto read = readPlan(out_dir);
   if (!read) return read.error();
+  auto folder_lock = BatchLock::take(out_dir);
+  if (!folder_lock) return folder_lock.error();
   BatchPlan& plan = read.value();
   const size_t chunk = static_cast<size_t>(std::max(1, plan.settings.chunk));
   std::map<int, TaskState> states;

@@ -112,6 +112,10 @@ TEST_F(BatchSlurm, ArrayJobBuildsLikeLocalFailsTheBadAndTheKilledAndRerunsOnlyTh
   EXPECT_NE(script.find("#SBATCH --cpus-per-task=1"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --kill-on-invalid-dep=yes"), std::string::npos) << script;
   EXPECT_EQ(jobField(gather, "Dependency").rfind("afterany:" + array, 0), 0u) << jobField(gather, "Dependency");
+  // While its jobs run, the batch is not planned again.
+  const CliRun early = aplod("batch list.txt -o out --scheduler slurm --jobs 6" + options, dir_);
+  EXPECT_EQ(early.code, 1);
+  EXPECT_NE(early.err.find("Slurm jobs are still queued or running (array " + array), std::string::npos) << early.err;
 
   // Task 0 (slow) cancelled once its build runs.
   ASSERT_TRUE(waitFor(60,

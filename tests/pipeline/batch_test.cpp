@@ -192,6 +192,31 @@ TEST(BatchLocal, MaxMemoryKeepsBuildsFromOverlapping) {
   EXPECT_GT(free[0].second, free[1].first);
 }
 
+// One aplod batch at a time on a folder: a second, while the first builds, is refused and
+// names the first's process.
+TEST(BatchLocal, ASecondBatchOnTheSameFolderIsRefused) {
+  TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere --resolution 120 -o slow.ply", dir).code, 0);
+  dir.write("list.txt", "slow.ply\n");
+  const pid_t first = spawnAplod({"batch", dir.file("list.txt"), "-o", dir.file("out"), "--threads", "1"});
+  ASSERT_GT(first, 0);
+  const bool running = [&] {
+    for (int i = 0; i < 600; ++i, usleep(10000))
+      if (test::readAll(dir.file("out/status/slow.json")).find("\"running\"") != std::string::npos) return true;
+    return false;
+  }();
+  const CliRun second = aplod("batch list.txt -o out --threads 1", dir);
+  int status = 0;
+  waitpid(first, &status, 0);
+  ASSERT_TRUE(running);
+  EXPECT_EQ(second.code, 1);
+  EXPECT_NE(second.err.find("another aplod batch is working on this folder (process " + std::to_string(first) + ")"),
+            std::string::npos)
+      << second.err;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_EQ(readBatchCsv(dir.file("out/batch.csv"))["slow"].status, "ok");
+}
+
 // --sweep sweeps each built asset into NAME.sweep/, and the report links it.
 TEST(BatchLocal, SweepIsLinkedFromTheReport) {
   TempDir dir;

@@ -298,6 +298,10 @@ namespace batch_detail {
 
 bool upToDate(const BatchSettings& s, const BatchAsset& a) {
   const BatchPaths paths(s.out_dir, a.name);
+  // The last build in this folder finished: one killed after the asset's commit but before
+  // its GLB would otherwise pass with the GLB of an earlier build beside it.
+  auto status = readStatus(paths.status());
+  if (!status || (status.value().state != "ok" && status.value().state != "skipped")) return false;
   auto text = readFileBytes(paths.manifest());
   if (!text) return false;
   auto m = manifestFromJson(text.value(), paths.asset());

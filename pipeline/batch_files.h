@@ -72,7 +72,8 @@ Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const Batch
 std::string slurmJobsActive(const std::string& out_dir);
 
 namespace batch_detail {
-// Whether the asset's manifest matches its source, options and aplod's version, and its GLB is there.
+// Whether the asset's manifest matches its source, options and aplod's version, its GLB is
+// there, and its status says its last build here finished (ok or skipped).
 bool upToDate(const BatchSettings& settings, const BatchAsset& asset);
 // Builds one asset in a child `aplod build` (then its thumbnail and sweep), its status file
 // written as running first and as ok or failed last.

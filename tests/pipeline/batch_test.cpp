@@ -150,6 +150,17 @@ TEST(BatchLocal, FailedRowsSkipsAndRebuildsOnlyWhatChanged) {
   for (const char* name : {"eight", "mesh_with_border", "sphere"}) EXPECT_EQ(rows[name].status, "skipped") << name;
   EXPECT_EQ(rows["bad"].status, "failed");
 
+  // A build that did not finish (its status left running, as a kill leaves it) is redone,
+  // though its manifest matches.
+  const std::string status_path = dir.file("out/status/sphere.json");
+  json status = json::parse(test::readAll(status_path));
+  status["state"] = "running";
+  dir.write("out/status/sphere.json", status.dump());
+  ASSERT_EQ(aplod("batch list.txt -o out --jobs 2" + options, dir).code, 1);
+  rows = readBatchCsv(dir.file("out/batch.csv"));
+  EXPECT_EQ(rows["sphere"].status, "ok");
+  EXPECT_EQ(rows["eight"].status, "skipped");
+
   // A changed source rebuilds that asset alone; so does --rebuild all, and a changed option.
   fs::copy_file(test::dataDir() / "cgal/mushroom.off", dir.path() / "eight.off", fs::copy_options::overwrite_existing);
   const CliRun third = aplod("batch list.txt -o out" + options, dir);

@@ -467,7 +467,11 @@ CommandSpec batchCommand() {
           {output,
            choiceOption("scheduler", "local", {"local", "slurm"},
                         "where the builds run: a pool on this machine, or a Slurm array job"),
-           option("jobs", K::Int, "N", "1", "builds at once (local), or array tasks at once (slurm: %N)", 1, 100000),
+           option("jobs", K::Int, "N", "",
+                  "builds at once (local), or array tasks at once (slurm: %N); default: as many as the cores hold "
+                  "builds of --threads threads (local), every task (slurm). Without --threads and --jobs each "
+                  "build gets one thread",
+                  1, 100000),
            option("max-memory", K::Text, "SIZE", memory_default, memory_help),
            flagOption(0, "rebuild", "build every asset, up to date or not"),
            flagOption(0, "sweep",

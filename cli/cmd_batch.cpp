@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "cli/cli.h"
 #include "pipeline/batch.h"
@@ -65,8 +66,18 @@ int runBatch(const ParsedArgs& args) {
   s.program = fs::read_symlink("/proc/self/exe", ec).string();
   if (ec) return usageError(command, "cannot find the aplod executable (/proc/self/exe): " + ec.message());
   s.generator = "aplod " + version();
-  s.threads = args.threads;
-  s.jobs = static_cast<int>(args.integer("jobs"));
+  // Independent builds use cores better than threads within one build (two one-thread
+  // builds at once beat one two-thread build by 1.30x: docs/figures/batch.csv), so by
+  // default every build gets one thread and there are as many at once as cores (on Slurm,
+  // one CPU a task and no throttle); given one of the two, the other fills the cores.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const bool slurm_scheduler = args.text("scheduler") == "slurm";
+  s.threads = args.given("threads")                    ? args.threads
+              : args.given("jobs") && !slurm_scheduler ? std::max(1, cores / static_cast<int>(args.integer("jobs")))
+                                                       : 1;
+  s.jobs = args.given("jobs") ? static_cast<int>(args.integer("jobs"))
+           : slurm_scheduler  ? 100000  // every task at once, as the cluster allows
+                              : std::max(1, cores / s.threads);
   s.chunk = static_cast<int>(args.integer("chunk"));
   s.rebuild = args.given("rebuild");
   s.sweep = args.given("sweep");

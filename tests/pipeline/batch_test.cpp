@@ -274,7 +274,11 @@ TEST(BatchSlurmScripts, DryRunWritesTheArrayAndTheGather) {
   EXPECT_FALSE(fs::exists(dir.path() / "out/a.aplod"));
   // --task-memory sets the memory; a task past the plan's last is an error naming the plan.
   ASSERT_EQ(aplod("batch list.txt -o out --scheduler slurm --dry-run --task-memory 3G --levels 1", dir).code, 0);
-  EXPECT_NE(test::readAll(dir.file("out/slurm/array.sbatch")).find("#SBATCH --mem=3072M\n"), std::string::npos);
+  const std::string defaults = test::readAll(dir.file("out/slurm/array.sbatch"));
+  EXPECT_NE(defaults.find("#SBATCH --mem=3072M\n"), std::string::npos) << defaults;
+  // Without --jobs and --threads: every task at once, one CPU each.
+  EXPECT_NE(defaults.find("#SBATCH --array=0-4%5\n"), std::string::npos) << defaults;
+  EXPECT_NE(defaults.find("#SBATCH --cpus-per-task=1\n"), std::string::npos) << defaults;
   const CliRun late = aplod("batch --task 9 out", dir);
   EXPECT_EQ(late.code, 1);
   EXPECT_NE(late.err.find("batch.json: has no task 9 (5 tasks)"), std::string::npos) << late.err;

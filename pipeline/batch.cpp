@@ -266,9 +266,12 @@ Result<std::vector<BatchAsset>> readBatchList(const std::string& list, const std
     const std::string mesh = resolve(e.mesh);
     if (!fs::is_regular_file(mesh, ec)) return fileError(list, e.where + ": no such mesh file: " + mesh);
     const std::string name = e.name.empty() ? fs::path(mesh).stem().string() : e.name;
-    if (!isPlainFileName(name) || name.find_first_of(" \t\n\"'\\<>&") != std::string::npos)
-      return fileError(list,
-                       e.where + ": '" + name + "' is not a usable asset name (a file name without spaces or quotes)");
+    // Any file name (spaces and all: every path the batch writes is quoted where it goes),
+    // but control characters, which a CSV row or a log line could not hold.
+    if (!isPlainFileName(name) ||
+        std::any_of(name.begin(), name.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; }))
+      return fileError(
+          list, e.where + ": '" + name + "' is not a usable asset name (a file name without control characters)");
     if (const auto [it, fresh] = names.emplace(name, e.where); !fresh)
       return fileError(list, e.where + ": a second asset named '" + name + "' (also " + it->second +
                                  "); give each a \"name\" in a JSON list");

@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -38,6 +39,20 @@ std::vector<BatchAsset> assetsFrom(const json& j) {
   for (const json& a : j)
     out.push_back({a.at("name").get<std::string>(), a.at("mesh").get<std::string>(),
                    a.at("options").get<std::vector<std::string>>()});
+  return out;
+}
+
+// A file name as one segment of a relative URL: every byte but the unreserved ones
+// percent-encoded (a '#' or '?' in a name would otherwise end the path).
+std::string urlSegment(const std::string& name) {
+  static const char* kHex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~')
+      out += static_cast<char>(c);
+    else
+      out += {'%', kHex[c >> 4], kHex[c & 15]};
+  }
   return out;
 }
 
@@ -209,14 +224,14 @@ Result<void> writeReport(const BatchPlan& plan) {
     std::string levels;
     for (size_t t : st.triangles) levels += (levels.empty() ? "" : " / ") + withCommas(t);
     rows += "<tr class=\"" + st.state + "\"><td>" +
-            (thumb ? "<img src=\"thumbs/" + htmlEscape(a.name) + ".png\" width=128 height=128 alt=\"\">" : "") +
+            (thumb ? "<img src=\"thumbs/" + urlSegment(a.name) + ".png\" width=128 height=128 alt=\"\">" : "") +
             "</td><td><b>" + htmlEscape(a.name) + "</b><br><small>" + htmlEscape(a.mesh) + "</small></td><td>" +
             st.state + "</td><td>" + (st.state == "skipped" && st.seconds == 0 ? "" : fixed(st.seconds, 1) + " s") +
             "</td><td>" + (st.peak_bytes ? fixed(peak_mib, 0) + " MiB" : "") + "</td><td>" + levels + "</td><td>" +
             (st.map_bytes ? memoryText(st.map_bytes) : "") + "</td><td>" +
-            (glb ? "<a href=\"" + htmlEscape(a.name) + ".glb\">glb</a> " : "") +
-            (sweep ? "<a href=\"" + htmlEscape(a.name) + ".sweep/index.html\">sweep</a> " : "") + "<a href=\"logs/" +
-            htmlEscape(a.name) + ".log\">log</a></td><td>" + htmlEscape(st.error) + "</td></tr>\n";
+            (glb ? "<a href=\"" + urlSegment(a.name) + ".glb\">glb</a> " : "") +
+            (sweep ? "<a href=\"" + urlSegment(a.name) + ".sweep/index.html\">sweep</a> " : "") + "<a href=\"logs/" +
+            urlSegment(a.name) + ".log\">log</a></td><td>" + htmlEscape(st.error) + "</td></tr>\n";
   }
   if (auto written = writeFileAtomic((fs::path(out) / "batch.csv").string(), csv); !written) return written.error();
   const std::string html =

@@ -203,6 +203,19 @@ TEST(BatchLocal, MaxMemoryKeepsBuildsFromOverlapping) {
   EXPECT_GT(free[0].second, free[1].first);
 }
 
+// Any file name is an asset name: the report's links are percent-encoded, its text escaped.
+TEST(BatchLocal, NamesWithSpacesAndMarksAreLinkedWhole) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "meshes");  // a folder list ('#' starts a comment in a text list)
+  fs::copy_file(test::dataDir() / "cgal/eight.off", dir.path() / "meshes/my rock #1 & <co>.off");
+  ASSERT_EQ(aplod("batch meshes -o out --levels 1 --hausdorff-samples 1000 --threads 1", dir).code, 0);
+  EXPECT_TRUE(fs::is_regular_file(dir.path() / "out/my rock #1 & <co>.glb"));
+  const std::string html = test::readAll(dir.file("out/index.html"));
+  EXPECT_NE(html.find("src=\"thumbs/my%20rock%20%231%20%26%20%3Cco%3E.png\""), std::string::npos) << html;
+  EXPECT_NE(html.find("<b>my rock #1 &amp; &lt;co&gt;</b>"), std::string::npos) << html;
+  EXPECT_EQ(readBatchCsv(dir.file("out/batch.csv"))["my rock #1 & <co>"].status, "ok");
+}
+
 // One aplod batch at a time on a folder: a second, while the first builds, is refused and
 // names the first's process.
 TEST(BatchLocal, ASecondBatchOnTheSameFolderIsRefused) {

@@ -406,8 +406,75 @@ class QuadricCollapse {
 
   // The link condition (the vertices next to both ends are exactly the edge's opposite
   // corners, and no edge joins those corners in both ends' links) and no triangle around the
-  // edge turned over or flattened.
+  // edge turned over or flattened. One pass over each end's fan (the fans' triangles are
+  // the misses): a's stamps its neighbours and tests its staying triangles, b's counts the
+  // common neighbours and tests its own; each staying triangle's two far corners are kept
+  // for the edge part, decided once the opposite corners are known.
   bool legal(const Candidate& c) const {
+    const uint32_t a = c.keep, b = c.remove;
+    constexpr uint32_t kFan = 32;  // a larger fan takes the same test in four passes
+    if (start_[a + 1] - start_[a] > kFan || start_[b + 1] - start_[b] > kFan) return legalLargeFan(c);
+    if (++stamp_ == UINT32_MAX) std::fill(mark_.begin(), mark_.end(), 0), stamp_ = 1;
+    // The far corners of the triangles that stay, per end, as (smaller << 32 | larger).
+    uint64_t far[2][kFan];
+    uint32_t far_count[2] = {0, 0};
+    auto keepFar = [&](int side, const glm::uvec3& t, uint32_t end) {
+      const uint32_t x = t.x == end ? t.y : t.x, y = t.z == end ? t.y : t.z;
+      far[side][far_count[side]++] = uint64_t(std::min(x, y)) << 32 | std::max(x, y);
+    };
+    for (uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
+      const glm::uvec3 t = t_[around_[i]];
+      if (t.x == t.y) continue;
+      for (int k = 0; k < 3; ++k)
+        if (t[k] != a) mark_[t[k]] = stamp_;
+      if (t.x == b || t.y == b || t.z == b) continue;  // goes with the edge
+      if (turnsOver(t, a, b, c.position)) return false;
+      keepFar(0, t, a);
+    }
+    int shared = 0;
+    size_t both = 0;
+    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};  // the corners across the edge
+    for (uint32_t i = start_[b]; i < start_[b + 1]; ++i) {
+      const glm::uvec3 t = t_[around_[i]];
+      if (t.x == t.y) continue;
+      const bool has_a = t.x == a || t.y == a || t.z == a;
+      if (has_a) {
+        if (shared < 2) opposite[shared] = t.x != a && t.x != b ? t.x : t.y != a && t.y != b ? t.y : t.z;
+        ++shared;
+      }
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = t[k];
+        if (v == a || v == b || mark_[v] != stamp_) continue;
+        mark_[v] = stamp_ - 1;  // count each common neighbour once (stamps only grow)
+        ++both;
+      }
+      if (has_a) continue;
+      if (turnsOver(t, a, b, c.position)) return false;
+      keepFar(1, t, b);
+    }
+    if (shared == 0 || both != static_cast<size_t>(shared)) return false;
+    if (shared != 2) return true;
+    // Triangles acd and bcd, an edge between the two opposite corners c, d in both ends'
+    // links, mean the four vertices close a tetrahedron, which the collapse would flatten
+    // into two copies of one triangle.
+    const uint64_t cd = uint64_t(std::min(opposite[0], opposite[1])) << 32 | std::max(opposite[0], opposite[1]);
+    return !(std::find(far[0], far[0] + far_count[0], cd) != far[0] + far_count[0] &&
+             std::find(far[1], far[1] + far_count[1], cd) != far[1] + far_count[1]);
+  }
+
+  // Whether triangle t, which stays, turns by 90 degrees or more (cos > 1e-6, squared) or
+  // flattens when a and b move to `to`.
+  bool turnsOver(const glm::uvec3& t, uint32_t a, uint32_t b, glm::dvec3 to) const {
+    glm::dvec3 q[3];
+    for (int k = 0; k < 3; ++k) q[k] = (t[k] == a || t[k] == b) ? to : p_[t[k]];
+    const glm::dvec3 before = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]),
+                     after = glm::cross(q[1] - q[0], q[2] - q[0]);
+    const double turn = glm::dot(before, after);
+    return !(turn > 0 && turn * turn > 1e-12 * glm::dot(before, before) * glm::dot(after, after));
+  }
+
+  // legal() for ends with more than 32 triangles: the same test, in four passes.
+  bool legalLargeFan(const Candidate& c) const {
     const uint32_t a = c.keep, b = c.remove;
     // Stamp the vertices next to a, then count b's neighbours that carry the stamp.
     if (++stamp_ == UINT32_MAX) std::fill(mark_.begin(), mark_.end(), 0), stamp_ = 1;
@@ -419,7 +486,7 @@ class QuadricCollapse {
     }
     int shared = 0;
     size_t both = 0;
-    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};  // the corners across the edge
+    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};
     for (uint32_t i = start_[b]; i < start_[b + 1]; ++i) {
       const glm::uvec3 t = t_[around_[i]];
       if (t.x == t.y) continue;
@@ -430,15 +497,11 @@ class QuadricCollapse {
       for (int k = 0; k < 3; ++k) {
         const uint32_t v = t[k];
         if (v == a || v == b || mark_[v] != stamp_) continue;
-        mark_[v] = stamp_ - 1;  // count each common neighbour once (stamps only grow)
+        mark_[v] = stamp_ - 1;
         ++both;
       }
     }
     if (shared == 0 || both != static_cast<size_t>(shared)) return false;
-    // Triangles that stay: their normal may not turn by 90 degrees or more (cos > 1e-6,
-    // squared). And the link condition's edge part: triangles acd and bcd, an edge between
-    // the two opposite corners c, d in both ends' links, mean the four vertices close a
-    // tetrahedron, which the collapse would flatten into two copies of one triangle.
     bool across[2] = {false, false};
     for (int side = 0; side < 2; ++side) {
       const uint32_t end = side == 0 ? a : b;
@@ -449,12 +512,7 @@ class QuadricCollapse {
         const int opposites = (t.x == opposite[0] || t.y == opposite[0] || t.z == opposite[0]) +
                               (t.x == opposite[1] || t.y == opposite[1] || t.z == opposite[1]);
         across[side] = across[side] || (shared == 2 && opposites == 2);
-        glm::dvec3 q[3];
-        for (int k = 0; k < 3; ++k) q[k] = (t[k] == a || t[k] == b) ? c.position : p_[t[k]];
-        const glm::dvec3 before = glm::cross(p_[t.y] - p_[t.x], p_[t.z] - p_[t.x]),
-                         after = glm::cross(q[1] - q[0], q[2] - q[0]);
-        const double turn = glm::dot(before, after);
-        if (!(turn > 0 && turn * turn > 1e-12 * glm::dot(before, before) * glm::dot(after, after))) return false;
+        if (turnsOver(t, a, b, c.position)) return false;
       }
     }
     return !(across[0] && across[1]);

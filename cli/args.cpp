@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "cli/cli.h"
+#include "pipeline/batch.h"
 #include "util/text_scan.h"
 
 namespace aplod::cli {
@@ -151,17 +152,14 @@ std::vector<std::string> ParsedArgs::all(std::string_view name) const {
 }
 
 std::vector<std::string> ParsedArgs::canonicalOptions(const std::vector<std::string_view>& leave_out) const {
-  std::vector<std::string> out;
+  std::vector<std::pair<std::string, std::vector<std::string>>> given;
   for (const auto& [name, value] : values_) {
     if (std::find(leave_out.begin(), leave_out.end(), name) != leave_out.end()) continue;
     const auto values = all_.find(name);
-    if (values == all_.end()) {
-      out.push_back(flagName(name));  // a flag
-      continue;
-    }
-    for (const std::string& v : values->second) out.push_back(flagName(name) + "=" + v);
+    given.emplace_back(name, values == all_.end() ? std::vector<std::string>{""} : values->second);  // a flag: ""
   }
-  return out;
+  // The form aplod batch compares the manifest's record with.
+  return canonicalBuildOptions(given);
 }
 
 int parseArgs(const CommandSpec& command, const std::vector<std::string>& args, ParsedArgs& out) {

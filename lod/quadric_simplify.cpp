@@ -412,15 +412,25 @@ class QuadricCollapse {
   // for the edge part, decided once the opposite corners are known.
   bool legal(const Candidate& c) const {
     const uint32_t a = c.keep, b = c.remove;
-    constexpr uint32_t kFan = 32;  // a larger fan takes the same test in four passes
-    if (start_[a + 1] - start_[a] > kFan || start_[b + 1] - start_[b] > kFan) return legalLargeFan(c);
     if (++stamp_ == UINT32_MAX) std::fill(mark_.begin(), mark_.end(), 0), stamp_ = 1;
-    // The far corners of the triangles that stay, per end, as (smaller << 32 | larger).
+    // The far corners of each end's staying triangles, (smaller << 32 | larger): on the
+    // stack for fans of up to 32 (a vector's checks cost 2.5% of the simplifier's time),
+    // the rest in far_.
+    constexpr uint32_t kFan = 32;
     uint64_t far[2][kFan];
     uint32_t far_count[2] = {0, 0};
+    far_[0].clear(), far_[1].clear();
     auto keepFar = [&](int side, const glm::uvec3& t, uint32_t end) {
       const uint32_t x = t.x == end ? t.y : t.x, y = t.z == end ? t.y : t.z;
-      far[side][far_count[side]++] = uint64_t(std::min(x, y)) << 32 | std::max(x, y);
+      const uint64_t key = uint64_t(std::min(x, y)) << 32 | std::max(x, y);
+      if (far_count[side] < kFan)
+        far[side][far_count[side]++] = key;
+      else
+        far_[side].push_back(key);
+    };
+    auto hasFar = [&](int side, uint64_t key) {
+      return std::find(far[side], far[side] + far_count[side], key) != far[side] + far_count[side] ||
+             std::find(far_[side].begin(), far_[side].end(), key) != far_[side].end();
     };
     for (uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
       const glm::uvec3 t = t_[around_[i]];
@@ -458,8 +468,7 @@ class QuadricCollapse {
     // links, mean the four vertices close a tetrahedron, which the collapse would flatten
     // into two copies of one triangle.
     const uint64_t cd = uint64_t(std::min(opposite[0], opposite[1])) << 32 | std::max(opposite[0], opposite[1]);
-    return !(std::find(far[0], far[0] + far_count[0], cd) != far[0] + far_count[0] &&
-             std::find(far[1], far[1] + far_count[1], cd) != far[1] + far_count[1]);
+    return !(hasFar(0, cd) && hasFar(1, cd));
   }
 
   // Whether triangle t, which stays, turns by 90 degrees or more (cos > 1e-6, squared) or
@@ -471,51 +480,6 @@ class QuadricCollapse {
                      after = glm::cross(q[1] - q[0], q[2] - q[0]);
     const double turn = glm::dot(before, after);
     return !(turn > 0 && turn * turn > 1e-12 * glm::dot(before, before) * glm::dot(after, after));
-  }
-
-  // legal() for ends with more than 32 triangles: the same test, in four passes.
-  bool legalLargeFan(const Candidate& c) const {
-    const uint32_t a = c.keep, b = c.remove;
-    // Stamp the vertices next to a, then count b's neighbours that carry the stamp.
-    if (++stamp_ == UINT32_MAX) std::fill(mark_.begin(), mark_.end(), 0), stamp_ = 1;
-    for (uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
-      const glm::uvec3 t = t_[around_[i]];
-      if (t.x == t.y) continue;
-      for (int k = 0; k < 3; ++k)
-        if (t[k] != a) mark_[t[k]] = stamp_;
-    }
-    int shared = 0;
-    size_t both = 0;
-    uint32_t opposite[2] = {UINT32_MAX, UINT32_MAX};
-    for (uint32_t i = start_[b]; i < start_[b + 1]; ++i) {
-      const glm::uvec3 t = t_[around_[i]];
-      if (t.x == t.y) continue;
-      if (t.x == a || t.y == a || t.z == a) {
-        if (shared < 2) opposite[shared] = t.x != a && t.x != b ? t.x : t.y != a && t.y != b ? t.y : t.z;
-        ++shared;
-      }
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = t[k];
-        if (v == a || v == b || mark_[v] != stamp_) continue;
-        mark_[v] = stamp_ - 1;
-        ++both;
-      }
-    }
-    if (shared == 0 || both != static_cast<size_t>(shared)) return false;
-    bool across[2] = {false, false};
-    for (int side = 0; side < 2; ++side) {
-      const uint32_t end = side == 0 ? a : b;
-      for (uint32_t i = start_[end]; i < start_[end + 1]; ++i) {
-        const glm::uvec3 t = t_[around_[i]];
-        const bool has_a = t.x == a || t.y == a || t.z == a, has_b = t.x == b || t.y == b || t.z == b;
-        if (t.x == t.y || (has_a && has_b)) continue;
-        const int opposites = (t.x == opposite[0] || t.y == opposite[0] || t.z == opposite[0]) +
-                              (t.x == opposite[1] || t.y == opposite[1] || t.z == opposite[1]);
-        across[side] = across[side] || (shared == 2 && opposites == 2);
-        if (turnsOver(t, a, b, c.position)) return false;
-      }
-    }
-    return !(across[0] && across[1]);
   }
 
   void collapse(const Candidate& c) {
@@ -552,6 +516,7 @@ class QuadricCollapse {
   std::vector<uint32_t> offset_;
   std::array<uint32_t, 1 << 11> top_{};
   mutable std::vector<uint32_t> mark_;
+  mutable std::vector<uint64_t> far_[2];  // legal()'s far corners past a fan's 32nd triangle
   mutable uint32_t stamp_ = 1;
 };
 

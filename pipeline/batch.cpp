@@ -26,6 +26,7 @@
 #include "util/format.h"
 #include "util/image_io.h"
 #include "util/sha256.h"
+#include "util/text_scan.h"
 #include "verify/image_metrics.h"
 #include "verify/reference_renderer.h"
 #include "verify/report_strips.h"
@@ -120,17 +121,11 @@ std::string buildError(const std::string& log, const std::string& fallback) {
   auto text = readFileBytes(log);
   if (!text) return fallback;
   std::string last;
-  size_t begin = 0;
-  const std::string& t = text.value();
-  while (begin < t.size()) {
-    size_t end = t.find('\n', begin);
-    if (end == std::string::npos) end = t.size();
-    const std::string line = t.substr(begin, end - begin);
-    for (const char* prefix : {"aplod build: ", "aplod sweep: "})
-      if (line.rfind(prefix, 0) == 0 && line.find(": warning: ") == std::string::npos)
-        last = line.substr(std::string(prefix).size());
-    begin = end + 1;
-  }
+  LineReader lines(text.value());
+  for (std::string_view line; lines.next(line);)
+    for (const std::string_view prefix : {"aplod build: ", "aplod sweep: "})
+      if (line.substr(0, prefix.size()) == prefix && line.find(": warning: ") == std::string_view::npos)
+        last = std::string(line.substr(prefix.size()));
   return last.empty() ? fallback : last;
 }
 
@@ -243,19 +238,11 @@ Result<std::vector<BatchAsset>> readBatchList(const std::string& list, const std
         entries.push_back(std::move(e));
       }
     } else {
-      size_t line_number = 0, begin = 0;
-      const std::string& t = text.value();
-      while (begin <= t.size()) {
-        size_t end = t.find('\n', begin);
-        if (end == std::string::npos) end = t.size();
-        std::string line = t.substr(begin, end - begin);
-        ++line_number;
-        begin = end + 1;
-        if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-        const size_t first = line.find_first_not_of(" \t\r"), last = line.find_last_not_of(" \t\r");
-        if (first == std::string::npos) continue;
-        entries.push_back(
-            {line.substr(first, last - first + 1), "", "line " + std::to_string(line_number), batch_options});
+      LineReader lines(text.value());
+      for (std::string_view line; lines.next(line);) {
+        const std::string_view entry = trim(stripComment(line));
+        if (entry.empty()) continue;
+        entries.push_back({std::string(entry), "", "line " + std::to_string(lines.lineNumber()), batch_options});
       }
     }
     if (entries.empty()) return fileError(list, "names no meshes");
@@ -339,8 +326,9 @@ AssetStatus buildOne(const BatchSettings& s, const BatchAsset& a, const std::str
   st.peak_bytes = run.peak_bytes;
   if (!run.ok) {
     st.state = "failed";
-    st.error = buildError(paths.log(), "the build ended with " + describeChildEnd(run));
-    if (run.signal != 0) st.error = "the build was " + describeChildEnd(run);
+    // A killed build wrote no error of its own; one that exited did.
+    st.error = run.signal != 0 ? "the build was " + describeChildEnd(run)
+                               : buildError(paths.log(), "the build ended with " + describeChildEnd(run));
   } else {
     st.state = "ok";
     readAssetFigures(paths.asset(), st);
@@ -446,11 +434,11 @@ Result<void> runBatchTask(const std::string& out_dir, int task, const BatchLog& 
   auto plan = readPlan(out_dir);
   if (!plan) return plan.error();
   const BatchPlan& p = plan.value();
-  const size_t chunk = static_cast<size_t>(std::max(1, p.settings.chunk));
+  const size_t chunk = p.chunk();
   const size_t begin = static_cast<size_t>(task) * chunk;
   if (task < 0 || begin >= p.assets.size())
-    return fileError(planPath(out_dir), "has no task " + std::to_string(task) + " (" +
-                                            std::to_string((p.assets.size() + chunk - 1) / chunk) + " tasks)");
+    return fileError(planPath(out_dir),
+                     "has no task " + std::to_string(task) + " (" + std::to_string(p.tasks()) + " tasks)");
   const char* job = std::getenv("SLURM_ARRAY_JOB_ID");
   const std::string slurm_task = job ? std::string(job) + "_" + std::to_string(task) : "";
   for (size_t i = begin; i < std::min(p.assets.size(), begin + chunk); ++i)

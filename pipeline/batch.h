@@ -67,10 +67,9 @@ struct BatchSettings {
   bool sweep = false;        // also sweep each built asset into NAME.sweep/
   std::string sweep_sizes = "256,64,16";
   enum class Scheduler { Local, Slurm } scheduler = Scheduler::Local;
-  bool dry_run = false;           // Slurm: write the scripts, do not submit them
-  std::string partition;          // Slurm: the partition (empty: the cluster's default)
-  std::string time_limit;         // Slurm: each task's --time (empty: the partition's)
-  std::string sbatch = "sbatch";  // the submit command (tests point it elsewhere)
+  bool dry_run = false;    // Slurm: write the scripts, do not submit them
+  std::string partition;   // Slurm: the partition (empty: the cluster's default)
+  std::string time_limit;  // Slurm: each task's --time (empty: the partition's)
 };
 
 // One asset's state (OUTDIR/status/NAME.json).

@@ -16,10 +16,8 @@ struct BatchPlan {
   std::vector<BatchAsset> all;     // every asset of the list, in its order
   std::vector<BatchAsset> assets;  // those to build (a Slurm array's tasks, in order)
   std::string array_job, gather_job;
-  size_t tasks() const {
-    const size_t chunk = static_cast<size_t>(std::max(1, settings.chunk));
-    return (assets.size() + chunk - 1) / chunk;
-  }
+  size_t chunk() const { return static_cast<size_t>(std::max(1, settings.chunk)); }  // assets a task
+  size_t tasks() const { return (assets.size() + chunk() - 1) / chunk(); }
 };
 
 // Where one asset's files go.

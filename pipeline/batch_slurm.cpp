@@ -13,6 +13,7 @@
 #include "util/file_io.h"
 #include "util/format.h"
 #include "util/memory.h"
+#include "util/text_scan.h"
 
 namespace aplod {
 
@@ -33,8 +34,8 @@ std::string jobId(const std::string& output) {
   return id;
 }
 
-Result<std::string> submit(const BatchSettings& s, const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {s.sbatch, "--parsable"};
+Result<std::string> submit(const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {"sbatch", "--parsable"};
   argv.insert(argv.end(), args.begin(), args.end());
   ChildRun run;
   std::string errors;
@@ -42,7 +43,7 @@ Result<std::string> submit(const BatchSettings& s, const std::vector<std::string
   const std::string id = jobId(out);
   if (!run.ok || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
     std::string why = errors.substr(0, errors.find('\n'));
-    return Error{"slurm: " + s.sbatch + " " + args.back() + " failed (" + describeChildEnd(run) + ")" +
+    return Error{"slurm: sbatch " + args.back() + " failed (" + describeChildEnd(run) + ")" +
                  (why.empty() ? "" : ": " + why)};
   }
   return id;
@@ -52,44 +53,46 @@ struct TaskState {
   std::string state, reason, exit_code;
 };
 
-// Every array task's record in `scontrol show job -o JOB` (kept MinJobAge after its end):
-// task index -> state. Pending tasks still grouped in one record ("0-5%2") are left out.
-std::map<int, TaskState> arrayStates(const std::string& job) {
-  std::map<int, TaskState> states;
+// `scontrol show job -o JOB`'s records, one line each (Slurm keeps a finished job's for
+// MinJobAge); none where scontrol fails or does not know the job.
+std::vector<std::string> jobRecords(const std::string& job) {
   ChildRun run;
   const std::string text = commandOutput({"scontrol", "show", "job", "-o", job}, run);
-  size_t begin = 0;
-  while (begin < text.size()) {
-    size_t end = text.find('\n', begin);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(begin, end - begin);
-    begin = end + 1;
-    auto field = [&](const std::string& key) {
-      const size_t at = line.find(" " + key + "=");
-      if (at == std::string::npos) return std::string();
-      const size_t from = at + key.size() + 2;
-      return line.substr(from, line.find(' ', from) - from);
-    };
-    const std::string task = field("ArrayTaskId");
+  std::vector<std::string> records;
+  LineReader lines(text);
+  for (std::string_view line; run.ok && lines.next(line);)
+    if (!trim(line).empty()) records.emplace_back(line);
+  return records;
+}
+
+// The value of KEY=VALUE in a record ("" where it has none).
+std::string recordField(const std::string& record, const std::string& key) {
+  const size_t at = record.find(" " + key + "=");
+  if (at == std::string::npos) return "";
+  const size_t from = at + key.size() + 2;
+  return record.substr(from, record.find(' ', from) - from);
+}
+
+// Every array task's state: task index -> state. Pending tasks still grouped in one record
+// ("0-5%2") are left out.
+std::map<int, TaskState> arrayStates(const std::string& job) {
+  std::map<int, TaskState> states;
+  for (const std::string& record : jobRecords(job)) {
+    const std::string task = recordField(record, "ArrayTaskId");
     if (task.empty() || task.find_first_not_of("0123456789") != std::string::npos) continue;
-    states[std::stoi(task)] = {field("JobState"), field("Reason"), field("ExitCode")};
+    states[std::stoi(task)] = {recordField(record, "JobState"), recordField(record, "Reason"),
+                               recordField(record, "ExitCode")};
   }
   return states;
 }
 
 std::string jobState(const std::string& job) {
   if (job.empty()) return "";
-  ChildRun run;
-  const std::string text = commandOutput({"scontrol", "show", "job", "-o", job}, run);
-  auto field = [&](const std::string& key) {
-    const size_t at = text.find(" " + key + "=");
-    if (at == std::string::npos) return std::string();
-    const size_t from = at + key.size() + 2;
-    return text.substr(from, text.find_first_of(" \n", from) - from);
-  };
-  const std::string state = field("JobState"), exit_code = field("ExitCode");
-  if (!run.ok || state.empty()) return "unknown to Slurm";
+  const std::vector<std::string> records = jobRecords(job);
+  const std::string state = records.empty() ? "" : recordField(records.front(), "JobState");
+  if (state.empty()) return "unknown to Slurm";
   // The gather job exits with the number of failed assets.
+  const std::string exit_code = recordField(records.front(), "ExitCode");
   return exit_code.empty() || exit_code == "0:0" ? state : state + " (exit code " + exit_code + ")";
 }
 
@@ -174,15 +177,13 @@ Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const Batch
   }
   if (s.dry_run) {
     if (log)
-      log("slurm: " + std::to_string(tasks) + " tasks written, not submitted (--dry-run): " + s.sbatch + " " +
-          array_script + ", then " + s.sbatch + " --dependency=afterany:JOB --kill-on-invalid-dep=yes " +
-          gather_script);
+      log("slurm: " + std::to_string(tasks) + " tasks written, not submitted (--dry-run): sbatch" + " " + array_script +
+          ", then sbatch" + " --dependency=afterany:JOB --kill-on-invalid-dep=yes " + gather_script);
     return result;
   }
-  auto array_job = submit(s, {array_script});
+  auto array_job = submit({array_script});
   if (!array_job) return array_job.error();
-  auto gather_job =
-      submit(s, {"--dependency=afterany:" + array_job.value(), "--kill-on-invalid-dep=yes", gather_script});
+  auto gather_job = submit({"--dependency=afterany:" + array_job.value(), "--kill-on-invalid-dep=yes", gather_script});
   if (!gather_job) return gather_job.error();
   plan.array_job = result.array_job = array_job.value();
   plan.gather_job = result.gather_job = gather_job.value();
@@ -200,7 +201,7 @@ Result<BatchResult> gatherBatch(const std::string& out_dir, const BatchLog& log)
   auto folder_lock = BatchLock::take(out_dir);
   if (!folder_lock) return folder_lock.error();
   BatchPlan& plan = read.value();
-  const size_t chunk = static_cast<size_t>(std::max(1, plan.settings.chunk));
+  const size_t chunk = plan.chunk();
   std::map<int, TaskState> states;
   if (!plan.array_job.empty()) states = arrayStates(plan.array_job);
   for (size_t i = 0; i < plan.assets.size(); ++i) {
@@ -247,7 +248,7 @@ Result<std::string> batchStatus(const std::string& out_dir) {
     out += "; gather job " + plan.gather_job + " " + jobState(plan.gather_job);
   }
   out += "\n";
-  const size_t chunk = static_cast<size_t>(std::max(1, s.chunk));
+  const size_t chunk = plan.chunk();
   std::map<std::string, size_t> task_of;
   for (size_t i = 0; i < plan.assets.size(); ++i) task_of[plan.assets[i].name] = i / chunk;
   std::map<std::string, int> totals;

@@ -69,11 +69,24 @@ Setup& setup() {
   return s;
 }
 
+// The LOD's frame by variant (the argument): V5 (full) is what aplod bench render times;
+// V0 (coarse, no map lookups) and V1 (normal-map: the lookups, a single GGX lobe) split its
+// cost into the rays, the lookups and the shading.
 void BM_LodFrameUnshadowed(benchmark::State& state) {
   Setup& s = setup();
-  for (auto _ : state)
-    benchmark::DoNotOptimize(s.scene->render(s.view.camera, s.view.light, Variant::Full, {}, MapFilter::Box, nullptr,
-                                             CastShadowOptions{0, false}));
+  const Variant variant = static_cast<Variant>(state.range(0));
+  state.SetLabel(std::string(variantName(variant)));
+  Image image;
+  for (auto _ : state) {
+    image =
+        s.scene->render(s.view.camera, s.view.light, variant, {}, MapFilter::Box, nullptr, CastShadowOptions{0, false});
+    benchmark::DoNotOptimize(image);
+  }
+  double covered = 0;
+  for (float c : image.coverage) covered += c;
+  state.counters["pixels"] = covered;
+  state.counters["ns_per_pixel"] =
+      benchmark::Counter(covered, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_ReferenceFrame1spp(benchmark::State& state) {
@@ -82,7 +95,12 @@ void BM_ReferenceFrame1spp(benchmark::State& state) {
     benchmark::DoNotOptimize(renderReference(*s.fine, s.asset.manifest.material, s.view.camera, s.view.light, 1, 1));
 }
 
-BENCHMARK(BM_LodFrameUnshadowed)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LodFrameUnshadowed)
+    ->Arg(static_cast<int>(Variant::Full))
+    ->Arg(static_cast<int>(Variant::NormalMap))
+    ->Arg(static_cast<int>(Variant::Coarse))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_ReferenceFrame1spp)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

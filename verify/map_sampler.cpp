@@ -35,6 +35,7 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
     s.stride_ += levels[0].channels;
   }
   if (!shape) return s;
+  CHECK_LE(shape->size(), kMaxLevels);
   s.stride_ = (s.stride_ + 3) / 4 * 4;
   if (s.stride_ > kMaxStride)
     return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps hold " + std::to_string(s.stride_) +
@@ -193,7 +194,8 @@ bool MapSampler::oneChartAt(const ChartLevel& c, int ix, int iy) {
   return true;
 }
 
-void MapSampler::addTaps(const FilterProbe& p, std::vector<Tap>& taps) const {
+template <class Fn>
+void MapSampler::forEachTap(const FilterProbe& p, Fn&& fn) const {
   double lod = std::clamp(p.level, 0.0, static_cast<double>(levels_.size() - 1));
   // The coarsest level used must keep its taps within the chart; finer ones then do too.
   for (int top = static_cast<int>(std::ceil(lod)); top > 0; --top)
@@ -216,8 +218,7 @@ void MapSampler::addTaps(const FilterProbe& p, std::vector<Tap>& taps) const {
       for (int dx = 0; dx < 2; ++dx) {
         const int x = ix + dx, y = iy + dy;
         if (x < 0 || y < 0 || x >= m.width || y >= m.height) continue;
-        taps.push_back(
-            {level, static_cast<uint32_t>(y * m.width + x), w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay)});
+        fn(level, x, y, w_level * (dx ? ax : 1 - ax) * (dy ? ay : 1 - ay));
       }
   }
 }
@@ -256,6 +257,46 @@ namespace {
 // Four float lanes (SSE2, which every x86-64 has; GCC and Clang lower it elsewhere).
 typedef float Lanes __attribute__((vector_size(16)));
 
+// A MIP level's window of texel weights (TexelWindows): the rectangle from (x0, y0), its
+// weights from `offset` in the weight buffer, row by row.
+struct Window {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+  size_t offset = 0;
+  bool used = false;
+};
+
+// out[k] += w texel[k] for every texel of the windows with a weight, lane by lane, `N`
+// lanes of 4 floats a texel (0: `lanes`, known at run time only; a known count keeps the
+// sums in registers); each weight is cleared as it is read.
+template <size_t N, class Levels>
+void sumWindows(const Levels& levels, const Window* windows, size_t level_count, double* weights, size_t stride,
+                size_t lanes, Lanes* out) {
+  constexpr size_t kFixed = N == 0 ? 32 : N;
+  const size_t n = N == 0 ? lanes : N;
+  Lanes sum[kFixed];
+  for (size_t k = 0; k < n; ++k) sum[k] = out[k];
+  for (size_t level = 0; level < level_count; ++level) {
+    const Window& window = windows[level];
+    if (!window.used) continue;
+    const auto& m = levels[level];
+    double* row = weights + window.offset;
+    for (int y = 0; y < window.height; ++y, row += window.width) {
+      const float* texel = m.texels.data() + (static_cast<size_t>(window.y0 + y) * m.width + window.x0) * stride;
+      for (int x = 0; x < window.width; ++x, texel += stride) {
+        if (row[x] == 0) continue;
+        const float w = static_cast<float>(row[x]);
+        row[x] = 0;
+        for (size_t k = 0; k < n; ++k) {
+          Lanes v;
+          __builtin_memcpy(&v, texel + 4 * k, sizeof v);
+          sum[k] += w * v;
+        }
+      }
+    }
+  }
+  for (size_t k = 0; k < n; ++k) out[k] = sum[k];
+}
+
 }  // namespace
 
 void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy,
@@ -268,45 +309,158 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   out.horizon.assign(2 * static_cast<size_t>(azimuths_), 0.0);
   if (levels_.empty()) return;
   thread_local std::vector<FilterProbe> probes;
-  thread_local std::vector<Tap> taps, merged;
   footprintProbes(filter, uv, duv_dx, duv_dy, glm::dvec2(levels_[0].width, levels_[0].height), probes);
-  taps.clear();
-  for (const FilterProbe& p : probes) addTaps(p, taps);
-  // Neighbouring probes share texels: each texel is read once, with its weights summed,
-  // found through a small open-addressed table (at most 64 probes of 8 taps, so at most
-  // half full), whose slots are cleared by a new generation rather than rewritten.
-  constexpr int kTableBits = 10;
-  struct Slot {
-    uint64_t key = 0;
-    uint32_t generation = 0, tap = 0;
+  // Neighbouring probes share texels: their weights are summed in a dense window per MIP
+  // level (the probes' bounding box there and the next texel), and each texel is then read
+  // once, row by row, for every map at once (a texel's channels of all the maps are
+  // adjacent: Level). The window is cleared as it is read.
+  glm::dvec2 lo = probes[0].uv, hi = lo;
+  bool one_level = true;
+  for (const FilterProbe& p : probes)
+    lo = glm::min(lo, p.uv), hi = glm::max(hi, p.uv), one_level = one_level && p.level == probes[0].level;
+  constexpr size_t kWeights = 4096;
+  thread_local std::vector<double> weights(kWeights, 0.0);
+  std::array<Window, kMaxLevels> windows;
+  size_t size = 0;
+  // The window of `level` over the probes, clamped to the level's texels (`inside`: whether
+  // it needed no clamping); false where the windows would not fit in the buffer.
+  auto openWindow = [&](int level, bool* inside) {
+    const Level& m = levels_[static_cast<size_t>(level)];
+    Window& window = windows[static_cast<size_t>(level)];
+    const int x0 = static_cast<int>(std::floor(lo.x * m.width - 0.5)),
+              x1 = static_cast<int>(std::floor(hi.x * m.width - 0.5)) + 1,
+              y0 = static_cast<int>(std::floor((1 - hi.y) * m.height - 0.5)),
+              y1 = static_cast<int>(std::floor((1 - lo.y) * m.height - 0.5)) + 1;
+    if (inside) *inside = x0 >= 0 && y0 >= 0 && x1 < m.width && y1 < m.height;
+    window.used = true;
+    window.x0 = std::max(0, x0), window.y0 = std::max(0, y0);
+    window.width = std::max(0, std::min(m.width - 1, x1) - window.x0 + 1);
+    window.height = std::max(0, std::min(m.height - 1, y1) - window.y0 + 1);
+    window.offset = size;
+    size += static_cast<size_t>(window.width) * window.height;
+    return size <= kWeights;
   };
-  thread_local std::vector<Slot> table(size_t{1} << kTableBits);
-  thread_local uint32_t generation = 0;
-  if (++generation == 0) std::fill(table.begin(), table.end(), Slot{}), generation = 1;
-  CHECK_LE(taps.size(), table.size() / 2);
-  merged.clear();
-  for (const Tap& tap : taps) {
-    const uint64_t key = (static_cast<uint64_t>(tap.level) << 32) | tap.index;
-    size_t slot = (key * 0x9E3779B97F4A7C15ull) >> (64 - kTableBits);
-    while (table[slot].generation == generation && table[slot].key != key) slot = (slot + 1) & (table.size() - 1);
-    if (table[slot].generation == generation) {
-      merged[table[slot].tap].weight += tap.weight;
+  // The common case: the probes share their level (every filter's do), their windows lie
+  // inside the levels, and every probe's taps at the coarser level are in one chart, so
+  // none backs off; then each probe's bilinear weights go straight into the windows.
+  bool done = false;
+  if (one_level) {
+    const int last = static_cast<int>(levels_.size()) - 1;
+    const double lod = std::clamp(probes[0].level, 0.0, static_cast<double>(last));
+    const int top = static_cast<int>(std::ceil(lod));
+    bool shared = true;
+    if (top > 0 && !charts_.empty()) {
+      const ChartLevel& c = charts_[static_cast<size_t>(std::min(top, static_cast<int>(charts_.size()) - 1))];
+      const int x0 = static_cast<int>(std::floor(lo.x * c.width - 0.5)),
+                x1 = static_cast<int>(std::floor(hi.x * c.width - 0.5)),
+                y0 = static_cast<int>(std::floor((1 - hi.y) * c.height - 0.5)),
+                y1 = static_cast<int>(std::floor((1 - lo.y) * c.height - 0.5));
+      shared = x0 >= 0 && y0 >= 0 && x1 < c.width && y1 < c.height;
+      for (int y = y0; y <= y1 && shared; ++y)
+        for (int x = x0; x <= x1 && shared; ++x) shared = c.one[static_cast<size_t>(y) * c.width + x] != 0;
+    }
+    const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, last);
+    const double between = lod - l0;
+    bool inside = true, fits = shared && openWindow(l0, &inside);
+    if (fits && inside && between > 0 && l1 != l0) fits = openWindow(l1, &inside);
+    if (fits && inside) {
+      // The windows' texels are fetched while their weights are found.
+      for (const int level : {l0, l1})
+        if (const Window& window = windows[static_cast<size_t>(level)]; window.used) {
+          const Level& m = levels_[static_cast<size_t>(level)];
+          const size_t row_bytes = static_cast<size_t>(window.width) * static_cast<size_t>(stride_) * sizeof(float);
+          for (int y = 0; y < window.height; ++y) {
+            const char* row = reinterpret_cast<const char*>(
+                m.texels.data() + (static_cast<size_t>(window.y0 + y) * m.width + window.x0) * stride_);
+            for (size_t b = 0; b < row_bytes; b += 64) __builtin_prefetch(row + b);
+            __builtin_prefetch(row + row_bytes - 1);
+          }
+        }
+      for (int pass = 0; pass < 2; ++pass) {
+        const double share = pass == 0 ? 1 - between : between;
+        if (share <= 0) continue;
+        const int level = pass == 0 ? l0 : l1;
+        const Level& m = levels_[static_cast<size_t>(level)];
+        const Window& window = windows[static_cast<size_t>(level)];
+        double* base = weights.data() + window.offset;
+        for (const FilterProbe& p : probes) {
+          const double w_level = p.weight * share;
+          const double tx = p.uv.x * m.width - 0.5, ty = (1 - p.uv.y) * m.height - 0.5;
+          // tx, ty >= 0 inside the window: truncation is floor.
+          const int ix = static_cast<int>(tx), iy = static_cast<int>(ty);
+          const double ax = tx - ix, ay = ty - iy;
+          double* w = base + static_cast<size_t>(iy - window.y0) * window.width + (ix - window.x0);
+          w[0] += w_level * (1 - ax) * (1 - ay);
+          w[1] += w_level * ax * (1 - ay);
+          w[window.width] += w_level * (1 - ax) * ay;
+          w[window.width + 1] += w_level * ax * ay;
+        }
+      }
+      done = true;
     } else {
-      table[slot] = {key, generation, static_cast<uint32_t>(merged.size())};
-      merged.push_back(tap);
+      std::fill_n(weights.begin(), std::min(size, kWeights), 0.0);
+      for (Window& window : windows) window.used = false;
+      size = 0;
     }
   }
-  // Every map at once: a texel's channels of all the maps are adjacent (Level).
+  // Otherwise tap by tap, each probe at its own level: into windows clamped to the levels
+  // where they fit (a tap outside a level is empty), else read at once.
   const size_t lanes = static_cast<size_t>(stride_) / 4;
   Lanes sum[kMaxStride / 4] = {};
-  for (const Tap& tap : merged) {
-    const float* t = levels_[static_cast<size_t>(tap.level)].texels.data() + size_t{tap.index} * stride_;
-    const float w = static_cast<float>(tap.weight);
-    for (size_t k = 0; k < lanes; ++k) {
-      Lanes v;
-      __builtin_memcpy(&v, t + 4 * k, sizeof v);
-      sum[k] += w * v;
+  if (!done) {
+    bool fits = true;
+    for (const FilterProbe& p : probes)
+      forEachTap(p, [&](int level, int x, int y, double w) {
+        Window& window = windows[static_cast<size_t>(level)];
+        if (!window.used && fits && !openWindow(level, nullptr)) {
+          std::fill_n(weights.begin(), std::min(size, kWeights), 0.0);
+          fits = false;
+        }
+        if (!fits) return;
+        weights[window.offset + static_cast<size_t>(y - window.y0) * window.width + (x - window.x0)] += w;
+      });
+    if (!fits) {
+      for (const FilterProbe& p : probes)
+        forEachTap(p, [&](int level, int x, int y, double w) {
+          const Level& m = levels_[static_cast<size_t>(level)];
+          const float* t = m.texels.data() + (static_cast<size_t>(y) * m.width + x) * static_cast<size_t>(stride_);
+          for (size_t k = 0; k < lanes; ++k) {
+            Lanes v;
+            __builtin_memcpy(&v, t + 4 * k, sizeof v);
+            sum[k] += static_cast<float>(w) * v;
+          }
+        });
+      for (Window& window : windows) window.used = false;
     }
+  }
+  const size_t stride = static_cast<size_t>(stride_);
+  switch (lanes) {
+    case 1:
+      sumWindows<1>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 2:
+      sumWindows<2>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 3:
+      sumWindows<3>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 4:
+      sumWindows<4>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 5:
+      sumWindows<5>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 6:
+      sumWindows<6>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 7:
+      sumWindows<7>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    case 8:
+      sumWindows<8>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      break;
+    default:
+      sumWindows<0>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
   }
   float channels[kMaxStride];
   __builtin_memcpy(channels, sum, static_cast<size_t>(stride_) * sizeof(float));

@@ -54,16 +54,11 @@ class MapSampler {
   void filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dvec2 duv_dy, TexelMoments& out) const;
 
  private:
-  // A texel of a MIP level and its weight in a lookup.
-  struct Tap {
-    int level = 0;
-    uint32_t index = 0;  // y width + x
-    double weight = 0;
-  };
-  // The taps of one trilinear probe: at its level (fractional; lowered to the finest level
-  // whose taps all lie in one chart), times its weight, appended to `taps` (a texel may be
-  // there twice: filter() merges them).
-  void addTaps(const FilterProbe& probe, std::vector<Tap>& taps) const;
+  // fn(level, x, y, weight) for each tap of one trilinear probe: at its level (fractional;
+  // lowered to the finest level whose taps all lie in one chart), times its weight (a texel
+  // may come twice).
+  template <class Fn>
+  void forEachTap(const FilterProbe& probe, Fn&& fn) const;
   // Whether the bilinear taps of level `level` at uv hold texels of one chart only.
   bool oneChart(int level, glm::dvec2 uv) const;
   struct ChartLevel;
@@ -82,8 +77,9 @@ class MapSampler {
     int width = 0, height = 0;
     std::vector<float> texels;
   };
-  std::vector<Level> levels_;             // level 0 first; empty without maps
-  static constexpr int kMaxStride = 128;  // 97 at most: every map with 32 horizon azimuths
+  std::vector<Level> levels_;               // level 0 first; empty without maps
+  static constexpr size_t kMaxLevels = 32;  // 2^31 texels a side
+  static constexpr int kMaxStride = 128;    // 97 at most: every map with 32 horizon azimuths
   std::array<int, kMapKindCount> offset_{};
   int stride_ = 0;
   size_t map_bytes_ = 0;

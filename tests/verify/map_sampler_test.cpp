@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "gen/surfaces.h"
 #include "mesh/mesh_io.h"
 #include "pipeline/build.h"
 #include "tests/embree_support.h"
@@ -117,6 +118,78 @@ TEST(MapSampler, EveryFilterIsTheSumOfItsProbesTapsOverEveryMap) {
           // Float texels summed in float over at most 64 probes' taps (weights summing to 1):
           // a few float roundings of the largest channel (|v| <= 1) apart.
           ASSERT_NEAR(g_channels[c], w[c], 2e-6)
+              << int(filter) << " lookup " << i << " map " << mapName(kind) << " channel " << c;
+      }
+    }
+}
+
+// Over many charts, where probes back off from the charts' borders (MapSampler's chart
+// labels, which the oracle above lacks): a lookup of many probes, whose taps the sampler
+// merges texel by texel in windows (or reads one by one where they would not fit), is the
+// weighted sum of its probes' own lookups, each a single trilinear probe at the probe's uv
+// and level. Footprints are centred on the charts' triangles, many of them at a border.
+TEST(MapSampler, AFootprintIsTheSumOfItsProbesOwnLookupsAcrossChartBorders) {
+  test::TempDir dir;
+  GenOptions g;
+  g.resolution = 24;
+  ASSERT_TRUE(writePly(generateSurface(SurfaceKind::BumpySphere, g), dir.file("s.ply")));
+  BuildOptions o;
+  o.mesh = dir.file("s.ply");
+  o.output = dir.file("s.aplod");
+  o.device = test::embreeDevice();
+  o.bake.selection = BakeOptions::Selection::All;
+  o.lod.levels = 1;
+  o.lod.hausdorff_samples = 5000;
+  auto built = buildAsset(o);
+  ASSERT_TRUE(built) << built.error().message;
+  auto asset = readAsset(o.output);
+  ASSERT_TRUE(asset) << asset.error().message;
+  ASSERT_GT(asset.value().manifest.lods[1].atlas->charts, 4u);
+  auto scene = LodScene::load(test::embreeDevice(), asset.value(), 1);
+  ASSERT_TRUE(scene) << scene.error().message;
+  const Mesh& mesh = scene.value()->mesh();
+  const glm::dvec2 size(asset.value().manifest.lods[1].atlas->width, asset.value().manifest.lods[1].atlas->height);
+
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1), angle(0, 6.283185307179586);
+  std::vector<FilterProbe> probes;
+  for (MapFilter filter : {MapFilter::Box, MapFilter::Anisotropic})
+    for (int i = 0; i < 400; ++i) {
+      const size_t face = std::uniform_int_distribution<size_t>(0, mesh.triangleCount() - 1)(rng);
+      double b1 = u(rng), b2 = u(rng);
+      if (b1 + b2 > 1) b1 = 1 - b1, b2 = 1 - b2;
+      const glm::dvec2 uv = (1 - b1 - b2) * glm::dvec2(mesh.corner_uvs[3 * face]) +
+                            b1 * glm::dvec2(mesh.corner_uvs[3 * face + 1]) +
+                            b2 * glm::dvec2(mesh.corner_uvs[3 * face + 2]);
+      // From a third of a texel to 200 (up to 30:1): past the windows' room where probes back off.
+      const double major = std::exp(std::log(0.3) + u(rng) * std::log(200 / 0.3)) / size.x;
+      const double minor = major / (1 + 29 * u(rng) * u(rng)), phi = angle(rng);
+      const glm::dvec2 dx = major * glm::dvec2(std::cos(phi), std::sin(phi)),
+                       dy = minor * glm::dvec2(-std::sin(phi), std::cos(phi));
+      const TexelMoments got = scene.value()->sample(uv, dx, dy, filter);
+      footprintProbes(filter, uv, dx, dy, size, probes);
+      std::array<std::vector<double>, kMapKindCount> want;
+      for (const FilterProbe& p : probes) {
+        // One probe at p's level: an isotropic footprint 2^level texels across.
+        const double across = std::exp2(p.level);
+        const TexelMoments one = scene.value()->sample(p.uv, glm::dvec2(across / size.x, 0),
+                                                       glm::dvec2(0, 0.5 * across / size.y), MapFilter::Trilinear);
+        for (MapKind kind : kMapKinds) {
+          std::vector<float> channels(
+              static_cast<size_t>(channelCount(kind, static_cast<int>(got.horizon.size() / 2))));
+          one.writeChannels(kind, channels.data());
+          std::vector<double>& sum = want[static_cast<size_t>(kind)];
+          sum.resize(channels.size(), 0.0);
+          for (size_t c = 0; c < channels.size(); ++c) sum[c] += p.weight * channels[c];
+        }
+      }
+      for (MapKind kind : kMapKinds) {
+        const std::vector<double>& w = want[static_cast<size_t>(kind)];
+        std::vector<float> g_channels(w.size());
+        got.writeChannels(kind, g_channels.data());
+        for (size_t c = 0; c < w.size(); ++c)
+          // Float sums of the same taps in another order (weights summing to 1, |v| <= 1).
+          ASSERT_NEAR(g_channels[c], w[c], 4e-6)
               << int(filter) << " lookup " << i << " map " << mapName(kind) << " channel " << c;
       }
     }

@@ -226,11 +226,12 @@ struct NodeNormals {
   glm::dvec3 t{0.0}, b{0.0}, m{0.0};  // the widened lobe's frame
   glm::dvec2 slope[9];                // node k's normal: (m - slope.x t - slope.y b) / u[k]
   double u[9];                        // sqrt(1 + |slope|^2)
+  double inv_u[9], inv_lu[9];         // 1 / u, 1 / sqrt(1 + slope.y^2)
   double w[9];
   glm::dvec3 normal(int k) const { return (m - slope[k].x * t - slope[k].y * b) / u[k]; }
   Components components(glm::dvec3 x) const { return {glm::dot(x, t), glm::dot(x, b), glm::dot(x, m)}; }
   // n_k.x from x's components, without n_k.
-  double along(int k, const Components& c) const { return (c.m - slope[k].x * c.t - slope[k].y * c.b) / u[k]; }
+  double along(int k, const Components& c) const { return (c.m - slope[k].x * c.t - slope[k].y * c.b) * inv_u[k]; }
 };
 
 NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
@@ -250,13 +251,23 @@ NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
   out.t = wide.t, out.b = wide.b, out.m = wide.m;
   out.rule = slopeNodes(widened, kurtosis_nodes);
   const SlopeNodes& q = out.rule;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      const glm::dvec2 slope = q.nodes[i] * std::sqrt(q.share * l1) * e1 + q.nodes[j] * std::sqrt(q.share * l2) * e2;
-      out.slope[3 * i + j] = slope;
-      out.u[3 * i + j] = std::sqrt(1 + glm::dot(slope, slope));
-      out.w[3 * i + j] = q.weights[i] * q.weights[j];
+  const double spread1 = std::sqrt(q.share * l1), spread2 = std::sqrt(q.share * l2);
+  for (int k = 0; k < 9; ++k) {
+    const int i = k / 3, j = k % 3;
+    out.w[k] = q.weights[i] * q.weights[j];
+    if (k > 4) {
+      // The rule is symmetric (nodes[2] = -nodes[0], nodes[1] = 0): node 8 - k's slope
+      // negated, exactly, with the same lengths.
+      out.slope[k] = -out.slope[8 - k];
+      out.u[k] = out.u[8 - k], out.inv_u[k] = out.inv_u[8 - k], out.inv_lu[k] = out.inv_lu[8 - k];
+      continue;
     }
+    const glm::dvec2 slope = q.nodes[i] * spread1 * e1 + q.nodes[j] * spread2 * e2;
+    out.slope[k] = slope;
+    out.u[k] = std::sqrt(1 + glm::dot(slope, slope));
+    out.inv_u[k] = 1 / out.u[k];
+    out.inv_lu[k] = 1 / std::sqrt(1 + slope.y * slope.y);
+  }
   return out;
 }
 
@@ -291,7 +302,7 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
   double sum = 0, total = 0;
   for (int k = 0; k < 9; ++k) {
     const double sx = nodes.slope[k].x, sy = nodes.slope[k].y;
-    const double u = nodes.u[k], lu = std::sqrt(1 + sy * sy);
+    const double u = nodes.u[k], inv_u = nodes.inv_u[k], inv_lu = nodes.inv_lu[k];
     const double n_v = nodes.along(k, cv), n_g = nodes.along(k, cg);
     const double jacobian = std::max(n_v, 0.0) / std::max(n_g, 1e-3);
     const double w = nodes.w[k] * jacobian;
@@ -301,31 +312,37 @@ double quadratureLobe(const WidenedLobe& widened, const NodeNormals& nodes, doub
     const double n_l = nodes.along(k, cl), hm = nodes.along(k, ch);
     const double n_dot_l = std::max(n_l, 0.0);
     if (!(n_dot_l > 0) || !(hm > 0) || !(det > 0)) continue;
-    double visibility;
+    // The visibility term as 1 / denominator (0: none), so that it and D share a division.
+    double denominator;
     glm::dvec2 slope;
-    if (lu / u > 1e-6) {  // frameAbout's own test (L > 1e-6): its Gram-Schmidt frame
-      const double l_len = lu / u;
+    if (inv_u > 1e-6 * inv_lu) {        // frameAbout's own test (L = lu / u > 1e-6): its Gram-Schmidt frame
+      const double inv_l = u * inv_lu;  // 1 / L
       auto tangential = [&](const Components& c, double n_c) {
-        return glm::dvec2((c.t + sx * n_c / u) / l_len, (c.b + sy * c.m) / lu);
+        return glm::dvec2((c.t + sx * n_c * inv_u) * inv_l, (c.b + sy * c.m) * inv_lu);
       };
-      slope = tangential(ch, hm) / hm;
+      // 1 / hm and 1 / (n.l)^2 from one division where their product is a normal number.
+      const double n_l2 = std::max(n_l * n_l, 1e-300), product = hm * n_l2;
+      const double r = 1 / product;
+      const bool shared = product >= 1e-300;
+      const double inv_hm = shared ? r * n_l2 : 1 / hm, inv_nl2 = shared ? r * hm : 1 / n_l2;
+      slope = tangential(ch, hm) * inv_hm;
       // AnisotropicGgx::visibility with m.v = n_v > 0 (w > 0 above) and m.l = n_l > 0.
       const glm::dvec2 ls = tangential(cl, n_l), vs = tangential(cv, n_v);
       const double ml = std::min(n_l, 1.0), mv = std::min(n_v, 1.0);
-      const double lambda_l = 0.5 * (-1 + std::sqrt(1 + quadratic(ls.x, ls.y) / std::max(n_l * n_l, 1e-300)));
-      const double denominator =
-          4 * ml * (mv * (1 + lambda_l) + 0.5 * (std::sqrt(mv * mv + quadratic(vs.x, vs.y)) - mv));
-      visibility = denominator > 0 ? 1 / denominator : 0;
+      const double lambda_l = 0.5 * (-1 + std::sqrt(1 + quadratic(ls.x, ls.y) * inv_nl2));
+      denominator = 4 * ml * (mv * (1 + lambda_l) + 0.5 * (std::sqrt(mv * mv + quadratic(vs.x, vs.y)) - mv));
     } else {  // a node at right angles to the tangent: frameAbout's other frame
       const glm::dvec3 n = nodes.normal(k);
       const Frame f = frameAbout(n, wide.t);
       const AnisotropicGgx lobe{f.t, f.b, n, node_a2};
       slope = glm::dvec2(glm::dot(h, f.t) / hm, glm::dot(h, f.b) / hm);
-      visibility = lobe.visibility(l, v);
+      const double visibility = lobe.visibility(l, v);
+      denominator = visibility > 0 ? 1 / visibility : 0;
     }
+    if (!(denominator > 0)) continue;
     const double q = 1 + glm::dot(slope, inverse * slope), hm2 = hm * hm;
-    const double d = 1 / (std::numbers::pi * root_det * hm2 * hm2 * q * q);
-    sum += w * d * visibility * n_dot_l;
+    // w D Vis (n.l), D = 1 / (pi sqrt(det) hm^4 q^2).
+    sum += w * n_dot_l / (std::numbers::pi * root_det * hm2 * hm2 * q * q * denominator);
   }
   return total > 0 ? sum / total : widenedValue();
 }

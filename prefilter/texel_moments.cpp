@@ -255,11 +255,12 @@ bool hasMaterialMoments(const Footprint& texel) {
 
 BaseLobes baseLobes(const Footprint& texel, const Material& base) {
   BaseLobes lobes;
-  const double lowest = std::pow(static_cast<double>(Material::kMinRoughness), 4);
+  // alpha^2 = roughness^4, by two squarings (a shading call's, where pow cost 2% of a frame).
+  auto fourth = [](double x) { return (x * x) * (x * x); };
+  const double lowest = fourth(static_cast<double>(Material::kMinRoughness));
   if (!hasMaterialMoments(texel)) {
-    const double roughness =
-        std::clamp(static_cast<double>(base.roughness), static_cast<double>(Material::kMinRoughness), 1.0);
-    lobes.alpha2[0] = std::pow(roughness, 4);
+    lobes.alpha2[0] =
+        fourth(std::clamp(static_cast<double>(base.roughness), static_cast<double>(Material::kMinRoughness), 1.0));
     return lobes;
   }
   const double m1 = std::clamp(texel.alpha2, lowest, 1.0), m2 = texel.alpha4, m3 = texel.alpha6;

@@ -257,27 +257,35 @@ namespace {
 // Four float lanes (SSE2, which every x86-64 has; GCC and Clang lower it elsewhere).
 typedef float Lanes __attribute__((vector_size(16)));
 
-// A MIP level's window of texel weights (TexelWindows): the rectangle from (x0, y0), its
-// weights from `offset` in the weight buffer, row by row.
+// A MIP level's window of texel weights: the rectangle from (x0, y0), its weights from
+// `offset` in the weight buffer, row by row.
 struct Window {
-  int x0 = 0, y0 = 0, width = 0, height = 0;
-  size_t offset = 0;
-  bool used = false;
+  int x0, y0, width, height;
+  size_t offset;
+};
+
+// The windows of a lookup, by level: at[l] is set where bit l of `used` is (nothing else is
+// initialised: a lookup uses two or three of them).
+template <size_t Levels>
+struct Windows {
+  Window at[Levels];
+  uint32_t used = 0;
+  bool has(size_t level) const { return (used >> level) & 1; }
 };
 
 // out[k] += w texel[k] for every texel of the windows with a weight, lane by lane, `N`
 // lanes of 4 floats a texel (0: `lanes`, known at run time only; a known count keeps the
 // sums in registers); each weight is cleared as it is read.
-template <size_t N, class Levels>
-void sumWindows(const Levels& levels, const Window* windows, size_t level_count, double* weights, size_t stride,
-                size_t lanes, Lanes* out) {
+template <size_t N, class Levels, class LevelWindows>
+void sumWindows(const Levels& levels, const LevelWindows& windows, double* weights, size_t stride, size_t lanes,
+                Lanes* out) {
   constexpr size_t kFixed = N == 0 ? 32 : N;
   const size_t n = N == 0 ? lanes : N;
   Lanes sum[kFixed];
   for (size_t k = 0; k < n; ++k) sum[k] = out[k];
-  for (size_t level = 0; level < level_count; ++level) {
-    const Window& window = windows[level];
-    if (!window.used) continue;
+  for (uint32_t used = windows.used; used != 0; used &= used - 1) {
+    const size_t level = static_cast<size_t>(__builtin_ctz(used));
+    const Window& window = windows.at[level];
     const auto& m = levels[level];
     double* row = weights + window.offset;
     for (int y = 0; y < window.height; ++y, row += window.width) {
@@ -320,19 +328,19 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
     lo = glm::min(lo, p.uv), hi = glm::max(hi, p.uv), one_level = one_level && p.level == probes[0].level;
   constexpr size_t kWeights = 4096;
   thread_local std::vector<double> weights(kWeights, 0.0);
-  std::array<Window, kMaxLevels> windows;
+  Windows<kMaxLevels> windows;
   size_t size = 0;
   // The window of `level` over the probes, clamped to the level's texels (`inside`: whether
   // it needed no clamping); false where the windows would not fit in the buffer.
   auto openWindow = [&](int level, bool* inside) {
     const Level& m = levels_[static_cast<size_t>(level)];
-    Window& window = windows[static_cast<size_t>(level)];
+    Window& window = windows.at[static_cast<size_t>(level)];
     const int x0 = static_cast<int>(std::floor(lo.x * m.width - 0.5)),
               x1 = static_cast<int>(std::floor(hi.x * m.width - 0.5)) + 1,
               y0 = static_cast<int>(std::floor((1 - hi.y) * m.height - 0.5)),
               y1 = static_cast<int>(std::floor((1 - lo.y) * m.height - 0.5)) + 1;
     if (inside) *inside = x0 >= 0 && y0 >= 0 && x1 < m.width && y1 < m.height;
-    window.used = true;
+    windows.used |= uint32_t{1} << level;
     window.x0 = std::max(0, x0), window.y0 = std::max(0, y0);
     window.width = std::max(0, std::min(m.width - 1, x1) - window.x0 + 1);
     window.height = std::max(0, std::min(m.height - 1, y1) - window.y0 + 1);
@@ -366,7 +374,8 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
     if (fits && inside) {
       // The windows' texels are fetched while their weights are found.
       for (const int level : {l0, l1})
-        if (const Window& window = windows[static_cast<size_t>(level)]; window.used) {
+        if (windows.has(static_cast<size_t>(level))) {
+          const Window& window = windows.at[static_cast<size_t>(level)];
           const Level& m = levels_[static_cast<size_t>(level)];
           const size_t row_bytes = static_cast<size_t>(window.width) * static_cast<size_t>(stride_) * sizeof(float);
           for (int y = 0; y < window.height; ++y) {
@@ -381,7 +390,7 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
         if (share <= 0) continue;
         const int level = pass == 0 ? l0 : l1;
         const Level& m = levels_[static_cast<size_t>(level)];
-        const Window& window = windows[static_cast<size_t>(level)];
+        const Window& window = windows.at[static_cast<size_t>(level)];
         double* base = weights.data() + window.offset;
         for (const FilterProbe& p : probes) {
           const double w_level = p.weight * share;
@@ -399,24 +408,25 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
       done = true;
     } else {
       std::fill_n(weights.begin(), std::min(size, kWeights), 0.0);
-      for (Window& window : windows) window.used = false;
+      windows.used = 0;
       size = 0;
     }
   }
   // Otherwise tap by tap, each probe at its own level: into windows clamped to the levels
   // where they fit (a tap outside a level is empty), else read at once.
   const size_t lanes = static_cast<size_t>(stride_) / 4;
-  Lanes sum[kMaxStride / 4] = {};
+  Lanes sum[kMaxStride / 4];
+  for (size_t k = 0; k < lanes; ++k) sum[k] = Lanes{};
   if (!done) {
     bool fits = true;
     for (const FilterProbe& p : probes)
       forEachTap(p, [&](int level, int x, int y, double w) {
-        Window& window = windows[static_cast<size_t>(level)];
-        if (!window.used && fits && !openWindow(level, nullptr)) {
+        if (!windows.has(static_cast<size_t>(level)) && fits && !openWindow(level, nullptr)) {
           std::fill_n(weights.begin(), std::min(size, kWeights), 0.0);
           fits = false;
         }
         if (!fits) return;
+        const Window& window = windows.at[static_cast<size_t>(level)];
         weights[window.offset + static_cast<size_t>(y - window.y0) * window.width + (x - window.x0)] += w;
       });
     if (!fits) {
@@ -430,37 +440,37 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
             sum[k] += static_cast<float>(w) * v;
           }
         });
-      for (Window& window : windows) window.used = false;
+      windows.used = 0;
     }
   }
   const size_t stride = static_cast<size_t>(stride_);
   switch (lanes) {
     case 1:
-      sumWindows<1>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<1>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 2:
-      sumWindows<2>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<2>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 3:
-      sumWindows<3>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<3>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 4:
-      sumWindows<4>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<4>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 5:
-      sumWindows<5>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<5>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 6:
-      sumWindows<6>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<6>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 7:
-      sumWindows<7>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<7>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     case 8:
-      sumWindows<8>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<8>(levels_, windows, weights.data(), stride, lanes, sum);
       break;
     default:
-      sumWindows<0>(levels_, windows.data(), levels_.size(), weights.data(), stride, lanes, sum);
+      sumWindows<0>(levels_, windows, weights.data(), stride, lanes, sum);
   }
   float channels[kMaxStride];
   __builtin_memcpy(channels, sum, static_cast<size_t>(stride_) * sizeof(float));

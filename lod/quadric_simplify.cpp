@@ -31,8 +31,13 @@
 
 namespace aplod {
 
-// The share of a pass's candidates, cheapest first, that it may collapse.
-double kOpenShare = 0.3;  // NOLINT
+// The share of a pass's candidates, cheapest first, that it may collapse. Half: fewer
+// passes (each re-ranks every edge) than 0.3, which took 10% more time (1.43x against 1.29x
+// meshoptimizer's, geometric means of four interleaved `aplod bench simplify` runs each) at
+// the same 0.70x its Hausdorff error; the meshes' own errors move either way with the order
+// of near-equal collapses (0.35 to 0.6 all gave 0.70x to 0.73x). 0.7 and up raised it to
+// 0.79x and more.
+constexpr double kOpenShare = 0.5;
 
 namespace {
 
@@ -311,25 +316,20 @@ class QuadricCollapse {
   }
 
   // Ranks every edge once into ranked_, in parallel over fixed chunks of triangles (the
-  // triangles are live: removed ones were dropped before the adjacency): the chunks count
-  // their edges, then write them at their own offsets, so the order is the half-edges' own
-  // whatever the threads. Also counts the ranks by their costs' top 11 bits into top_.
+  // triangles are live: removed ones were dropped before the adjacency): each chunk writes
+  // its edges from its first half-edge's place, then the chunks' runs move down into one, so
+  // the order is the half-edges' own whatever the threads. Also counts the ranks by their
+  // costs' top 11 bits into top_.
   void rankEdges() {
     constexpr size_t kChunk = 2048;
     const size_t chunks = (t_.size() + kChunk - 1) / kChunk;
     offset_.assign(chunks + 1, 0);
-    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
-      uint32_t n = 0;
-      for (size_t f = chunk * kChunk; f < std::min(t_.size(), (chunk + 1) * kChunk); ++f)
-        for (uint32_t k = 0; k < 3; ++k) n += ranksItsEdge(t_[f][k], t_[f][(k + 1) % 3]);
-      offset_[chunk + 1] = n;
-    });
-    for (size_t c = 0; c < chunks; ++c) offset_[c + 1] += offset_[c];
-    ranked_.resize(offset_.back());
+    ranked_.resize(3 * t_.size());
     tbb::enumerable_thread_specific<std::array<uint32_t, 1 << 11>> tops{std::array<uint32_t, 1 << 11>{}};
     tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
       std::array<uint32_t, 1 << 11>& top = tops.local();
-      Rank* out = ranked_.data() + offset_[chunk];
+      Rank* const first = ranked_.data() + 3 * chunk * kChunk;
+      Rank* out = first;
       const size_t end = std::min(t_.size(), (chunk + 1) * kChunk);
       for (size_t f = chunk * kChunk; f < end; ++f) {
         if (f + 8 < end)  // the quadrics a few triangles on: vertices' order is not the triangles'
@@ -350,8 +350,17 @@ class QuadricCollapse {
           ++top[cost >> 21];
         }
       }
-      DCHECK_EQ(out, ranked_.data() + offset_[chunk + 1]);
+      offset_[chunk + 1] = static_cast<uint32_t>(out - first);
     });
+    // Each run moves down (its place is at or before its start), in order.
+    size_t at = 0;
+    for (size_t c = 0; c < chunks; ++c) {
+      const size_t n = offset_[c + 1];
+      std::copy_n(ranked_.begin() + static_cast<std::ptrdiff_t>(3 * c * kChunk), n,
+                  ranked_.begin() + static_cast<std::ptrdiff_t>(at));
+      at += n;
+    }
+    ranked_.resize(at);
     top_.fill(0);
     for (const auto& top : tops)
       for (size_t i = 0; i < top.size(); ++i) top_[i] += top[i];

@@ -228,18 +228,21 @@ void footprintProbes(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm::dv
   probes.clear();
   // The footprint's axes in level-0 texels.
   glm::dvec2 major = duv_dx * size, minor = duv_dy * size;
-  if (glm::length(minor) > glm::length(major)) std::swap(major, minor);
-  const double a = std::max(glm::length(major), 1e-12), b = std::max(glm::length(minor), 1e-12);
+  double a2 = glm::dot(major, major), b2 = glm::dot(minor, minor);
+  if (b2 > a2) std::swap(major, minor), std::swap(a2, b2);
+  const double a = std::max(std::sqrt(a2), 1e-12), b = std::max(std::sqrt(b2), 1e-12);
   if (filter == MapFilter::Box) {
     // The pixel's parallelogram, covered by a grid of probes each a quarter of its minor
     // side (half per axis): close to the box filter the reference applies.
     const int nb = 2, na = std::min(2 * kMaxAnisotropy, nb * static_cast<int>(std::ceil(a / b - 1e-9)));
-    const double level = std::log2(std::max(b / nb, a / na));
+    const double level = std::log2(std::max(b / nb, a / na)), weight = 1.0 / (na * nb);
     const glm::dvec2 u_major = major / size, u_minor = minor / size;
-    for (int i = 0; i < na; ++i)
-      for (int j = 0; j < nb; ++j)
-        probes.push_back(
-            {uv + ((i + 0.5) / na - 0.5) * u_major + ((j + 0.5) / nb - 0.5) * u_minor, level, 1.0 / (na * nb)});
+    probes.resize(static_cast<size_t>(na * nb));
+    FilterProbe* p = probes.data();
+    for (int i = 0; i < na; ++i) {
+      const glm::dvec2 along = uv + ((i + 0.5) / na - 0.5) * u_major;
+      for (int j = 0; j < nb; ++j) *p++ = {along + ((j + 0.5) / nb - 0.5) * u_minor, level, weight};
+    }
   } else if (filter == MapFilter::Trilinear || a <= 1.5 * b) {
     probes.push_back({uv, std::log2(a), 1.0});
   } else {

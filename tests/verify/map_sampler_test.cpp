@@ -123,7 +123,7 @@ TEST(MapSampler, EveryFilterIsTheSumOfItsProbesTapsOverEveryMap) {
     }
 }
 
-// Over many charts, where probes back off from the charts' borders (MapSampler's chart
+// Over several charts, where probes back off from the charts' borders (MapSampler's chart
 // labels, which the oracle above lacks): a lookup of many probes, whose taps the sampler
 // merges texel by texel in windows (or reads one by one where they would not fit), is the
 // weighted sum of its probes' own lookups, each a single trilinear probe at the probe's uv
@@ -144,7 +144,7 @@ TEST(MapSampler, AFootprintIsTheSumOfItsProbesOwnLookupsAcrossChartBorders) {
   ASSERT_TRUE(built) << built.error().message;
   auto asset = readAsset(o.output);
   ASSERT_TRUE(asset) << asset.error().message;
-  ASSERT_GT(asset.value().manifest.lods[1].atlas->charts, 4u);
+  ASSERT_GE(asset.value().manifest.lods[1].atlas->charts, 2u) << "the test is of chart borders";
   auto scene = LodScene::load(test::embreeDevice(), asset.value(), 1);
   ASSERT_TRUE(scene) << scene.error().message;
   const Mesh& mesh = scene.value()->mesh();
@@ -154,7 +154,7 @@ TEST(MapSampler, AFootprintIsTheSumOfItsProbesOwnLookupsAcrossChartBorders) {
   std::uniform_real_distribution<double> u(0, 1), angle(0, 6.283185307179586);
   std::vector<FilterProbe> probes;
   for (MapFilter filter : {MapFilter::Box, MapFilter::Anisotropic})
-    for (int i = 0; i < 400; ++i) {
+    for (int i = 0; i < 800; ++i) {
       const size_t face = std::uniform_int_distribution<size_t>(0, mesh.triangleCount() - 1)(rng);
       double b1 = u(rng), b2 = u(rng);
       if (b1 + b2 > 1) b1 = 1 - b1, b2 = 1 - b2;

@@ -31,13 +31,13 @@
 
 namespace aplod {
 
-// The share of a pass's candidates, cheapest first, that it may collapse. Half: fewer
-// passes (each re-ranks every edge) than 0.3, which took 10% more time (1.43x against 1.29x
-// meshoptimizer's, geometric means of four interleaved `aplod bench simplify` runs each) at
-// the same 0.70x its Hausdorff error; the meshes' own errors move either way with the order
-// of near-equal collapses (0.35 to 0.6 all gave 0.70x to 0.73x). 0.7 and up raised it to
-// 0.79x and more.
-constexpr double kOpenShare = 0.5;
+// The share of a pass's candidates, cheapest first, that it may collapse. Larger shares
+// make fewer passes (each ranks every edge again): 0.5 took 10% less time at the same 0.70x
+// meshoptimizer's Hausdorff error in `aplod bench simplify` (geometric means; the meshes'
+// own errors moved either way), but it raised the errors of a 256-cell bumpy sphere's chain
+// at 1/16, 1/64 and 1/256 by 8%, 29% and 16% (0.4 to 0.6 by 10% to 35%), where 0.3 was the
+// best of all at every level.
+constexpr double kOpenShare = 0.3;
 
 namespace {
 

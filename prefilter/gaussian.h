@@ -8,9 +8,17 @@
 namespace aplod {
 
 // Standard normal density phi(x) and cumulative Phi(x) = (1 + erf(x / sqrt 2)) / 2
-// (through erfc, which keeps the left tail accurate).
-inline double normalPdf(double x) { return std::exp(-0.5 * x * x) / std::sqrt(2 * std::numbers::pi); }
-inline double normalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+// (through erfc, which keeps the left tail accurate). Far in the tails, where exp and erfc
+// round to zero, zero without calling them: their underflow's error path (errno) cost 1.3%
+// of a shaded frame.
+inline double normalPdf(double x) {
+  const double y = -0.5 * x * x;
+  return y < -746 ? 0.0 : std::exp(y) / std::sqrt(2 * std::numbers::pi);  // exp(-746) is 0
+}
+inline double normalCdf(double x) {
+  const double y = -x / std::numbers::sqrt2;
+  return y > 27.3 ? 0.0 : 0.5 * std::erfc(y);  // erfc(27.3) is 0
+}
 
 // E[max(X, 0)] for X ~ N(mean, sigma^2):
 //   E = integral_0^inf x phi((x - m)/s) / s dx = m Phi(m / s) + s phi(m / s),

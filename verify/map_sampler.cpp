@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <utility>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -447,34 +448,12 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
     }
   }
   const size_t stride = static_cast<size_t>(stride_);
-  switch (lanes) {
-    case 1:
-      sumWindows<1>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 2:
-      sumWindows<2>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 3:
-      sumWindows<3>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 4:
-      sumWindows<4>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 5:
-      sumWindows<5>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 6:
-      sumWindows<6>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 7:
-      sumWindows<7>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    case 8:
-      sumWindows<8>(levels_, windows, weights.data(), stride, lanes, sum);
-      break;
-    default:
-      sumWindows<0>(levels_, windows, weights.data(), stride, lanes, sum);
+  // sumWindows with the lane count fixed where it is 8 or less.
+  static constexpr auto kSums = []<size_t... N>(std::index_sequence<N...>) {
+    return std::array{&sumWindows<N, std::vector<Level>, Windows<kMaxLevels>>...};
   }
+  (std::make_index_sequence<9>{});
+  kSums[lanes < kSums.size() ? lanes : 0](levels_, windows, weights.data(), stride, lanes, sum);
   float channels[kMaxStride];
   __builtin_memcpy(channels, sum, static_cast<size_t>(stride_) * sizeof(float));
   for (MapKind kind : kMapKinds)

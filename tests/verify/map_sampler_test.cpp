@@ -5,6 +5,7 @@
 // border, so the oracle needs no chart labels.
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -57,6 +58,32 @@ std::array<std::vector<double>, kMapKindCount> directFilter(const LodMaps& maps,
   return sums;
 }
 
+// One coarse level of `mesh` (a PLY in `dir`) with every map, its channels side by side.
+Result<Asset> buildWithEveryMap(const test::TempDir& dir, const std::string& mesh) {
+  BuildOptions o;
+  o.mesh = dir.file(mesh);
+  o.output = dir.file(mesh + ".aplod");
+  o.device = test::embreeDevice();
+  o.bake.selection = BakeOptions::Selection::All;
+  o.lod.levels = 1;
+  o.lod.hausdorff_samples = 5000;
+  if (auto built = buildAsset(o); !built) return built.error();
+  return readAsset(o.output);
+}
+
+// Every map's channels of `got` against `want` (per kind, in double) within `tolerance`,
+// the lookup named in a failure.
+void expectChannels(const TexelMoments& got, const std::array<std::vector<double>, kMapKindCount>& want,
+                    double tolerance, const std::string& lookup) {
+  for (MapKind kind : kMapKinds) {
+    const std::vector<double>& w = want[static_cast<size_t>(kind)];
+    std::vector<float> g_channels(w.size());
+    got.writeChannels(kind, g_channels.data());
+    for (size_t c = 0; c < w.size(); ++c)
+      ASSERT_NEAR(g_channels[c], w[c], tolerance) << lookup << " map " << mapName(kind) << " channel " << c;
+  }
+}
+
 TEST(MapSampler, EveryFilterIsTheSumOfItsProbesTapsOverEveryMap) {
   test::TempDir dir;
   // A flat square (its LODs are one chart) whose vertex normals and colours vary, so that
@@ -78,16 +105,7 @@ TEST(MapSampler, EveryFilterIsTheSumOfItsProbesTapsOverEveryMap) {
       fine.triangles.emplace_back(v, v + n + 2, v + n + 1);
     }
   ASSERT_TRUE(writePly(fine, dir.file("t.ply")));
-  BuildOptions o;
-  o.mesh = dir.file("t.ply");
-  o.output = dir.file("t.aplod");
-  o.device = test::embreeDevice();
-  o.bake.selection = BakeOptions::Selection::All;  // every map, its channels side by side
-  o.lod.levels = 1;
-  o.lod.hausdorff_samples = 5000;
-  auto built = buildAsset(o);
-  ASSERT_TRUE(built) << built.error().message;
-  auto asset = readAsset(o.output);
+  auto asset = buildWithEveryMap(dir, "t.ply");
   ASSERT_TRUE(asset) << asset.error().message;
   ASSERT_EQ(asset.value().manifest.lods.size(), 2u);
   ASSERT_EQ(asset.value().manifest.lods[1].atlas->charts, 1u) << "the oracle assumes one chart";
@@ -110,16 +128,10 @@ TEST(MapSampler, EveryFilterIsTheSumOfItsProbesTapsOverEveryMap) {
       const glm::dvec2 uv(u(rng), u(rng));
       const TexelMoments got = scene.value()->sample(uv, dx, dy, filter);
       const auto want = directFilter(maps.value(), filter, uv, dx, dy);
-      for (MapKind kind : kMapKinds) {
-        const std::vector<double>& w = want[static_cast<size_t>(kind)];
-        std::vector<float> g_channels(w.size());
-        got.writeChannels(kind, g_channels.data());
-        for (size_t c = 0; c < w.size(); ++c)
-          // Float texels summed in float over at most 64 probes' taps (weights summing to 1):
-          // a few float roundings of the largest channel (|v| <= 1) apart.
-          ASSERT_NEAR(g_channels[c], w[c], 2e-6)
-              << int(filter) << " lookup " << i << " map " << mapName(kind) << " channel " << c;
-      }
+      // Float texels summed in float over at most 64 probes' taps (weights summing to 1): a
+      // few float roundings of the largest channel (|v| <= 1) apart.
+      ASSERT_NO_FATAL_FAILURE(
+          expectChannels(got, want, 2e-6, std::to_string(int(filter)) + " lookup " + std::to_string(i)));
     }
 }
 
@@ -133,16 +145,7 @@ TEST(MapSampler, AFootprintIsTheSumOfItsProbesOwnLookupsAcrossChartBorders) {
   GenOptions g;
   g.resolution = 24;
   ASSERT_TRUE(writePly(generateSurface(SurfaceKind::BumpySphere, g), dir.file("s.ply")));
-  BuildOptions o;
-  o.mesh = dir.file("s.ply");
-  o.output = dir.file("s.aplod");
-  o.device = test::embreeDevice();
-  o.bake.selection = BakeOptions::Selection::All;
-  o.lod.levels = 1;
-  o.lod.hausdorff_samples = 5000;
-  auto built = buildAsset(o);
-  ASSERT_TRUE(built) << built.error().message;
-  auto asset = readAsset(o.output);
+  auto asset = buildWithEveryMap(dir, "s.ply");
   ASSERT_TRUE(asset) << asset.error().message;
   ASSERT_GE(asset.value().manifest.lods[1].atlas->charts, 2u) << "the test is of chart borders";
   auto scene = LodScene::load(test::embreeDevice(), asset.value(), 1);
@@ -183,15 +186,9 @@ TEST(MapSampler, AFootprintIsTheSumOfItsProbesOwnLookupsAcrossChartBorders) {
           for (size_t c = 0; c < channels.size(); ++c) sum[c] += p.weight * channels[c];
         }
       }
-      for (MapKind kind : kMapKinds) {
-        const std::vector<double>& w = want[static_cast<size_t>(kind)];
-        std::vector<float> g_channels(w.size());
-        got.writeChannels(kind, g_channels.data());
-        for (size_t c = 0; c < w.size(); ++c)
-          // Float sums of the same taps in another order (weights summing to 1, |v| <= 1).
-          ASSERT_NEAR(g_channels[c], w[c], 4e-6)
-              << int(filter) << " lookup " << i << " map " << mapName(kind) << " channel " << c;
-      }
+      // Float sums of the same taps in another order (weights summing to 1, |v| <= 1).
+      ASSERT_NO_FATAL_FAILURE(
+          expectChannels(got, want, 4e-6, std::to_string(int(filter)) + " lookup " + std::to_string(i)));
     }
 }
 

@@ -332,22 +332,21 @@ BakedLod bakeLod(const FineSurface& fine, const Mesh& coarse, int width, int hei
     // the first touch of up to hundreds of MiB of fresh pages cost a tenth of the bake on one
     // thread. So their pages are faulted in first, in chunks of 4 MiB over every map on every
     // thread (a map per thread left one thread with the largest while the other waited).
-    constexpr size_t kChunk = size_t{4} << 20;      // bytes
-    std::vector<std::pair<size_t, size_t>> chunks;  // (map, first byte)
+    constexpr size_t kChunk = size_t{4} << 20;     // bytes
+    std::array<size_t, kMapKindCount> texels{};    // floats of each kept map's level 0
+    std::vector<std::pair<char*, size_t>> chunks;  // (first byte, bytes)
     for (size_t i = 0; i < kMapKinds.size(); ++i) {
       if (channels[i] <= 0) continue;
-      const size_t n = static_cast<size_t>(width) * height * channels[i];
-      baked.level0[i].reserve(n);  // allocated, not yet touched
-      adviseHugePages(baked.level0[i].data(), n * sizeof(float));
-      for (size_t at = 0; at < n * sizeof(float); at += kChunk) chunks.emplace_back(i, at);
+      texels[i] = static_cast<size_t>(width) * height * channels[i];
+      baked.level0[i].reserve(texels[i]);  // allocated, not yet touched
+      char* data = reinterpret_cast<char*>(baked.level0[i].data());
+      adviseHugePages(data, texels[i] * sizeof(float));
+      for (size_t at = 0; at < texels[i] * sizeof(float); at += kChunk)
+        chunks.emplace_back(data + at, std::min(kChunk, texels[i] * sizeof(float) - at));
     }
-    tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t k) {
-      const auto [i, at] = chunks[k];
-      const size_t bytes = static_cast<size_t>(width) * height * channels[i] * sizeof(float);
-      prefaultPages(reinterpret_cast<char*>(baked.level0[i].data()) + at, std::min(kChunk, bytes - at));
-    });
+    tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t k) { prefaultPages(chunks[k].first, chunks[k].second); });
     tbb::parallel_for(size_t{0}, kMapKinds.size(), [&](size_t i) {
-      if (channels[i] > 0) baked.level0[i].assign(static_cast<size_t>(width) * height * channels[i], 0.0f);
+      if (texels[i] > 0) baked.level0[i].assign(texels[i], 0.0f);
     });
     const bool color = baked.kept.has(MapKind::Color) || baked.kept.has(MapKind::ColorNormal) ||
                        baked.kept.has(MapKind::Material);  // E[m k]

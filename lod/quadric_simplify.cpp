@@ -323,7 +323,7 @@ class QuadricCollapse {
   void rankEdges() {
     constexpr size_t kChunk = 2048;
     const size_t chunks = (t_.size() + kChunk - 1) / kChunk;
-    offset_.assign(chunks + 1, 0);
+    chunk_ranks_.assign(chunks, 0);
     ranked_.resize(3 * t_.size());
     tbb::enumerable_thread_specific<std::array<uint32_t, 1 << 11>> tops{std::array<uint32_t, 1 << 11>{}};
     tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
@@ -350,12 +350,12 @@ class QuadricCollapse {
           ++top[cost >> 21];
         }
       }
-      offset_[chunk + 1] = static_cast<uint32_t>(out - first);
+      chunk_ranks_[chunk] = static_cast<uint32_t>(out - first);
     });
     // Each run moves down (its place is at or before its start), in order.
     size_t at = 0;
     for (size_t c = 0; c < chunks; ++c) {
-      const size_t n = offset_[c + 1];
+      const size_t n = chunk_ranks_[c];
       std::copy_n(ranked_.begin() + static_cast<std::ptrdiff_t>(3 * c * kChunk), n,
                   ranked_.begin() + static_cast<std::ptrdiff_t>(at));
       at += n;
@@ -522,7 +522,7 @@ class QuadricCollapse {
   bool lock_border_ = false;
   std::vector<uint8_t> boundary_, touched_;
   std::vector<Rank> ranked_, ranks_, scratch_;  // every edge's, the open share's, the sort's
-  std::vector<uint32_t> offset_;
+  std::vector<uint32_t> chunk_ranks_;           // rankEdges(): each chunk's ranks
   std::array<uint32_t, 1 << 11> top_{};
   mutable std::vector<uint32_t> mark_;
   mutable std::vector<uint64_t> far_[2];  // legal()'s far corners past a fan's 32nd triangle

@@ -79,10 +79,10 @@ Result<BatchLock> BatchLock::take(const std::string& out_dir) {
                          (n > 0 ? " (process " + std::string(pid, static_cast<size_t>(n)) + ")" : std::string()) +
                          "; wait for it to end");
   }
+  // The pid is for a second batch's message alone: a failure to record it is no error.
   const std::string self = std::to_string(::getpid());
-  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, self.data(), self.size(), 0) < 0) {
-    // The pid is for the message above alone.
-  }
+  const bool recorded = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, self.data(), self.size(), 0) >= 0;
+  (void)recorded;
   return BatchLock(fd);
 }
 

@@ -177,8 +177,8 @@ Result<BatchResult> submitSlurm(BatchPlan& plan, BatchResult result, const Batch
   }
   if (s.dry_run) {
     if (log)
-      log("slurm: " + std::to_string(tasks) + " tasks written, not submitted (--dry-run): sbatch" + " " + array_script +
-          ", then sbatch" + " --dependency=afterany:JOB --kill-on-invalid-dep=yes " + gather_script);
+      log("slurm: " + std::to_string(tasks) + " tasks written, not submitted (--dry-run): sbatch " + array_script +
+          ", then sbatch --dependency=afterany:JOB --kill-on-invalid-dep=yes " + gather_script);
     return result;
   }
   auto array_job = submit({array_script});

@@ -270,6 +270,18 @@ struct Window {
 
 // The windows of a lookup, by level: at[l] is set where bit l of `used` is (nothing else is
 // initialised: a lookup uses two or three of them).
+// The texels (x0..x1, y0..y1, unclamped) whose bilinear taps start at the points of the UV
+// box [lo, hi] on a level of width x height texels (centres at (i + 0.5) / width, v = 0 the
+// bottom row): the floor of each point's texel coordinates, as forEachTap takes it.
+struct TexelRange {
+  int x0, x1, y0, y1;
+};
+TexelRange tapStarts(glm::dvec2 lo, glm::dvec2 hi, int width, int height) {
+  return {static_cast<int>(std::floor(lo.x * width - 0.5)), static_cast<int>(std::floor(hi.x * width - 0.5)),
+          static_cast<int>(std::floor((1 - hi.y) * height - 0.5)),
+          static_cast<int>(std::floor((1 - lo.y) * height - 0.5))};
+}
+
 template <size_t Levels>
 struct Windows {
   Window at[Levels];
@@ -339,10 +351,9 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   auto openWindow = [&](int level, bool* inside) {
     const Level& m = levels_[static_cast<size_t>(level)];
     Window& window = windows.at[static_cast<size_t>(level)];
-    const int x0 = static_cast<int>(std::floor(lo.x * m.width - 0.5)),
-              x1 = static_cast<int>(std::floor(hi.x * m.width - 0.5)) + 1,
-              y0 = static_cast<int>(std::floor((1 - hi.y) * m.height - 0.5)),
-              y1 = static_cast<int>(std::floor((1 - lo.y) * m.height - 0.5)) + 1;
+    // The taps' starts and the next texel.
+    const TexelRange r = tapStarts(lo, hi, m.width, m.height);
+    const int x0 = r.x0, x1 = r.x1 + 1, y0 = r.y0, y1 = r.y1 + 1;
     if (inside) *inside = x0 >= 0 && y0 >= 0 && x1 < m.width && y1 < m.height;
     windows.used |= uint32_t{1} << level;
     window.x0 = std::max(0, x0), window.y0 = std::max(0, y0);
@@ -363,13 +374,10 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
     bool shared = true;
     if (top > 0 && !charts_.empty()) {
       const ChartLevel& c = charts_[static_cast<size_t>(std::min(top, static_cast<int>(charts_.size()) - 1))];
-      const int x0 = static_cast<int>(std::floor(lo.x * c.width - 0.5)),
-                x1 = static_cast<int>(std::floor(hi.x * c.width - 0.5)),
-                y0 = static_cast<int>(std::floor((1 - hi.y) * c.height - 0.5)),
-                y1 = static_cast<int>(std::floor((1 - lo.y) * c.height - 0.5));
-      shared = x0 >= 0 && y0 >= 0 && x1 < c.width && y1 < c.height;
-      for (int y = y0; y <= y1 && shared; ++y)
-        for (int x = x0; x <= x1 && shared; ++x) shared = c.one[static_cast<size_t>(y) * c.width + x] != 0;
+      const TexelRange r = tapStarts(lo, hi, c.width, c.height);
+      shared = r.x0 >= 0 && r.y0 >= 0 && r.x1 < c.width && r.y1 < c.height;
+      for (int y = r.y0; y <= r.y1 && shared; ++y)
+        for (int x = r.x0; x <= r.x1 && shared; ++x) shared = c.one[static_cast<size_t>(y) * c.width + x] != 0;
     }
     const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, last);
     const double between = lod - l0;
@@ -411,8 +419,7 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
       }
       done = true;
     } else {
-      std::fill_n(weights.begin(), std::min(size, kWeights), 0.0);
-      windows.used = 0;
+      windows.used = 0;  // opened, nothing written yet
       size = 0;
     }
   }

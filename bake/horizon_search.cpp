@@ -31,6 +31,7 @@ double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin
   glm::dvec2 v_lo = facing > 1e-9 ? glm::dvec2(facing, across) / std::sqrt(facing * facing + across * across)
                                   : glm::dvec2(0, -1),
              v_hi(0, 1);
+  const RayScene::Occluder occluder = scene.occluderFrom(origin, 0.0f, reach);
   for (int step = 0; step < steps_; ++step) {
     const double mid = 0.5 * (lo + hi);
     const glm::dvec2 sum = v_lo + v_hi;
@@ -38,7 +39,7 @@ double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin
     const glm::dvec2 v_mid = length > 1e-12 ? sum / length : glm::dvec2(1, 0);
     const glm::dvec3 w = v_mid.x * d + v_mid.y * frame.n;
     ++rays;
-    if (scene.occluded(origin, glm::vec3(w), 0.0f, reach))
+    if (occluder.occluded(glm::vec3(w)))
       lo = mid, v_lo = v_mid;
     else
       hi = mid, v_hi = v_mid;

@@ -179,13 +179,26 @@ std::optional<RayHit> RayScene::intersect(glm::vec3 origin, glm::vec3 direction,
 }
 
 bool RayScene::occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
+  return occluderFrom(origin, t_near, t_far).occluded(direction);
+}
+
+RayScene::Occluder RayScene::occluderFrom(glm::vec3 origin, float t_near, float t_far) const {
+  Occluder o;
+  o.scene_ = this;
+  o.origin_ = origin * scale_;
+  o.t_near_ = t_near * scale_, o.t_far_ = t_far * scale_;
+  o.valid_ = validOrigin(o.origin_);
+  return o;
+}
+
+bool RayScene::Occluder::occluded(glm::vec3 direction) const {
+  if (!valid_) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  if (!validOrigin(origin * scale_)) return false;
-  RTCRay ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
-  if (log_) [[unlikely]]
-    log_->add({origin * scale_, direction, t_near * scale_, t_far * scale_, false});
-  rtcOccluded1(scene_, &context, &ray);
+  RTCRay ray = makeRay(origin_, direction, t_near_, t_far_);
+  if (scene_->log_) [[unlikely]]
+    scene_->log_->add({origin_, direction, t_near_, t_far_, false});
+  rtcOccluded1(scene_->scene_, &context, &ray);
   return ray.tfar == -std::numeric_limits<float>::infinity();
 }
 

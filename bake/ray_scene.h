@@ -94,6 +94,20 @@ class RayScene {
   std::optional<RayHit> intersect(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
   // Whether anything lies along the ray with t in [t_near, t_far].
   bool occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
+  // Occlusion rays from one origin over one range, the origin checked and scaled once: for
+  // a search that casts many rays from a point (HorizonSearch). Each answers as occluded().
+  class Occluder {
+   public:
+    bool occluded(glm::vec3 direction) const;
+
+   private:
+    friend class RayScene;
+    const RayScene* scene_ = nullptr;
+    glm::vec3 origin_{0.0f};        // in the scene's units
+    float t_near_ = 0, t_far_ = 0;  // the same
+    bool valid_ = false;            // an origin Embree takes
+  };
+  Occluder occluderFrom(glm::vec3 origin, float t_near, float t_far) const;
 
   const std::shared_ptr<EmbreeDevice>& device() const { return device_; }
   // The factor (a power of two) between the caller's units and the scene's.

@@ -18,6 +18,8 @@ namespace aplod {
 
 namespace {
 
+constexpr int kPasses = 3;  // each timing the fastest of this many runs
+
 // Interleaves the bits of three 10-bit coordinates.
 uint32_t morton(glm::vec3 p, glm::vec3 lo, glm::vec3 hi) {
   auto spread = [](uint32_t x) {
@@ -47,7 +49,7 @@ std::vector<RecordedRay> mortonSorted(const std::vector<RecordedRay>& rays) {
 // threads, the fastest of three passes.
 double replaySeconds(RTCScene scene, const std::vector<RecordedRay>& rays) {
   double best = std::numeric_limits<double>::infinity();
-  for (int pass = 0; pass < 3; ++pass) {
+  for (int pass = 0; pass < kPasses; ++pass) {
     std::atomic<size_t> hits{0};
     const auto start = std::chrono::steady_clock::now();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
@@ -104,11 +106,20 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
 
   BakeOptions options;
   options.selection = BakeOptions::Selection::All;
-  const auto start = std::chrono::steady_clock::now();
-  const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
-  r.bake_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.closest_rays = 2 * baked.samples;  // two per sample: along -g, then +g
-  r.occlusion_rays = baked.rays - r.closest_rays;
+  // The fastest of 3 bakes, as the replays below are timed (each bake's maps freed before
+  // the next: the first bake pays the same page faults as every other).
+  size_t samples = 0, rays_cast = 0;
+  r.bake_seconds = std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < kPasses; ++pass) {
+    const auto start = std::chrono::steady_clock::now();
+    const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.bake_pass_seconds.push_back(seconds);
+    r.bake_seconds = std::min(r.bake_seconds, seconds);
+    samples = baked.samples, rays_cast = baked.rays;
+  }
+  r.closest_rays = 2 * samples;  // two per sample: along -g, then +g
+  r.occlusion_rays = rays_cast - r.closest_rays;
   reportProgress(progress, 0.5);
 
   // The same bake again, its rays recorded (not timed: the record costs).
@@ -120,7 +131,7 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
     fine.value().recordRays(nullptr);
     rays = log.rays();
   }
-  CHECK_EQ(rays.size(), baked.rays);  // the bake is deterministic, and counts what it asks
+  CHECK_EQ(rays.size(), rays_cast);  // the bake is deterministic, and counts what it asks
   reportProgress(progress, 0.6);
   const RTCScene scene = fine.value().scene().handle();
   r.raw_bake_order_seconds = replaySeconds(scene, rays);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bake/ray_scene.h"
 #include "mesh/mesh.h"
@@ -18,7 +19,11 @@ struct BakeBenchResult {
   size_t triangles = 0, lod_triangles = 0;
   int width = 0, height = 0;  // LOD 1's atlas
   size_t closest_rays = 0, occlusion_rays = 0;
-  double bake_seconds = 0;  // bakeLod of LOD 1 with every map (texel setup and accumulation included)
+  // bakeLod of LOD 1 with every map (texel setup and accumulation included): the fastest of
+  // 3 bakes, as the replays are timed, and each bake's time (the first pays its maps' first
+  // touch and the allocator's trim of what the chain and atlas freed).
+  double bake_seconds = 0;
+  std::vector<double> bake_pass_seconds;
   // Embree alone on exactly the bake's rays: in the order the bake's threads cast them, and
   // sorted by their origins' Morton codes; each the fastest of 3 passes.
   double raw_bake_order_seconds = 0, raw_sorted_seconds = 0;
@@ -29,7 +34,7 @@ struct BakeBenchResult {
 };
 
 // Simplifies `full` to one LOD (1/4 of the triangles), gives it its atlas, bakes it with
-// every map and times it; then bakes it again recording every ray the bake asks Embree for
+// every map and times it (three times); then bakes it again recording every ray the bake asks Embree for
 // (origin, direction, range, kind; RayLog) and replays them through rtcIntersect1 and
 // rtcOccluded1 directly, on the same scene and threads, in the bake's order and Morton
 // sorted: the bake's cost beyond Embree's is what the ratio of the two times shows.

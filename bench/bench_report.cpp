@@ -95,12 +95,14 @@ SimplifySummary reportSimplify(const std::vector<SimplifyBenchRow>& rows, double
 
 void reportBake(const BakeBenchResult& r, int threads, std::ostream& out, BenchCsv& csv) {
   const double ratio = r.rawSeconds() / r.bake_seconds;
+  std::string passes;
+  for (const double s : r.bake_pass_seconds) passes += (passes.empty() ? "" : ", ") + secondsText(s);
   out << "bake of " << r.mesh << " (" << withCommas(r.triangles) << " triangles) into its LOD 1 ("
       << withCommas(r.lod_triangles) << " triangles, " << r.width << "x" << r.height << ", every map), " << threads
       << " threads:\n"
       << "  bake        " << withCommas(r.closest_rays) << " closest-hit + " << withCommas(r.occlusion_rays)
-      << " occlusion rays in " << secondsText(r.bake_seconds) << ": " << fixed(r.bakeRaysPerSecond() / 1e6, 2)
-      << " M rays/s\n"
+      << " occlusion rays in " << secondsText(r.bake_seconds) << " (fastest of " << passes << ")"
+      << ": " << fixed(r.bakeRaysPerSecond() / 1e6, 2) << " M rays/s\n"
       << "  Embree raw  the same rays replayed: " << secondsText(r.raw_bake_order_seconds) << " in the bake's order, "
       << secondsText(r.raw_sorted_seconds)
       << " Morton sorted (fastest of 3 each): " << fixed(r.rawRaysPerSecond() / 1e6, 2) << " M rays/s\n"
@@ -111,6 +113,9 @@ void reportBake(const BakeBenchResult& r, int threads, std::ostream& out, BenchC
           benchNumber(r.rawRaysPerSecond()), benchNumber(ratio));
   csv.row("bake", "replay_bake_order:" + r.mesh, benchNumber(r.raw_bake_order_seconds), "s", "morton_sorted",
           benchNumber(r.raw_sorted_seconds), benchNumber(r.raw_bake_order_seconds / r.raw_sorted_seconds));
+  for (size_t i = 0; i < r.bake_pass_seconds.size(); ++i)
+    csv.row("bake", "bake_seconds:" + r.mesh + ":run_" + std::to_string(i + 1), benchNumber(r.bake_pass_seconds[i]),
+            "s");
   csv.row("bake", "closest_rays:" + r.mesh, std::to_string(r.closest_rays), "rays");
   csv.row("bake", "occlusion_rays:" + r.mesh, std::to_string(r.occlusion_rays), "rays");
 }

@@ -393,7 +393,7 @@ CommandSpec benchCommand() {
       "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
       "raw throughput on --threads threads on exactly the bake's rays: recorded in a second bake (origins, "
       "directions, ranges, kinds) and replayed through Embree alone, in the bake's order and Morton sorted, the "
-      "faster order and the fastest of 3 passes counting; then the wall time and peak memory "
+      "faster order counting; the bake and each replay the fastest of 3 runs; then the wall time and peak memory "
       "of whole default builds of igea and of a 1M-triangle bumpy sphere, each in a process of its own. render: "
       "igea at 64 and 256 px (where present) and a glossy 256-cell bumpy sphere at 64 px, the reference at 1, 4, 16, "
       "64 and 256 spp and the LOD at 1 ray and 1 binary shadow ray per pixel, timed (best of --runs) and compared with "

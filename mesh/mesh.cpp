@@ -184,9 +184,8 @@ std::vector<glm::vec4> cornerTangents(const Mesh& mesh) {
   return tangents;
 }
 
-glm::dvec3 normalMapped(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face, glm::vec2 uv,
-                        glm::dvec3 n) {
-  if (corner_tangents.empty()) return n;
+glm::dvec3 normalMappedBy(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face, glm::vec2 uv,
+                          glm::dvec3 n) {
   const NormalMap& map = mesh.faceNormalMap(face);
   if (!map) return n;
   const glm::vec4* t4 = &corner_tangents[3 * size_t(face)];

@@ -152,8 +152,14 @@ std::vector<glm::vec4> cornerTangents(const Mesh& mesh);
 // any): normalize(s x t + s y b + z n), (x, y, z) the map's vector at the interpolated
 // UV, s its scale, t the interpolated corner tangent made orthogonal to n, b = w cross(n, t).
 // n itself where the face has no map, its UVs no frame, or `corner_tangents` is empty.
-glm::dvec3 normalMapped(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face, glm::vec2 uv,
-                        glm::dvec3 n);
+// (The test for no tangents is inline: most meshes have none, and the bake and the
+// renderer ask per sample.)
+glm::dvec3 normalMappedBy(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face, glm::vec2 uv,
+                          glm::dvec3 n);
+inline glm::dvec3 normalMapped(const Mesh& mesh, const std::vector<glm::vec4>& corner_tangents, uint32_t face,
+                               glm::vec2 uv, glm::dvec3 n) {
+  return corner_tangents.empty() ? n : normalMappedBy(mesh, corner_tangents, face, uv, n);
+}
 // The mean length of a mesh's triangle edges (each interior edge counted twice); 0 without
 // triangles.
 double meanEdgeLength(const Mesh& mesh);

@@ -7,6 +7,9 @@
 # bench (aplod bench: simplify, bake, render, scale) takes about 20 minutes on 2 cores, the rest
 # about 8 together (chain, with the shared scans: about 15 more, or 2 with APLOD_REFERENCE_CACHE warm).
 set -euo pipefail
+# glibc's tunables that the simplifier's micro-benchmarks like (no page faults) keep every
+# freed page: a build's peak would then be the heap's high-water mark, not its need.
+unset MALLOC_MMAP_THRESHOLD_ MALLOC_TRIM_THRESHOLD_
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${APLOD_BUILD_DIR:-$root/build}

@@ -14,11 +14,6 @@ glm::dvec3 directionFromAngles(double azimuth_deg, double elevation_deg) {
   return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
 }
 
-glm::dvec3 Camera::rawDirection(double x, double y) const {
-  const double fx = (x0 + x - 0.5 * frame) * pixel, fy = (0.5 * frame - (y0 + y)) * pixel;
-  return forward + fx * right + fy * up;
-}
-
 glm::dvec3 Camera::direction(double x, double y) const { return glm::normalize(rawDirection(x, y)); }
 
 glm::dvec3 Camera::project(glm::dvec3 p) const {

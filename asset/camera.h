@@ -35,7 +35,10 @@ struct Camera {
   glm::dvec3 direction(double x, double y) const;
   // The direction's derivatives in window pixels, unnormalized directions d(x, y) =
   // forward + ..., for ray differentials: d(x + 1, y) - d(x, y) = pixel right.
-  glm::dvec3 rawDirection(double x, double y) const;
+  glm::dvec3 rawDirection(double x, double y) const {  // inline: the renderers call it per ray
+    const double fx = (x0 + x - 0.5 * frame) * pixel, fy = (0.5 * frame - (y0 + y)) * pixel;
+    return forward + fx * right + fy * up;
+  }
   // Where `p` projects: (x, y) in window pixels (as direction() takes them) and, as z, its
   // depth along `forward` (not positive: at or behind the eye, x and y meaningless).
   glm::dvec3 project(glm::dvec3 p) const;

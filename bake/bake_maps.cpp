@@ -192,8 +192,8 @@ class Baker {
                        ? w0 * glm::dvec3(coarse_.normals[tri.x]) + w1 * glm::dvec3(coarse_.normals[tri.y]) +
                              w2 * glm::dvec3(coarse_.normals[tri.z])
                        : glm::dvec3(0.0);
-    if (!(glm::length(g) > 1e-12)) g = faceNormalTimes2Area(coarse_, claim.face);
-    const double g_len = glm::length(g);
+    double g_len = glm::length(g);
+    if (!(g_len > 1e-12)) g = faceNormalTimes2Area(coarse_, claim.face), g_len = glm::length(g);
     c.g = g_len > 0 ? g / g_len : glm::dvec3(0, 0, 1);
     c.color = coarse_.hasColors() ? w0 * glm::dvec3(coarse_.colors[tri.x]) + w1 * glm::dvec3(coarse_.colors[tri.y]) +
                                         w2 * glm::dvec3(coarse_.colors[tri.z])

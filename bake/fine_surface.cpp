@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <glm/geometric.hpp>
 
 namespace aplod {
@@ -11,13 +13,16 @@ Result<FineSurface> FineSurface::build(std::shared_ptr<EmbreeDevice> device, con
   if (!scene) return scene.error();
   FineSurface surface(mesh, std::move(scene.value()));
   if (mesh.hasNormalMaps()) surface.tangents_ = cornerTangents(mesh);
+  surface.face_normals_.resize(mesh.triangleCount());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangleCount(), 16384),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t f = r.begin(); f != r.end(); ++f) {
+                        const glm::dvec3 n = faceNormalTimes2Area(mesh, f);
+                        const double len = glm::length(n);
+                        surface.face_normals_[f] = len > 0 ? n / len : glm::dvec3(0, 0, 1);
+                      }
+                    });
   return surface;
-}
-
-glm::dvec3 FineSurface::faceNormal(uint32_t face) const {
-  const glm::dvec3 n = faceNormalTimes2Area(*mesh_, face);
-  const double len = glm::length(n);
-  return len > 0 ? n / len : glm::dvec3(0, 0, 1);
 }
 
 glm::dvec3 FineSurface::shadingNormal(uint32_t face, glm::vec2 uv) const {

@@ -33,7 +33,7 @@ class FineSurface {
   // The interpolated vertex normals alone (no normal map), unit.
   glm::dvec3 vertexNormal(uint32_t face, glm::vec2 uv) const;
   // Unit geometric normal of a face (its winding's).
-  glm::dvec3 faceNormal(uint32_t face) const;
+  glm::dvec3 faceNormal(uint32_t face) const { return face_normals_[face]; }
   // Linear albedo: interpolated vertex colours, else the face's texture at the interpolated
   // corner UVs, else its material's base colour (Mesh::faceMaterial, faceTexture).
   glm::dvec3 albedo(uint32_t face, glm::vec2 uv) const;
@@ -54,6 +54,9 @@ class FineSurface {
   const Mesh* mesh_;
   RayScene scene_;
   std::vector<glm::vec4> tangents_;  // per corner (cornerTangents), where the mesh has normal maps
+  // Each face's unit normal, found once: a mesh without vertex normals shades every bake
+  // sample with it (three corners' positions and a square root each time, 3% of the bake).
+  std::vector<glm::dvec3> face_normals_;
 };
 
 }  // namespace aplod

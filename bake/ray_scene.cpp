@@ -191,15 +191,4 @@ RayScene::Occluder RayScene::occluderFrom(glm::vec3 origin, float t_near, float 
   return o;
 }
 
-bool RayScene::Occluder::occluded(glm::vec3 direction) const {
-  if (!valid_) return false;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRay ray = makeRay(origin_, direction, t_near_, t_far_);
-  if (scene_->log_) [[unlikely]]
-    scene_->log_->add({origin_, direction, t_near_, t_far_, false});
-  rtcOccluded1(scene_->scene_, &context, &ray);
-  return ray.tfar == -std::numeric_limits<float>::infinity();
-}
-
 }  // namespace aplod

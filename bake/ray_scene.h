@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -98,7 +99,21 @@ class RayScene {
   // a search that casts many rays from a point (HorizonSearch). Each answers as occluded().
   class Occluder {
    public:
-    bool occluded(glm::vec3 direction) const;
+    // Inline: a horizon search casts 45M of them in igea's bake, a call and its spills each.
+    bool occluded(glm::vec3 direction) const {
+      if (!valid_) return false;
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      RTCRay ray;
+      ray.org_x = origin_.x, ray.org_y = origin_.y, ray.org_z = origin_.z;
+      ray.dir_x = direction.x, ray.dir_y = direction.y, ray.dir_z = direction.z;
+      ray.tnear = t_near_, ray.tfar = t_far_, ray.time = 0;
+      ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
+      if (scene_->log_) [[unlikely]]
+        scene_->log_->add({origin_, direction, t_near_, t_far_, false});
+      rtcOccluded1(scene_->scene_, &context, &ray);
+      return ray.tfar == -std::numeric_limits<float>::infinity();  // Embree's mark of a hit
+    }
 
    private:
     friend class RayScene;

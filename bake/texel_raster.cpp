@@ -45,6 +45,7 @@ TexelRaster::TexelRaster(const Mesh& coarse, int width, int height, int samples,
     : coarse_(coarse), width_(width), height_(height), s_(std::max(1, samples)), gutter_(std::max(0, gutter)) {
   CHECK_GT(width, 0);
   CHECK_GT(height, 0);
+  for (int j = 0; j < s_ * s_; ++j) strata_.emplace_back(j % s_, j / s_);
   setUpTriangles();
   binTriangles();
   if (gutter_ > 0) findNeighbours();
@@ -220,11 +221,15 @@ void TexelRaster::tileBounds(size_t tile, int& x0, int& y0, int& x1, int& y1) co
   x1 = std::min(x0 + kTile, width_), y1 = std::min(y0 + kTile, height_);
 }
 
-glm::dvec2 TexelRaster::samplePosition(int x, int y, int j) const {
-  const uint64_t h =
-      splitmix(splitmix((static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x)) + static_cast<uint64_t>(j));
+uint64_t TexelRaster::texelKey(int x, int y) {
+  return splitmix((static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x));
+}
+
+glm::dvec2 TexelRaster::jitteredSample(uint64_t key, int x, int y, int j) const {
+  const uint64_t h = splitmix(key + static_cast<uint64_t>(j));
   const double jx = unitInterval(h), jy = unitInterval(splitmix(h));
-  return glm::dvec2(x + ((j % s_) + jx) / s_, y + ((j / s_) + jy) / s_);
+  const glm::dvec2 stratum = strata_[static_cast<size_t>(j)];
+  return glm::dvec2(x + (stratum.x + jx) / s_, y + (stratum.y + jy) / s_);
 }
 
 void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims,
@@ -253,9 +258,10 @@ void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<S
         const double c1 = glm::dot(c, g1), c2 = glm::dot(c, g2);
         if (c1 + reach1 < -kMargin || c2 + reach2 < -kMargin || 1 - c1 - c2 + reach0 < -kMargin) continue;
         SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
+        const uint64_t key = texelKey(x, y);
         for (int j = 0; j < count; ++j) {
           if (texel_claims[j].face != kNoFace) continue;
-          const glm::dvec2 d = samplePosition(x, y, j) - t.texel[0];
+          const glm::dvec2 d = jitteredSample(key, x, y, j) - t.texel[0];
           const double b1 = (d.x * t.e2.y - d.y * t.e2.x) * t.inv_det, b2 = (t.e1.x * d.y - t.e1.y * d.x) * t.inv_det;
           if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) texel_claims[j] = {face, {b1, b2}, kNoFace};
         }

@@ -69,13 +69,16 @@ class TexelRaster {
   const RasterTriangle& triangle(uint32_t face) const { return triangles_[face]; }
 
   // Sample j (of s^2, row by row through the strata) of texel (x, y), in texels.
-  glm::dvec2 samplePosition(int x, int y, int j) const;
+  glm::dvec2 samplePosition(int x, int y, int j) const { return jitteredSample(texelKey(x, y), x, y, j); }
   // The claims of every sample of the tile's texels that `mask` covers: claims[((y - y0)
   // kTile + (x - x0)) s^2 + j] (kTile^2 s^2 entries; the others stay unclaimed), with the
   // gutter's where `gutter`.
   void claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims, bool gutter = true) const;
 
  private:
+  // samplePosition's parts: the texel's seed, hashed once per texel, and sample j from it.
+  static uint64_t texelKey(int x, int y);
+  glm::dvec2 jitteredSample(uint64_t key, int x, int y, int j) const;
   void setUpTriangles();
   void binTriangles();
   void findNeighbours();
@@ -86,7 +89,8 @@ class TexelRaster {
 
   const Mesh& coarse_;
   int width_, height_, s_, gutter_;
-  std::vector<uint32_t> across_;  // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
+  std::vector<glm::dvec2> strata_;  // per sample j: its stratum (j mod s, j / s), without a division per sample
+  std::vector<uint32_t> across_;    // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
   std::vector<RasterTriangle> triangles_;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<uint32_t> tile_start_, tile_triangles_;  // CSR: the triangles touching each tile

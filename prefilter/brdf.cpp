@@ -36,6 +36,7 @@ BrdfWeights mixedBrdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, doub
   w.diffuse = (glm::dvec3(1.0) - f_dielectric) * glm::max(albedo - metallic_albedo, 0.0) / std::numbers::pi;
   // metallic F_m = m s + m k (1 - s), summed over the footprint.
   w.specular = (1 - metallic) * f_dielectric + metallic * s + metallic_albedo * (glm::dvec3(1.0) - s);
+  w.transmitted = 1 - f_dielectric.x;
   return w;
 }
 

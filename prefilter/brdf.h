@@ -18,8 +18,9 @@ namespace aplod {
 // The parts of f that do not depend on the normal: for every normal n,
 //   f(n) (n.l)+ = diffuse (n.l)+ + specular D(h; n) V(n) (n.l)+.
 struct BrdfWeights {
-  glm::dvec3 diffuse;   // (1 - metallic) (1 - F_d) k / pi
-  glm::dvec3 specular;  // (1 - metallic) F_d + metallic F_m
+  glm::dvec3 diffuse;      // (1 - metallic) (1 - F_d) k / pi
+  glm::dvec3 specular;     // (1 - metallic) F_d + metallic F_m
+  double transmitted = 1;  // 1 - F_d, the same in every channel: what the diffuse weights share
 };
 
 // h = normalize(l + v), or the "no half vector" limit (v.h = 0) when l = -v.

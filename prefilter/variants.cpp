@@ -264,6 +264,10 @@ NodeNormals nodeNormals(const WidenedLobe& widened, bool kurtosis_nodes) {
     }
     const glm::dvec2 slope = q.nodes[i] * spread1 * e1 + q.nodes[j] * spread2 * e2;
     out.slope[k] = slope;
+    if (slope.x == 0 && slope.y == 0) {  // the centre node (nodes[1] = 0): the lobe's own m
+      out.u[k] = out.inv_u[k] = out.inv_lu[k] = 1;
+      continue;
+    }
     out.u[k] = std::sqrt(1 + glm::dot(slope, slope));
     out.inv_u[k] = 1 / out.u[k];
     out.inv_lu[k] = 1 / std::sqrt(1 + slope.y * slope.y);
@@ -417,7 +421,11 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
                  bases.weight[1] * lobeValue(widened_1, nodeNormals(widened_1, options.kurtosis_nodes), alpha_1);
   }
   // The diffuse weight per unit albedo, channel by channel (V5 weights each by E[k_c]).
-  BrdfWeights w = brdfWeights(l, v, glm::dvec3(1.0), material);
+  // (brdfWeights(l, v, 1, material)'s diffuse, as it finds it, from the same Fresnel.)
+  BrdfWeights w = w_albedo;
+  w.diffuse =
+      glm::dvec3(w_albedo.transmitted *
+                 std::max(1.0 - std::clamp(static_cast<double>(material.metallic), 0.0, 1.0), 0.0) / std::numbers::pi);
   if (mixed)
     for (int c = 0; c < 3; ++c)
       if (albedo[c] > 1e-9) w.diffuse[c] = w_albedo.diffuse[c] / albedo[c];

@@ -42,7 +42,8 @@ LodHit describeHit(const Mesh& mesh, const RayHit& hit, glm::dvec3 dir,
   glm::dvec3 g = mesh.hasNormals() ? h.w0 * glm::dvec3(mesh.normals[tri.x]) + h.w1 * glm::dvec3(mesh.normals[tri.y]) +
                                          h.w2 * glm::dvec3(mesh.normals[tri.z])
                                    : ng;
-  g = glm::length(g) > 1e-12 ? glm::normalize(g) : ng;
+  const double g_len = glm::length(g);
+  g = g_len > 1e-12 ? g / g_len : ng;
   g = normalMapped(mesh, map_tangents, hit.face, hit.uv, g);  // the full mesh's input normal map
   h.back = glm::dot(ng, -dir) < 0;
   if (h.back) ng = -ng, g = -g;
@@ -76,18 +77,18 @@ struct PixelFootprint {
 
 PixelFootprint pixelFootprint(const Camera& camera, const Mesh& mesh, const LodHit& h, int x, int y,
                               bool normal_change = false) {
-  auto onPlane = [&](glm::dvec3 ray) {
-    return camera.eye + ray * (glm::dot(h.a - camera.eye, h.ng) / glm::dot(ray, h.ng));
-  };
+  const double plane = glm::dot(h.a - camera.eye, h.ng);  // the eye's distance to the face's plane
+  auto onPlane = [&](glm::dvec3 ray) { return camera.eye + ray * (plane / glm::dot(ray, h.ng)); };
   const glm::dvec3 e1 = h.b - h.a, e2 = h.c - h.a;
   const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2), det = d11 * d22 - d12 * d12;
   const glm::uvec3 tri = mesh.triangles[h.face];
   const glm::dvec2 uv0(mesh.corner_uvs[3 * h.face]), uv1(mesh.corner_uvs[3 * h.face + 1]),
       uv2(mesh.corner_uvs[3 * h.face + 2]);
+  const double inv_det = 1 / det;
   auto barycentric = [&](glm::dvec3 q) {
     const glm::dvec3 r = q - h.a;
     const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
-    const double s = (d22 * r1 - d12 * r2) / det, t = (d11 * r2 - d12 * r1) / det;
+    const double s = (d22 * r1 - d12 * r2) * inv_det, t = (d11 * r2 - d12 * r1) * inv_det;
     return glm::dvec3(1 - s - t, s, t);
   };
   auto uvAt = [&](glm::dvec3 w) { return w.x * uv0 + w.y * uv1 + w.z * uv2; };

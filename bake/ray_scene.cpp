@@ -132,52 +132,6 @@ RayScene::~RayScene() {
   if (scene_) rtcReleaseScene(scene_);
 }
 
-namespace {
-
-// Embree asserts on a ray whose origin lies beyond this (its FLT_LARGE, 1.844e18) or is not
-// finite. The callers keep their rays near the mesh (the sweep refuses cameras far beyond
-// it), so such a ray only comes from a mesh and a camera at different scales: it misses.
-constexpr float kLargestOrigin = 1e18f;
-
-bool validOrigin(glm::vec3 o) {
-  return std::abs(o.x) <= kLargestOrigin && std::abs(o.y) <= kLargestOrigin && std::abs(o.z) <= kLargestOrigin;
-}
-
-RTCRay makeRay(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) {
-  RTCRay ray;
-  ray.org_x = origin.x, ray.org_y = origin.y, ray.org_z = origin.z;
-  ray.dir_x = direction.x, ray.dir_y = direction.y, ray.dir_z = direction.z;
-  ray.tnear = t_near;
-  ray.tfar = t_far;
-  ray.time = 0;
-  ray.mask = 0xFFFFFFFFu;
-  ray.id = 0;
-  ray.flags = 0;
-  return ray;
-}
-
-}  // namespace
-
-std::optional<RayHit> RayScene::intersect(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  if (!validOrigin(origin * scale_)) return std::nullopt;
-  RTCRayHit query;
-  query.ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
-  if (log_) [[unlikely]]
-    log_->add({origin * scale_, direction, t_near * scale_, t_far * scale_, true});
-  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &context, &query);
-  if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  RayHit hit;
-  hit.t = query.ray.tfar * inverse_scale_;
-  hit.face = query.hit.primID;
-  hit.uv = glm::vec2(query.hit.u, query.hit.v);
-  hit.geometric_normal = glm::vec3(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z);
-  return hit;
-}
-
 bool RayScene::occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
   return occluderFrom(origin, t_near, t_far).occluded(direction);
 }

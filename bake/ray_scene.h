@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -91,8 +92,27 @@ class RayScene {
   RayScene& operator=(RayScene&& other) noexcept;
   ~RayScene();
 
-  // The nearest hit with t in [t_near, t_far], or none.
-  std::optional<RayHit> intersect(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
+  // The nearest hit with t in [t_near, t_far], or none. (Inline, as Occluder::occluded: the
+  // bake asks two per sample, 30M for igea's LOD 1.)
+  std::optional<RayHit> intersect(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    if (!validOrigin(origin * scale_)) return std::nullopt;
+    RTCRayHit query;
+    query.ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
+    if (log_) [[unlikely]]
+      log_->add({origin * scale_, direction, t_near * scale_, t_far * scale_, true});
+    query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &context, &query);
+    if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    RayHit hit;
+    hit.t = query.ray.tfar * inverse_scale_;
+    hit.face = query.hit.primID;
+    hit.uv = glm::vec2(query.hit.u, query.hit.v);
+    hit.geometric_normal = glm::vec3(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z);
+    return hit;
+  }
   // Whether anything lies along the ray with t in [t_near, t_far].
   bool occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
   // Occlusion rays from one origin over one range, the origin checked and scaled once: for
@@ -104,11 +124,7 @@ class RayScene {
       if (!valid_) return false;
       RTCIntersectContext context;
       rtcInitIntersectContext(&context);
-      RTCRay ray;
-      ray.org_x = origin_.x, ray.org_y = origin_.y, ray.org_z = origin_.z;
-      ray.dir_x = direction.x, ray.dir_y = direction.y, ray.dir_z = direction.z;
-      ray.tnear = t_near_, ray.tfar = t_far_, ray.time = 0;
-      ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
+      RTCRay ray = makeRay(origin_, direction, t_near_, t_far_);
       if (scene_->log_) [[unlikely]]
         scene_->log_->add({origin_, direction, t_near_, t_far_, false});
       rtcOccluded1(scene_->scene_, &context, &ray);
@@ -134,6 +150,21 @@ class RayScene {
 
  private:
   RayScene() = default;
+  // Embree asserts on a ray whose origin lies beyond this (its FLT_LARGE, 1.844e18) or is not
+  // finite. The callers keep their rays near the mesh (the sweep refuses cameras far beyond
+  // it), so such a ray only comes from a mesh and a camera at different scales: it misses.
+  static constexpr float kLargestOrigin = 1e18f;
+  static bool validOrigin(glm::vec3 o) {
+    return std::abs(o.x) <= kLargestOrigin && std::abs(o.y) <= kLargestOrigin && std::abs(o.z) <= kLargestOrigin;
+  }
+  static RTCRay makeRay(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) {
+    RTCRay ray;
+    ray.org_x = origin.x, ray.org_y = origin.y, ray.org_z = origin.z;
+    ray.dir_x = direction.x, ray.dir_y = direction.y, ray.dir_z = direction.z;
+    ray.tnear = t_near, ray.tfar = t_far, ray.time = 0;
+    ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
+    return ray;
+  }
   float scale_ = 1, inverse_scale_ = 1;
   RayLog* log_ = nullptr;
   std::shared_ptr<EmbreeDevice> device_;

@@ -45,7 +45,6 @@ TexelRaster::TexelRaster(const Mesh& coarse, int width, int height, int samples,
     : coarse_(coarse), width_(width), height_(height), s_(std::max(1, samples)), gutter_(std::max(0, gutter)) {
   CHECK_GT(width, 0);
   CHECK_GT(height, 0);
-  for (int j = 0; j < s_ * s_; ++j) strata_.emplace_back(j % s_, j / s_);
   setUpTriangles();
   binTriangles();
   if (gutter_ > 0) findNeighbours();
@@ -228,8 +227,7 @@ uint64_t TexelRaster::texelKey(int x, int y) {
 glm::dvec2 TexelRaster::jitteredSample(uint64_t key, int x, int y, int j) const {
   const uint64_t h = splitmix(key + static_cast<uint64_t>(j));
   const double jx = unitInterval(h), jy = unitInterval(splitmix(h));
-  const glm::dvec2 stratum = strata_[static_cast<size_t>(j)];
-  return glm::dvec2(x + (stratum.x + jx) / s_, y + (stratum.y + jy) / s_);
+  return glm::dvec2(x + ((j % s_) + jx) / s_, y + ((j / s_) + jy) / s_);
 }
 
 void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims,

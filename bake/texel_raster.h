@@ -89,8 +89,7 @@ class TexelRaster {
 
   const Mesh& coarse_;
   int width_, height_, s_, gutter_;
-  std::vector<glm::dvec2> strata_;  // per sample j: its stratum (j mod s, j / s), without a division per sample
-  std::vector<uint32_t> across_;    // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
+  std::vector<uint32_t> across_;  // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
   std::vector<RasterTriangle> triangles_;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<uint32_t> tile_start_, tile_triangles_;  // CSR: the triangles touching each tile

@@ -106,8 +106,8 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
 
   BakeOptions options;
   options.selection = BakeOptions::Selection::All;
-  // The fastest of 3 bakes, as the replays below are timed (each bake's maps freed before
-  // the next: the first bake pays the same page faults as every other).
+  // The fastest of 3 bakes, as the replays below are timed. The first pays its maps' first
+  // touch and the allocator's trim of what the chain and atlas freed (5.9 s against 5.6 s).
   size_t samples = 0, rays_cast = 0;
   r.bake_seconds = std::numeric_limits<double>::infinity();
   for (int pass = 0; pass < kPasses; ++pass) {

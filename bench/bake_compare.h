@@ -34,10 +34,10 @@ struct BakeBenchResult {
 };
 
 // Simplifies `full` to one LOD (1/4 of the triangles), gives it its atlas, bakes it with
-// every map and times it (three times); then bakes it again recording every ray the bake asks Embree for
-// (origin, direction, range, kind; RayLog) and replays them through rtcIntersect1 and
-// rtcOccluded1 directly, on the same scene and threads, in the bake's order and Morton
-// sorted: the bake's cost beyond Embree's is what the ratio of the two times shows.
+// every map and times it (the fastest of 3); then bakes it again recording every ray the
+// bake asks Embree for (origin, direction, range, kind; RayLog) and replays them through
+// rtcIntersect1 and rtcOccluded1 directly, on the same scene and threads, in the bake's order
+// and Morton sorted: the bake's cost beyond Embree's is what the ratio of the two times shows.
 BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
                              const ProgressFn& progress = {});
 

@@ -40,6 +40,12 @@ BrdfWeights mixedBrdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, doub
   return w;
 }
 
+glm::dvec3 whiteDiffuseWeight(const BrdfWeights& w, const Material& material) {
+  const double metal = std::clamp(static_cast<double>(material.metallic), 0.0, 1.0);
+  // mixedBrdfWeights' diffuse with albedo 1 and metallic albedo metal (brdfWeights').
+  return glm::dvec3(w.transmitted) * glm::max(glm::dvec3(1.0) - metal * glm::dvec3(1.0), 0.0) / std::numbers::pi;
+}
+
 glm::dvec3 shadeWeights(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, const BrdfWeights& w, double alpha) {
   const double n_dot_l = glm::dot(n, l);
   if (!(n_dot_l > 0)) return glm::dvec3(0.0);

@@ -33,6 +33,9 @@ BrdfWeights brdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, const Mat
 //   specular = (1 - E[m]) F_d + E[m] s + E[m k] (1 - s),  s = (1 - v.h)^5.
 BrdfWeights mixedBrdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, double metallic,
                              glm::dvec3 metallic_albedo);
+// brdfWeights(l, v, 1, material).diffuse, from weights `w` found for the same l and v and any
+// albedo (their Fresnel is the same): without a second Fresnel.
+glm::dvec3 whiteDiffuseWeight(const BrdfWeights& w, const Material& material);
 // f(l, v) max(n.l, 0) from the weights, with GGX alpha `alpha` (shadeBaseMaterial's body).
 glm::dvec3 shadeWeights(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, const BrdfWeights& w, double alpha);
 

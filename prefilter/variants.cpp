@@ -421,11 +421,8 @@ glm::dvec3 shadeVariant(Variant variant, const Footprint& texel, const Material&
                  bases.weight[1] * lobeValue(widened_1, nodeNormals(widened_1, options.kurtosis_nodes), alpha_1);
   }
   // The diffuse weight per unit albedo, channel by channel (V5 weights each by E[k_c]).
-  // (brdfWeights(l, v, 1, material)'s diffuse, as it finds it, from the same Fresnel.)
   BrdfWeights w = w_albedo;
-  w.diffuse =
-      glm::dvec3(w_albedo.transmitted *
-                 std::max(1.0 - std::clamp(static_cast<double>(material.metallic), 0.0, 1.0), 0.0) / std::numbers::pi);
+  w.diffuse = whiteDiffuseWeight(w_albedo, material);
   if (mixed)
     for (int c = 0; c < 3; ++c)
       if (albedo[c] > 1e-9) w.diffuse[c] = w_albedo.diffuse[c] / albedo[c];

@@ -66,20 +66,21 @@ Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, c
   // One binary shadow ray per pixel and the coarse facet's light test (the renderer as
   // docs/figures/bench.csv measured it); then the same frame without shadow rays and with
   // the filtered shadows, so that each part's cost and what it buys in error show.
-  auto lodPoint = [&](const char* renderer, const CastShadowOptions& shadows) {
+  auto lodPoint = [&](const char* renderer, const CastShadowOptions& shadows, Variant variant) {
     Image image;
     RenderBenchPoint p{renderer, 1, 0, 0, 0};
     p.ms = bestMilliseconds(
-        runs, [&] { image = scene.value()->render(camera, light, r.variant, {}, MapFilter::Box, nullptr, shadows); });
+        runs, [&] { image = scene.value()->render(camera, light, variant, {}, MapFilter::Box, nullptr, shadows); });
     const ImageMetrics m = compareImages(truth.image, image);
     p.rel_rmse = m.rel_rmse_interior;
     p.rel_rmse_silhouette = m.rel_rmse_silhouette;
     return p;
   };
-  const RenderBenchPoint lod = lodPoint("lod", CastShadowOptions{1, false});
+  const RenderBenchPoint lod = lodPoint("lod", CastShadowOptions{1, false}, r.variant);
   r.points.push_back(lod);
-  r.lod_unshadowed = lodPoint("lod-unshadowed", CastShadowOptions{0, false});
-  r.lod_filtered = lodPoint("lod-filtered-shadows", CastShadowOptions{});
+  r.lod_unshadowed = lodPoint("lod-unshadowed", CastShadowOptions{0, false}, r.variant);
+  r.lod_coarse = lodPoint("lod-coarse", CastShadowOptions{0, false}, Variant::Coarse);
+  r.lod_filtered = lodPoint("lod-filtered-shadows", CastShadowOptions{}, r.variant);
 
   // Where the reference's error (falling with spp) crosses the LOD's, in log-log; past the
   // last point, the 1/sqrt(spp) of Monte Carlo.

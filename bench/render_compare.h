@@ -37,9 +37,12 @@ struct RenderBenchResult {
   Variant variant = Variant::Full;
   std::vector<RenderBenchPoint> points;  // the reference's, by spp, then the LOD's (one binary shadow ray)
   // The LOD's frame in parts: without shadow rays (its primary rays, map lookups and
-  // shading: set against the reference's 1-spp frame), and with the filtered shadows
-  // (CastShadowOptions' default: 2 x 2 sub-pixel rays, then 4 x 4 where they disagree).
-  RenderBenchPoint lod_unshadowed, lod_filtered;
+  // shading: set against the reference's 1-spp frame), the same as the coarse variant V0
+  // (the primary rays, their hits and a base-material shade, no footprint and no lookup:
+  // what the unshadowed frame costs beyond it is its lookups and shading), and with the
+  // filtered shadows (CastShadowOptions' default: 2 x 2 sub-pixel rays, then 4 x 4 where
+  // they disagree).
+  RenderBenchPoint lod_unshadowed, lod_coarse, lod_filtered;
   double equal_error_spp =
       0;  // samples the reference needs for the LOD's error (interpolated in log-log, or extrapolated as 1/sqrt(spp))
   double equal_error_ms = 0;  // the reference's time at those samples

@@ -400,8 +400,10 @@ CommandSpec benchCommand() {
       "a 4096-spp reference "
       "over the interior pixels (both images cover them fully), the silhouette's error beside it; the equal-error "
       "speedup is the reference's time at the samples it needs for the LOD's interior error over the LOD's time; "
-      "the LOD's frame also without shadow rays (set against the reference's 1-spp frame) and with filtered "
-      "shadows. scale: default builds of the bumpy sphere at 50k, 200k, 800k and 3.2M triangles, each stage's "
+      "the LOD's frame also without shadow rays (set against the reference's 1-spp frame), the same as the "
+      "coarse variant V0 (its primary rays and hits: the frame's cost beyond it is its footprints, map lookups "
+      "and shading, set against the reference's 1-spp frame too) and with filtered shadows. scale: default builds of "
+      "the bumpy sphere at 50k, 200k, 800k and 3.2M triangles, each stage's "
       "wall time and peak memory (build --timings) and its growth exponent.",
       {"[NAME]"},
       {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),

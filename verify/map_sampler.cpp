@@ -37,14 +37,15 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   }
   if (!shape) return s;
   CHECK_LE(shape->size(), kMaxLevels);
-  s.stride_ = (s.stride_ + 3) / 4 * 4;
-  if (s.stride_ > kMaxStride)
+  s.lanes_ = (s.stride_ + 3) / 4;
+  if (4 * s.lanes_ > kMaxStride)
     return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps hold " + std::to_string(s.stride_) +
                  " channels, more than the renderer reads (" + std::to_string(kMaxStride) + ")"};
   for (size_t l = 0; l < shape->size(); ++l) {
     Level level{(*shape)[l].width, (*shape)[l].height, {}};
     const size_t count = static_cast<size_t>(level.width) * level.height;
-    level.texels.assign(count * static_cast<size_t>(s.stride_), 0.0f);
+    // The last texel's lanes read up to 3 floats past it (zero).
+    level.texels.assign(count * static_cast<size_t>(s.stride_) + 3, 0.0f);
     for (MapKind kind : kMapKinds) {
       std::vector<MapLevel>& levels = maps.value().levels[static_cast<size_t>(kind)];
       if (levels.empty()) continue;
@@ -389,7 +390,8 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
         if (windows.has(static_cast<size_t>(level))) {
           const Window& window = windows.at[static_cast<size_t>(level)];
           const Level& m = levels_[static_cast<size_t>(level)];
-          const size_t row_bytes = static_cast<size_t>(window.width) * static_cast<size_t>(stride_) * sizeof(float);
+          const size_t row_bytes =
+              (static_cast<size_t>(window.width) * static_cast<size_t>(stride_) + 3) * sizeof(float);
           for (int y = 0; y < window.height; ++y) {
             const char* row = reinterpret_cast<const char*>(
                 m.texels.data() + (static_cast<size_t>(window.y0 + y) * m.width + window.x0) * stride_);
@@ -425,7 +427,7 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   }
   // Otherwise tap by tap, each probe at its own level: into windows clamped to the levels
   // where they fit (a tap outside a level is empty), else read at once.
-  const size_t lanes = static_cast<size_t>(stride_) / 4;
+  const size_t lanes = static_cast<size_t>(lanes_);
   Lanes sum[kMaxStride / 4];
   for (size_t k = 0; k < lanes; ++k) sum[k] = Lanes{};
   if (!done) {
@@ -462,7 +464,7 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   (std::make_index_sequence<9>{});
   kSums[lanes < kSums.size() ? lanes : 0](levels_, windows, weights.data(), stride, lanes, sum);
   float channels[kMaxStride];
-  __builtin_memcpy(channels, sum, static_cast<size_t>(stride_) * sizeof(float));
+  __builtin_memcpy(channels, sum, lanes * sizeof(Lanes));
   for (MapKind kind : kMapKinds)
     if (maps_.has(kind)) out.readChannels(kind, channels + offset_[static_cast<size_t>(kind)]);
 }

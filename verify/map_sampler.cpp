@@ -372,20 +372,12 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
     const int last = static_cast<int>(levels_.size()) - 1;
     const double lod = std::clamp(probes[0].level, 0.0, static_cast<double>(last));
     const int top = static_cast<int>(std::ceil(lod));
-    bool shared = true;
-    if (top > 0 && !charts_.empty()) {
-      const ChartLevel& c = charts_[static_cast<size_t>(std::min(top, static_cast<int>(charts_.size()) - 1))];
-      const TexelRange r = tapStarts(lo, hi, c.width, c.height);
-      shared = r.x0 >= 0 && r.y0 >= 0 && r.x1 < c.width && r.y1 < c.height;
-      for (int y = r.y0; y <= r.y1 && shared; ++y)
-        for (int x = r.x0; x <= r.x1 && shared; ++x) shared = c.one[static_cast<size_t>(y) * c.width + x] != 0;
-    }
     const int l0 = static_cast<int>(std::floor(lod)), l1 = std::min(l0 + 1, last);
     const double between = lod - l0;
-    bool inside = true, fits = shared && openWindow(l0, &inside);
+    bool inside = true, fits = openWindow(l0, &inside);
     if (fits && inside && between > 0 && l1 != l0) fits = openWindow(l1, &inside);
-    if (fits && inside) {
-      // The windows' texels are fetched while their weights are found.
+    // The windows' texels are fetched while the charts are checked and the weights found.
+    if (fits && inside)
       for (const int level : {l0, l1})
         if (windows.has(static_cast<size_t>(level))) {
           const Window& window = windows.at[static_cast<size_t>(level)];
@@ -399,6 +391,15 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
             __builtin_prefetch(row + row_bytes - 1);
           }
         }
+    bool shared = true;
+    if (fits && inside && top > 0 && !charts_.empty()) {
+      const ChartLevel& c = charts_[static_cast<size_t>(std::min(top, static_cast<int>(charts_.size()) - 1))];
+      const TexelRange r = tapStarts(lo, hi, c.width, c.height);
+      shared = r.x0 >= 0 && r.y0 >= 0 && r.x1 < c.width && r.y1 < c.height;
+      for (int y = r.y0; y <= r.y1 && shared; ++y)
+        for (int x = r.x0; x <= r.x1 && shared; ++x) shared = c.one[static_cast<size_t>(y) * c.width + x] != 0;
+    }
+    if (fits && inside && shared) {
       for (int pass = 0; pass < 2; ++pass) {
         const double share = pass == 0 ? 1 - between : between;
         if (share <= 0) continue;

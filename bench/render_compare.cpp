@@ -13,13 +13,17 @@ namespace aplod {
 
 namespace {
 
+// The fastest of `runs` runs, and of more where those took less than a quarter of a second
+// together (a 1 ms frame's best of 3 is mostly its warm-up: the caches, the worker threads),
+// up to 1000.
 template <class Fn>
 double bestMilliseconds(int runs, Fn&& fn) {
-  double best = 1e300;
-  for (int i = 0; i < std::max(1, runs); ++i) {
+  double best = 1e300, total = 0;
+  for (int i = 0; i < std::max(1, runs) || (total < 250 && i < 1000); ++i) {
     const auto start = std::chrono::steady_clock::now();
     fn();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    best = std::min(best, ms), total += ms;
   }
   return best;
 }

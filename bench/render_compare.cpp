@@ -1,6 +1,7 @@
 #include "bench/render_compare.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -13,19 +14,31 @@ namespace aplod {
 
 namespace {
 
-// The fastest of `runs` runs, and of more where those took less than a quarter of a second
-// together (a 1 ms frame's best of 3 is mostly its warm-up: the caches, the worker threads),
-// up to 1000.
-template <class Fn>
-double bestMilliseconds(int runs, Fn&& fn) {
-  double best = 1e300, total = 0;
+// The fastest run of each of `fns`, run in turns (so that each sees the machine as the
+// others do), `runs` times and more where those took less than a quarter of a second
+// together (a 1 ms frame's best of 3 is mostly its warm-up: the caches, the worker
+// threads), up to 1000.
+template <class... Fns>
+std::array<double, sizeof...(Fns)> bestMillisecondsInTurns(int runs, Fns&&... fns) {
+  std::array<double, sizeof...(Fns)> best;
+  best.fill(1e300);
+  double total = 0;
   for (int i = 0; i < std::max(1, runs) || (total < 250 && i < 1000); ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    fn();
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    best = std::min(best, ms), total += ms;
+    size_t k = 0;
+    auto time = [&](auto& fn) {
+      const auto start = std::chrono::steady_clock::now();
+      fn();
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      best[k] = std::min(best[k], ms), total += ms, ++k;
+    };
+    (time(fns), ...);
   }
   return best;
+}
+
+template <class Fn>
+double bestMilliseconds(int runs, Fn&& fn) {
+  return bestMillisecondsInTurns(runs, fn)[0];
 }
 
 }  // namespace
@@ -70,21 +83,30 @@ Result<RenderBenchResult> runRenderBench(std::shared_ptr<EmbreeDevice> device, c
   // One binary shadow ray per pixel and the coarse facet's light test (the renderer as
   // docs/figures/bench.csv measured it); then the same frame without shadow rays and with
   // the filtered shadows, so that each part's cost and what it buys in error show.
-  auto lodPoint = [&](const char* renderer, const CastShadowOptions& shadows, Variant variant) {
-    Image image;
-    RenderBenchPoint p{renderer, 1, 0, 0, 0};
-    p.ms = bestMilliseconds(
-        runs, [&] { image = scene.value()->render(camera, light, variant, {}, MapFilter::Box, nullptr, shadows); });
+  auto lodRender = [&](const CastShadowOptions& shadows, Variant variant, Image& image) {
+    return [&, shadows, variant] {
+      image = scene.value()->render(camera, light, variant, {}, MapFilter::Box, nullptr, shadows);
+    };
+  };
+  auto lodPoint = [&](const char* renderer, double ms, const Image& image) {
+    RenderBenchPoint p{renderer, 1, ms, 0, 0};
     const ImageMetrics m = compareImages(truth.image, image);
     p.rel_rmse = m.rel_rmse_interior;
     p.rel_rmse_silhouette = m.rel_rmse_silhouette;
     return p;
   };
-  const RenderBenchPoint lod = lodPoint("lod", CastShadowOptions{1, false}, r.variant);
+  Image image, coarse;
+  const RenderBenchPoint lod =
+      lodPoint("lod", bestMilliseconds(runs, lodRender(CastShadowOptions{1, false}, r.variant, image)), image);
   r.points.push_back(lod);
-  r.lod_unshadowed = lodPoint("lod-unshadowed", CastShadowOptions{0, false}, r.variant);
-  r.lod_coarse = lodPoint("lod-coarse", CastShadowOptions{0, false}, Variant::Coarse);
-  r.lod_filtered = lodPoint("lod-filtered-shadows", CastShadowOptions{}, r.variant);
+  // The unshadowed frame and V0's in turns: the lookups' and shading's part is their
+  // difference.
+  const auto unshadowed = bestMillisecondsInTurns(runs, lodRender(CastShadowOptions{0, false}, r.variant, image),
+                                                  lodRender(CastShadowOptions{0, false}, Variant::Coarse, coarse));
+  r.lod_unshadowed = lodPoint("lod-unshadowed", unshadowed[0], image);
+  r.lod_coarse = lodPoint("lod-coarse", unshadowed[1], coarse);
+  r.lod_filtered =
+      lodPoint("lod-filtered-shadows", bestMilliseconds(runs, lodRender(CastShadowOptions{}, r.variant, image)), image);
 
   // Where the reference's error (falling with spp) crosses the LOD's, in log-log; past the
   // last point, the 1/sqrt(spp) of Monte Carlo.

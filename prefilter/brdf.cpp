@@ -42,8 +42,9 @@ BrdfWeights mixedBrdfWeights(glm::dvec3 l, glm::dvec3 v, glm::dvec3 albedo, doub
 
 glm::dvec3 whiteDiffuseWeight(const BrdfWeights& w, const Material& material) {
   const double metal = std::clamp(static_cast<double>(material.metallic), 0.0, 1.0);
-  // mixedBrdfWeights' diffuse with albedo 1 and metallic albedo metal (brdfWeights').
-  return glm::dvec3(w.transmitted) * glm::max(glm::dvec3(1.0) - metal * glm::dvec3(1.0), 0.0) / std::numbers::pi;
+  // mixedBrdfWeights' diffuse with albedo 1 and metallic albedo metal (brdfWeights'): the
+  // same in every channel, metal <= 1.
+  return glm::dvec3(w.transmitted * (1 - metal) / std::numbers::pi);
 }
 
 glm::dvec3 shadeWeights(glm::dvec3 n, glm::dvec3 l, glm::dvec3 v, const BrdfWeights& w, double alpha) {

@@ -37,8 +37,7 @@ Result<MapSampler> MapSampler::load(const Asset& asset, int index) {
   }
   if (!shape) return s;
   CHECK_LE(shape->size(), kMaxLevels);
-  s.lanes_ = (s.stride_ + 3) / 4;
-  if (4 * s.lanes_ > kMaxStride)
+  if (4 * s.lanes() > kMaxStride)
     return Error{asset.folder + ": LOD " + std::to_string(index) + ": its maps hold " + std::to_string(s.stride_) +
                  " channels, more than the renderer reads (" + std::to_string(kMaxStride) + ")"};
   for (size_t l = 0; l < shape->size(); ++l) {
@@ -428,7 +427,7 @@ void MapSampler::filter(MapFilter filter, glm::dvec2 uv, glm::dvec2 duv_dx, glm:
   }
   // Otherwise tap by tap, each probe at its own level: into windows clamped to the levels
   // where they fit (a tap outside a level is empty), else read at once.
-  const size_t lanes = static_cast<size_t>(lanes_);
+  const size_t lanes = static_cast<size_t>(this->lanes());
   Lanes sum[kMaxStride / 4];
   for (size_t k = 0; k < lanes; ++k) sum[k] = Lanes{};
   if (!done) {

@@ -73,7 +73,7 @@ class MapSampler {
   // Every map of a MIP level in one array, texel by texel: a texel's channels of every map
   // side by side (map k's at offset_[k]), `stride_` floats a texel with nothing between
   // texels, so that a tap reads one run of memory for all the maps, 4 lanes at a time
-  // (`lanes_` of them: the last one's floats past the texel are the next texel's, summed
+  // (lanes() of them: the last one's floats past the texel are the next texel's, summed
   // into lanes no map reads; 3 zero floats end the array).
   struct Level {
     int width = 0, height = 0;
@@ -83,7 +83,8 @@ class MapSampler {
   static constexpr size_t kMaxLevels = 32;  // 2^31 texels a side
   static constexpr int kMaxStride = 128;    // floats of a tap's lanes; 97 at most: every map with 32 horizon azimuths
   std::array<int, kMapKindCount> offset_{};
-  int stride_ = 0, lanes_ = 0;
+  int stride_ = 0;
+  int lanes() const { return (stride_ + 3) / 4; }
   size_t map_bytes_ = 0;
   int azimuths_ = kDefaultHorizonAzimuths;
   struct ChartLevel {

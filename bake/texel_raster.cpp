@@ -159,9 +159,10 @@ void TexelRaster::claimGutter(int x0, int y0, int x1, int y1, const TexelMask& m
         if (distanceToTriangle(t, centre) <= g + 0.75) candidates.push_back(f);
       }
       if (candidates.empty()) continue;
+      const uint64_t key = texelKey(x, y);
       for (int j = 0; j < count; ++j) {
         if (texel_claims[j].face != kNoFace) continue;
-        const glm::dvec2 q = samplePosition(x, y, j);
+        const glm::dvec2 q = jitteredSample(key, x, y, j);
         uint32_t best = kNoFace;
         double best_d = g;  // within the gutter
         for (uint32_t f : candidates)

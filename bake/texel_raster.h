@@ -68,15 +68,14 @@ class TexelRaster {
   bool tileEmpty(size_t tile) const { return tile_start_[tile] == tile_start_[tile + 1]; }
   const RasterTriangle& triangle(uint32_t face) const { return triangles_[face]; }
 
-  // Sample j (of s^2, row by row through the strata) of texel (x, y), in texels.
-  glm::dvec2 samplePosition(int x, int y, int j) const { return jitteredSample(texelKey(x, y), x, y, j); }
   // The claims of every sample of the tile's texels that `mask` covers: claims[((y - y0)
   // kTile + (x - x0)) s^2 + j] (kTile^2 s^2 entries; the others stay unclaimed), with the
   // gutter's where `gutter`.
   void claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims, bool gutter = true) const;
 
  private:
-  // samplePosition's parts: the texel's seed, hashed once per texel, and sample j from it.
+  // Sample j (of s^2, row by row through the strata) of texel (x, y), in texels, from the
+  // texel's seed `key` = texelKey(x, y) (hashed once per texel).
   static uint64_t texelKey(int x, int y);
   glm::dvec2 jitteredSample(uint64_t key, int x, int y, int j) const;
   void setUpTriangles();

@@ -1,6 +1,7 @@
 #include "bench/bake_compare.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <limits>
 
@@ -46,39 +47,35 @@ std::vector<RecordedRay> mortonSorted(const std::vector<RecordedRay>& rays) {
 }
 
 // Seconds Embree alone takes for `rays` on `scene`, in blocks of consecutive rays over the
-// threads, the fastest of three passes.
+// threads: one pass.
 double replaySeconds(RTCScene scene, const std::vector<RecordedRay>& rays) {
-  double best = std::numeric_limits<double>::infinity();
-  for (int pass = 0; pass < kPasses; ++pass) {
-    std::atomic<size_t> hits{0};
-    const auto start = std::chrono::steady_clock::now();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
-      size_t local = 0;
-      for (size_t i = r.begin(); i != r.end(); ++i) {
-        const RecordedRay& in = rays[i];
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        RTCRay ray{};
-        ray.org_x = in.origin.x, ray.org_y = in.origin.y, ray.org_z = in.origin.z;
-        ray.dir_x = in.direction.x, ray.dir_y = in.direction.y, ray.dir_z = in.direction.z;
-        ray.tnear = in.t_near, ray.tfar = in.t_far, ray.mask = 0xFFFFFFFFu;
-        if (in.closest) {
-          RTCRayHit query{};
-          query.ray = ray;
-          query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(scene, &context, &query);
-          local += query.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-        } else {
-          rtcOccluded1(scene, &context, &ray);
-          local += ray.tfar < 0;
-        }
+  std::atomic<size_t> hits{0};
+  const auto start = std::chrono::steady_clock::now();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
+    size_t local = 0;
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const RecordedRay& in = rays[i];
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      RTCRay ray{};
+      ray.org_x = in.origin.x, ray.org_y = in.origin.y, ray.org_z = in.origin.z;
+      ray.dir_x = in.direction.x, ray.dir_y = in.direction.y, ray.dir_z = in.direction.z;
+      ray.tnear = in.t_near, ray.tfar = in.t_far, ray.mask = 0xFFFFFFFFu;
+      if (in.closest) {
+        RTCRayHit query{};
+        query.ray = ray;
+        query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(scene, &context, &query);
+        local += query.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+      } else {
+        rtcOccluded1(scene, &context, &ray);
+        local += ray.tfar < 0;
       }
-      hits += local;
-    });
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  return best;
+    }
+    hits += local;
+  });
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -106,38 +103,39 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
 
   BakeOptions options;
   options.selection = BakeOptions::Selection::All;
-  // The fastest of 3 bakes, as the replays below are timed. The first pays its maps' first
-  // touch and the allocator's trim of what the chain and atlas freed (5.9 s against 5.6 s).
+  // The bake once with its rays recorded (not timed: the record costs), and the record
+  // sorted by origin.
+  std::vector<RecordedRay> rays;
   size_t samples = 0, rays_cast = 0;
-  r.bake_seconds = std::numeric_limits<double>::infinity();
+  {
+    RayLog log;
+    fine.value().recordRays(&log);
+    const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
+    fine.value().recordRays(nullptr);
+    rays = log.rays();
+    samples = baked.samples, rays_cast = baked.rays;
+  }
+  CHECK_EQ(rays.size(), rays_cast);  // the bake counts what it asks
+  r.closest_rays = 2 * samples;      // two per sample: along -g, then +g
+  r.occlusion_rays = rays_cast - r.closest_rays;
+  const std::vector<RecordedRay> sorted = mortonSorted(rays);
+  reportProgress(progress, 0.3);
+  // Then the bake and Embree alone on its rays in both orders take turns, pass by pass, so
+  // that a slow spell of the shared machine falls on all three rather than on one; each
+  // keeps its fastest pass.
+  const RTCScene scene = fine.value().scene().handle();
+  r.bake_seconds = r.raw_bake_order_seconds = r.raw_sorted_seconds = std::numeric_limits<double>::infinity();
   for (int pass = 0; pass < kPasses; ++pass) {
     const auto start = std::chrono::steady_clock::now();
     const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CHECK_EQ(baked.rays, rays_cast);  // the bake is deterministic
     r.bake_pass_seconds.push_back(seconds);
     r.bake_seconds = std::min(r.bake_seconds, seconds);
-    samples = baked.samples, rays_cast = baked.rays;
+    r.raw_bake_order_seconds = std::min(r.raw_bake_order_seconds, replaySeconds(scene, rays));
+    r.raw_sorted_seconds = std::min(r.raw_sorted_seconds, replaySeconds(scene, sorted));
+    reportProgress(progress, 0.3 + 0.7 * (pass + 1) / kPasses);
   }
-  r.closest_rays = 2 * samples;  // two per sample: along -g, then +g
-  r.occlusion_rays = rays_cast - r.closest_rays;
-  reportProgress(progress, 0.5);
-
-  // The same bake again, its rays recorded (not timed: the record costs).
-  std::vector<RecordedRay> rays;
-  {
-    RayLog log;
-    fine.value().recordRays(&log);
-    bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
-    fine.value().recordRays(nullptr);
-    rays = log.rays();
-  }
-  CHECK_EQ(rays.size(), rays_cast);  // the bake is deterministic, and counts what it asks
-  reportProgress(progress, 0.6);
-  const RTCScene scene = fine.value().scene().handle();
-  r.raw_bake_order_seconds = replaySeconds(scene, rays);
-  reportProgress(progress, 0.8);
-  r.raw_sorted_seconds = replaySeconds(scene, mortonSorted(rays));
-  reportProgress(progress, 1.0);
   return r;
 }
 

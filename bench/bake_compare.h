@@ -20,12 +20,12 @@ struct BakeBenchResult {
   int width = 0, height = 0;  // LOD 1's atlas
   size_t closest_rays = 0, occlusion_rays = 0;
   // bakeLod of LOD 1 with every map (texel setup and accumulation included): the fastest of
-  // 3 bakes, as the replays are timed, and each bake's time (the first pays its maps' first
-  // touch and the allocator's trim of what the chain and atlas freed).
+  // 3 bakes, and each bake's time.
   double bake_seconds = 0;
   std::vector<double> bake_pass_seconds;
   // Embree alone on exactly the bake's rays: in the order the bake's threads cast them, and
-  // sorted by their origins' Morton codes; each the fastest of 3 passes.
+  // sorted by their origins' Morton codes; each the fastest of 3 passes, taken in turns
+  // with the bakes (bake, bake order, sorted; 3 times).
   double raw_bake_order_seconds = 0, raw_sorted_seconds = 0;
   size_t rays() const { return closest_rays + occlusion_rays; }
   double bakeRaysPerSecond() const { return rays() / bake_seconds; }
@@ -33,11 +33,12 @@ struct BakeBenchResult {
   double rawRaysPerSecond() const { return rays() / rawSeconds(); }
 };
 
-// Simplifies `full` to one LOD (1/4 of the triangles), gives it its atlas, bakes it with
-// every map and times it (the fastest of 3); then bakes it again recording every ray the
-// bake asks Embree for (origin, direction, range, kind; RayLog) and replays them through
-// rtcIntersect1 and rtcOccluded1 directly, on the same scene and threads, in the bake's order
-// and Morton sorted: the bake's cost beyond Embree's is what the ratio of the two times shows.
+// Simplifies `full` to one LOD (1/4 of the triangles), gives it its atlas and bakes it with
+// every map, recording every ray the bake asks Embree for (origin, direction, range, kind;
+// RayLog); then times the bake again against replays of those rays through rtcIntersect1
+// and rtcOccluded1 directly, on the same scene and threads, in the bake's order and Morton
+// sorted, the three taking turns (the fastest of 3 each): the bake's cost beyond Embree's
+// is what the ratio of the two times shows.
 BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
                              const ProgressFn& progress = {});
 

@@ -100,9 +100,18 @@ Result<RayScene> RayScene::build(std::shared_ptr<EmbreeDevice> device, const Mes
   return scene;
 }
 
+size_t RayLog::size() const {
+  size_t n = 0;
+  for (const auto& blocks : per_thread_)
+    for (const std::vector<RecordedRay>& b : blocks) n += b.size();
+  return n;
+}
+
 std::vector<RecordedRay> RayLog::rays() const {
   std::vector<RecordedRay> all;
-  for (const std::vector<RecordedRay>& v : per_thread_) all.insert(all.end(), v.begin(), v.end());
+  all.reserve(size());
+  for (const auto& blocks : per_thread_)
+    for (const std::vector<RecordedRay>& b : blocks) all.insert(all.end(), b.begin(), b.end());
   return all;
 }
 

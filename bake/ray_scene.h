@@ -64,14 +64,23 @@ struct RecordedRay {
 
 // The queries a RayScene is asked while a log is attached: each thread's in the order it
 // asked them, so that a benchmark can give Embree exactly a bake's rays (bench/bake_compare.h).
+// Each thread's record is kept in blocks of kBlock rays, so that it never grows by copying
+// itself (a bake asks hundreds of millions: a doubling vector would hold up to three times
+// their bytes while it grows).
 class RayLog {
  public:
-  void add(const RecordedRay& ray) { per_thread_.local().push_back(ray); }
+  static constexpr size_t kBlock = size_t{1} << 20;
+  void add(const RecordedRay& ray) {
+    std::vector<std::vector<RecordedRay>>& blocks = per_thread_.local();
+    if (blocks.empty() || blocks.back().size() == kBlock) blocks.emplace_back().reserve(kBlock);
+    blocks.back().push_back(ray);
+  }
+  size_t size() const;
   // Every thread's record, one after another.
   std::vector<RecordedRay> rays() const;
 
  private:
-  tbb::enumerable_thread_specific<std::vector<RecordedRay>> per_thread_;
+  tbb::enumerable_thread_specific<std::vector<std::vector<RecordedRay>>> per_thread_;
 };
 
 // A committed scene of one mesh, with Embree's robust traversal: rays through shared edges

@@ -14,6 +14,7 @@
 #include "lod/lod_chain.h"
 #include "pipeline/build.h"
 #include "util/check.h"
+#include "util/memory.h"
 
 namespace aplod {
 
@@ -80,8 +81,8 @@ double replaySeconds(RTCScene scene, const std::vector<RecordedRay>& rays) {
 
 }  // namespace
 
-BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
-                             const ProgressFn& progress) {
+Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
+                                     const ProgressFn& progress) {
   BakeBenchResult r;
   r.mesh = name;
   r.triangles = full.triangleCount();
@@ -99,27 +100,45 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
   r.width = stats.width;
   r.height = stats.height;
   auto fine = FineSurface::build(device, full);
-  if (!fine) return r;
+  if (!fine) return Error{name + ": " + fine.error().message};
 
   BakeOptions options;
   options.selection = BakeOptions::Selection::All;
-  // The bake once with its rays recorded (not timed: the record costs), and the record
+  // A first bake, not timed, counts the rays: their record is refused where it would not fit
+  // in the memory a build may use by default. The record is held twice (in the bake's order
+  // and sorted, beside the sort's keys while it sorts) with the bake's maps beside it.
+  size_t samples = 0, rays_cast = 0;
+  uint64_t map_bytes = 0;
+  {
+    const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
+    samples = baked.samples, rays_cast = baked.rays;
+    for (const std::vector<float>& level : baked.level0) map_bytes += level.size() * sizeof(float);
+  }
+  const uint64_t record_bytes = uint64_t{rays_cast} * (2 * sizeof(RecordedRay) + sizeof(std::pair<uint32_t, uint32_t>));
+  const uint64_t held = residentMemory(), limit = defaultMaxMemory();
+  if (limit > 0 && held + record_bytes + map_bytes > limit)
+    return Error{name + ": the bake's " + std::to_string(rays_cast) + " rays need " + memoryText(record_bytes) +
+                 " to be recorded and replayed, beside the " + memoryText(held) + " this process holds and " +
+                 memoryText(map_bytes) + " of maps: more than the " + memoryText(limit) + " (" +
+                 std::to_string(kDefaultMemoryPercent) + "% of " + memoryText(availableMemory()) +
+                 ") a build may use here"};
+  reportProgress(progress, 0.25);
+  // The bake again with its rays recorded (not timed: the record costs), and the record
   // sorted by origin.
   std::vector<RecordedRay> rays;
-  size_t samples = 0, rays_cast = 0;
   {
     RayLog log;
     fine.value().recordRays(&log);
     const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
     fine.value().recordRays(nullptr);
+    CHECK_EQ(baked.rays, rays_cast);  // the bake is deterministic
     rays = log.rays();
-    samples = baked.samples, rays_cast = baked.rays;
   }
   CHECK_EQ(rays.size(), rays_cast);  // the bake counts what it asks
   r.closest_rays = 2 * samples;      // two per sample: along -g, then +g
   r.occlusion_rays = rays_cast - r.closest_rays;
   const std::vector<RecordedRay> sorted = mortonSorted(rays);
-  reportProgress(progress, 0.3);
+  reportProgress(progress, 0.35);
   // Then the bake and Embree alone on its rays in both orders take turns, pass by pass, so
   // that a slow spell of the shared machine falls on all three rather than on one; each
   // keeps its fastest pass.
@@ -134,7 +153,7 @@ BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::sha
     r.bake_seconds = std::min(r.bake_seconds, seconds);
     r.raw_bake_order_seconds = std::min(r.raw_bake_order_seconds, replaySeconds(scene, rays));
     r.raw_sorted_seconds = std::min(r.raw_sorted_seconds, replaySeconds(scene, sorted));
-    reportProgress(progress, 0.3 + 0.7 * (pass + 1) / kPasses);
+    reportProgress(progress, 0.35 + 0.65 * (pass + 1) / kPasses);
   }
   return r;
 }

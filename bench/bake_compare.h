@@ -11,6 +11,7 @@
 #include "bake/ray_scene.h"
 #include "mesh/mesh.h"
 #include "util/progress.h"
+#include "util/result.h"
 
 namespace aplod {
 
@@ -39,7 +40,9 @@ struct BakeBenchResult {
 // and rtcOccluded1 directly, on the same scene and threads, in the bake's order and Morton
 // sorted, the three taking turns (the fastest of 3 each): the bake's cost beyond Embree's
 // is what the ratio of the two times shows.
-BakeBenchResult runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
-                             const ProgressFn& progress = {});
+// An error where the record of the bake's rays would not fit in the memory a build may use
+// by default (util/memory.h), or where the full mesh makes no scene.
+Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
+                                     const ProgressFn& progress = {});
 
 }  // namespace aplod

@@ -390,7 +390,7 @@ CommandSpec benchCommand() {
       "run, timed on one thread (aplod also on --threads threads), with the symmetric Hausdorff distance of each "
       "result. The meshes are the shared scans where the checkout has them "
       "(APLOD_SHARED_DATA or ../shared/data) and two procedural surfaces of 512 cells. bake: the bake of one LOD "
-      "(igea where present, else a 512-cell bumpy sphere) with every map, its rays per second against Embree's "
+      "(igea where present, else a 256-cell bumpy sphere) with every map, its rays per second against Embree's "
       "raw throughput on --threads threads on exactly the bake's rays: recorded in a first bake (origins, "
       "directions, ranges, kinds) and replayed through Embree alone, in the bake's order and Morton sorted, the "
       "faster order counting; the bake and the two replays take turns, each the fastest of 3 runs; then the wall "

@@ -89,7 +89,9 @@ ChildRun runAplod(const std::vector<std::string>& args, const std::string& log) 
 bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
   const auto start = std::chrono::steady_clock::now();
   const auto shared = sharedMeshes();
-  std::string name = "bumpy-sphere-512";
+  // Without the scans, a bumpy sphere whose bake casts about as many rays as igea's (95M
+  // against 75M; at 512 cells its 382M rays would need 28.5 GiB to be recorded and replayed).
+  std::string name = "bumpy-sphere-256";
   std::string igea;
   Mesh mesh;
   if (shared && fs::exists(*shared / "scans/igea.ply")) {
@@ -103,7 +105,7 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     name = "igea";
   } else {
     GenOptions g;
-    g.resolution = 512;
+    g.resolution = 256;
     mesh = generateSurface(SurfaceKind::BumpySphere, g);
   }
   auto device = EmbreeDevice::create(args.threads);
@@ -111,15 +113,15 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     std::cerr << "aplod bench: " << device.error().message << "\n";
     return false;
   }
-  BakeBenchResult r;
-  {
-    ProgressLine progress("bench bake: rays");
-    r = runBakeBench(name, mesh, device.value(), progress.callback());
-  }
-  if (r.bake_seconds <= 0) {
-    std::cerr << "aplod bench: the bake of " << name << " did not run\n";
+  const Result<BakeBenchResult> bench = [&] {
+    ProgressLine progress("bench bake: rays");  // cleared before the report
+    return runBakeBench(name, mesh, device.value(), progress.callback());
+  }();
+  if (!bench) {
+    std::cerr << "aplod bench: " << bench.error().message << "\n";
     return false;
   }
+  const BakeBenchResult& r = bench.value();
   reportBake(r, args.threads, std::cout, csv);
   if (args.given("no-builds")) return true;
 

@@ -169,6 +169,22 @@ TEST(RayScene, ALogReplaysTheSameQueries) {
 // face turns away from (star-shaped about the origin). Robust traversal keeps shared edges
 // watertight; exactly at vertices Embree 3 leaves tiny cracks (RenderKit/embree issues 174,
 // 181, 387), so callers jitter their samples rather than aim at vertices. This measures both.
+// A thread's record is kept in blocks of RayLog::kBlock rays: past a block's end every ray
+// still comes back, in the order it was added.
+TEST(RayLog, KeepsEveryRayInOrderPastABlock) {
+  RayLog log;
+  const size_t n = RayLog::kBlock + 5;
+  for (size_t i = 0; i < n; ++i)  // the indices are exact in float below 2^24
+    log.add({glm::vec3(static_cast<float>(i), 0, 0), glm::vec3(0, 0, 1), 0.0f, 1.0f, i % 2 == 0});
+  EXPECT_EQ(log.size(), n);
+  const std::vector<RecordedRay> rays = log.rays();
+  ASSERT_EQ(rays.size(), n);
+  size_t out_of_order = 0;
+  for (size_t i = 0; i < n; ++i)
+    out_of_order += rays[i].origin.x != static_cast<float>(i) || rays[i].closest != (i % 2 == 0);
+  EXPECT_EQ(out_of_order, 0u);
+}
+
 TEST(RayScene, RaysThroughEdgesDoNotLeakAndVertexCracksAreRare) {
   GenOptions options;
   options.resolution = 128;

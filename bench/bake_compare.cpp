@@ -82,7 +82,7 @@ double replaySeconds(RTCScene scene, const std::vector<RecordedRay>& rays) {
 }  // namespace
 
 Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
-                                     const ProgressFn& progress) {
+                                     uint64_t max_memory, const ProgressFn& progress) {
   BakeBenchResult r;
   r.mesh = name;
   r.triangles = full.triangleCount();
@@ -105,7 +105,7 @@ Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, 
   BakeOptions options;
   options.selection = BakeOptions::Selection::All;
   // A first bake, not timed, counts the rays: their record is refused where it would not fit
-  // in the memory a build may use by default. The record is held twice (in the bake's order
+  // in `max_memory`. The record is held twice (in the bake's order
   // and sorted, beside the sort's keys while it sorts) with the bake's maps beside it.
   size_t samples = 0, rays_cast = 0;
   uint64_t map_bytes = 0;
@@ -115,13 +115,11 @@ Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, 
     for (const std::vector<float>& level : baked.level0) map_bytes += level.size() * sizeof(float);
   }
   const uint64_t record_bytes = uint64_t{rays_cast} * (2 * sizeof(RecordedRay) + sizeof(std::pair<uint32_t, uint32_t>));
-  const uint64_t held = residentMemory(), limit = defaultMaxMemory();
-  if (limit > 0 && held + record_bytes + map_bytes > limit)
+  const uint64_t held = residentMemory();
+  if (max_memory > 0 && held + record_bytes + map_bytes > max_memory)
     return Error{name + ": the bake's " + std::to_string(rays_cast) + " rays need " + memoryText(record_bytes) +
                  " to be recorded and replayed, beside the " + memoryText(held) + " this process holds and " +
-                 memoryText(map_bytes) + " of maps: more than the " + memoryText(limit) + " (" +
-                 std::to_string(kDefaultMemoryPercent) + "% of " + memoryText(availableMemory()) +
-                 ") a build may use here"};
+                 memoryText(map_bytes) + " of maps: more than " + memoryLimitText(max_memory)};
   reportProgress(progress, 0.25);
   // The bake again with its rays recorded (not timed: the record costs), and the record
   // sorted by origin.

@@ -40,9 +40,10 @@ struct BakeBenchResult {
 // and rtcOccluded1 directly, on the same scene and threads, in the bake's order and Morton
 // sorted, the three taking turns (the fastest of 3 each): the bake's cost beyond Embree's
 // is what the ratio of the two times shows.
-// An error where the record of the bake's rays would not fit in the memory a build may use
-// by default (util/memory.h), or where the full mesh makes no scene.
+// An error where the record of the bake's rays, with what the process holds and the bake's
+// maps, would take more than `max_memory` bytes (0: no limit; they are counted in a first
+// bake), or where the full mesh makes no scene.
 Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, std::shared_ptr<EmbreeDevice> device,
-                                     const ProgressFn& progress = {});
+                                     uint64_t max_memory, const ProgressFn& progress = {});
 
 }  // namespace aplod

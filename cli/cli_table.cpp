@@ -379,6 +379,12 @@ CommandSpec viewCommand() {
 }
 
 CommandSpec benchCommand() {
+  // Static: the table's options keep string_views of these.
+  static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
+  static const std::string memory_help =
+      "bake: the most memory its record of the bake's rays may take with the process (a size, 8G or 512M, a "
+      "percentage of the machine's memory (" +
+      memoryText(availableMemory()) + " here) or none); a bake whose rays need more is refused once they are counted";
   return {
       "bench",
       "[NAME]",
@@ -409,14 +415,16 @@ CommandSpec benchCommand() {
       "wall time and peak memory (build --timings) and its growth exponent.",
       {"[NAME]"},
       {option("out", K::Text, "DIR", "aplod-bench", "folder for bench.csv"),
-       option("meshes", K::Text, "FILE,...", "", "meshes to use instead of the default set"),
+       option("meshes", K::Text, "FILE,...", "",
+              "meshes to use instead of the default set (bake: the first, and no build of igea)"),
        option("engines", K::Text, "NAME,...", "aplod,cgal,openmesh,openmesh-mc",
               "simplify: the engines to compare with meshoptimizer"),
        flagOption(0, "no-builds", "bake: the bake against Embree alone, without the whole builds"),
        option("fraction", K::Real, "F", "0.0625", "fraction of the triangles to keep", 0.001, 0.9),
        option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
        option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000,
-              1e7)},
+              1e7),
+       option("max-memory", K::Text, "SIZE", memory_default, memory_help)},
       runBench,
       ""};
 }

@@ -14,6 +14,7 @@
 #include "lod/simplify.h"
 #include "mesh/mesh_io.h"
 #include "util/file_io.h"
+#include "util/memory.h"
 
 namespace aplod::cli {
 
@@ -94,7 +95,16 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
   std::string name = "bumpy-sphere-256";
   std::string igea;
   Mesh mesh;
-  if (shared && fs::exists(*shared / "scans/igea.ply")) {
+  if (const std::string given = args.text("meshes"); !given.empty()) {  // the first of them
+    const std::string path = given.substr(0, given.find(','));
+    auto loaded = loadMesh(path);
+    if (!loaded) {
+      std::cerr << "aplod bench: " << loaded.error().message << "\n";
+      return false;
+    }
+    mesh = std::move(loaded.value());
+    name = fs::path(path).stem().string();
+  } else if (shared && fs::exists(*shared / "scans/igea.ply")) {
     igea = (*shared / "scans/igea.ply").string();
     auto loaded = loadMesh(igea);
     if (!loaded) {
@@ -113,9 +123,10 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     std::cerr << "aplod bench: " << device.error().message << "\n";
     return false;
   }
+  const uint64_t max_memory = parseMemorySize(args.text("max-memory")).value();  // runBench checked it
   const Result<BakeBenchResult> bench = [&] {
     ProgressLine progress("bench bake: rays");  // cleared before the report
-    return runBakeBench(name, mesh, device.value(), progress.callback());
+    return runBakeBench(name, mesh, device.value(), max_memory, progress.callback());
   }();
   if (!bench) {
     std::cerr << "aplod bench: " << bench.error().message << "\n";
@@ -278,6 +289,8 @@ int runBench(const ParsedArgs& args) {
   const std::string name = args.positional.empty() ? "" : args.positional[0];
   if (!name.empty() && name != "simplify" && name != "bake" && name != "render" && name != "scale")
     return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render, scale)");
+  if (auto max_memory = parseMemorySize(args.text("max-memory")); !max_memory)
+    return usageError(findCommand("bench"), "--max-memory: " + max_memory.error().message);
   const fs::path out = args.text("out");
   std::error_code ec;
   fs::create_directories(out, ec);

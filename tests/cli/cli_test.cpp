@@ -152,6 +152,25 @@ INSTANTIATE_TEST_SUITE_P(
         UsageCase{"export a.aplod -o a.glb --screen 1920", "--screen: expected WIDTHxHEIGHT"},
         UsageCase{"export -o a.glb", "missing ASSET.aplod"}));
 
+// The bake benchmark counts its bake's rays in a first bake and refuses a record of them
+// that would not fit in --max-memory, naming what it needs, with nothing written; within it,
+// it times the bake against Embree's replays of those rays.
+TEST(Cli, BenchBakeRefusesARayRecordBeyondMaxMemory) {
+  test::TempDir dir;
+  ASSERT_EQ(aplod("gen bumpy-sphere -o s.ply --resolution 24", dir).code, 0);
+  const CliRun refused = aplod("bench bake --no-builds --meshes s.ply --max-memory 1M --out refused", dir);
+  EXPECT_EQ(refused.code, 1) << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr("aplod bench: s: the bake's "));
+  EXPECT_THAT(refused.err, HasSubstr("rays need"));
+  EXPECT_THAT(refused.err, HasSubstr("more than --max-memory 1 MiB"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("refused/bench.csv")));
+  const CliRun ran = aplod("bench bake --no-builds --meshes s.ply --out ran", dir);
+  ASSERT_EQ(ran.code, 0) << ran.err;
+  const std::string csv = test::readAll(dir.file("ran/bench.csv"));
+  EXPECT_THAT(csv, HasSubstr("bake,rays_per_s:s,"));
+  EXPECT_THAT(csv, HasSubstr("bake,replay_bake_order:s,"));
+}
+
 TEST(Cli, FlagValuesAcceptBothSpellings) {
   test::TempDir dir;
   const CliRun a = aplod("gen plane -o a.ply --resolution 16", dir),

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <limits>
 
 #include <tbb/blocked_range.h>
@@ -11,6 +10,7 @@
 
 #include "atlas/atlas.h"
 #include "bake/bake_maps.h"
+#include "bench/timing.h"
 #include "lod/lod_chain.h"
 #include "pipeline/build.h"
 #include "util/check.h"
@@ -47,11 +47,9 @@ std::vector<RecordedRay> mortonSorted(const std::vector<RecordedRay>& rays) {
   return sorted;
 }
 
-// Seconds Embree alone takes for `rays` on `scene`, in blocks of consecutive rays over the
-// threads: one pass.
-double replaySeconds(RTCScene scene, const std::vector<RecordedRay>& rays) {
+// Embree alone on `rays` on `scene`, in blocks of consecutive rays over the threads.
+void replay(RTCScene scene, const std::vector<RecordedRay>& rays) {
   std::atomic<size_t> hits{0};
-  const auto start = std::chrono::steady_clock::now();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
     size_t local = 0;
     for (size_t i = r.begin(); i != r.end(); ++i) {
@@ -76,7 +74,6 @@ double replaySeconds(RTCScene scene, const std::vector<RecordedRay>& rays) {
     }
     hits += local;
   });
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -137,22 +134,25 @@ Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, 
   r.occlusion_rays = rays_cast - r.closest_rays;
   const std::vector<RecordedRay> sorted = mortonSorted(rays);
   reportProgress(progress, 0.35);
-  // Then the bake and Embree alone on its rays in both orders take turns, pass by pass, so
-  // that a slow spell of the shared machine falls on all three rather than on one; each
-  // keeps its fastest pass.
+  // Then the bake and Embree alone on its rays in both orders take turns (bench/timing.h),
+  // each keeping its fastest pass.
   const RTCScene scene = fine.value().scene().handle();
-  r.bake_seconds = r.raw_bake_order_seconds = r.raw_sorted_seconds = std::numeric_limits<double>::infinity();
-  for (int pass = 0; pass < kPasses; ++pass) {
-    const auto start = std::chrono::steady_clock::now();
-    const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    CHECK_EQ(baked.rays, rays_cast);  // the bake is deterministic
-    r.bake_pass_seconds.push_back(seconds);
-    r.bake_seconds = std::min(r.bake_seconds, seconds);
-    r.raw_bake_order_seconds = std::min(r.raw_bake_order_seconds, replaySeconds(scene, rays));
-    r.raw_sorted_seconds = std::min(r.raw_sorted_seconds, replaySeconds(scene, sorted));
-    reportProgress(progress, 0.35 + 0.65 * (pass + 1) / kPasses);
-  }
+  int passes = 0;
+  const auto ms = millisecondsInTurns(
+      kPasses,
+      [&] {
+        const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
+        CHECK_EQ(baked.rays, rays_cast);  // the bake is deterministic
+      },
+      [&] { replay(scene, rays); },
+      [&] {
+        replay(scene, sorted);
+        reportProgress(progress, 0.35 + 0.65 * ++passes / kPasses);
+      });
+  for (const double t : ms[0]) r.bake_pass_seconds.push_back(t / 1000);
+  r.bake_seconds = *std::min_element(ms[0].begin(), ms[0].end()) / 1000;
+  r.raw_bake_order_seconds = *std::min_element(ms[1].begin(), ms[1].end()) / 1000;
+  r.raw_sorted_seconds = *std::min_element(ms[2].begin(), ms[2].end()) / 1000;
   return r;
 }
 

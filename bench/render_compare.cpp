@@ -1,47 +1,15 @@
 #include "bench/render_compare.h"
 
 #include <algorithm>
-#include <array>
-#include <chrono>
 #include <cmath>
 
 #include "bake/fine_surface.h"
+#include "bench/timing.h"
 #include "verify/image_metrics.h"
 #include "verify/lod_renderer.h"
 #include "verify/reference_renderer.h"
 
 namespace aplod {
-
-namespace {
-
-// The fastest run of each of `fns`, run in turns (so that each sees the machine as the
-// others do), `runs` times and more where those took less than a quarter of a second
-// together (a 1 ms frame's best of 3 is mostly its warm-up: the caches, the worker
-// threads), up to 1000.
-template <class... Fns>
-std::array<double, sizeof...(Fns)> bestMillisecondsInTurns(int runs, Fns&&... fns) {
-  std::array<double, sizeof...(Fns)> best;
-  best.fill(1e300);
-  double total = 0;
-  for (int i = 0; i < std::max(1, runs) || (total < 250 && i < 1000); ++i) {
-    size_t k = 0;
-    auto time = [&](auto& fn) {
-      const auto start = std::chrono::steady_clock::now();
-      fn();
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      best[k] = std::min(best[k], ms), total += ms, ++k;
-    };
-    (time(fns), ...);
-  }
-  return best;
-}
-
-template <class Fn>
-double bestMilliseconds(int runs, Fn&& fn) {
-  return bestMillisecondsInTurns(runs, fn)[0];
-}
-
-}  // namespace
 
 RenderBenchView renderBenchView(const Asset& asset, double size_px) {
   return {makeCamera(asset.manifest.sphere, asset.meshes[0], 30, 45, size_px, 512), directionFromAngles(60, 50)};

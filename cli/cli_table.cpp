@@ -152,8 +152,9 @@ const std::vector<OptionSpec>& globalOptions() {
 
 namespace {
 
-// --max-memory for a command that reads meshes and textures (info, sweep, view): what it
-// refuses before decoding. `help` must live as long as the table (a static string).
+// --max-memory with its default (kDefaultMemoryPercent) and `help`, which must live as long
+// as the table (a static string): what a command that reads meshes and textures (info, sweep,
+// view) refuses before decoding, or what the bake benchmark's record may take.
 OptionSpec readMemoryOption(const std::string& help) {
   static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
   return option("max-memory", K::Text, "SIZE", memory_default, help);
@@ -379,8 +380,7 @@ CommandSpec viewCommand() {
 }
 
 CommandSpec benchCommand() {
-  // Static: the table's options keep string_views of these.
-  static const std::string memory_default = std::to_string(kDefaultMemoryPercent) + "%";
+  // Static: the table's options keep string_views of it.
   static const std::string memory_help =
       "bake: the most memory its record of the bake's rays may take with the process (a size, 8G or 512M, a "
       "percentage of the machine's memory (" +
@@ -424,7 +424,7 @@ CommandSpec benchCommand() {
        option("runs", K::Int, "N", "3", "runs per engine and mesh (the fastest counts)", 1, 20),
        option("hausdorff-samples", K::Int, "N", "100000", "surface samples per mesh for the Hausdorff distance", 1000,
               1e7),
-       option("max-memory", K::Text, "SIZE", memory_default, memory_help)},
+       readMemoryOption(memory_help)},
       runBench,
       ""};
 }

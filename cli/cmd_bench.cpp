@@ -86,8 +86,9 @@ ChildRun runAplod(const std::vector<std::string>& args, const std::string& log) 
   return runChild("/proc/self/exe", args, log);
 }
 
-// Appends the bake benchmark's rows to `csv` and prints its figures; false on failure.
-bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
+// Appends the bake benchmark's rows to `csv` and prints its figures; false on failure
+// (`max_memory`: --max-memory's bytes, 0 for none).
+bool benchBake(const ParsedArgs& args, uint64_t max_memory, const fs::path& out, BenchCsv& csv) {
   const auto start = std::chrono::steady_clock::now();
   const auto shared = sharedMeshes();
   // Without the scans, a bumpy sphere whose bake casts about as many rays as igea's (95M
@@ -123,7 +124,6 @@ bool benchBake(const ParsedArgs& args, const fs::path& out, BenchCsv& csv) {
     std::cerr << "aplod bench: " << device.error().message << "\n";
     return false;
   }
-  const uint64_t max_memory = parseMemorySize(args.text("max-memory")).value();  // runBench checked it
   const Result<BakeBenchResult> bench = [&] {
     ProgressLine progress("bench bake: rays");  // cleared before the report
     return runBakeBench(name, mesh, device.value(), max_memory, progress.callback());
@@ -289,8 +289,8 @@ int runBench(const ParsedArgs& args) {
   const std::string name = args.positional.empty() ? "" : args.positional[0];
   if (!name.empty() && name != "simplify" && name != "bake" && name != "render" && name != "scale")
     return usageError(findCommand("bench"), "unknown benchmark '" + name + "' (simplify, bake, render, scale)");
-  if (auto max_memory = parseMemorySize(args.text("max-memory")); !max_memory)
-    return usageError(findCommand("bench"), "--max-memory: " + max_memory.error().message);
+  const auto max_memory = parseMemorySize(args.text("max-memory"));
+  if (!max_memory) return usageError(findCommand("bench"), "--max-memory: " + max_memory.error().message);
   const fs::path out = args.text("out");
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -300,7 +300,7 @@ int runBench(const ParsedArgs& args) {
   }
   BenchCsv csv;
   if ((name.empty() || name == "simplify") && !benchSimplify(args, csv)) return kExitFailure;
-  if ((name.empty() || name == "bake") && !benchBake(args, out, csv)) return kExitFailure;
+  if ((name.empty() || name == "bake") && !benchBake(args, max_memory.value(), out, csv)) return kExitFailure;
   std::string html;
   if ((name.empty() || name == "render") && !benchRender(args, out, csv, html)) return kExitFailure;
   if ((name.empty() || name == "scale") && !benchScale(args, out, csv, html)) return kExitFailure;

@@ -217,8 +217,7 @@ class Baker {
     if (glm::dot(side, c.g) < 0) side = -side;
     const glm::vec3 h_origin(p + offFacet(p, radius_) * side);
     const Frame frame = frameAbout(c.g, raster_.triangle(c.chart_face).tangent);
-    for (int i = 0; i < n; ++i)
-      angles[i] = horizons_.angle(fine_.scene(), static_cast<float>(radius_), h_origin, side, frame, i, rays);
+    horizons_.angles(fine_.scene(), static_cast<float>(radius_), h_origin, side, frame, angles.data(), rays);
     if (!record) return;
     glm::dvec3 coarse_side = glm::normalize(faceNormalTimes2Area(coarse_, c.face));
     if (glm::dot(coarse_side, c.g) < 0) coarse_side = -coarse_side;

@@ -59,10 +59,7 @@ glm::dvec3 FineSurface::point(uint32_t face, glm::vec2 uv) const {
 }
 
 std::optional<RayHit> FineSurface::projectFrom(glm::dvec3 x, glm::dvec3 g, double cage) const {
-  const glm::vec3 origin(x), down(-g);
-  std::optional<RayHit> hit = scene_.intersect(origin, down, 0.0f, static_cast<float>(cage));
-  std::optional<RayHit> up = scene_.intersect(origin, -down, 0.0f, hit ? hit->t : static_cast<float>(cage));
-  return up ? up : hit;
+  return scene_.nearerOfBothWays(glm::vec3(x), glm::vec3(-g), static_cast<float>(cage));
 }
 
 }  // namespace aplod

@@ -1,11 +1,14 @@
 #include "bake/horizon_search.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
+
+#include "util/check.h"
 
 namespace aplod {
 
@@ -17,34 +20,61 @@ HorizonSearch::HorizonSearch(int azimuths, int steps) : steps_(steps) {
   }
 }
 
-double HorizonSearch::angle(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame,
-                            int i, size_t& rays) const {
-  const glm::dvec3 d = direction(frame, i);
-  const double facing = glm::dot(facet, frame.n);
-  // The bracket's lower end, the facet's own horizon along d: the angle whose direction
-  // (cos, sin) in the plane of d and n is (facing, -facet.d) normalized.
-  const double across = -glm::dot(facet, d);
-  double lo = facing > 1e-9 ? std::atan(across / facing) : -std::numbers::pi / 2, hi = std::numbers::pi / 2;
-  // The bracket's ends as unit vectors (cos, sin) in that plane: the middle direction is
-  // their normalized sum (no sine or cosine per ray), or d where they are opposite (the
-  // first step from -pi/2).
-  glm::dvec2 v_lo = facing > 1e-9 ? glm::dvec2(facing, across) / std::sqrt(facing * facing + across * across)
-                                  : glm::dvec2(0, -1),
-             v_hi(0, 1);
-  const RayScene::Occluder occluder = scene.occluderFrom(origin, 0.0f, reach);
-  for (int step = 0; step < steps_; ++step) {
-    const double mid = 0.5 * (lo + hi);
-    const glm::dvec2 sum = v_lo + v_hi;
-    const double length = glm::length(sum);
-    const glm::dvec2 v_mid = length > 1e-12 ? sum / length : glm::dvec2(1, 0);
-    const glm::dvec3 w = v_mid.x * d + v_mid.y * frame.n;
-    ++rays;
-    if (occluder.occluded(glm::vec3(w)))
-      lo = mid, v_lo = v_mid;
-    else
-      hi = mid, v_hi = v_mid;
+void HorizonSearch::angles(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame,
+                           double* angles, size_t& rays) const {
+  for (int first = 0; first < azimuths(); first += kGroup)
+    search(scene, reach, origin, facet, frame, first, std::min(kGroup, azimuths() - first), angles + first, rays);
+}
+
+void HorizonSearch::search(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame,
+                           int first, int count, double* out, size_t& rays) const {
+  DCHECK_LE(count, kGroup);
+  // One azimuth's bracket of elevations: end[0] the high end (unoccluded), end[1] the low
+  // (occluded), and the same as unit vectors (cos, sin) in the plane of d and n. The middle
+  // direction is their normalized sum (no sine or cosine per ray), or d where they are
+  // opposite (the first step from -pi/2).
+  struct Bracket {
+    glm::dvec3 d{0.0};
+    double end[2] = {0, 0};
+    glm::dvec2 v[2];
+    // The bracket's angle halves at every step whichever way its ray goes, so the length of
+    // v[0] + v[1] at step k, 2 cos(theta_k / 2), does not wait for the rays: each step finds
+    // the next one's by the half-angle formula, cos(theta / 2) = sqrt((1 + cos theta) / 2)
+    // from cos theta_0 = v[0].v[1].
+    double cos_half = 0, inverse_length = 0;
+  };
+  const auto inverseLength = [](double cos_half) { return cos_half > 5e-13 ? 0.5 / cos_half : 0.0; };
+  std::array<Bracket, kGroup> brackets;
+  for (int k = 0; k < count; ++k) {
+    Bracket& b = brackets[k];
+    b.d = direction(frame, first + k);
+    const double facing = glm::dot(facet, frame.n);
+    // The low end, the facet's own horizon along d: the angle whose direction (cos, sin) is
+    // (facing, -facet.d) normalized.
+    const double across = -glm::dot(facet, b.d);
+    b.end[1] = facing > 1e-9 ? std::atan(across / facing) : -std::numbers::pi / 2;
+    b.end[0] = std::numbers::pi / 2;
+    b.v[1] =
+        facing > 1e-9 ? glm::dvec2(facing, across) / std::sqrt(facing * facing + across * across) : glm::dvec2(0, -1);
+    b.v[0] = glm::dvec2(0, 1);
+    b.cos_half = std::sqrt(std::max(0.0, 0.5 * (1 + b.v[1].y)));  // v[0] is (0, 1)
+    b.inverse_length = inverseLength(b.cos_half);
   }
-  return 0.5 * (lo + hi);
+  const RayScene::Occluder occluder = scene.occluderFrom(origin, 0.0f, reach);
+  for (int step = 0; step < steps_; ++step)
+    for (int k = 0; k < count; ++k) {
+      Bracket& b = brackets[k];
+      const double mid = 0.5 * (b.end[0] + b.end[1]);
+      const glm::dvec2 v_mid = b.inverse_length > 0 ? (b.v[0] + b.v[1]) * b.inverse_length : glm::dvec2(1, 0);
+      const glm::dvec3 w = v_mid.x * b.d + v_mid.y * frame.n;
+      b.cos_half = std::sqrt(0.5 * (1 + b.cos_half));
+      b.inverse_length = inverseLength(b.cos_half);
+      const int occluded = occluder.occluded(glm::vec3(w)) ? 1 : 0;  // the end that moves
+      b.end[occluded] = mid;
+      b.v[occluded] = v_mid;
+    }
+  rays += static_cast<size_t>(steps_) * count;
+  for (int k = 0; k < count; ++k) out[k] = 0.5 * (brackets[k].end[0] + brackets[k].end[1]);
 }
 
 double offFacet(glm::dvec3 p, double radius) {

@@ -30,9 +30,24 @@ class HorizonSearch {
   // surface's tangent plane slip past it: a bias of 2 sqrt(curvature x offset), 3 degrees
   // on the tests' waves.)
   double angle(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame, int i,
-               size_t& rays) const;
+               size_t& rays) const {
+    double a = 0;
+    search(scene, reach, origin, facet, frame, i, 1, &a, rays);
+    return a;
+  }
+  // The same for every azimuth, into angles[0, azimuths()): the same angles, faster. The
+  // azimuths' bisections take turns, a ray of each per step, and each step moves its bracket's
+  // end by the ray's answer as an index, not a branch: the next azimuth's ray does not wait for
+  // this one's answer, nor is it undone when a guess at the answer (right half the time) fails.
+  void angles(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame,
+              double* angles, size_t& rays) const;
 
  private:
+  // Azimuths [first, first + count) into out[0, count).
+  void search(const RayScene& scene, float reach, glm::vec3 origin, glm::dvec3 facet, const Frame& frame, int first,
+              int count, double* out, size_t& rays) const;
+
+  static constexpr int kGroup = 16;  // azimuths searched together
   int steps_;
   std::vector<double> cos_, sin_;
 };

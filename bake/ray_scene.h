@@ -115,12 +115,34 @@ class RayScene {
     query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene_, &context, &query);
     if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-    RayHit hit;
-    hit.t = query.ray.tfar * inverse_scale_;
-    hit.face = query.hit.primID;
-    hit.uv = glm::vec2(query.hit.u, query.hit.v);
-    hit.geometric_normal = glm::vec3(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z);
-    return hit;
+    return hitOf(query);
+  }
+  // The nearer of the hits along `direction` and against it with t in [0, t_far], the first
+  // ray along it and the second against it no farther than the first's hit (a tie goes to
+  // the second): as intersect() twice, the second's range and the answer chosen from the
+  // first's without a branch (half the first rays miss, past any guess).
+  std::optional<RayHit> nearerOfBothWays(glm::vec3 origin, glm::vec3 direction, float t_far) const {
+    const glm::vec3 o = origin * scale_;
+    if (!validOrigin(o)) return std::nullopt;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit query[2];
+    query[0].ray = makeRay(o, direction, 0.0f, t_far * scale_);
+    query[0].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    query[0].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    if (log_) [[unlikely]]
+      log_->add({o, direction, 0.0f, query[0].ray.tfar, true});
+    rtcIntersect1(scene_, &context, &query[0]);
+    // Embree leaves tfar as it was where the ray misses.
+    query[1].ray = makeRay(o, -direction, 0.0f, query[0].ray.tfar);
+    query[1].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    query[1].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    if (log_) [[unlikely]]
+      log_->add({o, -direction, 0.0f, query[1].ray.tfar, true});
+    rtcIntersect1(scene_, &context, &query[1]);
+    const RTCRayHit& q = query[query[1].hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0];
+    if (q.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    return hitOf(q);
   }
   // Whether anything lies along the ray with t in [t_near, t_far].
   bool occluded(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const;
@@ -165,6 +187,14 @@ class RayScene {
   static constexpr float kLargestOrigin = 1e18f;
   static bool validOrigin(glm::vec3 o) {
     return std::abs(o.x) <= kLargestOrigin && std::abs(o.y) <= kLargestOrigin && std::abs(o.z) <= kLargestOrigin;
+  }
+  RayHit hitOf(const RTCRayHit& query) const {
+    RayHit hit;
+    hit.t = query.ray.tfar * inverse_scale_;
+    hit.face = query.hit.primID;
+    hit.uv = glm::vec2(query.hit.u, query.hit.v);
+    hit.geometric_normal = glm::vec3(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z);
+    return hit;
   }
   static RTCRay makeRay(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) {
     RTCRay ray;

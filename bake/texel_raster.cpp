@@ -9,7 +9,6 @@
 #include <glm/geometric.hpp>
 
 #include "util/check.h"
-#include "util/random.h"
 
 namespace aplod {
 
@@ -45,6 +44,7 @@ TexelRaster::TexelRaster(const Mesh& coarse, int width, int height, int samples,
     : coarse_(coarse), width_(width), height_(height), s_(std::max(1, samples)), gutter_(std::max(0, gutter)) {
   CHECK_GT(width, 0);
   CHECK_GT(height, 0);
+  for (int j = 0; j < s_ * s_; ++j) stratum_.emplace_back(j % s_, j / s_);
   setUpTriangles();
   binTriangles();
   if (gutter_ > 0) findNeighbours();
@@ -225,12 +225,6 @@ uint64_t TexelRaster::texelKey(int x, int y) {
   return splitmix((static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x));
 }
 
-glm::dvec2 TexelRaster::jitteredSample(uint64_t key, int x, int y, int j) const {
-  const uint64_t h = splitmix(key + static_cast<uint64_t>(j));
-  const double jx = unitInterval(h), jy = unitInterval(splitmix(h));
-  return glm::dvec2(x + ((j % s_) + jx) / s_, y + ((j / s_) + jy) / s_);
-}
-
 void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims,
                                bool gutter) const {
   const int count = s_ * s_;
@@ -262,7 +256,7 @@ void TexelRaster::claimSamples(size_t tile, const TexelMask& mask, std::vector<S
           if (texel_claims[j].face != kNoFace) continue;
           const glm::dvec2 d = jitteredSample(key, x, y, j) - t.texel[0];
           const double b1 = (d.x * t.e2.y - d.y * t.e2.x) * t.inv_det, b2 = (t.e1.x * d.y - t.e1.y * d.x) * t.inv_det;
-          if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) texel_claims[j] = {face, {b1, b2}, kNoFace};
+          if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) texel_claims[j] = {face, kNoFace, {b1, b2}};
         }
       }
     }

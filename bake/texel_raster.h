@@ -20,6 +20,7 @@
 #include <glm/vec3.hpp>
 
 #include "mesh/mesh.h"
+#include "util/random.h"
 
 namespace aplod {
 
@@ -50,11 +51,13 @@ struct TexelMask {
 // b1 t1 + b2 t2; face kNoFace where no triangle covers it.
 struct SampleClaim {
   uint32_t face = kNoFace;
-  glm::dvec2 bary{0.0};  // may be outside [0, 1] in a gutter
   // In a gutter: the chart's triangle the sample continues, whose atlas tangent orients its
   // horizon azimuths (the chart's frame); kNoFace: `face` itself.
   uint32_t chart_face = kNoFace;
+  glm::dvec2 bary{0.0};  // may be outside [0, 1] in a gutter
 };
+// (24 bytes: a tile's claims, kTile^2 s^2 of them, are cleared and read once per tile.)
+static_assert(sizeof(SampleClaim) == 24);
 
 class TexelRaster {
  public:
@@ -77,7 +80,11 @@ class TexelRaster {
   // Sample j (of s^2, row by row through the strata) of texel (x, y), in texels, from the
   // texel's seed `key` = texelKey(x, y) (hashed once per texel).
   static uint64_t texelKey(int x, int y);
-  glm::dvec2 jitteredSample(uint64_t key, int x, int y, int j) const;
+  glm::dvec2 jitteredSample(uint64_t key, int x, int y, int j) const {
+    const uint64_t h = splitmix(key + static_cast<uint64_t>(j));
+    const double jx = unitInterval(h), jy = unitInterval(splitmix(h));
+    return glm::dvec2(x + (stratum_[j].x + jx) / s_, y + (stratum_[j].y + jy) / s_);
+  }
   void setUpTriangles();
   void binTriangles();
   void findNeighbours();
@@ -88,7 +95,8 @@ class TexelRaster {
 
   const Mesh& coarse_;
   int width_, height_, s_, gutter_;
-  std::vector<uint32_t> across_;  // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
+  std::vector<glm::dvec2> stratum_;  // sample j's stratum (j mod s, j div s), row by row
+  std::vector<uint32_t> across_;     // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
   std::vector<RasterTriangle> triangles_;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<uint32_t> tile_start_, tile_triangles_;  // CSR: the triangles touching each tile

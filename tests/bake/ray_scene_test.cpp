@@ -165,6 +165,63 @@ TEST(RayScene, ALogReplaysTheSameQueries) {
   EXPECT_GT(hit_count, 100);  // most rays aim at the sphere
 }
 
+// The bake's projection (FineSurface::projectFrom) casts both rays at once, the second's range
+// and the answer taken from the first without a branch. It must answer as two intersect()
+// calls do: along d within t_far, then against d up to that hit, the second's hit winning;
+// and a log must record those two rays. From points around and between two concentric bumpy
+// spheres (radii 1 and 1.2) at a scale the scene divides out, with ranges that reach them or
+// stop short: both rays hit where a point lies between the shells.
+TEST(RayScene, NearerOfBothWaysIsTwoIntersectionsInTurn) {
+  GenOptions options;
+  options.resolution = 16;
+  const Mesh sphere = generateSurface(SurfaceKind::BumpySphere, options);
+  Mesh m;
+  for (const float radius : {1.0f, 1.2f}) {
+    const uint32_t first = static_cast<uint32_t>(m.positions.size());
+    for (const glm::vec3& p : sphere.positions) m.positions.push_back(1e6f * radius * p);
+    for (const glm::uvec3& t : sphere.triangles) m.triangles.push_back(t + first);
+  }
+  auto scene = RayScene::build(device(), m);
+  ASSERT_TRUE(scene);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<float> u(-1, 1), r(0.8f, 1.4f), reach(0.05f, 0.6f);
+  int along = 0, against = 0, both = 0, misses = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const glm::vec3 dir = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+    const glm::vec3 origin = 1e6f * r(rng) * dir, g = glm::normalize(dir + 0.3f * glm::vec3(u(rng), u(rng), u(rng)));
+    const float t_far = 1e6f * reach(rng);
+    const std::optional<RayHit> first = scene.value().intersect(origin, -g, 0.0f, t_far);
+    const std::optional<RayHit> second = scene.value().intersect(origin, g, 0.0f, first ? first->t : t_far);
+    const std::optional<RayHit> want = second ? second : first;
+    RayLog log;
+    scene.value().record(&log);
+    const std::optional<RayHit> got = scene.value().nearerOfBothWays(origin, -g, t_far);
+    scene.value().record(nullptr);
+    ASSERT_EQ(got.has_value(), want.has_value()) << "ray " << i;
+    const std::vector<RecordedRay> rays = log.rays();
+    ASSERT_EQ(rays.size(), 2u);
+    EXPECT_EQ(rays[0].t_far, t_far * scene.value().scale());
+    EXPECT_EQ(rays[1].t_far, (first ? first->t : t_far) * scene.value().scale());  // exact: a power of two
+    EXPECT_EQ(rays[0].direction, -g);
+    EXPECT_EQ(rays[1].direction, g);
+    if (!got) {
+      ++misses;
+      continue;
+    }
+    (second ? against : along) += 1;
+    both += first && second ? 1 : 0;
+    EXPECT_EQ(got->face, want->face) << "ray " << i;
+    EXPECT_EQ(got->t, want->t) << "ray " << i;
+    EXPECT_EQ(got->uv, want->uv) << "ray " << i;
+    EXPECT_EQ(got->geometric_normal, want->geometric_normal) << "ray " << i;
+  }
+  // Every case is met: the first ray's hit alone, the second's (with the first's or not), and neither.
+  EXPECT_GT(along, 100);
+  EXPECT_GT(against, 100);
+  EXPECT_GT(both, 100);
+  EXPECT_GT(misses, 100);
+}
+
 // Rays from the centre through every edge midpoint and vertex of a closed mesh that every
 // face turns away from (star-shaped about the origin). Robust traversal keeps shared edges
 // watertight; exactly at vertices Embree 3 leaves tiny cracks (RenderKit/embree issues 174,

@@ -45,10 +45,10 @@ void HorizonSearch::search(const RayScene& scene, float reach, glm::vec3 origin,
   };
   const auto inverseLength = [](double cos_half) { return cos_half > 5e-13 ? 0.5 / cos_half : 0.0; };
   std::array<Bracket, kGroup> brackets;
+  const double facing = glm::dot(facet, frame.n);
   for (int k = 0; k < count; ++k) {
     Bracket& b = brackets[k];
     b.d = direction(frame, first + k);
-    const double facing = glm::dot(facet, frame.n);
     // The low end, the facet's own horizon along d: the angle whose direction (cos, sin) is
     // (facing, -facet.d) normalized.
     const double across = -glm::dot(facet, b.d);

@@ -114,6 +114,7 @@ class Baker {
     raster_.tileBounds(tile, x0, y0, x1, y1);
     const int count = raster_.samplesPerTexel();
     std::vector<double> angles(static_cast<size_t>(horizons_.azimuths()));
+    std::vector<CoarseSample> coarse(static_cast<size_t>(count));
     // One texel's sums and result, reused texel after texel (no allocation per texel).
     MomentAccumulator acc(horizons_.azimuths());
     TexelResult result(horizons_.azimuths());
@@ -124,20 +125,26 @@ class Baker {
         const SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
         if (std::none_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; }))
           continue;
-        bakeTexel(texel_claims, pass, angles, counters, acc, result);
+        bakeTexel(texel_claims, pass, coarse, angles, counters, acc, result);
         sink(x, y, static_cast<const TexelResult&>(result));
       }
     }
     return counters;
   }
 
-  // One texel from its samples' claims, the horizon samples first.
-  void bakeTexel(const SampleClaim* claims, const Pass& pass, std::vector<double>& angles, Counters& counters,
-                 MomentAccumulator& acc, TexelResult& result) const {
+  // One texel from its samples' claims, the horizon samples first. `coarse`: room for the
+  // texel's coarse samples.
+  void bakeTexel(const SampleClaim* claims, const Pass& pass, std::vector<CoarseSample>& coarse,
+                 std::vector<double>& angles, Counters& counters, MomentAccumulator& acc, TexelResult& result) const {
     acc.reset();
     result.g_sum = result.coarse_color_sum = glm::dvec3(0.0);
     result.horizons.clear();
     result.covered = 0;
+    // Every coarse sample first: each is a chain of loads, a square root and a division
+    // that its rays wait for, and found together they overlap one another (found one by
+    // one, each waited for the last one's rays).
+    for (int k = 0; k < raster_.samplesPerTexel(); ++k)
+      if (const SampleClaim& claim = claims[horizon_order_[k]]; claim.face != kNoFace) coarse[k] = coarseSample(claim);
     int traced = 0;
     for (int k = 0; k < raster_.samplesPerTexel(); ++k) {
       const SampleClaim& claim = claims[horizon_order_[k]];
@@ -148,7 +155,7 @@ class Baker {
       // The counters are the charts' (a gutter's miss is no hole in the LOD's coverage).
       const bool on_chart = claim.chart_face == kNoFace;
       counters.samples += on_chart ? 1 : 0;
-      const CoarseSample c = coarseSample(claim);
+      const CoarseSample& c = coarse[k];
       const std::optional<RayHit> hit = project(c, counters);
       if (!hit) {
         counters.misses += on_chart ? 1 : 0;

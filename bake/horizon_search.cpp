@@ -33,15 +33,17 @@ void HorizonSearch::search(const RayScene& scene, float reach, glm::vec3 origin,
   // (occluded), and the same as unit vectors (cos, sin) in the plane of d and n. The middle
   // direction is their normalized sum (no sine or cosine per ray), or d where they are
   // opposite (the first step from -pi/2).
+  // (No initializers: every member of the first `count` is set below, and the others are
+  // never read.)
   struct Bracket {
-    glm::dvec3 d{0.0};
-    double end[2] = {0, 0};
+    glm::dvec3 d;
+    double end[2];
     glm::dvec2 v[2];
     // The bracket's angle halves at every step whichever way its ray goes, so the length of
     // v[0] + v[1] at step k, 2 cos(theta_k / 2), does not wait for the rays: each step finds
     // the next one's by the half-angle formula, cos(theta / 2) = sqrt((1 + cos theta) / 2)
     // from cos theta_0 = v[0].v[1].
-    double cos_half = 0, inverse_length = 0;
+    double cos_half, inverse_length;
   };
   const auto inverseLength = [](double cos_half) { return cos_half > 5e-13 ? 0.5 / cos_half : 0.0; };
   std::array<Bracket, kGroup> brackets;

@@ -107,12 +107,7 @@ class RayScene {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     if (!validOrigin(origin * scale_)) return std::nullopt;
-    RTCRayHit query;
-    query.ray = makeRay(origin * scale_, direction, t_near * scale_, t_far * scale_);
-    if (log_) [[unlikely]]
-      log_->add({origin * scale_, direction, t_near * scale_, t_far * scale_, true});
-    query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit query = closestQuery(origin * scale_, direction, t_near * scale_, t_far * scale_);
     rtcIntersect1(scene_, &context, &query);
     if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
     return hitOf(query);
@@ -127,18 +122,9 @@ class RayScene {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit query[2];
-    query[0].ray = makeRay(o, direction, 0.0f, t_far * scale_);
-    query[0].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    query[0].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    if (log_) [[unlikely]]
-      log_->add({o, direction, 0.0f, query[0].ray.tfar, true});
+    query[0] = closestQuery(o, direction, 0.0f, t_far * scale_);
     rtcIntersect1(scene_, &context, &query[0]);
-    // Embree leaves tfar as it was where the ray misses.
-    query[1].ray = makeRay(o, -direction, 0.0f, query[0].ray.tfar);
-    query[1].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    query[1].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    if (log_) [[unlikely]]
-      log_->add({o, -direction, 0.0f, query[1].ray.tfar, true});
+    query[1] = closestQuery(o, -direction, 0.0f, query[0].ray.tfar);  // Embree leaves tfar as it was on a miss
     rtcIntersect1(scene_, &context, &query[1]);
     const RTCRayHit& q = query[query[1].hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0];
     if (q.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
@@ -187,6 +173,16 @@ class RayScene {
   static constexpr float kLargestOrigin = 1e18f;
   static bool validOrigin(glm::vec3 o) {
     return std::abs(o.x) <= kLargestOrigin && std::abs(o.y) <= kLargestOrigin && std::abs(o.z) <= kLargestOrigin;
+  }
+  // A closest-hit query of no hit yet, in the scene's units, recorded where a log is attached.
+  RTCRayHit closestQuery(glm::vec3 origin, glm::vec3 direction, float t_near, float t_far) const {
+    RTCRayHit query;
+    query.ray = makeRay(origin, direction, t_near, t_far);
+    query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    if (log_) [[unlikely]]
+      log_->add({origin, direction, t_near, t_far, true});
+    return query;
   }
   RayHit hitOf(const RTCRayHit& query) const {
     RayHit hit;

@@ -150,9 +150,9 @@ Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, 
         reportProgress(progress, 0.35 + 0.65 * ++passes / kPasses);
       });
   for (const double t : ms[0]) r.bake_pass_seconds.push_back(t / 1000);
-  r.bake_seconds = *std::min_element(ms[0].begin(), ms[0].end()) / 1000;
-  r.raw_bake_order_seconds = *std::min_element(ms[1].begin(), ms[1].end()) / 1000;
-  r.raw_sorted_seconds = *std::min_element(ms[2].begin(), ms[2].end()) / 1000;
+  r.bake_seconds = fastest(ms[0]) / 1000;
+  r.raw_bake_order_seconds = fastest(ms[1]) / 1000;
+  r.raw_sorted_seconds = fastest(ms[2]) / 1000;
   return r;
 }
 

@@ -30,12 +30,15 @@ std::array<std::vector<double>, sizeof...(Fns)> millisecondsInTurns(int rounds, 
   return times;
 }
 
+// The fastest of one contender's runs (millisecondsInTurns gives each at least one).
+inline double fastest(const std::vector<double>& times) { return *std::min_element(times.begin(), times.end()); }
+
 // The fastest of each one's runs in turns (millisecondsInTurns).
 template <class... Fns>
 std::array<double, sizeof...(Fns)> bestMillisecondsInTurns(int rounds, Fns&&... fns) {
   const auto times = millisecondsInTurns(rounds, fns...);
   std::array<double, sizeof...(Fns)> best;
-  for (size_t k = 0; k < best.size(); ++k) best[k] = *std::min_element(times[k].begin(), times[k].end());
+  for (size_t k = 0; k < best.size(); ++k) best[k] = fastest(times[k]);
   return best;
 }
 

@@ -89,7 +89,7 @@ class Baker {
     std::atomic<size_t> done{0};
     std::vector<Counters> per_tile(raster_.tileCount());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, per_tile.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-      std::vector<SampleClaim> claims;
+      TileClaims claims;
       for (size_t tile = range.begin(); tile != range.end(); ++tile) {
         per_tile[tile] = bakeTile(tile, pass, claims, sink);
         const size_t finished = ++done;
@@ -106,9 +106,10 @@ class Baker {
 
  private:
   template <class Sink>
-  Counters bakeTile(size_t tile, const Pass& pass, std::vector<SampleClaim>& claims, Sink& sink) const {
+  Counters bakeTile(size_t tile, const Pass& pass, TileClaims& claims, Sink& sink) const {
     Counters counters;
-    if (raster_.tileEmpty(tile)) return counters;
+    // A tile with no triangle of its own may still hold the gutter of one beside it.
+    if (raster_.tileEmpty(tile, pass.gutter)) return counters;
     raster_.claimSamples(tile, pass.mask, claims, pass.gutter);
     int x0, y0, x1, y1;
     raster_.tileBounds(tile, x0, y0, x1, y1);
@@ -122,8 +123,9 @@ class Baker {
       if (!pass.mask.covers(y)) continue;
       for (int x = x0; x < x1; ++x) {
         if (!pass.mask.covers(x)) continue;
-        const SampleClaim* texel_claims = &claims[(static_cast<size_t>(y - y0) * kTile + (x - x0)) * count];
-        if (std::none_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; }))
+        const SampleClaim* texel_claims = claims.texel(static_cast<size_t>(y - y0) * kTile + (x - x0));
+        if (!texel_claims ||
+            std::none_of(texel_claims, texel_claims + count, [](const SampleClaim& c) { return c.face != kNoFace; }))
           continue;
         bakeTexel(texel_claims, pass, coarse, angles, counters, acc, result);
         sink(x, y, static_cast<const TexelResult&>(result));

@@ -13,6 +13,7 @@
 // empty gutter, at level 0 and at every MIP level whose texels stay within the gutter.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -35,6 +36,8 @@ struct RasterTriangle {
   glm::dvec2 texel[3];       // corner positions in texels: x right, y down (row 0 at the top)
   glm::dvec2 e1, e2;         // texel[1] - texel[0], texel[2] - texel[0]
   double inv_det = 0;        // 1 / cross(e1, e2); 0: no area in the atlas, never sampled
+  glm::dvec2 edge[3]{};      // texel[k + 1] - texel[k] (mod 3)
+  double inv_edge2[3]{};     // 1 / |edge[k]|^2, 0 for an edge of no length
   glm::ivec2 lo{0}, hi{-1};  // the texels its bounding box touches (inclusive)
   glm::dvec3 tangent{0.0};   // world-space dP/du of the atlas, the horizon azimuths' origin
 };
@@ -56,8 +59,33 @@ struct SampleClaim {
   uint32_t chart_face = kNoFace;
   glm::dvec2 bary{0.0};  // may be outside [0, 1] in a gutter
 };
-// (24 bytes: a tile's claims, kTile^2 s^2 of them, are cleared and read once per tile.)
+// (24 bytes: a tile's claims, up to kTile^2 s^2 of them, are written and read once per tile.)
 static_assert(sizeof(SampleClaim) == 24);
+
+// A tile's claims as TexelRaster::claimSamples leaves them, and its room for making them:
+// reused tile after tile, so that a tile allocates nothing and clears only what it reaches.
+class TileClaims {
+ public:
+  // The claims of the s^2 samples of the tile's texel i = (y - y0) kTile + (x - x0), or null
+  // where no triangle's box (nor, with gutters, a triangle within the gutter) reaches the
+  // texel: none of its samples is claimed.
+  const SampleClaim* texel(size_t i) const { return reached_[i] ? &claims_[i * count_] : nullptr; }
+
+ private:
+  friend class TexelRaster;
+  size_t count_ = 0;                 // samples per texel
+  std::vector<SampleClaim> claims_;  // claims_[i s^2 + j], set where reached_[i]
+  std::vector<glm::dvec2> points_;   // the samples' positions (texels), the same
+  std::vector<uint8_t> reached_;
+  // The gutter's candidate triangles of each texel, in index order: texel i's are
+  // near_faces_[near_start_[i], near_start_[i + 1]).
+  struct Near {
+    uint32_t texel, face;
+    double distance;  // from the texel's centre to the face
+  };
+  std::vector<Near> near_pairs_;  // in the triangles' order
+  std::vector<uint32_t> near_start_, near_faces_;
+};
 
 class TexelRaster {
  public:
@@ -65,16 +93,19 @@ class TexelRaster {
   TexelRaster(const Mesh& coarse, int width, int height, int samples, int gutter = 0);
 
   int samplesPerTexel() const { return s_ * s_; }
+  // Sample j (of s^2) of texel (x, y), in texels: in [x, x + 1) x [y, y + 1).
+  glm::dvec2 samplePoint(int x, int y, int j) const { return jitteredSample(texelKey(x, y), x, y, j); }
   size_t tileCount() const { return static_cast<size_t>(tiles_x_) * tiles_y_; }
   // The texels of `tile`: [x0, x1) x [y0, y1).
   void tileBounds(size_t tile, int& x0, int& y0, int& x1, int& y1) const;
-  bool tileEmpty(size_t tile) const { return tile_start_[tile] == tile_start_[tile + 1]; }
+  // Whether claimSamples would claim no sample of the tile: no triangle's box touches it, nor
+  // (with `gutter`) comes within the gutter of it.
+  bool tileEmpty(size_t tile, bool gutter) const;
   const RasterTriangle& triangle(uint32_t face) const { return triangles_[face]; }
 
-  // The claims of every sample of the tile's texels that `mask` covers: claims[((y - y0)
-  // kTile + (x - x0)) s^2 + j] (kTile^2 s^2 entries; the others stay unclaimed), with the
-  // gutter's where `gutter`.
-  void claimSamples(size_t tile, const TexelMask& mask, std::vector<SampleClaim>& claims, bool gutter = true) const;
+  // The claims of every sample of the tile's texels that `mask` covers (the others stay
+  // unclaimed), with the gutter's where `gutter`.
+  void claimSamples(size_t tile, const TexelMask& mask, TileClaims& claims, bool gutter = true) const;
 
  private:
   // Sample j (of s^2, row by row through the strata) of texel (x, y), in texels, from the
@@ -88,8 +119,14 @@ class TexelRaster {
   void setUpTriangles();
   void binTriangles();
   void findNeighbours();
+  void unfoldNeighbours();
+  // The tiles whose triangles may lie within the gutter of the texels [x0, x1) x [y0, y1):
+  // tiles [tx0, tx1] x [ty0, ty1].
+  void gutterTiles(int x0, int y0, int x1, int y1, int& tx0, int& ty0, int& tx1, int& ty1) const;
   // The claims of the unclaimed samples of the tile's texels within the gutter.
-  void claimGutter(int x0, int y0, int x1, int y1, const TexelMask& mask, std::vector<SampleClaim>& claims) const;
+  void claimGutter(int x0, int y0, int x1, int y1, const TexelMask& mask, TileClaims& claims) const;
+  // Texel i = (x - x0, y - y0) of the tile reached: its samples unclaimed and placed, if not yet.
+  void reach(TileClaims& claims, size_t i, int x, int y) const;
   // The claim of the sample at `q` (texels) continuing triangle `face` across its edge nearest `q`.
   SampleClaim continueAcross(uint32_t face, glm::dvec2 q) const;
 
@@ -97,6 +134,16 @@ class TexelRaster {
   int width_, height_, s_, gutter_;
   std::vector<glm::dvec2> stratum_;  // sample j's stratum (j mod s, j div s), row by row
   std::vector<uint32_t> across_;     // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
+  // The same face across each edge, unfolded into the chart about the edge A B (A its
+  // corner k): face kNoFace where there is none or it cannot be unfolded (the own plane
+  // is continued there); corner: which of its corners are A, B and its third C; c: C in
+  // texels.
+  struct Unfolded {
+    uint32_t face = kNoFace;
+    std::array<uint8_t, 3> corner{};
+    glm::dvec2 c{0.0};
+  };
+  std::vector<Unfolded> unfolded_;
   std::vector<RasterTriangle> triangles_;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<uint32_t> tile_start_, tile_triangles_;  // CSR: the triangles touching each tile

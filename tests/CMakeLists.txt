@@ -74,7 +74,7 @@ aplod_test(asset_tests
 
 aplod_test(bake_tests
   SOURCES bake/bake_asset_test.cpp bake/bake_maps_test.cpp bake/fine_surface_test.cpp bake/map_memory_test.cpp
-          bake/horizon_search_test.cpp bake/ray_scene_test.cpp
+          bake/horizon_search_test.cpp bake/ray_scene_test.cpp bake/texel_raster_test.cpp
   DEPS aplod::pipeline aplod::gen
   LABEL bake)
 

@@ -16,6 +16,7 @@
 #include <glm/geometric.hpp>
 
 #include "asset/map_file.h"
+#include "bake/texel_raster.h"
 #include "prefilter/texel_moments.h"
 #include "tests/embree_support.h"
 
@@ -419,6 +420,35 @@ TEST(BakeMaps, GuttersHoldTheSurfaceContinuedAcrossTheSeam) {
   const BakedLod bare = bakeLod(surface.value(), coarse, W, H, 0.02, o);
   EXPECT_EQ(MapLevel(W, H, m.channels, bare.level0[0]).texel(27, 16)[0], 0.0f);
   EXPECT_EQ(bare.samples, baked.samples) << "gutter samples are not counted as the charts'";
+}
+
+TEST(BakeMaps, GuttersReachIntoTilesWithNoTriangleOfTheirOwn) {
+  // One flat quad whose chart ends at texel 29.6, 2.4 texels before the first tile's edge
+  // (kTile = 32): the last texels of its 4-texel gutter lie in the next tile, which no
+  // triangle touches. The fine plane goes on past the quad's border, as its own plane does.
+  ASSERT_EQ(kTile, 32);
+  Mesh coarse;
+  coarse.positions = {{-0.5f, -0.5f, 0.0f}, {0.5f, -0.5f, 0.0f}, {0.5f, 0.5f, 0.0f}, {-0.5f, 0.5f, 0.0f}};
+  coarse.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const int W = 64, H = 32;
+  const float u0 = 10.0f / W, u1 = 29.6f / W;
+  const glm::vec2 uv[4] = {{u0, 0.1f}, {u1, 0.1f}, {u1, 0.9f}, {u0, 0.9f}};
+  for (const glm::uvec3& t : coarse.triangles)
+    for (int k = 0; k < 3; ++k) coarse.corner_uvs.push_back(uv[t[k]]);
+  Mesh fine;
+  fine.positions = {{-1.0f, -1.0f, 0.0f}, {1.0f, -1.0f, 0.0f}, {1.0f, 1.0f, 0.0f}, {-1.0f, 1.0f, 0.0f}};
+  fine.triangles = coarse.triangles;
+  auto surface = FineSurface::build(device(), fine);
+  ASSERT_TRUE(surface) << surface.error().message;
+  BakeOptions o = allMaps();
+  o.gutter = 4;
+  const BakedLod baked = bakeLod(surface.value(), coarse, W, H, 0.02, o);
+  const MapLevel m{W, H, channelCount(MapKind::NormalMoments), baked.level0[0]};
+  // Row 16: the chart's last texel 29, its gutter 30-32 whole (33 in part), 34 beyond.
+  for (int i = 29; i <= 32; ++i) EXPECT_EQ(m.texel(i, 16)[0], 1.0f) << "texel " << i;
+  EXPECT_GT(m.texel(33, 16)[0], 0.0f);
+  EXPECT_LT(m.texel(33, 16)[0], 1.0f);
+  EXPECT_EQ(m.texel(34, 16)[0], 0.0f);
 }
 
 TEST(BakeMaps, BorderTexelsAtCoarseLevelsHoldTheCoveredPartOnly) {

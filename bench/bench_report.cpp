@@ -146,7 +146,7 @@ void reportScale(const std::vector<ScalePoint>& points, std::ostream& out, Bench
   const double n0 = double(points.front().triangles), n1 = double(points.back().triangles);
   const double nlogn = std::log(n1 * std::log(n1) / (n0 * std::log(n0))) / std::log(n1 / n0);
   out << "scale: default builds of the bumpy sphere, wall time and peak memory per stage (--timings; 'build' is the "
-         "whole process)\n";
+         "whole process: its wall time, and its peak, the largest of its stages')\n";
   out << printed("%-10s", "stage");
   for (const ScalePoint& p : points) out << printed(" %17s", (withCommas(p.triangles) + " tris").c_str());
   out << "   growth (n log n: " << fixed(nlogn, 2) << ")\n";

@@ -1,6 +1,7 @@
 // aplod bench: run time against error, as ratios against peers measured in the same run:
 // the simplifiers against meshoptimizer, the bake against Embree's raw throughput, the LOD
 // renderer against the reference renderer at equal error.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -86,6 +87,46 @@ ChildRun runAplod(const std::vector<std::string>& args, const std::string& log) 
   return runChild("/proc/self/exe", args, log);
 }
 
+// `aplod build` with `args` (output to `log`) and its stages (--timings, through the file
+// `timings`, removed after). The run's peak is the largest of its stages' peaks, each the
+// build's own (/proc/self/status): the kernel's peak for a child (wait4's ru_maxrss) counts
+// the bench's own resident set, which fork copies before the child's exec replaces it, and
+// so reads the bench's size for a build smaller than the bench. `stages` empty: the build
+// failed or wrote no timings (run.ok false).
+ChildRun runBuild(std::vector<std::string> args, const std::string& timings, const std::string& log,
+                  std::vector<StageClock::Stage>& stages) {
+  args.insert(args.begin(), "build");
+  args.insert(args.end(), {"--timings", timings});
+  ChildRun run = runAplod(args, log);
+  stages.clear();
+  auto text = readFileBytes(timings);
+  fs::remove(timings);
+  if (!run.ok || !text) {
+    run.ok = false;
+    return run;
+  }
+  std::stringstream lines(text.value());
+  std::string line;
+  std::getline(lines, line);  // the header
+  while (std::getline(lines, line)) {
+    std::stringstream fields(line);
+    StageClock::Stage stage;
+    std::string seconds, bytes;
+    if (std::getline(fields, stage.name, ',') && std::getline(fields, seconds, ',') && std::getline(fields, bytes)) {
+      stage.seconds = std::stod(seconds);
+      stage.peak_bytes = std::stoull(bytes);
+      stages.push_back(stage);
+    }
+  }
+  if (stages.empty()) {
+    run.ok = false;
+    return run;
+  }
+  run.peak_bytes = 0;
+  for (const StageClock::Stage& stage : stages) run.peak_bytes = std::max<size_t>(run.peak_bytes, stage.peak_bytes);
+  return run;
+}
+
 // Appends the bake benchmark's rows to `csv` and prints its figures; false on failure
 // (`max_memory`: --max-memory's bytes, 0 for none).
 bool benchBake(const ParsedArgs& args, uint64_t max_memory, const fs::path& out, BenchCsv& csv) {
@@ -157,7 +198,9 @@ bool benchBake(const ParsedArgs& args, uint64_t max_memory, const fs::path& out,
   for (const Build& b : builds) {
     ProgressLine progress("bench bake: build " + b.name);
     const std::string asset = (out / (b.name + ".aplod")).string();
-    const ChildRun run = runAplod({"build", b.mesh, "-o", asset, "--force", "--threads", threads}, log);
+    std::vector<StageClock::Stage> stages;
+    const ChildRun run = runBuild({b.mesh, "-o", asset, "--force", "--threads", threads},
+                                  (out / "build-timings.csv").string(), log, stages);
     progress.done();
     if (!run.ok) {
       std::cerr << "aplod bench: the build of " << b.mesh << " failed (see " << log << ")\n";
@@ -253,31 +296,16 @@ bool benchScale(const ParsedArgs& args, const fs::path& out, BenchCsv& csv, std:
       std::cerr << "aplod bench: gen bumpy-sphere failed (see " << log << ")\n";
       return false;
     }
-    p.run = runAplod({"build", mesh, "-o", asset, "--force", "--threads", threads, "--timings", timings}, log);
+    p.run = runBuild({mesh, "-o", asset, "--force", "--threads", threads}, timings, log, p.stages);
     progress.done();
-    auto text = readFileBytes(timings);
-    if (!p.run.ok || !text) {
+    if (!p.run.ok) {
       std::cerr << "aplod bench: the build of " << mesh << " failed (see " << log << ")\n";
       return false;
-    }
-    std::stringstream lines(text.value());
-    std::string line;
-    std::getline(lines, line);  // the header
-    while (std::getline(lines, line)) {
-      std::stringstream fields(line);
-      StageClock::Stage stage;
-      std::string seconds, bytes;
-      if (std::getline(fields, stage.name, ',') && std::getline(fields, seconds, ',') && std::getline(fields, bytes)) {
-        stage.seconds = std::stod(seconds);
-        stage.peak_bytes = std::stoull(bytes);
-        p.stages.push_back(stage);
-      }
     }
     points.push_back(std::move(p));
     fs::remove_all(asset);
   }
   fs::remove(mesh);
-  fs::remove(timings);
   reportScale(points, std::cout, csv, html);
   std::cout << "bench: scale, " << points.size() << " builds, " << secondsText(secondsSince(start)) << "\n";
   return true;

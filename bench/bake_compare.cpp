@@ -104,11 +104,11 @@ Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, 
   // A first bake, not timed, counts the rays: their record is refused where it would not fit
   // in `max_memory`. The record is held twice (in the bake's order
   // and sorted, beside the sort's keys while it sorts) with the bake's maps beside it.
-  size_t samples = 0, rays_cast = 0;
+  size_t rays_cast = 0;
   uint64_t map_bytes = 0;
   {
     const BakedLod baked = bakeLod(fine.value(), coarse, stats.width, stats.height, error, options);
-    samples = baked.samples, rays_cast = baked.rays;
+    rays_cast = baked.rays;
     for (const std::vector<float>& level : baked.level0) map_bytes += level.size() * sizeof(float);
   }
   const uint64_t record_bytes = uint64_t{rays_cast} * (2 * sizeof(RecordedRay) + sizeof(std::pair<uint32_t, uint32_t>));
@@ -130,7 +130,10 @@ Result<BakeBenchResult> runBakeBench(const std::string& name, const Mesh& full, 
     rays = log.rays();
   }
   CHECK_EQ(rays.size(), rays_cast);  // the bake counts what it asks
-  r.closest_rays = 2 * samples;      // two per sample: along -g, then +g
+  // Counted from the record (two per sample, along -g then +g, a gutter's samples too, which
+  // the bake's sample count leaves out as not the charts').
+  r.closest_rays =
+      static_cast<size_t>(std::count_if(rays.begin(), rays.end(), [](const RecordedRay& ray) { return ray.closest; }));
   r.occlusion_rays = rays_cast - r.closest_rays;
   const std::vector<RecordedRay> sorted = mortonSorted(rays);
   reportProgress(progress, 0.35);

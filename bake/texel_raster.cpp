@@ -49,12 +49,12 @@ TexelRaster::TexelRaster(const Mesh& coarse, int width, int height, int samples,
   for (int j = 0; j < s_ * s_; ++j) stratum_.emplace_back(j % s_, j / s_);
   setUpTriangles();
   binTriangles();
-  if (gutter_ > 0) findNeighbours(), unfoldNeighbours();
+  if (gutter_ > 0) unfoldNeighbours(findNeighbours());
 }
 
-void TexelRaster::findNeighbours() {
+std::vector<uint32_t> TexelRaster::findNeighbours() const {
   const size_t nf = coarse_.triangleCount();
-  across_.assign(3 * nf, kNoFace);
+  std::vector<uint32_t> across(3 * nf, kNoFace);
   // Edges sorted by their vertex pair; a pair with exactly two faces is a manifold edge.
   struct EdgeSide {
     uint32_t lo, hi, face;
@@ -74,19 +74,20 @@ void TexelRaster::findNeighbours() {
     size_t j = i;
     while (j < sides.size() && sides[j].lo == sides[i].lo && sides[j].hi == sides[i].hi) ++j;
     if (j - i == 2) {
-      across_[3 * sides[i].face + sides[i].edge] = sides[i + 1].face;
-      across_[3 * sides[i + 1].face + sides[i + 1].edge] = sides[i].face;
+      across[3 * sides[i].face + sides[i].edge] = sides[i + 1].face;
+      across[3 * sides[i + 1].face + sides[i + 1].edge] = sides[i].face;
     }
     i = j;
   }
+  return across;
 }
 
-void TexelRaster::unfoldNeighbours() {
+void TexelRaster::unfoldNeighbours(const std::vector<uint32_t>& across) {
   // The other triangle unfolded about the shared edge A B: its third corner C at the same
   // place along the edge and the same distance from it as in 3D, on the far side.
-  unfolded_.assign(across_.size(), Unfolded{});
-  for (size_t i = 0; i < across_.size(); ++i) {
-    const uint32_t face = static_cast<uint32_t>(i / 3), other = across_[i];
+  unfolded_.assign(across.size(), Unfolded{});
+  for (size_t i = 0; i < across.size(); ++i) {
+    const uint32_t face = static_cast<uint32_t>(i / 3), other = across[i];
     const int edge = static_cast<int>(i % 3);
     if (other == kNoFace) continue;
     const RasterTriangle& t = triangles_[face];

@@ -118,8 +118,10 @@ class TexelRaster {
   }
   void setUpTriangles();
   void binTriangles();
-  void findNeighbours();
-  void unfoldNeighbours();
+  // Per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace.
+  std::vector<uint32_t> findNeighbours() const;
+  // unfolded_ from those neighbours.
+  void unfoldNeighbours(const std::vector<uint32_t>& across);
   // The tiles whose triangles may lie within the gutter of the texels [x0, x1) x [y0, y1):
   // tiles [tx0, tx1] x [ty0, ty1].
   void gutterTiles(int x0, int y0, int x1, int y1, int& tx0, int& ty0, int& tx1, int& ty1) const;
@@ -133,8 +135,7 @@ class TexelRaster {
   const Mesh& coarse_;
   int width_, height_, s_, gutter_;
   std::vector<glm::dvec2> stratum_;  // sample j's stratum (j mod s, j div s), row by row
-  std::vector<uint32_t> across_;     // per face and edge k (corner k to k + 1): the face beyond it in 3D, or kNoFace
-  // The same face across each edge, unfolded into the chart about the edge A B (A its
+  // Per face and edge k: the face across it in 3D, unfolded into the chart about the edge A B (A its
   // corner k): face kNoFace where there is none or it cannot be unfolded (the own plane
   // is continued there); corner: which of its corners are A, B and its third C; c: C in
   // texels.
